@@ -1,0 +1,1 @@
+"""The thin command line: ``arbiter verify | simulate | fuzz | report | safety-case``."""

@@ -1,0 +1,1 @@
+"""The paper's driving behaviors and arbitration graphs (section III-C/D)."""

@@ -1,0 +1,1 @@
+"""Hypothesis strategies and safety properties checked against the simulator."""

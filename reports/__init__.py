@@ -1,0 +1,1 @@
+"""The safety case: GSN argument and report renderers built from the evidence."""

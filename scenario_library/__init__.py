@@ -1,0 +1,1 @@
+"""The world: CommonRoad scenarios, road network, routing and the kinematic simulator."""

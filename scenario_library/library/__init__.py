@@ -1,0 +1,1 @@
+"""Built-in scenarios authored by the project as CommonRoad 2020a files."""

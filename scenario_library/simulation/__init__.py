@@ -1,0 +1,1 @@
+"""Lightweight kinematic traffic simulator."""

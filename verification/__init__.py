@@ -1,0 +1,1 @@
+"""Z3 proofs of arbitration-graph properties, with replayed counterexamples."""
