@@ -1,1 +1,57 @@
-"""CommonRoad 2020a/2018b XML, read and written with lxml only."""
+"""CommonRoad scenarios: immutable model, a pure-lxml reader (2020a, 2018b) and a 2020a writer."""
+
+from scenario_library.commonroad.errors import (
+    ScenarioFormatError,
+    ScenarioWarning,
+    ScenarioWriteError,
+)
+from scenario_library.commonroad.model import (
+    Circle,
+    Intersection,
+    IntersectionIncoming,
+    Interval,
+    Lanelet,
+    LaneletSet,
+    Location,
+    Obstacle,
+    Occupancy,
+    PlanningProblem,
+    Polygon,
+    Rectangle,
+    Scenario,
+    ShapeGroup,
+    SignalState,
+    State,
+    StopLine,
+    TrafficLight,
+    TrafficLightCycleElement,
+    TrafficSign,
+    TrafficSignElement,
+)
+
+__all__ = [
+    "Circle",
+    "Intersection",
+    "IntersectionIncoming",
+    "Interval",
+    "Lanelet",
+    "LaneletSet",
+    "Location",
+    "Obstacle",
+    "Occupancy",
+    "PlanningProblem",
+    "Polygon",
+    "Rectangle",
+    "Scenario",
+    "ScenarioFormatError",
+    "ScenarioWarning",
+    "ScenarioWriteError",
+    "ShapeGroup",
+    "SignalState",
+    "State",
+    "StopLine",
+    "TrafficLight",
+    "TrafficLightCycleElement",
+    "TrafficSign",
+    "TrafficSignElement",
+]
