@@ -1,0 +1,246 @@
+"""Lanes as one global arc-length coordinate, so that traffic on all lanes is stepped in one go.
+
+Lanelets are chained into lanes along their successors; every lane's centre line is laid out on one
+global axis, each lane after the previous one with a wide gap. An agent is then just a float (its
+global station) plus a lateral offset, the vehicle ahead of every agent is found by one sort, and
+positions of all agents are computed by one ``searchsorted``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from scenario_library.commonroad.model import Lanelet
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+#: Space left between lanes on the global axis; larger than any look-ahead.
+LANE_GAP = 1.0e5
+
+
+class LaneFrameError(ValueError):
+    """A road network that cannot be laid out as lanes (e.g. no lanelets)."""
+
+
+@dataclass(frozen=True, slots=True)
+class LanePoints:
+    """Points located on lanes: lane index, global station, lateral offset (left positive)."""
+
+    point: IntArray
+    lane: IntArray
+    station: FloatArray
+    offset: FloatArray
+
+
+def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
+    """Lanelet ids grouped into lanes: each lane follows the first unclaimed successor."""
+    claimed: set[int] = set()
+    chains: list[list[int]] = []
+    starts = [
+        i for i in sorted(lanelets) if not any(p in lanelets for p in lanelets[i].predecessors)
+    ]
+    for start in [*starts, *sorted(lanelets)]:
+        if start in claimed:
+            continue
+        chain = [start]
+        claimed.add(start)
+        current = start
+        while True:
+            following = [
+                s for s in lanelets[current].successors if s in lanelets and s not in claimed
+            ]
+            if not following:
+                break
+            current = following[0]
+            chain.append(current)
+            claimed.add(current)
+        chains.append(chain)
+    return chains
+
+
+class LaneFrame:
+    """The lanes of a lanelet network on one global station axis (see the module docstring)."""
+
+    def __init__(self, lanelets: Mapping[int, Lanelet]) -> None:
+        if not lanelets:
+            raise LaneFrameError("the scenario has no lanelets to drive on")
+        chains = _chains(lanelets)
+        xs: list[FloatArray] = []
+        ss: list[FloatArray] = []
+        half_widths: list[FloatArray] = []
+        self.lanelet_ids: tuple[int, ...] = tuple(i for chain in chains for i in chain)
+        index = {lid: k for k, lid in enumerate(self.lanelet_ids)}
+        n_lanelets = len(self.lanelet_ids)
+        self.lanelet_lane = np.zeros(n_lanelets, dtype=np.int64)
+        self.lanelet_start = np.zeros(n_lanelets)
+        self.lanelet_length = np.zeros(n_lanelets)
+        self.lane_start = np.zeros(len(chains))
+        self.lane_end = np.zeros(len(chains))
+        self.lane_first_vertex = np.zeros(len(chains), dtype=np.int64)
+        self.lane_last_vertex = np.zeros(len(chains), dtype=np.int64)
+        self.lane_first_lanelet = np.zeros(len(chains), dtype=np.int64)
+        self.lane_successor = np.full(len(chains), -1, dtype=np.int64)
+        origin = 0.0
+        vertex = 0
+        for lane, chain in enumerate(chains):
+            points: list[FloatArray] = []
+            widths: list[FloatArray] = []
+            self.lane_start[lane] = origin
+            self.lane_first_vertex[lane] = vertex
+            self.lane_first_lanelet[lane] = index[chain[0]]
+            local = 0.0
+            for lid in chain:
+                lanelet = lanelets[lid]
+                center = np.asarray(lanelet.center_vertices, dtype=float)
+                width = 0.5 * np.hypot(
+                    *(np.asarray(lanelet.left_vertices) - np.asarray(lanelet.right_vertices)).T
+                )
+                if points:
+                    # The first vertex repeats the previous lanelet's last one.
+                    center, width = center[1:], width[1:]
+                points.append(center)
+                widths.append(width)
+                k = index[lid]
+                self.lanelet_lane[k] = lane
+                self.lanelet_start[k] = origin + local
+                step = np.hypot(*np.diff(np.asarray(lanelet.center_vertices), axis=0).T)
+                self.lanelet_length[k] = float(step.sum())
+                local += self.lanelet_length[k]
+            line = np.concatenate(points)
+            keep = np.concatenate(([True], np.hypot(*np.diff(line, axis=0).T) > 1e-9))
+            line = line[keep]
+            width_line = np.concatenate(widths)[keep]
+            if len(line) < 2:
+                line = np.vstack([line[:1], line[:1] + np.array([1e-6, 0.0])])
+                width_line = np.repeat(width_line[:1], 2)
+            steps = np.hypot(*np.diff(line, axis=0).T)
+            station = origin + np.concatenate(([0.0], np.cumsum(steps)))
+            xs.append(line)
+            ss.append(station)
+            half_widths.append(width_line)
+            self.lane_end[lane] = station[-1]
+            vertex += len(line)
+            self.lane_last_vertex[lane] = vertex - 1
+            origin = station[-1] + LANE_GAP
+        for lane, chain in enumerate(chains):
+            successors = [s for s in lanelets[chain[-1]].successors if s in index]
+            if successors:
+                self.lane_successor[lane] = index[successors[0]]
+        self.points = np.concatenate(xs)
+        self.stations = np.concatenate(ss)
+        self.half_widths = np.concatenate(half_widths)
+        delta = np.diff(self.points, axis=0)
+        self.segment_heading = np.arctan2(delta[:, 1], delta[:, 0])
+        self.segment_length = np.maximum(np.hypot(delta[:, 0], delta[:, 1]), 1e-12)
+        vertex_lane = np.repeat(np.arange(len(chains)), [len(x) for x in xs])
+        # Segment k joins vertices k and k + 1; those between two lanes are not part of any lane.
+        self._real_segment = vertex_lane[:-1] == vertex_lane[1:]
+        self.segment_lane = vertex_lane[:-1]
+        self._seg_start = self.points[:-1][self._real_segment]
+        self._seg_delta = delta[self._real_segment]
+        self._seg_len2 = np.maximum(np.einsum("ij,ij->i", self._seg_delta, self._seg_delta), 1e-12)
+        self._seg_index = np.nonzero(self._real_segment)[0]
+        self.lanelet_left = np.full(n_lanelets, -1, dtype=np.int64)
+        self.lanelet_right = np.full(n_lanelets, -1, dtype=np.int64)
+        limits = np.full(n_lanelets, np.inf)
+        for lid, k in index.items():
+            lanelet = lanelets[lid]
+            if lanelet.adjacent_left in index and lanelet.adjacent_left_same_direction:
+                self.lanelet_left[k] = index[lanelet.adjacent_left]
+            if lanelet.adjacent_right in index and lanelet.adjacent_right_same_direction:
+                self.lanelet_right[k] = index[lanelet.adjacent_right]
+            if lanelet.speed_limit is not None:
+                limits[k] = lanelet.speed_limit
+        self.lanelet_speed_limit = limits
+        self.index = index
+
+    @property
+    def lane_count(self) -> int:
+        """Number of lanes (chains of lanelets)."""
+        return len(self.lane_start)
+
+    def lanelet_at(self, station: npt.ArrayLike) -> IntArray:
+        """Index (into ``lanelet_ids``) of the lanelet at each global station."""
+        k = np.searchsorted(self.lanelet_start, np.asarray(station, dtype=float), side="right") - 1
+        result: IntArray = np.clip(k, 0, len(self.lanelet_start) - 1)
+        return result
+
+    def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:
+        k = np.searchsorted(self.stations, station, side="right") - 1
+        result: IntArray = np.clip(k, self.lane_first_vertex[lane], self.lane_last_vertex[lane] - 1)
+        return result
+
+    def pose(
+        self, station: FloatArray, lane: IntArray, offset: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Position and lane heading at global stations with lateral offsets (vectorised)."""
+        k = self._segment(station, lane)
+        heading = self.segment_heading[k]
+        along = station - self.stations[k]
+        cos, sin = np.cos(heading), np.sin(heading)
+        x = self.points[k, 0] + along * cos - offset * sin
+        y = self.points[k, 1] + along * sin + offset * cos
+        return x, y, heading
+
+    def half_width(self, station: FloatArray, lane: IntArray) -> FloatArray:
+        """Half the lane width at global stations."""
+        k = self._segment(station, lane)
+        t = np.clip((station - self.stations[k]) / self.segment_length[k], 0.0, 1.0)
+        result: FloatArray = self.half_widths[k] * (1.0 - t) + self.half_widths[k + 1] * t
+        return result
+
+    def locate(self, x: npt.ArrayLike, y: npt.ArrayLike, reach: npt.ArrayLike = 0.0) -> LanePoints:
+        """Every lane each point lies on: lateral offset within the half width plus ``reach``.
+
+        A point can lie on several lanes (a car changing lanes occupies both); for each point and
+        lane, the closest location on that lane is returned.
+        """
+        px = np.atleast_1d(np.asarray(x, dtype=float))
+        py = np.atleast_1d(np.asarray(y, dtype=float))
+        margin = np.broadcast_to(np.asarray(reach, dtype=float), px.shape)
+        rx = px[:, None] - self._seg_start[None, :, 0]
+        ry = py[:, None] - self._seg_start[None, :, 1]
+        along = rx * self._seg_delta[:, 0] + ry * self._seg_delta[:, 1]
+        t = np.clip(along / self._seg_len2, 0.0, 1.0)
+        fx = rx - t * self._seg_delta[:, 0]
+        fy = ry - t * self._seg_delta[:, 1]
+        dist2 = fx * fx + fy * fy
+        seg = self._seg_index
+        half = self.half_widths[seg] * (1.0 - t) + self.half_widths[seg + 1] * t
+        limit = half + margin[:, None]
+        point, col = np.nonzero(dist2 <= limit * limit)
+        empty_i = np.zeros(0, dtype=np.int64)
+        if len(point) == 0:
+            return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0))
+        lane = self.segment_lane[seg[col]]
+        d2 = dist2[point, col]
+        order = np.lexsort((d2, lane, point))
+        point, col, lane = point[order], col[order], lane[order]
+        first = np.ones(len(point), dtype=bool)
+        first[1:] = (point[1:] != point[:-1]) | (lane[1:] != lane[:-1])
+        point, col, lane = point[first], col[first], lane[first]
+        tt = t[point, col]
+        k = seg[col]
+        station = self.stations[k] + tt * self.segment_length[k]
+        cross = self._seg_delta[col, 0] * fy[point, col] - self._seg_delta[col, 1] * fx[point, col]
+        offset = cross / np.sqrt(self._seg_len2[col])
+        return LanePoints(point.astype(np.int64), lane.astype(np.int64), station, offset)
+
+    def adjacent_station(self, station: FloatArray, side: int) -> tuple[IntArray, FloatArray]:
+        """Lane and station on the same-direction neighbour (``side`` +1 left, -1 right) or -1.
+
+        The station keeps its fraction along the lanelet, which is exact for parallel lanelets.
+        """
+        k = self.lanelet_at(station)
+        neighbour = self.lanelet_left[k] if side > 0 else self.lanelet_right[k]
+        has = neighbour >= 0
+        nb = np.where(has, neighbour, 0)
+        fraction = (station - self.lanelet_start[k]) / np.maximum(self.lanelet_length[k], 1e-9)
+        target = self.lanelet_start[nb] + fraction * self.lanelet_length[nb]
+        lane = np.where(has, self.lanelet_lane[nb], -1)
+        return lane.astype(np.int64), target
