@@ -106,7 +106,8 @@ class LaneStatus:
     ``lane_changes`` is the number of lane changes still needed from this lanelet to reach the goal,
     ``direction`` the side of the next one (``None`` when none is needed), and ``distance_left`` the
     length (m, from the lanelet's start) along which this lane can be followed while they remain
-    possible; with none needed, the distance to the end of the route. ``on_route`` marks the
+    possible; with none needed, the distance to the end of the route. ``next_lanelet`` is the
+    successor along which that distance runs (``None`` where it ends) and ``on_route`` marks the
     route's own lanelets.
     """
 
@@ -115,6 +116,7 @@ class LaneStatus:
     direction: Literal["left", "right"] | None
     distance_left: float
     on_route: bool
+    next_lanelet: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -299,6 +301,7 @@ def _statuses(
     on_route = set(route_ids)
     distance: dict[int, float] = {}
     direction: dict[int, Literal["left", "right"] | None] = {}
+    tails: dict[int, int | None] = {}
 
     def same_level(lid: int) -> list[int]:
         if lid in goals:
@@ -327,9 +330,11 @@ def _statuses(
                 tail = max(done, key=lambda s: distance[s])
                 distance[lid] = graph.length(lid) + distance[tail]
                 direction[lid] = direction[tail]
+                tails[lid] = tail
             else:
                 distance[lid] = graph.length(lid)
                 direction[lid] = _change_side(graph, lid, needed)
+                tails[lid] = None
 
     for lid in sorted(needed):
         resolve(lid)
@@ -340,6 +345,7 @@ def _statuses(
             direction=direction[lid] if needed[lid] else None,
             distance_left=distance[lid],
             on_route=lid in on_route,
+            next_lanelet=tails[lid],
         )
         for lid in sorted(needed)
     }
