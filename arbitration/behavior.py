@@ -1,0 +1,115 @@
+"""Behavior blocks (paper II-A): invocation condition, commitment condition and command."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from arbitration.conditions import Condition, Value, as_condition, compile_condition
+from arbitration.errors import GraphError
+from arbitration.option import Option
+
+CommandFunction = Callable[[Any], Any]
+Hook = Callable[[Any], None]
+
+
+class CommandBudgetExceeded(Exception):
+    """A command took longer than its behavior's time budget; the option loses this tick."""
+
+
+class Behavior(Option):
+    """A behavior block: *how* to do one thing and *when* it can be done.
+
+    ``invocation`` and ``commitment`` are conditions (data), so the same objects run here and are proven by
+    :mod:`verification`. ``commitment`` defaults to the invocation. The command is ``command(context)``,
+    given as a function or by overriding :meth:`command`. ``gain_control``/``lose_control`` are called
+    once per change of control. A command taking longer than ``time_budget`` seconds loses its tick.
+
+    Examples
+    --------
+    >>> from arbitration import real
+    >>> v = real("ego.velocity", unit="m/s", low=0.0)
+    >>> stop = Behavior("SafeStop", invocation=True, command=lambda context: "brake")
+    >>> park = Behavior("ParkNearGoal", invocation=v < 1.0, command=lambda context: "park")
+    >>> str(park.commitment)
+    'ego.velocity < 1.0'
+    """
+
+    kind = "behavior"
+
+    def __init__(
+        self,
+        name: str,
+        invocation: Condition | bool,
+        commitment: Condition | bool | None = None,
+        command: CommandFunction | None = None,
+        *,
+        gain_control: Hook | None = None,
+        lose_control: Hook | None = None,
+        time_budget: float | None = None,
+        description: str = "",
+    ) -> None:
+        super().__init__(name)
+        self._invocation = as_condition(invocation)
+        self._commitment = self._invocation if commitment is None else as_condition(commitment)
+        self._invoke = compile_condition(self._invocation)
+        self._commit = compile_condition(self._commitment)
+        overrides_command = type(self).command is not Behavior.command
+        if command is None and not overrides_command:
+            raise GraphError(name, f"behavior {name!r} needs a command function or a command() override")
+        if command is not None and overrides_command:
+            raise GraphError(name, f"behavior {name!r} has both a command function and a command() override")
+        self._command_function = command
+        self._gain_hook = gain_control
+        self._lose_hook = lose_control
+        if time_budget is not None and not time_budget > 0:
+            raise ValueError(f"behavior {name!r}: time_budget must be positive, got {time_budget!r}")
+        self.time_budget = time_budget
+        self.description = description
+
+    @property
+    def invocation(self) -> Condition:
+        return self._invocation
+
+    @property
+    def commitment(self) -> Condition:
+        """The commitment condition as data."""
+        return self._commitment
+
+    def invocable(self, values: Mapping[str, Value]) -> bool:
+        return self._invoke(values)
+
+    def committed(self, values: Mapping[str, Value]) -> bool:
+        return self._commit(values)
+
+    def command(self, context: Any) -> Any:
+        """The behavior's output for this tick (a driving command); override or pass ``command=``."""
+        assert self._command_function is not None
+        return self._command_function(context)
+
+    def run_command(self, context: Any) -> Any:
+        """The command, with the time budget enforced (a late command is a failed one)."""
+        if self.time_budget is None:
+            return self.command(context)
+        start = time.perf_counter()
+        result = self.command(context)
+        elapsed = time.perf_counter() - start
+        if elapsed > self.time_budget:
+            raise CommandBudgetExceeded(
+                f"command of {self.name!r} took {elapsed:.4f} s, over its budget of {self.time_budget} s"
+            )
+        return result
+
+    def gain_control(self, context: Any) -> None:
+        """Called once when this behavior takes control (after its first command was accepted)."""
+        if self._gain_hook is not None:
+            self._gain_hook(context)
+
+    def lose_control(self, context: Any) -> None:
+        """Called once when another option takes over, or the arbitrator above loses control."""
+        if self._lose_hook is not None:
+            self._lose_hook(context)
+
+    def release(self, context: Any) -> None:
+        self.lose_control(context)

@@ -1,0 +1,44 @@
+"""Highest-priority-first arbitration (paper II-B)."""
+
+from __future__ import annotations
+
+from arbitration.arbitrator import Arbitrator, Selection, TickState
+
+
+class PriorityArbitrator(Arbitrator):
+    """Options in priority order; the first applicable one whose command succeeds wins.
+
+    A committed, non-interruptable active option keeps control (it is tried first); an interruptable
+    one is preempted by any higher-ranked applicable option.
+
+    Examples
+    --------
+    >>> from arbitration import Behavior, real
+    >>> v = real("ego.velocity", unit="m/s", low=0.0)
+    >>> root = PriorityArbitrator("AUTOMATED_DRIVING")
+    >>> _ = root.add(Behavior("ParkNearGoal", invocation=v < 1.0, command=lambda c: "park"))
+    >>> _ = root.add(Behavior("SafeStop", invocation=True, command=lambda c: "stop"), fallback=True)
+    >>> root.tick({"ego.velocity": 5.0}).path
+    ('AUTOMATED_DRIVING', 'SafeStop')
+    """
+
+    kind = "priority"
+
+    def select(self, tick: TickState) -> Selection | None:
+        values = tick.values
+        active = self.active_index
+        kept = -1
+        if active is not None and self.keeps_control(tick):
+            selection = self.try_option(tick, active)
+            if selection is not None:
+                return selection
+            kept = active
+        for index, placement in enumerate(self._placements):
+            if index == kept:
+                continue
+            option = placement.option
+            if option.invocable(values) or (index == active and option.committed(values)):
+                selection = self.try_option(tick, index)
+                if selection is not None:
+                    return selection
+        return None

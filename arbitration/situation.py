@@ -1,0 +1,63 @@
+"""The tick's situation: an immutable mapping of variable name to value, computed once per tick."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+
+from arbitration.conditions import Value
+
+
+class Situation(Mapping[str, Value]):
+    """Immutable mapping of situation-variable names to values.
+
+    Conditions are evaluated on it at run time, and a verification counterexample is one.
+
+    Examples
+    --------
+    >>> s = Situation({"ego.velocity": 3.0, "collision.imminent": False})
+    >>> s["ego.velocity"]
+    3.0
+    >>> s.replace({"ego.velocity": 0.0})["ego.velocity"]
+    0.0
+    """
+
+    __slots__ = ("_checked", "_values")
+
+    def __init__(self, values: Mapping[str, Value] | None = None) -> None:
+        self._values: dict[str, Value] = dict(values) if values is not None else {}
+        self._checked: object = None
+
+    def __getitem__(self, name: str) -> Value:
+        return self._values[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._values
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Situation):
+            return self._values == other._values
+        if isinstance(other, Mapping):
+            return self._values == dict(other)
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        return hash(frozenset(self._values.items()))
+
+    def __repr__(self) -> str:
+        return f"Situation({self._values!r})"
+
+    def replace(self, values: Mapping[str, Value]) -> Situation:
+        """A new situation with ``values`` overriding this one's."""
+        merged = dict(self._values)
+        merged.update(values)
+        return Situation(merged)
+
+    def to_dict(self) -> dict[str, Value]:
+        """A plain, JSON-serialisable copy."""
+        return dict(self._values)
