@@ -1,0 +1,275 @@
+"""Driving commands, the output of behaviors (paper section III-B).
+
+Two representations: a corridor-based command for structured roads (left and right bound, a
+reference line with velocity objectives, the objects relevant to the maneuver with their predictions,
+virtual stop objects and the maneuver variant) and a trajectory-based command for unstructured
+areas such as parking lots, which may drive backwards. Both are immutable values; the simulator's
+tracking controller executes them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal, TypeAlias
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+from shapely.geometry.base import BaseGeometry
+
+FloatArray = npt.NDArray[np.float64]
+
+ObjectRole: TypeAlias = Literal["leading", "following", "crossing", "oncoming", "static", "other"]
+"""How an object relates to the maneuver; ``leading`` objects are the usual ACC targets."""
+
+__all__ = [
+    "CommandError",
+    "CorridorCommand",
+    "DrivingCommand",
+    "ManeuverVariant",
+    "ObjectRole",
+    "PredictedObject",
+    "TrajectoryCommand",
+    "VirtualStop",
+]
+
+
+class CommandError(ValueError):
+    """A driving command whose geometry or profile is unusable; the message names the field."""
+
+
+def _array(values: npt.ArrayLike, name: str, shape: tuple[int | None, ...]) -> FloatArray:
+    array = np.array(values, dtype=np.float64)
+    if array.ndim != len(shape) or any(
+        want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
+    ):
+        raise CommandError(f"{name}: expected shape {shape}, got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise CommandError(f"{name}: contains non-finite values")
+    array.flags.writeable = False
+    return array
+
+
+def _stations(line: FloatArray) -> FloatArray:
+    steps = np.hypot(*np.diff(line, axis=0).T)
+    stations = np.concatenate(([0.0], np.cumsum(steps)))
+    stations.flags.writeable = False
+    return stations
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PredictedObject:
+    """An object relevant to a maneuver with its prediction (positions at ``times`` from now).
+
+    ``acc`` flags the object as one the ego follows in ACC (paper: "flagged as ACC objects in the
+    maneuver variant"). Positions are box centres.
+    """
+
+    object_id: int
+    obstacle_type: str
+    length: float
+    width: float
+    times: FloatArray
+    positions: FloatArray
+    headings: FloatArray
+    velocities: FloatArray
+    role: ObjectRole = "leading"
+    acc: bool = False
+
+    def __post_init__(self) -> None:
+        times = _array(self.times, f"object {self.object_id} times", (None,))
+        n = len(times)
+        if n == 0:
+            raise CommandError(f"object {self.object_id}: the prediction has no states")
+        if np.any(np.diff(times) <= 0):
+            raise CommandError(f"object {self.object_id}: prediction times must increase")
+        object.__setattr__(self, "times", times)
+        object.__setattr__(
+            self, "positions", _array(self.positions, f"object {self.object_id} positions", (n, 2))
+        )
+        object.__setattr__(
+            self, "headings", _array(self.headings, f"object {self.object_id} headings", (n,))
+        )
+        object.__setattr__(
+            self,
+            "velocities",
+            _array(self.velocities, f"object {self.object_id} velocities", (n,)),
+        )
+        if not (self.length > 0 and self.width > 0):
+            raise CommandError(f"object {self.object_id}: length and width must be positive")
+
+    @property
+    def position(self) -> FloatArray:
+        """Position now (the first predicted state)."""
+        result: FloatArray = self.positions[0]
+        return result
+
+    @property
+    def velocity(self) -> float:
+        """Velocity now."""
+        return float(self.velocities[0])
+
+
+@dataclass(frozen=True, slots=True)
+class VirtualStop:
+    """A virtual object the ego's front must stop at: ``station`` metres along the reference line.
+
+    Stop lines, red lights, the end of a lane before a needed lane change, a yielding point.
+    """
+
+    station: float
+    reason: str = "stop"
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.station):
+            raise CommandError(f"virtual stop ({self.reason}): station must be finite")
+
+
+@dataclass(frozen=True, slots=True)
+class ManeuverVariant:
+    """The chosen maneuver and homotopy class: which side each object is passed on.
+
+    ``name`` is e.g. ``follow_lane``, ``change_left``, ``change_right``, ``stop``, ``evade_left``;
+    ``passing`` holds ``(object_id, side)`` with side ``left``, ``right``, ``behind`` or ``ahead``.
+    ``target_lanelets`` are the lanelets the maneuver ends in (a lane change is complete once the
+    full ego shape lies within them).
+    """
+
+    name: str = "follow_lane"
+    passing: tuple[tuple[int, str], ...] = ()
+    target_lanelets: tuple[int, ...] = ()
+
+    @property
+    def is_lane_change(self) -> bool:
+        """Whether the maneuver moves the ego into a neighbouring lane."""
+        return self.name in ("change_left", "change_right")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CorridorCommand:
+    """Corridor-based driving command for structured environments (paper Fig. 1).
+
+    ``velocities[i]`` is the velocity objective at ``reference[i]`` (m/s, from speed limits and
+    curvature). Unless ``open_end``, the end of the reference line acts as a virtual stop: the
+    ego never drives out of its corridor. ``max_deceleration`` bounds the braking the controller
+    uses for comfort; virtual stops and ACC objects may demand more, up to the vehicle's limit.
+    """
+
+    left_bound: FloatArray
+    right_bound: FloatArray
+    reference: FloatArray
+    velocities: FloatArray
+    objects: tuple[PredictedObject, ...] = ()
+    stops: tuple[VirtualStop, ...] = ()
+    variant: ManeuverVariant = field(default_factory=ManeuverVariant)
+    lanelet_ids: tuple[int, ...] = ()
+    open_end: bool = False
+    max_deceleration: float = 3.0
+    _stations: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for name in ("left_bound", "right_bound"):
+            bound = _array(getattr(self, name), name, (None, 2))
+            if len(bound) < 2:
+                raise CommandError(f"{name}: a bound needs at least two points")
+            object.__setattr__(self, name, bound)
+        reference = _array(self.reference, "reference", (None, 2))
+        if len(reference) < 2:
+            raise CommandError("reference: the reference line needs at least two points")
+        velocities = _array(self.velocities, "velocities", (len(reference),))
+        if np.any(velocities < 0):
+            raise CommandError("velocities: velocity objectives must not be negative")
+        stations = _stations(reference)
+        if np.any(np.diff(stations) <= 0):
+            raise CommandError("reference: consecutive points must differ")
+        if not self.max_deceleration > 0:
+            raise CommandError("max_deceleration must be positive")
+        object.__setattr__(self, "reference", reference)
+        object.__setattr__(self, "velocities", velocities)
+        object.__setattr__(self, "_stations", stations)
+
+    @property
+    def stations(self) -> FloatArray:
+        """Arc length of the reference line at each of its points."""
+        return self._stations
+
+    @property
+    def length(self) -> float:
+        """Length of the reference line (m)."""
+        return float(self._stations[-1])
+
+    def velocity_at(self, station: npt.ArrayLike) -> FloatArray:
+        """Velocity objective at arc lengths along the reference line (clamped at its ends)."""
+        result: FloatArray = np.interp(station, self._stations, self.velocities)
+        return result
+
+    @property
+    def acc_objects(self) -> tuple[PredictedObject, ...]:
+        """The objects flagged for ACC."""
+        return tuple(o for o in self.objects if o.acc)
+
+    def all_stops(self) -> tuple[VirtualStop, ...]:
+        """The virtual stops including the corridor end (unless ``open_end``), nearest first."""
+        stops = list(self.stops)
+        if not self.open_end:
+            stops.append(VirtualStop(self.length, "corridor end"))
+        return tuple(sorted(stops, key=lambda s: s.station))
+
+    def polygon(self) -> BaseGeometry:
+        """The corridor area: left bound, then right bound reversed."""
+        outline = np.concatenate([self.left_bound, self.right_bound[::-1]])
+        shape = shapely.Polygon(outline)
+        return shape if shape.is_valid else shapely.make_valid(shape)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class TrajectoryCommand:
+    """Trajectory-based driving command for unstructured areas (parking, leaving a garage).
+
+    Box-centre poses with signed velocities: a negative velocity drives backwards. The path is
+    followed slowly; the vehicle stops at its last point.
+    """
+
+    positions: FloatArray
+    headings: FloatArray
+    velocities: FloatArray
+    variant: ManeuverVariant = field(default_factory=lambda: ManeuverVariant("trajectory"))
+    objects: tuple[PredictedObject, ...] = ()
+    max_deceleration: float = 2.0
+    _stations: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        positions = _array(self.positions, "positions", (None, 2))
+        if len(positions) < 2:
+            raise CommandError("positions: a trajectory needs at least two poses")
+        n = len(positions)
+        headings = _array(self.headings, "headings", (n,))
+        velocities = _array(self.velocities, "velocities", (n,))
+        stations = _stations(positions)
+        if np.any(np.diff(stations) <= 0):
+            raise CommandError("positions: consecutive poses must differ")
+        if not self.max_deceleration > 0:
+            raise CommandError("max_deceleration must be positive")
+        object.__setattr__(self, "positions", positions)
+        object.__setattr__(self, "headings", headings)
+        object.__setattr__(self, "velocities", velocities)
+        object.__setattr__(self, "_stations", stations)
+
+    @property
+    def stations(self) -> FloatArray:
+        """Arc length along the path at each pose."""
+        return self._stations
+
+    @property
+    def length(self) -> float:
+        """Length of the path (m)."""
+        return float(self._stations[-1])
+
+    @property
+    def reverse(self) -> bool:
+        """Whether any part of the trajectory is driven backwards."""
+        return bool(np.any(self.velocities < 0))
+
+
+DrivingCommand: TypeAlias = CorridorCommand | TrajectoryCommand

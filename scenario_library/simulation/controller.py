@@ -1,0 +1,200 @@
+"""Tracking controller: turns a driving command into acceleration and steering rate for the ego.
+
+Corridor commands stand in for the paper's trajectory planner plus controller: pure pursuit on the
+reference line for steering; for speed the lower of a cruise controller towards the velocity
+objective (previewed, so the ego slows before a lower objective), IDM following of ACC-flagged
+objects and IDM stopping at virtual stop objects, backed by a kinematic bound that never lets the
+front pass a stop. Trajectory commands are followed slowly, forward or backward, and end at rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand
+from scenario_library.geometry import FloatArray, project
+from scenario_library.simulation.idm import IDMParameters, idm_acceleration
+from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters, VehicleState
+
+
+@dataclass(frozen=True, slots=True)
+class Control:
+    """Inputs to the single-track model for one step."""
+
+    acceleration: float
+    steering_rate: float
+    reverse: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class ControllerParameters:
+    """Gains and margins of the tracking controller."""
+
+    lookahead_time: float = 0.9
+    lookahead_min: float = 4.0
+    lookahead_max: float = 40.0
+    speed_gain: float = 1.5
+    comfort_acceleration: float = 2.0
+    acc: IDMParameters = IDMParameters(acceleration=2.0, deceleration=3.0)
+    stop: IDMParameters = IDMParameters(acceleration=2.0, deceleration=3.0, min_gap=0.5)
+    stop_margin: float = 0.3
+    parking_lookahead: float = 3.0
+    parking_speed_gain: float = 1.0
+
+
+class TrackingController:
+    """Executes corridor and trajectory commands on the kinematic single-track model."""
+
+    def __init__(
+        self,
+        vehicle: VehicleParameters = BMW_320I,
+        parameters: ControllerParameters = ControllerParameters(),
+    ) -> None:
+        self.vehicle = vehicle
+        self.parameters = parameters
+
+    def control(self, state: VehicleState, command: DrivingCommand, dt: float) -> Control:
+        """The inputs that track ``command`` from ``state`` over the next step of ``dt``."""
+        if isinstance(command, CorridorCommand):
+            return self._corridor(state, command, dt)
+        if isinstance(command, TrajectoryCommand):
+            return self._trajectory(state, command, dt)
+        raise TypeError(f"not a driving command: {type(command).__name__}")
+
+    # --- steering -------------------------------------------------------------------------
+
+    def _steer_towards(
+        self, state: VehicleState, target: FloatArray, lookahead: float, backwards: bool, dt: float
+    ) -> float:
+        """Steering rate for pure pursuit of ``target`` from the rear axle."""
+        direction = state.heading + (math.pi if backwards else 0.0)
+        alpha = math.atan2(target[1] - state.y, target[0] - state.x) - direction
+        alpha = math.atan2(math.sin(alpha), math.cos(alpha))
+        curvature = 2.0 * math.sin(alpha) / max(lookahead, 1e-3)
+        if backwards:
+            curvature = -curvature
+        wanted = math.atan(curvature * self.vehicle.wheelbase)
+        wanted = min(max(wanted, self.vehicle.steering_min), self.vehicle.steering_max)
+        rate = (wanted - state.steering) / dt
+        return min(max(rate, self.vehicle.steering_rate_min), self.vehicle.steering_rate_max)
+
+    # --- corridor commands ----------------------------------------------------------------
+
+    def _corridor(self, state: VehicleState, command: CorridorCommand, dt: float) -> Control:
+        p = self.parameters
+        v = max(state.velocity, 0.0)
+        rear = np.array([state.x, state.y])
+        station_rear = float(project(command.reference, rear).s[0])
+        lookahead = min(max(p.lookahead_time * v, p.lookahead_min), p.lookahead_max)
+        target = _point_at(command.reference, command.stations, station_rear + lookahead)
+        steering_rate = self._steer_towards(state, target, lookahead, False, dt)
+        half_length = 0.5 * self.vehicle.length
+        station_center = station_rear + 0.5 * self.vehicle.wheelbase
+        station_front = station_center + half_length
+        acceleration = self._cruise(v, station_front, command)
+        for obj in command.acc_objects:
+            obj_station = float(project(command.reference, obj.position).s[0])
+            gap = obj_station - station_center - 0.5 * (self.vehicle.length + obj.length)
+            if obj_station < station_center:
+                continue
+            follow = idm_acceleration(
+                v, max(self._objective(station_front, command), 0.1), gap, obj.velocity, p.acc
+            )
+            acceleration = min(acceleration, float(follow))
+        for stop in command.all_stops():
+            gap = stop.station - station_front - p.stop_margin
+            if gap < -1.0:
+                continue
+            acceleration = min(acceleration, self._stop_acceleration(v, gap, command))
+        return Control(acceleration, steering_rate, reverse=False)
+
+    def _objective(self, station_front: float, command: CorridorCommand) -> float:
+        return float(command.velocity_at(station_front))
+
+    def _cruise(self, v: float, station_front: float, command: CorridorCommand) -> float:
+        """Speed control towards the objective, previewing lower objectives ahead."""
+        p = self.parameters
+        ahead = command.stations - station_front
+        reachable = np.sqrt(
+            np.square(command.velocities) + 2.0 * command.max_deceleration * np.maximum(ahead, 0.0)
+        )
+        mask = ahead > 0
+        wanted = self._objective(station_front, command)
+        if mask.any():
+            wanted = min(wanted, float(reachable[mask].min()))
+        accel = p.speed_gain * (wanted - v)
+        return min(max(accel, -command.max_deceleration), p.comfort_acceleration)
+
+    def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
+        """Braking for a virtual stop ``gap`` metres ahead of the front (minus a margin)."""
+        p = self.parameters
+        if gap <= 0.0:
+            return -self.vehicle.acceleration_max
+        follow = float(idm_acceleration(v, max(v, 0.1) + 50.0, gap, 0.0, p.stop))
+        needed = v * v / (2.0 * gap)
+        if needed > 0.5 * command.max_deceleration:
+            follow = min(follow, -needed)
+        return follow
+
+    # --- trajectory commands --------------------------------------------------------------
+
+    def _trajectory(self, state: VehicleState, command: TrajectoryCommand, dt: float) -> Control:
+        p = self.parameters
+        half = 0.5 * self.vehicle.wheelbase
+        center = np.array(
+            [state.x + half * math.cos(state.heading), state.y + half * math.sin(state.heading)]
+        )
+        station = float(project(command.positions, center).s[0])
+        station = min(max(station, 0.0), command.length)
+        v_ref = float(np.interp(station, command.stations, command.velocities))
+        if abs(v_ref) < 1e-6:
+            later = command.velocities[command.stations > station]
+            nonzero = later[np.abs(later) > 1e-6]
+            v_ref = float(nonzero[0]) * 1e-3 if len(nonzero) else 0.0
+        backwards = v_ref < 0 or (v_ref == 0 and state.velocity < 0)
+        moving_back = state.velocity < -0.05
+        moving_fwd = state.velocity > 0.05
+        if (backwards and moving_fwd) or (not backwards and moving_back):
+            # Change gear only at standstill: brake in the current gear first.
+            current_back = moving_back
+            return Control(
+                -command.max_deceleration if not current_back else command.max_deceleration,
+                0.0,
+                reverse=current_back,
+            )
+        remaining = command.length - station
+        speed = min(abs(v_ref), math.sqrt(2.0 * command.max_deceleration * max(remaining, 0.0)))
+        if remaining < 0.05:
+            speed = 0.0
+        error = speed - abs(state.velocity)
+        magnitude = min(
+            max(p.parking_speed_gain * error, -command.max_deceleration), p.comfort_acceleration
+        )
+        # Pure pursuit for the reference point that leads the motion: rear axle forward, and
+        # the rear axle driving backwards too (the target then lies behind the car).
+        lookahead = p.parking_lookahead
+        target_center = _point_at(command.positions, command.stations, station + lookahead)
+        heading_there = float(
+            np.interp(station + lookahead, command.stations, np.unwrap(command.headings))
+        )
+        target = target_center - half * np.array([math.cos(heading_there), math.sin(heading_there)])
+        rear = np.array([state.x, state.y])
+        distance = float(np.hypot(*(target - rear)))
+        steering_rate = self._steer_towards(state, target, max(distance, 0.5), backwards, dt)
+        acceleration = -magnitude if backwards else magnitude
+        return Control(acceleration, steering_rate, reverse=backwards)
+
+
+def _point_at(line: FloatArray, stations: FloatArray, station: float) -> FloatArray:
+    """Point at arc length ``station``, extending the last segment beyond the line's end."""
+    if station <= stations[-1]:
+        x = float(np.interp(station, stations, line[:, 0]))
+        y = float(np.interp(station, stations, line[:, 1]))
+        return np.array([x, y])
+    tangent = line[-1] - line[-2]
+    tangent = tangent / max(float(np.hypot(*tangent)), 1e-12)
+    result: FloatArray = line[-1] + tangent * (station - stations[-1])
+    return result
