@@ -18,6 +18,8 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from scenario_library.corridor import Corridor
+
 FloatArray = npt.NDArray[np.float64]
 
 ObjectRole: TypeAlias = Literal["leading", "following", "crossing", "oncoming", "static", "other"]
@@ -32,6 +34,7 @@ __all__ = [
     "PredictedObject",
     "TrajectoryCommand",
     "VirtualStop",
+    "corridor_command",
 ]
 
 
@@ -88,9 +91,7 @@ class PredictedObject:
         object.__setattr__(
             self, "positions", _array(self.positions, f"object {self.object_id} positions", (n, 2))
         )
-        object.__setattr__(
-            self, "headings", _array(self.headings, f"object {self.object_id} headings", (n,))
-        )
+        object.__setattr__(self, "headings", _array(self.headings, f"object {self.object_id} headings", (n,)))
         object.__setattr__(
             self,
             "velocities",
@@ -201,7 +202,8 @@ class CorridorCommand:
 
     def velocity_at(self, station: npt.ArrayLike) -> FloatArray:
         """Velocity objective at arc lengths along the reference line (clamped at its ends)."""
-        result: FloatArray = np.interp(station, self._stations, self.velocities)
+        where = np.asarray(station, dtype=np.float64)
+        result: FloatArray = np.asarray(np.interp(where, self._stations, self.velocities))
         return result
 
     @property
@@ -273,3 +275,30 @@ class TrajectoryCommand:
 
 
 DrivingCommand: TypeAlias = CorridorCommand | TrajectoryCommand
+
+
+def corridor_command(
+    corridor: Corridor,
+    *,
+    objects: tuple[PredictedObject, ...] = (),
+    stops: tuple[VirtualStop, ...] = (),
+    variant: ManeuverVariant | None = None,
+    open_end: bool = False,
+    max_deceleration: float = 3.0,
+) -> CorridorCommand:
+    """A corridor command on a maneuver corridor built from the map (`scenario_library.corridor`).
+
+    The corridor's speed limits become the velocity objectives along its reference line.
+    """
+    return CorridorCommand(
+        left_bound=corridor.left,
+        right_bound=corridor.right,
+        reference=corridor.reference,
+        velocities=corridor.speed_limits,
+        objects=objects,
+        stops=stops,
+        variant=variant if variant is not None else ManeuverVariant(),
+        lanelet_ids=corridor.lanelet_ids,
+        open_end=open_end,
+        max_deceleration=max_deceleration,
+    )

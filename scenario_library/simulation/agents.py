@@ -184,9 +184,7 @@ class Traffic:
         if len(change) == 0:
             return False
         x, y, _ = self.frame.pose(self.station[change], self.lane[change], self.offset[change])
-        cx, cy, heading = self.frame.pose(
-            best_station[change], best_lane[change], np.zeros(len(change))
-        )
+        cx, cy, heading = self.frame.pose(best_station[change], best_lane[change], np.zeros(len(change)))
         self.offset[change] = -(x - cx) * np.sin(heading) + (y - cy) * np.cos(heading)
         self.lane[change] = best_lane[change]
         self.station[change] = best_station[change]

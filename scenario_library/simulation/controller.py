@@ -29,6 +29,12 @@ class Control:
     reverse: bool = False
 
 
+#: Car following in ACC: IDM with a comfortable 2 m/s^2 / 3 m/s^2 and a 2 m standstill gap.
+ACC_IDM = IDMParameters(acceleration=2.0, deceleration=3.0, min_gap=2.0)
+#: Approaching a virtual stop: IDM towards a standing object half a metre beyond the stop.
+STOP_IDM = IDMParameters(acceleration=2.0, deceleration=3.0, min_gap=0.5)
+
+
 @dataclass(frozen=True, slots=True)
 class ControllerParameters:
     """Gains and margins of the tracking controller."""
@@ -38,8 +44,8 @@ class ControllerParameters:
     lookahead_max: float = 40.0
     speed_gain: float = 1.5
     comfort_acceleration: float = 2.0
-    acc: IDMParameters = IDMParameters(acceleration=2.0, deceleration=3.0)
-    stop: IDMParameters = IDMParameters(acceleration=2.0, deceleration=3.0, min_gap=0.5)
+    acc: IDMParameters = ACC_IDM
+    stop: IDMParameters = STOP_IDM
     stop_margin: float = 0.3
     parking_lookahead: float = 3.0
     parking_speed_gain: float = 1.0
@@ -130,14 +136,21 @@ class TrackingController:
 
     def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
         """Braking for a virtual stop ``gap`` metres ahead of the front (minus a margin)."""
-        p = self.parameters
-        if gap <= 0.0:
+        follow = float(idm_acceleration(v, max(v, 0.1) + 50.0, max(gap, 1e-3), 0.0, self.parameters.stop))
+        return min(follow, self._braking_to(v, gap, 0.5, command))
+
+    def _braking_to(self, speed: float, distance: float, share: float, command: DrivingCommand) -> float:
+        """Deceleration (as a negative acceleration) that stops within ``distance``.
+
+        Applied only once it exceeds ``share`` of the command's comfortable deceleration, so that a
+        far-away stop does not slow the vehicle early; at the stop itself: full braking.
+        """
+        if distance <= 0.02:
             return -self.vehicle.acceleration_max
-        follow = float(idm_acceleration(v, max(v, 0.1) + 50.0, gap, 0.0, p.stop))
-        needed = v * v / (2.0 * gap)
-        if needed > 0.5 * command.max_deceleration:
-            follow = min(follow, -needed)
-        return follow
+        needed = speed * speed / (2.0 * distance)
+        if needed > share * command.max_deceleration:
+            return -needed
+        return math.inf
 
     # --- trajectory commands --------------------------------------------------------------
 
@@ -167,19 +180,16 @@ class TrackingController:
             )
         remaining = command.length - station
         speed = min(abs(v_ref), math.sqrt(2.0 * command.max_deceleration * max(remaining, 0.0)))
-        if remaining < 0.05:
-            speed = 0.0
-        error = speed - abs(state.velocity)
         magnitude = min(
-            max(p.parking_speed_gain * error, -command.max_deceleration), p.comfort_acceleration
+            max(p.parking_speed_gain * (speed - abs(state.velocity)), -command.max_deceleration),
+            p.comfort_acceleration,
         )
+        magnitude = min(magnitude, self._braking_to(abs(state.velocity), remaining, 0.3, command))
         # Pure pursuit for the reference point that leads the motion: rear axle forward, and
         # the rear axle driving backwards too (the target then lies behind the car).
         lookahead = p.parking_lookahead
         target_center = _point_at(command.positions, command.stations, station + lookahead)
-        heading_there = float(
-            np.interp(station + lookahead, command.stations, np.unwrap(command.headings))
-        )
+        heading_there = float(np.interp(station + lookahead, command.stations, np.unwrap(command.headings)))
         target = target_center - half * np.array([math.cos(heading_there), math.sin(heading_there)])
         rear = np.array([state.x, state.y])
         distance = float(np.hypot(*(target - rear)))

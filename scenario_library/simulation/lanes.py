@@ -41,9 +41,7 @@ def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
     """Lanelet ids grouped into lanes: each lane follows the first unclaimed successor."""
     claimed: set[int] = set()
     chains: list[list[int]] = []
-    starts = [
-        i for i in sorted(lanelets) if not any(p in lanelets for p in lanelets[i].predecessors)
-    ]
+    starts = [i for i in sorted(lanelets) if not any(p in lanelets for p in lanelets[i].predecessors)]
     for start in [*starts, *sorted(lanelets)]:
         if start in claimed:
             continue
@@ -51,9 +49,7 @@ def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
         claimed.add(start)
         current = start
         while True:
-            following = [
-                s for s in lanelets[current].successors if s in lanelets and s not in claimed
-            ]
+            following = [s for s in lanelets[current].successors if s in lanelets and s not in claimed]
             if not following:
                 break
             current = following[0]

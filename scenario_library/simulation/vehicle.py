@@ -111,14 +111,10 @@ def state_from_center(
     CommonRoad's planning problems give the ego's initial position as the centre of its shape.
     """
     half = 0.5 * parameters.wheelbase
-    return VehicleState(
-        x - half * math.cos(heading), y - half * math.sin(heading), heading, velocity
-    )
+    return VehicleState(x - half * math.cos(heading), y - half * math.sin(heading), heading, velocity)
 
 
-def _arc(
-    x: float, y: float, heading: float, distance: float, curvature: float
-) -> tuple[float, float, float]:
+def _arc(x: float, y: float, heading: float, distance: float, curvature: float) -> tuple[float, float, float]:
     """End pose after ``distance`` (signed) along a circle of ``curvature`` from the given pose."""
     turn = curvature * distance
     if abs(turn) < 1e-9:
@@ -150,9 +146,7 @@ def step(
     zero velocity) and vice versa, so a braking controller cannot make the car roll backwards.
     """
     rate = min(max(steering_rate, parameters.steering_rate_min), parameters.steering_rate_max)
-    steering = min(
-        max(state.steering + rate * dt, parameters.steering_min), parameters.steering_max
-    )
+    steering = min(max(state.steering + rate * dt, parameters.steering_min), parameters.steering_max)
     low, high = parameters.acceleration_limits(abs(state.velocity))
     if reverse:
         # Propulsion points backwards: the forward limits apply to the negated acceleration.

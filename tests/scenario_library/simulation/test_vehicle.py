@@ -18,8 +18,9 @@ from scenario_library.simulation.vehicle import (
 )
 
 
-def drive(state: VehicleState, acceleration: float, rate: float, steps: int, dt: float = 0.1,
-          reverse: bool = False) -> VehicleState:
+def drive(
+    state: VehicleState, acceleration: float, rate: float, steps: int, dt: float = 0.1, reverse: bool = False
+) -> VehicleState:
     for _ in range(steps):
         state = step(state, acceleration, rate, dt, reverse=reverse)
     return state

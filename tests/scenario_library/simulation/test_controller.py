@@ -1,0 +1,200 @@
+"""The tracking controller executes corridor and trajectory commands."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from scenario_library.commands import (
+    CorridorCommand,
+    ManeuverVariant,
+    PredictedObject,
+    TrajectoryCommand,
+    VirtualStop,
+    corridor_command,
+)
+from scenario_library.commonroad.model import Lanelet
+from scenario_library.corridor import lane_change_corridor
+from scenario_library.network import RoadNetwork
+from scenario_library.simulation.collision import box_corners
+from scenario_library.simulation.controller import ACC_IDM, TrackingController
+from scenario_library.simulation.idm import equilibrium_gap
+from scenario_library.simulation.vehicle import BMW_320I, state_from_center, step
+
+DT = 0.1
+
+
+def straight(length: float = 2000.0, speed: float = 20.0, open_end: bool = True) -> CorridorCommand:
+    xs = np.linspace(0.0, length, 41)
+    return CorridorCommand(
+        left_bound=np.column_stack([xs, np.full_like(xs, 1.75)]),
+        right_bound=np.column_stack([xs, np.full_like(xs, -1.75)]),
+        reference=np.column_stack([xs, np.zeros_like(xs)]),
+        velocities=np.full_like(xs, speed),
+        open_end=open_end,
+    )
+
+
+def with_objects(command: CorridorCommand, *objects: PredictedObject) -> CorridorCommand:
+    return CorridorCommand(
+        command.left_bound,
+        command.right_bound,
+        command.reference,
+        command.velocities,
+        objects=objects,
+        open_end=command.open_end,
+    )
+
+
+def leader(x: float, v: float) -> PredictedObject:
+    times = np.arange(0.0, 3.0, 0.5)
+    return PredictedObject(
+        7,
+        "car",
+        4.5,
+        1.8,
+        times,
+        np.column_stack([x + v * times, np.zeros_like(times)]),
+        np.zeros_like(times),
+        np.full_like(times, v),
+        role="leading",
+        acc=True,
+    )
+
+
+def test_speed_objective_is_reached_and_held() -> None:
+    controller = TrackingController()
+    state = state_from_center(0.0, 0.8, 0.05, 5.0, BMW_320I)
+    command = straight(speed=20.0)
+    for _ in range(300):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT, reverse=c.reverse)
+    assert state.velocity == pytest.approx(20.0, abs=0.05)
+    assert state.y == pytest.approx(0.0, abs=0.05)
+    assert state.heading == pytest.approx(0.0, abs=0.01)
+
+
+def test_acc_holds_the_idm_gap_to_a_slower_leader() -> None:
+    controller = TrackingController()
+    state = state_from_center(0.0, 0.0, 0.0, 20.0, BMW_320I)
+    lead_x, lead_v = 80.0, 12.0
+    for _ in range(900):
+        command = with_objects(straight(speed=20.0), leader(lead_x, lead_v))
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+        lead_x += lead_v * DT
+    gap = lead_x - state.center(BMW_320I)[0] - 0.5 * (BMW_320I.length + 4.5)
+    assert state.velocity == pytest.approx(lead_v, abs=0.05)
+    assert gap == pytest.approx(equilibrium_gap(lead_v, 20.0, ACC_IDM), rel=0.02)
+
+
+@pytest.mark.parametrize("v0", [5.0, 14.0, 25.0])
+def test_a_virtual_stop_is_not_passed(v0: float) -> None:
+    controller = TrackingController()
+    base = straight(speed=v0)
+    stop_at = 120.0
+    command = CorridorCommand(
+        base.left_bound,
+        base.right_bound,
+        base.reference,
+        base.velocities,
+        stops=(VirtualStop(stop_at, "stop line"),),
+        open_end=True,
+    )
+    state = state_from_center(0.0, 0.0, 0.0, v0, BMW_320I)
+    for _ in range(600):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+        front = state.center(BMW_320I)[0] + 0.5 * BMW_320I.length
+        assert front <= stop_at + 1e-9
+    assert state.velocity == pytest.approx(0.0, abs=1e-6)
+    assert front > stop_at - 3.0
+
+
+def test_corridor_end_is_a_stop() -> None:
+    controller = TrackingController()
+    command = straight(length=100.0, speed=15.0, open_end=False)
+    state = state_from_center(0.0, 0.0, 0.0, 15.0, BMW_320I)
+    for _ in range(400):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+    assert state.velocity == pytest.approx(0.0, abs=1e-6)
+    assert state.center(BMW_320I)[0] + 0.5 * BMW_320I.length <= 100.0
+
+
+def three_lanes() -> RoadNetwork:
+    lanelets = {}
+    for k in range(3):
+        lanelets[k + 1] = Lanelet(
+            k + 1,
+            [[0.0, 3.5 * (k + 1)], [1000.0, 3.5 * (k + 1)]],
+            [[0.0, 3.5 * k], [1000.0, 3.5 * k]],
+            adjacent_left=k + 2 if k < 2 else None,
+            adjacent_left_same_direction=True if k < 2 else None,
+            adjacent_right=k if k > 0 else None,
+            adjacent_right_same_direction=True if k > 0 else None,
+            speed_limit=25.0,
+        )
+    return RoadNetwork(lanelets)
+
+
+def test_lane_change_ends_with_the_full_ego_shape_in_the_target_lane() -> None:
+    network = three_lanes()
+    controller = TrackingController()
+    state = state_from_center(50.0, 1.75, 0.0, 20.0, BMW_320I)
+    where = network.locate(*state.center(BMW_320I), heading=0.0)
+    corridor = lane_change_corridor(network, where, "left", d_max_lane_change=80.0)
+    command = corridor_command(corridor, variant=ManeuverVariant("change_left", target_lanelets=(2,)))
+    inside = False
+    for _ in range(80):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+        cx, cy = state.center(BMW_320I)
+        ego = shapely.Polygon(box_corners(cx, cy, state.heading, BMW_320I.length, BMW_320I.width))
+        assert network.is_covered(ego, [1, 2])
+        inside = network.is_covered(ego, [2])
+        if inside and abs(state.heading) < 0.02:
+            break
+    assert inside
+    assert cx - 50.0 < 80.0
+
+
+def test_trajectory_is_followed_backwards_into_a_spot() -> None:
+    controller = TrackingController()
+    # Reverse along a straight line with a gentle arc: centre poses, negative velocities.
+    s = np.linspace(0.0, 12.0, 25)
+    heading = 0.0
+    positions = np.column_stack([-s, 0.02 * s**2])
+    headings = np.full_like(s, heading) - np.arctan(0.04 * s)
+    velocities = np.full_like(s, -1.5)
+    command = TrajectoryCommand(positions, headings, velocities)
+    state = state_from_center(0.0, 0.0, 0.0, 0.0, BMW_320I)
+    assert command.reverse
+    for _ in range(300):
+        c = controller.control(state, command, DT)
+        assert c.reverse
+        state = step(state, c.acceleration, c.steering_rate, DT, reverse=c.reverse)
+    cx, cy = state.center(BMW_320I)
+    assert state.velocity == pytest.approx(0.0, abs=1e-6)
+    assert math.hypot(cx - positions[-1, 0], cy - positions[-1, 1]) < 0.5
+    assert state.heading == pytest.approx(headings[-1], abs=0.1)
+
+
+def test_trajectory_forward_then_stop() -> None:
+    controller = TrackingController()
+    s = np.linspace(0.0, 15.0, 16)
+    command = TrajectoryCommand(
+        np.column_stack([s, np.zeros_like(s)]), np.zeros_like(s), np.full_like(s, 2.0)
+    )
+    state = state_from_center(0.0, 0.3, 0.0, 0.0, BMW_320I)
+    for _ in range(200):
+        c = controller.control(state, command, DT)
+        assert not c.reverse
+        state = step(state, c.acceleration, c.steering_rate, DT)
+    cx, cy = state.center(BMW_320I)
+    assert state.velocity == pytest.approx(0.0, abs=1e-6)
+    assert cx == pytest.approx(15.0, abs=0.3)
+    assert cy == pytest.approx(0.0, abs=0.1)
