@@ -28,8 +28,10 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
 )
+from scenario_library.commonroad.reader import MAX_FILE_SIZE, read, read_bytes
 
 __all__ = [
+    "MAX_FILE_SIZE",
     "Circle",
     "Intersection",
     "IntersectionIncoming",
@@ -54,4 +56,6 @@ __all__ = [
     "TrafficLightCycleElement",
     "TrafficSign",
     "TrafficSignElement",
+    "read",
+    "read_bytes",
 ]

@@ -135,9 +135,7 @@ class _Value:
     def __eq__(self, other: object) -> bool:
         if other.__class__ is not self.__class__:
             return NotImplemented
-        return all(
-            _equal(getattr(self, name), getattr(other, name)) for name in self._compared_fields()
-        )
+        return all(_equal(getattr(self, name), getattr(other, name)) for name in self._compared_fields())
 
     def __hash__(self) -> int:
         return hash(

@@ -1,0 +1,91 @@
+"""Load time of CommonRoad files: this project's reader against ``commonroad-io``, side by side.
+
+Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the shared
+scenarios in ``../shared/scenarios/commonroad``. Prints the median per file for both readers, the
+ratio per file and the ratio of the summed medians. A benchmark, not a test: it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import statistics
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+SHARED = REPO.parent / "shared" / "scenarios" / "commonroad"
+sys.path.insert(0, str(REPO))
+
+from scenario_library.commonroad import read  # noqa: E402
+
+
+def _median_seconds(load: Callable[[], object], repeat: int) -> float:
+    load()
+    times = []
+    for _ in range(repeat):
+        gc.collect()
+        start = time.perf_counter()
+        load()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def _commonroad_io_loader(path: Path) -> Callable[[], object] | None:
+    try:
+        from commonroad.common.file_reader import CommonRoadFileReader
+    except ImportError:
+        return None
+
+    def load() -> object:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return CommonRoadFileReader(str(path)).open()
+
+    return load
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", nargs="*", type=Path)
+    parser.add_argument("--repeat", type=int, default=15, help="timed loads per file and reader")
+    args = parser.parse_args(argv)
+    files = args.files or sorted(SHARED.glob("*.xml"))
+    if not files:
+        print(f"no files given and none found in {SHARED}")
+        return 1
+
+    import logging
+
+    logging.disable(logging.CRITICAL)
+    print(f"{'file':46} {'size':>8} {'ours ms':>9} {'cr-io ms':>9} {'ratio':>7}")
+    ours_total = theirs_total = 0.0
+    for path in files:
+        ours = _median_seconds(lambda p=path: read(p), args.repeat)
+        loader = _commonroad_io_loader(path)
+        theirs: float | None = None
+        if loader is not None:
+            try:
+                theirs = _median_seconds(loader, args.repeat)
+            except Exception as error:  # commonroad-io failing on a file is a finding, not a crash
+                print(f"{path.name:46} commonroad-io fails: {type(error).__name__}: {error}")
+        size = path.stat().st_size
+        if theirs is None:
+            print(f"{path.name:46} {size:8d} {ours * 1e3:9.2f} {'-':>9} {'-':>7}")
+            continue
+        ours_total += ours
+        theirs_total += theirs
+        print(f"{path.name:46} {size:8d} {ours * 1e3:9.2f} {theirs * 1e3:9.2f} {theirs / ours:6.1f}x")
+    if ours_total:
+        print(
+            f"{'overall (sum of medians)':46} {'':8} {ours_total * 1e3:9.2f} "
+            f"{theirs_total * 1e3:9.2f} {theirs_total / ours_total:6.1f}x"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,1248 @@
+"""Reading CommonRoad XML (2020a and 2018b) into the immutable model, with lxml only.
+
+The reader is lenient with the breaches real files have (each one becomes a ``ScenarioWarning`` with
+file, line and element; ``strict=True`` turns them into errors) and strict with everything that would
+make the model wrong: every malformed input raises ``ScenarioFormatError``. The parser never resolves
+entities, never loads a DTD and never touches the network; DOCTYPEs that declare entities or point to
+an external DTD are refused before parsing, and files above a size limit are refused unread.
+
+Lanelet bounds, the bulk of every file, are read in one pass over the whole document (one XPath per
+coordinate, one numpy conversion); a per-point fallback pass gives the exact place of an error.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any, NoReturn, cast
+
+import numpy as np
+from lxml import etree
+
+from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
+from scenario_library.commonroad.model import (
+    Circle,
+    Environment,
+    ExactOrInterval,
+    GeoTransformation,
+    Intersection,
+    IntersectionIncoming,
+    Interval,
+    Lanelet,
+    LaneletSet,
+    Location,
+    Obstacle,
+    ObstacleKind,
+    Occupancy,
+    PlanningProblem,
+    Polygon,
+    Position,
+    Rectangle,
+    Scenario,
+    Shape,
+    ShapeGroup,
+    SignalState,
+    State,
+    StopLine,
+    TimeStep,
+    TrafficLight,
+    TrafficLightCycleElement,
+    TrafficSign,
+    TrafficSignElement,
+    Vertices,
+)
+
+__all__ = ["MAX_FILE_SIZE", "SUPPORTED_VERSIONS", "read", "read_bytes"]
+
+MAX_FILE_SIZE = 64 * 1024 * 1024
+"""Files larger than this many bytes are refused (override with ``max_size``)."""
+
+SUPPORTED_VERSIONS = ("2018b", "2020a")
+
+_Element = etree._Element
+
+_STATE_FIELDS = {
+    "orientation": "orientation",
+    "velocity": "velocity",
+    "acceleration": "acceleration",
+    "yawRate": "yaw_rate",
+    "slipAngle": "slip_angle",
+    "steeringAngle": "steering_angle",
+    "velocityY": "velocity_y",
+    "jerk": "jerk",
+}
+_STATE_EXTRA = frozenset(
+    {
+        "rollAngle",
+        "rollRate",
+        "pitchAngle",
+        "pitchRate",
+        "positionZ",
+        "velocityZ",
+        "rollAngleFront",
+        "rollRateFront",
+        "velocityYFront",
+        "positionZFront",
+        "velocityZFront",
+        "rollAngleRear",
+        "rollRateRear",
+        "velocityYRear",
+        "positionZRear",
+        "velocityZRear",
+        "leftFrontWheelAngularSpeed",
+        "rightFrontWheelAngularSpeed",
+        "leftRearWheelAngularSpeed",
+        "rightRearWheelAngularSpeed",
+        "deltaYFront",
+        "deltaYRear",
+        "curvature",
+        "curvatureChange",
+        "jounce",
+    }
+)
+_SIGNALS = {
+    "horn": "horn",
+    "indicatorLeft": "indicator_left",
+    "indicatorRight": "indicator_right",
+    "brakingLights": "braking_lights",
+    "hazardWarningLights": "hazard_warning_lights",
+    "flashingBlueLights": "flashing_blue_lights",
+}
+_LANELET_ORDER = {
+    tag: rank
+    for rank, tag in enumerate(
+        (
+            "leftBound",
+            "rightBound",
+            "predecessor",
+            "successor",
+            "adjacentLeft",
+            "adjacentRight",
+            "speedLimit",
+            "stopLine",
+            "laneletType",
+            "userOneWay",
+            "userBidirectional",
+            "trafficSignRef",
+            "trafficLightRef",
+        )
+    )
+}
+_ROOT_ORDER_2020A = {
+    "location": 0,
+    "scenarioTags": 1,
+    "lanelet": 2,
+    "trafficSign": 3,
+    "trafficLight": 4,
+    "intersection": 5,
+    "staticObstacle": 6,
+    "dynamicObstacle": 7,
+    "obstacle": 7,
+    "phantomObstacle": 8,
+    "environmentObstacle": 9,
+    "planningProblem": 10,
+}
+_ROOT_ORDER_2018B = {"lanelet": 0, "obstacle": 1, "planningProblem": 2}
+_ELEMENTS_2020A = frozenset(
+    {
+        "location",
+        "scenarioTags",
+        "trafficSign",
+        "trafficLight",
+        "intersection",
+        "staticObstacle",
+        "dynamicObstacle",
+        "phantomObstacle",
+        "environmentObstacle",
+    }
+)
+_BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
+
+_POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
+_STATE_VALUE_TEXTS = etree.XPath("state/*/*/text()", smart_strings=False)
+_STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
+_STATE_EXACT_COUNT = etree.XPath("count(state/*/exact)")
+_DOCTYPE_MARKERS = tuple(
+    (encoding, "<!DOCTYPE".encode(encoding), "<!ENTITY".encode(encoding))
+    for encoding in ("utf-8", "utf-16-le", "utf-16-be", "utf-32-le", "utf-32-be")
+)
+_WIDE_ENCODING_STARTS = (b"\xff\xfe", b"\xfe\xff", b"\x00\x00", b"<\x00", b"\x00<")
+_EXTERNAL_ID = re.compile(r"<!DOCTYPE\s+[^\s>\[]+\s+(SYSTEM|PUBLIC)\b")
+
+
+def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
+    """Read a CommonRoad 2020a or 2018b XML file.
+
+    Parameters
+    ----------
+    path:
+        The file to read.
+    strict:
+        Refuse the format breaches that are otherwise accepted with a warning.
+    max_size:
+        Largest accepted file size in bytes.
+
+    Returns
+    -------
+    Scenario
+        The scenario; ``scenario.warnings`` lists the accepted breaches.
+
+    Raises
+    ------
+    ScenarioFormatError
+        For any file that cannot be read (and for every breach when ``strict``); nothing else.
+
+    Examples
+    --------
+    >>>     >>> xml = b'<commonRoad timeStepSize="0.1" commonRoadVersion="2020a" benchmarkID="X"/>'
+    >>> import tempfile, os
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     p = Path(d) / "s.xml"
+    ...     _ = p.write_bytes(xml)
+    ...     read(p).time_step
+    0.1
+    """
+    name = os.fspath(path)
+    try:
+        size = os.stat(name).st_size
+        if size > max_size:
+            raise ScenarioFormatError(f"file has {size} bytes, more than the limit of {max_size}", path=name)
+        with open(name, "rb") as handle:
+            data = handle.read(max_size + 1)
+    except ScenarioFormatError:
+        raise
+    except (OSError, ValueError) as error:
+        raise ScenarioFormatError(f"cannot read file: {error}", path=name) from error
+    return read_bytes(data, source=name, strict=strict, max_size=max_size)
+
+
+def read_bytes(
+    data: bytes, *, source: str = "<bytes>", strict: bool = False, max_size: int = MAX_FILE_SIZE
+) -> Scenario:
+    """Read a CommonRoad document from memory; ``source`` names it in warnings and errors.
+
+    See ``read`` for the parameters and the errors raised.
+    """
+    if len(data) > max_size:
+        raise ScenarioFormatError(f"document has more than the limit of {max_size} bytes", path=source)
+    try:
+        _refuse_doctype(data, source)
+        root = _parse(data, source)
+        return _Reader(source, strict).scenario(root)
+    except ScenarioFormatError:
+        raise
+    except RecursionError as error:
+        raise ScenarioFormatError("document nested too deeply", path=source) from error
+    except Exception as error:  # the promise: nothing but ScenarioFormatError leaves the reader
+        raise ScenarioFormatError(f"unexpected {type(error).__name__}: {error}", path=source) from error
+
+
+def _refuse_doctype(data: bytes, source: str) -> None:
+    """Refuse entity declarations and external DTDs before the parser sees them."""
+    wide = data.startswith(_WIDE_ENCODING_STARTS)
+    for encoding, doctype, entity in _DOCTYPE_MARKERS if wide else _DOCTYPE_MARKERS[:1]:
+        if data.find(entity) >= 0:
+            raise ScenarioFormatError(
+                "entity declarations are not allowed (entity expansion and external entities are refused)",
+                path=source,
+                line=_line_at(data, data.find(entity), encoding),
+                element="!ENTITY",
+            )
+        start = data.find(doctype)
+        if start < 0:
+            continue
+        head = data[start : start + 4096].decode(encoding, errors="replace")
+        if "[" in head.split(">", 1)[0] or _EXTERNAL_ID.match(head):
+            raise ScenarioFormatError(
+                "a DOCTYPE with an internal subset or an external DTD is not allowed",
+                path=source,
+                line=_line_at(data, start, encoding),
+                element="!DOCTYPE",
+            )
+
+
+def _line_at(data: bytes, offset: int, encoding: str) -> int:
+    return data[:offset].decode(encoding, errors="replace").count("\n") + 1
+
+
+def _parse(data: bytes, source: str) -> _Element:
+    parser = etree.XMLParser(
+        resolve_entities=False,
+        no_network=True,
+        load_dtd=False,
+        dtd_validation=False,
+        huge_tree=False,
+        remove_blank_text=True,
+        remove_comments=True,
+        remove_pis=True,
+    )
+    try:
+        root = etree.fromstring(data, parser)
+    except etree.XMLSyntaxError as error:
+        line = error.lineno if error.lineno else None
+        raise ScenarioFormatError(f"not well-formed XML: {error.msg}", path=source, line=line) from error
+    if root is None:
+        raise ScenarioFormatError("empty document", path=source)
+    docinfo = root.getroottree().docinfo
+    if docinfo.internalDTD is not None or docinfo.system_url or docinfo.public_id:
+        raise ScenarioFormatError("a DOCTYPE with a DTD is not allowed", path=source, line=1)
+    return root
+
+
+def _find(element: _Element, tag: str) -> _Element | None:
+    """The first child with ``tag``: a plain loop, far cheaper than ``find`` for a few children."""
+    for child in element:
+        if child.tag == tag:
+            return child
+    return None
+
+
+def _line(element: _Element | None) -> int | None:
+    line: object = None if element is None else element.sourceline
+    return line if isinstance(line, int) else None
+
+
+def _tag(element: _Element | None) -> str | None:
+    if element is None:
+        return None
+    tag = element.tag
+    return tag if isinstance(tag, str) else None
+
+
+@dataclass(frozen=True, slots=True)
+class _PendingBound:
+    """A regular bound whose coordinates are converted with all others at the end."""
+
+    element: _Element
+    start: int
+    count: int
+
+    def __len__(self) -> int:
+        return self.count
+
+
+class _Reader:
+    """One reading: the file's name, strictness, the warnings so far and the references to check."""
+
+    def __init__(self, path: str, strict: bool) -> None:
+        self.path = path
+        self.strict = strict
+        self.version = "2020a"
+        self.warnings: list[ScenarioWarning] = []
+        self.warned: set[tuple[str, str]] = set()
+        self.ids: dict[int, tuple[str, _Element]] = {}
+        self.refs: list[tuple[_Element, str, int]] = []
+        self.coordinate_texts: list[str] = []
+
+    # --- reporting --------------------------------------------------------------------------
+
+    def error(self, element: _Element | None, reason: str) -> NoReturn:
+        raise ScenarioFormatError(reason, path=self.path, line=_line(element), element=_tag(element))
+
+    def warn(self, element: _Element, reason: str, *, once: str | None = None) -> None:
+        """Record a breach; with ``once``, only the first breach of that kind per file."""
+        if once is not None:
+            key = (once, reason)
+            if key in self.warned:
+                return
+            self.warned.add(key)
+        if self.strict:
+            self.error(element, f"{reason} (refused by strict reading)")
+        self.warnings.append(ScenarioWarning(self.path, _line(element), _tag(element) or "", reason))
+
+    # --- scalars ----------------------------------------------------------------------------
+
+    def text(self, element: _Element) -> str:
+        text = element.text
+        if text is None or not text.strip():
+            self.error(element, "missing text")
+        return text.strip()
+
+    def number(self, element: _Element) -> float:
+        text = element.text
+        if text is None:
+            self.error(element, "missing number")
+        try:
+            value = float(text)
+        except ValueError:
+            self.error(element, f"not a number: {text.strip()[:40]!r}")
+        if not math.isfinite(value):
+            self.error(element, f"non-finite number {text.strip()[:40]!r}")
+        return value
+
+    def positive(self, element: _Element) -> float:
+        value = self.number(element)
+        if value <= 0:
+            self.error(element, f"must be positive, got {value}")
+        return value
+
+    def integer(self, element: _Element) -> int:
+        text = element.text
+        if text is None:
+            self.error(element, "missing integer")
+        try:
+            return int(text.strip())
+        except ValueError:
+            self.error(element, f"not an integer: {text.strip()[:40]!r}")
+
+    def boolean(self, element: _Element) -> bool:
+        text = (element.text or "").strip()
+        try:
+            return _BOOLEANS[text]
+        except KeyError:
+            self.error(element, f"not a boolean: {text[:40]!r}")
+
+    def attribute_int(self, element: _Element, name: str) -> int:
+        text = element.get(name)
+        if text is None:
+            self.error(element, f"missing attribute {name!r}")
+        try:
+            return int(text.strip())
+        except ValueError:
+            self.error(element, f"attribute {name!r} is not an integer: {text[:40]!r}")
+
+    def child(self, element: _Element, tag: str) -> _Element:
+        found = _find(element, tag)
+        if found is None:
+            self.error(element, f"missing <{tag}>")
+        return found
+
+    def value(self, element: _Element) -> ExactOrInterval:
+        if len(element) == 1 and element[0].tag == "exact":
+            return self.number(element[0])
+        exact = _find(element, "exact")
+        if exact is not None:
+            return self.number(exact)
+        start, end = _find(element, "intervalStart"), _find(element, "intervalEnd")
+        if start is None or end is None:
+            self.error(element, "needs <exact> or <intervalStart> and <intervalEnd>")
+        low, high = self.number(start), self.number(end)
+        if low > high:
+            self.error(element, f"interval start {low} exceeds end {high}")
+        return Interval(low, high)
+
+    def time(self, element: _Element) -> TimeStep:
+        exact = element[0] if len(element) == 1 and element[0].tag == "exact" else None
+        if exact is None:
+            exact = _find(element, "exact")
+        if exact is not None:
+            step = self.integer(exact)
+            if step < 0:
+                self.error(exact, f"negative time step {step}")
+            return step
+        start, end = _find(element, "intervalStart"), _find(element, "intervalEnd")
+        if start is None or end is None:
+            self.error(element, "needs <exact> or <intervalStart> and <intervalEnd>")
+        low, high = self.integer(start), self.integer(end)
+        if low < 0:
+            self.error(start, f"negative time step {low}")
+        if low > high:
+            self.error(element, f"interval start {low} exceeds end {high}")
+        return Interval(low, high)
+
+    def reference(self, element: _Element, kind: str) -> int:
+        ref = self.attribute_int(element, "ref")
+        self.refs.append((element, kind, ref))
+        return ref
+
+    def register(self, element: _Element, kind: str, identifier: int) -> None:
+        """Note an id; the same id twice in one table is an error, across tables a breach."""
+        previous = self.ids.get(identifier)
+        if previous is None:
+            self.ids[identifier] = (kind, element)
+            return
+        other_kind, other = previous
+        if other_kind == kind:
+            self.error(element, f"duplicate {kind} id {identifier} (first at line {other.sourceline})")
+        self.warn(
+            element,
+            f"id {identifier} also used by <{other.tag}> at line {other.sourceline}",
+        )
+
+    def identifier(self, element: _Element, kind: str) -> int:
+        identifier = self.attribute_int(element, "id")
+        self.register(element, kind, identifier)
+        return identifier
+
+    # --- geometry ---------------------------------------------------------------------------
+
+    def point(self, element: _Element) -> Vertices:
+        x: _Element | None
+        y: _Element | None
+        if len(element) == 2 and element[0].tag == "x" and element[1].tag == "y":
+            x, y = element[0], element[1]
+        else:
+            x, y = _find(element, "x"), _find(element, "y")
+        if x is None or y is None:
+            self.error(element, "a point needs <x> and <y>")
+        array = np.array((self.number(x), self.number(y)))
+        array.flags.writeable = False
+        return array
+
+    def points(self, element: _Element, minimum: int) -> Vertices:
+        rows = [self.point(p) for p in element.iterchildren("point")]
+        if len(rows) < minimum:
+            self.error(element, f"needs at least {minimum} points, has {len(rows)}")
+        array = np.array(rows, dtype=np.float64)
+        array.flags.writeable = False
+        return array
+
+    def rectangle(self, element: _Element) -> Rectangle:
+        center = _find(element, "center")
+        orientation = _find(element, "orientation")
+        return Rectangle(
+            self.positive(self.child(element, "length")),
+            self.positive(self.child(element, "width")),
+            self.point(center) if center is not None else np.zeros(2),
+            self.number(orientation) if orientation is not None else 0.0,
+        )
+
+    def circle(self, element: _Element) -> Circle:
+        center = _find(element, "center")
+        return Circle(
+            self.positive(self.child(element, "radius")),
+            self.point(center) if center is not None else np.zeros(2),
+        )
+
+    def simple_shape(self, element: _Element) -> Rectangle | Circle | Polygon | None:
+        tag = element.tag
+        if tag == "rectangle":
+            return self.rectangle(element)
+        if tag == "circle":
+            return self.circle(element)
+        if tag == "polygon":
+            return Polygon(self.points(element, 3))
+        return None
+
+    def shape(self, element: _Element) -> Shape:
+        shapes = []
+        for child in element:
+            shape = self.simple_shape(child)
+            if shape is None:
+                self.warn(child, f"unknown shape <{child.tag}> ignored")
+            else:
+                shapes.append(shape)
+        if not shapes:
+            self.error(element, "empty shape")
+        return shapes[0] if len(shapes) == 1 else ShapeGroup(tuple(shapes))
+
+    def position(self, element: _Element) -> Position:
+        children = list(element)
+        if not children:
+            self.error(element, "empty position")
+        first = children[0].tag
+        if first == "point":
+            if len(children) > 1:
+                self.warn(children[1], "a point position has further elements; ignored")
+            return self.point(children[0])
+        if first == "lanelet":
+            refs = []
+            for child in children:
+                if child.tag != "lanelet":
+                    self.error(child, "a lanelet position mixes lanelets and shapes")
+                refs.append(self.reference(child, "lanelet"))
+            return LaneletSet(tuple(refs))
+        return self.shape(element)
+
+    # --- states -----------------------------------------------------------------------------
+
+    def state(self, element: _Element) -> State:
+        time: TimeStep | None = None
+        position: Position | None = None
+        values: dict[str, ExactOrInterval] = {}
+        extra: list[tuple[str, ExactOrInterval]] = []
+        for child in element:
+            tag = child.tag
+            if tag == "time":
+                time = self.time(child)
+            elif tag == "position":
+                position = self.position(child)
+            elif tag in _STATE_FIELDS:
+                values[_STATE_FIELDS[tag]] = self.value(child)
+            elif tag in _STATE_EXTRA:
+                extra.append((str(tag), self.value(child)))
+            else:
+                self.warn(child, f"unknown state element <{tag}> ignored", once="state")
+        if time is None:
+            self.error(element, "missing <time>")
+        return State(time, position, extra=tuple(extra), **values)
+
+    def signal_state(self, element: _Element) -> SignalState:
+        time: TimeStep | None = None
+        values: dict[str, bool] = {}
+        for child in element:
+            tag = child.tag
+            if tag == "time":
+                time = self.time(child)
+            elif tag in _SIGNALS:
+                values[_SIGNALS[tag]] = self.boolean(child)
+            else:
+                self.warn(child, f"unknown signal <{tag}> ignored", once="signal")
+        if time is None:
+            self.error(element, "missing <time>")
+        return SignalState(time, **values)
+
+    def occupancies(self, element: _Element) -> tuple[Occupancy, ...]:
+        result = []
+        for occupancy in element:
+            if occupancy.tag != "occupancy":
+                self.warn(occupancy, f"unknown element <{occupancy.tag}> ignored")
+                continue
+            result.append(
+                Occupancy(
+                    self.time(self.child(occupancy, "time")),
+                    self.shape(self.child(occupancy, "shape")),
+                )
+            )
+        if not result:
+            self.error(element, "empty occupancy set")
+        return tuple(result)
+
+    # --- road network -----------------------------------------------------------------------
+
+    def bound(self, element: _Element) -> tuple[_PendingBound | Vertices, str | None]:
+        """A bound's points, converted later together with all other bounds (one numpy call).
+
+        Only a regular bound (points of exactly ``x`` and ``y``, then an optional line marking)
+        takes the fast way; anything else is read point by point for an exact error place.
+        """
+        texts = cast(list[str], _POINT_TEXTS(element))
+        n = len(element)
+        marking = element[n - 1] if n else None
+        if marking is not None and marking.tag == "lineMarking":
+            n -= 1
+        else:
+            marking = None
+        if len(texts) == 2 * n and n >= 2:
+            pending = _PendingBound(element, len(self.coordinate_texts) // 2, n)
+            self.coordinate_texts.extend(texts)
+            return pending, self.text(marking) if marking is not None else None
+        marking = _find(element, "lineMarking")
+        line_marking = self.text(marking) if marking is not None else None
+        return self.slow_bound(element), line_marking
+
+    def slow_bound(self, element: _Element) -> Vertices:
+        for child in element:
+            if child.tag not in ("point", "lineMarking"):
+                self.warn(child, f"unknown element <{child.tag}> in a bound ignored")
+        return self.points(element, 2)
+
+    def coordinates(self) -> Vertices | None:
+        """Convert the texts of all regular bounds at once; ``None`` if some text is no number."""
+        try:
+            coordinates = np.array(self.coordinate_texts, dtype=np.float64).reshape(-1, 2)
+        except ValueError:
+            return None
+        if not np.isfinite(coordinates).all():
+            return None
+        coordinates.flags.writeable = False
+        return coordinates
+
+    def stop_line(self, element: _Element) -> StopLine:
+        points = [self.point(p) for p in element.iterchildren("point")]
+        if len(points) not in (0, 2):
+            self.error(element, f"a stop line has 0 or 2 points, not {len(points)}")
+        marking = _find(element, "lineMarking")
+        return StopLine(
+            points[0] if points else None,
+            points[1] if points else None,
+            self.text(marking) if marking is not None else "unknown",
+            tuple(self.reference(r, "trafficSign") for r in element.iterchildren("trafficSignRef")),
+            tuple(self.reference(r, "trafficLight") for r in element.iterchildren("trafficLightRef")),
+        )
+
+    def adjacent(self, element: _Element) -> tuple[int, bool]:
+        ref = self.reference(element, "lanelet")
+        direction = element.get("drivingDir")
+        if direction not in ("same", "opposite"):
+            self.error(element, f"drivingDir must be 'same' or 'opposite', not {direction!r}")
+        return ref, direction == "same"
+
+    def lanelet(self, element: _Element) -> dict[str, Any]:
+        fields: dict[str, Any] = {"lanelet_id": self.identifier(element, "lanelet")}
+        predecessors: list[int] = []
+        successors: list[int] = []
+        types: list[str] = []
+        one_way: list[str] = []
+        bidirectional: list[str] = []
+        signs: list[int] = []
+        lights: list[int] = []
+        rank = -1
+        for child in element:
+            tag = child.tag
+            order = _LANELET_ORDER.get(tag)
+            if order is not None:
+                if order < rank:
+                    self.warn(child, f"<{tag}> out of order in <lanelet>", once="lanelet-order")
+                rank = order
+            if tag == "leftBound":
+                fields["left_vertices"], fields["line_marking_left_vertices"] = self.bound(child)
+            elif tag == "rightBound":
+                fields["right_vertices"], fields["line_marking_right_vertices"] = self.bound(child)
+            elif tag == "predecessor":
+                predecessors.append(self.reference(child, "lanelet"))
+            elif tag == "successor":
+                successors.append(self.reference(child, "lanelet"))
+            elif tag == "adjacentLeft":
+                fields["adjacent_left"], fields["adjacent_left_same_direction"] = self.adjacent(child)
+            elif tag == "adjacentRight":
+                fields["adjacent_right"], fields["adjacent_right_same_direction"] = self.adjacent(child)
+            elif tag == "laneletType":
+                types.append(self.text(child))
+            elif tag == "userOneWay":
+                one_way.append(self.text(child))
+            elif tag == "userBidirectional":
+                bidirectional.append(self.text(child))
+            elif tag == "trafficSignRef":
+                signs.append(self.reference(child, "trafficSign"))
+            elif tag == "trafficLightRef":
+                lights.append(self.reference(child, "trafficLight"))
+            elif tag == "stopLine":
+                fields["stop_line"] = self.stop_line(child)
+            elif tag == "speedLimit":
+                if self.version != "2018b":
+                    self.warn(child, "2018b <speedLimit> in a 2020a lanelet", once="speedLimit")
+                fields["speed_limit"] = self.positive(child)
+                fields["speed_limit_text"] = self.text(child)
+            else:
+                self.warn(child, f"unknown lanelet element <{tag}> ignored", once="lanelet")
+        if "left_vertices" not in fields:
+            self.error(element, "missing <leftBound>")
+        if "right_vertices" not in fields:
+            self.error(element, "missing <rightBound>")
+        left, right = fields["left_vertices"], fields["right_vertices"]
+        if len(left) != len(right):
+            self.error(
+                element,
+                f"left bound has {len(left)} points, right bound {len(right)}; they must match",
+            )
+        fields.update(
+            predecessors=tuple(predecessors),
+            successors=tuple(successors),
+            lanelet_types=tuple(types),
+            user_one_way=tuple(one_way),
+            user_bidirectional=tuple(bidirectional),
+            traffic_signs=tuple(signs),
+            traffic_lights=tuple(lights),
+            source_element=element,
+        )
+        return fields
+
+    def traffic_sign(self, element: _Element) -> TrafficSign:
+        identifier = self.identifier(element, "trafficSign")
+        elements: list[TrafficSignElement] = []
+        position: Vertices | None = None
+        virtual = False
+        seen_virtual = False
+        for child in element:
+            tag = child.tag
+            if tag == "trafficSignElement":
+                sign_id = self.text(self.child(child, "trafficSignID"))
+                values = tuple((v.text or "").strip() for v in child.iterchildren("additionalValue"))
+                elements.append(TrafficSignElement(sign_id, values))
+            elif tag == "position":
+                position = self.point(self.child(child, "point"))
+            elif tag == "virtual":
+                value = self.boolean(child)
+                if not seen_virtual:
+                    virtual, seen_virtual = value, True
+            else:
+                self.warn(child, f"unknown traffic sign element <{tag}> ignored", once="sign")
+        if not elements:
+            self.error(element, "missing <trafficSignElement>")
+        return TrafficSign(identifier, tuple(elements), position, virtual)
+
+    def traffic_light(self, element: _Element) -> TrafficLight:
+        identifier = self.identifier(element, "trafficLight")
+        cycle_element = self.child(element, "cycle")
+        cycle = []
+        offset = 0
+        for child in cycle_element:
+            if child.tag == "cycleElement":
+                duration = self.integer(self.child(child, "duration"))
+                if duration <= 0:
+                    self.error(child, f"cycle duration must be positive, got {duration}")
+                cycle.append(TrafficLightCycleElement(self.text(self.child(child, "color")), duration))
+            elif child.tag == "timeOffset":
+                offset = self.integer(child)
+                if offset < 0:
+                    self.error(child, f"negative time offset {offset}")
+            else:
+                self.warn(child, f"unknown cycle element <{child.tag}> ignored", once="cycle")
+        if not cycle:
+            self.error(cycle_element, "empty traffic light cycle")
+        position_element = _find(element, "position")
+        direction = _find(element, "direction")
+        active = _find(element, "active")
+        return TrafficLight(
+            identifier,
+            tuple(cycle),
+            offset,
+            self.point(self.child(position_element, "point")) if position_element is not None else None,
+            self.text(direction) if direction is not None else "all",
+            self.boolean(active) if active is not None else True,
+        )
+
+    def intersection(self, element: _Element) -> Intersection:
+        identifier = self.identifier(element, "intersection")
+        incomings = []
+        crossings: list[int] = []
+        for child in element:
+            if child.tag == "incoming":
+                incomings.append(self.incoming(child))
+            elif child.tag == "crossing":
+                crossings.extend(self.reference(r, "lanelet") for r in child.iterchildren("crossingLanelet"))
+            else:
+                self.warn(child, f"unknown intersection element <{child.tag}> ignored")
+        if not incomings:
+            self.error(element, "an intersection needs at least one <incoming>")
+        return Intersection(identifier, tuple(incomings), tuple(crossings))
+
+    def incoming(self, element: _Element) -> IntersectionIncoming:
+        identifier = self.identifier(element, "incoming")
+        groups: dict[str, list[int]] = {
+            "incomingLanelet": [],
+            "successorsRight": [],
+            "successorsStraight": [],
+            "successorsLeft": [],
+        }
+        left_of: int | None = None
+        for child in element:
+            tag = child.tag
+            if tag in groups:
+                groups[str(tag)].append(self.reference(child, "lanelet"))
+            elif tag == "isLeftOf":
+                left_of = self.reference(child, "incoming")
+            else:
+                self.warn(child, f"unknown incoming element <{tag}> ignored", once="incoming")
+        if not groups["incomingLanelet"]:
+            self.error(element, "an incoming needs at least one <incomingLanelet>")
+        return IntersectionIncoming(
+            identifier,
+            tuple(groups["incomingLanelet"]),
+            tuple(groups["successorsRight"]),
+            tuple(groups["successorsStraight"]),
+            tuple(groups["successorsLeft"]),
+            left_of,
+        )
+
+    # --- obstacles and problems ------------------------------------------------------------
+
+    def obstacle(self, element: _Element, kind: ObstacleKind | None) -> Obstacle:
+        identifier = self.identifier(element, "obstacle")
+        parts: dict[str, _Element] = {}
+        for child in element:
+            tag = child.tag
+            if tag in (
+                "role",
+                "type",
+                "shape",
+                "initialState",
+                "initialSignalState",
+                "trajectory",
+                "occupancySet",
+                "signalSeries",
+            ):
+                if tag in parts:
+                    self.error(child, f"second <{tag}> in one obstacle")
+                parts[str(tag)] = child
+            else:
+                self.warn(child, f"unknown obstacle element <{tag}> ignored", once="obstacle")
+        if kind is None:
+            role = self.text(self.child(element, "role"))
+            if role not in ("static", "dynamic"):
+                self.error(parts["role"], f"obstacle role must be static or dynamic, not {role!r}")
+            kind = "static" if role == "static" else "dynamic"
+        elif "role" in parts:
+            self.warn(parts["role"], "2018b <role> in a 2020a obstacle ignored", once="role")
+        obstacle_type = self.text(parts["type"]) if "type" in parts else "unknown"
+        if "type" not in parts and kind != "phantom":
+            self.error(element, "missing <type>")
+        shape = None
+        if kind != "phantom":
+            shape = self.shape(self.child(element, "shape"))
+        initial_state = None
+        if kind in ("static", "dynamic"):
+            initial_state = self.state(self.child(element, "initialState"))
+            if initial_state.position is None:
+                self.error(parts["initialState"], "missing <position>")
+        trajectory: tuple[State, ...] = ()
+        if "trajectory" in parts:
+            trajectory = self.trajectory(parts["trajectory"], initial_state)
+        occupancy_set: tuple[Occupancy, ...] = ()
+        if "occupancySet" in parts:
+            occupancy_set = self.occupancies(parts["occupancySet"])
+        if kind == "phantom" and not occupancy_set:
+            self.error(element, "missing <occupancySet>")
+        if kind == "dynamic" and not trajectory and not occupancy_set:
+            self.warn(
+                element,
+                "dynamic obstacle without trajectory or occupancy set (stays at its initial state)",
+                once="no-trajectory",
+            )
+        if kind in ("static", "environment") and (trajectory or occupancy_set):
+            self.warn(element, f"{kind} obstacle with a prediction", once="static-prediction")
+        initial_signal = (
+            self.signal_state(parts["initialSignalState"]) if "initialSignalState" in parts else None
+        )
+        series = (
+            tuple(self.signal_state(s) for s in parts["signalSeries"].iterchildren("signalState"))
+            if "signalSeries" in parts
+            else ()
+        )
+        return Obstacle(
+            identifier,
+            kind,
+            obstacle_type,
+            shape,
+            initial_state,
+            trajectory,
+            occupancy_set,
+            initial_signal,
+            series,
+        )
+
+    def trajectory(self, element: _Element, initial: State | None) -> tuple[State, ...]:
+        states = self.regular_trajectory(element)
+        if states is None:
+            states = self.irregular_trajectory(element)
+        first = states[0].time_step
+        start = initial.time_step if initial is not None else None
+        if isinstance(first, int) and isinstance(start, int) and first <= start:
+            self.warn(
+                element[0],
+                f"trajectory starts at time step {first}, not after the initial state ({start})",
+                once="trajectory-start",
+            )
+        return tuple(states)
+
+    def regular_trajectory(self, element: _Element) -> list[State] | None:
+        """Read a trajectory whose states all have the same exact quantities in the same order
+        with one numpy conversion; ``None`` if it is not that regular (then read state by state).
+        """
+        states = list(element)
+        if not states:
+            return None
+        layout = tuple(child.tag for child in states[0])
+        if (
+            "position" not in layout
+            or "time" not in layout
+            or len(set(layout)) != len(layout)
+            or not all(tag in _STATE_FIELDS or tag in ("position", "time") for tag in layout)
+        ):
+            return None
+        for state in states:
+            if state.tag != "state" or tuple(child.tag for child in state) != layout:
+                return None
+        n = len(states)
+        values = [tag for tag in layout if tag != "position"]
+        texts = cast(list[str], _STATE_VALUE_TEXTS(element))
+        coordinates = cast(list[str], _STATE_POINT_TEXTS(element))
+        if len(texts) != n * len(values) or len(coordinates) != 2 * n:
+            return None
+        if int(cast(float, _STATE_EXACT_COUNT(element))) != len(texts):
+            return None
+        try:
+            table = np.array(texts, dtype=np.float64).reshape(n, len(values))
+            points = np.array(coordinates, dtype=np.float64).reshape(n, 2)
+            time_column = values.index("time")
+            times = [int(t) for t in texts[time_column :: len(values)]]
+        except ValueError:
+            return None
+        if not (np.isfinite(table).all() and np.isfinite(points).all()) or min(times) < 0:
+            return None
+        points.flags.writeable = False
+        names = [_STATE_FIELDS.get(tag, "") for tag in values]
+        rows = table.tolist()
+        result = []
+        for index in range(n):
+            quantities: dict[str, Any] = dict(zip(names, rows[index], strict=True))
+            del quantities[""]
+            result.append(State(times[index], points[index], **quantities))
+        return result
+
+    def irregular_trajectory(self, element: _Element) -> list[State]:
+        states = []
+        for child in element:
+            if child.tag != "state":
+                self.warn(child, f"unknown trajectory element <{child.tag}> ignored")
+                continue
+            state = self.state(child)
+            if state.position is None:
+                self.error(child, "missing <position>")
+            states.append(state)
+        if not states:
+            self.error(element, "empty trajectory")
+        return states
+
+    def planning_problem(self, element: _Element) -> PlanningProblem:
+        identifier = self.identifier(element, "planningProblem")
+        initial_element = self.child(element, "initialState")
+        initial = self.state(initial_element)
+        if not isinstance(initial.position, np.ndarray):
+            self.error(initial_element, "the initial state needs an exact <point> position")
+        for name, tag in (("velocity", "velocity"), ("orientation", "orientation")):
+            if getattr(initial, name) is None:
+                self.error(initial_element, f"missing <{tag}>")
+        goals = []
+        for child in element:
+            if child.tag == "goalState":
+                goals.append(self.state(child))
+            elif child.tag != "initialState":
+                self.warn(child, f"unknown planning problem element <{child.tag}> ignored")
+        if not goals:
+            self.warn(element, "planning problem without <goalState>")
+        return PlanningProblem(identifier, initial, tuple(goals))
+
+    # --- scenario ---------------------------------------------------------------------------
+
+    def location(self, element: _Element) -> Location:
+        values: dict[str, Any] = {}
+        for child in element:
+            tag = child.tag
+            if tag == "geoNameId":
+                values["geo_name_id"] = self.integer(child)
+            elif tag == "gpsLatitude":
+                values["gps_latitude"] = self.number(child)
+            elif tag == "gpsLongitude":
+                values["gps_longitude"] = self.number(child)
+            elif tag == "geoTransformation":
+                values["geo_transformation"] = self.geo_transformation(child)
+            elif tag == "environment":
+                values["environment"] = Environment(
+                    **{
+                        name: (found.text or "").strip()
+                        for name, tag_name in (
+                            ("time", "time"),
+                            ("time_of_day", "timeOfDay"),
+                            ("weather", "weather"),
+                            ("underground", "underground"),
+                        )
+                        if (found := _find(child, tag_name)) is not None
+                    }
+                )
+            else:
+                self.warn(child, f"old or unknown location field <{tag}> ignored", once="location")
+        return Location(**values)
+
+    def geo_transformation(self, element: _Element) -> GeoTransformation:
+        reference = _find(element, "geoReference")
+        values: dict[str, Any] = {
+            "geo_reference": (reference.text or "").strip() if reference is not None else None
+        }
+        additional = _find(element, "additionalTransformation")
+        if additional is not None:
+            for name, tag in (
+                ("x_translation", "xTranslation"),
+                ("y_translation", "yTranslation"),
+                ("z_rotation", "zRotation"),
+                ("scaling", "scaling"),
+            ):
+                found = _find(additional, tag)
+                if found is not None:
+                    values[name] = self.number(found)
+        return GeoTransformation(**values)
+
+    def scenario(self, root: _Element) -> Scenario:
+        if root.tag != "commonRoad":
+            self.error(root, f"the root element must be <commonRoad>, not <{root.tag}>")
+        version = (root.get("commonRoadVersion") or "").strip()
+        if version not in SUPPORTED_VERSIONS:
+            self.warn(root, f"unsupported commonRoadVersion {version!r}; read as 2020a")
+            version = "2020a"
+        self.version = version
+        time_step_text = root.get("timeStepSize")
+        if time_step_text is None:
+            self.error(root, "missing attribute 'timeStepSize'")
+        try:
+            time_step = float(time_step_text)
+        except ValueError:
+            self.error(root, f"timeStepSize is not a number: {time_step_text[:40]!r}")
+        if not math.isfinite(time_step) or time_step <= 0:
+            self.error(root, f"timeStepSize must be a positive number, got {time_step_text!r}")
+
+        lanelet_fields: list[dict[str, Any]] = []
+        signs: dict[int, TrafficSign] = {}
+        lights: dict[int, TrafficLight] = {}
+        intersections: dict[int, Intersection] = {}
+        obstacles: dict[int, Obstacle] = {}
+        problems: dict[int, PlanningProblem] = {}
+        location: Location | None = None
+        tags: list[str] = (root.get("tags") or "").split()
+        order = _ROOT_ORDER_2018B if version == "2018b" else _ROOT_ORDER_2020A
+        rank = -1
+
+        def add_sign(element: _Element) -> None:
+            sign = self.traffic_sign(element)
+            signs[sign.traffic_sign_id] = sign
+
+        def add_light(element: _Element) -> None:
+            light = self.traffic_light(element)
+            lights[light.traffic_light_id] = light
+
+        def add_intersection(element: _Element) -> None:
+            intersection = self.intersection(element)
+            intersections[intersection.intersection_id] = intersection
+
+        def add_problem(element: _Element) -> None:
+            problem = self.planning_problem(element)
+            problems[problem.planning_problem_id] = problem
+
+        handlers: dict[str, Callable[[_Element], None]] = {
+            "lanelet": lambda element: lanelet_fields.append(self.lanelet(element)),
+            "trafficSign": add_sign,
+            "trafficLight": add_light,
+            "intersection": add_intersection,
+            "planningProblem": add_problem,
+        }
+        for element in root:
+            tag = element.tag
+            position = order.get(tag)
+            if position is None and version == "2018b" and tag in _ELEMENTS_2020A:
+                self.warn(element, f"2020a element <{tag}> in a file declared 2018b", once="2020a")
+                position = _ROOT_ORDER_2020A[tag]
+            if position is not None:
+                if position < rank:
+                    self.warn(element, f"<{tag}> out of order", once="root-order")
+                rank = max(rank, position)
+            if tag in handlers:
+                handlers[tag](element)
+            elif tag == "obstacle":
+                if version != "2018b":
+                    self.warn(element, "2018b <obstacle> in a 2020a file", once="obstacle-2018b")
+                obstacle = self.obstacle(element, None)
+                obstacles[obstacle.obstacle_id] = obstacle
+            elif tag in ("staticObstacle", "dynamicObstacle", "environmentObstacle"):
+                kind: ObstacleKind = tag[: -len("Obstacle")]  # type: ignore[assignment]
+                obstacle = self.obstacle(element, kind)
+                obstacles[obstacle.obstacle_id] = obstacle
+            elif tag == "phantomObstacle":
+                obstacle = self.obstacle(element, "phantom")
+                obstacles[obstacle.obstacle_id] = obstacle
+            elif tag == "location":
+                if location is not None:
+                    self.error(element, "second <location>")
+                location = self.location(element)
+            elif tag == "scenarioTags":
+                tags.extend(str(t.tag) for t in element if isinstance(t.tag, str))
+            else:
+                self.warn(element, f"unknown element <{tag}> ignored", once="root")
+        if not problems:
+            self.warn(root, "no <planningProblem> in the file")
+
+        dangling = self.check_references(lanelet_fields, signs, lights)
+        lanelets = self.finish_lanelets(lanelet_fields, signs, dangling)
+        return Scenario(
+            time_step=time_step,
+            benchmark_id=root.get("benchmarkID", ""),
+            lanelets=lanelets,
+            traffic_signs=signs,
+            traffic_lights=lights,
+            intersections=intersections,
+            obstacles=obstacles,
+            planning_problems=problems,
+            location=location,
+            tags=tuple(dict.fromkeys(tags)),
+            author=root.get("author", ""),
+            affiliation=root.get("affiliation", ""),
+            source=root.get("source", ""),
+            date=root.get("date", ""),
+            version=version,
+            warnings=tuple(self.warnings),
+        )
+
+    def finish_lanelets(
+        self,
+        lanelet_fields: list[dict[str, Any]],
+        signs: dict[int, TrafficSign],
+        dangling: set[tuple[str, int]],
+    ) -> dict[int, Lanelet]:
+        """Build the lanelets once the signs are known: speed limits come from the signs.
+
+        A 2018b ``speedLimit`` becomes a virtual maximum-speed sign (one per distinct value) that
+        the lanelet references, so the limit survives writing as 2020a.
+        """
+        next_id = max(self.ids, default=0) + 1
+        limit_signs: dict[str, int] = {}
+        lanelets: dict[int, Lanelet] = {}
+        coordinates = self.coordinates() if self.coordinate_texts else None
+        for fields in lanelet_fields:
+            element = fields.pop("source_element")
+            if dangling:
+                _drop_dangling(fields, dangling)
+            for side in ("left_vertices", "right_vertices"):
+                bound = fields[side]
+                if isinstance(bound, _PendingBound):
+                    fields[side] = (
+                        coordinates[bound.start : bound.start + bound.count]
+                        if coordinates is not None
+                        else self.slow_bound(bound.element)
+                    )
+            text = fields.pop("speed_limit_text", None)
+            if text is not None:
+                sign_id = limit_signs.get(text)
+                if sign_id is None:
+                    sign_id = limit_signs[text] = next_id
+                    next_id += 1
+                    signs[sign_id] = TrafficSign(sign_id, (TrafficSignElement("274", (text,)),), None, True)
+                fields["traffic_signs"] += (sign_id,)
+            else:
+                limits = [
+                    limit
+                    for ref in fields["traffic_signs"]
+                    if ref in signs and (limit := signs[ref].max_speed) is not None
+                ]
+                if limits:
+                    fields["speed_limit"] = min(limits)
+            try:
+                lanelet = Lanelet(**fields)
+            except ValueError as error:
+                self.error(element, str(error))
+            lanelets[lanelet.lanelet_id] = lanelet
+        return lanelets
+
+    def check_references(
+        self,
+        lanelet_fields: list[dict[str, Any]],
+        signs: dict[int, TrafficSign],
+        lights: dict[int, TrafficLight],
+    ) -> set[tuple[str, int]]:
+        """Refuse references to undefined elements; those to undefined signs and lights (seen in
+        real files) are a breach: warned about and dropped, so that what is written is valid."""
+        tables: dict[str, Any] = {
+            "lanelet": {f["lanelet_id"] for f in lanelet_fields},
+            "trafficSign": signs,
+            "trafficLight": lights,
+            "incoming": {i for i, (kind, _) in self.ids.items() if kind == "incoming"},
+        }
+        dangling: set[tuple[str, int]] = set()
+        for element, kind, ref in self.refs:
+            if ref in tables[kind]:
+                continue
+            if kind in ("trafficSign", "trafficLight") and element.getparent() is not None:
+                self.warn(element, f"reference to undefined {kind} {ref} dropped")
+                dangling.add((kind, ref))
+            else:
+                self.error(element, f"reference to undefined {kind} {ref}")
+        return dangling
+
+
+def _drop_dangling(fields: dict[str, Any], dangling: set[tuple[str, int]]) -> None:
+    fields["traffic_signs"] = tuple(r for r in fields["traffic_signs"] if ("trafficSign", r) not in dangling)
+    fields["traffic_lights"] = tuple(
+        r for r in fields["traffic_lights"] if ("trafficLight", r) not in dangling
+    )
+    stop_line = fields.get("stop_line")
+    if stop_line is not None:
+        fields["stop_line"] = replace(
+            stop_line,
+            traffic_sign_refs=tuple(
+                r for r in stop_line.traffic_sign_refs if ("trafficSign", r) not in dangling
+            ),
+            traffic_light_refs=tuple(
+                r for r in stop_line.traffic_light_refs if ("trafficLight", r) not in dangling
+            ),
+        )
