@@ -181,8 +181,7 @@ def lane_corridor(
     s1 = total if length is None else min(total, s0 + max(0.0, length))
     if s1 - s0 < _MIN_LENGTH:
         raise CorridorError(
-            f"nothing left to drive on lanelets {list(lanelet_ids)}: "
-            f"from {s0:.2f} m of {total:.2f} m"
+            f"nothing left to drive on lanelets {list(lanelet_ids)}: from {s0:.2f} m of {total:.2f} m"
         )
     ref = cut(reference, s0, s1)
     lane_starts = np.cumsum([0.0] + [network.length(lid) for lid in lanelet_ids[:-1]])
@@ -265,9 +264,7 @@ def follow_lane_corridor(
     if route is not None and where.lanelet_id in route:
         reach = min(horizon, route.distance_left(where.lanelet_id, where.s))
     ids = lane_sequence(network, where.lanelet_id, where.s + reach, route)
-    return lane_corridor(
-        network, ids, start_s=where.s, length=reach, default_speed=default_speed
-    )
+    return lane_corridor(network, ids, start_s=where.s, length=reach, default_speed=default_speed)
 
 
 def two_lane_corridor(
@@ -292,9 +289,7 @@ def two_lane_corridor(
     target_ref = concatenate([network.center(lid) for lid in target_lane])
     s_ego = max(0.0, float(project(ego_ref, xy).s[0]))
     s_target = max(0.0, float(project(target_ref, xy).s[0]))
-    target = lane_corridor(
-        network, target_lane, start_s=s_target, length=length, default_speed=default_speed
-    )
+    target = lane_corridor(network, target_lane, start_s=s_target, length=length, default_speed=default_speed)
     ego = lane_corridor(
         network,
         ego_lane,

@@ -162,9 +162,7 @@ def cut(polyline: FloatArray, s_start: float, s_end: float) -> FloatArray:
     lo = float(np.clip(s_start, 0.0, stations[-1]))
     hi = float(np.clip(s_end, 0.0, stations[-1]))
     if hi - lo < 1e-9:
-        raise GeometryError(
-            f"cut: empty range [{s_start}, {s_end}] on a polyline of length {stations[-1]}"
-        )
+        raise GeometryError(f"cut: empty range [{s_start}, {s_end}] on a polyline of length {stations[-1]}")
     inner = polyline[(stations > lo + 1e-9) & (stations < hi - 1e-9)]
     ends = interpolate(polyline, np.array([lo, hi]))
     return np.vstack((ends[:1], inner, ends[1:]))
@@ -211,9 +209,15 @@ def offset(polyline: FloatArray, distance: float) -> FloatArray:
 
 
 def straight(
-    start: npt.ArrayLike, heading: float, length: float, step: float = 5.0
+    start: npt.ArrayLike,
+    heading: float,
+    length: float,
+    step: float = 5.0,
+    count: int | None = None,
 ) -> FloatArray:
-    """Points of a straight piece starting at ``start`` in direction ``heading`` (rad).
+    """Points of a straight piece from ``start`` in direction ``heading`` (rad).
+
+    ``count`` segments if given, else as many as keep them at most ``step`` long.
 
     Examples
     --------
@@ -222,7 +226,7 @@ def straight(
     """
     if length <= 0.0:
         raise GeometryError(f"straight: length must be positive, got {length}")
-    count = max(1, int(np.ceil(length / step)))
+    count = count if count is not None else max(1, int(np.ceil(length / step)))
     s = np.linspace(0.0, length, count + 1)
     origin = np.asarray(start, dtype=np.float64)
     direction = np.array([np.cos(heading), np.sin(heading)])
@@ -230,9 +234,16 @@ def straight(
 
 
 def arc(
-    start: npt.ArrayLike, heading: float, radius: float, angle: float, step: float = 1.0
+    start: npt.ArrayLike,
+    heading: float,
+    radius: float,
+    angle: float,
+    step: float = 1.0,
+    count: int | None = None,
 ) -> FloatArray:
     """Points of a circular arc from ``start``; ``angle`` > 0 turns left, < 0 turns right.
+
+    ``count`` segments if given, else as many as keep them at most ``step`` long.
 
     Examples
     --------
@@ -241,7 +252,7 @@ def arc(
     """
     if radius <= 0.0 or angle == 0.0:
         raise GeometryError(f"arc: needs a positive radius and a non-zero angle: {radius}, {angle}")
-    count = max(2, int(np.ceil(radius * abs(angle) / step)))
+    count = count if count is not None else max(2, int(np.ceil(radius * abs(angle) / step)))
     sign = np.sign(angle)
     origin = np.asarray(start, dtype=np.float64)
     center = origin + sign * radius * np.array([-np.sin(heading), np.cos(heading)])

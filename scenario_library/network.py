@@ -89,9 +89,7 @@ def _wrap(angle: FloatArray) -> FloatArray:
 
 def _speed_limit(lanelet: Lanelet, signs: Mapping[int, TrafficSign]) -> float | None:
     limits = [
-        limit
-        for ref in lanelet.traffic_signs
-        if ref in signs and (limit := signs[ref].max_speed) is not None
+        limit for ref in lanelet.traffic_signs if ref in signs and (limit := signs[ref].max_speed) is not None
     ]
     if limits:
         return min(limits)
@@ -167,9 +165,7 @@ class RoadNetwork:
             lid: float(arc_lengths(np.asarray(lanelet.center_vertices))[-1])
             for lid, lanelet in self._lanelets.items()
         }
-        self._speed_limits = {
-            lid: _speed_limit(lanelet, signs) for lid, lanelet in self._lanelets.items()
-        }
+        self._speed_limits = {lid: _speed_limit(lanelet, signs) for lid, lanelet in self._lanelets.items()}
         self._polygons = np.array([self._lanelets[lid].polygon for lid in self._ids], dtype=object)
         self._centers = np.array(
             [shapely.LineString(self._lanelets[lid].center_vertices) for lid in self._ids],
@@ -279,9 +275,7 @@ class RoadNetwork:
 
     # --- locating ---------------------------------------------------------------------------
 
-    def locate_many(
-        self, points: npt.ArrayLike, headings: npt.ArrayLike | None = None
-    ) -> Locations:
+    def locate_many(self, points: npt.ArrayLike, headings: npt.ArrayLike | None = None) -> Locations:
         """Locate points on the network (vectorised).
 
         A point inside several lanelets (overlaps at intersections, shared bounds) goes to the one
@@ -301,8 +295,8 @@ class RoadNetwork:
         if not self._ids:
             raise UnknownLaneletError(-1)
         geoms = np.asarray(shapely.points(xy), dtype=object)
-        wanted = None if headings is None else np.broadcast_to(
-            np.asarray(headings, dtype=np.float64), (count,)
+        wanted = (
+            None if headings is None else np.broadcast_to(np.asarray(headings, dtype=np.float64), (count,))
         )
         point_idx, tree_idx = self._tree.query(geoms, predicate="intersects")
         inside_points = np.zeros(count, dtype=bool)
@@ -373,9 +367,7 @@ class RoadNetwork:
 
     def lanelets_containing(self, shape: BaseGeometry) -> tuple[int, ...]:
         """Ids of the lanelets that each alone fully contain a shape (e.g. a vehicle's outline)."""
-        return tuple(
-            lid for lid in self.lanelets_intersecting(shape) if self.is_covered(shape, (lid,))
-        )
+        return tuple(lid for lid in self.lanelets_intersecting(shape) if self.is_covered(shape, (lid,)))
 
     def is_covered(self, shape: BaseGeometry, lanelet_ids: Iterable[int]) -> bool:
         """Whether the union of the given lanelets covers a shape (a lane of several lanelets, say).

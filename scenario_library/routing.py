@@ -94,8 +94,7 @@ class NoRouteError(RoutingError):
         self.goal = tuple(sorted(set(goal)))
         suffix = f" ({detail})" if detail else ""
         super().__init__(
-            f"no route from lanelet(s) {list(self.start)} to goal lanelet(s) {list(self.goal)}"
-            + suffix
+            f"no route from lanelet(s) {list(self.start)} to goal lanelet(s) {list(self.goal)}" + suffix
         )
 
 
@@ -197,9 +196,7 @@ def _reverse_lane_changes(graph: LaneGraph) -> dict[int, list[tuple[int, str]]]:
     return into
 
 
-def _cost_to_go(
-    graph: LaneGraph, goals: frozenset[int], lane_change_cost: float
-) -> dict[int, float]:
+def _cost_to_go(graph: LaneGraph, goals: frozenset[int], lane_change_cost: float) -> dict[int, float]:
     """Dijkstra backwards from the goal lanelets: cost from each lanelet's start to reach a goal."""
     into = _reverse_lane_changes(graph)
     cost: dict[int, float] = {}
@@ -272,9 +269,7 @@ def _corridor(graph: LaneGraph, route: Iterable[int]) -> set[int]:
     return corridor
 
 
-def _lane_changes(
-    graph: LaneGraph, corridor: set[int], goals: frozenset[int]
-) -> dict[int, int]:
+def _lane_changes(graph: LaneGraph, corridor: set[int], goals: frozenset[int]) -> dict[int, int]:
     """0-1 breadth-first search backwards in the corridor: following is free, a change costs 1."""
     into = _reverse_lane_changes(graph)
     best: dict[int, int] = {}
@@ -293,9 +288,7 @@ def _lane_changes(
     return best
 
 
-def _statuses(
-    graph: LaneGraph, route_ids: list[int], goals: frozenset[int]
-) -> dict[int, LaneStatus]:
+def _statuses(graph: LaneGraph, route_ids: list[int], goals: frozenset[int]) -> dict[int, LaneStatus]:
     corridor = _corridor(graph, route_ids)
     needed = _lane_changes(graph, corridor, goals)
     on_route = set(route_ids)
@@ -306,9 +299,7 @@ def _statuses(
     def same_level(lid: int) -> list[int]:
         if lid in goals:
             return []
-        return [
-            s for s in graph.successors(lid) if s in needed and needed[s] == needed[lid]
-        ]
+        return [s for s in graph.successors(lid) if s in needed and needed[s] == needed[lid]]
 
     def resolve(root: int) -> None:
         # Iterative depth-first evaluation of the follow chains (no recursion limit on long roads).
@@ -351,9 +342,7 @@ def _statuses(
     }
 
 
-def _change_side(
-    graph: LaneGraph, lid: int, needed: Mapping[int, int]
-) -> Literal["left", "right"] | None:
+def _change_side(graph: LaneGraph, lid: int, needed: Mapping[int, int]) -> Literal["left", "right"] | None:
     target = needed[lid] - 1
     left, right = graph.left(lid), graph.right(lid)
     if left is not None and needed.get(left) == target:
@@ -459,15 +448,11 @@ def goal_lanelets(network: RoadNetwork, problem: PlanningProblem) -> frozenset[i
     )
 
 
-def _access_lanelets(
-    network: RoadNetwork, geometry: BaseGeometry, problem: PlanningProblem
-) -> list[int]:
+def _access_lanelets(network: RoadNetwork, geometry: BaseGeometry, problem: PlanningProblem) -> list[int]:
     drivable = [lid for lid in network.ids if network.is_drivable(lid)]
     if not drivable:
         return []
-    distances = shapely.distance(
-        np.array([network.polygon(lid) for lid in drivable], dtype=object), geometry
-    )
+    distances = shapely.distance(np.array([network.polygon(lid) for lid in drivable], dtype=object), geometry)
     nearest = float(np.min(distances))
     if nearest > GOAL_ACCESS_DISTANCE:
         return []
