@@ -35,6 +35,7 @@ class LanePoints:
     lane: IntArray
     station: FloatArray
     offset: FloatArray
+    heading: FloatArray
 
 
 def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
@@ -62,7 +63,11 @@ def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
 class LaneFrame:
     """The lanes of a lanelet network on one global station axis (see the module docstring)."""
 
-    def __init__(self, lanelets: Mapping[int, Lanelet]) -> None:
+    def __init__(
+        self,
+        lanelets: Mapping[int, Lanelet],
+        speed_limits: Mapping[int, float | None] | None = None,
+    ) -> None:
         if not lanelets:
             raise LaneFrameError("the scenario has no lanelets to drive on")
         chains = _chains(lanelets)
@@ -150,8 +155,9 @@ class LaneFrame:
                 self.lanelet_left[k] = index[lanelet.adjacent_left]
             if lanelet.adjacent_right in index and lanelet.adjacent_right_same_direction:
                 self.lanelet_right[k] = index[lanelet.adjacent_right]
-            if lanelet.speed_limit is not None:
-                limits[k] = lanelet.speed_limit
+            limit = lanelet.speed_limit if speed_limits is None else speed_limits.get(lid)
+            if limit is not None:
+                limits[k] = limit
         self.lanelet_speed_limit = limits
         self.index = index
 
@@ -212,7 +218,7 @@ class LaneFrame:
         point, col = np.nonzero(dist2 <= limit * limit)
         empty_i = np.zeros(0, dtype=np.int64)
         if len(point) == 0:
-            return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0))
+            return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
         lane = self.segment_lane[seg[col]]
         d2 = dist2[point, col]
         order = np.lexsort((d2, lane, point))
@@ -225,7 +231,9 @@ class LaneFrame:
         station = self.stations[k] + tt * self.segment_length[k]
         cross = self._seg_delta[col, 0] * fy[point, col] - self._seg_delta[col, 1] * fx[point, col]
         offset = cross / np.sqrt(self._seg_len2[col])
-        return LanePoints(point.astype(np.int64), lane.astype(np.int64), station, offset)
+        return LanePoints(
+            point.astype(np.int64), lane.astype(np.int64), station, offset, self.segment_heading[k]
+        )
 
     def adjacent_station(self, station: FloatArray, side: int) -> tuple[IntArray, FloatArray]:
         """Lane and station on the same-direction neighbour (``side`` +1 left, -1 right) or -1.

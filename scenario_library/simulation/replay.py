@@ -1,0 +1,217 @@
+"""Replay of recorded obstacle trajectories, interpolated to the simulation step.
+
+All trajectories are laid out once on a grid of the scenario's time steps (obstacle by step), so
+the poses of every replayed obstacle at any time are two array look-ups and a linear blend. At the
+scenario's own sample times the recorded states come back exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from scenario_library.commonroad.model import (
+    Circle,
+    Interval,
+    Obstacle,
+    Polygon,
+    Rectangle,
+    Shape,
+    State,
+)
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+class ReplayError(ValueError):
+    """An obstacle that cannot be replayed (no exact positions to follow)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Footprint:
+    """Box approximation of a shape in the obstacle's frame: centre offset, length and width.
+
+    Rectangles are exact; circles and polygons get their bounding box in the shape's frame.
+    """
+
+    length: float
+    width: float
+    offset_x: float = 0.0
+    offset_y: float = 0.0
+    radius: float = 0.0
+
+
+def footprint(shape: Shape | None) -> Footprint:
+    """The box that stands in for ``shape`` in collision checks and lane occupancy."""
+    if shape is None:
+        return Footprint(0.5, 0.5)
+    if isinstance(shape, Rectangle):
+        return Footprint(shape.length, shape.width, float(shape.center[0]), float(shape.center[1]))
+    if isinstance(shape, Circle):
+        r = shape.radius
+        return Footprint(2 * r, 2 * r, float(shape.center[0]), float(shape.center[1]), radius=r)
+    if isinstance(shape, Polygon):
+        points = np.asarray(shape.vertices)
+    else:
+        parts = [_outline(s) for s in shape.shapes]
+        points = np.concatenate(parts) if parts else np.zeros((1, 2))
+    low, high = points.min(axis=0), points.max(axis=0)
+    center = 0.5 * (low + high)
+    size = np.maximum(high - low, 0.1)
+    return Footprint(float(size[0]), float(size[1]), float(center[0]), float(center[1]))
+
+
+def _outline(shape: Rectangle | Circle | Polygon) -> FloatArray:
+    if isinstance(shape, Rectangle):
+        return np.asarray(shape.vertices)
+    if isinstance(shape, Circle):
+        c = np.asarray(shape.center)
+        return np.array([c - shape.radius, c + shape.radius])
+    return np.asarray(shape.vertices)
+
+
+def _value(value: float | Interval | None) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, Interval):
+        return value.midpoint
+    return float(value)
+
+
+def _point(state: State) -> tuple[float, float] | None:
+    position = state.position
+    if isinstance(position, np.ndarray):
+        return float(position[0]), float(position[1])
+    if isinstance(position, Rectangle | Circle):
+        return float(position.center[0]), float(position.center[1])
+    if isinstance(position, Polygon):
+        c = np.asarray(position.vertices).mean(axis=0)
+        return float(c[0]), float(c[1])
+    return None
+
+
+def _states(obstacle: Obstacle) -> list[tuple[int, State]]:
+    states = [] if obstacle.initial_state is None else [obstacle.initial_state]
+    states.extend(obstacle.trajectory)
+    exact: dict[int, State] = {}
+    for state in states:
+        step = state.time_step
+        if isinstance(step, Interval):
+            step = round(step.midpoint)
+        exact.setdefault(int(step), state)
+    return sorted(exact.items())
+
+
+class Replay:
+    """Poses of obstacles with recorded trajectories at any simulation time."""
+
+    def __init__(self, obstacles: Sequence[Obstacle], scenario_dt: float) -> None:
+        if scenario_dt <= 0:
+            raise ReplayError(f"scenario time step must be positive, got {scenario_dt}")
+        self.scenario_dt = scenario_dt
+        tracks = []
+        for obstacle in obstacles:
+            samples = [(k, s, _point(s)) for k, s in _states(obstacle)]
+            samples = [(k, s, p) for k, s, p in samples if p is not None]
+            if not samples:
+                raise ReplayError(f"obstacle {obstacle.obstacle_id}: no exact positions to replay")
+            tracks.append((obstacle, samples))
+        self.ids = np.array([o.obstacle_id for o, _ in tracks], dtype=np.int64)
+        self.obstacle_types: tuple[str, ...] = tuple(o.obstacle_type for o, _ in tracks)
+        prints = [footprint(o.shape) for o, _ in tracks]
+        self.length = np.array([f.length for f in prints])
+        self.width = np.array([f.width for f in prints])
+        self.offset = np.array([[f.offset_x, f.offset_y] for f in prints]).reshape(-1, 2)
+        self.radius = np.array([f.radius for f in prints])
+        first = min((s[0][0] for _, s in tracks), default=0)
+        last = max((s[-1][0] for _, s in tracks), default=0)
+        self.first_step = first
+        size = last - first + 1
+        n = len(tracks)
+        self._x = np.full((n, size), np.nan)
+        self._y = np.full((n, size), np.nan)
+        self._heading = np.full((n, size), np.nan)
+        self._velocity = np.full((n, size), np.nan)
+        for i, (_, samples) in enumerate(tracks):
+            steps = np.array([k for k, _, _ in samples]) - first
+            xy = np.array([p for _, _, p in samples])
+            heading = [_value(s.orientation) for _, s, _ in samples]
+            velocity = [_value(s.velocity) for _, s, _ in samples]
+            filled = _fill_headings(xy, heading)
+            speeds = _fill_velocities(xy, velocity, steps, scenario_dt)
+            # Fill the gaps between samples linearly so the grid is dense between first and last.
+            dense = np.arange(steps[0], steps[-1] + 1)
+            self._x[i, dense] = np.interp(dense, steps, xy[:, 0])
+            self._y[i, dense] = np.interp(dense, steps, xy[:, 1])
+            self._heading[i, dense] = np.interp(dense, steps, np.unwrap(filled))
+            self._velocity[i, dense] = np.interp(dense, steps, speeds)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def at(self, time: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+        """Reference positions, headings, velocities and presence of every obstacle at ``time``.
+
+        An obstacle is present from its first to its last recorded state.
+        """
+        n, size = self._x.shape
+        if n == 0 or size == 0:
+            empty = np.zeros(0)
+            return empty, empty, empty, empty, np.zeros(0, dtype=bool)
+        tau = time / self.scenario_dt - self.first_step
+        lower = math.floor(tau + 1e-9)
+        fraction = min(max(tau - lower, 0.0), 1.0) if lower < tau else 0.0
+        if lower < 0 or lower >= size:
+            nothing = np.full(n, np.nan)
+            return nothing, nothing, nothing, nothing, np.zeros(n, dtype=bool)
+        upper = min(lower + 1, size - 1)
+        if fraction == 0.0 or upper == lower:
+            upper, fraction = lower, 0.0
+
+        def blend(grid: FloatArray) -> FloatArray:
+            if fraction == 0.0:
+                result: FloatArray = grid[:, lower].copy()
+                return result
+            mixed: FloatArray = (1.0 - fraction) * grid[:, lower] + fraction * grid[:, upper]
+            return mixed
+
+        x, y = blend(self._x), blend(self._y)
+        heading, velocity = blend(self._heading), blend(self._velocity)
+        present = np.isfinite(x) & np.isfinite(y)
+        return x, y, heading, velocity, present
+
+    def boxes(self, time: float) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
+        """Box centres (reference position plus the shape's offset) and headings at ``time``."""
+        x, y, heading, _, present = self.at(time)
+        h = np.where(present, heading, 0.0)
+        cx = x + self.offset[:, 0] * np.cos(h) - self.offset[:, 1] * np.sin(h)
+        cy = y + self.offset[:, 0] * np.sin(h) + self.offset[:, 1] * np.cos(h)
+        return cx, cy, heading, present
+
+
+def _fill_headings(xy: FloatArray, heading: list[float | None]) -> FloatArray:
+    """Recorded orientations; where absent, the direction of motion (or the previous heading)."""
+    out = np.zeros(len(xy))
+    previous = 0.0
+    for k, value in enumerate(heading):
+        if value is None:
+            j = min(k + 1, len(xy) - 1)
+            i = j - 1 if j > 0 else 0
+            d = xy[j] - xy[i]
+            value = math.atan2(d[1], d[0]) if np.hypot(*d) > 1e-9 else previous
+        out[k] = value
+        previous = value
+    return out
+
+
+def _fill_velocities(
+    xy: FloatArray, velocity: list[float | None], steps: npt.NDArray[np.int64], dt: float
+) -> FloatArray:
+    """Recorded velocities; where absent, the finite-difference speed."""
+    speed = np.hypot(*np.gradient(xy, steps * dt, axis=0).T) if len(xy) > 1 else np.zeros(len(xy))
+    return np.array([speed[k] if v is None else v for k, v in enumerate(velocity)])

@@ -1,0 +1,380 @@
+"""The kinematic traffic simulator: ego, IDM/MOBIL agents, replayed obstacles, walkers, statics.
+
+Fixed time step (the scenario's own by default), deterministic given the seed. Every other road
+user lives in numpy arrays; one step is: locate the non-agent road users on the lanes, step all
+agents together, move the ego under the controller's inputs, advance replay and walkers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from scenario_library.commands import DrivingCommand
+from scenario_library.commonroad.model import Interval, Obstacle, PlanningProblem, Scenario, State
+from scenario_library.network import RoadNetwork
+from scenario_library.simulation.agents import Occupants, Traffic
+from scenario_library.simulation.collision import box_circle_overlap, boxes_overlap
+from scenario_library.simulation.controller import Control, TrackingController
+from scenario_library.simulation.idm import IDMParameters, MOBILParameters
+from scenario_library.simulation.lanes import LaneFrame
+from scenario_library.simulation.pedestrians import Pedestrians
+from scenario_library.simulation.replay import Replay, footprint
+from scenario_library.simulation.vehicle import (
+    BMW_320I,
+    VehicleParameters,
+    VehicleState,
+    state_from_center,
+    step,
+)
+from scenario_library.world import EgoState, Lead, Objects
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+#: Obstacle types driven as IDM/MOBIL agents when they have no recorded trajectory.
+VEHICLE_TYPES: frozenset[str] = frozenset(
+    {"car", "truck", "bus", "motorcycle", "taxi", "priorityVehicle", "train", "unknown"}
+)
+#: Obstacle types that walk at constant velocity when they have no recorded trajectory.
+WALKER_TYPES: frozenset[str] = frozenset({"pedestrian", "bicycle"})
+
+DEFAULT_DT = 0.1
+
+
+class SimulationError(ValueError):
+    """A scenario the simulator cannot start: no ego initial state, unusable time step."""
+
+
+@dataclass(frozen=True, slots=True)
+class SimulationConfig:
+    """Simulator settings; ``dt=None`` takes the scenario's time step.
+
+    ``desired_speed_spread`` scatters the agents' desired velocities above their initial ones
+    (uniform, seeded); ``walker_delay`` is the longest seeded wait before a walker starts.
+    """
+
+    dt: float | None = None
+    seed: int = 0
+    vehicle: VehicleParameters = BMW_320I
+    idm: IDMParameters = field(default_factory=IDMParameters)
+    mobil: MOBILParameters = field(default_factory=MOBILParameters)
+    desired_speed_spread: float = 0.1
+    walker_delay: float = 0.0
+
+
+def _number(value: float | Interval | None, default: float = 0.0) -> float:
+    if value is None:
+        return default
+    if isinstance(value, Interval):
+        return value.midpoint
+    return float(value)
+
+
+def _position(state: State) -> tuple[float, float]:
+    point = state.point
+    if point is not None:
+        return float(point[0]), float(point[1])
+    position = state.position
+    center = getattr(position, "center", None)
+    if center is not None:
+        return float(center[0]), float(center[1])
+    raise SimulationError(f"state at time step {state.time_step} has no usable position")
+
+
+class Simulator:
+    """One simulated scenario; call `execute` (or `apply`) once per step."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        *,
+        problem: PlanningProblem | None = None,
+        ego: VehicleState | None = None,
+        config: SimulationConfig = SimulationConfig(),
+        network: RoadNetwork | None = None,
+        controller: TrackingController | None = None,
+    ) -> None:
+        self.scenario = scenario
+        self.config = config
+        self.vehicle = config.vehicle
+        self.dt = float(config.dt if config.dt is not None else scenario.time_step or DEFAULT_DT)
+        if not (self.dt > 0 and math.isfinite(self.dt)):
+            raise SimulationError(f"time step must be positive, got {self.dt}")
+        self.network = network if network is not None else RoadNetwork.from_scenario(scenario)
+        self.frame = LaneFrame(scenario.lanelets, speed_limits(self.network))
+        self.controller = controller or TrackingController(self.vehicle)
+        self.rng = np.random.default_rng(config.seed)
+        if problem is None and scenario.planning_problems:
+            problem = next(iter(scenario.planning_problems.values()))
+        self.problem = problem
+        if ego is None:
+            if problem is None:
+                raise SimulationError("the scenario has no planning problem to place the ego")
+            initial = problem.initial_state
+            x, y = _position(initial)
+            ego = state_from_center(
+                x, y, _number(initial.orientation), _number(initial.velocity), self.vehicle
+            )
+        self.ego = ego
+        self.time = 0.0
+        self.steps = 0
+        self.last_control = Control(0.0, 0.0)
+        self._split_obstacles()
+
+    # --- set-up -----------------------------------------------------------------------------
+
+    def _split_obstacles(self) -> None:
+        agents: list[Obstacle] = []
+        walkers: list[Obstacle] = []
+        recorded: list[Obstacle] = []
+        statics: list[Obstacle] = []
+        for obstacle in self.scenario.obstacles.values():
+            if obstacle.kind == "static" and obstacle.initial_state is not None:
+                statics.append(obstacle)
+            elif obstacle.kind != "dynamic" or obstacle.initial_state is None:
+                continue
+            elif obstacle.trajectory:
+                recorded.append(obstacle)
+            elif obstacle.obstacle_type in WALKER_TYPES:
+                walkers.append(obstacle)
+            else:
+                agents.append(obstacle)
+        self.traffic = self._agents(agents, statics)
+        self.replay = Replay(recorded, self.scenario.time_step or self.dt)
+        self.walkers = self._walkers(walkers)
+        sx, sy, sh, sl, sw, sids, stypes = [], [], [], [], [], [], []
+        for obstacle in statics:
+            assert obstacle.initial_state is not None
+            x, y = _position(obstacle.initial_state)
+            h = _number(obstacle.initial_state.orientation)
+            f = footprint(obstacle.shape)
+            sx.append(x + f.offset_x * math.cos(h) - f.offset_y * math.sin(h))
+            sy.append(y + f.offset_x * math.sin(h) + f.offset_y * math.cos(h))
+            sh.append(h)
+            sl.append(f.length)
+            sw.append(f.width)
+            sids.append(obstacle.obstacle_id)
+            stypes.append(obstacle.obstacle_type)
+        self.statics = Objects(
+            np.array(sids, dtype=np.int64),
+            ("static",) * len(sids),
+            tuple(stypes),
+            np.array(sx, dtype=float),
+            np.array(sy, dtype=float),
+            np.array(sh, dtype=float),
+            np.zeros(len(sids)),
+            np.array(sl, dtype=float),
+            np.array(sw, dtype=float),
+        )
+        self._agent_types = {o.obstacle_id: o.obstacle_type for o in agents}
+
+    def _agents(self, obstacles: list[Obstacle], statics: list[Obstacle]) -> Traffic:
+        """Place vehicles on their lanes; those off every lane become static obstacles."""
+        rows = []
+        for obstacle in obstacles:
+            assert obstacle.initial_state is not None
+            x, y = _position(obstacle.initial_state)
+            h = _number(obstacle.initial_state.orientation)
+            located = self.frame.locate([x], [y])
+            aligned = np.cos(located.heading - h) > 0.0
+            if not aligned.any():
+                statics.append(obstacle)
+                continue
+            k = int(np.argmin(np.where(aligned, np.abs(located.offset), np.inf)))
+            f = footprint(obstacle.shape)
+            v = max(_number(obstacle.initial_state.velocity), 0.0)
+            rows.append(
+                (
+                    obstacle.obstacle_id,
+                    located.lane[k],
+                    located.station[k],
+                    located.offset[k],
+                    v,
+                    f.length,
+                    f.width,
+                )
+            )
+        spread = self.rng.uniform(0.0, self.config.desired_speed_spread, len(rows))
+        table = np.array(rows, dtype=float).reshape(len(rows), 7)
+        velocity = table[:, 4]
+        return Traffic(
+            self.frame,
+            table[:, 0].astype(np.int64),
+            table[:, 1].astype(np.int64),
+            table[:, 2],
+            table[:, 3],
+            velocity,
+            np.maximum(velocity * (1.0 + spread), 1.0),
+            table[:, 5],
+            table[:, 6],
+            idm=self.config.idm,
+            mobil=self.config.mobil,
+        )
+
+    def _walkers(self, obstacles: list[Obstacle]) -> Pedestrians:
+        xs, ys, hs, vs, ls, ws = [], [], [], [], [], []
+        for obstacle in obstacles:
+            assert obstacle.initial_state is not None
+            x, y = _position(obstacle.initial_state)
+            f = footprint(obstacle.shape)
+            xs.append(x)
+            ys.append(y)
+            hs.append(_number(obstacle.initial_state.orientation))
+            vs.append(_number(obstacle.initial_state.velocity))
+            ls.append(f.length)
+            ws.append(f.width)
+        delay = self.rng.uniform(0.0, self.config.walker_delay, len(obstacles))
+        return Pedestrians(
+            np.array([o.obstacle_id for o in obstacles], dtype=np.int64),
+            tuple(o.obstacle_type for o in obstacles),
+            np.array(xs, dtype=float),
+            np.array(ys, dtype=float),
+            np.array(hs, dtype=float),
+            np.array(vs, dtype=float),
+            np.array(ls, dtype=float),
+            np.array(ws, dtype=float),
+            delay,
+        )
+
+    # --- state ------------------------------------------------------------------------------
+
+    def ego_state(self) -> EgoState:
+        """The ego's motion state (box centre) for the environment model."""
+        x, y = self.ego.center(self.vehicle)
+        return EgoState(
+            x,
+            y,
+            self.ego.heading,
+            self.ego.velocity,
+            self.ego.acceleration,
+            self.ego.steering,
+            self.vehicle.length,
+            self.vehicle.width,
+        )
+
+    def objects(self) -> Objects:
+        """Every other road user now (box centres)."""
+        traffic = self.traffic
+        ax, ay, ah = traffic.poses()
+        rx, ry, rh, present = self.replay.boxes(self.time)
+        _, _, _, rv, _ = self.replay.at(self.time)
+        w = self.walkers
+        keep = np.nonzero(present)[0]
+        types_replay = tuple(self.replay.obstacle_types[i] for i in keep)
+        statics = self.statics
+        return Objects(
+            ids=np.concatenate([traffic.ids, self.replay.ids[keep], statics.ids, w.ids]),
+            kinds=("agent",) * len(traffic)
+            + ("replay",) * len(keep)
+            + statics.kinds
+            + ("pedestrian",) * len(w),
+            obstacle_types=tuple(self._agent_types.get(int(i), "car") for i in traffic.ids)
+            + types_replay
+            + statics.obstacle_types
+            + w.obstacle_types,
+            x=np.concatenate([ax, rx[keep], statics.x, w.x]),
+            y=np.concatenate([ay, ry[keep], statics.y, w.y]),
+            heading=np.concatenate([ah, rh[keep], statics.heading, w.heading]),
+            velocity=np.concatenate([traffic.velocity, rv[keep], statics.velocity, w.velocity(self.time)]),
+            length=np.concatenate([traffic.length, self.replay.length[keep], statics.length, w.length]),
+            width=np.concatenate([traffic.width, self.replay.width[keep], statics.width, w.width]),
+        )
+
+    def collisions(self, objects: Objects) -> tuple[int, ...]:
+        """Ids of the objects whose box overlaps the ego's."""
+        if len(objects) == 0:
+            return ()
+        hit = boxes_overlap(
+            self.ego_state().box,
+            (objects.x, objects.y, objects.heading, objects.length, objects.width),
+        )
+        # Circles (from replayed circle shapes) are checked exactly.
+        circle = np.isin(objects.ids, self.replay.ids[self.replay.radius > 0])
+        if circle.any():
+            radius = dict(zip(self.replay.ids.tolist(), self.replay.radius.tolist(), strict=True))
+            r = np.array([radius[int(i)] for i in objects.ids[circle]])
+            hit[circle] = box_circle_overlap(self.ego_state().box, objects.x[circle], objects.y[circle], r)
+        return tuple(int(i) for i in objects.ids[hit])
+
+    def lead(self, objects: Objects) -> Lead | None:
+        """The closest object ahead in the ego's lane (bumper gap, TTC, time headway)."""
+        ego = self.ego_state()
+        mine = self.frame.locate([ego.x], [ego.y])
+        if len(mine.lane) == 0:
+            return None
+        k = int(np.argmin(np.abs(mine.offset)))
+        lane, station = int(mine.lane[k]), float(mine.station[k])
+        lane_heading = float(mine.heading[k])
+        if len(objects) == 0:
+            return None
+        located = self.frame.locate(objects.x, objects.y, 0.5 * objects.width)
+        on_lane = (located.lane == lane) & (located.station > station)
+        if not on_lane.any():
+            return None
+        candidates = np.nonzero(on_lane)[0]
+        nearest = candidates[np.argmin(located.station[candidates])]
+        i = int(located.point[nearest])
+        gap = float(located.station[nearest]) - station - 0.5 * (ego.length + objects.length[i])
+        v_obj = float(objects.velocity[i] * math.cos(objects.heading[i] - lane_heading))
+        v_ego = ego.velocity * math.cos(ego.heading - lane_heading)
+        closing = v_ego - v_obj
+        ttc = gap / closing if closing > 1e-9 and gap > 0 else (0.0 if gap <= 0 else math.inf)
+        headway = gap / v_ego if v_ego > 1e-9 else math.inf
+        return Lead(int(objects.ids[i]), gap, v_obj, ttc, max(headway, 0.0))
+
+    # --- stepping ---------------------------------------------------------------------------
+
+    def _occupants(self) -> Occupants:
+        """Non-agent road users as the agents see them on the lanes."""
+        ego = self.ego_state()
+        rx, ry, rh, present = self.replay.boxes(self.time)
+        _, _, _, rv, _ = self.replay.at(self.time)
+        w = self.walkers
+        s = self.statics
+        keep = np.nonzero(present)[0]
+        x = np.concatenate([[ego.x], rx[keep], s.x, w.x])
+        y = np.concatenate([[ego.y], ry[keep], s.y, w.y])
+        h = np.concatenate([[ego.heading], rh[keep], s.heading, w.heading])
+        v = np.concatenate([[ego.velocity], rv[keep], s.velocity, w.velocity(self.time)])
+        length = np.concatenate([[ego.length], self.replay.length[keep], s.length, w.length])
+        width = np.concatenate([[ego.width], self.replay.width[keep], s.width, w.width])
+        located = self.frame.locate(x, y, 0.5 * width)
+        p = located.point
+        return Occupants(
+            located.lane,
+            located.station,
+            np.maximum(v[p] * np.cos(h[p] - located.heading), 0.0),
+            length[p],
+        )
+
+    def apply(self, control: Control) -> None:
+        """Advance the world by one step with the ego driven by ``control``."""
+        self.traffic.step(self.dt, self.time, self._occupants())
+        self.ego = step(
+            self.ego,
+            control.acceleration,
+            control.steering_rate,
+            self.dt,
+            self.vehicle,
+            reverse=control.reverse,
+        )
+        self.walkers.step(self.dt, self.time)
+        self.steps += 1
+        self.time = self.steps * self.dt
+        self.last_control = control
+
+    def execute(self, command: DrivingCommand) -> Control:
+        """Track ``command`` for one step; returns the inputs applied."""
+        control = self.controller.control(self.ego, command, self.dt)
+        self.apply(control)
+        return control
+
+
+def speed_limits(network: RoadNetwork) -> Mapping[int, float | None]:
+    """Speed limit of every lanelet of a network (m/s, ``None`` where unknown)."""
+    return {lid: network.speed_limit(lid) for lid in network.ids}

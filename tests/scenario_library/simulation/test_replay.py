@@ -1,0 +1,83 @@
+"""Replayed obstacles are where their recorded trajectories say, on every shared CommonRoad file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from scenario_library.commonroad import read
+from scenario_library.commonroad.model import Obstacle, Rectangle, Scenario
+from scenario_library.simulation.controller import Control
+from scenario_library.simulation.replay import Replay
+from scenario_library.simulation.simulator import SimulationConfig, Simulator
+from scenario_library.simulation.vehicle import VehicleState
+
+SHARED = Path(__file__).resolve().parents[4] / "shared" / "scenarios" / "commonroad"
+
+
+def recorded(scenario: Scenario) -> list[Obstacle]:
+    return [o for o in scenario.obstacles.values() if o.kind == "dynamic" and o.trajectory]
+
+
+FILES = sorted(SHARED.glob("*.xml"))
+WITH_TRAJECTORIES = [f for f in FILES if recorded(read(f))]
+
+
+def test_shared_files_with_trajectories_exist() -> None:
+    assert len(WITH_TRAJECTORIES) >= 10
+
+
+@pytest.mark.parametrize("path", WITH_TRAJECTORIES, ids=lambda p: p.name)
+def test_replay_matches_every_recorded_state(path: Path) -> None:
+    scenario = read(path)
+    obstacles = recorded(scenario)
+    replay = Replay(obstacles, scenario.time_step)
+    index = {int(i): k for k, i in enumerate(replay.ids)}
+    last = max(o.final_time_step or 0 for o in obstacles)
+    for step in range(0, last + 1):
+        x, y, _, _, present = replay.at(step * scenario.time_step)
+        for obstacle in obstacles:
+            state = obstacle.state_at_time(step)
+            k = index[obstacle.obstacle_id]
+            if state is None or state.point is None:
+                continue
+            assert present[k]
+            assert abs(x[k] - state.point[0]) <= 1e-6
+            assert abs(y[k] - state.point[1]) <= 1e-6
+
+
+@pytest.mark.parametrize("path", WITH_TRAJECTORIES[:4], ids=lambda p: p.name)
+def test_simulator_replays_at_the_scenario_step(path: Path) -> None:
+    scenario = read(path)
+    ego = VehicleState(-1e4, -1e4, 0.0, 0.0)
+    sim = Simulator(scenario, ego=ego, config=SimulationConfig())
+    assert sim.dt == scenario.time_step
+    obstacle = recorded(scenario)[0]
+    shape = obstacle.shape
+    for _ in range(min(20, obstacle.final_time_step or 0)):
+        sim.apply(Control(0.0, 0.0))
+    objects = sim.objects()
+    state = obstacle.state_at_time(sim.steps)
+    if state is None or state.point is None:
+        return
+    i = objects.index_of(obstacle.obstacle_id)
+    offset = shape.center if isinstance(shape, Rectangle) else np.zeros(2)
+    if not np.any(offset):
+        assert objects.x[i] == pytest.approx(state.point[0], abs=1e-6)
+        assert objects.y[i] == pytest.approx(state.point[1], abs=1e-6)
+
+
+def test_between_samples_positions_are_interpolated() -> None:
+    scenario = read(WITH_TRAJECTORIES[0])
+    obstacle = recorded(scenario)[0]
+    replay = Replay([obstacle], scenario.time_step)
+    a = obstacle.state_at_time(1)
+    b = obstacle.state_at_time(2)
+    assert a is not None and b is not None and a.point is not None and b.point is not None
+    x, y, _, _, present = replay.at(1.5 * scenario.time_step)
+    assert present[0]
+    assert x[0] == pytest.approx(0.5 * (a.point[0] + b.point[0]))
+    assert y[0] == pytest.approx(0.5 * (a.point[1] + b.point[1]))
+
