@@ -104,10 +104,14 @@ class LaneStatus:
 
     ``lane_changes`` is the number of lane changes still needed from this lanelet to reach the goal,
     ``direction`` the side of the next one (``None`` when none is needed), and ``distance_left`` the
-    length (m, from the lanelet's start) along which this lane can be followed while they remain
-    possible; with none needed, the distance to the end of the route. ``next_lanelet`` is the
-    successor along which that distance runs (``None`` where it ends) and ``on_route`` marks the
-    route's own lanelets.
+    length (m, from the lanelet's start) along which this lane can be followed on the route (its
+    *stretch*); with no change needed, the distance to the end of the route. ``next_lanelet`` is
+    the successor along which that distance runs (``None`` where it ends).
+
+    ``stretch_lane_changes`` of the changes must be done within ``distance_left``: they lead to
+    ``stretch_exit``, the lanelet beside the stretch's last one on which the route goes on, whose
+    start lies ``exit_offset`` metres after this lanelet's start. ``on_route`` marks the route's
+    own lanelets.
     """
 
     lanelet_id: int
@@ -116,6 +120,9 @@ class LaneStatus:
     distance_left: float
     on_route: bool
     next_lanelet: int | None = None
+    stretch_lane_changes: int = 0
+    stretch_exit: int | None = None
+    exit_offset: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -177,6 +184,27 @@ class Route:
     def lane_changes_needed(self, lanelet_id: int) -> int:
         """Lane changes still needed from this lanelet to the goal."""
         return self.status(lanelet_id).lane_changes
+
+    def lane_changes_due(self, lanelet_id: int, s: float = 0.0, horizon: float = math.inf) -> int:
+        """Lane changes that must be done within ``horizon`` metres from arc length ``s``.
+
+        This is the paper's ``n_LCNeeded`` for a corridor of length ``horizon``: at point E the
+        ``FollowEgoLane`` corridor ends where its lane change is due (1), while the
+        ``ChangeLaneRight`` corridor ends before the changes needed after the next turn (0).
+        """
+        due, offset, here = 0, -s, lanelet_id
+        seen: set[int] = set()
+        while here not in seen:
+            seen.add(here)
+            status = self.status(here)
+            if offset + status.distance_left > horizon + 1e-9:
+                break
+            due += status.stretch_lane_changes
+            if status.stretch_exit is None:
+                break
+            offset += status.exit_offset
+            here = status.stretch_exit
+        return due
 
     def distance_left(self, lanelet_id: int, s: float = 0.0) -> float:
         """Distance (m) from arc length ``s`` on the lanelet in which lane changes are possible."""
@@ -329,17 +357,46 @@ def _statuses(graph: LaneGraph, route_ids: list[int], goals: frozenset[int]) -> 
 
     for lid in sorted(needed):
         resolve(lid)
-    return {
-        lid: LaneStatus(
+    statuses: dict[int, LaneStatus] = {}
+    for lid in sorted(needed):
+        end = lid
+        while (tail := tails[end]) is not None:
+            end = tail
+        exit_id = None if end in goals else _stretch_exit(graph, end, needed, tails, goals)
+        statuses[lid] = LaneStatus(
             lanelet_id=lid,
             lane_changes=needed[lid],
             direction=direction[lid] if needed[lid] else None,
             distance_left=distance[lid],
             on_route=lid in on_route,
             next_lanelet=tails[lid],
+            stretch_lane_changes=needed[lid] - (0 if exit_id is None else needed[exit_id]),
+            stretch_exit=exit_id,
+            exit_offset=distance[lid] - graph.length(end),
         )
-        for lid in sorted(needed)
-    }
+    return statuses
+
+
+def _stretch_exit(
+    graph: LaneGraph,
+    end: int,
+    needed: Mapping[int, int],
+    tails: Mapping[int, int | None],
+    goals: frozenset[int],
+) -> int | None:
+    """The nearest lanelet beside ``end`` from which the route goes on (or which is a goal)."""
+    candidates: list[tuple[int, int, int]] = []
+    for step in (graph.left, graph.right):
+        here: int | None = step(end)
+        distance = 1
+        while here is not None and here in needed and distance < 16:
+            if tails[here] is not None or here in goals:
+                candidates.append((distance, needed[here], here))
+            here = step(here)
+            distance += 1
+    if not candidates:
+        return None
+    return min(candidates)[2]
 
 
 def _change_side(graph: LaneGraph, lid: int, needed: Mapping[int, int]) -> Literal["left", "right"] | None:
