@@ -8,13 +8,12 @@ command is later rejected by its parent keeps its state), then the chosen path i
 from __future__ import annotations
 
 import math
-from abc import abstractmethod
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 from arbitration.behavior import Behavior
 from arbitration.conditions import (
+    CompiledScan,
     Condition,
     Term,
     Value,
@@ -22,6 +21,7 @@ from arbitration.conditions import (
     any_of,
     check_values,
     compile_condition,
+    compile_scan,
     variables_of,
 )
 from arbitration.domain import Domain
@@ -41,25 +41,40 @@ Verifier = Callable[[Any, Any], bool]
 ActiveIndex = Callable[["Arbitrator"], "int | None"]
 
 
-@dataclass(frozen=True, slots=True)
-class Selection:
+class Selection(NamedTuple):
     """A tentative choice: option ``index`` of ``arbitrator`` with its command (and the choice below)."""
 
     arbitrator: Arbitrator
-    index: int
+    choice: int
     command: Any
     child: Selection | None
+
+
+new_selection = tuple.__new__  # builds a Selection without NamedTuple's Python-level __new__
+new_decision = tuple.__new__
+
+
+class HotOption(NamedTuple):
+    """What the selection loop needs of one placement, precomputed per structure version."""
+
+    position: int
+    option: Option
+    invocable: Callable[[Mapping[str, Value]], bool]
 
 
 class TickState:
     """Everything one tick needs: the raw situation values, the user's context and the attempt log."""
 
-    __slots__ = ("attempts", "context", "values")
+    __slots__ = ("attempts", "context", "costs", "tried", "values")
 
     def __init__(self, values: Mapping[str, Value], context: Any) -> None:
         self.values = values
         self.context = context
+        # Kept lean for the hot path: only failures, verdicts and raw costs are stored; the trace
+        # derives everything else.
         self.attempts: dict[int, Attempt] = {}
+        self.tried: list[int] = []
+        self.costs: dict[int, tuple[list[int], list[object]]] = {}
 
     def attempt(self, option: Option) -> Attempt:
         record = self.attempts.get(id(option))
@@ -68,7 +83,7 @@ class TickState:
         return record
 
 
-def _live_index(arbitrator: Arbitrator) -> int | None:
+def live_index(arbitrator: Arbitrator) -> int | None:
     return arbitrator.active_index
 
 
@@ -88,6 +103,7 @@ class Arbitrator(Option):
     """
 
     kind = "arbitrator"
+    is_arbitrator = True
 
     def __init__(self, name: str, verifier: Verifier | None = None, domain: Domain | None = None) -> None:
         super().__init__(name)
@@ -97,6 +113,8 @@ class Arbitrator(Option):
         self.active_index: int | None = None
         self._invocation_cache: tuple[int, Condition, Callable[[Mapping[str, Value]], bool]] | None = None
         self._variables_cache: tuple[int, tuple[Variable, ...]] | None = None
+        self._hot_cache: tuple[int, tuple[HotOption, ...]] | None = None
+        self._scan_cache: tuple[int, CompiledScan] | None = None
 
     # ---------------------------------------------------------------------------------------------
     # Building
@@ -155,6 +173,43 @@ class Arbitrator(Option):
     def _check_placement(self, option: Option, cost: Term | None) -> None:
         """Policy-specific checks of a new placement (e.g. cost arbitrators need a cost source)."""
 
+    def hot_options(self) -> tuple[HotOption, ...]:
+        """``(position, option, invocable)`` per placement, cached until the structure changes."""
+        version = STRUCTURE["version"]
+        cache = self._hot_cache
+        if cache is None or cache[0] != version:
+            hot = tuple(
+                HotOption(index, placement.option, placement.option.invocable)
+                for index, placement in enumerate(self._placements)
+            )
+            cache = self._hot_cache = (version, hot)
+        return cache[1]
+
+    def invocable_indices(self, values: Mapping[str, Value]) -> list[int]:
+        """Indices of the options whose invocation holds, by one compiled scan."""
+        version = STRUCTURE["version"]
+        cache = self._scan_cache
+        if cache is None or cache[0] != version:
+            conditions = tuple(placement.option.invocation for placement in self._placements)
+            cache = self._scan_cache = (version, compile_scan(conditions))
+        return cache[1](values)
+
+    def applicable_indices(self, values: Mapping[str, Value], skip: int = -1) -> list[int]:
+        """Indices of the applicable options in order (``skip`` excluded)."""
+        indices = self.invocable_indices(values)
+        active = self.active_index
+        if (
+            active is not None
+            and active != skip
+            and active not in indices
+            and self._placements[active].option.committed(values)
+        ):
+            indices.append(active)
+            indices.sort()
+        if skip >= 0 and skip in indices:
+            indices.remove(skip)
+        return indices
+
     @property
     def options(self) -> tuple[Placement, ...]:
         """The placements in order (priority or sequence order)."""
@@ -184,10 +239,16 @@ class Arbitrator(Option):
         return cache[1], cache[2]
 
     def invocable(self, values: Mapping[str, Value]) -> bool:
+        cache = self._invocation_cache
+        if cache is not None and cache[0] == STRUCTURE["version"]:
+            return cache[2](values)
         return self._compiled_invocation()[1](values)
 
     def committed(self, values: Mapping[str, Value]) -> bool:
-        return self.committed_in(values, _live_index)
+        index = self.active_index
+        if index is None:
+            return False
+        return self._placements[index].option.committed(values)
 
     def committed_in(self, values: Mapping[str, Value], active_of: ActiveIndex) -> bool:
         """Commitment under a given active state: the active option is committed."""
@@ -195,8 +256,8 @@ class Arbitrator(Option):
         if index is None:
             return False
         option = self._placements[index].option
-        if isinstance(option, Arbitrator):
-            return option.committed_in(values, active_of)
+        if option.is_arbitrator:
+            return option.committed_in(values, active_of)  # type: ignore[attr-defined, no-any-return]
         return option.committed(values)
 
     def applicable(self, values: Mapping[str, Value], index: int) -> bool:
@@ -207,9 +268,9 @@ class Arbitrator(Option):
     # ---------------------------------------------------------------------------------------------
     # Selection
 
-    @abstractmethod
     def select(self, tick: TickState) -> Selection | None:
         """The policy: choose tentatively, without changing state; None when no option yields."""
+        raise NotImplementedError
 
     def keeps_control(self, tick: TickState) -> bool:
         """Whether the active option is committed and not interruptable, so it keeps control."""
@@ -220,24 +281,25 @@ class Arbitrator(Option):
         return not placement.interruptable and placement.option.committed(tick.values)
 
     def command_of(self, tick: TickState, index: int) -> tuple[bool, Any, Selection | None]:
-        """Ask option ``index`` for its command: ``(ok, command, selection below)``; failures recorded."""
+        """Ask option ``index`` for its command: ``(ok, command, selection below)``.
+
+        Failures are recorded in the tick's attempt log, which is what the trace shows.
+        """
         option = self._placements[index].option
-        if isinstance(option, Arbitrator):
-            below = option.select(tick)
+        tick.tried.append(id(option))
+        if option.is_arbitrator:
+            below = option.select(tick)  # type: ignore[attr-defined]
             if below is None:
                 record = tick.attempt(option)
                 if record.error is None:
                     record.error = "no option yielded a command"
                 return False, None, None
-            tick.attempt(option)
             return True, below.command, below
-        assert isinstance(option, Behavior)
         try:
-            command = option.run_command(tick.context)
+            command = option.run_command(tick.context)  # type: ignore[attr-defined]
         except Exception as error:
             tick.attempt(option).error = describe_exception(error)
             return False, None, None
-        tick.attempt(option)
         return True, command, None
 
     def verified(self, tick: TickState, index: int, command: Any) -> bool:
@@ -259,23 +321,10 @@ class Arbitrator(Option):
         ok, command, below = self.command_of(tick, index)
         if not ok or not self.verified(tick, index, command):
             return None
-        return Selection(self, index, command, below)
+        return new_selection(Selection, (self, index, command, below))
 
     # ---------------------------------------------------------------------------------------------
     # Control
-
-    def commit(self, selection: Selection, context: Any) -> None:
-        """Make a selection real: hand control over where it changes, then recurse down the path."""
-        new, old = selection.index, self.active_index
-        option = self._placements[new].option
-        if old is not None and old != new:
-            self._placements[old].option.release(context)
-        self.active_index = new
-        if isinstance(option, Arbitrator):
-            assert selection.child is not None
-            option.commit(selection.child, context)
-        elif old != new:
-            option.gain_control(context)  # type: ignore[attr-defined]
 
     def release(self, context: Any) -> None:
         index = self.active_index
@@ -327,27 +376,36 @@ class Arbitrator(Option):
         prestate = self._snapshot()
         state = TickState(values, context)
         selection = self.select(state)
-        chosen: set[int] = set()
-        path: list[str] = [self.name]
-        node = selection
-        while node is not None:
-            option = node.arbitrator.options[node.index].option
-            chosen.add(id(option))
-            path.append(option.name)
-            node = node.child
-        trace = Trace(self, situation, prestate, state.attempts, frozenset(chosen))
+        trace = Trace(self, situation, prestate, state, selection)
         if selection is None:
             raise UndefinedStateError(self.name, trace)
-        self.commit(selection, context)
-        return Decision(selection.command, tuple(path), trace, violations)
+        path = [self.name]
+        node: Selection | None = selection
+        while node is not None:
+            # Commit along the chosen path: control changes hands only where the choice changed.
+            arbitrator, new = node[0], node[1]
+            old = arbitrator.active_index
+            option = arbitrator._placements[new].option
+            path.append(option.name)
+            if old != new:
+                if old is not None:
+                    arbitrator._placements[old].option.release(context)
+                arbitrator.active_index = new
+                if not option.is_arbitrator:
+                    option.gain_control(context)  # type: ignore[attr-defined]
+            node = node[3]
+        return new_decision(Decision, (selection[2], tuple(path), trace, violations))
 
     def _snapshot(self) -> dict[int, int]:
         """Active indices along the active path (all other arbitrators are inactive by construction)."""
         state: dict[int, int] = {}
         node: Option = self
-        while isinstance(node, Arbitrator) and node.active_index is not None:
-            state[id(node)] = node.active_index
-            node = node._placements[node.active_index].option
+        while node.is_arbitrator:
+            index = node.active_index  # type: ignore[attr-defined]
+            if index is None:
+                break
+            state[id(node)] = index
+            node = node._placements[index].option  # type: ignore[attr-defined]
         return state
 
     def reset(self, context: Any = None) -> None:

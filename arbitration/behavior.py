@@ -67,6 +67,11 @@ class Behavior(Option):
             raise ValueError(f"behavior {name!r}: time_budget must be positive, got {time_budget!r}")
         self.time_budget = time_budget
         self.description = description
+        # Fast path of a tick: the compiled conditions and the user's command are called directly.
+        self.invocable = self._invoke  # type: ignore[method-assign, assignment]
+        self.committed = self._commit  # type: ignore[method-assign, assignment]
+        if time_budget is None:
+            self.run_command = command if command is not None else self.command  # type: ignore[method-assign, assignment]
 
     @property
     def invocation(self) -> Condition:

@@ -636,14 +636,20 @@ def check_value(variable: Variable, value: object) -> None:
     )
 
 
+# The exact Python types that need no further look: checked first, since a tick checks every variable.
+_FAST_TYPES: dict[str, tuple[type, ...]] = {"real": (float, int), "int": (int,), "bool": (bool,), "enum": ()}
+
+
 def check_values(variables: Iterable[Variable], values: Mapping[str, Value]) -> None:
     """Check that ``values`` holds a well-typed value for each of ``variables``."""
+    fast = _FAST_TYPES
     for variable in variables:
         try:
             value = values[variable.name]
         except KeyError:
             raise MissingVariableError(variable.name) from None
-        check_value(variable, value)
+        if type(value) not in fast[variable.kind]:
+            check_value(variable, value)
 
 
 def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | Fraction:
@@ -769,6 +775,26 @@ class _Codegen:
         if isinstance(node, Implies):
             return f"((not {self.condition(node.antecedent)}) or {self.condition(node.consequent)})"
         raise ExpressionError(f"unknown condition {node!r}")
+
+
+CompiledScan: TypeAlias = Callable[[Mapping[str, Value]], list[int]]
+
+
+def compile_scan(conditions: tuple[Condition, ...]) -> CompiledScan:
+    """One function ``values -> [indices of the conditions that hold]``, in order.
+
+    Cost and random arbitrators need every option's invocation each tick; evaluating them inline in one
+    generated function saves a call per option.
+    """
+    generator = _Codegen()
+    lines = ["def scan(v):", "    held = []"]
+    for index, condition in enumerate(conditions):
+        lines.append(f"    if {generator.condition(condition)}: held.append({index})")
+    lines.append("    return held")
+    namespace: dict[str, object] = dict(generator.constants)
+    exec("\n".join(lines), namespace)
+    function: CompiledScan = namespace["scan"]  # type: ignore[assignment]
+    return function
 
 
 CompiledTerm: TypeAlias = Callable[[Mapping[str, Value]], Value]

@@ -8,24 +8,32 @@ from __future__ import annotations
 
 import math
 import numbers
+from bisect import insort
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
-from arbitration.arbitrator import Arbitrator, Selection, TickState, Verifier, describe_exception
+from arbitration.arbitrator import (
+    Arbitrator,
+    Selection,
+    TickState,
+    Verifier,
+    describe_exception,
+    new_selection,
+)
 from arbitration.conditions import Term, compile_term
 from arbitration.errors import GraphError
-from arbitration.option import Option
+from arbitration.option import STRUCTURE, Option
 
 
-@dataclass(frozen=True, slots=True)
-class Candidate:
+class Candidate(NamedTuple):
     """An applicable option whose command succeeded, as shown to a cost estimator."""
 
     option: Option
     command: Any
     active: bool
 
+
+_new_candidate = tuple.__new__  # skips NamedTuple's Python-level __new__ on the hot path
 
 Estimator = Callable[[Sequence[Candidate], Any], Sequence[float]]
 
@@ -85,59 +93,113 @@ class CostArbitrator(Arbitrator):
         values = tick.values
         active = self.active_index
         kept = -1
-        if active is not None and self.keeps_control(tick):
+        if active is not None and not self._placements[active].interruptable and self._placements[
+            active
+        ].option.committed(values):
             selection = self.try_option(tick, active)
             if selection is not None:
                 return selection
             kept = active
         candidates: list[Candidate] = []
         indices: list[int] = []
-        commands: list[tuple[Any, Selection | None]] = []
-        for index, placement in enumerate(self._placements):
-            if index == kept:
-                continue
-            option = placement.option
-            if option.invocable(values) or (index == active and option.committed(values)):
+        belows: dict[int, Selection] = {}
+        context = tick.context
+        placements = self._placements
+        scan = self._scan_cache
+        if scan is not None and scan[0] == STRUCTURE["version"]:
+            applicable = scan[1](values)  # applicable_indices, inlined for the hot path
+            if active is not None:
+                if active == kept:
+                    if active in applicable:
+                        applicable.remove(active)
+                elif active not in applicable and placements[active].option.committed(values):
+                    insort(applicable, active)
+        else:
+            applicable = self.applicable_indices(values, kept)
+        for index in applicable:
+            option = placements[index].option
+            if option.is_arbitrator:
                 ok, command, below = self.command_of(tick, index)
-                if ok:
-                    candidates.append(Candidate(option, command, index == active))
-                    indices.append(index)
-                    commands.append((command, below))
+                if not ok:
+                    continue
+                belows[len(candidates)] = below  # type: ignore[assignment]
+            else:
+                # Inlined command_of for behaviors; that the command was asked for is told by its
+                # recorded cost (or by ``tried`` below when costing fails).
+                try:
+                    command = option.run_command(context)  # type: ignore[attr-defined]
+                except Exception as error:
+                    tick.tried.append(id(option))
+                    tick.attempt(option).error = describe_exception(error)
+                    continue
+            candidates.append(_new_candidate(Candidate, (option, command, index == active)))
+            indices.append(index)
         if not candidates:
             return None
         try:
-            costs = self._costs(tick, candidates, indices)
+            costs: list[object]
+            if self.estimator is not None:
+                estimated = self.estimator(candidates, context)
+                costs = estimated if type(estimated) is list else list(estimated)
+            else:
+                costs = self._costs(tick, candidates, indices)
         except Exception as error:
+            tick.tried.extend(id(candidate.option) for candidate in candidates)
             tick.attempt(self).error = f"cost estimation raised {describe_exception(error)}"
             return None
         if len(costs) != len(candidates):
+            tick.tried.extend(id(candidate.option) for candidate in candidates)
             tick.attempt(self).error = (
                 f"cost estimator returned {len(costs)} costs for {len(candidates)} candidates"
             )
             return None
-        ranked: list[tuple[float, int, int]] = []
-        active_cost: float | None = None
-        for position, (index, cost) in enumerate(zip(indices, costs, strict=True)):
-            record = tick.attempt(self._placements[index].option)
-            if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
-                record.cost_rejected = f"cost {cost!r} is not a number"
+        tick.costs[id(self)] = (indices, costs)
+        best, best_cost, active_position, active_cost = -1, math.inf, -1, math.inf
+        for position, cost in enumerate(costs):
+            value = cost if type(cost) is float else valid_cost(cost)
+            if value is None or value - value != 0.0:  # not a number, NaN or infinite: rejected
                 continue
-            value = float(cost)
-            record.cost = value
-            if not math.isfinite(value):
-                record.cost_rejected = f"cost {value!r} is not finite"
-                continue
-            ranked.append((value, index, position))
-            if index == active:
-                active_cost = value
-        ranked.sort()
-        if active_cost is not None and ranked and not ranked[0][0] < active_cost - self.hysteresis:
-            ranked.sort(key=lambda item: item[1] != active)
-        for _, index, position in ranked:
-            command, below = commands[position]
-            if self.verified(tick, index, command):
-                return Selection(self, index, command, below)
+            if value < best_cost:
+                best, best_cost = position, value
+            if indices[position] == active:
+                active_position, active_cost = position, value
+        if best < 0:
+            return None
+        if active_position >= 0 and not best_cost < active_cost - self.hysteresis:
+            best = active_position
+        if self.verifier is None:
+            return new_selection(Selection, (self, indices[best], candidates[best][1], belows.get(best)))
+        ranked = sorted(
+            (position for position in range(len(costs)) if _finite(costs[position])),
+            key=lambda position: (position != best, valid_cost(costs[position]), position),
+        )
+        for position in ranked:
+            command = candidates[position].command
+            if self.verified(tick, indices[position], command):
+                return new_selection(Selection, (self, indices[position], command, belows.get(position)))
         return None
+
+
+def valid_cost(cost: object) -> float | None:
+    """A cost as float, or None when it is not a real number (booleans are not costs)."""
+    if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
+        return None
+    return float(cost)
+
+
+def _finite(cost: object) -> bool:
+    value = valid_cost(cost)
+    return value is not None and math.isfinite(value)
+
+
+def cost_rejection(cost: object) -> str | None:
+    """Why a cost rejects its option (None when it is a finite number)."""
+    value = valid_cost(cost)
+    if value is None:
+        return f"cost {cost!r} is not a number"
+    if not math.isfinite(value):
+        return f"cost {value!r} is not finite"
+    return None
 
 
 def per_option(function: Callable[[Candidate, Any], float]) -> Estimator:

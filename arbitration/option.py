@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -24,10 +23,12 @@ def structure_changed() -> None:
     STRUCTURE["version"] = next(_structure_version)
 
 
-class Option(ABC):
+class Option:
     """A node of an arbitration graph: it has an invocation and a commitment and yields commands."""
 
     kind: str = "option"
+    #: Class-level flag: cheaper than isinstance() on the hot path of a tick.
+    is_arbitrator: bool = False
 
     def __init__(self, name: str) -> None:
         if not isinstance(name, str) or not name.strip():
@@ -36,21 +37,21 @@ class Option(ABC):
         self.parent: Arbitrator | None = None
 
     @property
-    @abstractmethod
     def invocation(self) -> Condition:
         """The invocation condition as data (for arbitrators: derived from their options)."""
+        raise NotImplementedError
 
-    @abstractmethod
     def invocable(self, values: Mapping[str, Value]) -> bool:
         """Whether the invocation condition holds on the raw situation values."""
+        raise NotImplementedError
 
-    @abstractmethod
     def committed(self, values: Mapping[str, Value]) -> bool:
         """Whether this option, if active, would like to continue (its commitment holds)."""
+        raise NotImplementedError
 
-    @abstractmethod
     def release(self, context: Any) -> None:
         """Lose control: call the hooks of this option and everything active below it."""
+        raise NotImplementedError
 
     def root(self) -> Option:
         """The topmost arbitrator above this option (itself when unplaced)."""

@@ -28,16 +28,19 @@ class PriorityArbitrator(Arbitrator):
         values = tick.values
         active = self.active_index
         kept = -1
-        if active is not None and self.keeps_control(tick):
+        if (
+            active is not None
+            and not self._placements[active].interruptable
+            and self._placements[active].option.committed(values)
+        ):
             selection = self.try_option(tick, active)
             if selection is not None:
                 return selection
             kept = active
-        for index, placement in enumerate(self._placements):
+        for index, option, invocable in self.hot_options():
             if index == kept:
                 continue
-            option = placement.option
-            if option.invocable(values) or (index == active and option.committed(values)):
+            if invocable(values) or (index == active and option.committed(values)):
                 selection = self.try_option(tick, index)
                 if selection is not None:
                     return selection

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from arbitration.arbitrator import ActiveIndex, Arbitrator, Selection, TickState
+from arbitration.arbitrator import ActiveIndex, Arbitrator, Selection, TickState, live_index
 from arbitration.conditions import FALSE, Condition, Value
 
 
@@ -22,6 +22,9 @@ class SequenceArbitrator(Arbitrator):
     def _invocation_condition(self) -> Condition:
         return self._placements[0].option.invocation if self._placements else FALSE
 
+    def committed(self, values: Mapping[str, Value]) -> bool:
+        return self.committed_in(values, live_index)
+
     def committed_in(self, values: Mapping[str, Value], active_of: ActiveIndex) -> bool:
         index = active_of(self)
         if index is None:
@@ -29,8 +32,8 @@ class SequenceArbitrator(Arbitrator):
         if index < len(self._placements) - 1:
             return True
         option = self._placements[index].option
-        if isinstance(option, Arbitrator):
-            return option.committed_in(values, active_of)
+        if option.is_arbitrator:
+            return option.committed_in(values, active_of)  # type: ignore[attr-defined, no-any-return]
         return option.committed(values)
 
     def select(self, tick: TickState) -> Selection | None:

@@ -10,24 +10,28 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from arbitration.conditions import Value
 
 if TYPE_CHECKING:
-    from arbitration.arbitrator import Arbitrator
-    from arbitration.option import Option
+    from arbitration.arbitrator import Arbitrator, Selection, TickState
+    from arbitration.option import Option, Placement
     from arbitration.situation import Situation
 
 
-@dataclass(slots=True)
+_NO_COST = object()  # marks "no cost was estimated", as distinct from any value an estimator returned
+
+
 class Attempt:
-    """What happened when an arbitrator tried an option's command this tick."""
+    """What happened when an arbitrator tried an option's command this tick.
+
+    A plain class with class-level defaults: creating one is a single allocation, which matters
+    because every tried option gets one every tick.
+    """
 
     error: str | None = None
     verification: bool | None = None
-    cost: float | None = None
-    cost_rejected: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -120,22 +124,24 @@ def _json_float(value: float | None) -> float | str | None:
 class Trace:
     """The trace of one tick: a tree of :class:`TraceNode`, built on first access and exact."""
 
-    __slots__ = ("_attempts", "_chosen", "_prestate", "_root", "_situation", "_tree")
+    __slots__ = ("_chosen", "_prestate", "_root", "_selection", "_situation", "_tick", "_tree", "_tried")
 
     def __init__(
         self,
         root: Arbitrator,
         situation: Situation,
         prestate: Mapping[int, int],
-        attempts: Mapping[int, Attempt],
-        chosen: frozenset[int],
+        tick: TickState,
+        selection: Selection | None,
     ) -> None:
         self._root = root
         self._situation = situation
         self._prestate = prestate
-        self._attempts = attempts
-        self._chosen = chosen
+        self._tick = tick
+        self._selection = selection
+        self._chosen: frozenset[int] = frozenset()
         self._tree: TraceNode | None = None
+        self._tried: frozenset[int] = frozenset()
 
     @property
     def situation(self) -> Situation:
@@ -146,11 +152,21 @@ class Trace:
     def tree(self) -> TraceNode:
         """The root node of the trace tree."""
         if self._tree is None:
-            self._tree = self._build(self._root, active=True, interruptable=False, fallback=False)
+            self._tried = frozenset(self._tick.tried)
+            chosen: set[int] = set()
+            node = self._selection
+            while node is not None:
+                chosen.add(id(node.arbitrator.options[node.choice].option))
+                node = node.child
+            self._chosen = frozenset(chosen)
+            self._tree = self._build(self._root, active=False, placement=None, raw_cost=_NO_COST)
         return self._tree
 
-    def _build(self, option: Option, *, active: bool, interruptable: bool, fallback: bool) -> TraceNode:
+    def _build(
+        self, option: Option, *, active: bool, placement: Placement | None, raw_cost: object
+    ) -> TraceNode:
         from arbitration.arbitrator import Arbitrator
+        from arbitration.cost import cost_rejection, valid_cost
 
         values: Mapping[str, Value] = self._situation._values
         invocation = option.invocable(values)
@@ -158,33 +174,42 @@ class Trace:
         if isinstance(option, Arbitrator):
             commitment = option.committed_in(values, self._active_index)
             state = self._prestate.get(id(option))
+            costs: dict[int, object] = {}
+            entry = self._tick.costs.get(id(option))
+            if entry is not None:
+                costs = dict(zip(entry[0], entry[1], strict=True))
             children = tuple(
                 self._build(
-                    placement.option,
+                    child.option,
                     active=state == index,
-                    interruptable=placement.interruptable,
-                    fallback=placement.fallback,
+                    placement=child,
+                    raw_cost=costs.get(index, _NO_COST),
                 )
-                for index, placement in enumerate(option.options)
+                for index, child in enumerate(option.options)
             )
         else:
             commitment = option.committed(values)
-        attempt = self._attempts.get(id(option))
+        attempt = self._tick.attempts.get(id(option))
+        cost: float | None = None
+        rejected: str | None = None
+        if raw_cost is not _NO_COST:
+            cost = valid_cost(raw_cost)
+            rejected = cost_rejection(raw_cost)
         return TraceNode(
             name=option.name,
             kind=option.kind,
-            active=active if option.parent is not None else False,
+            active=active,
             invocation=invocation,
             commitment=commitment,
-            applicable=invocation or (active and option.parent is not None and commitment),
-            attempted=attempt is not None,
+            applicable=invocation or (active and commitment),
+            attempted=id(option) in self._tried or attempt is not None or raw_cost is not _NO_COST,
             chosen=id(option) in self._chosen,
-            cost=None if attempt is None else attempt.cost,
-            cost_rejected=None if attempt is None else attempt.cost_rejected,
+            cost=cost,
+            cost_rejected=rejected,
             verification=None if attempt is None else attempt.verification,
             error=None if attempt is None else attempt.error,
-            interruptable=interruptable,
-            fallback=fallback,
+            interruptable=placement is not None and placement.interruptable,
+            fallback=placement is not None and placement.fallback,
             children=children,
         )
 
@@ -224,8 +249,7 @@ class Trace:
         return self.text()
 
 
-@dataclass(frozen=True, slots=True)
-class Decision:
+class Decision(NamedTuple):
     """The outcome of one tick: the command, the active path root to leaf, and the trace.
 
     ``domain_violations`` lists the domain assumptions the tick's situation broke (only when the root
