@@ -36,7 +36,10 @@ def ours_cost_graph() -> PriorityArbitrator:
     for index in range(10):
         urban.add(
             Behavior(
-                f"B{index}", invocation=x_var > float(index), commitment=COMMITTED, command=lambda c, i=index: i
+                f"B{index}",
+                invocation=x_var > float(index),
+                commitment=COMMITTED,
+                command=lambda c, i=index: i,
             ),
             interruptable=True,
         )
@@ -51,7 +54,10 @@ def ours_flat_graph() -> PriorityArbitrator:
     for index in range(100):
         root.add(
             Behavior(
-                f"B{index}", invocation=x_var > float(index % 50), commitment=COMMITTED, command=lambda c, i=index: i
+                f"B{index}",
+                invocation=x_var > float(index % 50),
+                commitment=COMMITTED,
+                command=lambda c, i=index: i,
             )
         )
     return root
