@@ -29,6 +29,7 @@ from scenario_library.commonroad.model import (
     TrafficSignElement,
 )
 from scenario_library.commonroad.reader import MAX_FILE_SIZE, read, read_bytes
+from scenario_library.commonroad.writer import to_bytes, write
 
 __all__ = [
     "MAX_FILE_SIZE",
@@ -58,4 +59,6 @@ __all__ = [
     "TrafficSignElement",
     "read",
     "read_bytes",
+    "to_bytes",
+    "write",
 ]

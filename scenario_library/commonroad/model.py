@@ -21,6 +21,7 @@ from scenario_library.commonroad.errors import ScenarioWarning
 
 __all__ = [
     "MAX_SPEED_SIGN_IDS",
+    "SCENARIO_TAGS",
     "Circle",
     "Environment",
     "ExactOrInterval",
@@ -52,6 +53,7 @@ __all__ = [
     "TrafficSignElement",
     "Vertices",
     "as_vertices",
+    "trusted_state",
 ]
 
 Vertices: TypeAlias = npt.NDArray[np.float64]
@@ -61,6 +63,40 @@ K = TypeVar("K")
 V = TypeVar("V")
 
 ObstacleKind: TypeAlias = Literal["static", "dynamic", "environment", "phantom"]
+
+SCENARIO_TAGS: frozenset[str] = frozenset(
+    {
+        "interstate",
+        "highway",
+        "urban",
+        "comfort",
+        "critical",
+        "evasive",
+        "cut_in",
+        "illegal_cutin",
+        "intersection",
+        "lane_change",
+        "lane_following",
+        "merging_lanes",
+        "multi_lane",
+        "no_oncoming_traffic",
+        "oncoming_traffic",
+        "parallel_lanes",
+        "race_track",
+        "roundabout",
+        "rural",
+        "simulated",
+        "single_lane",
+        "slip_road",
+        "speed_limit",
+        "traffic_jam",
+        "turn_left",
+        "turn_right",
+        "two_lane",
+        "emergency_braking",
+    }
+)
+"""The scenario tags CommonRoad 2020a knows."""
 
 MAX_SPEED_SIGN_IDS: frozenset[str] = frozenset({"274", "R2-1", "r301"})
 """Sign element ids (Germany/Zamunda, USA, Spain) whose first value is a maximum speed in m/s."""
@@ -347,6 +383,56 @@ class State(_Value):
     def point(self) -> Vertices | None:
         """The exact position, or ``None`` if the position is a shape, lanelets or absent."""
         return self.position if isinstance(self.position, np.ndarray) else None
+
+
+_new_object = object.__new__
+_STATE_SETTERS = tuple(
+    getattr(State, name).__set__
+    for name in (
+        "time_step",
+        "position",
+        "orientation",
+        "velocity",
+        "acceleration",
+        "yaw_rate",
+        "slip_angle",
+        "steering_angle",
+        "velocity_y",
+        "jerk",
+        "extra",
+    )
+)
+
+
+def trusted_state(
+    time_step: TimeStep,
+    position: Vertices,
+    orientation: ExactOrInterval | None,
+    velocity: ExactOrInterval | None,
+    acceleration: ExactOrInterval | None,
+    yaw_rate: ExactOrInterval | None,
+    slip_angle: ExactOrInterval | None,
+    steering_angle: ExactOrInterval | None,
+    velocity_y: ExactOrInterval | None,
+    jerk: ExactOrInterval | None,
+) -> State:
+    """A ``State`` built without ``__init__`` checks, for readers that validated the values and
+    pass a read-only ``(2,)`` position; trajectories have thousands of states, and this is the
+    cost that dominates reading them."""
+    state: State = _new_object(State)
+    (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10) = _STATE_SETTERS
+    s0(state, time_step)
+    s1(state, position)
+    s2(state, orientation)
+    s3(state, velocity)
+    s4(state, acceleration)
+    s5(state, yaw_rate)
+    s6(state, slip_angle)
+    s7(state, steering_angle)
+    s8(state, velocity_y)
+    s9(state, jerk)
+    s10(state, ())
+    return state
 
 
 @dataclass(frozen=True, slots=True, eq=False)

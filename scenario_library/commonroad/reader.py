@@ -24,6 +24,7 @@ from lxml import etree
 
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
 from scenario_library.commonroad.model import (
+    SCENARIO_TAGS,
     Circle,
     Environment,
     ExactOrInterval,
@@ -53,6 +54,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     Vertices,
+    trusted_state,
 )
 
 __all__ = ["MAX_FILE_SIZE", "SUPPORTED_VERSIONS", "read", "read_bytes"]
@@ -162,6 +164,8 @@ _ELEMENTS_2020A = frozenset(
 _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 
 _POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
+_STATE_CHILDREN = etree.XPath("state/*")
+_STATE_COUNT = etree.XPath("count(state)")
 _STATE_VALUE_TEXTS = etree.XPath("state/*/*/text()", smart_strings=False)
 _STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
 _STATE_EXACT_COUNT = etree.XPath("count(state/*/exact)")
@@ -482,6 +486,20 @@ class _Reader:
         array.flags.writeable = False
         return array
 
+    def polygon(self, element: _Element) -> Polygon:
+        """A polygon's points in one conversion when every child is a plain point."""
+        n = len(element)
+        texts = cast(list[str], _POINT_TEXTS(element))
+        if n >= 3 and len(texts) == 2 * n:
+            try:
+                vertices = np.array(texts, dtype=np.float64).reshape(n, 2)
+            except ValueError:
+                vertices = None
+            if vertices is not None and np.isfinite(vertices).all():
+                vertices.flags.writeable = False
+                return Polygon(vertices)
+        return Polygon(self.points(element, 3))
+
     def points(self, element: _Element, minimum: int) -> Vertices:
         rows = [self.point(p) for p in element.iterchildren("point")]
         if len(rows) < minimum:
@@ -514,7 +532,7 @@ class _Reader:
         if tag == "circle":
             return self.circle(element)
         if tag == "polygon":
-            return Polygon(self.points(element, 3))
+            return self.polygon(element)
         return None
 
     def shape(self, element: _Element) -> Shape:
@@ -719,6 +737,10 @@ class _Reader:
                 element,
                 f"left bound has {len(left)} points, right bound {len(right)}; they must match",
             )
+        if not types:
+            if self.version != "2018b":
+                self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
+            types.append("unknown")
         fields.update(
             predecessors=tuple(predecessors),
             successors=tuple(successors),
@@ -923,10 +945,10 @@ class _Reader:
         """Read a trajectory whose states all have the same exact quantities in the same order
         with one numpy conversion; ``None`` if it is not that regular (then read state by state).
         """
-        states = list(element)
-        if not states:
+        n = len(element)
+        if n == 0:
             return None
-        layout = tuple(child.tag for child in states[0])
+        layout = [child.tag for child in element[0]]
         if (
             "position" not in layout
             or "time" not in layout
@@ -934,10 +956,10 @@ class _Reader:
             or not all(tag in _STATE_FIELDS or tag in ("position", "time") for tag in layout)
         ):
             return None
-        for state in states:
-            if state.tag != "state" or tuple(child.tag for child in state) != layout:
-                return None
-        n = len(states)
+        if [child.tag for child in cast(list[_Element], _STATE_CHILDREN(element))] != layout * n:
+            return None
+        if int(cast(float, _STATE_COUNT(element))) != n:
+            return None
         values = [tag for tag in layout if tag != "position"]
         texts = cast(list[str], _STATE_VALUE_TEXTS(element))
         coordinates = cast(list[str], _STATE_POINT_TEXTS(element))
@@ -948,21 +970,36 @@ class _Reader:
         try:
             table = np.array(texts, dtype=np.float64).reshape(n, len(values))
             points = np.array(coordinates, dtype=np.float64).reshape(n, 2)
-            time_column = values.index("time")
-            times = [int(t) for t in texts[time_column :: len(values)]]
+            times = [int(t) for t in texts[values.index("time") :: len(values)]]
         except ValueError:
             return None
         if not (np.isfinite(table).all() and np.isfinite(points).all()) or min(times) < 0:
             return None
         points.flags.writeable = False
-        names = [_STATE_FIELDS.get(tag, "") for tag in values]
-        rows = table.tolist()
-        result = []
-        for index in range(n):
-            quantities: dict[str, Any] = dict(zip(names, rows[index], strict=True))
-            del quantities[""]
-            result.append(State(times[index], points[index], **quantities))
-        return result
+        none: list[None] = [None] * n
+        columns = {
+            _STATE_FIELDS[tag]: table[:, index].tolist() for index, tag in enumerate(values) if tag != "time"
+        }
+        return list(
+            map(
+                trusted_state,
+                times,
+                points,
+                *(
+                    columns.get(name, none)
+                    for name in (
+                        "orientation",
+                        "velocity",
+                        "acceleration",
+                        "yaw_rate",
+                        "slip_angle",
+                        "steering_angle",
+                        "velocity_y",
+                        "jerk",
+                    )
+                ),
+            )
+        )
 
     def irregular_trajectory(self, element: _Element) -> list[State]:
         states = []
@@ -1144,8 +1181,8 @@ class _Reader:
             intersections=intersections,
             obstacles=obstacles,
             planning_problems=problems,
-            location=location,
-            tags=tuple(dict.fromkeys(tags)),
+            location=location or Location(),
+            tags=self.known_tags(root, tags),
             author=root.get("author", ""),
             affiliation=root.get("affiliation", ""),
             source=root.get("source", ""),
@@ -1153,6 +1190,12 @@ class _Reader:
             version=version,
             warnings=tuple(self.warnings),
         )
+
+    def known_tags(self, root: _Element, tags: list[str]) -> tuple[str, ...]:
+        for tag in tags:
+            if tag not in SCENARIO_TAGS:
+                self.warn(root, f"unknown scenario tag {tag!r} dropped")
+        return tuple(dict.fromkeys(tag for tag in tags if tag in SCENARIO_TAGS))
 
     def finish_lanelets(
         self,
