@@ -1,0 +1,598 @@
+"""Author the built-in scenarios and write them as CommonRoad 2020a files next to this module.
+
+Run ``python -m scenario_library.library.build`` after changing a scenario here; the XML files are
+generated artefacts and a test checks that they equal what this module produces.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from scenario_library.commonroad.model import (
+    Interval,
+    LaneletSet,
+    Location,
+    Obstacle,
+    PlanningProblem,
+    Rectangle,
+    Scenario,
+    State,
+)
+from scenario_library.library import CATALOGUE, LIBRARY_DIR
+from scenario_library.library.authoring import (
+    LANE_WIDTH,
+    MapBuilder,
+    Path,
+    Pose,
+    Section,
+    kmh,
+    vehicle,
+)
+
+__all__ = ["BUILDERS", "build", "main"]
+
+TIME_STEP = 0.1
+"""Time step (s) of every built-in scenario."""
+
+TURN_RADIUS = 20.0
+"""Radius (m) of the reference (right) edge of a turning lane; its inner bound stays >= 16.5 m."""
+
+SPOT_PITCH = 3.0
+"""Width (m) of a parking spot."""
+
+
+def _problem(
+    problem_id: int,
+    start: Pose,
+    speed: float,
+    goal_position: object,
+    goal_steps: tuple[int, int],
+    goal_orientation: Interval | None = None,
+) -> PlanningProblem:
+    initial = State(
+        time_step=0,
+        position=np.array([round(start.x, 6), round(start.y, 6)]),
+        orientation=round(start.heading, 6),
+        velocity=round(speed, 6),
+        yaw_rate=0.0,
+        slip_angle=0.0,
+    )
+    goal = State(
+        time_step=Interval(goal_steps[0], goal_steps[1]),
+        position=goal_position,  # type: ignore[arg-type]
+        orientation=goal_orientation,
+    )
+    return PlanningProblem(problem_id, initial, (goal,))
+
+
+def _scenario(
+    name: str,
+    builder: MapBuilder,
+    problem: PlanningProblem,
+    obstacles: list[Obstacle] | None = None,
+    tags: tuple[str, ...] = (),
+) -> Scenario:
+    lanelets, signs, intersections = builder.freeze()
+    return Scenario(
+        time_step=TIME_STEP,
+        benchmark_id=CATALOGUE[name].benchmark_id,
+        lanelets=lanelets,
+        traffic_signs=signs,
+        intersections=intersections,
+        obstacles={o.obstacle_id: o for o in obstacles or ()},
+        planning_problems={problem.planning_problem_id: problem},
+        location=Location(),
+        tags=tags,
+        author="arbitration-harness",
+        affiliation="arbitration-harness built-in scenario library",
+        source="authored by scenario_library.library.build",
+        date="2026-01-01",
+    )
+
+
+def _rect_goal(pose: Pose, length: float, width: float) -> Rectangle:
+    return Rectangle(
+        length=length,
+        width=width,
+        center=np.array([round(pose.x, 6), round(pose.y, 6)]),
+        orientation=round(pose.heading, 6),
+    )
+
+
+def _around(heading: float, tolerance: float) -> Interval:
+    return Interval(round(heading - tolerance, 6), round(heading + tolerance, 6))
+
+
+def _lane_pose(section: Section, lane: int, s: float, lateral: float = 0.0) -> Pose:
+    return section.pose(lane, s, lateral)
+
+
+def _turn(
+    b: MapBuilder,
+    section: Section,
+    lane: int,
+    degrees: float,
+    sign: int | None,
+    types: tuple[str, ...] = ("urban", "intersection"),
+) -> Section:
+    """A one-lane turning connector from the end of ``lane`` of ``section``."""
+    start = section.end.ahead(0.0, lane * LANE_WIDTH)
+    turn = b.section(Path(start).turn(TURN_RADIUS, degrees), [0], types, sign=sign)
+    b.connect(section[lane], turn[0])
+    return turn
+
+
+def _through(
+    b: MapBuilder,
+    section: Section,
+    lanes: list[int],
+    length: float,
+    sign: int | None,
+    types: tuple[str, ...] = ("urban", "intersection"),
+) -> Section:
+    """Straight connectors through an intersection for ``lanes`` of ``section``."""
+    through = b.section(Path(section.end).straight(length), lanes, types, sign=sign)
+    b.link(section, through, {k: k for k in lanes})
+    return through
+
+
+# --- paper_route ------------------------------------------------------------------------------
+
+
+def paper_route() -> Scenario:
+    """Urban route after the paper's test track; see the module docstring of the package."""
+    b = MapBuilder()
+    width = TURN_RADIUS + 2 * LANE_WIDTH  # the span a turning lane needs across a junction
+    # Campus exit: one lane, 30 km/h, heading east; it becomes the left lane of a 50 km/h road.
+    campus = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(60.0), [1], speed=kmh(30))
+    s2 = b.section(Path(campus.end).straight(160.0), [0, 1], speed=kmh(50))
+    b.link(campus, s2, {1: 1})
+    # Junction A: the route turns right (lane change right needed); the left lane goes straight on.
+    a_right = _turn(b, s2, 0, -90.0, b.sign_of(s2[0]))
+    a_straight = _through(b, s2, [1], width, b.sign_of(s2[1]))
+    a_out = b.section(Path(a_straight.end).straight(60.0), [1], sign=b.sign_of(s2[1]))
+    b.link(a_straight, a_out, {1: 1})
+    b.intersection([{"incoming": [s2[0], s2[1]], "right": [a_right[0]], "straight": [a_straight[1]]}])
+    # Southwards, 50 km/h: two lanes; the route turns left at junction B (lane change left).
+    s3 = b.section(Path(a_right.end).straight(140.0), [0, 1], speed=kmh(50))
+    b.connect(a_right[0], s3[0])
+    b_left = _turn(b, s3, 1, 90.0, b.sign_of(s3[1]))
+    b_straight = _through(b, s3, [0], width, b.sign_of(s3[0]))
+    b_out = b.section(Path(b_straight.end).straight(60.0), [0], sign=b.sign_of(s3[0]))
+    b.link(b_straight, b_out, {0: 0})
+    b.intersection([{"incoming": [s3[0], s3[1]], "left": [b_left[0]], "straight": [b_straight[0]]}])
+    # Eastwards, 60 km/h, two lanes entered on the left lane; a crossroads C in the middle with a
+    # northbound one-way road yielding; the route turns right at its end (point E of the paper).
+    s4_start = b_left.end.ahead(0.0, -LANE_WIDTH)
+    s4a = b.section(Path(s4_start).straight(110.0), [0, 1], speed=kmh(60))
+    b.connect(b_left[0], s4a[1])
+    cross_w = 2 * LANE_WIDTH
+    s4x = b.section(
+        Path(s4a.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(s4a[0])
+    )
+    b.link(s4a, s4x, {0: 0, 1: 1})
+    s4b = b.section(Path(s4x.end).straight(130.0), [0, 1], sign=b.sign_of(s4a[0]))
+    b.link(s4x, s4b, {0: 0, 1: 1})
+    cross_start = s4a.end.ahead(0.0, 0.0)
+    c_in_start = Pose(cross_start.x + cross_w, cross_start.y - 80.0, math.pi / 2)
+    c_in = b.section(Path(c_in_start).straight(80.0), [0, 1], speed=kmh(50))
+    c_x = b.section(
+        Path(c_in.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(c_in[0])
+    )
+    b.link(c_in, c_x, {0: 0, 1: 1})
+    c_out = b.section(Path(c_x.end).straight(80.0), [0, 1], sign=b.sign_of(c_in[0]))
+    b.link(c_x, c_out, {0: 0, 1: 1})
+    b.sign("306", s4a.path.start.ahead(5.0, -1.5).point, [s4a[0], s4a[1]])
+    b.sign("205", c_in.end.ahead(-3.0, -1.5).point, [c_in[0], c_in[1]])
+    b.intersection(
+        [
+            {"incoming": [s4a[0], s4a[1]], "straight": [s4x[0], s4x[1]]},
+            {"incoming": [c_in[0], c_in[1]], "straight": [c_x[0], c_x[1]]},
+        ]
+    )
+    # Junction D: right turn from the right lane; the left lane goes straight on.
+    d_right = _turn(b, s4b, 0, -90.0, b.sign_of(s4b[0]))
+    d_straight = _through(b, s4b, [1], width, b.sign_of(s4b[1]))
+    d_out = b.section(Path(d_straight.end).straight(60.0), [1], sign=b.sign_of(s4b[1]))
+    b.link(d_straight, d_out, {1: 1})
+    b.intersection([{"incoming": [s4b[0], s4b[1]], "right": [d_right[0]], "straight": [d_straight[1]]}])
+    # Southwards, 50 km/h: from the rightmost lane two lane changes reach a left-turn exit lane
+    # that opens on the left for the last 80 m (the paper's double lane change after point E).
+    s5a = b.section(Path(d_right.end).straight(110.0), [0, 1], speed=kmh(50))
+    b.connect(d_right[0], s5a[0])
+    s5b = b.section(Path(s5a.end).straight(80.0), [0, 1, 2], sign=b.sign_of(s5a[0]))
+    b.link(s5a, s5b, {0: 0, 1: 1})
+    e_left = _turn(b, s5b, 2, 90.0, b.sign_of(s5b[2]))
+    e_straight = _through(b, s5b, [0, 1], width, b.sign_of(s5b[0]))
+    e_out = b.section(Path(e_straight.end).straight(60.0), [0, 1], sign=b.sign_of(s5b[0]))
+    b.link(e_straight, e_out, {0: 0, 1: 1})
+    b.intersection(
+        [
+            {
+                "incoming": [s5b[0], s5b[1], s5b[2]],
+                "left": [e_left[0]],
+                "straight": [e_straight[0], e_straight[1]],
+            }
+        ]
+    )
+    # Back to the campus, 30 km/h, ending at the parking lot.
+    s6 = b.section(Path(e_left.end).straight(90.0), [0], speed=kmh(30))
+    b.connect(e_left[0], s6[0])
+    spots = _parking_lot(b, s6.end)
+    goal_spot = spots[7]
+    parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 2, 4, 6, 9)]
+    start = _lane_pose(campus, 1, 10.0)
+    problem = _problem(
+        1,
+        start,
+        0.0,
+        _rect_goal(goal_spot, 5.0, SPOT_PITCH),
+        (1, 6000),
+        _around(goal_spot.heading, math.radians(25.0)),
+    )
+    return _scenario(
+        "paper_route",
+        b,
+        problem,
+        parked,
+        (
+            "urban",
+            "multi_lane",
+            "lane_change",
+            "intersection",
+            "turn_left",
+            "turn_right",
+            "speed_limit",
+            "simulated",
+        ),
+    )
+
+
+def _parking_lot(b: MapBuilder, entrance: Pose) -> list[Pose]:
+    """A 30 m x 36 m lot (lanelet type ``parking``) beyond ``entrance`` (right edge of the access).
+
+    The lot is not linked to the road by successors: it is unstructured space, driven with
+    trajectories. Spots are 3 m x 5 m, perpendicular to the access direction, in two rows on
+    either side of an 8 m aisle that continues the access lane.
+    """
+    depth, half = 30.0, 18.0
+    lane_mid = entrance.ahead(0.0, LANE_WIDTH / 2)
+    right_edge = lane_mid.ahead(0.0, -half)
+    path = Path(right_edge).straight(depth, step=depth)
+    b.lanelet(path.points(2 * half), path.points(0.0), ("parking",))
+    spots = []
+    for row, lateral in ((0, -(4.0 + 2.5)), (1, 4.0 + 2.5)):
+        for k in range(5):
+            spot = lane_mid.ahead(3.0 + SPOT_PITCH / 2 + k * SPOT_PITCH, lateral)
+            # Nose into the spot: driving forward from the aisle.
+            heading = entrance.heading + (-math.pi / 2 if row == 0 else math.pi / 2)
+            spots.append(Pose(spot.x, spot.y, heading))
+    return spots
+
+
+def _parked_car(obstacle_id: int, spot: Pose) -> Obstacle:
+    return Obstacle(
+        obstacle_id=obstacle_id,
+        kind="static",
+        obstacle_type="parkedVehicle",
+        shape=Rectangle(length=4.5, width=1.8),
+        initial_state=State(
+            time_step=0,
+            position=np.array([round(spot.x, 6), round(spot.y, 6)]),
+            orientation=round(spot.heading, 6),
+            velocity=0.0,
+        ),
+    )
+
+
+# --- traffic ----------------------------------------------------------------------------------
+
+
+def _samples(points: np.ndarray, speeds: np.ndarray) -> list[tuple[float, float, float, float]]:
+    """``(x, y, heading, speed)`` samples; headings follow the path (finite differences)."""
+    delta = np.gradient(points, axis=0)
+    headings = np.arctan2(delta[:, 1], delta[:, 0])
+    rows = zip(points, headings, speeds, strict=True)
+    return [(float(p[0]), float(p[1]), float(h), float(v)) for p, h, v in rows]
+
+
+def _facing(
+    points: list[tuple[float, float]] | list[np.ndarray], speeds: list[float], heading: float
+) -> list[tuple[float, float, float, float]]:
+    """Samples of something that keeps facing ``heading`` (a walker, a car nosing out)."""
+    return [(float(p[0]), float(p[1]), heading, v) for p, v in zip(points, speeds, strict=True)]
+
+
+def _track(
+    start: Pose, speed: float, steps: int, distance: float = math.inf
+) -> list[tuple[float, float, float, float]]:
+    """Samples of a vehicle driving straight along ``start``'s heading at constant ``speed``,
+    for ``steps`` steps or until it has covered ``distance`` (the end of its road)."""
+    if math.isfinite(distance):
+        steps = max(1, min(steps, int(distance / (speed * TIME_STEP))))
+    points = np.array([start.ahead(speed * k * TIME_STEP).point for k in range(steps + 1)])
+    return _samples(points, np.full(steps + 1, speed))
+
+
+def _smooth_step(t: float, t0: float, duration: float, distance: float) -> float:
+    """A cosine ramp from 0 to ``distance`` between ``t0`` and ``t0 + duration``."""
+    if t <= t0:
+        return 0.0
+    if t >= t0 + duration:
+        return distance
+    return distance * (1.0 - math.cos(math.pi * (t - t0) / duration)) / 2.0
+
+
+def _lanes_goal(ids: list[int]) -> LaneletSet:
+    return LaneletSet(tuple(ids))
+
+
+# --- highways ---------------------------------------------------------------------------------
+
+HIGHWAY = ("highway", "mainCarriageWay")
+
+
+def highway_merge() -> Scenario:
+    """On-ramp onto a two-lane highway through an acceleration lane."""
+    b = MapBuilder()
+    ramp = Path(Pose(0.0, -40.0, math.radians(12.0))).straight(120.0).turn(400.0, -12.0, step=5.0)
+    ramp_lane = b.section(ramp, [0], ("highway", "accessRamp"), speed=kmh(80))
+    merge = b.section(Path(ramp.end).straight(220.0), [0, 1, 2], HIGHWAY, speed=kmh(120),
+                      lane_types={0: ("highway", "accessRamp")})
+    before = b.section(Path(ramp.end.ahead(-300.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
+    after = b.section(Path(merge.end).straight(400.0), [1, 2], HIGHWAY, sign=b.sign_of(merge[1]))
+    b.connect(ramp_lane[0], merge[0])
+    b.link(before, merge, {1: 1, 2: 2})
+    b.link(merge, after, {1: 1, 2: 2})
+    steps = 250
+    road = before.path.length + merge.path.length + after.path.length
+    traffic = [
+        vehicle(800 + i, _track(before.pose(1, s), 24.0, steps, road - s - 5.0))
+        for i, s in enumerate(60.0 + 45.0 * np.arange(5))
+    ] + [
+        vehicle(810 + i, _track(before.pose(2, s), 30.0, steps, road - s - 5.0))
+        for i, s in enumerate(40.0 + 70.0 * np.arange(3))
+    ]
+    start = ramp_lane.pose(0, 20.0)
+    problem = _problem(1, start, 20.0, _lanes_goal([after[1], after[2]]), (1, 400))
+    return _scenario("highway_merge", b, problem, traffic,
+                     ("highway", "merging_lanes", "multi_lane", "slip_road", "simulated"))
+
+
+def highway_exit() -> Scenario:
+    """Three-lane highway left by an exit lane opening on the right."""
+    b = MapBuilder()
+    main = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(450.0), [1, 2, 3], HIGHWAY, speed=kmh(120))
+    taper = b.section(Path(main.end).straight(180.0), [0, 1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]),
+                      lane_types={0: ("highway", "exitRamp")})
+    b.link(main, taper, {1: 1, 2: 2, 3: 3})
+    on = b.section(Path(taper.end).straight(300.0), [1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]))
+    b.link(taper, on, {1: 1, 2: 2, 3: 3})
+    ramp_path = Path(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0)
+    ramp = b.section(ramp_path, [0], ("highway", "exitRamp"), speed=kmh(80))
+    b.connect(taper[0], ramp[0])
+    steps = 250
+    road = main.path.length + taper.path.length + on.path.length
+    traffic = [
+        vehicle(800 + i, _track(main.pose(1, s), 25.0, steps, road - s - 5.0))
+        for i, s in enumerate(80.0 + 60.0 * np.arange(4))
+    ] + [
+        vehicle(810 + i, _track(main.pose(3, s), 33.0, steps, road - s - 5.0))
+        for i, s in enumerate(30.0 + 90.0 * np.arange(3))
+    ]
+    start = main.pose(2, 40.0)
+    problem = _problem(1, start, 30.0, _lanes_goal([ramp[0]]), (1, 400))
+    return _scenario("highway_exit", b, problem, traffic,
+                     ("highway", "multi_lane", "lane_change", "slip_road", "simulated"))
+
+
+def highway_dense() -> Scenario:
+    """Three lanes, 3 km, 30 vehicles for IDM/MOBIL; trajectories are one step long."""
+    b = MapBuilder()
+    sections: list[Section] = []
+    start_pose = Pose(0.0, 0.0, 0.0)
+    for k in range(6):
+        path = Path(sections[-1].end if sections else start_pose).straight(500.0, step=25.0)
+        speed = kmh(130) if k == 0 else None
+        sign = None if k == 0 else b.sign_of(sections[0][0])
+        section = b.section(path, [0, 1, 2], HIGHWAY, speed=speed, sign=sign)
+        if sections:
+            b.link(sections[-1], section, {0: 0, 1: 1, 2: 2})
+        sections.append(section)
+    first = sections[0]
+    ego_s = 200.0
+    traffic = []
+    slot = 0
+    for i in range(40):
+        lane, s = i % 3, 30.0 + 26.0 * i
+        if lane == 1 and abs(s - ego_s) < 30.0:
+            continue
+        speed = 22.0 + (7 * i) % 9
+        traffic.append(vehicle(800 + slot, _track(first.pose(lane, s), speed, 1)))
+        slot += 1
+        if slot == 30:
+            break
+    problem = _problem(1, first.pose(1, ego_s), 25.0,
+                       _lanes_goal([sections[-1][k] for k in range(3)]), (1, 1200))
+    return _scenario("highway_dense", b, problem, traffic,
+                     ("highway", "multi_lane", "parallel_lanes", "simulated", "traffic_jam"))
+
+
+# --- urban encounters -------------------------------------------------------------------------
+
+
+def cut_in() -> Scenario:
+    """A faster car from the left lane cuts in 15 m ahead of ego and then brakes."""
+    b = MapBuilder()
+    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(600.0, step=20.0), [0, 1], HIGHWAY,
+                     speed=kmh(100))
+    start = road.pose(0, 20.0)
+    cutter_start = road.pose(1, 32.0)
+    travelled, speeds, v = [], [], 28.0
+    x = 0.0
+    for k in range(121):
+        travelled.append(x)
+        speeds.append(v)
+        braking = k * TIME_STEP >= 4.5 and v > 18.0
+        v_next = max(18.0, v - 3.0 * TIME_STEP) if braking else v
+        x += 0.5 * (v + v_next) * TIME_STEP
+        v = v_next
+    points = np.array(
+        [
+            cutter_start.ahead(d, -_smooth_step(k * TIME_STEP, 1.0, 3.0, LANE_WIDTH)).point
+            for k, d in enumerate(travelled)
+        ]
+    )
+    samples = _samples(points, np.array(speeds))
+    problem = _problem(1, start, 25.0, _lanes_goal([road[0], road[1]]), (1, 400))
+    return _scenario("cut_in", b, problem, [vehicle(800, samples)],
+                     ("cut_in", "multi_lane", "critical", "simulated"))
+
+
+def pedestrian_crossing() -> Scenario:
+    """A pedestrian steps onto a crosswalk of a two-way urban road ahead of ego."""
+    b = MapBuilder()
+    path = Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0)
+    road = b.section(path, [0], speed=kmh(50))
+    back = b.oncoming(path, 1, b.sign_of(road[0]))
+    b.opposite(road[0], back)
+    for lateral in (-2.5, 2 * LANE_WIDTH):
+        b.lanelet(path.points(lateral + 2.5), path.points(lateral), ("sidewalk",))
+    crossing_x = 150.0
+    across = Path(Pose(crossing_x + 2.0, -2.5, math.pi / 2)).straight(2 * LANE_WIDTH + 5.0, step=20.0)
+    b.lanelet(across.points(4.0), across.points(0.0), ("crosswalk",))
+    b.sign("350", np.array([crossing_x - 3.0, -1.5]), [road[0]])
+    start_x, speed, t_go = 70.0, 1.0, 2.0
+    points, speeds = [], []
+    y = -1.5
+    for k in range(161):
+        moving = k * TIME_STEP >= t_go and y < 2 * LANE_WIDTH + 1.5
+        points.append((crossing_x + 2.0, y))
+        speeds.append(speed if moving else 0.0)
+        if moving:
+            y += speed * TIME_STEP
+    walker = _facing(points, speeds, math.pi / 2)
+    pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
+    problem = _problem(1, road.pose(0, start_x), kmh(50), _lanes_goal([road[0]]), (1, 600))
+    return _scenario("pedestrian_crossing", b, problem, [pedestrian],
+                     ("urban", "oncoming_traffic", "critical", "simulated"))
+
+
+def unavoidable_obstacle() -> Scenario:
+    """A car pulls out of a driveway 20 m ahead of ego: only emergency braking or evading helps."""
+    b = MapBuilder()
+    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(50))
+    start = road.pose(0, 10.0)
+    t_go, duration, x_car = 2.5, 1.2, 65.0
+    y0, y1 = -3.0, 1.75
+    points, speeds = [], []
+    for k in range(151):
+        t = k * TIME_STEP
+        y = y0 + _smooth_step(t, t_go, duration, y1 - y0)
+        points.append((x_car, y))
+        moving = t_go < t < t_go + duration
+        speeds.append((y1 - y0) / duration if moving else 0.0)
+    samples = _facing(points, speeds, math.pi / 2)
+    problem = _problem(1, start, kmh(50), _lanes_goal([road[0], road[1]]), (1, 600))
+    return _scenario("unavoidable_obstacle", b, problem, [vehicle(800, samples)],
+                     ("urban", "multi_lane", "critical", "evasive", "emergency_braking", "simulated"))
+
+
+def emergency_in_parking() -> Scenario:
+    """Ego about to park in a lot while a pedestrian walks across the aisle into its path."""
+    b = MapBuilder()
+    access = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(60.0), [0], speed=kmh(30))
+    spots = _parking_lot(b, access.end)
+    goal_spot = spots[7]
+    parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 1, 4, 6, 9)]
+    aisle = access.end.ahead(0.0, LANE_WIDTH / 2)
+    walk_start = aisle.ahead(3.0 + 3.5 * SPOT_PITCH, -7.0)
+    points, speeds = [], []
+    lateral = 0.0
+    for k in range(121):
+        moving = k * TIME_STEP >= 1.5 and lateral < 14.0
+        points.append(walk_start.ahead(0.0, lateral).point)
+        speeds.append(1.2 if moving else 0.0)
+        if moving:
+            lateral += 1.2 * TIME_STEP
+    walker = _facing(points, speeds, aisle.heading + math.pi / 2)
+    pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
+    start = access.pose(0, 52.0)
+    problem = _problem(1, start, 0.0, _rect_goal(goal_spot, 5.0, SPOT_PITCH), (1, 1200),
+                       _around(goal_spot.heading, math.radians(25.0)))
+    return _scenario("emergency_in_parking", b, problem, [*parked, pedestrian],
+                     ("urban", "critical", "emergency_braking", "simulated"))
+
+
+def urban_intersection() -> Scenario:
+    """Four-way crossroads: ego on the yield road, a car on the priority road from the right."""
+    b = MapBuilder()
+    box = 2 * LANE_WIDTH
+    approach = 100.0
+    arms: dict[str, tuple[Section, Section, Section]] = {}
+    for name, start in (
+        ("east", Pose(0.0, 0.0, 0.0)),
+        ("west", Pose(2 * approach + box, 2 * LANE_WIDTH, math.pi)),
+        ("north", Pose(approach + box, -approach, math.pi / 2)),
+        ("south", Pose(approach, approach + box, -math.pi / 2)),
+    ):
+        priority = name in ("north", "south")
+        incoming = b.section(Path(start).straight(approach, step=10.0), [0], speed=kmh(50))
+        inside = b.section(Path(incoming.end).straight(box), [0], ("urban", "intersection"),
+                           sign=b.sign_of(incoming[0]))
+        outgoing = b.section(Path(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0]))
+        b.link(incoming, inside, {0: 0})
+        b.link(inside, outgoing, {0: 0})
+        b.sign("306" if priority else "205", incoming.end.ahead(-3.0, -1.5).point, [incoming[0]])
+        arms[name] = (incoming, inside, outgoing)
+    for one, other in (("east", "west"), ("north", "south")):
+        for k in range(3):
+            b.opposite(arms[one][2 - k][0], arms[other][k][0])
+    order = ("east", "north", "west", "south")
+    b.intersection([{"incoming": [arms[n][0][0]], "straight": [arms[n][1][0]]} for n in order])
+    start = arms["east"][0].pose(0, 20.0)
+    crosser = arms["north"][0].pose(0, 25.0)
+    traffic = [vehicle(800, _track(crosser, kmh(50), 150, 2 * approach + box - 30.0))]
+    problem = _problem(1, start, kmh(50), _lanes_goal([arms["east"][2][0]]), (1, 600))
+    return _scenario("urban_intersection", b, problem, traffic,
+                     ("urban", "intersection", "oncoming_traffic", "critical", "simulated"))
+
+
+BUILDERS: dict[str, Callable[[], Scenario]] = {
+    "paper_route": paper_route,
+    "highway_merge": highway_merge,
+    "highway_exit": highway_exit,
+    "highway_dense": highway_dense,
+    "cut_in": cut_in,
+    "pedestrian_crossing": pedestrian_crossing,
+    "unavoidable_obstacle": unavoidable_obstacle,
+    "emergency_in_parking": emergency_in_parking,
+    "urban_intersection": urban_intersection,
+}
+"""Every built-in scenario's authoring function, by name."""
+
+
+def build(name: str) -> Scenario:
+    """Author one built-in scenario."""
+    return BUILDERS[name]()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Write every built-in scenario (or those named) to the package directory."""
+    from scenario_library.commonroad import write
+
+    names = (argv if argv is not None else sys.argv[1:]) or list(BUILDERS)
+    for name in names:
+        target = FilePath(LIBRARY_DIR) / CATALOGUE[name].file_name
+        write(build(name), target)
+        print(f"wrote {target}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
