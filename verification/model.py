@@ -1,0 +1,375 @@
+"""One tick of an arbitration graph as Z3 formulas: the selection semantics of DESIGN section 3.
+
+The active state (which option of each arbitrator was in control), failing commands, verifier verdicts,
+estimated costs and random draws are free Z3 constants; every arbitrator's choice is a formula over
+them and the situation, written to agree exactly with the ``select`` methods of the runtime.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import z3
+
+from arbitration.arbitrator import Arbitrator, iter_options
+from arbitration.behavior import Behavior
+from arbitration.cost import CostArbitrator
+from arbitration.option import Option, Placement
+from arbitration.random_arbitrator import RandomArbitrator
+from arbitration.sequence import SequenceArbitrator
+from verification.claims import SelectionAtom
+from verification.compile import Compiler, rational, z3_fraction
+from verification.errors import UnknownOptionError
+
+
+@dataclass(frozen=True, slots=True)
+class Slot:
+    """Where an option sits: its arbitrator, its index there and its placement flags."""
+
+    arbitrator: Arbitrator
+    index: int
+    placement: Placement
+
+
+@dataclass(slots=True)
+class TickModel:
+    """The formulas of one tick; build with :func:`tick_model`.
+
+    ``robust`` adds failure constants: any non-fallback behavior's command may fail, any non-fallback
+    placement under a verifier may be rejected, any estimated cost may be NaN. ``suppressible`` adds one
+    constant per option that, when true, makes its command fail: the handle unsat cores use to name the
+    options that shadow a dead behavior.
+    """
+
+    root: Arbitrator
+    compiler: Compiler
+    tag: str
+    robust: bool
+    options: dict[str, Option] = field(default_factory=dict)
+    slots: dict[str, Slot] = field(default_factory=dict)
+    active: dict[str, Any] = field(default_factory=dict)
+    invocation: dict[str, Any] = field(default_factory=dict)
+    commitment: dict[str, Any] = field(default_factory=dict)
+    applicable: dict[str, Any] = field(default_factory=dict)
+    good: dict[str, Any] = field(default_factory=dict)
+    chosen: dict[str, Any] = field(default_factory=dict)
+    yields: dict[str, Any] = field(default_factory=dict)
+    selected: dict[str, Any] = field(default_factory=dict)
+    fail: dict[str, Any] = field(default_factory=dict)
+    reject: dict[str, Any] = field(default_factory=dict)
+    invalid: dict[str, Any] = field(default_factory=dict)
+    cost: dict[str, Any] = field(default_factory=dict)
+    free_cost: dict[str, Any] = field(default_factory=dict)
+    choice: dict[str, Any] = field(default_factory=dict)
+    suppress: dict[str, Any] = field(default_factory=dict)
+    constraints: list[Any] = field(default_factory=list)
+
+    # ---------------------------------------------------------------------------------------------
+    # Queries used by properties
+
+    def option(self, name: str) -> Option:
+        """The option ``name`` of the graph, or :class:`UnknownOptionError`."""
+        try:
+            return self.options[name]
+        except KeyError:
+            raise UnknownOptionError(name, self.root.name) from None
+
+    def atom(self, atom: SelectionAtom) -> Any:
+        """The Z3 boolean of a claim's selection atom."""
+        self.option(atom.option)
+        if atom.aspect == "selected":
+            return self.selected[atom.option]
+        if atom.aspect == "active":
+            if atom.option == self.root.name:
+                return self.root_active()
+            return self.active[atom.option]
+        if atom.option == self.root.name:
+            return self.invocation[atom.option]
+        return self.applicable[atom.option]
+
+    def root_active(self) -> Any:
+        """Some option of the root is active (the graph is not in its initial state)."""
+        return z3.Or([self.active[p.option.name] for p in self.root.options])
+
+    def initial(self) -> Any:
+        """Nothing is active: the state of a freshly reset graph."""
+        return z3.Not(self.root_active())
+
+    def next_active(self) -> dict[str, Any]:
+        """The active state after this tick: the chosen path, or unchanged when the root yields nothing."""
+        root_yields = self.yields[self.root.name]
+        return {
+            name: z3.If(root_yields, self.selected[name], self.active[name]) for name in self.active
+        }
+
+    def leaves(self) -> list[Behavior]:
+        """The behavior blocks, depth first."""
+        return [o for o in self.options.values() if isinstance(o, Behavior)]
+
+    def ancestors(self, name: str) -> list[str]:
+        """Names of the arbitrators above ``name``, nearest first."""
+        found: list[str] = []
+        slot = self.slots.get(name)
+        while slot is not None:
+            found.append(slot.arbitrator.name)
+            slot = self.slots.get(slot.arbitrator.name)
+        return found
+
+    # ---------------------------------------------------------------------------------------------
+    # Reading a model
+
+    def active_state(self, model: Any) -> dict[str, str]:
+        """Arbitrator name to the name of its active option, as the model says."""
+        state: dict[str, str] = {}
+        for name, slot in self.slots.items():
+            if z3.is_true(model.eval(self.active[name], model_completion=True)):
+                state[slot.arbitrator.name] = name
+        return state
+
+    def path(self, model: Any, start: Arbitrator | None = None) -> tuple[str, ...] | None:
+        """The chosen path from ``start`` (default the root) to a leaf; None when it yields nothing."""
+        top = self.root if start is None else start
+        if not z3.is_true(model.eval(self.yields[top.name], model_completion=True)):
+            return None
+        path = [top.name]
+        node: Option = top
+        while isinstance(node, Arbitrator):
+            for placement in node.options:
+                if z3.is_true(model.eval(self.chosen[placement.option.name], model_completion=True)):
+                    node = placement.option
+                    path.append(node.name)
+                    break
+            else:
+                break
+        return tuple(path)
+
+    def true_names(self, model: Any, table: Mapping[str, Any]) -> tuple[str, ...]:
+        """The names whose constant in ``table`` is true in the model."""
+        return tuple(n for n, c in table.items() if z3.is_true(model.eval(c, model_completion=True)))
+
+    def costs(self, model: Any) -> dict[str, Any]:
+        """Free (estimated) costs as exact Fractions, by option name."""
+        return {n: z3_fraction(model.eval(c, model_completion=True)) for n, c in self.free_cost.items()}
+
+    def choices(self, model: Any) -> dict[str, str]:
+        """Random arbitrator name to the option its draw picked (where it drew)."""
+        found: dict[str, str] = {}
+        for name, constant in self.choice.items():
+            index = model.eval(constant, model_completion=True).as_long()
+            arbitrator = self.options[name]
+            assert isinstance(arbitrator, Arbitrator)
+            if 0 <= index < len(arbitrator.options):
+                found[name] = arbitrator.options[index].option.name
+        return found
+
+
+def tick_model(
+    root: Arbitrator,
+    compiler: Compiler,
+    *,
+    tag: str = "",
+    robust: bool = False,
+    suppressible: bool = False,
+    active: Mapping[str, Any] | None = None,
+) -> TickModel:
+    """The formulas of one tick of ``root`` over ``compiler``'s situation variables.
+
+    ``active`` gives the active state as formulas (a bounded unrolling passes the previous tick's
+    outcome); without it the state is free and constrained to the consistent configurations: at most one
+    active option per arbitrator, and an arbitrator's options are active exactly when it is.
+    """
+    model = TickModel(root, compiler, tag, robust)
+    for option in iter_options(root):
+        model.options[option.name] = option
+        if isinstance(option, Arbitrator):
+            for index, placement in enumerate(option.options):
+                model.slots[placement.option.name] = Slot(option, index, placement)
+    if active is None:
+        for name in model.slots:
+            model.active[name] = z3.Bool(f"active[{name}]{tag}")
+        for option in model.options.values():
+            if isinstance(option, Arbitrator) and option.options:
+                children = [model.active[p.option.name] for p in option.options]
+                if len(children) > 1:
+                    model.constraints.append(z3.AtMost(*children, 1))
+                if option is not root:
+                    model.constraints.append(model.active[option.name] == z3.Or(children))
+    else:
+        model.active.update(active)
+    if suppressible:
+        for name in model.slots:
+            model.suppress[name] = z3.Bool(f"suppressed[{name}]{tag}")
+    _conditions(model, root)
+    _select(model, root)
+    model.selected[root.name] = model.yields[root.name]
+    for option in iter_options(root):
+        if option is root:
+            continue
+        slot = model.slots[option.name]
+        model.selected[option.name] = z3.And(model.selected[slot.arbitrator.name], model.chosen[option.name])
+    return model
+
+
+def _conditions(model: TickModel, option: Option) -> None:
+    """Invocation and commitment of ``option`` and everything below it (children first)."""
+    compiler = model.compiler
+    if isinstance(option, Behavior):
+        model.invocation[option.name] = compiler.condition(option.invocation)
+        model.commitment[option.name] = compiler.condition(option.commitment)
+        return
+    assert isinstance(option, Arbitrator)
+    children = [p.option for p in option.options]
+    for child in children:
+        _conditions(model, child)
+    if not children:
+        model.invocation[option.name] = z3.BoolVal(False)
+        model.commitment[option.name] = z3.BoolVal(False)
+        return
+    active = [model.active[c.name] for c in children]
+    committed = [model.commitment[c.name] for c in children]
+    if isinstance(option, SequenceArbitrator):
+        model.invocation[option.name] = model.invocation[children[0].name]
+        model.commitment[option.name] = z3.Or(*active[:-1], z3.And(active[-1], committed[-1]))
+    else:
+        model.invocation[option.name] = z3.Or([model.invocation[c.name] for c in children])
+        model.commitment[option.name] = z3.Or([z3.And(a, c) for a, c in zip(active, committed, strict=True)])
+
+
+def _select(model: TickModel, arbitrator: Arbitrator) -> None:
+    """``chosen`` for each option of ``arbitrator`` and its ``yields``, after those of nested arbitrators."""
+    for placement in arbitrator.options:
+        if isinstance(placement.option, Arbitrator):
+            _select(model, placement.option)
+    rows = [_Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)]
+    if not rows:
+        model.yields[arbitrator.name] = z3.BoolVal(False)
+        return
+    if isinstance(arbitrator, SequenceArbitrator):
+        _sequence(model, arbitrator, rows)
+    elif isinstance(arbitrator, CostArbitrator):
+        _cost(model, arbitrator, rows)
+    elif isinstance(arbitrator, RandomArbitrator):
+        _random(model, arbitrator, rows)
+    else:
+        _priority(model, rows)
+    model.yields[arbitrator.name] = z3.Or([model.chosen[row.name] for row in rows])
+
+
+@dataclass(frozen=True, slots=True)
+class _Row:
+    """The per-option facts every policy reads."""
+
+    name: str
+    index: int
+    active: Any
+    invocation: Any
+    commitment: Any
+    applicable: Any
+    succeeds: Any
+    rejected: Any
+    good: Any
+    keeps: Any
+
+    @staticmethod
+    def of(model: TickModel, arbitrator: Arbitrator, index: int, placement: Placement) -> _Row:
+        option = placement.option
+        name = option.name
+        active = model.active[name]
+        invocation = model.invocation[name]
+        commitment = model.commitment[name]
+        applicable = z3.Or(invocation, z3.And(active, commitment))
+        model.applicable[name] = applicable
+        parts = []
+        if isinstance(option, Arbitrator):
+            parts.append(model.yields[name])
+        elif model.robust and not placement.fallback:
+            model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
+            parts.append(z3.Not(model.fail[name]))
+        if name in model.suppress:
+            parts.append(z3.Not(model.suppress[name]))
+        succeeds = z3.And(parts) if parts else z3.BoolVal(True)
+        rejected: Any = z3.BoolVal(False)
+        if model.robust and arbitrator.verifier is not None and not placement.fallback:
+            rejected = model.reject[name] = z3.Bool(f"rejected[{name}]{model.tag}")
+        good = z3.And(succeeds, z3.Not(rejected))
+        model.good[name] = good
+        keeps = z3.BoolVal(False) if placement.interruptable else z3.And(active, commitment)
+        return _Row(name, index, active, invocation, commitment, applicable, succeeds, rejected, good, keeps)
+
+
+def _kept(model: TickModel, rows: list[_Row]) -> tuple[list[Any], Any]:
+    """The keep-control rule: a committed, non-interruptable active option is tried first."""
+    kept = [z3.And(row.keeps, row.good) for row in rows]
+    return kept, z3.Or(kept)
+
+
+def _priority(model: TickModel, rows: list[_Row]) -> None:
+    kept, any_kept = _kept(model, rows)
+    none_before: Any = z3.BoolVal(True)
+    for row, keep in zip(rows, kept, strict=True):
+        wins = z3.And(row.applicable, row.good)
+        model.chosen[row.name] = z3.Or(keep, z3.And(z3.Not(any_kept), wins, none_before))
+        none_before = z3.And(none_before, z3.Not(wins))
+
+
+def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> None:
+    kept, any_kept = _kept(model, rows)
+    costs: list[Any] = []
+    ranked: list[Any] = []
+    for row, placement in zip(rows, arbitrator.options, strict=True):
+        if arbitrator.estimator is None:
+            assert placement.cost is not None
+            cost = model.compiler.term(placement.cost)
+            valid: Any = z3.BoolVal(True)
+        else:
+            cost = model.free_cost[row.name] = z3.Real(f"cost[{row.name}]{model.tag}")
+            valid = z3.BoolVal(True)
+            if model.robust:
+                model.invalid[row.name] = z3.Bool(f"cost_invalid[{row.name}]{model.tag}")
+                valid = z3.Not(model.invalid[row.name])
+        model.cost[row.name] = cost
+        costs.append(cost)
+        ranked.append(z3.And(row.applicable, row.succeeds, z3.Not(row.keeps), valid))
+    accepted = [z3.And(rank, z3.Not(row.rejected)) for rank, row in zip(ranked, rows, strict=True)]
+    hysteresis = rational(arbitrator.hysteresis)
+    holds = []
+    for a, row in enumerate(rows):
+        rivals = [z3.And(ranked[j], costs[j] < costs[a] - hysteresis) for j in range(len(rows)) if j != a]
+        holds.append(z3.And(row.active, ranked[a], z3.Not(z3.Or(rivals))))
+    holds_accepted = z3.Or([z3.And(h, z3.Not(row.rejected)) for h, row in zip(holds, rows, strict=True)])
+    for i, row in enumerate(rows):
+        beaten = []
+        for j in range(len(rows)):
+            if j == i:
+                continue
+            better = costs[j] < costs[i] if j > i else costs[j] <= costs[i]
+            beaten.append(z3.And(accepted[j], better))
+        lowest = z3.And(z3.Not(holds_accepted), accepted[i], z3.Not(z3.Or(beaten)))
+        held = z3.And(holds[i], z3.Not(row.rejected))
+        model.chosen[row.name] = z3.Or(kept[i], z3.And(z3.Not(any_kept), z3.Or(held, lowest)))
+
+
+def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> None:
+    kept, any_kept = _kept(model, rows)
+    draw = model.choice[arbitrator.name] = z3.Int(f"draw[{arbitrator.name}]{model.tag}")
+    candidates = [z3.And(row.applicable, z3.Not(row.keeps), row.good) for row in rows]
+    for row, keep, candidate in zip(rows, kept, candidates, strict=True):
+        model.chosen[row.name] = z3.Or(keep, z3.And(z3.Not(any_kept), candidate, draw == row.index))
+    drawable = z3.Or([z3.And(c, draw == row.index) for c, row in zip(candidates, rows, strict=True)])
+    model.constraints.append(z3.Implies(z3.And(z3.Not(any_kept), z3.Or(candidates)), drawable))
+
+
+def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]) -> None:
+    last = rows[-1]
+    idle = z3.Not(z3.Or([row.active for row in rows]))
+    finished = z3.And(last.active, z3.Not(last.commitment))
+    for j, row in enumerate(rows):
+        ways = [z3.And(row.active, row.commitment)]
+        if j >= 1:
+            before = rows[j - 1]
+            ways.append(z3.And(before.active, z3.Not(before.commitment), row.invocation))
+        else:
+            ways.append(z3.And(z3.Or(idle, finished), row.invocation))
+        model.chosen[row.name] = z3.And(row.good, z3.Or(ways))

@@ -1,0 +1,346 @@
+"""The single-tick properties: no undefined state, fallback reachability, no dead behavior.
+
+Each is a function of the graph and the domain returning a :class:`~verification.result.Result`; a
+counterexample is concrete and replayed through the runtime before it is reported.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import z3
+
+from arbitration.arbitrator import Arbitrator
+from arbitration.behavior import Behavior
+from arbitration.conditions import And, Condition
+from arbitration.domain import Domain
+from arbitration.option import Placement
+from verification.counterexample import Counterexample
+from verification.result import Result, Status, combine
+from verification.session import Budget, Session, open_session
+from verification.witness import concrete_model, replayed, tick_of, undefined_summary
+
+DEFAULT_TIMEOUT_S = 60.0
+
+
+def _unknown(name: str, started: float, session: Session | None, what: str) -> Result:
+    reason = session.reason if session is not None and session.reason else "solver gave up"
+    return Result(name, "unknown", time.perf_counter() - started, f"{what}: {reason}")
+
+
+def _witness(session: Session, summary: str, scope: Arbitrator | None = None) -> Counterexample:
+    model = concrete_model(session.solver, session.solver.model(), [session.compiler], [session.tick])
+    tick = tick_of(session.tick, session.compiler, model, scope)
+    return replayed(session.root, [tick], summary, scope=scope)
+
+
+def _ask_witness(session: Session, goal: Any) -> Any:
+    """Like :meth:`Session.ask`, but leaves the goal asserted when satisfiable (caller pops)."""
+    session.solver.push()
+    session.solver.add(goal)
+    return session.check()
+
+
+# -------------------------------------------------------------------------------------------------
+# No undefined state
+
+
+def no_undefined_state(
+    root: Arbitrator,
+    domain: Domain | None = None,
+    robust: bool = False,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+) -> Result:
+    """Under the domain, for every consistent active state, the root yields a command.
+
+    ``robust`` also lets every non-fallback command fail and every non-fallback placement under a
+    verifier be rejected (and estimated costs be NaN): the graph must still yield, through its fallbacks.
+    """
+    name = "no_undefined_state" + (" (robust)" if robust else "")
+    started = time.perf_counter()
+    session = open_session(root, domain, Budget(timeout_s), robust=robust)
+    answer = _ask_witness(session, z3.Not(session.tick.yields[root.name]))
+    try:
+        if answer == "unknown":
+            return _unknown(name, started, session, "undecided")
+        if answer == "unsat":
+            scope = " even when any non-fallback command fails or is rejected" if robust else ""
+            return Result(
+                name,
+                "proved",
+                time.perf_counter() - started,
+                f"{root.name!r} yields a command in every situation of the domain and every consistent "
+                f"active state{scope}",
+            )
+        summary = undefined_summary(session.tick, session.solver.model(), root)
+        witness = _witness(session, summary)
+    finally:
+        session.solver.pop()
+    return Result(name, "counterexample", time.perf_counter() - started, summary, (witness,))
+
+
+# -------------------------------------------------------------------------------------------------
+# Fallback reachability
+
+
+def fallback_reachable(
+    root: Arbitrator,
+    domain: Domain | None = None,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+) -> Result:
+    """Every fallback's invocation is valid, it is chosen whenever nothing else applies, and it can be selected.
+
+    The root must have an option placed as fallback; each fallback placement anywhere in the graph is
+    checked in its own arbitrator.
+    """
+    name = "fallback_reachable"
+    started = time.perf_counter()
+    session = open_session(root, domain, Budget(timeout_s))
+    tick = session.tick
+    fallbacks: list[tuple[Arbitrator, Placement]] = [
+        (arbitrator, placement)
+        for arbitrator in (o for o in tick.options.values() if isinstance(o, Arbitrator))
+        for placement in arbitrator.options
+        if placement.fallback
+    ]
+    statuses: list[Status] = []
+    findings: list[str] = []
+    witnesses: list[Counterexample] = []
+    if not any(arbitrator is root for arbitrator, _ in fallbacks):
+        statuses.append("counterexample")
+        text = f"{root.name!r} has no option placed as fallback"
+        answer = _ask_witness(session, z3.Not(tick.yields[root.name]))
+        try:
+            if answer == "sat":
+                summary = undefined_summary(tick, session.solver.model(), root)
+                witnesses.append(_witness(session, f"{text}; where one is needed: {summary}"))
+                text += "; there are situations where no option yields"
+            elif answer == "unknown":
+                statuses.append("unknown")
+        finally:
+            session.solver.pop()
+        findings.append(text)
+    for arbitrator, placement in fallbacks:
+        status, text, found = _one_fallback(session, arbitrator, placement)
+        statuses.append(status)
+        findings.append(text)
+        witnesses.extend(found)
+    status = combine(statuses)
+    return Result(
+        name,
+        status,
+        time.perf_counter() - started,
+        "; ".join(findings) if findings else "no fallback to check",
+        tuple(witnesses),
+        {"fallbacks": [p.option.name for _, p in fallbacks]},
+    )
+
+
+def _one_fallback(
+    session: Session, arbitrator: Arbitrator, placement: Placement
+) -> tuple[Status, str, list[Counterexample]]:
+    tick = session.tick
+    option = placement.option
+    name = option.name
+    invocation = tick.invocation[name]
+    witnesses: list[Counterexample] = []
+    problems: list[str] = []
+    undecided = False
+
+    answer = _ask_witness(session, z3.Not(invocation))
+    try:
+        if answer == "sat":
+            summary = f"invocation of fallback {name!r} ({option.invocation}) is false in this situation"
+            witness = _witness(session, summary)
+            runtime_false = not option.invocable(_runtime(witness))
+            witnesses.append(_with_reproduced(witness, witness.reproduced and runtime_false))
+            problems.append(f"its invocation {option.invocation} is not valid under the domain")
+        undecided |= answer == "unknown"
+    finally:
+        session.solver.pop()
+
+    others = [tick.applicable[p.option.name] for p in arbitrator.options if p.option is not option]
+    nothing_else = z3.Not(z3.Or(others)) if others else z3.BoolVal(True)
+    answer = _ask_witness(session, z3.And(nothing_else, z3.Not(tick.chosen[name])))
+    try:
+        if answer == "sat":
+            summary = (
+                f"no option of {arbitrator.name!r} but fallback {name!r} applies, yet {name!r} is not chosen"
+            )
+            witnesses.append(_witness(session, summary, scope=arbitrator))
+            problems.append(f"it is not chosen by {arbitrator.name!r} in a situation where nothing else applies")
+        undecided |= answer == "unknown"
+    finally:
+        session.solver.pop()
+
+    answer = session.ask(tick.selected[name])
+    if answer == "unsat":
+        problems.append("it is never selected")
+    undecided |= answer == "unknown"
+
+    if problems:
+        return "counterexample", f"fallback {name!r} in {arbitrator.name!r}: " + "; ".join(problems), witnesses
+    if undecided:
+        return "unknown", f"fallback {name!r} in {arbitrator.name!r}: undecided ({session.reason})", witnesses
+    return (
+        "proved",
+        f"fallback {name!r} in {arbitrator.name!r}: invocation {option.invocation} valid under the domain, "
+        "chosen whenever nothing else applies, and selected in some situation",
+        witnesses,
+    )
+
+
+def _runtime(witness: Counterexample) -> dict[str, Any]:
+    from verification.replay import runtime_values
+
+    return runtime_values(witness.situation)
+
+
+def _with_reproduced(witness: Counterexample, reproduced: bool) -> Counterexample:
+    return Counterexample(witness.ticks, reproduced, witness.summary, witness.trace)
+
+
+# -------------------------------------------------------------------------------------------------
+# No dead behavior
+
+
+def no_dead_behavior(
+    root: Arbitrator,
+    domain: Domain | None = None,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+) -> Result:
+    """Each leaf can gain control: some situation selects it from a state in which it is not active.
+
+    A dead leaf is explained by an unsat core in the graph's words: the domain assumptions and invocation
+    parts that cannot hold together, or the higher-ranked options that win whenever it could.
+    """
+    name = "no_dead_behavior"
+    started = time.perf_counter()
+    budget = Budget(timeout_s)
+    session = open_session(root, domain, budget)
+    tick = session.tick
+    dead: list[Behavior] = []
+    undecided: list[str] = []
+    for leaf in tick.leaves():
+        answer = session.ask(z3.And(tick.selected[leaf.name], z3.Not(tick.active[leaf.name])))
+        if answer == "unsat":
+            dead.append(leaf)
+        elif answer == "unknown":
+            undecided.append(leaf.name)
+    if not dead:
+        if undecided:
+            return Result(
+                name,
+                "unknown",
+                time.perf_counter() - started,
+                f"undecided for {', '.join(undecided)}: {session.reason}",
+                details={"undecided": undecided},
+            )
+        return Result(
+            name,
+            "proved",
+            time.perf_counter() - started,
+            f"every one of the {len(tick.leaves())} behaviors of {root.name!r} can gain control",
+        )
+    explainer = open_session(root, session.domain, budget, suppressible=True, minimize_cores=True)
+    reasons: list[str] = []
+    witnesses: list[Counterexample] = []
+    cores: dict[str, list[str]] = {}
+    for leaf in dead:
+        text, core = _explain_dead(session, explainer, leaf)
+        reasons.append(text)
+        cores[leaf.name] = core
+        witness = _shadowing_witness(session, leaf)
+        if witness is not None:
+            witnesses.append(witness)
+    names = ", ".join(leaf.name for leaf in dead)
+    explanation = f"dead behaviors: {names}. " + " ".join(reasons)
+    if undecided:
+        explanation += f" Undecided: {', '.join(undecided)}."
+    return Result(
+        name,
+        "counterexample",
+        time.perf_counter() - started,
+        explanation,
+        tuple(witnesses),
+        {"dead": [leaf.name for leaf in dead], "cores": cores, "undecided": undecided},
+    )
+
+
+def _conjuncts(condition: Condition) -> tuple[Condition, ...]:
+    return condition.items if isinstance(condition, And) else (condition,)
+
+
+def _explain_dead(session: Session, explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
+    """Why ``leaf`` never gains control: contradictory invocation, or the options that shadow it."""
+    compiler = session.compiler
+    parts = _conjuncts(leaf.invocation)
+    markers = {}
+    session.solver.push()
+    try:
+        for number, part in enumerate(parts):
+            marker = z3.Bool(f"invocation#{leaf.name}#{number}")
+            markers[str(marker)] = f"invocation of {leaf.name}: {part}"
+            session.solver.assert_and_track(compiler.condition(part), marker)
+        answer = session.check()
+        if answer == "unsat":
+            core = session.core_labels()
+            core += [markers[str(m)] for m in session.solver.unsat_core() if str(m) in markers]
+            listed = "; ".join(core) if core else str(leaf.invocation)
+            return (
+                f"{leaf.name!r} can never be invoked: {listed} cannot hold together.",
+                core,
+            )
+    finally:
+        session.solver.pop()
+    tick = explainer.tick
+    keep = {leaf.name, *tick.ancestors(leaf.name)}
+    literals = {str(z3.Not(s)): n for n, s in tick.suppress.items() if n not in keep}
+    assumptions = [z3.Not(s) for n, s in tick.suppress.items() if n not in keep]
+    explainer.solver.push()
+    try:
+        explainer.solver.add(z3.And(tick.selected[leaf.name], z3.Not(tick.active[leaf.name])))
+        answer = explainer.check(*assumptions)
+        if answer != "unsat":
+            return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
+        core_items = explainer.solver.unsat_core()
+        shadows = [literals[str(item)] for item in core_items if str(item) in literals]
+        domain_part = [explainer.tracked[str(i)] for i in core_items if str(i) in explainer.tracked]
+    finally:
+        explainer.solver.pop()
+    words = []
+    if shadows:
+        described = ", ".join(_described(tick.options[n]) for n in shadows)
+        words.append(f"whenever it could, {described} take{'s' if len(shadows) == 1 else ''} precedence")
+    if domain_part:
+        words.append("under " + "; ".join(domain_part))
+    if not words:
+        words.append("its place in the graph never lets it be chosen")
+    return f"{leaf.name!r} never gains control: {', '.join(words)}.", shadows + domain_part
+
+
+def _described(option: Any) -> str:
+    if isinstance(option, Behavior):
+        return f"{option.name!r} (invocation {option.invocation})"
+    return f"{option.name!r}"
+
+
+def _shadowing_witness(session: Session, leaf: Behavior) -> Counterexample | None:
+    """A situation where ``leaf`` is invocable yet something else is chosen, replayed."""
+    tick = session.tick
+    goal = z3.And(tick.invocation[leaf.name], z3.Not(tick.active[leaf.name]))
+    for extra in (tick.initial(), z3.BoolVal(True)):
+        answer = _ask_witness(session, z3.And(goal, extra))
+        try:
+            if answer == "sat":
+                model = session.solver.model()
+                path = tick.path(model)
+                summary = (
+                    f"{leaf.name!r} is invocable here ({leaf.invocation}), but the root chooses "
+                    f"{' > '.join(path) if path else 'nothing'}"
+                )
+                return _witness(session, summary)
+        finally:
+            session.solver.pop()
+    return None

@@ -1,0 +1,108 @@
+"""From a satisfying Z3 model to a replayed counterexample, and the words that explain it."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import z3
+
+from arbitration.arbitrator import Arbitrator
+from arbitration.behavior import Behavior
+from verification.compile import Compiler
+from verification.counterexample import Counterexample, Tick, as_runtime, floats_first, outcome_text
+from verification.model import TickModel
+from verification.replay import Observed, replay
+
+
+def truth(model: Any, expression: Any) -> bool:
+    """Whether ``expression`` is true in ``model``."""
+    return bool(z3.is_true(model.eval(expression, model_completion=True)))
+
+
+def concrete_model(solver: Any, model: Any, compilers: Sequence[Compiler], ticks: Sequence[TickModel]) -> Any:
+    """``model`` with its reals moved onto floats where the query allows it."""
+    extra = [c for tick in ticks for c in tick.free_cost.values()]
+    return floats_first(solver, model, compilers, extra)
+
+
+def tick_of(tick: TickModel, compiler: Compiler, model: Any, scope: Arbitrator | None = None) -> Tick:
+    """The facts of one tick as the model has them (the path predicted from ``scope``, default the root)."""
+    situation = {name: as_runtime(value) for name, value in compiler.values(model).items()}
+    applicable = {name for name, expression in tick.applicable.items() if truth(model, expression)}
+    costs = {name: value for name, value in tick.costs(model).items() if name in applicable}
+    draws = {
+        name: option
+        for name, option in tick.choices(model).items()
+        if truth(model, tick.yields[name]) and truth(model, tick.chosen[option])
+    }
+    return Tick(
+        situation=situation,
+        active=tick.active_state(model),
+        expected=tick.path(model, scope),
+        failing=tick.true_names(model, tick.fail),
+        rejected=tick.true_names(model, tick.reject),
+        invalid_costs=tuple(n for n in tick.true_names(model, tick.invalid) if n in applicable),
+        costs=costs,
+        draws=draws,
+    )
+
+
+def replayed(
+    root: Arbitrator,
+    ticks: Sequence[Tick],
+    summary: str,
+    *,
+    scope: Arbitrator | None = None,
+) -> Counterexample:
+    """Replay ``ticks`` and record what the runtime did; reproduced when every path matches."""
+    observations: list[Observed] = replay(root, ticks, scope)
+    filled = tuple(
+        Tick(
+            situation=t.situation,
+            active=t.active,
+            expected=t.expected,
+            observed=o.path,
+            failing=t.failing,
+            rejected=t.rejected,
+            invalid_costs=t.invalid_costs,
+            costs=t.costs,
+            draws=t.draws,
+        )
+        for t, o in zip(ticks, observations, strict=True)
+    )
+    reproduced = all(t.expected == t.observed for t in filled)
+    trace = observations[-1].trace if observations else ""
+    return Counterexample(filled, reproduced, summary, trace)
+
+
+def why_not(tick: TickModel, model: Any, name: str) -> str:
+    """Why option ``name`` did not yield in its arbitrator, in the graph's words."""
+    option = tick.options[name]
+    if not truth(model, tick.applicable[name]):
+        if isinstance(option, Behavior):
+            return f"{name}: not applicable (invocation {option.invocation} is false)"
+        return f"{name}: not applicable (no option invocable)"
+    if name in tick.fail and truth(model, tick.fail[name]):
+        return f"{name}: applicable, but its command fails"
+    if name in tick.reject and truth(model, tick.reject[name]):
+        return f"{name}: applicable, but the verifier rejects its command"
+    if name in tick.invalid and truth(model, tick.invalid[name]):
+        return f"{name}: applicable, but its estimated cost is NaN"
+    if isinstance(option, Arbitrator) and not truth(model, tick.yields[name]):
+        inner = "; ".join(why_not(tick, model, p.option.name) for p in option.options)
+        return f"{name}: applicable, but none of its options yields ({inner})"
+    if truth(model, tick.chosen[name]):
+        return f"{name}: chosen"
+    return f"{name}: applicable, but not chosen by its arbitrator's policy"
+
+
+def undefined_summary(tick: TickModel, model: Any, arbitrator: Arbitrator) -> str:
+    """Why ``arbitrator`` yields no command in the model, option by option."""
+    reasons = "; ".join(why_not(tick, model, p.option.name) for p in arbitrator.options)
+    return f"no option of {arbitrator.name!r} yields a command: {reasons}"
+
+
+def path_text(path: tuple[str, ...] | None) -> str:
+    """A path for explanations."""
+    return outcome_text(path)
