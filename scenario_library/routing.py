@@ -470,7 +470,8 @@ def _shape_geometry(position: object) -> BaseGeometry | None:
 
 
 def goal_lanelets(network: RoadNetwork, problem: PlanningProblem) -> frozenset[int] | None:
-    """Lanelets that reach the problem's goal (any goal state); ``None`` for goals without position.
+    """Lanelets that reach the problem's goal (any goal state); ``None`` for goals without position
+    (or a problem without goal states, which real files have).
 
     Lanelet references are taken as they are. A goal shape maps to the drivable lanelets it
     overlaps; a shape off the road (a parking spot in a lot) maps to the closest drivable lanelet
@@ -497,7 +498,7 @@ def goal_lanelets(network: RoadNetwork, problem: PlanningProblem) -> frozenset[i
         found.update(_access_lanelets(network, geometry, problem))
     if found:
         return frozenset(found)
-    if open_goal:
+    if open_goal or not problem.goal_states:
         return None
     raise RoutingError(
         f"planning problem {problem.planning_problem_id}: no drivable lanelet within "
