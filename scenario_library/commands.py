@@ -43,14 +43,25 @@ class CommandError(ValueError):
 
 
 def _array(values: npt.ArrayLike, name: str, shape: tuple[int | None, ...]) -> FloatArray:
+    if (
+        isinstance(values, np.ndarray)
+        and values.dtype == np.float64
+        and not values.flags.writeable
+        and values.ndim == len(shape)
+    ):
+        # A frozen float array was checked where it was frozen (the reader, another command).
+        if any(want is not None and got != want for got, want in zip(values.shape, shape, strict=True)):
+            raise CommandError(f"{name}: expected shape {shape}, got {values.shape}")
+        return values
     array = np.array(values, dtype=np.float64)
     if array.ndim != len(shape) or any(
         want is not None and got != want for got, want in zip(array.shape, shape, strict=True)
     ):
         raise CommandError(f"{name}: expected shape {shape}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise CommandError(f"{name}: contains non-finite values")
-    array.flags.writeable = False
+    if array.flags.writeable:
+        array.flags.writeable = False
     return array
 
 
@@ -85,7 +96,7 @@ class PredictedObject:
         n = len(times)
         if n == 0:
             raise CommandError(f"object {self.object_id}: the prediction has no states")
-        if np.any(np.diff(times) <= 0):
+        if n > 1 and not (times[1:] > times[:-1]).all():
             raise CommandError(f"object {self.object_id}: prediction times must increase")
         object.__setattr__(self, "times", times)
         object.__setattr__(
@@ -194,6 +205,28 @@ class CorridorCommand:
     def stations(self) -> FloatArray:
         """Arc length of the reference line at each of its points."""
         return self._stations
+
+    def derive(
+        self,
+        *,
+        objects: tuple[PredictedObject, ...] | None = None,
+        stops: tuple[VirtualStop, ...] | None = None,
+        variant: ManeuverVariant | None = None,
+    ) -> CorridorCommand:
+        """The same corridor with other objects, stops or variant, sharing the checked geometry.
+
+        Behaviors that keep a corridor over several ticks refresh only what changes each tick.
+        """
+        new = object.__new__(CorridorCommand)
+        for name in CorridorCommand.__dataclass_fields__:
+            object.__setattr__(new, name, getattr(self, name))
+        if objects is not None:
+            object.__setattr__(new, "objects", tuple(objects))
+        if stops is not None:
+            object.__setattr__(new, "stops", tuple(stops))
+        if variant is not None:
+            object.__setattr__(new, "variant", variant)
+        return new
 
     @property
     def length(self) -> float:

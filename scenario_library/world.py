@@ -8,6 +8,7 @@ relevant ones for a maneuver is vectorised.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -43,6 +44,13 @@ DEFAULT_PREDICTION_STEP = 0.5
 """Spacing (s) of predicted states."""
 
 
+@functools.lru_cache(maxsize=16)
+def _times(horizon: float, step: float) -> FloatArray:
+    times = np.arange(0.0, horizon + 1e-9, step)
+    times.flags.writeable = False
+    return times
+
+
 @dataclass(frozen=True, slots=True)
 class EgoState:
     """Ego motion state: box centre, heading, signed velocity, acceleration, steering, size."""
@@ -65,8 +73,13 @@ class EgoState:
         """The ego's outline as a shapely polygon."""
         c, s = math.cos(self.heading), math.sin(self.heading)
         hl, hw = 0.5 * self.length, 0.5 * self.width
-        corners = [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)]
-        return shapely.Polygon([(self.x + a * c - b * s, self.y + a * s + b * c) for a, b in corners])
+        corners = np.array([(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)])
+        ring = np.column_stack(
+            [self.x + corners[:, 0] * c - corners[:, 1] * s, self.y + corners[:, 0] * s + corners[:, 1] * c]
+        )
+        polygon = shapely.polygons(ring)
+        assert isinstance(polygon, shapely.Polygon)
+        return polygon
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,8 +146,8 @@ class Objects:
     def prediction_times(
         self, horizon: float = DEFAULT_HORIZON, step: float = DEFAULT_PREDICTION_STEP
     ) -> FloatArray:
-        """Times (s from now) at which predictions are given, starting at 0."""
-        return np.arange(0.0, horizon + 1e-9, step)
+        """Times (s from now) at which predictions are given, starting at 0 (read-only)."""
+        return _times(horizon, step)
 
     def predict(self, horizon: float = DEFAULT_HORIZON, step: float = DEFAULT_PREDICTION_STEP) -> FloatArray:
         """Constant-velocity prediction of every object: positions of shape ``(n, k, 2)``."""
@@ -158,12 +171,13 @@ class Objects:
         times = self.prediction_times(horizon, step)
         heading = float(self.heading[index])
         v = float(self.velocity[index])
-        positions = np.column_stack(
-            [
-                self.x[index] + v * math.cos(heading) * times,
-                self.y[index] + v * math.sin(heading) * times,
-            ]
-        )
+        positions = np.empty((len(times), 2))
+        positions[:, 0] = self.x[index] + v * math.cos(heading) * times
+        positions[:, 1] = self.y[index] + v * math.sin(heading) * times
+        headings = np.full(len(times), heading)
+        velocities = np.full(len(times), v)
+        for array in (positions, headings, velocities):
+            array.flags.writeable = False
         return PredictedObject(
             object_id=int(self.ids[index]),
             obstacle_type=self.obstacle_types[index],
@@ -171,8 +185,8 @@ class Objects:
             width=float(self.width[index]),
             times=times,
             positions=positions,
-            headings=np.full(len(times), heading),
-            velocities=np.full(len(times), v),
+            headings=headings,
+            velocities=velocities,
             role=role,
             acc=acc,
         )

@@ -124,7 +124,9 @@ class Traffic:
         self.acceleration = (v_new - self.velocity) / dt
         self.velocity = v_new
         lat = self.lateral
-        self.offset_rate = -np.clip(self.offset / lat.time_constant, -lat.max_speed, lat.max_speed)
+        self.offset_rate = -np.minimum(
+            np.maximum(self.offset / lat.time_constant, -lat.max_speed), lat.max_speed
+        )
         self.offset = self.offset + self.offset_rate * dt
         self._leave_lanes()
 
@@ -246,7 +248,7 @@ class _Queue:
     def entry(self, at: IntArray, ref: FloatArray, ahead: bool) -> IntArray:
         """Entry at sorted position ``at`` if it exists and lies on the lane of ``ref``; else -1."""
         total = len(self.order)
-        safe = np.clip(at, 0, total - 1)
+        safe = np.minimum(np.maximum(at, 0), total - 1)
         found = self.sorted_station[safe]
         ok = (at >= 0) & (at < total) & (np.abs(found - ref) < _NEAR)
         ok &= (found >= ref) if ahead else (found <= ref)

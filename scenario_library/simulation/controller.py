@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand
-from scenario_library.geometry import FloatArray, project
-from scenario_library.simulation.idm import IDMParameters, idm_acceleration
+from scenario_library.geometry import FloatArray
+from scenario_library.simulation.idm import IDMParameters, idm_scalar
 from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters, VehicleState
 
 
@@ -93,7 +93,7 @@ class TrackingController:
         p = self.parameters
         v = max(state.velocity, 0.0)
         rear = np.array([state.x, state.y])
-        station_rear = float(project(command.reference, rear).s[0])
+        station_rear = _station(command.reference, command.stations, rear)
         lookahead = min(max(p.lookahead_time * v, p.lookahead_min), p.lookahead_max)
         target = _point_at(command.reference, command.stations, station_rear + lookahead)
         steering_rate = self._steer_towards(state, target, lookahead, False, dt)
@@ -102,14 +102,14 @@ class TrackingController:
         station_front = station_center + half_length
         acceleration = self._cruise(v, station_front, command)
         for obj in command.acc_objects:
-            obj_station = float(project(command.reference, obj.position).s[0])
+            obj_station = _station(command.reference, command.stations, obj.position)
             gap = obj_station - station_center - 0.5 * (self.vehicle.length + obj.length)
             if obj_station < station_center:
                 continue
-            follow = idm_acceleration(
+            follow = idm_scalar(
                 v, max(self._objective(station_front, command), 0.1), gap, obj.velocity, p.acc
             )
-            acceleration = min(acceleration, float(follow))
+            acceleration = min(acceleration, follow)
         for stop in command.all_stops():
             gap = stop.station - station_front - p.stop_margin
             if gap < -1.0:
@@ -136,7 +136,7 @@ class TrackingController:
 
     def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
         """Braking for a virtual stop ``gap`` metres ahead of the front (minus a margin)."""
-        follow = float(idm_acceleration(v, max(v, 0.1) + 50.0, max(gap, 1e-3), 0.0, self.parameters.stop))
+        follow = idm_scalar(v, max(v, 0.1) + 50.0, max(gap, 1e-3), 0.0, self.parameters.stop)
         return min(follow, self._braking_to(v, gap, 0.5, command))
 
     def _braking_to(self, speed: float, distance: float, share: float, command: DrivingCommand) -> float:
@@ -160,7 +160,7 @@ class TrackingController:
         center = np.array(
             [state.x + half * math.cos(state.heading), state.y + half * math.sin(state.heading)]
         )
-        station = float(project(command.positions, center).s[0])
+        station = _station(command.positions, command.stations, center)
         station = min(max(station, 0.0), command.length)
         v_ref = float(np.interp(station, command.stations, command.velocities))
         if abs(v_ref) < 1e-6:
@@ -208,3 +208,17 @@ def _point_at(line: FloatArray, stations: FloatArray, station: float) -> FloatAr
     tangent = tangent / max(float(np.hypot(*tangent)), 1e-12)
     result: FloatArray = line[-1] + tangent * (station - stations[-1])
     return result
+
+
+def _station(line: FloatArray, stations: FloatArray, point: FloatArray) -> float:
+    """Arc length of the point's foot on ``line``, extending the first and last segments."""
+    start = line[:-1]
+    delta = line[1:] - start
+    length2 = np.maximum(np.einsum("ij,ij->i", delta, delta), 1e-12)
+    rel = point - start
+    t = np.einsum("ij,ij->i", rel, delta) / length2
+    clipped = np.minimum(np.maximum(t, 0.0), 1.0)
+    foot = rel - clipped[:, None] * delta
+    k = int(np.argmin(np.einsum("ij,ij->i", foot, foot)))
+    along = float(t[k]) if (k == 0 and t[k] < 0) or (k == len(t) - 1 and t[k] > 1) else float(clipped[k])
+    return float(stations[k]) + along * math.sqrt(float(length2[k]))

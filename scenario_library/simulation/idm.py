@@ -7,6 +7,7 @@ spacing is a 5 m minimum gap.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,17 +68,33 @@ def idm_acceleration(
     """
     p = parameters
     v = np.asarray(velocity, dtype=float)
-    v0 = np.maximum(np.asarray(desired_velocity, dtype=float), 1e-6)
-    s = np.asarray(gap, dtype=float)
-    dv = v - np.asarray(leader_velocity, dtype=float)
-    free = 1.0 - np.power(np.maximum(v, 0.0) / v0, p.delta)
+    v0 = np.maximum(desired_velocity, 1e-6)
+    dv = v - leader_velocity
+    free = 1.0 - (np.maximum(v, 0.0) / v0) ** p.delta
     wanted = p.min_gap + np.maximum(
-        0.0, v * p.time_headway + v * dv / (2.0 * np.sqrt(p.acceleration * p.deceleration))
+        0.0, v * p.time_headway + v * dv / (2.0 * math.sqrt(p.acceleration * p.deceleration))
     )
-    with np.errstate(divide="ignore", invalid="ignore"):
-        interaction = np.where(np.isinf(s), 0.0, np.square(wanted / np.maximum(s, 1e-3)))
+    # A free road has gap inf, so its interaction term is exactly zero.
+    interaction = (wanted / np.maximum(gap, 1e-3)) ** 2
     result: FloatArray = np.maximum(p.acceleration * (free - interaction), -p.max_braking)
     return result
+
+
+def idm_scalar(
+    velocity: float,
+    desired_velocity: float,
+    gap: float,
+    leader_velocity: float,
+    parameters: IDMParameters = IDMParameters(),
+) -> float:
+    """`idm_acceleration` for one vehicle, in plain floats (the ego's controller, every step)."""
+    p = parameters
+    free = 1.0 - (max(velocity, 0.0) / max(desired_velocity, 1e-6)) ** p.delta
+    dynamic = velocity * p.time_headway + velocity * (velocity - leader_velocity) / (
+        2.0 * math.sqrt(p.acceleration * p.deceleration)
+    )
+    interaction = ((p.min_gap + max(0.0, dynamic)) / max(gap, 1e-3)) ** 2
+    return float(max(p.acceleration * (free - interaction), -p.max_braking))
 
 
 def equilibrium_gap(

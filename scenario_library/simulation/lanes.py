@@ -21,6 +21,10 @@ IntArray = npt.NDArray[np.int64]
 
 #: Space left between lanes on the global axis; larger than any look-ahead.
 LANE_GAP = 1.0e5
+#: Cell size (m) of the grid that finds the lane segments near a point.
+_GRID_CELL = 20.0
+#: Reach (m) beyond the lane width that the grid covers; wider queries scan every segment.
+_GRID_MARGIN = 3.0
 
 
 class LaneFrameError(ValueError):
@@ -160,6 +164,7 @@ class LaneFrame:
                 limits[k] = limit
         self.lanelet_speed_limit = limits
         self.index = index
+        self._grid = self._build_grid()
 
     @property
     def lane_count(self) -> int:
@@ -169,12 +174,14 @@ class LaneFrame:
     def lanelet_at(self, station: npt.ArrayLike) -> IntArray:
         """Index (into ``lanelet_ids``) of the lanelet at each global station."""
         k = np.searchsorted(self.lanelet_start, np.asarray(station, dtype=float), side="right") - 1
-        result: IntArray = np.clip(k, 0, len(self.lanelet_start) - 1)
+        result: IntArray = np.minimum(np.maximum(k, 0), len(self.lanelet_start) - 1)
         return result
 
     def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:
         k = np.searchsorted(self.stations, station, side="right") - 1
-        result: IntArray = np.clip(k, self.lane_first_vertex[lane], self.lane_last_vertex[lane] - 1)
+        result: IntArray = np.minimum(
+            np.maximum(k, self.lane_first_vertex[lane]), self.lane_last_vertex[lane] - 1
+        )
         return result
 
     def pose(
@@ -192,7 +199,7 @@ class LaneFrame:
     def half_width(self, station: FloatArray, lane: IntArray) -> FloatArray:
         """Half the lane width at global stations."""
         k = self._segment(station, lane)
-        t = np.clip((station - self.stations[k]) / self.segment_length[k], 0.0, 1.0)
+        t = np.minimum(np.maximum((station - self.stations[k]) / self.segment_length[k], 0.0), 1.0)
         result: FloatArray = self.half_widths[k] * (1.0 - t) + self.half_widths[k + 1] * t
         return result
 
@@ -205,35 +212,70 @@ class LaneFrame:
         px = np.atleast_1d(np.asarray(x, dtype=float))
         py = np.atleast_1d(np.asarray(y, dtype=float))
         margin = np.broadcast_to(np.asarray(reach, dtype=float), px.shape)
-        rx = px[:, None] - self._seg_start[None, :, 0]
-        ry = py[:, None] - self._seg_start[None, :, 1]
-        along = rx * self._seg_delta[:, 0] + ry * self._seg_delta[:, 1]
-        t = np.clip(along / self._seg_len2, 0.0, 1.0)
-        fx = rx - t * self._seg_delta[:, 0]
-        fy = ry - t * self._seg_delta[:, 1]
-        dist2 = fx * fx + fy * fy
-        seg = self._seg_index
-        half = self.half_widths[seg] * (1.0 - t) + self.half_widths[seg + 1] * t
-        limit = half + margin[:, None]
-        point, col = np.nonzero(dist2 <= limit * limit)
+        pp, col = self._candidates(px, py, margin)
         empty_i = np.zeros(0, dtype=np.int64)
-        if len(point) == 0:
-            return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
-        lane = self.segment_lane[seg[col]]
-        d2 = dist2[point, col]
-        order = np.lexsort((d2, lane, point))
-        point, col, lane = point[order], col[order], lane[order]
+        empty = LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
+        if len(pp) == 0:
+            return empty
+        delta = self._seg_delta[col]
+        rx = px[pp] - self._seg_start[col, 0]
+        ry = py[pp] - self._seg_start[col, 1]
+        t = np.minimum(np.maximum((rx * delta[:, 0] + ry * delta[:, 1]) / self._seg_len2[col], 0.0), 1.0)
+        fx = rx - t * delta[:, 0]
+        fy = ry - t * delta[:, 1]
+        dist2 = fx * fx + fy * fy
+        seg = self._seg_index[col]
+        limit = self.half_widths[seg] * (1.0 - t) + self.half_widths[seg + 1] * t + margin[pp]
+        hit = np.nonzero(dist2 <= limit * limit)[0]
+        if len(hit) == 0:
+            return empty
+        point = pp[hit]
+        lane = self.segment_lane[seg[hit]]
+        order = np.lexsort((dist2[hit], lane, point))
+        hit, point, lane = hit[order], point[order], lane[order]
         first = np.ones(len(point), dtype=bool)
         first[1:] = (point[1:] != point[:-1]) | (lane[1:] != lane[:-1])
-        point, col, lane = point[first], col[first], lane[first]
-        tt = t[point, col]
-        k = seg[col]
-        station = self.stations[k] + tt * self.segment_length[k]
-        cross = self._seg_delta[col, 0] * fy[point, col] - self._seg_delta[col, 1] * fx[point, col]
-        offset = cross / np.sqrt(self._seg_len2[col])
+        hit, point, lane = hit[first], point[first], lane[first]
+        k = seg[hit]
+        station = self.stations[k] + t[hit] * self.segment_length[k]
+        cross = delta[hit, 0] * fy[hit] - delta[hit, 1] * fx[hit]
+        offset = cross / np.sqrt(self._seg_len2[col[hit]])
         return LanePoints(
             point.astype(np.int64), lane.astype(np.int64), station, offset, self.segment_heading[k]
         )
+
+    def _candidates(self, px: FloatArray, py: FloatArray, margin: FloatArray) -> tuple[IntArray, IntArray]:
+        """Point-segment pairs worth an exact test: from the grid cell of each point."""
+        n_seg = len(self._seg_index)
+        if len(px) * n_seg <= 256 or (len(margin) and float(margin.max()) > _GRID_MARGIN):
+            pp = np.repeat(np.arange(len(px)), n_seg)
+            return pp, np.tile(np.arange(n_seg), len(px))
+        points: list[IntArray] = []
+        cols: list[IntArray] = []
+        for i, (cx, cy) in enumerate(zip(np.floor(px / _GRID_CELL), np.floor(py / _GRID_CELL), strict=True)):
+            found = self._grid.get((int(cx), int(cy)))
+            if found is not None:
+                cols.append(found)
+                points.append(np.full(len(found), i, dtype=np.int64))
+        if not cols:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        return np.concatenate(points), np.concatenate(cols)
+
+    def _build_grid(self) -> dict[tuple[int, int], IntArray]:
+        """Segments by the grid cells their (widened) bounding boxes touch."""
+        cells: dict[tuple[int, int], list[int]] = {}
+        start = self._seg_start
+        end = start + self._seg_delta
+        seg = self._seg_index
+        widen = np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _GRID_MARGIN
+        low = np.floor((np.minimum(start, end) - widen[:, None]) / _GRID_CELL).astype(np.int64)
+        high = np.floor((np.maximum(start, end) + widen[:, None]) / _GRID_CELL).astype(np.int64)
+        for j in range(len(seg)):
+            for gx in range(int(low[j, 0]), int(high[j, 0]) + 1):
+                for gy in range(int(low[j, 1]), int(high[j, 1]) + 1):
+                    cells.setdefault((gx, gy), []).append(j)
+        return {key: np.array(value, dtype=np.int64) for key, value in cells.items()}
 
     def adjacent_station(self, station: FloatArray, side: int) -> tuple[IntArray, FloatArray]:
         """Lane and station on the same-direction neighbour (``side`` +1 left, -1 right) or -1.

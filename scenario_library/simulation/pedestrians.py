@@ -43,6 +43,6 @@ class Pedestrians:
 
     def step(self, dt: float, time: float) -> None:
         """Walk for ``dt`` starting at ``time``; waiting walkers stay where they are."""
-        moving = np.clip(time + dt - np.maximum(self.delay, time), 0.0, dt)
+        moving = np.minimum(np.maximum(time + dt - np.maximum(self.delay, time), 0.0), dt)
         self.x = self.x + self.speed * moving * np.cos(self.heading)
         self.y = self.y + self.speed * moving * np.sin(self.heading)

@@ -10,18 +10,19 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
 from scenario_library.commands import DrivingCommand
 from scenario_library.commonroad.model import Interval, Obstacle, PlanningProblem, Scenario, State
-from scenario_library.network import RoadNetwork
+from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.simulation.agents import Occupants, Traffic
 from scenario_library.simulation.collision import box_circle_overlap, boxes_overlap
 from scenario_library.simulation.controller import Control, TrackingController
 from scenario_library.simulation.idm import IDMParameters, MOBILParameters
-from scenario_library.simulation.lanes import LaneFrame
+from scenario_library.simulation.lanes import LaneFrame, LanePoints
 from scenario_library.simulation.pedestrians import Pedestrians
 from scenario_library.simulation.replay import Replay, footprint
 from scenario_library.simulation.vehicle import (
@@ -45,6 +46,8 @@ WALKER_TYPES: frozenset[str] = frozenset({"pedestrian", "bicycle"})
 
 DEFAULT_DT = 0.1
 
+TrafficMode = Literal["auto", "replay", "agents"]
+
 
 class SimulationError(ValueError):
     """A scenario the simulator cannot start: no ego initial state, unusable time step."""
@@ -56,6 +59,10 @@ class SimulationConfig:
 
     ``desired_speed_spread`` scatters the agents' desired velocities above their initial ones
     (uniform, seeded); ``walker_delay`` is the longest seeded wait before a walker starts.
+    ``traffic`` decides who drives the vehicles: ``auto`` replays recorded trajectories of at least
+    ``min_replay_states`` states and drives the others by IDM/MOBIL (a built-in scenario's one-step
+    trajectories only satisfy the format), ``replay`` replays every recording, ``agents`` drives
+    every vehicle by IDM/MOBIL (reactive traffic from a recorded scenario).
     """
 
     dt: float | None = None
@@ -65,6 +72,8 @@ class SimulationConfig:
     mobil: MOBILParameters = field(default_factory=MOBILParameters)
     desired_speed_spread: float = 0.1
     walker_delay: float = 0.0
+    traffic: TrafficMode = "auto"
+    min_replay_states: int = 2
 
 
 def _number(value: float | Interval | None, default: float = 0.0) -> float:
@@ -84,6 +93,24 @@ def _position(state: State) -> tuple[float, float]:
     if center is not None:
         return float(center[0]), float(center[1])
     raise SimulationError(f"state at time step {state.time_step} has no usable position")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Observation:
+    """What is observed at one step: ego, objects, their lane locations, collisions, lead.
+
+    ``located`` holds point 0 for the ego and point ``i`` for ``objects[agent_count + i - 1]``
+    (agents are on the lanes by construction and need no locating).
+    """
+
+    step: int
+    ego: EgoState
+    objects: Objects
+    agent_count: int
+    located: LanePoints
+    collision: tuple[int, ...]
+    lead: Lead | None
+    lane_position: LanePosition | None
 
 
 class Simulator:
@@ -124,7 +151,12 @@ class Simulator:
         self.time = 0.0
         self.steps = 0
         self.last_control = Control(0.0, 0.0)
+        self._observation: Observation | None = None
+        self._types_cache: tuple[int, tuple[str, ...]] | None = None
         self._split_obstacles()
+        self._circle_radius = {
+            int(i): float(r) for i, r in zip(self.replay.ids, self.replay.radius, strict=True) if r > 0
+        }
 
     # --- set-up -----------------------------------------------------------------------------
 
@@ -138,10 +170,10 @@ class Simulator:
                 statics.append(obstacle)
             elif obstacle.kind != "dynamic" or obstacle.initial_state is None:
                 continue
-            elif obstacle.trajectory:
-                recorded.append(obstacle)
             elif obstacle.obstacle_type in WALKER_TYPES:
-                walkers.append(obstacle)
+                (recorded if obstacle.trajectory else walkers).append(obstacle)
+            elif self._replayed(obstacle):
+                recorded.append(obstacle)
             else:
                 agents.append(obstacle)
         self.traffic = self._agents(agents, statics)
@@ -172,6 +204,14 @@ class Simulator:
             np.array(sw, dtype=float),
         )
         self._agent_types = {o.obstacle_id: o.obstacle_type for o in agents}
+
+    def _replayed(self, obstacle: Obstacle) -> bool:
+        mode = self.config.traffic
+        if mode == "replay":
+            return bool(obstacle.trajectory)
+        if mode == "agents":
+            return False
+        return len(obstacle.trajectory) >= self.config.min_replay_states
 
     def _agents(self, obstacles: list[Obstacle], statics: list[Obstacle]) -> Traffic:
         """Place vehicles on their lanes; those off every lane become static obstacles."""
@@ -273,10 +313,7 @@ class Simulator:
             + ("replay",) * len(keep)
             + statics.kinds
             + ("pedestrian",) * len(w),
-            obstacle_types=tuple(self._agent_types.get(int(i), "car") for i in traffic.ids)
-            + types_replay
-            + statics.obstacle_types
-            + w.obstacle_types,
+            obstacle_types=self._traffic_types() + types_replay + statics.obstacle_types + w.obstacle_types,
             x=np.concatenate([ax, rx[keep], statics.x, w.x]),
             y=np.concatenate([ay, ry[keep], statics.y, w.y]),
             heading=np.concatenate([ah, rh[keep], statics.heading, w.heading]),
@@ -285,71 +322,147 @@ class Simulator:
             width=np.concatenate([traffic.width, self.replay.width[keep], statics.width, w.width]),
         )
 
+    def observe(self) -> Observation:
+        """Everything observed at the current step, computed once per step."""
+        cached = self._observation
+        if cached is not None and cached.step == self.steps:
+            return cached
+        ego = self.ego_state()
+        objects = self.objects()
+        n_agents = len(self.traffic)
+        x = np.concatenate([[ego.x], objects.x[n_agents:]])
+        y = np.concatenate([[ego.y], objects.y[n_agents:]])
+        reach = 0.5 * np.concatenate([[ego.width], objects.width[n_agents:]])
+        located = self.frame.locate(x, y, reach)
+        lane_position, lane, station, lane_heading = self._ego_on_lane(ego, located)
+        observation = Observation(
+            step=self.steps,
+            ego=ego,
+            objects=objects,
+            agent_count=n_agents,
+            located=located,
+            collision=self.collisions(objects),
+            lead=self._lead(ego, objects, located, lane, station, lane_heading),
+            lane_position=lane_position,
+        )
+        self._observation = observation
+        return observation
+
+    def _ego_on_lane(
+        self, ego: EgoState, located: LanePoints
+    ) -> tuple[LanePosition | None, int, float, float]:
+        """The ego's lanelet position and its lane on the global axis (-1 off every lane)."""
+        mine = np.nonzero((located.point == 0) & (np.cos(located.heading - ego.heading) > -0.5))[0]
+        if len(mine) == 0:
+            try:
+                return self.network.locate(ego.x, ego.y, ego.heading), -1, 0.0, 0.0
+            except (KeyError, ValueError):
+                return None, -1, 0.0, 0.0
+        k = int(mine[np.argmin(np.abs(located.offset[mine]))])
+        station = float(located.station[k])
+        lane = int(located.lane[k])
+        index = int(self.frame.lanelet_at(station))
+        offset = float(located.offset[k])
+        half = float(self.frame.half_width(np.array([station]), np.array([lane]))[0])
+        position = LanePosition(
+            lanelet_id=self.frame.lanelet_ids[index],
+            s=station - float(self.frame.lanelet_start[index]),
+            d=offset,
+            heading=float(located.heading[k]),
+            inside=abs(offset) <= half,
+        )
+        return position, lane, station, float(located.heading[k])
+
+    def _traffic_types(self) -> tuple[str, ...]:
+        """Obstacle types of the agents, recomputed only when agents leave the road."""
+        ids = self.traffic.ids
+        cached = self._types_cache
+        if cached is None or cached[0] != len(ids):
+            cached = (len(ids), tuple(self._agent_types.get(int(i), "car") for i in ids))
+            self._types_cache = cached
+        return cached[1]
+
     def collisions(self, objects: Objects) -> tuple[int, ...]:
         """Ids of the objects whose box overlaps the ego's."""
         if len(objects) == 0:
             return ()
-        hit = boxes_overlap(
-            self.ego_state().box,
-            (objects.x, objects.y, objects.heading, objects.length, objects.width),
+        box = self.ego_state().box
+        # Only objects within the sum of the two half diagonals can touch the ego.
+        reach = 0.5 * (math.hypot(box[3], box[4]) + np.hypot(objects.length, objects.width))
+        near = np.nonzero((objects.x - box[0]) ** 2 + (objects.y - box[1]) ** 2 <= reach * reach)[0]
+        hit = np.zeros(len(objects), dtype=bool)
+        if len(near) == 0:
+            return ()
+        hit[near] = boxes_overlap(
+            box,
+            (
+                objects.x[near],
+                objects.y[near],
+                objects.heading[near],
+                objects.length[near],
+                objects.width[near],
+            ),
         )
-        # Circles (from replayed circle shapes) are checked exactly.
-        circle = np.isin(objects.ids, self.replay.ids[self.replay.radius > 0])
-        if circle.any():
-            radius = dict(zip(self.replay.ids.tolist(), self.replay.radius.tolist(), strict=True))
-            r = np.array([radius[int(i)] for i in objects.ids[circle]])
-            hit[circle] = box_circle_overlap(self.ego_state().box, objects.x[circle], objects.y[circle], r)
+        if self._circle_radius:
+            # Circles (from replayed circle shapes) are checked exactly.
+            for i in np.nonzero(hit)[0]:
+                r = self._circle_radius.get(int(objects.ids[i]))
+                if r is not None:
+                    hit[i] = bool(box_circle_overlap(box, objects.x[i], objects.y[i], r))
         return tuple(int(i) for i in objects.ids[hit])
 
-    def lead(self, objects: Objects) -> Lead | None:
+    def _lead(
+        self,
+        ego: EgoState,
+        objects: Objects,
+        located: LanePoints,
+        lane: int,
+        station: float,
+        lane_heading: float,
+    ) -> Lead | None:
         """The closest object ahead in the ego's lane (bumper gap, TTC, time headway)."""
-        ego = self.ego_state()
-        mine = self.frame.locate([ego.x], [ego.y])
-        if len(mine.lane) == 0:
+        if lane < 0:
             return None
-        k = int(np.argmin(np.abs(mine.offset)))
-        lane, station = int(mine.lane[k]), float(mine.station[k])
-        lane_heading = float(mine.heading[k])
-        if len(objects) == 0:
+        n_agents = len(self.traffic)
+        agents = np.nonzero((self.traffic.lane == lane) & (self.traffic.station > station))[0]
+        others = np.nonzero((located.lane == lane) & (located.point > 0) & (located.station > station))[0]
+        stations = np.concatenate([self.traffic.station[agents], located.station[others]])
+        if len(stations) == 0:
             return None
-        located = self.frame.locate(objects.x, objects.y, 0.5 * objects.width)
-        on_lane = (located.lane == lane) & (located.station > station)
-        if not on_lane.any():
-            return None
-        candidates = np.nonzero(on_lane)[0]
-        nearest = candidates[np.argmin(located.station[candidates])]
-        i = int(located.point[nearest])
-        gap = float(located.station[nearest]) - station - 0.5 * (ego.length + objects.length[i])
-        v_obj = float(objects.velocity[i] * math.cos(objects.heading[i] - lane_heading))
+        k = int(np.argmin(stations))
+        if k < len(agents):
+            i = int(agents[k])
+            v_obj = float(self.traffic.velocity[i])
+        else:
+            i = n_agents + int(located.point[others[k - len(agents)]]) - 1
+            v_obj = float(objects.velocity[i] * math.cos(objects.heading[i] - lane_heading))
+        gap = float(stations[k]) - station - 0.5 * (ego.length + objects.length[i])
         v_ego = ego.velocity * math.cos(ego.heading - lane_heading)
         closing = v_ego - v_obj
-        ttc = gap / closing if closing > 1e-9 and gap > 0 else (0.0 if gap <= 0 else math.inf)
-        headway = gap / v_ego if v_ego > 1e-9 else math.inf
-        return Lead(int(objects.ids[i]), gap, v_obj, ttc, max(headway, 0.0))
+        ttc = gap / closing if closing > 1e-9 else math.inf
+        if gap <= 0:
+            ttc = 0.0
+        headway = max(gap, 0.0) / v_ego if v_ego > 1e-9 else math.inf
+        return Lead(int(objects.ids[i]), gap, v_obj, ttc, headway)
 
     # --- stepping ---------------------------------------------------------------------------
 
     def _occupants(self) -> Occupants:
-        """Non-agent road users as the agents see them on the lanes."""
-        ego = self.ego_state()
-        rx, ry, rh, present = self.replay.boxes(self.time)
-        _, _, _, rv, _ = self.replay.at(self.time)
-        w = self.walkers
-        s = self.statics
-        keep = np.nonzero(present)[0]
-        x = np.concatenate([[ego.x], rx[keep], s.x, w.x])
-        y = np.concatenate([[ego.y], ry[keep], s.y, w.y])
-        h = np.concatenate([[ego.heading], rh[keep], s.heading, w.heading])
-        v = np.concatenate([[ego.velocity], rv[keep], s.velocity, w.velocity(self.time)])
-        length = np.concatenate([[ego.length], self.replay.length[keep], s.length, w.length])
-        width = np.concatenate([[ego.width], self.replay.width[keep], s.width, w.width])
-        located = self.frame.locate(x, y, 0.5 * width)
+        """Non-agent road users (and the ego) as the agents see them on the lanes."""
+        seen = self.observe()
+        located = seen.located
+        objects = seen.objects
+        n = seen.agent_count
+        ego = seen.ego
         p = located.point
+        velocity = np.concatenate([[ego.velocity], objects.velocity[n:]])[p]
+        heading = np.concatenate([[ego.heading], objects.heading[n:]])[p]
+        length = np.concatenate([[ego.length], objects.length[n:]])[p]
         return Occupants(
             located.lane,
             located.station,
-            np.maximum(v[p] * np.cos(h[p] - located.heading), 0.0),
-            length[p],
+            np.maximum(velocity * np.cos(heading - located.heading), 0.0),
+            length,
         )
 
     def apply(self, control: Control) -> None:

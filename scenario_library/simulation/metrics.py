@@ -1,0 +1,95 @@
+"""Per-step safety and comfort metrics of the ego: what the property tests and reports judge.
+
+Collision (with whom), distance, time-to-collision and time headway to the closest object ahead in
+the ego's lane, speed over the limit, and where the ego's full shape lies on the map.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from scenario_library.network import RoadNetwork
+from scenario_library.world import EgoState, Lead
+
+
+@dataclass(frozen=True, slots=True)
+class StepMetrics:
+    """Metrics of one step. Distances in m, times in s, speeds in m/s; ``inf`` where undefined.
+
+    ``lanelets`` are the lanelets the ego's shape overlaps; ``within_lanelet`` is one lanelet that
+    alone contains the full shape (``None`` if none does); ``on_road`` whether the overlapped
+    lanelets together cover the shape.
+    """
+
+    collision: tuple[int, ...]
+    lead_id: int | None
+    lead_distance: float
+    ttc: float
+    headway: float
+    velocity: float
+    speed_limit: float
+    over_limit: float
+    lanelets: tuple[int, ...]
+    within_lanelet: int | None
+    on_road: bool
+
+    @property
+    def collided(self) -> bool:
+        """Whether the ego touches any object."""
+        return bool(self.collision)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready values (``inf`` becomes ``None``)."""
+
+        def finite(value: float) -> float | None:
+            return value if math.isfinite(value) else None
+
+        return {
+            "collision": list(self.collision),
+            "lead_id": self.lead_id,
+            "lead_distance": finite(self.lead_distance),
+            "ttc": finite(self.ttc),
+            "headway": finite(self.headway),
+            "velocity": self.velocity,
+            "speed_limit": finite(self.speed_limit),
+            "over_limit": self.over_limit,
+            "lanelets": list(self.lanelets),
+            "within_lanelet": self.within_lanelet,
+            "on_road": self.on_road,
+        }
+
+
+def measure(
+    network: RoadNetwork,
+    ego: EgoState,
+    collision: tuple[int, ...],
+    lead: Lead | None,
+) -> StepMetrics:
+    """The metrics of one step from the ego state, its collisions and its lead object."""
+    shape = ego.polygon()
+    lanelets = network.lanelets_intersecting(shape)
+    within = None
+    for lanelet_id in lanelets:
+        if network.polygon(lanelet_id).covers(shape):
+            within = lanelet_id
+            break
+    on_road = within is not None or (bool(lanelets) and network.is_covered(shape, lanelets))
+    limits = [network.speed_limit(lid) for lid in lanelets]
+    known = [limit for limit in limits if limit is not None]
+    limit = min(known) if known else math.inf
+    speed = abs(ego.velocity)
+    return StepMetrics(
+        collision=collision,
+        lead_id=None if lead is None else lead.object_id,
+        lead_distance=math.inf if lead is None else lead.distance,
+        ttc=math.inf if lead is None else lead.ttc,
+        headway=math.inf if lead is None else lead.headway,
+        velocity=ego.velocity,
+        speed_limit=limit,
+        over_limit=max(0.0, speed - limit) if math.isfinite(limit) else 0.0,
+        lanelets=lanelets,
+        within_lanelet=within,
+        on_road=on_road,
+    )

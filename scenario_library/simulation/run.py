@@ -1,0 +1,347 @@
+"""Closed-loop runs: tick an arbitration graph on the environment model, execute its command.
+
+Per tick the environment model is built from the scenario and the simulator state, the situation
+is extracted from it, the graph decides, the decision path and the step's metrics are recorded and
+the chosen command is executed by the tracking controller. A run ends at the goal, at a collision,
+after a standstill timeout or at the duration. An undefined state, or any exception escaping the
+graph, the situation extraction or the command, ends the run with that outcome: a run never
+crashes the harness.
+"""
+
+from __future__ import annotations
+
+import math
+import time as wallclock
+import traceback
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal, Protocol
+
+import numpy as np
+import shapely
+
+from arbitration import Decision, Situation, UndefinedStateError
+from scenario_library.commands import CorridorCommand, TrajectoryCommand
+from scenario_library.commonroad.model import (
+    Interval,
+    LaneletSet,
+    PlanningProblem,
+    Scenario,
+)
+from scenario_library.network import RoadNetwork
+from scenario_library.routing import Route, RoutingError, route_for_problem
+from scenario_library.simulation.metrics import StepMetrics, measure
+from scenario_library.simulation.simulator import SimulationConfig, Simulator
+from scenario_library.world import EgoState, Objects, World
+
+__all__ = [
+    "DEFAULT_DURATION",
+    "Experiment",
+    "Graph",
+    "Outcome",
+    "RunResult",
+    "TickRecord",
+    "goal_reached",
+    "simulate",
+]
+
+Outcome = Literal["goal", "collision", "standstill", "duration", "undefined_state", "error"]
+
+DEFAULT_DURATION = 60.0
+"""Simulated seconds of a run whose goal sets no time interval."""
+
+
+class Graph(Protocol):
+    """What a run needs of an arbitration graph: its root's ``tick``."""
+
+    def tick(self, situation: Situation | Mapping[str, Any], context: Any = None) -> Decision: ...
+
+
+SituationFunction = Callable[[World], Situation | Mapping[str, Any]]
+
+
+@dataclass(frozen=True, slots=True)
+class Experiment:
+    """A graph together with the function that extracts its situation from the environment model."""
+
+    graph: Graph
+    situation: SituationFunction
+    name: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class TickRecord:
+    """One tick: time, decision path (empty if none was made), metrics and ego state."""
+
+    t: float
+    step: int
+    path: tuple[str, ...]
+    metrics: StepMetrics
+    ego: EgoState
+    command: str = ""
+    domain_violations: tuple[str, ...] = ()
+
+    @property
+    def behavior(self) -> str:
+        """The leaf behavior in control (``""`` when no decision was made)."""
+        return self.path[-1] if self.path else ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON line of this tick: ``t``, ``path``, the metrics and the ego state."""
+        return {
+            "t": round(self.t, 9),
+            "step": self.step,
+            "path": list(self.path),
+            "behavior": self.behavior,
+            "command": self.command,
+            **self.metrics.to_dict(),
+            "ego": {
+                "x": self.ego.x,
+                "y": self.ego.y,
+                "heading": self.ego.heading,
+                "velocity": self.ego.velocity,
+                "acceleration": self.ego.acceleration,
+            },
+            "domain_violations": list(self.domain_violations),
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class RunResult:
+    """A finished run: why it ended, every tick, and the objects seen (for plots).
+
+    ``wall_time`` is the closed loop's wall-clock time, ``setup_time`` that of building the
+    simulator, road network and route before it.
+    """
+
+    scenario_id: str
+    outcome: Outcome
+    message: str
+    ticks: tuple[TickRecord, ...]
+    dt: float
+    wall_time: float
+    setup_time: float = 0.0
+    objects: tuple[Objects, ...] = ()
+    failure: dict[str, Any] | None = field(default=None)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time covered (s)."""
+        return self.ticks[-1].t if self.ticks else 0.0
+
+    @property
+    def steps_per_second(self) -> float:
+        """Closed-loop steps per wall-clock second: simulation, situation, arbitration, metrics."""
+        return len(self.ticks) / self.wall_time if self.wall_time > 0 else math.inf
+
+    def behaviors(self) -> tuple[str, ...]:
+        """Leaf behavior per tick."""
+        return tuple(t.behavior for t in self.ticks)
+
+    def summary(self) -> str:
+        """A few lines for people: outcome, time, distance, behaviors used."""
+        counts: dict[str, int] = {}
+        for record in self.ticks:
+            counts[record.behavior or "-"] = counts.get(record.behavior or "-", 0) + 1
+        used = ", ".join(f"{name} {n * self.dt:.1f} s" for name, n in counts.items())
+        distance = sum(
+            math.hypot(b.ego.x - a.ego.x, b.ego.y - a.ego.y)
+            for a, b in zip(self.ticks, self.ticks[1:], strict=False)
+        )
+        collisions = sum(1 for t in self.ticks if t.metrics.collided)
+        return "\n".join(
+            [
+                f"scenario {self.scenario_id}: {self.outcome} after {self.duration:.1f} s "
+                f"({len(self.ticks)} ticks, {self.steps_per_second:.0f} steps/s)",
+                f"  {self.message}",
+                f"  distance driven {distance:.1f} m; ticks in collision {collisions}",
+                f"  behaviors: {used}",
+            ]
+        )
+
+
+def _within(value: float, interval: float | Interval | None, angle: bool = False) -> bool:
+    if interval is None:
+        return True
+    if isinstance(interval, Interval):
+        if angle:
+            mid = interval.midpoint
+            delta = math.atan2(math.sin(value - mid), math.cos(value - mid))
+            return abs(delta) <= 0.5 * interval.length + 1e-9
+        return interval.start <= value <= interval.end
+    if angle:
+        return abs(math.atan2(math.sin(value - interval), math.cos(value - interval))) < 1e-3
+    return abs(value - interval) < 1e-6
+
+
+def goal_reached(problem: PlanningProblem, world: World) -> bool:
+    """Whether the ego satisfies every condition of some goal state (CommonRoad's rule).
+
+    Time step, position (the ego's centre in the shape or on one of the lanelets), orientation and
+    velocity: each must hold where the goal state gives it.
+    """
+    ego = world.ego
+    scenario_step = world.time / world.scenario.time_step if world.scenario.time_step > 0 else 0.0
+    for goal in problem.goal_states:
+        if not _within(
+            scenario_step, goal.time_step if isinstance(goal.time_step, Interval) else float(goal.time_step)
+        ):
+            continue
+        position = goal.position
+        if isinstance(position, LaneletSet):
+            if world.ego_lanelet not in position.lanelet_ids:
+                continue
+        elif isinstance(position, np.ndarray):
+            if math.hypot(ego.x - float(position[0]), ego.y - float(position[1])) > 0.5:
+                continue
+        elif position is not None and not position.geometry().covers(shapely.Point(ego.x, ego.y)):
+            continue
+        if not _within(ego.heading, goal.orientation, angle=True):
+            continue
+        if not _within(ego.velocity, goal.velocity):
+            continue
+        return True
+    return False
+
+
+def _default_duration(scenario: Scenario, problem: PlanningProblem | None) -> float:
+    ends = []
+    if problem is not None:
+        for goal in problem.goal_states:
+            step = goal.time_step
+            ends.append(step.end if isinstance(step, Interval) else float(step))
+    return max(ends) * scenario.time_step if ends else DEFAULT_DURATION
+
+
+def _describe(command: object) -> str:
+    if isinstance(command, CorridorCommand):
+        return f"corridor:{command.variant.name}"
+    if isinstance(command, TrajectoryCommand):
+        return f"trajectory:{command.variant.name}"
+    return type(command).__name__
+
+
+def simulate(
+    scenario: Scenario,
+    graph: Graph,
+    situation_fn: SituationFunction,
+    duration: float | None = None,
+    seed: int = 0,
+    *,
+    dt: float | None = None,
+    problem: PlanningProblem | None = None,
+    config: SimulationConfig | None = None,
+    standstill_timeout: float = 30.0,
+    stop_at_goal: bool = True,
+    record_objects: bool = True,
+    on_tick: Callable[[TickRecord], None] | None = None,
+    network: RoadNetwork | None = None,
+    route: Route | None = None,
+) -> RunResult:
+    """Run ``graph`` in closed loop on ``scenario``; see the module docstring for the stop rules.
+
+    ``duration`` defaults to the end of the goal's time interval (or `DEFAULT_DURATION`).
+    """
+    started = wallclock.perf_counter()
+    base = config if config is not None else SimulationConfig()
+    settings = replace(base, dt=dt if dt is not None else base.dt, seed=seed)
+    network = network if network is not None else RoadNetwork.from_scenario(scenario)
+    sim = Simulator(scenario, problem=problem, config=settings, network=network)
+    problem = sim.problem
+    if route is None and problem is not None:
+        try:
+            route = route_for_problem(network, problem)
+        except (RoutingError, ValueError):
+            route = None
+    limit = duration if duration is not None else _default_duration(scenario, problem)
+    looping = wallclock.perf_counter()
+    ticks: list[TickRecord] = []
+    seen: list[Objects] = []
+    standing = 0.0
+    outcome: Outcome = "duration"
+    message = f"duration of {limit:.1f} s reached"
+    failure: dict[str, Any] | None = None
+    scenario_id = scenario.benchmark_id or "scenario"
+    while True:
+        observed = sim.observe()
+        objects, ego = observed.objects, observed.ego
+        collision, lead = observed.collision, observed.lead
+        world = World(
+            scenario=scenario,
+            network=network,
+            route=route,
+            problem=problem,
+            time=sim.time,
+            step=sim.steps,
+            dt=sim.dt,
+            ego=ego,
+            objects=objects,
+            lane_position=observed.lane_position,
+            lead=lead,
+        )
+        metrics = measure(network, ego, collision, lead)
+        if record_objects:
+            seen.append(objects)
+        decision: Decision | None = None
+        stage = "situation extraction"
+        try:
+            situation = situation_fn(world)
+            stage = "arbitration"
+            decision = graph.tick(situation, context=world)
+        except UndefinedStateError as error:
+            outcome, message = "undefined_state", f"undefined state at t={sim.time:.2f} s: {error}"
+            trace = getattr(error, "trace", None)
+            failure = trace.to_dict() if trace is not None and hasattr(trace, "to_dict") else None
+        except Exception as error:
+            outcome = "error"
+            message = f"{stage} raised {type(error).__name__} at t={sim.time:.2f} s: {error}"
+            failure = {"traceback": traceback.format_exc()}
+        record = TickRecord(
+            t=sim.time,
+            step=sim.steps,
+            path=decision.path if decision is not None else (),
+            metrics=metrics,
+            ego=ego,
+            command=_describe(decision.command) if decision is not None else "",
+            domain_violations=decision.domain_violations if decision is not None else (),
+        )
+        ticks.append(record)
+        if on_tick is not None:
+            on_tick(record)
+        if decision is None:
+            break
+        if collision:
+            outcome = "collision"
+            message = f"collision with object(s) {', '.join(map(str, collision))} at t={sim.time:.2f} s"
+            break
+        if stop_at_goal and problem is not None and goal_reached(problem, world):
+            outcome, message = "goal", f"goal reached at t={sim.time:.2f} s"
+            break
+        standing = standing + sim.dt if abs(ego.velocity) < 0.05 else 0.0
+        if standing >= standstill_timeout:
+            outcome = "standstill"
+            message = f"standing still for {standstill_timeout:.0f} s at t={sim.time:.2f} s"
+            break
+        if sim.time >= limit - 1e-9:
+            break
+        try:
+            sim.execute(decision.command)
+        except Exception as error:
+            outcome = "error"
+            message = (
+                f"executing {_describe(decision.command)} raised {type(error).__name__} "
+                f"at t={sim.time:.2f} s: {error}"
+            )
+            failure = {"traceback": traceback.format_exc()}
+            break
+    return RunResult(
+        scenario_id=scenario_id,
+        outcome=outcome,
+        message=message,
+        ticks=tuple(ticks),
+        dt=sim.dt,
+        wall_time=wallclock.perf_counter() - looping,
+        setup_time=looping - started,
+        objects=tuple(seen),
+        failure=failure,
+    )
