@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import glob
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,9 +14,8 @@ from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.library.build import build
 from scenario_library.network import RoadNetwork, UnknownLaneletError
-from tests.scenario_library.roads import W, exit_lane_network, same, straight_lane
-
-SHARED = sorted(glob.glob("/work/shared/scenarios/commonroad/*.xml"))
+from tests.scenario_library.commonroad.support import shared_file_params
+from tests.scenario_library.roads import W, exit_lane_network, straight_lane
 
 
 def test_graph_links_and_lengths() -> None:
@@ -40,7 +39,7 @@ def test_a_predecessor_link_alone_connects_lanelets() -> None:
 
 def test_opposite_direction_neighbours_are_no_lanes_to_change_into() -> None:
     a = straight_lane(1, 0, 50, 0, adjacent_left=2, adjacent_left_same_direction=False)
-    b = Lanelet(2, a.left_vertices[::-1] + [0, W], a.left_vertices[::-1])
+    b = Lanelet(2, a.left_vertices[::-1] + np.array([0.0, W]), a.left_vertices[::-1])
     net = RoadNetwork({1: a, 2: b})
     assert net.left(1) is None
 
@@ -116,8 +115,8 @@ def test_speed_limits_come_from_signs() -> None:
     assert not net.is_drivable(net.ids_of_type("parking")[0])
 
 
-@pytest.mark.parametrize("path", SHARED, ids=lambda p: p.rsplit("/", 1)[-1])
-def test_initial_states_of_shared_files_lie_on_their_lanelets(path: str) -> None:
+@pytest.mark.parametrize("path", shared_file_params())
+def test_initial_states_of_shared_files_lie_on_their_lanelets(path: Path) -> None:
     scenario = read(path)
     if not scenario.lanelets or not scenario.planning_problems:
         pytest.skip("no lanelets or no planning problem")
@@ -127,5 +126,5 @@ def test_initial_states_of_shared_files_lie_on_their_lanelets(path: str) -> None
         assert point is not None
         located = net.locate(float(point[0]), float(point[1]))
         assert located.lanelet_id in net
-        if "intersection_traffic_sign" not in path:  # a synthetic problem placed off the map
+        if "intersection_traffic_sign" not in path.name:  # a synthetic problem placed off the map
             assert located.inside
