@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -23,6 +23,7 @@ from scenario_library.commonroad.model import (
     Scenario,
     State,
 )
+from scenario_library.geometry import FloatArray
 from scenario_library.library import CATALOGUE, LIBRARY_DIR
 from scenario_library.library.authoring import (
     LANE_WIDTH,
@@ -302,7 +303,7 @@ def _samples(points: np.ndarray, speeds: np.ndarray) -> list[tuple[float, float,
 
 
 def _facing(
-    points: list[tuple[float, float]] | list[np.ndarray], speeds: list[float], heading: float
+    points: Sequence[Sequence[float] | FloatArray], speeds: list[float], heading: float
 ) -> list[tuple[float, float, float, float]]:
     """Samples of something that keeps facing ``heading`` (a walker, a car nosing out)."""
     return [(float(p[0]), float(p[1]), heading, v) for p, v in zip(points, speeds, strict=True)]
@@ -404,7 +405,7 @@ def highway_dense() -> Scenario:
         if sections:
             b.link(sections[-1], section, {0: 0, 1: 1, 2: 2})
         sections.append(section)
-    first = sections[0]
+    first = Section({}, Path(start_pose).straight(3000.0, step=25.0))  # positions along the road
     ego_s = 200.0
     traffic = []
     slot = 0

@@ -4217,7 +4217,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>524.0</x>
           <y>5.25</y>
         </point>
       </position>
@@ -4235,7 +4235,7 @@
       <state>
         <position>
           <point>
-            <x>502.9</x>
+            <x>526.9</x>
             <y>5.25</y>
           </point>
         </position>
@@ -4267,7 +4267,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>550.0</x>
           <y>8.75</y>
         </point>
       </position>
@@ -4285,7 +4285,7 @@
       <state>
         <position>
           <point>
-            <x>502.7</x>
+            <x>552.7</x>
             <y>8.75</y>
           </point>
         </position>
@@ -4317,7 +4317,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>576.0</x>
           <y>1.75</y>
         </point>
       </position>
@@ -4335,7 +4335,7 @@
       <state>
         <position>
           <point>
-            <x>502.5</x>
+            <x>578.5</x>
             <y>1.75</y>
           </point>
         </position>
@@ -4367,7 +4367,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>602.0</x>
           <y>5.25</y>
         </point>
       </position>
@@ -4385,7 +4385,7 @@
       <state>
         <position>
           <point>
-            <x>502.3</x>
+            <x>604.3</x>
             <y>5.25</y>
           </point>
         </position>
@@ -4417,7 +4417,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>628.0</x>
           <y>8.75</y>
         </point>
       </position>
@@ -4435,7 +4435,7 @@
       <state>
         <position>
           <point>
-            <x>503.0</x>
+            <x>631.0</x>
             <y>8.75</y>
           </point>
         </position>
@@ -4467,7 +4467,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>654.0</x>
           <y>1.75</y>
         </point>
       </position>
@@ -4485,7 +4485,7 @@
       <state>
         <position>
           <point>
-            <x>502.8</x>
+            <x>656.8</x>
             <y>1.75</y>
           </point>
         </position>
@@ -4517,7 +4517,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>680.0</x>
           <y>5.25</y>
         </point>
       </position>
@@ -4535,7 +4535,7 @@
       <state>
         <position>
           <point>
-            <x>502.6</x>
+            <x>682.6</x>
             <y>5.25</y>
           </point>
         </position>
@@ -4567,7 +4567,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>706.0</x>
           <y>8.75</y>
         </point>
       </position>
@@ -4585,7 +4585,7 @@
       <state>
         <position>
           <point>
-            <x>502.4</x>
+            <x>708.4</x>
             <y>8.75</y>
           </point>
         </position>
@@ -4617,7 +4617,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>732.0</x>
           <y>1.75</y>
         </point>
       </position>
@@ -4635,7 +4635,7 @@
       <state>
         <position>
           <point>
-            <x>502.2</x>
+            <x>734.2</x>
             <y>1.75</y>
           </point>
         </position>
@@ -4667,7 +4667,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>758.0</x>
           <y>5.25</y>
         </point>
       </position>
@@ -4685,7 +4685,7 @@
       <state>
         <position>
           <point>
-            <x>502.9</x>
+            <x>760.9</x>
             <y>5.25</y>
           </point>
         </position>
@@ -4717,7 +4717,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>784.0</x>
           <y>8.75</y>
         </point>
       </position>
@@ -4735,7 +4735,7 @@
       <state>
         <position>
           <point>
-            <x>502.7</x>
+            <x>786.7</x>
             <y>8.75</y>
           </point>
         </position>
@@ -4767,7 +4767,7 @@
     <initialState>
       <position>
         <point>
-          <x>500.0</x>
+          <x>810.0</x>
           <y>1.75</y>
         </point>
       </position>
@@ -4785,7 +4785,7 @@
       <state>
         <position>
           <point>
-            <x>502.5</x>
+            <x>812.5</x>
             <y>1.75</y>
           </point>
         </position>
