@@ -41,6 +41,7 @@ __all__ = [
     "Outcome",
     "RunResult",
     "TickRecord",
+    "default_duration",
     "goal_reached",
     "simulate",
 ]
@@ -204,7 +205,8 @@ def goal_reached(problem: PlanningProblem, world: World) -> bool:
     return False
 
 
-def _default_duration(scenario: Scenario, problem: PlanningProblem | None) -> float:
+def default_duration(scenario: Scenario, problem: PlanningProblem | None) -> float:
+    """End of the goal's time interval (s), or `DEFAULT_DURATION` when no goal gives one."""
     ends = []
     if problem is not None:
         for goal in problem.goal_states:
@@ -253,7 +255,7 @@ def simulate(
             route = route_for_problem(network, problem)
         except (RoutingError, ValueError):
             route = None
-    limit = duration if duration is not None else _default_duration(scenario, problem)
+    limit = duration if duration is not None else default_duration(scenario, problem)
     looping = wallclock.perf_counter()
     ticks: list[TickRecord] = []
     seen: list[Objects] = []

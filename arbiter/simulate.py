@@ -1,0 +1,217 @@
+"""``arbiter simulate``: run an arbitration graph in closed loop on a scenario.
+
+``SCENARIO`` is a CommonRoad file or the name of a built-in scenario. ``--graph module:attr`` names
+an `Experiment` (graph plus situation function), a factory returning one (or a ``(graph,
+situation)`` pair), or a graph whose module defines ``situation(world)``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import inspect
+import json
+import math
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TextIO
+
+#: The graph a run uses unless ``--graph`` says otherwise.
+DEFAULT_GRAPH = "scenario_library.simulation.lane_keeping:experiment"
+
+#: Graphs offered in error messages (those whose module imports are listed).
+KNOWN_GRAPHS: tuple[str, ...] = (
+    "scenario_library.simulation.lane_keeping:experiment",
+    "behaviors.graphs:paper_experiment",
+)
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A scenario or graph that does not exist; the message lists what does."""
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``simulate`` sub-command."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="run a graph in closed loop on a scenario",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("scenario", metavar="SCENARIO", help="CommonRoad XML file or built-in name")
+    parser.add_argument(
+        "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
+    )
+    parser.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds")
+    parser.add_argument("--trace", type=Path, default=None, metavar="OUT.jsonl", help="per-tick JSON lines")
+    parser.add_argument(
+        "--plot", type=Path, default=None, metavar="OUT.png", help="behavior and top-down plot"
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the traffic (default 0)")
+    parser.add_argument("--ignore-goal", action="store_true", help="keep running after the goal is reached")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def _available_scenarios() -> str:
+    from scenario_library import library
+
+    return ", ".join(library.names())
+
+
+def load_scenario(spec: str) -> Any:
+    """A scenario from a file path or a built-in name; `UsageError` listing the names otherwise."""
+    from scenario_library import library
+    from scenario_library.commonroad import read
+
+    path = Path(spec)
+    if path.suffix.lower() == ".xml" or path.exists():
+        if not path.is_file():
+            raise UsageError(f"no scenario file {spec!r}; built-in scenarios: {_available_scenarios()}")
+        return read(path)
+    if spec not in library.names():
+        raise UsageError(f"unknown scenario {spec!r}; built-in scenarios: {_available_scenarios()}")
+    return library.load(spec)
+
+
+def _importable_graphs() -> str:
+    found = []
+    for spec in KNOWN_GRAPHS:
+        module_name, _, attr = spec.partition(":")
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError:
+            continue
+        if hasattr(module, attr):
+            found.append(spec)
+    return ", ".join(found) or "(none)"
+
+
+def load_experiment(spec: str) -> Any:
+    """The `Experiment` named by ``module:attr``; `UsageError` listing known graphs if it fails."""
+    from scenario_library.simulation.run import Experiment
+
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise UsageError(f"--graph needs MODULE:ATTR, got {spec!r}; known graphs: {_importable_graphs()}")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as error:
+        raise UsageError(
+            f"cannot import graph module {module_name!r} ({type(error).__name__}: {error}); "
+            f"known graphs: {_importable_graphs()}"
+        ) from None
+    if not hasattr(module, attr):
+        offered = sorted(
+            name
+            for name, value in vars(module).items()
+            if not name.startswith("_")
+            and (hasattr(value, "tick") or (inspect.isfunction(value) and value.__module__ == module_name))
+        )
+        raise UsageError(
+            f"module {module_name!r} has no {attr!r}; it offers: {', '.join(offered)}; "
+            f"known graphs: {_importable_graphs()}"
+        )
+    target = getattr(module, attr)
+    if callable(target) and not hasattr(target, "tick") and not isinstance(target, Experiment):
+        try:
+            target = target()
+        except Exception as error:
+            raise UsageError(f"building graph {spec!r} failed: {type(error).__name__}: {error}") from None
+    if isinstance(target, Experiment):
+        return target
+    if isinstance(target, tuple) and len(target) == 2 and hasattr(target[0], "tick"):
+        return Experiment(target[0], target[1], spec)
+    if hasattr(target, "tick"):
+        situation = getattr(module, "situation", None)
+        if not callable(situation):
+            raise UsageError(
+                f"graph {spec!r} has no situation function: define situation(world) in {module_name}"
+            )
+        return Experiment(target, situation, spec)
+    raise UsageError(
+        f"{spec!r} is neither an Experiment, a graph nor a factory of one; "
+        f"known graphs: {_importable_graphs()}"
+    )
+
+
+def _progress(total: float, stream: TextIO) -> Callable[[Any], None]:
+    width = 30
+    state = {"shown": -1}
+
+    def show(record: Any) -> None:
+        share = min(record.t / total, 1.0) if total > 0 and math.isfinite(total) else 0.0
+        filled = int(share * width)
+        if filled == state["shown"] and record.step % 50:
+            return
+        state["shown"] = filled
+        bar = "#" * filled + "." * (width - filled)
+        stream.write(f"\r[{bar}] {record.t:6.1f}/{total:.1f} s  {record.behavior:<24}")
+        stream.flush()
+
+    return show
+
+
+def write_trace(result: Any, path: Path) -> None:
+    """Per-tick JSON lines (``t``, ``path``, metrics, ego), written to a temp file then replaced."""
+    target = path.resolve()
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=target.name, suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            for record in result.ticks:
+                stream.write(json.dumps(record.to_dict(), allow_nan=False, default=float) + "\n")
+        os.replace(temporary, target)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sub-command; 0 when the run ends at goal, duration or standstill, 1 otherwise."""
+    from scenario_library.commonroad import ScenarioFormatError
+    from scenario_library.simulation.run import default_duration, simulate
+    from scenario_library.simulation.simulator import SimulationError
+
+    try:
+        scenario = load_scenario(args.scenario)
+        experiment = load_experiment(args.graph)
+    except UsageError as error:
+        print(f"arbiter simulate: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except (ScenarioFormatError, OSError) as error:
+        print(f"arbiter simulate: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    problem = next(iter(scenario.planning_problems.values()), None)
+    total = args.duration if args.duration is not None else default_duration(scenario, problem)
+    on_tick = None if args.quiet else _progress(total, sys.stderr)
+    try:
+        result = simulate(
+            scenario,
+            experiment.graph,
+            experiment.situation,
+            duration=args.duration,
+            seed=args.seed,
+            stop_at_goal=not args.ignore_goal,
+            record_objects=args.plot is not None,
+            on_tick=on_tick,
+        )
+    except SimulationError as error:
+        print(f"\narbiter simulate: cannot simulate {args.scenario!r}: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    if on_tick is not None:
+        sys.stderr.write("\n")
+    print(result.summary())
+    if args.trace is not None:
+        write_trace(result, args.trace)
+        print(f"  trace: {args.trace} ({len(result.ticks)} ticks)")
+    if args.plot is not None:
+        from scenario_library.simulation.plot import save_run_plot
+
+        save_run_plot(result, scenario, args.plot)
+        print(f"  plot: {args.plot}")
+    return 0 if result.outcome in ("goal", "duration", "standstill") else 1
