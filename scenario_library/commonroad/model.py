@@ -98,8 +98,12 @@ SCENARIO_TAGS: frozenset[str] = frozenset(
 )
 """The scenario tags CommonRoad 2020a knows."""
 
-MAX_SPEED_SIGN_IDS: frozenset[str] = frozenset({"274", "R2-1", "r301"})
-"""Sign element ids (Germany/Zamunda, USA, Spain) whose first value is a maximum speed in m/s."""
+MAX_SPEED_SIGN_IDS: frozenset[str] = frozenset(
+    {"274", "R2-1", "r301", "B14", "C43", "B31", "R15", "3.24", "\u03a1-32"}
+)
+"""Maximum-speed sign element ids (Germany, Zamunda, China, Italy: 274; USA: R2-1; Spain: r301;
+France: B14; Belgium: C43; Croatia: B31; Argentina: R15; Russia: 3.24; Greece); the sign's first
+value is the limit in m/s."""
 
 
 def as_vertices(values: object, *, point: bool = False) -> Vertices:

@@ -1,0 +1,1 @@
+"""Tests of the world: CommonRoad, road network, simulator."""

@@ -1,0 +1,1 @@
+"""Tests of the CommonRoad model, reader and writer."""
