@@ -21,6 +21,7 @@ from scenario_library.geometry import FloatArray, arc_lengths
 
 __all__ = [
     "DRIVABLE_EXCLUDED_TYPES",
+    "EmptyNetworkError",
     "LanePosition",
     "Locations",
     "RoadNetwork",
@@ -42,6 +43,10 @@ class UnknownLaneletError(KeyError):
     def __init__(self, lanelet_id: int) -> None:
         self.lanelet_id = lanelet_id
         super().__init__(f"no lanelet with id {lanelet_id} in the road network")
+
+
+class EmptyNetworkError(LookupError):
+    """A question (locating a point) that a road network without lanelets cannot answer."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -293,7 +298,7 @@ class RoadNetwork:
         xy = np.atleast_2d(np.asarray(points, dtype=np.float64))[:, :2]
         count = len(xy)
         if not self._ids:
-            raise UnknownLaneletError(-1)
+            raise EmptyNetworkError("cannot locate points on a road network without lanelets")
         geoms = np.asarray(shapely.points(xy), dtype=object)
         wanted = (
             None if headings is None else np.broadcast_to(np.asarray(headings, dtype=np.float64), (count,))

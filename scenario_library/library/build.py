@@ -591,6 +591,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         target = FilePath(LIBRARY_DIR) / CATALOGUE[name].file_name
         write(build(name), target)
+        target.chmod(0o644)  # package data must be readable by every user of an installation
         print(f"wrote {target}")
     return 0
 

@@ -13,7 +13,7 @@ import shapely
 from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.library.build import build
-from scenario_library.network import RoadNetwork, UnknownLaneletError
+from scenario_library.network import EmptyNetworkError, RoadNetwork, UnknownLaneletError
 from tests.scenario_library.commonroad.support import shared_file_params
 from tests.scenario_library.roads import W, exit_lane_network, straight_lane
 
@@ -44,9 +44,11 @@ def test_opposite_direction_neighbours_are_no_lanes_to_change_into() -> None:
     assert net.left(1) is None
 
 
-def test_unknown_lanelet_is_named() -> None:
+def test_unknown_lanelet_and_empty_network_are_named() -> None:
     with pytest.raises(UnknownLaneletError, match="no lanelet with id 42"):
         exit_lane_network().successors(42)
+    with pytest.raises(EmptyNetworkError, match="without lanelets"):
+        RoadNetwork({}).locate(0.0, 0.0)
 
 
 def test_locate_inside_outside_and_by_heading() -> None:
