@@ -631,8 +631,7 @@ def check_value(variable: Variable, value: object) -> None:
         expected = f"one of {variable.values!r}"
     raise VariableTypeError(
         variable.name,
-        f"variable {variable.name!r} is {kind}: expected {expected}, got {value!r} "
-        f"({type(value).__name__})",
+        f"variable {variable.name!r} is {kind}: expected {expected}, got {value!r} ({type(value).__name__})",
     )
 
 

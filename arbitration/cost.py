@@ -93,9 +93,11 @@ class CostArbitrator(Arbitrator):
         values = tick.values
         active = self.active_index
         kept = -1
-        if active is not None and not self._placements[active].interruptable and self._placements[
-            active
-        ].option.committed(values):
+        if (
+            active is not None
+            and not self._placements[active].interruptable
+            and self._placements[active].option.committed(values)
+        ):
             selection = self.try_option(tick, active)
             if selection is not None:
                 return selection
@@ -149,9 +151,9 @@ class CostArbitrator(Arbitrator):
             return None
         if len(costs) != len(candidates):
             tick.tried.extend(id(candidate.option) for candidate in candidates)
-            tick.attempt(self).error = (
-                f"cost estimator returned {len(costs)} costs for {len(candidates)} candidates"
-            )
+            tick.attempt(
+                self
+            ).error = f"cost estimator returned {len(costs)} costs for {len(candidates)} candidates"
             return None
         tick.costs[id(self)] = (indices, costs)
         best, best_cost, active_position, active_cost = -1, math.inf, -1, math.inf

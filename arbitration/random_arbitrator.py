@@ -36,8 +36,7 @@ class RandomArbitrator(Arbitrator):
             for index, placement in enumerate(self._placements)
             if index != kept
             and (
-                placement.option.invocable(values)
-                or (index == active and placement.option.committed(values))
+                placement.option.invocable(values) or (index == active and placement.option.committed(values))
             )
         ]
         while pool:

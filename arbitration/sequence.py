@@ -47,9 +47,9 @@ class SequenceArbitrator(Arbitrator):
             if following < len(self._placements):
                 if self._placements[following].option.invocable(values):
                     return self.try_option(tick, following)
-                tick.attempt(self).error = (
-                    f"waiting: {self._placements[following].option.name!r} is not invocable"
-                )
+                tick.attempt(
+                    self
+                ).error = f"waiting: {self._placements[following].option.name!r} is not invocable"
                 return None
         if self._placements and self._placements[0].option.invocable(values):
             return self.try_option(tick, 0)

@@ -1,0 +1,98 @@
+"""Behavior blocks: conditions, commands (function or override), hooks and time budget."""
+
+from __future__ import annotations
+
+import doctest
+import time
+from typing import Any
+
+import pytest
+
+import arbitration.behavior
+from arbitration import Behavior, GraphError, PriorityArbitrator, real
+
+V = real("ego.velocity", unit="m/s", low=0.0)
+
+
+def test_doctests() -> None:
+    assert doctest.testmod(arbitration.behavior).failed == 0
+
+
+def test_commitment_defaults_to_the_invocation() -> None:
+    behavior = Behavior("ParkNearGoal", invocation=V < 1.0, command=lambda context: "park")
+    assert behavior.commitment is behavior.invocation
+
+
+def test_command_function_gets_the_context() -> None:
+    behavior = Behavior("Echo", invocation=True, command=lambda context: ("echo", context))
+    root = PriorityArbitrator("ROOT")
+    root.add(behavior)
+    assert root.tick({}, context=42).command == ("echo", 42)
+
+
+def test_command_by_override_and_hooks() -> None:
+    class Counting(Behavior):
+        def __init__(self) -> None:
+            super().__init__("Counting", invocation=V > 1.0)
+            self.events: list[str] = []
+
+        def command(self, context: Any) -> str:
+            self.events.append("command")
+            return "drive"
+
+        def gain_control(self, context: Any) -> None:
+            self.events.append("gain")
+
+        def lose_control(self, context: Any) -> None:
+            self.events.append("lose")
+
+    behavior = Counting()
+    root = PriorityArbitrator("ROOT")
+    root.add(behavior).add(Behavior("SafeStop", invocation=True, command=lambda c: "stop"))
+    root.tick({"ego.velocity": 5.0})
+    root.tick({"ego.velocity": 5.0})
+    root.tick({"ego.velocity": 0.0})
+    assert behavior.events == ["command", "gain", "command", "lose"]
+
+
+def test_hook_functions() -> None:
+    log: list[str] = []
+    behavior = Behavior(
+        "Hooked",
+        invocation=True,
+        command=lambda c: 1,
+        gain_control=lambda c: log.append("gain"),
+        lose_control=lambda c: log.append("lose"),
+    )
+    root = PriorityArbitrator("ROOT")
+    root.add(behavior)
+    root.tick({})
+    root.tick({})
+    root.reset()
+    assert log == ["gain", "lose"]
+
+
+def test_a_behavior_needs_exactly_one_command() -> None:
+    with pytest.raises(GraphError, match="needs a command"):
+        Behavior("Nothing", invocation=True)
+
+    class Both(Behavior):
+        def command(self, context: Any) -> int:
+            return 1
+
+    with pytest.raises(GraphError, match="both"):
+        Both("Both", invocation=True, command=lambda c: 2)
+
+
+def test_command_over_its_time_budget_loses_the_tick() -> None:
+    def slow(context: Any) -> str:
+        time.sleep(0.02)
+        return "late"
+
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("Slow", invocation=True, command=slow, time_budget=0.001))
+    root.add(Behavior("SafeStop", invocation=True, command=lambda c: "stop"))
+    decision = root.tick({})
+    assert decision.path[-1] == "SafeStop"
+    error = decision.trace.node("Slow").error
+    assert error is not None and error.startswith("CommandBudgetExceeded") and "budget of 0.001 s" in error

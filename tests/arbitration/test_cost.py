@@ -1,0 +1,189 @@
+"""Cost arbitration with hysteresis (paper III-D), including the paper's point E."""
+
+from __future__ import annotations
+
+import doctest
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import pytest
+
+import arbitration.cost
+from arbitration import Candidate, CostArbitrator, GraphError, PriorityArbitrator, real
+from arbitration.behavior import Behavior
+from tests.arbitration.dummies import Dummy, situation
+
+
+def estimator_from(costs: dict[str, float]) -> Any:
+    def estimate(candidates: Sequence[Candidate], context: Any) -> list[float]:
+        return [costs[candidate.option.name] for candidate in candidates]
+
+    return estimate
+
+
+def test_doctests() -> None:
+    assert doctest.testmod(arbitration.cost).failed == 0
+
+
+def test_lowest_cost_wins() -> None:
+    a, b = Dummy("A"), Dummy("B")
+    arbitrator = CostArbitrator("URBAN_DRIVING", estimator_from({"A": 2.0, "B": 1.0}))
+    arbitrator.add(a).add(b)
+    decision = arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    assert decision.path == ("URBAN_DRIVING", "B")
+    assert decision.trace.node("A").cost == 2.0
+    assert decision.trace.node("B").cost == 1.0
+
+
+def test_estimator_sees_all_candidates_with_command_and_active_flag() -> None:
+    seen: list[list[tuple[str, Any, bool]]] = []
+
+    def estimate(candidates: Sequence[Candidate], context: Any) -> list[float]:
+        seen.append([(c.option.name, c.command, c.active) for c in candidates])
+        return [1.0 if c.option.name == "A" else 2.0 for c in candidates]
+
+    a, b, c = Dummy("A"), Dummy("B"), Dummy("C")
+    arbitrator = CostArbitrator("ARB", estimate)
+    arbitrator.add(a, interruptable=True).add(b).add(c)
+    arbitrator.tick(situation(a, b, c, invocable=("A", "B")))
+    arbitrator.tick(situation(a, b, c, invocable=("A", "B")))
+    assert seen[0] == [("A", "A", False), ("B", "B", False)]
+    assert seen[1] == [("A", "A", True), ("B", "B", False)]
+
+
+def hysteresis_graph(costs: dict[str, float]) -> tuple[CostArbitrator, Dummy, Dummy]:
+    a, b = Dummy("A"), Dummy("B")
+    arbitrator = CostArbitrator("ARB", estimator_from(costs), hysteresis=1.0)
+    arbitrator.add(a, interruptable=True).add(b, interruptable=True)
+    return arbitrator, a, b
+
+
+def test_hysteresis_keeps_the_active_option_against_a_slightly_cheaper_rival() -> None:
+    costs = {"A": 0.0, "B": 1.0}
+    arbitrator, a, b = hysteresis_graph(costs)
+    assert arbitrator.tick(situation(a, b, invocable=("A", "B"))).path[-1] == "A"
+    costs["B"] = -0.9  # cheaper by 0.9, less than the hysteresis
+    assert arbitrator.tick(situation(a, b, invocable=("A", "B"))).path[-1] == "A"
+    costs["B"] = -1.0  # cheaper by exactly the hysteresis: not more, so A stays
+    assert arbitrator.tick(situation(a, b, invocable=("A", "B"))).path[-1] == "A"
+
+
+def test_hysteresis_switches_when_the_rival_is_cheaper_by_more() -> None:
+    costs = {"A": 0.0, "B": 1.0}
+    arbitrator, a, b = hysteresis_graph(costs)
+    arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    costs["B"] = -1.5
+    assert arbitrator.tick(situation(a, b, invocable=("A", "B"))).path[-1] == "B"
+    assert (a.losses, b.gains) == (1, 1)
+
+
+def test_without_hysteresis_the_choice_follows_the_cost() -> None:
+    a, b = Dummy("A"), Dummy("B")
+    costs = {"A": 0.0, "B": 1.0}
+    arbitrator = CostArbitrator("ARB", estimator_from(costs))
+    arbitrator.add(a, interruptable=True).add(b, interruptable=True)
+    arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    costs["B"] = -0.01
+    assert arbitrator.tick(situation(a, b, invocable=("A", "B"))).path[-1] == "B"
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, "cheap", None, True])
+def test_nan_or_infinite_cost_rejects_the_option_and_is_recorded(bad: object) -> None:
+    a, b = Dummy("A"), Dummy("B")
+    arbitrator = CostArbitrator("ARB", estimator_from({"A": bad, "B": 5.0}))  # type: ignore[dict-item]
+    arbitrator.add(a).add(b)
+    decision = arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    assert decision.path[-1] == "B"
+    node = decision.trace.node("A")
+    assert node.cost_rejected is not None and not node.chosen
+    assert decision.trace.node("B").cost_rejected is None
+
+
+def test_committed_non_interruptable_option_keeps_control_regardless_of_cost() -> None:
+    costs = {"A": 0.0, "B": 10.0}
+    a, b = Dummy("A"), Dummy("B")
+    arbitrator = CostArbitrator("ARB", estimator_from(costs))
+    arbitrator.add(a).add(b)
+    arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    costs["B"] = -100.0
+    decision = arbitrator.tick(situation(a, b, invocable=("A", "B"), committed=("A",)))
+    assert decision.path[-1] == "A"
+
+
+def test_failing_command_is_not_costed() -> None:
+    a, b = Dummy("A"), Dummy("B")
+    a.fail = True
+    arbitrator = CostArbitrator("ARB", estimator_from({"A": 0.0, "B": 1.0}))
+    arbitrator.add(a).add(b)
+    decision = arbitrator.tick(situation(a, b, invocable=("A", "B")))
+    assert decision.path[-1] == "B"
+    assert decision.trace.node("A").cost is None
+    assert decision.trace.node("A").error is not None
+
+
+def test_raising_estimator_loses_the_arbitrators_tick() -> None:
+    def estimate(candidates: Sequence[Candidate], context: Any) -> list[float]:
+        raise ZeroDivisionError("no costs today")
+
+    a, stop = Dummy("A"), Dummy("SafeStop")
+    urban = CostArbitrator("URBAN", estimate)
+    urban.add(a)
+    root = PriorityArbitrator("ROOT")
+    root.add(urban).add(stop)
+    decision = root.tick(situation(a, stop, invocable=("A", "SafeStop")))
+    assert decision.path == ("ROOT", "SafeStop")
+    assert decision.trace.node("URBAN").error == "cost estimation raised ZeroDivisionError: no costs today"
+    assert decision.trace.node("A").attempted
+
+
+def test_verifier_rejection_falls_to_the_next_cheapest() -> None:
+    a, b, c = Dummy("A"), Dummy("B"), Dummy("C")
+    arbitrator = CostArbitrator(
+        "ARB",
+        estimator_from({"A": 1.0, "B": 2.0, "C": 3.0}),
+        verifier=lambda command, context: command != "A",
+    )
+    arbitrator.add(a).add(b).add(c)
+    decision = arbitrator.tick(situation(a, b, c, invocable=("A", "B", "C")))
+    assert decision.path[-1] == "B"
+    assert decision.trace.node("A").verification is False
+
+
+def test_symbolic_costs_without_an_estimator() -> None:
+    x = real("x", low=0.0, high=10.0)
+    arbitrator = CostArbitrator("ARB", hysteresis=0.5)
+    arbitrator.add(Behavior("Left", invocation=True, command=lambda c: "l"), cost=x, interruptable=True)
+    arbitrator.add(
+        Behavior("Right", invocation=True, command=lambda c: "r"), cost=5.0 - x, interruptable=True
+    )
+    assert arbitrator.tick({"x": 1.0}).path[-1] == "Left"
+    assert arbitrator.tick({"x": 2.6}).path[-1] == "Left"  # Right cheaper by 0.2 < hysteresis
+    assert arbitrator.tick({"x": 3.0}).path[-1] == "Right"
+    with pytest.raises(GraphError, match="needs a cost= term"):
+        arbitrator.add(Behavior("Other", invocation=True, command=lambda c: "o"))
+
+
+def kmh(value: float) -> float:
+    return value / 3.6
+
+
+def test_paper_point_e() -> None:
+    """v_hat 25.0 and 33.4 km/h with one and zero lane changes needed: J = -15.0 and -28.4."""
+    lane_change_needed, lane_change_maneuver = kmh(10.0), kmh(5.0)
+    estimates = {"FollowEgoLane": (kmh(25.0), 1, False), "ChangeLaneRight": (kmh(33.4), 0, True)}
+
+    def urban_cost(candidates: Sequence[Candidate], context: Any) -> list[float]:
+        costs = []
+        for candidate in candidates:
+            v_hat, needed, changes = estimates[candidate.option.name]
+            costs.append(-v_hat + needed * lane_change_needed + (lane_change_maneuver if changes else 0.0))
+        return costs
+
+    follow, right = Dummy("FollowEgoLane"), Dummy("ChangeLaneRight")
+    urban = CostArbitrator("URBAN_DRIVING", urban_cost, hysteresis=kmh(1.0))
+    urban.add(follow, interruptable=True).add(right, interruptable=True)
+    decision = urban.tick(situation(follow, right, invocable=("FollowEgoLane", "ChangeLaneRight")))
+    assert decision.path == ("URBAN_DRIVING", "ChangeLaneRight")
+    assert decision.trace.node("FollowEgoLane").cost == pytest.approx(kmh(-15.0))
+    assert decision.trace.node("ChangeLaneRight").cost == pytest.approx(kmh(-28.4))
