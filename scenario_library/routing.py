@@ -266,19 +266,19 @@ def _walk(
     seen = {start}
     while ids[-1] not in goals:
         here = ids[-1]
-        best: tuple[float, int, int, Transition] | None = None
-        for rank, (nxt, how) in enumerate(_options(graph, here)):
-            if nxt not in cost or nxt in seen:
-                continue
-            step = graph.length(here) if how == "follow" else lane_change_cost
-            key = (step + cost[nxt], 0 if how == "follow" else 1, rank, how)
-            if best is None or key[:3] < best[:3]:
-                best = (key[0], key[1], nxt, how)
-        if best is None:
+        # Cheapest continuation; on a tie (to the micrometre) following beats changing lanes.
+        candidates = [
+            (round((graph.length(here) if how == "follow" else lane_change_cost) + cost[nxt], 6),
+             how != "follow", rank, nxt, how)
+            for rank, (nxt, how) in enumerate(_options(graph, here))
+            if nxt in cost and nxt not in seen
+        ]
+        if not candidates:
             raise NoRouteError([start], goals, f"stuck at lanelet {here}")
-        ids.append(best[2])
-        transitions.append(best[3])
-        seen.add(best[2])
+        *_, nxt, how = min(candidates)
+        ids.append(nxt)
+        transitions.append(how)
+        seen.add(nxt)
     return ids, transitions
 
 

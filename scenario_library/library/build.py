@@ -51,7 +51,7 @@ def _problem(
     problem_id: int,
     start: Pose,
     speed: float,
-    goal_position: object,
+    goal_position: Rectangle | LaneletSet,
     goal_steps: tuple[int, int],
     goal_orientation: Interval | None = None,
 ) -> PlanningProblem:
@@ -65,7 +65,7 @@ def _problem(
     )
     goal = State(
         time_step=Interval(goal_steps[0], goal_steps[1]),
-        position=goal_position,  # type: ignore[arg-type]
+        position=goal_position,
         orientation=goal_orientation,
     )
     return PlanningProblem(problem_id, initial, (goal,))
@@ -107,10 +107,6 @@ def _rect_goal(pose: Pose, length: float, width: float) -> Rectangle:
 
 def _around(heading: float, tolerance: float) -> Interval:
     return Interval(round(heading - tolerance, 6), round(heading + tolerance, 6))
-
-
-def _lane_pose(section: Section, lane: int, s: float, lateral: float = 0.0) -> Pose:
-    return section.pose(lane, s, lateral)
 
 
 def _turn(
@@ -227,7 +223,7 @@ def paper_route() -> Scenario:
     spots = _parking_lot(b, s6.end)
     goal_spot = spots[7]
     parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 2, 4, 6, 9)]
-    start = _lane_pose(campus, 1, 10.0)
+    start = campus.pose(1, 10.0)
     problem = _problem(
         1,
         start,
