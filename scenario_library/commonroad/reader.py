@@ -290,8 +290,12 @@ def _parse(data: bytes, source: str) -> _Element:
         raise ScenarioFormatError(f"not well-formed XML: {error.msg}", path=source, line=line) from error
     if root is None:
         raise ScenarioFormatError("empty document", path=source)
-    docinfo = root.getroottree().docinfo
-    if docinfo.internalDTD is not None or docinfo.system_url or docinfo.public_id:
+    docinfo: Any = root.getroottree().docinfo
+    internal: Any = docinfo.internalDTD
+    declares = internal is not None and (
+        any(True for _ in internal.iterentities()) or any(True for _ in internal.iterelements())
+    )
+    if declares or docinfo.system_url or docinfo.public_id:
         raise ScenarioFormatError("a DOCTYPE with a DTD is not allowed", path=source, line=1)
     return root
 

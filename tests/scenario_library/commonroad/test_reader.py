@@ -1,0 +1,367 @@
+"""Reader: content, the tolerated breaches (warnings, or errors when strict) and malformed input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from scenario_library.commonroad import (
+    Interval,
+    LaneletSet,
+    Location,
+    ScenarioFormatError,
+    read,
+    read_bytes,
+)
+from scenario_library.commonroad import reader as reader_module
+
+from .documents import (
+    HEADER_2018B,
+    dynamic_obstacle,
+    exact,
+    lanelet,
+    planning_problem,
+    point,
+    state,
+    valid_2020a,
+)
+from .documents import document as doc
+
+
+def _error(data: bytes, **kwargs: object) -> ScenarioFormatError:
+    with pytest.raises(ScenarioFormatError) as info:
+        read_bytes(data, source="test.xml", **kwargs)  # type: ignore[arg-type]
+    return info.value
+
+
+# --- content ------------------------------------------------------------------------------
+
+
+def test_small_document_is_read_completely() -> None:
+    scenario = read_bytes(valid_2020a(), source="test.xml")
+    assert scenario.time_step == 0.1
+    assert scenario.benchmark_id == "ZAM_Test-1_1_T-1"
+    assert scenario.tags == ("urban",)
+    assert scenario.location == Location()
+    assert scenario.warnings == ()
+    lanelet_1 = scenario.lanelets[1]
+    assert lanelet_1.left_vertices.tolist() == [[0.0, 3.0], [10.0, 3.0]]
+    assert lanelet_1.center_vertices.tolist() == [[0.0, 1.5], [10.0, 1.5]]
+    assert lanelet_1.lanelet_types == ("urban",)
+    assert not lanelet_1.left_vertices.flags.writeable
+    obstacle = scenario.obstacles[10]
+    assert obstacle.kind == "dynamic" and obstacle.obstacle_type == "car"
+    assert [s.time_step for s in obstacle.trajectory] == [1, 2]
+    assert obstacle.trajectory[1].position.tolist() == [3.0, 1.5]  # type: ignore[union-attr]
+    assert obstacle.trajectory[1].velocity == 10.0
+    problem = scenario.planning_problems[100]
+    assert problem.initial_state.velocity == 10.0
+    goal = problem.goal_states[0]
+    assert goal.time_step == Interval(10, 50)
+    assert goal.position == LaneletSet((1,))
+
+
+def test_fast_and_state_by_state_trajectories_agree() -> None:
+    regular = f"<trajectory>{state(1, 2.0)}{state(2, 3.0)}</trajectory>"
+    shuffled = (
+        "<trajectory>"
+        + state(1, 2.0)
+        + "<state>"
+        + exact("velocity", 10.0)
+        + exact("time", 2)
+        + f"<position>{point(3.0, 1.5)}</position>"
+        + exact("orientation", 0.0)
+        + "</state></trajectory>"
+    )
+    first = read_bytes(doc(lanelet(), dynamic_obstacle(trajectory=regular), planning_problem()))
+    second = read_bytes(doc(lanelet(), dynamic_obstacle(trajectory=shuffled), planning_problem()))
+    assert first == second
+
+
+def test_2018b_speed_limit_becomes_lanelet_limit_and_virtual_sign() -> None:
+    data = doc(
+        lanelet(1, extra="<speedLimit>13.89</speedLimit>", types=""),
+        lanelet(2, extra="<speedLimit>13.89</speedLimit>", types=""),
+        header=HEADER_2018B,
+        location="",
+    )
+    scenario = read_bytes(data)
+    assert scenario.version == "2018b"
+    assert scenario.lanelets[1].speed_limit == 13.89
+    assert scenario.lanelets[1].lanelet_types == ("unknown",)
+    (sign,) = scenario.traffic_signs.values()
+    assert sign.virtual and sign.max_speed == 13.89
+    assert scenario.lanelets[1].traffic_signs == scenario.lanelets[2].traffic_signs == (sign.traffic_sign_id,)
+    assert sign.traffic_sign_id not in (1, 2)
+
+
+def test_2020a_speed_limit_comes_from_a_referenced_sign() -> None:
+    sign = (
+        '<trafficSign id="5"><trafficSignElement><trafficSignID>274</trafficSignID>'
+        "<additionalValue>8.33</additionalValue></trafficSignElement></trafficSign>"
+    )
+    data = doc(
+        lanelet(1, extra="", types='<laneletType>urban</laneletType><trafficSignRef ref="5"/>'),
+        lanelet(2),
+        sign,
+        planning_problem(),
+    )
+    scenario = read_bytes(data)
+    assert scenario.lanelets[1].speed_limit == 8.33
+    assert scenario.lanelets[2].speed_limit is None
+
+
+def test_read_takes_a_path(tmp_path: Path) -> None:
+    path = tmp_path / "small.xml"
+    path.write_bytes(valid_2020a())
+    assert read(path) == read_bytes(valid_2020a())
+    assert read(str(path)) == read(path)
+
+
+# --- breaches: warnings, or errors when strict ---------------------------------------------
+
+BREACHES = {
+    "trajectory at time 0": (
+        doc(
+            lanelet(),
+            dynamic_obstacle(trajectory=f"<trajectory>{state(0)}{state(1)}</trajectory>"),
+            planning_problem(),
+        ),
+        "trajectory starts at time step 0",
+        "state",
+    ),
+    "duplicate id between problem and obstacle": (
+        doc(lanelet(), dynamic_obstacle(7), planning_problem(7)),
+        "id 7 also used by <dynamicObstacle>",
+        "planningProblem",
+    ),
+    "dynamic obstacle without trajectory": (
+        doc(lanelet(), dynamic_obstacle(trajectory=""), planning_problem()),
+        "without trajectory or occupancy set",
+        "dynamicObstacle",
+    ),
+    "no planning problem": (
+        doc(lanelet()),
+        "no <planningProblem>",
+        "commonRoad",
+    ),
+    "element order swap": (
+        doc(lanelet(), planning_problem(), dynamic_obstacle()),
+        "<dynamicObstacle> out of order",
+        "dynamicObstacle",
+    ),
+    "2020a element in a 2018b file": (
+        doc(
+            lanelet(),
+            '<trafficSign id="5"><trafficSignElement><trafficSignID>274</trafficSignID>'
+            "</trafficSignElement></trafficSign>",
+            planning_problem(),
+            header=HEADER_2018B,
+            location="",
+        ),
+        "2020a element <trafficSign> in a file declared 2018b",
+        "trafficSign",
+    ),
+    "old location field": (
+        doc(
+            lanelet(),
+            planning_problem(),
+            location="<location><geoNameId>1</geoNameId><gpsLatitude>1</gpsLatitude>"
+            "<gpsLongitude>2</gpsLongitude><country>DEU</country></location>"
+            "<scenarioTags/>",
+        ),
+        "old or unknown location field <country>",
+        "country",
+    ),
+    "undefined traffic sign reference": (
+        doc(
+            lanelet(types='<laneletType>urban</laneletType><trafficSignRef ref="99"/>'),
+            planning_problem(),
+        ),
+        "reference to undefined trafficSign 99 dropped",
+        "trafficSignRef",
+    ),
+    "unknown scenario tag": (
+        doc(lanelet(), planning_problem(), location="<scenarioTags><nonsense/></scenarioTags>"),
+        "unknown scenario tag 'nonsense'",
+        "commonRoad",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", BREACHES)
+def test_breach_is_a_warning_with_place(name: str) -> None:
+    data, message, element = BREACHES[name]
+    scenario = read_bytes(data, source="breach.xml")
+    matching = [w for w in scenario.warnings if message in w.message]
+    assert matching, [str(w) for w in scenario.warnings]
+    warning = matching[0]
+    assert warning.path == "breach.xml"
+    assert warning.element == element
+    assert isinstance(warning.line, int) and warning.line >= 1
+    assert "breach.xml" in str(warning) and f"line {warning.line}" in str(warning)
+
+
+@pytest.mark.parametrize("name", BREACHES)
+def test_breach_is_an_error_when_strict(name: str) -> None:
+    data, message, element = BREACHES[name]
+    error = _error(data, strict=True)
+    assert message in str(error) and "strict" in str(error)
+    assert error.path == "test.xml" and error.element == element and error.line
+
+
+def test_valid_document_reads_strictly() -> None:
+    assert read_bytes(valid_2020a(), strict=True).warnings == ()
+
+
+def test_dangling_sign_reference_is_dropped() -> None:
+    data, _, _ = BREACHES["undefined traffic sign reference"]
+    assert read_bytes(data).lanelets[1].traffic_signs == ()
+
+
+# --- malformed input ----------------------------------------------------------------------
+
+MALFORMED = {
+    "syntax error": (valid_2020a()[:-40] + b"<broken", "not well-formed", None),
+    "undefined lanelet reference": (
+        doc(lanelet(extra='<successor ref="42"/>'), planning_problem()),
+        "reference to undefined lanelet 42",
+        "successor",
+    ),
+    "non-finite number": (
+        doc(lanelet(left=((0, 3), ("nan", 3))), planning_problem()),
+        "non-finite number",
+        "x",
+    ),
+    "infinite number": (
+        doc(lanelet(right=((0, "-inf"), (10, 0))), planning_problem()),
+        "non-finite number",
+        "y",
+    ),
+    "bad number": (
+        doc(lanelet(left=((0, 3), ("1,5", 3))), planning_problem()),
+        "not a number: '1,5'",
+        "x",
+    ),
+    "bounds with different point counts": (
+        doc(lanelet(left=((0, 3), (5, 3), (10, 3))), planning_problem()),
+        "left bound has 3 points, right bound 2",
+        "lanelet",
+    ),
+    "negative time step": (
+        doc(
+            lanelet(),
+            dynamic_obstacle(trajectory=f"<trajectory>{state(-3)}</trajectory>"),
+            planning_problem(),
+        ),
+        "negative time step -3",
+        "exact",
+    ),
+    "missing bound": (
+        doc('<lanelet id="1"><leftBound>' + point(0, 0) + point(1, 0) + "</leftBound></lanelet>"),
+        "missing <rightBound>",
+        "lanelet",
+    ),
+    "missing point coordinate": (
+        doc(
+            '<lanelet id="1"><leftBound><point><x>0</x></point>'
+            + point(1, 0)
+            + "</leftBound><rightBound>"
+            + point(0, 1)
+            + point(1, 1)
+            + "</rightBound></lanelet>"
+        ),
+        "a point needs <x> and <y>",
+        "point",
+    ),
+    "missing time": (
+        doc(
+            lanelet(),
+            dynamic_obstacle(
+                trajectory="<trajectory><state><position>" + point(1, 1) + "</position></state></trajectory>"
+            ),
+        ),
+        "missing <time>",
+        "state",
+    ),
+    "bad id": (doc(lanelet(1).replace('id="1"', 'id="one"')), "not an integer: 'one'", "lanelet"),
+    "duplicate lanelet id": (doc(lanelet(1), lanelet(1)), "duplicate lanelet id 1", "lanelet"),
+    "negative time step size": (
+        valid_2020a().replace(b'timeStepSize="0.1"', b'timeStepSize="-0.1"'),
+        "timeStepSize must be a positive number",
+        "commonRoad",
+    ),
+    "wrong root": (b"<scenario/>", "root element must be <commonRoad>", "scenario"),
+    "empty document": (b"", "not well-formed", None),
+    "interval reversed": (
+        doc(
+            lanelet(),
+            planning_problem(
+                goal="<goalState><time><intervalStart>9</intervalStart>"
+                "<intervalEnd>3</intervalEnd></time></goalState>"
+            ),
+        ),
+        "interval start 9 exceeds end 3",
+        "time",
+    ),
+    "bad driving direction": (
+        doc(lanelet(1, extra='<adjacentLeft ref="1" drivingDir="sideways"/>')),
+        "drivingDir must be 'same' or 'opposite'",
+        "adjacentLeft",
+    ),
+}
+
+
+@pytest.mark.parametrize("name", MALFORMED)
+def test_malformed_input_names_file_line_element_and_problem(name: str) -> None:
+    data, message, element = MALFORMED[name]
+    error = _error(data)
+    assert message in error.reason, error.reason
+    assert error.path == "test.xml"
+    assert error.element == element
+    if element is not None:
+        assert isinstance(error.line, int) and error.line >= 1
+        assert f"line {error.line}" in str(error) and f"<{element}>" in str(error)
+    assert str(error).startswith("test.xml")
+
+
+def test_error_line_points_at_the_bad_element() -> None:
+    text = valid_2020a().decode().replace("<x>10</x><y>3</y>", "<x>10</x><y>oops</y>")
+    error = _error(text.encode())
+    assert error.line == text[: text.index("oops")].count("\n") + 1
+
+
+def test_missing_file_is_a_format_error(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioFormatError) as info:
+        read(tmp_path / "absent.xml")
+    assert "cannot read file" in info.value.reason
+
+
+def test_file_over_the_size_limit_is_refused_unread(tmp_path: Path) -> None:
+    path = tmp_path / "big.xml"
+    path.write_bytes(valid_2020a())
+    with pytest.raises(ScenarioFormatError, match="more than the limit of 100"):
+        read(path, max_size=100)
+    with pytest.raises(ScenarioFormatError, match="limit"):
+        read_bytes(valid_2020a(), max_size=100)
+    assert reader_module.MAX_FILE_SIZE == 64 * 1024 * 1024
+
+
+def test_unexpected_exception_is_wrapped(monkeypatch: pytest.MonkeyPatch) -> None:
+    def explode(self: object, root: object) -> None:
+        raise KeyError("boom")
+
+    monkeypatch.setattr(reader_module._Reader, "scenario", explode)
+    error = _error(valid_2020a())
+    assert "unexpected KeyError" in error.reason
+    assert isinstance(error.__cause__, KeyError)
+
+
+def test_model_arrays_are_read_only() -> None:
+    scenario = read_bytes(valid_2020a())
+    with pytest.raises(ValueError):
+        scenario.lanelets[1].left_vertices[0, 0] = 5.0
+    position = scenario.obstacles[10].trajectory[0].position
+    assert isinstance(position, np.ndarray) and not position.flags.writeable
