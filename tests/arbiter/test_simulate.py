@@ -16,9 +16,7 @@ SHARED = Path(__file__).resolve().parents[3] / "shared" / "scenarios" / "commonr
 
 def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     trace, plot = tmp_path / "run.jsonl", tmp_path / "run.png"
-    code = main(
-        ["simulate", "highway_dense", "--duration", "2", "--trace", str(trace), "--plot", str(plot)]
-    )
+    code = main(["simulate", "highway_dense", "--duration", "2", "--trace", str(trace), "--plot", str(plot)])
     assert code == 0
     out = capsys.readouterr()
     assert "duration" in out.out and "FollowLane" in out.out

@@ -80,4 +80,3 @@ def test_between_samples_positions_are_interpolated() -> None:
     assert present[0]
     assert x[0] == pytest.approx(0.5 * (a.point[0] + b.point[0]))
     assert y[0] == pytest.approx(0.5 * (a.point[1] + b.point[1]))
-

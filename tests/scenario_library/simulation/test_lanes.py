@@ -1,0 +1,57 @@
+"""The global lane axis: chains, poses, locating and neighbours."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from roads import lanes
+
+from scenario_library.commonroad.model import Lanelet
+from scenario_library.simulation.lanes import LaneFrame, LaneFrameError
+
+
+def chained() -> dict[int, Lanelet]:
+    a = Lanelet(1, [[0, 3.5], [100, 3.5]], [[0, 0], [100, 0]], successors=(2,))
+    b = Lanelet(2, [[100, 3.5], [150, 53.5]], [[100, 0], [152.47, 51.03]], predecessors=(1,))
+    return {1: a, 2: b}
+
+
+def test_successors_form_one_lane() -> None:
+    frame = LaneFrame(chained())
+    assert frame.lane_count == 1
+    assert frame.lanelet_start.tolist() == [0.0, 100.0]
+
+
+@given(st.floats(0.0, 990.0), st.floats(-1.7, 1.7), st.integers(0, 2))
+def test_pose_and_locate_round_trip(x: float, d: float, lane: int) -> None:
+    frame = LaneFrame(lanes())
+    station = frame.lane_start[lane] + x
+    px, py, heading = frame.pose(np.array([station]), np.array([lane]), np.array([d]))
+    assert heading[0] == pytest.approx(0.0)
+    found = frame.locate(px, py)
+    mine = found.lane == lane
+    assert mine.any()
+    assert found.station[mine][0] == pytest.approx(station, abs=1e-6)
+    assert found.offset[mine][0] == pytest.approx(d, abs=1e-6)
+
+
+def test_a_point_between_lanes_lies_on_both_with_reach() -> None:
+    frame = LaneFrame(lanes())
+    found = frame.locate([50.0], [3.4], reach=0.9)
+    assert sorted(found.lane.tolist()) == [0, 1]
+
+
+def test_neighbours_keep_the_fraction_along_the_lanelet() -> None:
+    frame = LaneFrame(lanes())
+    lane, station = frame.adjacent_station(np.array([frame.lane_start[0] + 40.0]), side=1)
+    assert lane.tolist() == [1]
+    assert station[0] == pytest.approx(frame.lane_start[1] + 40.0)
+    lane, _ = frame.adjacent_station(np.array([frame.lane_start[0] + 40.0]), side=-1)
+    assert lane.tolist() == [-1]
+
+
+def test_no_lanelets_is_an_error() -> None:
+    with pytest.raises(LaneFrameError, match="no lanelets"):
+        LaneFrame({})

@@ -1,0 +1,124 @@
+"""Closed-loop runs: every way a run can end, and what it records per tick."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from roads import scenario
+
+from arbitration import Behavior, PriorityArbitrator, Situation, boolean
+from scenario_library.commands import CorridorCommand
+from scenario_library.commonroad.model import Interval, LaneletSet, State
+from scenario_library.simulation.lane_keeping import experiment, lane_keeping_graph, situation
+from scenario_library.simulation.run import Experiment, goal_reached, simulate
+from scenario_library.world import World
+
+FLAG = boolean("test.flag")
+
+
+def straight_command(world: World) -> CorridorCommand:
+    """Full speed ahead along lane 1, blind to everything."""
+    xs = np.linspace(0.0, 1000.0, 51)
+    return CorridorCommand(
+        np.column_stack([xs, np.full_like(xs, 3.5)]),
+        np.column_stack([xs, np.zeros_like(xs)]),
+        np.column_stack([xs, np.full_like(xs, 1.75)]),
+        np.full_like(xs, 20.0),
+        open_end=True,
+    )
+
+
+def test_lane_keeping_run_records_every_tick() -> None:
+    run = experiment()
+    result = simulate(scenario(), run.graph, run.situation, duration=3.0)
+    assert result.outcome == "duration"
+    assert len(result.ticks) == 31
+    assert [t.t for t in result.ticks[:3]] == pytest.approx([0.0, 0.1, 0.2])
+    assert all(t.path == ("LANE_KEEPING", "FollowLane") for t in result.ticks)
+    assert result.ticks[0].metrics.within_lanelet == 1
+    assert result.ticks[-1].to_dict()["path"] == ["LANE_KEEPING", "FollowLane"]
+    assert "FollowLane" in result.summary()
+
+
+def test_the_world_each_tick_is_the_environment_model() -> None:
+    worlds: list[World] = []
+
+    def capture(world: World) -> Situation:
+        worlds.append(world)
+        return situation(world)
+
+    rows = [(7, "dynamic", "car", 80.0, 1.75, 0.0, 15.0)]
+    simulate(scenario(rows), lane_keeping_graph(), capture, duration=0.5)
+    world = worlds[-1]
+    assert world.on_route and world.ego_lanelet == 1 and world.route is not None
+    assert world.map is world.network
+    assert world.objects.ids.tolist() == [7]
+    assert world.lead is not None and world.lead.object_id == 7
+    assert world.predict().shape[:2] == (1, len(world.objects.prediction_times(world.prediction_horizon)))
+    assert world.time == pytest.approx(0.5)
+
+
+def test_collision_ends_the_run() -> None:
+    blind = PriorityArbitrator("BLIND")
+    blind.add(Behavior("Straight", invocation=True, command=straight_command))
+    rows = [(9, "static", "parkedVehicle", 80.0, 1.75, 0.0, 0.0)]
+    result = simulate(scenario(rows), blind, lambda w: Situation({}), duration=20.0)
+    assert result.outcome == "collision"
+    assert result.ticks[-1].metrics.collision == (9,)
+    assert "9" in result.message
+
+
+def test_acc_avoids_the_same_obstacle() -> None:
+    run = experiment()
+    rows = [(9, "static", "parkedVehicle", 80.0, 1.75, 0.0, 0.0)]
+    result = simulate(scenario(rows), run.graph, run.situation, duration=20.0, standstill_timeout=5.0)
+    assert result.outcome == "standstill"
+    assert not any(t.metrics.collided for t in result.ticks)
+
+
+def test_undefined_state_ends_the_run_with_its_trace() -> None:
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("OnlyIfFlag", invocation=FLAG, command=straight_command))
+    result = simulate(scenario(), root, lambda w: Situation({"test.flag": w.time < 0.25}), duration=5.0)
+    assert result.outcome == "undefined_state"
+    assert len(result.ticks) == 4 and result.ticks[-1].path == ()
+    assert result.failure is not None
+
+
+@pytest.mark.parametrize("where", ["situation", "command"])
+def test_exceptions_end_the_run_never_the_harness(where: str) -> None:
+    def bad_situation(world: World) -> Situation:
+        if where == "situation" and world.step == 2:
+            raise RuntimeError("sensor failure")
+        return Situation({})
+
+    def bad_command(world: World) -> Any:
+        return "not a command" if where == "command" else straight_command(world)
+
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("B", invocation=True, command=bad_command))
+    result = simulate(scenario(), root, bad_situation, duration=5.0)
+    assert result.outcome == "error"
+    assert ("sensor failure" if where == "situation" else "TypeError") in result.message
+    assert result.failure is not None and "Traceback" in result.failure["traceback"]
+
+
+def test_goal_needs_position_time_and_velocity() -> None:
+    goal = State(Interval(10, 20), position=LaneletSet((1,)), velocity=Interval(0.0, 30.0))
+    run = Experiment(lane_keeping_graph(), situation)
+    result = simulate(scenario(goal=goal), run.graph, run.situation, duration=10.0)
+    assert result.outcome == "goal"
+    assert result.ticks[-1].t == pytest.approx(1.0)
+    assert result.ticks[-1].step == 10
+
+
+def test_goal_reached_is_false_off_the_goal_lanelets() -> None:
+    goal = State(Interval(0, 20), position=LaneletSet((3,)))
+    worlds: list[World] = []
+    simulate(
+        scenario(goal=goal), lane_keeping_graph(), lambda w: worlds.append(w) or situation(w), duration=0.2
+    )
+    problem = worlds[0].problem
+    assert problem is not None and not goal_reached(problem, worlds[0])

@@ -1,0 +1,97 @@
+"""The simulator: set-up from a scenario, determinism, collisions, lead and walkers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from roads import scenario
+
+from scenario_library.commonroad.model import Scenario
+from scenario_library.simulation.controller import Control
+from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
+from scenario_library.simulation.vehicle import BMW_320I
+
+
+def traffic_scenario() -> Scenario:
+    rows = [(100 + i, "dynamic", "car", 60.0 + 25.0 * i, 1.75 + 3.5 * (i % 3), 0.0, 22.0) for i in range(12)]
+    return scenario(rows, length=2000.0)
+
+
+IDLE = Control(0.0, 0.0)
+
+
+def drive(sim: Simulator, steps: int, control: Control = IDLE) -> None:
+    for _ in range(steps):
+        sim.apply(control)
+
+
+def test_ego_starts_at_the_planning_problem_with_its_box_centre() -> None:
+    sim = Simulator(scenario(ego=(20.0, 1.75, 12.0)))
+    ego = sim.ego_state()
+    assert (ego.x, ego.y, ego.velocity) == pytest.approx((20.0, 1.75, 12.0))
+    assert (ego.length, ego.width) == (BMW_320I.length, BMW_320I.width)
+    assert sim.dt == 0.1
+
+
+def test_vehicles_without_recordings_become_agents_and_walkers_walk() -> None:
+    rows = [
+        (7, "dynamic", "car", 80.0, 5.25, 0.0, 15.0),
+        (8, "dynamic", "pedestrian", 200.0, -2.0, math.pi / 2, 1.5),
+    ]
+    sim = Simulator(scenario(rows))
+    assert sim.traffic.ids.tolist() == [7]
+    assert sim.walkers.ids.tolist() == [8]
+    drive(sim, 10)
+    objects = sim.objects()
+    walker = objects.index_of(8)
+    assert objects.y[walker] == pytest.approx(-2.0 + 1.5, abs=1e-9)
+    assert objects.kinds[walker] == "pedestrian"
+
+
+def test_runs_are_deterministic_given_the_seed() -> None:
+    def final(seed: int) -> np.ndarray:
+        sim = Simulator(traffic_scenario(), config=SimulationConfig(seed=seed, desired_speed_spread=0.3))
+        drive(sim, 200)
+        return sim.objects().x
+
+    assert np.array_equal(final(3), final(3))
+    assert not np.array_equal(final(3), final(4))
+
+
+def test_collision_with_a_static_obstacle_is_detected() -> None:
+    sim = Simulator(scenario([(9, "static", "parkedVehicle", 60.0, 1.75, 0.0, 0.0)], ego=(20.0, 1.75, 10.0)))
+    hits = []
+    for _ in range(60):
+        hits.append(sim.observe().collision)
+        sim.apply(Control(0.0, 0.0))
+    assert (9,) in hits
+    first = hits.index((9,))
+    # Front bumper meets the obstacle's rear: 60 - 2.25 - 2.254 - 20 = 35.5 m at 10 m/s.
+    assert first * 0.1 == pytest.approx(3.55, abs=0.11)
+
+
+def test_lead_reports_gap_ttc_and_headway() -> None:
+    sim = Simulator(scenario([(5, "static", "parkedVehicle", 70.0, 1.75, 0.0, 0.0)], ego=(20.0, 1.75, 10.0)))
+    lead = sim.observe().lead
+    assert lead is not None and lead.object_id == 5
+    gap = 70.0 - 20.0 - 0.5 * (4.5 + BMW_320I.length)
+    assert lead.distance == pytest.approx(gap)
+    assert lead.ttc == pytest.approx(gap / 10.0)
+    assert lead.headway == pytest.approx(gap / 10.0)
+
+
+def test_agents_brake_for_the_ego() -> None:
+    rows = [(3, "dynamic", "car", 0.0, 1.75, 0.0, 25.0)]
+    sim = Simulator(scenario(rows, count=1, ego=(120.0, 1.75, 0.0)))
+    for _ in range(300):
+        assert not sim.observe().collision
+        sim.apply(Control(0.0, 0.0))
+    assert sim.traffic.velocity[0] < 0.1
+
+
+def test_no_planning_problem_and_no_ego_is_an_error() -> None:
+    bare = Scenario(0.1, "ZAM_Bare-1_1_T-1", lanelets=scenario().lanelets)
+    with pytest.raises(SimulationError, match="planning problem"):
+        Simulator(bare)

@@ -1,0 +1,107 @@
+"""Driving commands: validation, stations and objectives, derived commands, map corridors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scenario_library.commands import (
+    CommandError,
+    CorridorCommand,
+    ManeuverVariant,
+    PredictedObject,
+    TrajectoryCommand,
+    VirtualStop,
+    corridor_command,
+)
+from scenario_library.commonroad.model import Lanelet
+from scenario_library.corridor import lane_corridor
+from scenario_library.network import RoadNetwork
+
+
+def corridor(**kwargs: object) -> CorridorCommand:
+    xs = np.array([0.0, 50.0, 100.0])
+    return CorridorCommand(
+        left_bound=np.column_stack([xs, np.full(3, 1.75)]),
+        right_bound=np.column_stack([xs, np.full(3, -1.75)]),
+        reference=np.column_stack([xs, np.zeros(3)]),
+        velocities=np.array([10.0, 20.0, 20.0]),
+        **kwargs,  # type: ignore[arg-type]
+    )
+
+
+def test_stations_and_velocity_objectives() -> None:
+    command = corridor()
+    assert command.length == 100.0
+    assert command.stations.tolist() == [0.0, 50.0, 100.0]
+    assert command.velocity_at([25.0, 200.0]).tolist() == [15.0, 20.0]
+    assert not command.reference.flags.writeable
+
+
+def test_corridor_end_is_a_virtual_stop_unless_open() -> None:
+    stops = corridor(stops=(VirtualStop(60.0, "red light"),)).all_stops()
+    assert [(s.station, s.reason) for s in stops] == [(60.0, "red light"), (100.0, "corridor end")]
+    assert corridor(open_end=True).all_stops() == ()
+
+
+def test_acc_flags_select_objects() -> None:
+    times = np.array([0.0, 1.0])
+    lead = PredictedObject(
+        3, "car", 4.5, 1.8, times, [[30.0, 0.0], [40.0, 0.0]], [0.0, 0.0], [10.0, 10.0], acc=True
+    )
+    other = PredictedObject(4, "car", 4.5, 1.8, times, [[30.0, 3.5], [40.0, 3.5]], [0.0, 0.0], [10.0, 10.0])
+    command = corridor(objects=(lead, other))
+    assert command.acc_objects == (lead,)
+    assert lead.velocity == 10.0 and lead.position.tolist() == [30.0, 0.0]
+
+
+def test_derive_shares_the_geometry() -> None:
+    command = corridor()
+    derived = command.derive(variant=ManeuverVariant("change_left", target_lanelets=(2,)))
+    assert derived.reference is command.reference
+    assert derived.variant.is_lane_change and derived.variant.target_lanelets == (2,)
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"velocities": np.array([1.0, 2.0])}, "velocities"),
+        ({"velocities": np.array([1.0, -2.0, 1.0])}, "velocities"),
+        ({"reference": np.array([[0.0, 0.0]])}, "reference"),
+        ({"left_bound": np.array([[0.0, np.nan], [1.0, 1.0]])}, "left_bound"),
+        ({"max_deceleration": 0.0}, "max_deceleration"),
+    ],
+)
+def test_invalid_corridors_name_the_field(change: dict[str, object], field: str) -> None:
+    xs = np.array([0.0, 50.0, 100.0])
+    values: dict[str, object] = {
+        "left_bound": np.column_stack([xs, np.full(3, 1.75)]),
+        "right_bound": np.column_stack([xs, np.full(3, -1.75)]),
+        "reference": np.column_stack([xs, np.zeros(3)]),
+        "velocities": np.array([10.0, 20.0, 20.0]),
+    }
+    values.update(change)
+    with pytest.raises(CommandError, match=field):
+        CorridorCommand(**values)  # type: ignore[arg-type]
+
+
+def test_trajectory_commands_know_their_direction() -> None:
+    forward = TrajectoryCommand([[0.0, 0.0], [5.0, 0.0]], [0.0, 0.0], [1.0, 0.0])
+    backward = TrajectoryCommand([[0.0, 0.0], [-5.0, 0.0]], [0.0, 0.0], [-1.0, 0.0])
+    assert not forward.reverse and backward.reverse
+    assert backward.length == 5.0
+    with pytest.raises(CommandError, match="headings"):
+        TrajectoryCommand([[0.0, 0.0], [5.0, 0.0]], [0.0], [1.0, 0.0])
+
+
+def test_predictions_must_move_forward_in_time() -> None:
+    with pytest.raises(CommandError, match="object 3"):
+        PredictedObject(3, "car", 4.5, 1.8, [1.0, 0.5], [[0, 0], [1, 0]], [0, 0], [1, 1])
+
+
+def test_a_map_corridor_becomes_a_command() -> None:
+    network = RoadNetwork({1: Lanelet(1, [[0, 3.5], [100, 3.5]], [[0, 0], [100, 0]], speed_limit=13.9)})
+    command = corridor_command(lane_corridor(network, [1], start_s=10.0, length=50.0))
+    assert command.length == pytest.approx(50.0)
+    assert command.lanelet_ids == (1,)
+    assert np.all(command.velocities == 13.9)

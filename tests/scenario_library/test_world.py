@@ -1,0 +1,57 @@
+"""The environment model: ego, objects with constant-velocity prediction, map and route."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from scenario_library.world import EgoState, Objects
+
+
+def objects() -> Objects:
+    return Objects(
+        ids=np.array([4, 9]),
+        kinds=("agent", "static"),
+        obstacle_types=("car", "parkedVehicle"),
+        x=np.array([10.0, 50.0]),
+        y=np.array([0.0, 3.5]),
+        heading=np.array([math.pi / 2, 0.0]),
+        velocity=np.array([2.0, 0.0]),
+        length=np.array([4.5, 4.0]),
+        width=np.array([1.8, 1.7]),
+    )
+
+
+def test_constant_velocity_prediction() -> None:
+    predicted = objects().predict(horizon=2.0, step=0.5)
+    assert predicted.shape == (2, 5, 2)
+    assert predicted[0, -1].tolist() == pytest.approx([10.0, 4.0])
+    assert predicted[1, -1].tolist() == pytest.approx([50.0, 3.5])
+
+
+def test_one_object_becomes_a_command_object() -> None:
+    obj = objects().predicted(0, acc=True, horizon=1.0, step=0.5)
+    assert obj.object_id == 4 and obj.acc and obj.role == "leading"
+    assert obj.times.tolist() == [0.0, 0.5, 1.0]
+    assert obj.positions[-1].tolist() == pytest.approx([10.0, 2.0])
+
+
+def test_objects_inside_an_area() -> None:
+    area = shapely.box(0.0, -2.0, 20.0, 2.0)
+    assert objects().inside(area).tolist() == [True, False]
+    assert Objects.empty().inside(area).tolist() == []
+
+
+def test_lookup_by_id() -> None:
+    assert objects()[objects().index_of(9)].obstacle_type == "parkedVehicle"
+    with pytest.raises(KeyError, match="17"):
+        objects().index_of(17)
+
+
+def test_ego_polygon_is_its_box() -> None:
+    ego = EgoState(1.0, 2.0, 0.3, 5.0, length=4.0, width=2.0)
+    assert ego.polygon().area == pytest.approx(8.0)
+    assert ego.polygon().centroid.coords[0] == pytest.approx((1.0, 2.0))
