@@ -117,6 +117,21 @@ class Objects:
         z = np.zeros(0)
         return Objects(np.zeros(0, dtype=np.int64), (), (), z, z, z, z, z, z)
 
+    @staticmethod
+    def concatenate(parts: list[Objects]) -> Objects:
+        """Several object lists as one, in order."""
+        return Objects(
+            ids=np.concatenate([p.ids for p in parts]),
+            kinds=tuple(k for p in parts for k in p.kinds),
+            obstacle_types=tuple(t for p in parts for t in p.obstacle_types),
+            x=np.concatenate([p.x for p in parts]),
+            y=np.concatenate([p.y for p in parts]),
+            heading=np.concatenate([p.heading for p in parts]),
+            velocity=np.concatenate([p.velocity for p in parts]),
+            length=np.concatenate([p.length for p in parts]),
+            width=np.concatenate([p.width for p in parts]),
+        )
+
     def __len__(self) -> int:
         return len(self.ids)
 

@@ -8,6 +8,7 @@ positions of all agents are computed by one ``searchsorted``.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -165,6 +166,8 @@ class LaneFrame:
         self.lanelet_speed_limit = limits
         self.index = index
         self._grid = self._build_grid()
+        self._lanelet_start_list: list[float] = self.lanelet_start.tolist()
+        self._station_list: list[float] = self.stations.tolist()
 
     @property
     def lane_count(self) -> int:
@@ -176,6 +179,18 @@ class LaneFrame:
         k = np.searchsorted(self.lanelet_start, np.asarray(station, dtype=float), side="right") - 1
         result: IntArray = np.minimum(np.maximum(k, 0), len(self.lanelet_start) - 1)
         return result
+
+    def lanelet_of(self, station: float) -> tuple[int, float]:
+        """Index of the lanelet at one global station and that lanelet's start (scalar, fast)."""
+        k = max(bisect.bisect_right(self._lanelet_start_list, station) - 1, 0)
+        return k, self._lanelet_start_list[k]
+
+    def half_width_at(self, station: float, lane: int) -> float:
+        """Half the lane width at one global station (scalar, fast)."""
+        k = bisect.bisect_right(self._station_list, station) - 1
+        k = min(max(k, int(self.lane_first_vertex[lane])), int(self.lane_last_vertex[lane]) - 1)
+        t = min(max((station - self._station_list[k]) / float(self.segment_length[k]), 0.0), 1.0)
+        return float(self.half_widths[k] * (1.0 - t) + self.half_widths[k + 1] * t)
 
     def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:
         k = np.searchsorted(self.stations, station, side="right") - 1

@@ -298,29 +298,59 @@ class Simulator:
         )
 
     def objects(self) -> Objects:
-        """Every other road user now (box centres)."""
+        """Every other road user now (box centres): agents, replayed, static, walkers, in that order."""
         traffic = self.traffic
         ax, ay, ah = traffic.poses()
-        rx, ry, rh, present = self.replay.boxes(self.time)
-        _, _, _, rv, _ = self.replay.at(self.time)
+        parts = [
+            Objects(
+                traffic.ids,
+                ("agent",) * len(traffic),
+                self._traffic_types(),
+                ax,
+                ay,
+                ah,
+                traffic.velocity,
+                traffic.length,
+                traffic.width,
+            )
+        ]
+        replay = self.replay
+        if len(replay):
+            rx, ry, rh, present = replay.boxes(self.time)
+            keep = np.nonzero(present)[0]
+            if len(keep):
+                _, _, _, rv, _ = replay.at(self.time)
+                parts.append(
+                    Objects(
+                        replay.ids[keep],
+                        ("replay",) * len(keep),
+                        tuple(replay.obstacle_types[i] for i in keep),
+                        rx[keep],
+                        ry[keep],
+                        rh[keep],
+                        rv[keep],
+                        replay.length[keep],
+                        replay.width[keep],
+                    )
+                )
+        if len(self.statics):
+            parts.append(self.statics)
         w = self.walkers
-        keep = np.nonzero(present)[0]
-        types_replay = tuple(self.replay.obstacle_types[i] for i in keep)
-        statics = self.statics
-        return Objects(
-            ids=np.concatenate([traffic.ids, self.replay.ids[keep], statics.ids, w.ids]),
-            kinds=("agent",) * len(traffic)
-            + ("replay",) * len(keep)
-            + statics.kinds
-            + ("pedestrian",) * len(w),
-            obstacle_types=self._traffic_types() + types_replay + statics.obstacle_types + w.obstacle_types,
-            x=np.concatenate([ax, rx[keep], statics.x, w.x]),
-            y=np.concatenate([ay, ry[keep], statics.y, w.y]),
-            heading=np.concatenate([ah, rh[keep], statics.heading, w.heading]),
-            velocity=np.concatenate([traffic.velocity, rv[keep], statics.velocity, w.velocity(self.time)]),
-            length=np.concatenate([traffic.length, self.replay.length[keep], statics.length, w.length]),
-            width=np.concatenate([traffic.width, self.replay.width[keep], statics.width, w.width]),
-        )
+        if len(w):
+            parts.append(
+                Objects(
+                    w.ids,
+                    ("pedestrian",) * len(w),
+                    w.obstacle_types,
+                    w.x,
+                    w.y,
+                    w.heading,
+                    w.velocity(self.time),
+                    w.length,
+                    w.width,
+                )
+            )
+        return parts[0] if len(parts) == 1 else Objects.concatenate(parts)
 
     def observe(self) -> Observation:
         """Everything observed at the current step, computed once per step."""
@@ -358,15 +388,15 @@ class Simulator:
                 return self.network.locate(ego.x, ego.y, ego.heading), -1, 0.0, 0.0
             except (KeyError, ValueError):
                 return None, -1, 0.0, 0.0
-        k = int(mine[np.argmin(np.abs(located.offset[mine]))])
+        k = int(mine[np.argmin(np.abs(located.offset[mine]))]) if len(mine) > 1 else int(mine[0])
         station = float(located.station[k])
         lane = int(located.lane[k])
-        index = int(self.frame.lanelet_at(station))
+        index, start = self.frame.lanelet_of(station)
         offset = float(located.offset[k])
-        half = float(self.frame.half_width(np.array([station]), np.array([lane]))[0])
+        half = self.frame.half_width_at(station, lane)
         position = LanePosition(
             lanelet_id=self.frame.lanelet_ids[index],
-            s=station - float(self.frame.lanelet_start[index]),
+            s=station - start,
             d=offset,
             heading=float(located.heading[k]),
             inside=abs(offset) <= half,
