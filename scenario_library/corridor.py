@@ -23,6 +23,7 @@ from scenario_library.geometry import (
     FloatArray,
     arc_lengths,
     concatenate,
+    curvature,
     cut,
     interpolate,
     project,
@@ -33,6 +34,7 @@ from scenario_library.routing import Route
 __all__ = [
     "DEFAULT_HORIZON",
     "DEFAULT_SPEED",
+    "MAX_LATERAL_ACCELERATION",
     "Corridor",
     "CorridorError",
     "follow_lane_corridor",
@@ -44,6 +46,9 @@ __all__ = [
 
 DEFAULT_SPEED = 50.0 / 3.6
 """Velocity objective (m/s) on lanelets without a known speed limit: the urban default."""
+
+MAX_LATERAL_ACCELERATION = 2.0
+"""Lateral acceleration (m/s^2) that velocity objectives keep to in curves: comfortable driving."""
 
 DEFAULT_HORIZON = 250.0
 """How far ahead (m) a corridor reaches when nothing ends it earlier."""
@@ -59,8 +64,10 @@ class CorridorError(ValueError):
 class Corridor:
     """A maneuver corridor as numpy polylines, with shapely views.
 
-    ``speed_limits[i]`` is the velocity objective (m/s) from reference point ``i`` to the next one;
-    ``lanelet_ids`` are the lanelets the corridor covers, in driving order.
+    ``speed_limits[i]`` is the legal limit (m/s) from reference point ``i`` to the next one and
+    ``velocity_objectives[i]`` the speed to aim for there: the limit, lowered where the curvature
+    would exceed a comfortable lateral acceleration. ``lanelet_ids`` are the lanelets the corridor
+    covers, in driving order.
 
     Examples
     --------
@@ -75,6 +82,7 @@ class Corridor:
     right: FloatArray
     reference: FloatArray
     speed_limits: FloatArray
+    velocity_objectives: FloatArray
     lanelet_ids: tuple[int, ...]
 
     @property
@@ -109,10 +117,10 @@ class Corridor:
         return polygon if polygon.is_valid else shapely.make_valid(polygon)
 
     def speed_at(self, s: npt.ArrayLike) -> FloatArray:
-        """Velocity objective at arc lengths ``s`` along the reference line."""
+        """Velocity objective (m/s) at arc lengths ``s`` along the reference line."""
         stations = self.stations
         index = np.clip(np.searchsorted(stations, np.asarray(s), side="right") - 1, 0, None)
-        return np.asarray(self.speed_limits[np.minimum(index, len(stations) - 1)])
+        return np.asarray(self.velocity_objectives[np.minimum(index, len(stations) - 1)])
 
     def travel_time(self, stop_deceleration: float | None = None) -> float:
         """Time (s) to drive the corridor at its velocity objectives.
@@ -159,6 +167,7 @@ def lane_corridor(
     start_s: float = 0.0,
     length: float | None = None,
     default_speed: float = DEFAULT_SPEED,
+    max_lateral_acceleration: float = MAX_LATERAL_ACCELERATION,
 ) -> Corridor:
     """Corridor along consecutive lanelets of one lane, from ``start_s`` on the first one.
 
@@ -189,12 +198,16 @@ def lane_corridor(
     owner = np.clip(np.searchsorted(lane_starts, stations, side="right") - 1, 0, len(pieces) - 1)
     owner[-1] = owner[-2] if len(owner) > 1 else owner[-1]
     limits = np.array([_speeds(network, lanelet_ids[i], default_speed) for i in owner])
+    bend = np.abs(curvature(ref)) if len(ref) > 2 else np.zeros(len(ref))
+    with np.errstate(divide="ignore"):
+        comfortable = np.sqrt(max_lateral_acceleration / bend)
     first, last = int(owner[0]), int(owner[-1])
     return Corridor(
         left=_cut_bound(left, reference, s0, s1),
         right=_cut_bound(right, reference, s0, s1),
         reference=ref,
         speed_limits=limits,
+        velocity_objectives=np.minimum(limits, comfortable),
         lanelet_ids=tuple(lanelet_ids[first : last + 1]),
     )
 
@@ -313,6 +326,7 @@ def two_lane_corridor(
         right=right,
         reference=target.reference,
         speed_limits=target.speed_limits,
+        velocity_objectives=target.velocity_objectives,
         lanelet_ids=covered,
     )
 

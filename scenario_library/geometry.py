@@ -22,6 +22,7 @@ __all__ = [
     "arc_lengths",
     "as_polyline",
     "concatenate",
+    "curvature",
     "cut",
     "headings_at",
     "interpolate",
@@ -99,6 +100,25 @@ def headings_at(polyline: FloatArray, s: npt.ArrayLike) -> FloatArray:
     index = np.clip(np.searchsorted(stations, s_array, side="right") - 1, 0, len(polyline) - 2)
     delta = polyline[index + 1] - polyline[index]
     return np.arctan2(delta[..., 1], delta[..., 0])
+
+
+def curvature(polyline: FloatArray) -> FloatArray:
+    """Signed curvature (1/m, left turns > 0) at each vertex, from the turn between its segments.
+
+    Examples
+    --------
+    >>> bend = arc([0.0, 0.0], 0.0, 20.0, np.pi / 2, step=1.0)
+    >>> bool(np.allclose(curvature(bend)[1:-1], 1 / 20.0, rtol=1e-3))
+    True
+    """
+    delta = np.diff(polyline, axis=0)
+    heading = np.arctan2(delta[:, 1], delta[:, 0])
+    turn = (np.diff(heading) + np.pi) % (2.0 * np.pi) - np.pi
+    step = np.hypot(delta[:, 0], delta[:, 1])
+    inner = turn / np.maximum((step[:-1] + step[1:]) / 2.0, _EPS)
+    if len(inner) == 0:
+        return np.zeros(len(polyline))
+    return np.concatenate(([inner[0]], inner, [inner[-1]]))
 
 
 @dataclass(frozen=True, slots=True)

@@ -103,7 +103,8 @@ class LaneStatus:
     """What the route means for one lanelet of its corridor.
 
     ``lane_changes`` is the number of lane changes still needed from this lanelet to reach the goal,
-    ``direction`` the side of the next one (``None`` when none is needed), and ``distance_left`` the
+    ``direction`` the side of the next one (``None`` when none is needed; it may be due only after
+    a turn further on: a change here helps only where the neighbour needs fewer), and ``distance_left`` the
     length (m, from the lanelet's start) along which this lane can be followed on the route (its
     *stretch*); with no change needed, the distance to the end of the route. ``next_lanelet`` is
     the successor along which that distance runs (``None`` where it ends).

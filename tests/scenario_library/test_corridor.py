@@ -111,3 +111,16 @@ def test_corridors_on_the_curved_paper_route() -> None:
         if side and net.neighbour(lid, side) is not None:
             change = lane_change_corridor(net, where, side, route)
             _sound(change.polygon, change.left, change.right)
+
+
+def test_velocity_objectives_slow_down_for_turns() -> None:
+    scenario = build("paper_route")
+    net = RoadNetwork.from_scenario(scenario)
+    turn = next(lid for lid in net.ids if "intersection" in net.types(lid) and net.length(lid) > 30.0)
+    corridor = lane_corridor(net, [turn])
+    limit = net.speed_limit(turn)
+    assert limit is not None
+    assert corridor.speed_limits == pytest.approx(np.full(len(corridor.speed_limits), limit))
+    assert corridor.velocity_objectives.min() < limit
+    # The first turn is a right turn: its center line has a radius of 20 + 1.75 m.
+    assert corridor.velocity_objectives.min() == pytest.approx(np.sqrt(2.0 * 21.75), rel=0.05)
