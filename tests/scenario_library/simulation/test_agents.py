@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from roads import lanes
 
 from scenario_library.simulation.agents import Occupants, Traffic
 from scenario_library.simulation.idm import equilibrium_gap
 from scenario_library.simulation.lanes import LaneFrame
+
+from .roads import lanes
 
 
 def traffic(frame: LaneFrame, rows: list[tuple[int, float, float, float]]) -> Traffic:

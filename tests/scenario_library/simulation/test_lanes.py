@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from roads import lanes
 
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.simulation.lanes import LaneFrame, LaneFrameError
+
+from .roads import lanes
 
 
 def chained() -> dict[int, Lanelet]:

@@ -5,11 +5,12 @@ from __future__ import annotations
 import math
 
 import pytest
-from roads import lanes
 
 from scenario_library.network import RoadNetwork
 from scenario_library.simulation.metrics import measure
 from scenario_library.world import EgoState, Lead
+
+from .roads import lanes
 
 NETWORK = RoadNetwork(lanes(speed_limit=20.0))
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from roads import scenario
-
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean
 from scenario_library.simulation.lane_keeping import FollowLane, SafeStop, situation
 from scenario_library.simulation.plot import behavior_timeline, save_run_plot
 from scenario_library.simulation.run import simulate
+
+from .roads import scenario
 
 EARLY = boolean("test.early")
 

@@ -6,7 +6,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-from roads import scenario
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean
 from scenario_library.commands import CorridorCommand
@@ -14,6 +13,8 @@ from scenario_library.commonroad.model import Interval, LaneletSet, State
 from scenario_library.simulation.lane_keeping import experiment, lane_keeping_graph, situation
 from scenario_library.simulation.run import Experiment, goal_reached, simulate
 from scenario_library.world import World
+
+from .roads import scenario
 
 FLAG = boolean("test.flag")
 

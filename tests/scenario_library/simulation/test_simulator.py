@@ -6,12 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from roads import scenario
 
 from scenario_library.commonroad.model import Scenario
 from scenario_library.simulation.controller import Control
 from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
 from scenario_library.simulation.vehicle import BMW_320I
+
+from .roads import scenario
 
 
 def traffic_scenario() -> Scenario:
