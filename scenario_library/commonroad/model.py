@@ -742,7 +742,8 @@ class Location(_Value):
 class Scenario(_Value):
     """A CommonRoad scenario.
 
-    ``time_step`` is the duration of one time step in seconds. ``warnings`` lists the format
+    ``time_step`` is the duration of one time step in seconds; an unknown ``location`` is
+    CommonRoad's ``Location()`` (``None`` is taken as that). ``warnings`` lists the format
     breaches accepted while reading, and ``version`` the version the source file declared; neither
     takes part in equality, so a round trip through the writer compares equal.
     """
@@ -765,6 +766,8 @@ class Scenario(_Value):
     warnings: tuple[ScenarioWarning, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
+        if self.location is None:
+            object.__setattr__(self, "location", Location())
         for name in (
             "lanelets",
             "traffic_signs",

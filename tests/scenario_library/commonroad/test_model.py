@@ -1,0 +1,121 @@
+"""Model: value semantics with numpy arrays, immutability, derived geometry and lookups."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+from scenario_library.commonroad import (
+    Circle,
+    Interval,
+    Lanelet,
+    Obstacle,
+    Polygon,
+    Rectangle,
+    Scenario,
+    ShapeGroup,
+    State,
+    TrafficLight,
+    TrafficLightCycleElement,
+    TrafficSign,
+    TrafficSignElement,
+)
+from scenario_library.commonroad.model import FrozenMap, trusted_state
+
+
+def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
+    return Lanelet(lanelet_id, [[0, 3 + shift], [10, 3]], [[0, 0], [10, 0]], successors=(2,))
+
+
+def test_equality_and_hash_compare_arrays_by_value() -> None:
+    assert _lanelet() == _lanelet()
+    assert hash(_lanelet()) == hash(_lanelet())
+    assert _lanelet() != _lanelet(shift=1e-12)
+    assert _lanelet() != _lanelet(lanelet_id=2)
+    assert State(1, np.array([1.0, 2.0])) == State(1, (1.0, 2.0))
+    assert State(1, np.array([1.0, 2.0])) != State(1, Circle(1.0))
+    assert len({_lanelet(), _lanelet(), _lanelet(2)}) == 2
+
+
+def test_arrays_and_tables_are_read_only() -> None:
+    source = np.array([[0.0, 3.0], [10.0, 3.0]])
+    lanelet = Lanelet(1, source, [[0, 0], [10, 0]])
+    source[0, 0] = 99.0
+    assert lanelet.left_vertices[0, 0] == 0.0
+    with pytest.raises(ValueError):
+        lanelet.left_vertices[0, 0] = 1.0
+    with pytest.raises(AttributeError):
+        lanelet.lanelet_id = 3  # type: ignore[misc]
+    scenario = Scenario(0.1, lanelets={1: lanelet})
+    assert isinstance(scenario.lanelets, FrozenMap)
+    with pytest.raises(TypeError):
+        scenario.lanelets[2] = lanelet  # type: ignore[index]
+
+
+def test_lanelet_derives_center_and_polygon() -> None:
+    lanelet = _lanelet()
+    assert lanelet.center_vertices.tolist() == [[0.0, 1.5], [10.0, 1.5]]
+    assert lanelet.polygon.area == pytest.approx(30.0)
+    assert lanelet.polygon is lanelet.polygon
+
+
+def test_lanelet_refuses_bounds_of_different_length() -> None:
+    with pytest.raises(ValueError, match="left bound has 3 points, right 2"):
+        Lanelet(1, [[0, 3], [5, 3], [10, 3]], [[0, 0], [10, 0]])
+    with pytest.raises(ValueError, match="vertices need shape"):
+        Lanelet(1, [0, 3], [0, 0])
+
+
+def test_interval_checks_order_and_contains() -> None:
+    interval = Interval(1.0, 2.0)
+    assert interval.contains(1.0) and interval.contains(2.0) and not interval.contains(2.1)
+    assert interval.length == 1.0 and interval.midpoint == 1.5
+    with pytest.raises(ValueError):
+        Interval(2.0, 1.0)
+
+
+def test_shapes_give_shapely_geometry() -> None:
+    rectangle = Rectangle(4.0, 2.0, np.array([1.0, 1.0]), np.pi / 2)
+    assert rectangle.geometry().area == pytest.approx(8.0)
+    assert rectangle.vertices[:, 1].max() == pytest.approx(3.0)
+    assert Circle(1.0).geometry().area == pytest.approx(np.pi, rel=1e-2)
+    triangle = Polygon(np.array([[0, 0], [1, 0], [0, 1]]))
+    assert triangle.geometry().area == pytest.approx(0.5)
+    assert ShapeGroup((triangle, Rectangle(1.0, 1.0, (5.0, 5.0)))).geometry().area == (pytest.approx(1.5))
+
+
+def test_scenario_pickles_and_ignores_warnings_in_equality() -> None:
+    scenario = Scenario(0.1, lanelets={1: _lanelet(), 2: _lanelet(2)}, tags=("urban",))
+    assert pickle.loads(pickle.dumps(scenario)) == scenario
+    assert Scenario(0.1, version="2018b") == Scenario(0.1)
+
+
+def test_trusted_state_equals_checked_state() -> None:
+    position = np.array([1.0, 2.0])
+    position.flags.writeable = False
+    fast = trusted_state(3, position, 0.5, 10.0, None, None, None, None, None, None)
+    assert fast == State(3, position, orientation=0.5, velocity=10.0)
+
+
+def test_obstacle_state_lookup() -> None:
+    states = tuple(State(t, (float(t), 0.0)) for t in range(1, 6))
+    obstacle = Obstacle(1, "dynamic", "car", Rectangle(4, 2), State(0, (0.0, 0.0)), states)
+    assert obstacle.state_at_time(0) is obstacle.initial_state
+    assert obstacle.state_at_time(3) is states[2]
+    assert obstacle.state_at_time(9) is None
+    assert obstacle.final_time_step == 5
+
+
+def test_traffic_light_cycle_and_sign_speed() -> None:
+    light = TrafficLight(
+        1,
+        (TrafficLightCycleElement("red", 10), TrafficLightCycleElement("green", 5)),
+        time_offset=3,
+    )
+    assert [light.state_at(t) for t in (0, 6, 7, 11, 12)] == ["red", "red", "green", "green", "red"]
+    assert TrafficLight(2, light.cycle, active=False).state_at(0) == "inactive"
+    sign = TrafficSign(1, (TrafficSignElement("274", ("13.89",)),))
+    assert sign.max_speed == 13.89
+    assert TrafficSign(2, (TrafficSignElement("206"),)).max_speed is None
