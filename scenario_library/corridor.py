@@ -303,6 +303,8 @@ def two_lane_corridor(
     s_ego = max(0.0, float(project(ego_ref, xy).s[0]))
     s_target = max(0.0, float(project(target_ref, xy).s[0]))
     target = lane_corridor(network, target_lane, start_s=s_target, length=length, default_speed=default_speed)
+    if float(arc_lengths(ego_ref)[-1]) - s_ego < _MIN_LENGTH:
+        return target  # the ego lane ends here (an acceleration lane): only the target lane is left
     ego = lane_corridor(
         network,
         ego_lane,

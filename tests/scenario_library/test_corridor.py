@@ -124,3 +124,11 @@ def test_velocity_objectives_slow_down_for_turns() -> None:
     assert corridor.velocity_objectives.min() < limit
     # The first turn is a right turn: its center line has a radius of 20 + 1.75 m.
     assert corridor.velocity_objectives.min() == pytest.approx(np.sqrt(2.0 * 21.75), rel=0.05)
+
+
+def test_lane_change_at_the_very_end_of_the_ego_lane_keeps_the_target_lane() -> None:
+    net = exit_lane_network()
+    where = net.locate(159.99, 1.5 * W, heading=0.0)  # lane 4 ends at x = 160 without successor
+    change = lane_change_corridor(net, where, "left", None, d_max_lane_change=30.0, horizon=30.0)
+    assert change.lanelet_ids == (5, 6)
+    assert change.length == pytest.approx(30.0, abs=0.05)
