@@ -133,9 +133,15 @@ def theirs_loop(root: Any, ticks: int) -> float:
     return time.perf_counter() - start
 
 
-def median_us(loop: Callable[[int], float], ticks: int, repeats: int) -> float:
-    loop(max(ticks // 10, 10))
-    return statistics.median(loop(ticks) / ticks * 1e6 for _ in range(repeats))
+def medians_us(loops: dict[str, Callable[[int], float]], ticks: int, repeats: int) -> dict[str, float]:
+    """Median microseconds per tick of each loop, the loops interleaved so that load affects all alike."""
+    for loop in loops.values():
+        loop(max(ticks // 10, 10))
+    samples: dict[str, list[float]] = {name: [] for name in loops}
+    for _ in range(repeats):
+        for name, loop in loops.items():
+            samples[name].append(loop(ticks) / ticks * 1e6)
+    return {name: statistics.median(values) for name, values in samples.items()}
 
 
 def main() -> None:
@@ -144,24 +150,25 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
     theirs = theirs_graphs()
-    rows = []
+    print(f"{'graph':40} {'ours us':>9} {'with trace':>11} {'arbitration-graphs us':>22} {'speed-up':>9}")
     for label, build, index in (
         ("(a) priority over cost(10) + fallback", ours_cost_graph, 0),
         ("(b) flat priority of 100", ours_flat_graph, 1),
     ):
         root = build()
-        lean = median_us(lambda n, r=root: ours_loop(r, n, False), args.ticks, args.repeats)
-        traced = median_us(lambda n, r=root: ours_loop(r, n, True), args.ticks, args.repeats)
-        other = None
+        loops: dict[str, Callable[[int], float]] = {
+            "lean": lambda n, r=root: ours_loop(r, n, False),
+            "traced": lambda n, r=root: ours_loop(r, n, True),
+        }
         if theirs is not None:
-            other = median_us(lambda n, r=theirs[index]: theirs_loop(r, n), args.ticks, args.repeats)
-        rows.append((label, lean, traced, other))
-    print(f"{'graph':40} {'ours us':>9} {'with trace':>11} {'arbitration-graphs us':>22} {'speed-up':>9}")
-    for label, lean, traced, other in rows:
-        if other is None:
-            print(f"{label:40} {lean:9.2f} {traced:11.2f} {'not installed':>22} {'-':>9}")
-        else:
+            loops["theirs"] = lambda n, r=theirs[index]: theirs_loop(r, n)
+        result = medians_us(loops, args.ticks, args.repeats)
+        lean, traced = result["lean"], result["traced"]
+        if "theirs" in result:
+            other = result["theirs"]
             print(f"{label:40} {lean:9.2f} {traced:11.2f} {other:22.2f} {other / lean:8.1f}x")
+        else:
+            print(f"{label:40} {lean:9.2f} {traced:11.2f} {'not installed':>22} {'-':>9}")
 
 
 if __name__ == "__main__":
