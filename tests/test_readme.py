@@ -13,7 +13,7 @@ def test_python_examples_run() -> None:
     assert blocks
     for block in blocks:
         namespace: dict[str, object] = {}
-        exec(block, namespace)  # noqa: S102 - the README's own code
+        exec(block, namespace)
     decision = namespace["decision"]
     assert decision.path == ("AUTOMATED_DRIVING", "URBAN_DRIVING", "FollowEgoLane")  # type: ignore[attr-defined]
 
