@@ -72,7 +72,11 @@ class Experiment:
 
 @dataclass(frozen=True, slots=True)
 class TickRecord:
-    """One tick: time, decision path (empty if none was made), metrics and ego state."""
+    """One tick: time, decision path (empty if none was made), metrics and ego state.
+
+    ``situation`` is what the graph saw and ``decision`` what it returned (with its trace), kept for
+    explanations and reports; neither is needed to replay the metrics.
+    """
 
     t: float
     step: int
@@ -81,6 +85,8 @@ class TickRecord:
     ego: EgoState
     command: str = ""
     domain_violations: tuple[str, ...] = ()
+    situation: Mapping[str, Any] | None = None
+    decision: Decision | None = field(default=None, compare=False, repr=False)
 
     @property
     def behavior(self) -> str:
@@ -104,7 +110,16 @@ class TickRecord:
                 "acceleration": self.ego.acceleration,
             },
             "domain_violations": list(self.domain_violations),
+            "situation": None if self.situation is None else _json_values(self.situation),
         }
+
+
+def _json_values(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Situation values for JSON: non-finite numbers (an infinite TTC, say) become ``None``."""
+    return {
+        name: None if isinstance(value, float) and not math.isfinite(value) else value
+        for name, value in values.items()
+    }
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -285,6 +300,7 @@ def simulate(
         if record_objects:
             seen.append(objects)
         decision: Decision | None = None
+        situation: Situation | Mapping[str, Any] | None = None
         stage = "situation extraction"
         try:
             situation = situation_fn(world)
@@ -306,6 +322,8 @@ def simulate(
             ego=ego,
             command=_describe(decision.command) if decision is not None else "",
             domain_violations=decision.domain_violations if decision is not None else (),
+            situation=situation,
+            decision=decision,
         )
         ticks.append(record)
         if on_tick is not None:

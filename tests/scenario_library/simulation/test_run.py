@@ -39,7 +39,11 @@ def test_lane_keeping_run_records_every_tick() -> None:
     assert [t.t for t in result.ticks[:3]] == pytest.approx([0.0, 0.1, 0.2])
     assert all(t.path == ("LANE_KEEPING", "FollowLane") for t in result.ticks)
     assert result.ticks[0].metrics.within_lanelet == 1
-    assert result.ticks[-1].to_dict()["path"] == ["LANE_KEEPING", "FollowLane"]
+    last = result.ticks[-1].to_dict()
+    assert last["path"] == ["LANE_KEEPING", "FollowLane"]
+    assert set(last["situation"]) == {"ego.velocity", "route.on_route", "ego.on_lane"}
+    assert last["situation"]["route.on_route"] is True
+    assert result.ticks[-1].decision is not None
     assert "FollowLane" in result.summary()
 
 
