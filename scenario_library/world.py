@@ -12,6 +12,7 @@ import functools
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +23,7 @@ from scenario_library.commands import ObjectRole, PredictedObject
 from scenario_library.commonroad.model import PlanningProblem, Scenario
 from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.routing import Route
+from scenario_library.simulation.lanes import LaneFrame, LanePoints
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -31,6 +33,7 @@ __all__ = [
     "DEFAULT_HORIZON",
     "DEFAULT_PREDICTION_STEP",
     "EgoState",
+    "Gap",
     "Lead",
     "Objects",
     "TrackedObject",
@@ -225,12 +228,24 @@ class Lead:
     headway: float
 
 
+@dataclass(frozen=True, slots=True)
+class Gap:
+    """The closest objects ahead and behind in one lane; ``exists`` is false without such a lane."""
+
+    exists: bool
+    ahead: Lead | None
+    behind: Lead | None
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class World:
     """The environment model at one tick (paper III-A).
 
     ``lane_position`` locates the ego's centre on the map; ``lead`` is the closest object ahead in
-    its lane (``None`` on a free lane).
+    its lane (``None`` on a free lane). ``lanes`` lays the lanes on one station axis,
+    ``object_lanes`` places every object on it (point ``i`` is ``objects[i]``; an object may lie on
+    two lanes) and ``ego_lane`` is the ego's ``(lane, station)``; `gap` uses them. ``cache`` is a
+    per-tick scratch space: features computed for the situation can be reused by the commands.
     """
 
     scenario: Scenario
@@ -245,7 +260,10 @@ class World:
     lane_position: LanePosition | None = None
     lead: Lead | None = None
     prediction_horizon: float = DEFAULT_HORIZON
-    extras: dict[str, object] = field(default_factory=dict)
+    lanes: LaneFrame | None = None
+    object_lanes: LanePoints | None = None
+    ego_lane: tuple[int, float] | None = None
+    cache: dict[str, object] = field(default_factory=dict)
 
     @property
     def map(self) -> RoadNetwork:
@@ -267,3 +285,41 @@ class World:
     def predict(self) -> FloatArray:
         """Constant-velocity prediction of all objects over the horizon, ``(n, k, 2)``."""
         return self.objects.predict(self.prediction_horizon)
+
+    def gap(self, side: Literal["left", "ego", "right"] = "ego") -> Gap:
+        """The closest objects ahead of and behind the ego in its lane or a neighbouring one.
+
+        Distances are bumper to bumper along the lane; TTC ahead uses the ego's closing speed on
+        the object ahead, TTC behind the object's closing speed on the ego.
+        """
+        if self.lanes is None or self.object_lanes is None or self.ego_lane is None:
+            return Gap(False, None, None)
+        lane, station = self.ego_lane
+        if side != "ego":
+            lanes, stations = self.lanes.adjacent_station(np.array([station]), 1 if side == "left" else -1)
+            lane, station = int(lanes[0]), float(stations[0])
+            if lane < 0:
+                return Gap(False, None, None)
+        on = self.object_lanes
+        mine = np.nonzero(on.lane == lane)[0]
+        heading = float(self.lanes.segment_heading[self.lanes.segment_at(station, lane)])
+        v_ego = self.ego.velocity * math.cos(self.ego.heading - heading)
+        found: list[Lead | None] = []
+        for ahead in (True, False):
+            pick = mine[on.station[mine] > station] if ahead else mine[on.station[mine] <= station]
+            if len(pick) == 0:
+                found.append(None)
+                continue
+            k = int(pick[np.argmin(on.station[pick])] if ahead else pick[np.argmax(on.station[pick])])
+            i = int(on.point[k])
+            distance = abs(float(on.station[k]) - station) - 0.5 * (
+                self.ego.length + float(self.objects.length[i])
+            )
+            v_obj = float(self.objects.velocity[i] * math.cos(self.objects.heading[i] - heading))
+            closing = v_ego - v_obj if ahead else v_obj - v_ego
+            ttc = distance / closing if closing > 1e-9 else math.inf
+            ttc = 0.0 if distance <= 0 else ttc
+            follower_speed = v_ego if ahead else v_obj
+            headway = max(distance, 0.0) / follower_speed if follower_speed > 1e-9 else math.inf
+            found.append(Lead(int(self.objects.ids[i]), distance, v_obj, ttc, headway))
+        return Gap(True, found[0], found[1])

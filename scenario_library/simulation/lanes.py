@@ -185,10 +185,14 @@ class LaneFrame:
         k = max(bisect.bisect_right(self._lanelet_start_list, station) - 1, 0)
         return k, self._lanelet_start_list[k]
 
+    def segment_at(self, station: float, lane: int) -> int:
+        """Index of the segment of ``lane`` at one global station (scalar, fast)."""
+        k = bisect.bisect_right(self._station_list, station) - 1
+        return min(max(k, int(self.lane_first_vertex[lane])), int(self.lane_last_vertex[lane]) - 1)
+
     def half_width_at(self, station: float, lane: int) -> float:
         """Half the lane width at one global station (scalar, fast)."""
-        k = bisect.bisect_right(self._station_list, station) - 1
-        k = min(max(k, int(self.lane_first_vertex[lane])), int(self.lane_last_vertex[lane]) - 1)
+        k = self.segment_at(station, lane)
         t = min(max((station - self._station_list[k]) / float(self.segment_length[k]), 0.0), 1.0)
         return float(self.half_widths[k] * (1.0 - t) + self.half_widths[k + 1] * t)
 

@@ -294,6 +294,9 @@ def simulate(
             ego=ego,
             objects=objects,
             lane_position=observed.lane_position,
+            lanes=sim.frame,
+            object_lanes=observed.object_lanes(),
+            ego_lane=observed.ego_lane,
             lead=lead,
         )
         metrics = measure(network, ego, collision, lead)

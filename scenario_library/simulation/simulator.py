@@ -111,6 +111,25 @@ class Observation:
     collision: tuple[int, ...]
     lead: Lead | None
     lane_position: LanePosition | None
+    ego_lane: tuple[int, float] | None = None
+
+    def object_lanes(self) -> LanePoints:
+        """Every object on the lanes, point ``i`` being ``objects[i]`` (agents included)."""
+        others = np.nonzero(self.located.point > 0)[0]
+        n = self.agent_count
+        agents = np.arange(n, dtype=np.int64)
+        located = self.located
+        return LanePoints(
+            np.concatenate([agents, n + located.point[others] - 1]),
+            np.concatenate([self._agent_lane, located.lane[others]]),
+            np.concatenate([self._agent_station, located.station[others]]),
+            np.concatenate([self._agent_offset, located.offset[others]]),
+            np.concatenate([self.objects.heading[:n], located.heading[others]]),
+        )
+
+    _agent_lane: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    _agent_station: FloatArray = field(default_factory=lambda: np.zeros(0))
+    _agent_offset: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 class Simulator:
@@ -374,6 +393,10 @@ class Simulator:
             collision=self.collisions(objects),
             lead=self._lead(ego, objects, located, lane, station, lane_heading),
             lane_position=lane_position,
+            ego_lane=(lane, station) if lane >= 0 else None,
+            _agent_lane=self.traffic.lane.copy(),
+            _agent_station=self.traffic.station.copy(),
+            _agent_offset=self.traffic.offset.copy(),
         )
         self._observation = observation
         return observation

@@ -127,3 +127,29 @@ def test_goal_reached_is_false_off_the_goal_lanelets() -> None:
     )
     problem = worlds[0].problem
     assert problem is not None and not goal_reached(problem, worlds[0])
+
+
+def test_gaps_in_the_ego_lane_and_beside_it() -> None:
+    worlds: list[World] = []
+
+    def capture(world: World) -> Situation:
+        worlds.append(world)
+        return situation(world)
+
+    rows = [
+        (7, "dynamic", "car", 80.0, 5.25, 0.0, 20.0),
+        (8, "dynamic", "car", 0.0, 5.25, 0.0, 25.0),
+        (9, "static", "parkedVehicle", 200.0, 1.75, 0.0, 0.0),
+    ]
+    simulate(scenario(rows, ego=(20.0, 1.75, 20.0)), lane_keeping_graph(), capture, duration=0.0)
+    world = worlds[0]
+    left = world.gap("left")
+    assert left.exists and left.ahead is not None and left.behind is not None
+    assert (left.ahead.object_id, left.behind.object_id) == (7, 8)
+    half = 0.5 * (4.5 + world.ego.length)
+    assert left.ahead.distance == pytest.approx(60.0 - half)
+    assert left.behind.distance == pytest.approx(20.0 - half)
+    assert left.behind.ttc == pytest.approx((20.0 - half) / 5.0)
+    ego = world.gap("ego")
+    assert ego.ahead is not None and ego.ahead.object_id == 9 and ego.behind is None
+    assert not world.gap("right").exists
