@@ -31,7 +31,7 @@ EGO_VELOCITY = real("ego.velocity", unit="m/s", low=-20.0, high=60.0)
 ON_ROUTE = boolean("route.on_route", description="the ego's lanelet belongs to the route")
 ON_LANE = boolean("ego.on_lane", description="the ego's centre lies in some lanelet")
 
-_REBUILD_DISTANCE = 25.0
+_REBUILD_DISTANCE = 60.0
 """A cached corridor is rebuilt once the ego has moved this far (or changed lanelet)."""
 
 
