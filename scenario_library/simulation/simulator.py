@@ -62,7 +62,8 @@ class SimulationConfig:
     ``traffic`` decides who drives the vehicles: ``auto`` replays recorded trajectories of at least
     ``min_replay_states`` states and drives the others by IDM/MOBIL (a built-in scenario's one-step
     trajectories only satisfy the format), ``replay`` replays every recording, ``agents`` drives
-    every vehicle by IDM/MOBIL (reactive traffic from a recorded scenario).
+    every vehicle by IDM/MOBIL (reactive traffic from a recorded scenario). Pedestrians and
+    cyclists replay under the same rule and otherwise walk at constant velocity.
     """
 
     dt: float | None = None
@@ -99,8 +100,9 @@ def _position(state: State) -> tuple[float, float]:
 class Observation:
     """What is observed at one step: ego, objects, their lane locations, collisions, lead.
 
-    ``located`` holds point 0 for the ego and point ``i`` for ``objects[agent_count + i - 1]``
-    (agents are on the lanes by construction and need no locating).
+    ``located`` holds point 0 for the ego and point ``i`` for ``objects[agent_count + i - 1]``;
+    agents are on the lanes by construction (``agent_lane``, ``agent_station``, ``agent_offset``)
+    and need no locating.
     """
 
     step: int
@@ -111,7 +113,10 @@ class Observation:
     collision: tuple[int, ...]
     lead: Lead | None
     lane_position: LanePosition | None
-    ego_lane: tuple[int, float] | None = None
+    ego_lane: tuple[int, float] | None
+    agent_lane: IntArray
+    agent_station: FloatArray
+    agent_offset: FloatArray
 
     def object_lanes(self) -> LanePoints:
         """Every object on the lanes, point ``i`` being ``objects[i]`` (agents included)."""
@@ -121,15 +126,11 @@ class Observation:
         located = self.located
         return LanePoints(
             np.concatenate([agents, n + located.point[others] - 1]),
-            np.concatenate([self._agent_lane, located.lane[others]]),
-            np.concatenate([self._agent_station, located.station[others]]),
-            np.concatenate([self._agent_offset, located.offset[others]]),
+            np.concatenate([self.agent_lane, located.lane[others]]),
+            np.concatenate([self.agent_station, located.station[others]]),
+            np.concatenate([self.agent_offset, located.offset[others]]),
             np.concatenate([self.objects.heading[:n], located.heading[others]]),
         )
-
-    _agent_lane: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-    _agent_station: FloatArray = field(default_factory=lambda: np.zeros(0))
-    _agent_offset: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 class Simulator:
@@ -190,7 +191,7 @@ class Simulator:
             elif obstacle.kind != "dynamic" or obstacle.initial_state is None:
                 continue
             elif obstacle.obstacle_type in WALKER_TYPES:
-                (recorded if obstacle.trajectory else walkers).append(obstacle)
+                (recorded if self._replayed(obstacle, walker=True) else walkers).append(obstacle)
             elif self._replayed(obstacle):
                 recorded.append(obstacle)
             else:
@@ -224,11 +225,12 @@ class Simulator:
         )
         self._agent_types = {o.obstacle_id: o.obstacle_type for o in agents}
 
-    def _replayed(self, obstacle: Obstacle) -> bool:
+    def _replayed(self, obstacle: Obstacle, walker: bool = False) -> bool:
+        """Whether a dynamic obstacle follows its recording (see `SimulationConfig.traffic`)."""
         mode = self.config.traffic
         if mode == "replay":
             return bool(obstacle.trajectory)
-        if mode == "agents":
+        if mode == "agents" and not walker:
             return False
         return len(obstacle.trajectory) >= self.config.min_replay_states
 
@@ -394,9 +396,9 @@ class Simulator:
             lead=self._lead(ego, objects, located, lane, station, lane_heading),
             lane_position=lane_position,
             ego_lane=(lane, station) if lane >= 0 else None,
-            _agent_lane=self.traffic.lane.copy(),
-            _agent_station=self.traffic.station.copy(),
-            _agent_offset=self.traffic.offset.copy(),
+            agent_lane=self.traffic.lane.copy(),
+            agent_station=self.traffic.station.copy(),
+            agent_offset=self.traffic.offset.copy(),
         )
         self._observation = observation
         return observation

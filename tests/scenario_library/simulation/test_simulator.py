@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Scenario
 from scenario_library.simulation.controller import Control
 from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
@@ -96,3 +98,16 @@ def test_no_planning_problem_and_no_ego_is_an_error() -> None:
     bare = Scenario(0.1, "ZAM_Bare-1_1_T-1", lanelets=scenario().lanelets)
     with pytest.raises(SimulationError, match="planning problem"):
         Simulator(bare)
+
+
+def test_traffic_modes_choose_replay_or_agents() -> None:
+
+    path = (
+        Path(__file__).resolve().parents[4] / "shared" / "scenarios" / "commonroad" / "USA_US101-3_3_T-1.xml"
+    )
+    recorded = read(path)
+    assert len(Simulator(recorded).replay) == 12 and len(Simulator(recorded).traffic) == 0
+    reactive = Simulator(recorded, config=SimulationConfig(traffic="agents"))
+    assert len(reactive.replay) == 0 and len(reactive.traffic) > 0
+    one_step = scenario([(7, "dynamic", "car", 80.0, 5.25, 0.0, 15.0)])
+    assert len(Simulator(one_step).traffic) == 1
