@@ -101,7 +101,6 @@ def test_no_planning_problem_and_no_ego_is_an_error() -> None:
 
 
 def test_traffic_modes_choose_replay_or_agents() -> None:
-
     path = (
         Path(__file__).resolve().parents[4] / "shared" / "scenarios" / "commonroad" / "USA_US101-3_3_T-1.xml"
     )
