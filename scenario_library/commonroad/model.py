@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
-from typing import Literal, TypeAlias, TypeVar
+from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -53,6 +53,8 @@ __all__ = [
     "TrafficSignElement",
     "Vertices",
     "as_vertices",
+    "trusted",
+    "trusted_lanelet",
     "trusted_state",
 ]
 
@@ -390,6 +392,26 @@ class State(_Value):
 
 
 _new_object = object.__new__
+_T = TypeVar("_T")
+_SETTERS: dict[type, tuple[Any, ...]] = {}
+
+
+def trusted(cls: type[_T], *values: object) -> _T:
+    """An instance of the value type ``cls`` from all its field values in order, without
+    ``__init__`` checks: for readers that validated the values in bulk (read-only arrays, ordered
+    intervals, positive sizes) and build thousands of them."""
+    setters = _SETTERS.get(cls)
+    if setters is None:
+        setters = _SETTERS[cls] = tuple(
+            getattr(cls, f.name).__set__
+            for f in fields(cls)  # type: ignore[arg-type]
+        )
+    instance: _T = _new_object(cls)
+    for setter, value in zip(setters, values, strict=True):
+        setter(instance, value)
+    return instance
+
+
 _STATE_SETTERS = tuple(
     getattr(State, name).__set__
     for name in (
@@ -539,6 +561,24 @@ class Lanelet(_Value):
                 cached = shapely.make_valid(cached)
             object.__setattr__(self, "_polygon", cached)
         return cached
+
+
+_LANELET_SETTERS = tuple((f.name, f.default, getattr(Lanelet, f.name).__set__) for f in fields(Lanelet))
+_LANELET_CENTER_SETTER = next(setter for name, _, setter in _LANELET_SETTERS if name == "center_vertices")
+
+
+def trusted_lanelet(values: Mapping[str, object]) -> Lanelet:
+    """A ``Lanelet`` built without ``__init__`` checks, for readers that pass read-only float
+    bounds of equal, sufficient length; unnamed fields take their defaults."""
+    lanelet: Lanelet = _new_object(Lanelet)
+    get = values.get
+    for name, default, setter in _LANELET_SETTERS:
+        setter(lanelet, get(name, default))
+    if get("center_vertices") is None:
+        center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
+        center.flags.writeable = False
+        _LANELET_CENTER_SETTER(lanelet, center)
+    return lanelet
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -22,6 +22,7 @@ from typing import Any, NoReturn, cast
 import numpy as np
 from lxml import etree
 
+from scenario_library.commonroad.columns import read_uniform_trajectory
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
 from scenario_library.commonroad.model import (
     SCENARIO_TAGS,
@@ -54,6 +55,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     Vertices,
+    trusted_lanelet,
     trusted_state,
 )
 
@@ -163,6 +165,8 @@ _ELEMENTS_2020A = frozenset(
 )
 _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 
+_ORIGIN = np.zeros(2)
+_ORIGIN.flags.writeable = False
 _POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
 _STATE_CHILDREN = etree.XPath("state/*")
 _STATE_COUNT = etree.XPath("count(state)")
@@ -201,10 +205,10 @@ def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = 
 
     Examples
     --------
-    >>>     >>> xml = b'<commonRoad timeStepSize="0.1" commonRoadVersion="2020a" benchmarkID="X"/>'
-    >>> import tempfile, os
+    >>> import pathlib, tempfile
+    >>> xml = b'<commonRoad timeStepSize="0.1" commonRoadVersion="2020a" benchmarkID="X"/>'
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     p = Path(d) / "s.xml"
+    ...     p = pathlib.Path(d) / "s.xml"
     ...     _ = p.write_bytes(xml)
     ...     read(p).time_step
     0.1
@@ -308,6 +312,14 @@ def _find(element: _Element, tag: str) -> _Element | None:
     return None
 
 
+def _children(element: _Element) -> dict[str, _Element]:
+    """The children by tag, the first of each tag winning (one pass instead of one per tag)."""
+    parts: dict[str, _Element] = {}
+    for child in element:
+        parts.setdefault(child.tag, child)
+    return parts
+
+
 def _line(element: _Element | None) -> int | None:
     line: object = None if element is None else element.sourceline
     return line if isinstance(line, int) else None
@@ -408,7 +420,7 @@ class _Reader:
         if text is None:
             self.error(element, f"missing attribute {name!r}")
         try:
-            return int(text.strip())
+            return int(text)
         except ValueError:
             self.error(element, f"attribute {name!r} is not an integer: {text[:40]!r}")
 
@@ -419,12 +431,11 @@ class _Reader:
         return found
 
     def value(self, element: _Element) -> ExactOrInterval:
-        if len(element) == 1 and element[0].tag == "exact":
-            return self.number(element[0])
-        exact = _find(element, "exact")
+        parts = _children(element)
+        exact = parts.get("exact")
         if exact is not None:
             return self.number(exact)
-        start, end = _find(element, "intervalStart"), _find(element, "intervalEnd")
+        start, end = parts.get("intervalStart"), parts.get("intervalEnd")
         if start is None or end is None:
             self.error(element, "needs <exact> or <intervalStart> and <intervalEnd>")
         low, high = self.number(start), self.number(end)
@@ -433,15 +444,14 @@ class _Reader:
         return Interval(low, high)
 
     def time(self, element: _Element) -> TimeStep:
-        exact = element[0] if len(element) == 1 and element[0].tag == "exact" else None
-        if exact is None:
-            exact = _find(element, "exact")
+        parts = _children(element)
+        exact = parts.get("exact")
         if exact is not None:
             step = self.integer(exact)
             if step < 0:
                 self.error(exact, f"negative time step {step}")
             return step
-        start, end = _find(element, "intervalStart"), _find(element, "intervalEnd")
+        start, end = parts.get("intervalStart"), parts.get("intervalEnd")
         if start is None or end is None:
             self.error(element, "needs <exact> or <intervalStart> and <intervalEnd>")
         low, high = self.integer(start), self.integer(end)
@@ -512,21 +522,29 @@ class _Reader:
         array.flags.writeable = False
         return array
 
+    def required(self, parent: _Element, parts: dict[str, _Element], tag: str) -> _Element:
+        found = parts.get(tag)
+        if found is None:
+            self.error(parent, f"missing <{tag}>")
+        return found
+
     def rectangle(self, element: _Element) -> Rectangle:
-        center = _find(element, "center")
-        orientation = _find(element, "orientation")
+        parts = _children(element)
+        center = parts.get("center")
+        orientation = parts.get("orientation")
         return Rectangle(
-            self.positive(self.child(element, "length")),
-            self.positive(self.child(element, "width")),
-            self.point(center) if center is not None else np.zeros(2),
+            self.positive(self.required(element, parts, "length")),
+            self.positive(self.required(element, parts, "width")),
+            self.point(center) if center is not None else _ORIGIN,
             self.number(orientation) if orientation is not None else 0.0,
         )
 
     def circle(self, element: _Element) -> Circle:
-        center = _find(element, "center")
+        parts = _children(element)
+        center = parts.get("center")
         return Circle(
-            self.positive(self.child(element, "radius")),
-            self.point(center) if center is not None else np.zeros(2),
+            self.positive(self.required(element, parts, "radius")),
+            self.point(center) if center is not None else _ORIGIN,
         )
 
     def simple_shape(self, element: _Element) -> Rectangle | Circle | Polygon | None:
@@ -934,6 +952,8 @@ class _Reader:
     def trajectory(self, element: _Element, initial: State | None) -> tuple[State, ...]:
         states = self.regular_trajectory(element)
         if states is None:
+            states = read_uniform_trajectory(element)
+        if states is None:
             states = self.irregular_trajectory(element)
         first = states[0].time_step
         start = initial.time_step if initial is not None else None
@@ -1244,10 +1264,10 @@ class _Reader:
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
-            try:
-                lanelet = Lanelet(**fields)
-            except ValueError as error:
-                self.error(element, str(error))
+            left, right = fields["left_vertices"], fields["right_vertices"]
+            if left.shape != right.shape or left.ndim != 2 or len(left) < 2:
+                self.error(element, "bounds must have equally many points, at least 2")
+            lanelet = trusted_lanelet(fields)
             lanelets[lanelet.lanelet_id] = lanelet
         return lanelets
 
