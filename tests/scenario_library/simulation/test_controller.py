@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 
 from scenario_library.commands import (
     CorridorCommand,
@@ -198,3 +200,28 @@ def test_trajectory_forward_then_stop() -> None:
     assert state.velocity == pytest.approx(0.0, abs=1e-6)
     assert cx == pytest.approx(15.0, abs=0.3)
     assert cy == pytest.approx(0.0, abs=0.1)
+
+
+@given(v0=st.floats(0.0, 30.0), margin=st.floats(0.5, 150.0))
+def test_a_reachable_virtual_stop_is_never_passed(v0: float, margin: float) -> None:
+    """From any speed, a stop at least the full-braking distance (plus a margin) ahead holds."""
+    controller = TrackingController()
+    front0 = 0.5 * BMW_320I.length
+    distance = v0 * v0 / (2.0 * 8.0) + margin
+    stop = front0 + distance
+    base = straight(speed=max(v0, 1.0))
+    command = CorridorCommand(
+        base.left_bound,
+        base.right_bound,
+        base.reference,
+        base.velocities,
+        stops=(VirtualStop(stop, "stop line"),),
+        open_end=True,
+    )
+    state = state_from_center(0.0, 0.0, 0.0, v0, BMW_320I)
+    for _ in range(int(10.0 / DT) + int(distance / max(v0, 1.0) / DT) + 50):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+        assert state.center(BMW_320I)[0] + 0.5 * BMW_320I.length <= stop + 1e-9
+        if state.velocity == 0.0 and c.acceleration <= 0.0:
+            break
