@@ -110,3 +110,36 @@ def test_traffic_modes_choose_replay_or_agents() -> None:
     assert len(reactive.replay) == 0 and len(reactive.traffic) > 0
     one_step = scenario([(7, "dynamic", "car", 80.0, 5.25, 0.0, 15.0)])
     assert len(Simulator(one_step).traffic) == 1
+
+
+def test_replayed_circles_collide_as_circles() -> None:
+    from scenario_library.commonroad.model import Circle, Obstacle, State
+
+    base = scenario(ego=(20.0, 1.75, 0.0))
+    corner = (20.0 + 0.5 * BMW_320I.length + 0.3, 1.75 + 0.5 * BMW_320I.width + 0.3)
+    states = tuple(State(k, position=np.array(corner), orientation=0.0, velocity=0.0) for k in range(1, 5))
+    near = Obstacle(
+        50, "dynamic", "pedestrian", Circle(0.4), State(0, position=np.array(corner), velocity=0.0), states
+    )
+    touching = Obstacle(
+        51,
+        "dynamic",
+        "pedestrian",
+        Circle(0.4),
+        State(0, position=np.array([20.0 + 0.5 * BMW_320I.length + 0.3, 1.75]), velocity=0.0),
+        tuple(
+            State(k, position=np.array([20.0 + 0.5 * BMW_320I.length + 0.3, 1.75]), velocity=0.0)
+            for k in range(1, 5)
+        ),
+    )
+    sim = Simulator(
+        Scenario(
+            0.1,
+            base.benchmark_id,
+            lanelets=base.lanelets,
+            obstacles={50: near, 51: touching},
+            planning_problems=base.planning_problems,
+        )
+    )
+    # The corner pedestrian's bounding box overlaps the ego's, the circle does not.
+    assert sim.observe().collision == (51,)
