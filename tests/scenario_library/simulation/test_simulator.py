@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from scenario_library.commonroad import read
-from scenario_library.commonroad.model import Scenario
+from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
 from scenario_library.simulation.controller import Control
 from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
 from scenario_library.simulation.vehicle import BMW_320I
@@ -113,8 +113,6 @@ def test_traffic_modes_choose_replay_or_agents() -> None:
 
 
 def test_replayed_circles_collide_as_circles() -> None:
-    from scenario_library.commonroad.model import Circle, Obstacle, State
-
     base = scenario(ego=(20.0, 1.75, 0.0))
     corner = (20.0 + 0.5 * BMW_320I.length + 0.3, 1.75 + 0.5 * BMW_320I.width + 0.3)
     states = tuple(State(k, position=np.array(corner), orientation=0.0, velocity=0.0) for k in range(1, 5))
