@@ -21,26 +21,35 @@ def recorded(scenario: Scenario) -> list[Obstacle]:
     return [o for o in scenario.obstacles.values() if o.kind == "dynamic" and o.trajectory]
 
 
+def dynamic(scenario: Scenario) -> list[Obstacle]:
+    return [o for o in scenario.obstacles.values() if o.kind == "dynamic" and o.initial_state is not None]
+
+
 FILES = sorted(SHARED.glob("*.xml"))
+WITH_DYNAMIC = [f for f in FILES if dynamic(read(f))]
 WITH_TRAJECTORIES = [f for f in FILES if recorded(read(f))]
 
 
 def test_shared_files_with_trajectories_exist() -> None:
     assert len(WITH_TRAJECTORIES) >= 10
+    assert len(WITH_DYNAMIC) > len(WITH_TRAJECTORIES)
 
 
-@pytest.mark.parametrize("path", WITH_TRAJECTORIES, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", WITH_DYNAMIC, ids=lambda p: p.name)
 def test_replay_matches_every_recorded_state(path: Path) -> None:
+    """Every dynamic obstacle, replayed, is at each recorded position at its time step."""
     scenario = read(path)
-    obstacles = recorded(scenario)
+    obstacles = dynamic(scenario)
     replay = Replay(obstacles, scenario.time_step)
     index = {int(i): k for k, i in enumerate(replay.ids)}
     last = max(o.final_time_step or 0 for o in obstacles)
-    for step in range(0, last + 1):
+    for step in range(0, last + 2):
         x, y, _, _, present = replay.at(step * scenario.time_step)
         for obstacle in obstacles:
             state = obstacle.state_at_time(step)
             k = index[obstacle.obstacle_id]
+            if step > (obstacle.final_time_step or 0):
+                assert not present[k]
             if state is None or state.point is None:
                 continue
             assert present[k]
