@@ -406,7 +406,14 @@ def trusted(cls: type[_T], *values: object) -> _T:
             getattr(cls, f.name).__set__
             for f in fields(cls)  # type: ignore[arg-type]
         )
+    if len(values) != len(setters):
+        raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(values)} values")
     instance: _T = _new_object(cls)
+    if len(setters) == 2:
+        first, second = setters
+        first(instance, values[0])
+        second(instance, values[1])
+        return instance
     for setter, value in zip(setters, values, strict=True):
         setter(instance, value)
     return instance
