@@ -33,6 +33,7 @@ from arbitration.conditions import (
 from arbitration.domain import Domain
 from verification.claims import SelectionAtom
 from verification.errors import UnsupportedExpressionError
+from verification.fast import FALSE, TRUE, conj, disj, neg
 
 AtomHook = Callable[[SelectionAtom], Any]
 
@@ -134,17 +135,17 @@ class Compiler:
         if isinstance(node, BooleanVariable):
             return self.variable(node)
         if isinstance(node, BoolConstant):
-            return z3.BoolVal(node.value)
+            return TRUE if node.value else FALSE
         if isinstance(node, Comparison):
             return self._comparison(node)
         if isinstance(node, And):
-            return z3.And([self.condition(item, atoms) for item in node.items])
+            return conj([self.condition(item, atoms) for item in node.items])
         if isinstance(node, Or):
-            return z3.Or([self.condition(item, atoms) for item in node.items])
+            return disj([self.condition(item, atoms) for item in node.items])
         if isinstance(node, Not):
-            return z3.Not(self.condition(node.item, atoms))
+            return neg(self.condition(node.item, atoms))
         if isinstance(node, Implies):
-            return z3.Implies(self.condition(node.antecedent, atoms), self.condition(node.consequent, atoms))
+            return disj([neg(self.condition(node.antecedent, atoms)), self.condition(node.consequent, atoms)])
         raise UnsupportedExpressionError(f"cannot compile condition {node!r} to Z3")
 
     def _comparison(self, node: Comparison) -> Any:
@@ -176,13 +177,13 @@ class Compiler:
             if other.value in enum_side.values:
                 equal = index == enum_side.values.index(other.value)
             else:
-                equal = z3.BoolVal(False)
+                equal = FALSE
         else:
             raise UnsupportedExpressionError(f"cannot compare enum {enum_side.name!r} with {other}")
         if node.op == "==":
             return equal
         if node.op == "!=":
-            return z3.Not(equal)
+            return neg(equal)
         raise UnsupportedExpressionError(f"enum {enum_side.name!r} only supports == and != in {node}")
 
     # ---------------------------------------------------------------------------------------------

@@ -181,8 +181,8 @@ def blocking_parking() -> Example:
 def _lane_choice(hysteresis: float) -> PriorityArbitrator:
     root = PriorityArbitrator("AUTOMATED_DRIVING")
     urban = CostArbitrator("URBAN_DRIVING", hysteresis=hysteresis)
-    urban.add(_behavior("FollowEgoLane", lane_cost < 9.0), cost=lane_cost, interruptable=True)
-    urban.add(_behavior("ChangeLaneLeft", left_cost < 9.0), cost=left_cost, interruptable=True)
+    urban.add(_behavior("FollowEgoLane", lane_cost < 9.0, commitment=TRUE), cost=lane_cost, interruptable=True)
+    urban.add(_behavior("ChangeLaneLeft", left_cost < 9.0, commitment=TRUE), cost=left_cost, interruptable=True)
     root.add(urban)
     root.add(_behavior("SafeStop", TRUE), interruptable=True, fallback=True)
     return root
@@ -241,9 +241,9 @@ def synthetic(leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0
     def atom() -> Condition:
         a, b = rng.sample(xs, 2)
         coefficient = rng.choice([1, 2, -1, 0.5])
-        bound = float(rng.randint(-8, 8))
+        bound = float(rng.randint(0, 8))
         term = a + b * coefficient if rng.random() < 0.5 else a
-        return term < bound if rng.random() < 0.5 else term >= bound
+        return term < -bound if rng.random() < 0.5 else term >= bound
 
     def leaf() -> Behavior:
         counter["leaf"] += 1

@@ -22,6 +22,7 @@ from arbitration.sequence import SequenceArbitrator
 from verification.claims import SelectionAtom
 from verification.compile import Compiler, rational, z3_fraction
 from verification.errors import UnknownOptionError
+from verification.fast import FALSE, TRUE, conj, disj, neg
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,8 +40,8 @@ class TickModel:
 
     ``robust`` adds failure constants: any non-fallback behavior's command may fail, any non-fallback
     placement under a verifier may be rejected, any estimated cost may be NaN. ``suppressible`` adds one
-    constant per option that, when true, makes its command fail: the handle unsat cores use to name the
-    options that shadow a dead behavior.
+    ``enabled`` constant per option; assumed true it changes nothing, left out it lets the option fail:
+    the handle unsat cores use to name the options that shadow a dead behavior.
     """
 
     root: Arbitrator
@@ -62,8 +63,8 @@ class TickModel:
     invalid: dict[str, Any] = field(default_factory=dict)
     cost: dict[str, Any] = field(default_factory=dict)
     free_cost: dict[str, Any] = field(default_factory=dict)
-    choice: dict[str, Any] = field(default_factory=dict)
-    suppress: dict[str, Any] = field(default_factory=dict)
+    choice: dict[str, list[Any]] = field(default_factory=dict)
+    enabled: dict[str, Any] = field(default_factory=dict)
     constraints: list[Any] = field(default_factory=list)
 
     # ---------------------------------------------------------------------------------------------
@@ -91,11 +92,11 @@ class TickModel:
 
     def root_active(self) -> Any:
         """Some option of the root is active (the graph is not in its initial state)."""
-        return z3.Or([self.active[p.option.name] for p in self.root.options])
+        return disj([self.active[p.option.name] for p in self.root.options])
 
     def initial(self) -> Any:
         """Nothing is active: the state of a freshly reset graph."""
-        return z3.Not(self.root_active())
+        return neg(self.root_active())
 
     def next_active(self) -> dict[str, Any]:
         """The active state after this tick: the chosen path, or unchanged when the root yields nothing."""
@@ -154,14 +155,14 @@ class TickModel:
         return {n: z3_fraction(model.eval(c, model_completion=True)) for n, c in self.free_cost.items()}
 
     def choices(self, model: Any) -> dict[str, str]:
-        """Random arbitrator name to the option its draw picked (where it drew)."""
+        """Random arbitrator name to the option its draw picked (where it chose one)."""
         found: dict[str, str] = {}
-        for name, constant in self.choice.items():
-            index = model.eval(constant, model_completion=True).as_long()
+        for name in self.choice:
             arbitrator = self.options[name]
             assert isinstance(arbitrator, Arbitrator)
-            if 0 <= index < len(arbitrator.options):
-                found[name] = arbitrator.options[index].option.name
+            for placement in arbitrator.options:
+                if z3.is_true(model.eval(self.chosen[placement.option.name], model_completion=True)):
+                    found[name] = placement.option.name
         return found
 
 
@@ -195,12 +196,12 @@ def tick_model(
                 if len(children) > 1:
                     model.constraints.append(z3.AtMost(*children, 1))
                 if option is not root:
-                    model.constraints.append(model.active[option.name] == z3.Or(children))
+                    model.constraints.append(model.active[option.name] == disj(children))
     else:
         model.active.update(active)
     if suppressible:
         for name in model.slots:
-            model.suppress[name] = z3.Bool(f"suppressed[{name}]{tag}")
+            model.enabled[name] = z3.Bool(f"enabled[{name}]{tag}")
     _conditions(model, root)
     _select(model, root)
     model.selected[root.name] = model.yields[root.name]
@@ -208,7 +209,7 @@ def tick_model(
         if option is root:
             continue
         slot = model.slots[option.name]
-        model.selected[option.name] = z3.And(model.selected[slot.arbitrator.name], model.chosen[option.name])
+        model.selected[option.name] = conj([model.selected[slot.arbitrator.name], model.chosen[option.name]])
     return model
 
 
@@ -224,17 +225,17 @@ def _conditions(model: TickModel, option: Option) -> None:
     for child in children:
         _conditions(model, child)
     if not children:
-        model.invocation[option.name] = z3.BoolVal(False)
-        model.commitment[option.name] = z3.BoolVal(False)
+        model.invocation[option.name] = FALSE
+        model.commitment[option.name] = FALSE
         return
     active = [model.active[c.name] for c in children]
     committed = [model.commitment[c.name] for c in children]
     if isinstance(option, SequenceArbitrator):
         model.invocation[option.name] = model.invocation[children[0].name]
-        model.commitment[option.name] = z3.Or(*active[:-1], z3.And(active[-1], committed[-1]))
+        model.commitment[option.name] = disj([*active[:-1], conj([active[-1], committed[-1]])])
     else:
-        model.invocation[option.name] = z3.Or([model.invocation[c.name] for c in children])
-        model.commitment[option.name] = z3.Or([z3.And(a, c) for a, c in zip(active, committed, strict=True)])
+        model.invocation[option.name] = disj([model.invocation[c.name] for c in children])
+        model.commitment[option.name] = disj([conj([a, c]) for a, c in zip(active, committed, strict=True)])
 
 
 def _select(model: TickModel, arbitrator: Arbitrator) -> None:
@@ -244,7 +245,7 @@ def _select(model: TickModel, arbitrator: Arbitrator) -> None:
             _select(model, placement.option)
     rows = [_Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)]
     if not rows:
-        model.yields[arbitrator.name] = z3.BoolVal(False)
+        model.yields[arbitrator.name] = FALSE
         return
     if isinstance(arbitrator, SequenceArbitrator):
         _sequence(model, arbitrator, rows)
@@ -254,7 +255,7 @@ def _select(model: TickModel, arbitrator: Arbitrator) -> None:
         _random(model, arbitrator, rows)
     else:
         _priority(model, rows)
-    model.yields[arbitrator.name] = z3.Or([model.chosen[row.name] for row in rows])
+    model.yields[arbitrator.name] = disj([model.chosen[row.name] for row in rows])
 
 
 @dataclass(frozen=True, slots=True)
@@ -279,39 +280,39 @@ class _Row:
         active = model.active[name]
         invocation = model.invocation[name]
         commitment = model.commitment[name]
-        applicable = z3.Or(invocation, z3.And(active, commitment))
+        applicable = disj([invocation, conj([active, commitment])])
         model.applicable[name] = applicable
         parts = []
         if isinstance(option, Arbitrator):
             parts.append(model.yields[name])
         elif model.robust and not placement.fallback:
             model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
-            parts.append(z3.Not(model.fail[name]))
-        if name in model.suppress:
-            parts.append(z3.Not(model.suppress[name]))
-        succeeds = z3.And(parts) if parts else z3.BoolVal(True)
-        rejected: Any = z3.BoolVal(False)
+            parts.append(neg(model.fail[name]))
+        if name in model.enabled:
+            parts.append(model.enabled[name])
+        succeeds = conj(parts) if parts else TRUE
+        rejected: Any = FALSE
         if model.robust and arbitrator.verifier is not None and not placement.fallback:
             rejected = model.reject[name] = z3.Bool(f"rejected[{name}]{model.tag}")
-        good = z3.And(succeeds, z3.Not(rejected))
+        good = conj([succeeds, neg(rejected)])
         model.good[name] = good
-        keeps = z3.BoolVal(False) if placement.interruptable else z3.And(active, commitment)
+        keeps = FALSE if placement.interruptable else conj([active, commitment])
         return _Row(name, index, active, invocation, commitment, applicable, succeeds, rejected, good, keeps)
 
 
 def _kept(model: TickModel, rows: list[_Row]) -> tuple[list[Any], Any]:
     """The keep-control rule: a committed, non-interruptable active option is tried first."""
-    kept = [z3.And(row.keeps, row.good) for row in rows]
-    return kept, z3.Or(kept)
+    kept = [conj([row.keeps, row.good]) for row in rows]
+    return kept, disj(kept)
 
 
 def _priority(model: TickModel, rows: list[_Row]) -> None:
     kept, any_kept = _kept(model, rows)
-    none_before: Any = z3.BoolVal(True)
+    none_before: Any = TRUE
     for row, keep in zip(rows, kept, strict=True):
-        wins = z3.And(row.applicable, row.good)
-        model.chosen[row.name] = z3.Or(keep, z3.And(z3.Not(any_kept), wins, none_before))
-        none_before = z3.And(none_before, z3.Not(wins))
+        wins = conj([row.applicable, row.good])
+        model.chosen[row.name] = disj([keep, conj([neg(any_kept), wins, none_before])])
+        none_before = conj([none_before, neg(wins)])
 
 
 def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> None:
@@ -322,54 +323,62 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Non
         if arbitrator.estimator is None:
             assert placement.cost is not None
             cost = model.compiler.term(placement.cost)
-            valid: Any = z3.BoolVal(True)
+            valid: Any = TRUE
         else:
             cost = model.free_cost[row.name] = z3.Real(f"cost[{row.name}]{model.tag}")
-            valid = z3.BoolVal(True)
+            valid = TRUE
             if model.robust:
                 model.invalid[row.name] = z3.Bool(f"cost_invalid[{row.name}]{model.tag}")
-                valid = z3.Not(model.invalid[row.name])
+                valid = neg(model.invalid[row.name])
         model.cost[row.name] = cost
         costs.append(cost)
-        ranked.append(z3.And(row.applicable, row.succeeds, z3.Not(row.keeps), valid))
-    accepted = [z3.And(rank, z3.Not(row.rejected)) for rank, row in zip(ranked, rows, strict=True)]
+        ranked.append(conj([row.applicable, row.succeeds, neg(row.keeps), valid]))
+    accepted = [conj([rank, neg(row.rejected)]) for rank, row in zip(ranked, rows, strict=True)]
     hysteresis = rational(arbitrator.hysteresis)
     holds = []
     for a, row in enumerate(rows):
-        rivals = [z3.And(ranked[j], costs[j] < costs[a] - hysteresis) for j in range(len(rows)) if j != a]
-        holds.append(z3.And(row.active, ranked[a], z3.Not(z3.Or(rivals))))
-    holds_accepted = z3.Or([z3.And(h, z3.Not(row.rejected)) for h, row in zip(holds, rows, strict=True)])
+        rivals = [conj([ranked[j], costs[j] < costs[a] - hysteresis]) for j in range(len(rows)) if j != a]
+        holds.append(conj([row.active, ranked[a], neg(disj(rivals))]))
+    holds_accepted = disj([conj([h, neg(row.rejected)]) for h, row in zip(holds, rows, strict=True)])
     for i, row in enumerate(rows):
         beaten = []
         for j in range(len(rows)):
             if j == i:
                 continue
             better = costs[j] < costs[i] if j > i else costs[j] <= costs[i]
-            beaten.append(z3.And(accepted[j], better))
-        lowest = z3.And(z3.Not(holds_accepted), accepted[i], z3.Not(z3.Or(beaten)))
-        held = z3.And(holds[i], z3.Not(row.rejected))
-        model.chosen[row.name] = z3.Or(kept[i], z3.And(z3.Not(any_kept), z3.Or(held, lowest)))
+            beaten.append(conj([accepted[j], better]))
+        lowest = conj([neg(holds_accepted), accepted[i], neg(disj(beaten))])
+        held = conj([holds[i], neg(row.rejected)])
+        model.chosen[row.name] = disj([kept[i], conj([neg(any_kept), disj([held, lowest])])])
 
 
 def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> None:
+    """Any candidate may be drawn: free ``pick`` flags choose the first picked candidate, or the first
+    candidate when none is picked, so every candidate is reachable and the choice is always defined."""
     kept, any_kept = _kept(model, rows)
-    draw = model.choice[arbitrator.name] = z3.Int(f"draw[{arbitrator.name}]{model.tag}")
-    candidates = [z3.And(row.applicable, z3.Not(row.keeps), row.good) for row in rows]
-    for row, keep, candidate in zip(rows, kept, candidates, strict=True):
-        model.chosen[row.name] = z3.Or(keep, z3.And(z3.Not(any_kept), candidate, draw == row.index))
-    drawable = z3.Or([z3.And(c, draw == row.index) for c, row in zip(candidates, rows, strict=True)])
-    model.constraints.append(z3.Implies(z3.And(z3.Not(any_kept), z3.Or(candidates)), drawable))
+    candidates = [conj([row.applicable, neg(row.keeps), row.good]) for row in rows]
+    picks = [z3.Bool(f"draw[{arbitrator.name}={row.name}]{model.tag}") for row in rows]
+    model.choice[arbitrator.name] = picks
+    picked = [conj([c, p]) for c, p in zip(candidates, picks, strict=True)]
+    none_picked = neg(disj(picked))
+    no_pick_before: Any = TRUE
+    no_candidate_before: Any = TRUE
+    for row, keep, candidate, pick in zip(rows, kept, candidates, picked, strict=True):
+        drawn = disj([conj([pick, no_pick_before]), conj([candidate, none_picked, no_candidate_before])])
+        model.chosen[row.name] = disj([keep, conj([neg(any_kept), drawn])])
+        no_pick_before = conj([no_pick_before, neg(pick)])
+        no_candidate_before = conj([no_candidate_before, neg(candidate)])
 
 
 def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]) -> None:
     last = rows[-1]
-    idle = z3.Not(z3.Or([row.active for row in rows]))
-    finished = z3.And(last.active, z3.Not(last.commitment))
+    idle = neg(disj([row.active for row in rows]))
+    finished = conj([last.active, neg(last.commitment)])
     for j, row in enumerate(rows):
-        ways = [z3.And(row.active, row.commitment)]
+        ways = [conj([row.active, row.commitment])]
         if j >= 1:
             before = rows[j - 1]
-            ways.append(z3.And(before.active, z3.Not(before.commitment), row.invocation))
+            ways.append(conj([before.active, neg(before.commitment), row.invocation]))
         else:
-            ways.append(z3.And(z3.Or(idle, finished), row.invocation))
-        model.chosen[row.name] = z3.And(row.good, z3.Or(ways))
+            ways.append(conj([disj([idle, finished]), row.invocation]))
+        model.chosen[row.name] = conj([row.good, disj(ways)])

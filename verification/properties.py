@@ -16,7 +16,11 @@ from arbitration.behavior import Behavior
 from arbitration.conditions import And, Condition
 from arbitration.domain import Domain
 from arbitration.option import Placement
-from verification.counterexample import Counterexample
+from arbitration.priority import PriorityArbitrator
+from arbitration.sequence import SequenceArbitrator
+from verification.counterexample import Counterexample, as_runtime
+from verification.fast import conj, neg
+from verification.replay import paths_from
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, open_session
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
@@ -220,14 +224,34 @@ def no_dead_behavior(
     budget = Budget(timeout_s)
     session = open_session(root, domain, budget)
     tick = session.tick
+    leaves = tick.leaves()
+    local = _Local(session)
     dead: list[Behavior] = []
+    contradictory: dict[str, tuple[str, list[str]]] = {}
     undecided: list[str] = []
-    for leaf in tick.leaves():
-        answer = session.ask(z3.And(tick.selected[leaf.name], z3.Not(tick.active[leaf.name])))
+    alive: set[str] = set()
+    probes: list[tuple[dict[str, Any], dict[str, str]]] = []
+    for leaf in leaves:
+        answer, found = local.invocation(leaf)
+        if answer == "unsat":
+            dead.append(leaf)
+            contradictory[leaf.name] = found  # type: ignore[assignment]
+        elif answer == "sat":
+            probe = local.clear_path(tick, leaf)
+            if probe is not None:
+                probes.append(probe)
+    for path, (_, state) in zip(paths_from(root, probes), probes, strict=True):
+        if path is not None and path[-1] not in state.values():
+            alive.add(path[-1])
+    for leaf in leaves:
+        if leaf.name in alive or leaf.name in contradictory:
+            continue
+        answer = session.ask(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
         if answer == "unsat":
             dead.append(leaf)
         elif answer == "unknown":
             undecided.append(leaf.name)
+    dead.sort(key=leaves.index)
     if not dead:
         if undecided:
             return Result(
@@ -241,19 +265,24 @@ def no_dead_behavior(
             name,
             "proved",
             time.perf_counter() - started,
-            f"every one of the {len(tick.leaves())} behaviors of {root.name!r} can gain control",
+            f"every one of the {len(leaves)} behaviors of {root.name!r} can gain control",
         )
-    explainer = open_session(root, session.domain, budget, suppressible=True, minimize_cores=True)
+    explainer: Session | None = None
     reasons: list[str] = []
     witnesses: list[Counterexample] = []
     cores: dict[str, list[str]] = {}
     for leaf in dead:
-        text, core = _explain_dead(session, explainer, leaf)
+        if leaf.name in contradictory:
+            text, core = contradictory[leaf.name]
+        else:
+            if explainer is None:
+                explainer = open_session(root, session.domain, budget, suppressible=True, minimize_cores=True)
+            text, core = _explain_shadowed(explainer, leaf)
+            witness = _shadowing_witness(session, leaf)
+            if witness is not None:
+                witnesses.append(witness)
         reasons.append(text)
         cores[leaf.name] = core
-        witness = _shadowing_witness(session, leaf)
-        if witness is not None:
-            witnesses.append(witness)
     names = ", ".join(leaf.name for leaf in dead)
     explanation = f"dead behaviors: {names}. " + " ".join(reasons)
     if undecided:
@@ -272,41 +301,110 @@ def _conjuncts(condition: Condition) -> tuple[Condition, ...]:
     return condition.items if isinstance(condition, And) else (condition,)
 
 
-def _explain_dead(session: Session, explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
-    """Why ``leaf`` never gains control: contradictory invocation, or the options that shadow it."""
-    compiler = session.compiler
-    parts = _conjuncts(leaf.invocation)
-    markers = {}
-    session.solver.push()
-    try:
-        for number, part in enumerate(parts):
-            marker = z3.Bool(f"invocation#{leaf.name}#{number}")
-            markers[str(marker)] = f"invocation of {leaf.name}: {part}"
-            session.solver.assert_and_track(compiler.condition(part), marker)
-        answer = session.check()
-        if answer == "unsat":
-            core = session.core_labels()
-            core += [markers[str(m)] for m in session.solver.unsat_core() if str(m) in markers]
-            listed = "; ".join(core) if core else str(leaf.invocation)
-            return (
-                f"{leaf.name!r} can never be invoked: {listed} cannot hold together.",
-                core,
-            )
-    finally:
-        session.solver.pop()
+class _Local:
+    """A small solver with the domain only: invocations and clear paths, without the graph's selection."""
+
+    def __init__(self, session: Session) -> None:
+        self.session = session
+        self.compiler = session.compiler
+        self.solver = z3.Solver()
+        self.tracked: dict[str, str] = {}
+        for number, (label, expression) in enumerate(self.compiler.domain(session.domain)):
+            marker = z3.Bool(f"local#{number}")
+            self.tracked[str(marker)] = label
+            self.solver.assert_and_track(expression, marker)
+        self.solver.add(self.compiler.type_constraints())
+
+    def _check(self) -> str:
+        remaining = self.session.budget.remaining_ms()
+        if remaining <= 0:
+            self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
+            return "unknown"
+        self.solver.set("timeout", max(1, remaining))
+        return str(self.solver.check())
+
+    def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
+        """Can the invocation hold under the domain? If not, the core in the graph's words."""
+        parts = _conjuncts(leaf.invocation)
+        markers: dict[str, str] = {}
+        self.solver.push()
+        try:
+            for number, part in enumerate(parts):
+                marker = z3.Bool(f"invocation#{leaf.name}#{number}")
+                markers[str(marker)] = f"invocation of {leaf.name}: {part}"
+                self.solver.assert_and_track(self.compiler.condition(part), marker)
+            answer = self._check()
+            if answer != "unsat":
+                return answer, None
+            core_items = [str(item) for item in self.solver.unsat_core()]
+        finally:
+            self.solver.pop()
+        core = [self.tracked[i] for i in core_items if i in self.tracked]
+        core += [markers[i] for i in core_items if i in markers]
+        listed = "; ".join(core) if core else str(leaf.invocation)
+        return "unsat", (f"{leaf.name!r} can never be invoked: {listed} cannot hold together.", core)
+
+    def clear_path(self, tick: Any, leaf: Behavior) -> tuple[dict[str, Any], dict[str, str]] | None:
+        """A situation and active state in which ``leaf`` should gain control: a cheap witness to try.
+
+        Below the lowest sequence that must advance to reach ``leaf`` nothing is active and every option
+        ranked before the path is not invocable; from that sequence up, the path is active (the
+        sequence on the option before, whose commitment has ended) and only interruptable levels need
+        their rivals not invocable. None when the path has no such simple shape.
+        """
+        constraints = [tick.invocation[leaf.name]]
+        state: dict[str, str] = {}
+        name = leaf.name
+        pivot = False
+        while name in tick.slots:
+            slot = tick.slots[name]
+            arbitrator = slot.arbitrator
+            siblings = [p.option.name for p in arbitrator.options]
+            if isinstance(arbitrator, SequenceArbitrator):
+                if slot.index != 0 and not pivot:
+                    before = arbitrator.options[slot.index - 1].option
+                    if not isinstance(before, Behavior):
+                        return None
+                    pivot = True
+                    state[arbitrator.name] = before.name
+                    constraints.append(neg(tick.commitment[before.name]))
+                elif pivot:
+                    state[arbitrator.name] = name
+            else:
+                if pivot:
+                    state[arbitrator.name] = name
+                if not pivot or slot.placement.interruptable:
+                    if isinstance(arbitrator, PriorityArbitrator):
+                        constraints.extend(neg(tick.invocation[s]) for s in siblings[: slot.index])
+                    else:
+                        constraints.extend(neg(tick.invocation[s]) for s in siblings if s != name)
+            name = arbitrator.name
+        self.solver.push()
+        try:
+            self.solver.add(conj(constraints))
+            if self._check() != "sat":
+                return None
+            values = self.compiler.values(self.solver.model())
+        finally:
+            self.solver.pop()
+        return {key: as_runtime(value) for key, value in values.items()}, state
+
+
+def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
+    """Why an invocable ``leaf`` never gains control: the options that take precedence (unsat core)."""
     tick = explainer.tick
     keep = {leaf.name, *tick.ancestors(leaf.name)}
-    literals = {str(z3.Not(s)): n for n, s in tick.suppress.items() if n not in keep}
-    assumptions = [z3.Not(s) for n, s in tick.suppress.items() if n not in keep]
+    literals = {str(enabled): n for n, enabled in tick.enabled.items() if n not in keep}
+    assumptions = [enabled for n, enabled in tick.enabled.items() if n not in keep]
     explainer.solver.push()
     try:
-        explainer.solver.add(z3.And(tick.selected[leaf.name], z3.Not(tick.active[leaf.name])))
+        explainer.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
         answer = explainer.check(*assumptions)
         if answer != "unsat":
             return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
-        core_items = explainer.solver.unsat_core()
-        shadows = [literals[str(item)] for item in core_items if str(item) in literals]
-        domain_part = [explainer.tracked[str(i)] for i in core_items if str(i) in explainer.tracked]
+        core_items = [str(item) for item in explainer.solver.unsat_core()]
+        shadows = [literals[item] for item in core_items if item in literals]
+        domain_part = [explainer.tracked[item] for item in core_items if item in explainer.tracked]
     finally:
         explainer.solver.pop()
     words = []

@@ -217,3 +217,22 @@ def applicable_now(root: Arbitrator, active: Mapping[str, str], values: Mapping[
                 for index, placement in enumerate(option.options):
                     found[placement.option.name] = option.applicable(values, index)
     return found
+
+
+def paths_from(
+    root: Arbitrator, probes: Sequence[tuple[Mapping[str, Any], Mapping[str, str]]]
+) -> list[tuple[str, ...] | None]:
+    """The path the runtime chooses for each (situation, active state), all commands succeeding."""
+    paths: list[tuple[str, ...] | None] = []
+    nominal = Tick(situation={}, active={}, expected=None)
+    with staged(root) as stage:
+        stage.tick = nominal
+        for situation, active in probes:
+            set_active(root, active)
+            values = runtime_values(situation)
+            stage.values = values
+            try:
+                paths.append(root.tick(Situation(values)).path)
+            except UndefinedStateError:
+                paths.append(None)
+    return paths

@@ -1,0 +1,64 @@
+"""Boolean connectives straight through the Z3 C API, with constant folding.
+
+The graph encoding builds tens of thousands of small connectives; the Python API's argument coercion
+dominates the time to build them, so these take Z3 booleans only and skip it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+import z3
+
+TRUE: Any = z3.BoolVal(True)
+FALSE: Any = z3.BoolVal(False)
+
+
+def _array(items: list[Any]) -> Any:
+    array = (z3.Ast * len(items))()
+    for index, item in enumerate(items):
+        array[index] = item.as_ast()
+    return array
+
+
+def conj(items: Iterable[Any]) -> Any:
+    """And of Z3 booleans (TRUE for none)."""
+    kept = []
+    for item in items:
+        if item is FALSE:
+            return FALSE
+        if item is not TRUE:
+            kept.append(item)
+    if not kept:
+        return TRUE
+    if len(kept) == 1:
+        return kept[0]
+    ctx = kept[0].ctx
+    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(kept), _array(kept)), ctx)
+
+
+def disj(items: Iterable[Any]) -> Any:
+    """Or of Z3 booleans (FALSE for none)."""
+    kept = []
+    for item in items:
+        if item is TRUE:
+            return TRUE
+        if item is not FALSE:
+            kept.append(item)
+    if not kept:
+        return FALSE
+    if len(kept) == 1:
+        return kept[0]
+    ctx = kept[0].ctx
+    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(kept), _array(kept)), ctx)
+
+
+def neg(item: Any) -> Any:
+    """Not of a Z3 boolean."""
+    if item is TRUE:
+        return FALSE
+    if item is FALSE:
+        return TRUE
+    ctx = item.ctx
+    return z3.BoolRef(z3.Z3_mk_not(ctx.ref(), item.as_ast()), ctx)

@@ -1,0 +1,107 @@
+"""The standard check of a graph and its report: one result per property, serialisable to JSON."""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from arbitration.arbitrator import Arbitrator
+from arbitration.domain import Domain
+from verification.bounded import bounded
+from verification.counterexample import Counterexample
+from verification.invariants import Invariant
+from verification.properties import fallback_reachable, no_dead_behavior, no_undefined_state
+from verification.result import Result, Status, combine
+from verification.session import graph_domain
+
+DEFAULT_TIMEOUT_S = 60.0
+
+
+@dataclass(frozen=True, slots=True)
+class Report:
+    """Every property checked for one graph under one domain."""
+
+    graph: str
+    domain: str
+    results: tuple[Result, ...]
+    seconds: float
+
+    @property
+    def status(self) -> Status:
+        """``counterexample`` if any property fails, else ``unknown`` if any is undecided, else ``proved``."""
+        return combine([r.status for r in self.results])
+
+    @property
+    def exit_code(self) -> int:
+        """0 all proved, 1 any counterexample, 2 any unknown."""
+        return {"proved": 0, "counterexample": 1, "unknown": 2}[self.status]
+
+    def result(self, name: str) -> Result:
+        """The result of the property called ``name``."""
+        for item in self.results:
+            if item.name == name:
+                return item
+        raise KeyError(f"no property {name!r} in this report; have {[r.name for r in self.results]}")
+
+    def counterexamples(self) -> tuple[Counterexample, ...]:
+        """All counterexamples of all properties."""
+        return tuple(c for r in self.results for c in r.counterexamples)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-serialisable form."""
+        return {
+            "graph": self.graph,
+            "domain": self.domain,
+            "status": self.status,
+            "seconds": round(self.seconds, 6),
+            "results": [r.to_dict() for r in self.results],
+        }
+
+    def to_json(self, indent: int | None = 2) -> str:
+        """The report as a JSON document."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def table(self) -> str:
+        """A plain-text table: property, status, seconds, then explanations and counterexamples."""
+        width = max([len("property"), *(len(r.name) for r in self.results)])
+        lines = [f"{'property':<{width}}  {'status':<14}  {'time':>8}", "-" * (width + 28)]
+        for item in self.results:
+            lines.append(f"{item.name:<{width}}  {item.status:<14}  {item.seconds:>7.3f}s")
+        lines.append("")
+        for item in self.results:
+            lines.append(f"{item.name}: {item.status}: {item.explanation}")
+            for witness in item.counterexamples:
+                lines.append(witness.text())
+        lines.append(f"overall: {self.status} ({self.seconds:.3f} s)")
+        return "\n".join(lines)
+
+
+def check(
+    root: Arbitrator,
+    domain: Domain | None = None,
+    timeout_s: float = DEFAULT_TIMEOUT_S,
+    *,
+    invariants: Sequence[Invariant] = (),
+    k: int | None = 3,
+    steps: Mapping[str, float] | None = None,
+) -> Report:
+    """Run the standard set: no undefined state (plain and robust), fallback reachability, no dead
+    behavior, the given invariants and (unless ``k`` is None) the bounded properties at ``k`` ticks.
+
+    ``timeout_s`` is the budget of each property.
+    """
+    started = time.perf_counter()
+    checked = graph_domain(root, domain)
+    results: list[Result] = [
+        no_undefined_state(root, checked, timeout_s=timeout_s),
+        no_undefined_state(root, checked, robust=True, timeout_s=timeout_s),
+        fallback_reachable(root, checked, timeout_s=timeout_s),
+        no_dead_behavior(root, checked, timeout_s=timeout_s),
+    ]
+    results.extend(item.check(root, checked, timeout_s=timeout_s) for item in invariants)
+    if k is not None:
+        results.extend(bounded(root, checked, k, steps=steps, timeout_s=timeout_s))
+    return Report(root.name, repr(checked), tuple(results), time.perf_counter() - started)
