@@ -2,19 +2,19 @@
 
 The reader is lenient with the breaches real files have (each one becomes a ``ScenarioWarning`` with
 file, line and element; ``strict=True`` turns them into errors) and strict with everything that would
-make the model wrong: every malformed input raises ``ScenarioFormatError``. The parser never resolves
-entities, never loads a DTD and never touches the network; DOCTYPEs that declare entities or point to
-an external DTD are refused before parsing, and files above a size limit are refused unread.
+make the model wrong: every malformed input raises ``ScenarioFormatError``, and nothing else leaves
+it. Parsing goes through ``safe_xml`` (no entities, no DTD, no network), and files above a size
+limit are refused unread.
 
-Lanelet bounds, the bulk of every file, are read in one pass over the whole document (one XPath per
-coordinate, one numpy conversion); a per-point fallback pass gives the exact place of an error.
+The bulk of a file is read in bulk: the coordinates of all regular lanelet bounds are converted by
+one numpy call, uniform trajectories column-wise (``columns``). Whatever is irregular is read element
+by element, which is also what reports the exact place of an error.
 """
 
 from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any, NoReturn, cast
@@ -58,6 +58,7 @@ from scenario_library.commonroad.model import (
     trusted_lanelet,
     trusted_state,
 )
+from scenario_library.commonroad.safe_xml import parse_safely
 
 __all__ = ["MAX_FILE_SIZE", "SUPPORTED_VERSIONS", "read", "read_bytes"]
 
@@ -173,12 +174,6 @@ _STATE_COUNT = etree.XPath("count(state)")
 _STATE_VALUE_TEXTS = etree.XPath("state/*/*/text()", smart_strings=False)
 _STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
 _STATE_EXACT_COUNT = etree.XPath("count(state/*/exact)")
-_DOCTYPE_MARKERS = tuple(
-    (encoding, "<!DOCTYPE".encode(encoding), "<!ENTITY".encode(encoding))
-    for encoding in ("utf-8", "utf-16-le", "utf-16-be", "utf-32-le", "utf-32-be")
-)
-_WIDE_ENCODING_STARTS = (b"\xff\xfe", b"\xfe\xff", b"\x00\x00", b"<\x00", b"\x00<")
-_EXTERNAL_ID = re.compile(r"<!DOCTYPE\s+[^\s>\[]+\s+(SYSTEM|PUBLIC)\b")
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -237,8 +232,7 @@ def read_bytes(
     if len(data) > max_size:
         raise ScenarioFormatError(f"document has more than the limit of {max_size} bytes", path=source)
     try:
-        _refuse_doctype(data, source)
-        root = _parse(data, source)
+        root = parse_safely(data, source)
         return _Reader(source, strict).scenario(root)
     except ScenarioFormatError:
         raise
@@ -246,62 +240,6 @@ def read_bytes(
         raise ScenarioFormatError("document nested too deeply", path=source) from error
     except Exception as error:  # the promise: nothing but ScenarioFormatError leaves the reader
         raise ScenarioFormatError(f"unexpected {type(error).__name__}: {error}", path=source) from error
-
-
-def _refuse_doctype(data: bytes, source: str) -> None:
-    """Refuse entity declarations and external DTDs before the parser sees them."""
-    wide = data.startswith(_WIDE_ENCODING_STARTS)
-    for encoding, doctype, entity in _DOCTYPE_MARKERS if wide else _DOCTYPE_MARKERS[:1]:
-        if data.find(entity) >= 0:
-            raise ScenarioFormatError(
-                "entity declarations are not allowed (entity expansion and external entities are refused)",
-                path=source,
-                line=_line_at(data, data.find(entity), encoding),
-                element="!ENTITY",
-            )
-        start = data.find(doctype)
-        if start < 0:
-            continue
-        head = data[start : start + 4096].decode(encoding, errors="replace")
-        if "[" in head.split(">", 1)[0] or _EXTERNAL_ID.match(head):
-            raise ScenarioFormatError(
-                "a DOCTYPE with an internal subset or an external DTD is not allowed",
-                path=source,
-                line=_line_at(data, start, encoding),
-                element="!DOCTYPE",
-            )
-
-
-def _line_at(data: bytes, offset: int, encoding: str) -> int:
-    return data[:offset].decode(encoding, errors="replace").count("\n") + 1
-
-
-def _parse(data: bytes, source: str) -> _Element:
-    parser = etree.XMLParser(
-        resolve_entities=False,
-        no_network=True,
-        load_dtd=False,
-        dtd_validation=False,
-        huge_tree=False,
-        remove_blank_text=True,
-        remove_comments=True,
-        remove_pis=True,
-    )
-    try:
-        root = etree.fromstring(data, parser)
-    except etree.XMLSyntaxError as error:
-        line = error.lineno if error.lineno else None
-        raise ScenarioFormatError(f"not well-formed XML: {error.msg}", path=source, line=line) from error
-    if root is None:
-        raise ScenarioFormatError("empty document", path=source)
-    docinfo: Any = root.getroottree().docinfo
-    internal: Any = docinfo.internalDTD
-    declares = internal is not None and (
-        any(True for _ in internal.iterentities()) or any(True for _ in internal.iterelements())
-    )
-    if declares or docinfo.system_url or docinfo.public_id:
-        raise ScenarioFormatError("a DOCTYPE with a DTD is not allowed", path=source, line=1)
-    return root
 
 
 def _find(element: _Element, tag: str) -> _Element | None:
