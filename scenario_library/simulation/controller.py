@@ -212,6 +212,8 @@ def _point_at(line: FloatArray, stations: FloatArray, station: float) -> FloatAr
 
 def _station(line: FloatArray, stations: FloatArray, point: FloatArray) -> float:
     """Arc length of the point's foot on ``line``, extending the first and last segments."""
+    if len(line) <= 48:
+        return _station_few(line.tolist(), stations.tolist(), float(point[0]), float(point[1]))
     start = line[:-1]
     delta = line[1:] - start
     length2 = np.maximum(np.einsum("ij,ij->i", delta, delta), 1e-12)
@@ -222,3 +224,21 @@ def _station(line: FloatArray, stations: FloatArray, point: FloatArray) -> float
     k = int(np.argmin(np.einsum("ij,ij->i", foot, foot)))
     along = float(t[k]) if (k == 0 and t[k] < 0) or (k == len(t) - 1 and t[k] > 1) else float(clipped[k])
     return float(stations[k]) + along * math.sqrt(float(length2[k]))
+
+
+def _station_few(line: list[list[float]], stations: list[float], px: float, py: float) -> float:
+    """`_station` on a short polyline, in plain floats."""
+    best, best_station = math.inf, 0.0
+    last = len(line) - 2
+    for k in range(last + 1):
+        ax, ay = line[k]
+        dx, dy = line[k + 1][0] - ax, line[k + 1][1] - ay
+        length2 = max(dx * dx + dy * dy, 1e-12)
+        t = ((px - ax) * dx + (py - ay) * dy) / length2
+        clipped = min(max(t, 0.0), 1.0)
+        fx, fy = px - ax - clipped * dx, py - ay - clipped * dy
+        dist2 = fx * fx + fy * fy
+        if dist2 < best:
+            along = t if (k == 0 and t < 0) or (k == last and t > 1) else clipped
+            best, best_station = dist2, stations[k] + along * math.sqrt(length2)
+    return best_station

@@ -9,6 +9,7 @@ positions of all agents are computed by one ``searchsorted``.
 from __future__ import annotations
 
 import bisect
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -26,6 +27,8 @@ LANE_GAP = 1.0e5
 _GRID_CELL = 20.0
 #: Reach (m) beyond the lane width that the grid covers; wider queries scan every segment.
 _GRID_MARGIN = 3.0
+#: Up to this many point-segment pairs, locating runs in plain floats rather than numpy.
+_SMALL = 48
 
 
 class LaneFrameError(ValueError):
@@ -168,6 +171,15 @@ class LaneFrame:
         self._grid = self._build_grid()
         self._lanelet_start_list: list[float] = self.lanelet_start.tolist()
         self._station_list: list[float] = self.stations.tolist()
+        self._seg_list: tuple[list[list[float]], list[list[float]], list[float]] = (
+            self._seg_start.tolist(),
+            self._seg_delta.tolist(),
+            self._seg_len2.tolist(),
+        )
+        self._seg_index_list: list[int] = self._seg_index.tolist()
+        self._half_list: list[float] = self.half_widths.tolist()
+        self._segment_lane_list: list[int] = self.segment_lane.tolist()
+        self._length_list: list[float] = self.segment_length.tolist()
 
     @property
     def lane_count(self) -> int:
@@ -236,6 +248,8 @@ class LaneFrame:
         empty = LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
         if len(pp) == 0:
             return empty
+        if len(pp) <= _SMALL:
+            return self._locate_few(px.tolist(), py.tolist(), margin.tolist(), pp.tolist(), col.tolist())
         delta = self._seg_delta[col]
         rx = px[pp] - self._seg_start[col, 0]
         ry = py[pp] - self._seg_start[col, 1]
@@ -261,6 +275,43 @@ class LaneFrame:
         offset = cross / np.sqrt(self._seg_len2[col[hit]])
         return LanePoints(
             point.astype(np.int64), lane.astype(np.int64), station, offset, self.segment_heading[k]
+        )
+
+    def _locate_few(
+        self, px: list[float], py: list[float], margin: list[float], pp: list[int], cols: list[int]
+    ) -> LanePoints:
+        """`locate` for a handful of point-segment pairs, in plain floats (cheaper than numpy)."""
+        best: dict[tuple[int, int], tuple[float, int, float, float]] = {}
+        seg_start, seg_delta, seg_len2 = self._seg_list
+        for p, c in zip(pp, cols, strict=True):
+            sx, sy = seg_start[c]
+            dx, dy = seg_delta[c]
+            rx, ry = px[p] - sx, py[p] - sy
+            t = min(max((rx * dx + ry * dy) / seg_len2[c], 0.0), 1.0)
+            fx, fy = rx - t * dx, ry - t * dy
+            dist2 = fx * fx + fy * fy
+            k = self._seg_index_list[c]
+            limit = self._half_list[k] * (1.0 - t) + self._half_list[k + 1] * t + margin[p]
+            if dist2 > limit * limit:
+                continue
+            key = (p, self._segment_lane_list[k])
+            if key not in best or dist2 < best[key][0]:
+                best[key] = (dist2, c, t, (dx * fy - dy * fx) / math.sqrt(seg_len2[c]))
+        if not best:
+            empty_i = np.zeros(0, dtype=np.int64)
+            return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
+        keys = sorted(best)
+        ks = [self._seg_index_list[best[key][1]] for key in keys]
+        stations = [
+            self._station_list[k] + best[key][2] * self._length_list[k]
+            for key, k in zip(keys, ks, strict=True)
+        ]
+        return LanePoints(
+            np.array([key[0] for key in keys], dtype=np.int64),
+            np.array([key[1] for key in keys], dtype=np.int64),
+            np.array(stations),
+            np.array([best[key][3] for key in keys]),
+            self.segment_heading[np.array(ks, dtype=np.int64)],
         )
 
     def _candidates(self, px: FloatArray, py: FloatArray, margin: FloatArray) -> tuple[IntArray, IntArray]:
