@@ -656,6 +656,8 @@ class _Reader:
                 if order < rank:
                     self.warn(child, f"<{tag}> out of order in <lanelet>", once="lanelet-order")
                 rank = order
+                if order > _LANELET_ORDER["speedLimit"] and self.version == "2018b":
+                    self.warn(child, f"2020a element <{tag}> in a file declared 2018b", once="2020a")
             if tag == "leftBound":
                 fields["left_vertices"], fields["line_marking_left_vertices"] = self.bound(child)
             elif tag == "rightBound":

@@ -154,7 +154,7 @@ BREACHES = {
     ),
     "2020a element in a 2018b file": (
         doc(
-            lanelet(),
+            lanelet(types=""),
             '<trafficSign id="5"><trafficSignElement><trafficSignID>274</trafficSignID>'
             "</trafficSignElement></trafficSign>",
             planning_problem(),
@@ -163,6 +163,11 @@ BREACHES = {
         ),
         "2020a element <trafficSign> in a file declared 2018b",
         "trafficSign",
+    ),
+    "2020a lanelet element in a 2018b file": (
+        doc(lanelet(), planning_problem(), header=HEADER_2018B, location=""),
+        "2020a element <laneletType> in a file declared 2018b",
+        "laneletType",
     ),
     "old location field": (
         doc(
