@@ -153,3 +153,12 @@ def test_gaps_in_the_ego_lane_and_beside_it() -> None:
     ego = world.gap("ego")
     assert ego.ahead is not None and ego.ahead.object_id == 9 and ego.behind is None
     assert not world.gap("right").exists
+
+
+def test_public_names_load_from_the_package() -> None:
+    import scenario_library.simulation as simulation
+
+    assert simulation.simulate is simulate
+    assert set(simulation.__all__) >= {"simulate", "Simulator", "TrackingController", "BMW_320I"}
+    with pytest.raises(AttributeError, match="nothing"):
+        simulation.nothing  # noqa: B018
