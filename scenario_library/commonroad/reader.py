@@ -290,7 +290,8 @@ class _Reader:
         self.strict = strict
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
-        self.warned: set[tuple[str, str]] = set()
+        self.warned: dict[tuple[str, str], int] = {}
+        self.repeats: dict[int, int] = {}
         self.ids: dict[int, tuple[str, _Element]] = {}
         self.refs: list[tuple[_Element, str, int]] = []
         self.coordinate_texts: list[str] = []
@@ -301,15 +302,27 @@ class _Reader:
         raise ScenarioFormatError(reason, path=self.path, line=_line(element), element=_tag(element))
 
     def warn(self, element: _Element, reason: str, *, once: str | None = None) -> None:
-        """Record a breach; with ``once``, only the first breach of that kind per file."""
-        if once is not None:
-            key = (once, reason)
-            if key in self.warned:
-                return
-            self.warned.add(key)
+        """Record a breach; with ``once``, only the first breach of that kind per file is kept and
+        the others are counted (``reported_warnings`` adds the count)."""
         if self.strict:
             self.error(element, f"{reason} (refused by strict reading)")
+        if once is not None:
+            key = (once, reason)
+            index = self.warned.get(key)
+            if index is not None:
+                self.repeats[index] = self.repeats.get(index, 1) + 1
+                return
+            self.warned[key] = len(self.warnings)
         self.warnings.append(ScenarioWarning(self.path, _line(element), _tag(element) or "", reason))
+
+    def reported_warnings(self) -> tuple[ScenarioWarning, ...]:
+        warnings = list(self.warnings)
+        for index, count in self.repeats.items():
+            warning = warnings[index]
+            warnings[index] = replace(
+                warning, message=f"{warning.message} ({count} times in the file; the first is shown)"
+            )
+        return tuple(warnings)
 
     # --- scalars ----------------------------------------------------------------------------
 
@@ -1152,7 +1165,7 @@ class _Reader:
             source=root.get("source", ""),
             date=root.get("date", ""),
             version=version,
-            warnings=tuple(self.warnings),
+            warnings=self.reported_warnings(),
         )
 
     def known_tags(self, root: _Element, tags: list[str]) -> tuple[str, ...]:

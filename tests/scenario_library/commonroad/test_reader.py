@@ -370,3 +370,15 @@ def test_model_arrays_are_read_only() -> None:
         scenario.lanelets[1].left_vertices[0, 0] = 5.0
     position = scenario.obstacles[10].trajectory[0].position
     assert isinstance(position, np.ndarray) and not position.flags.writeable
+
+
+def test_repeated_breach_is_reported_once_with_a_count() -> None:
+    data = doc(
+        lanelet(),
+        dynamic_obstacle(10, trajectory=""),
+        dynamic_obstacle(11, trajectory=""),
+        dynamic_obstacle(12, trajectory=""),
+        planning_problem(),
+    )
+    (warning,) = read_bytes(data).warnings
+    assert "without trajectory" in warning.message and "3 times" in warning.message
