@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from scenario_library.commands import DrivingCommand
-from scenario_library.commonroad.model import Interval, Obstacle, PlanningProblem, Scenario, State
+from scenario_library.commonroad.model import Interval, Lanelet, Obstacle, PlanningProblem, Scenario, State
 from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.simulation.agents import Occupants, Traffic
 from scenario_library.simulation.collision import box_circle_overlap, boxes_overlap
@@ -153,7 +153,7 @@ class Simulator:
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise SimulationError(f"time step must be positive, got {self.dt}")
         self.network = network if network is not None else RoadNetwork.from_scenario(scenario)
-        self.frame = LaneFrame(scenario.lanelets, speed_limits(self.network))
+        self.frame = LaneFrame(_drivable(scenario, self.network), speed_limits(self.network))
         self.controller = controller or TrackingController(self.vehicle)
         self.rng = np.random.default_rng(config.seed)
         if problem is None and scenario.planning_problems:
@@ -407,7 +407,8 @@ class Simulator:
         self, ego: EgoState, located: LanePoints
     ) -> tuple[LanePosition | None, int, float, float]:
         """The ego's lanelet position and its lane on the global axis (-1 off every lane)."""
-        mine = np.nonzero((located.point == 0) & (np.cos(located.heading - ego.heading) > -0.5))[0]
+        # Lanes within 60 degrees of the ego's heading (either way: it may be reversing).
+        mine = np.nonzero((located.point == 0) & (np.abs(np.cos(located.heading - ego.heading)) > 0.5))[0]
         if len(mine) == 0:
             try:
                 return self.network.locate(ego.x, ego.y, ego.heading), -1, 0.0, 0.0
@@ -541,6 +542,12 @@ class Simulator:
         control = self.controller.control(self.ego, command, self.dt)
         self.apply(control)
         return control
+
+
+def _drivable(scenario: Scenario, network: RoadNetwork) -> Mapping[int, Lanelet]:
+    """The lanelets cars drive along (no sidewalks, crosswalks, parking lots); all if none is."""
+    drivable = {lid: lanelet for lid, lanelet in scenario.lanelets.items() if network.is_drivable(lid)}
+    return drivable or dict(scenario.lanelets)
 
 
 def speed_limits(network: RoadNetwork) -> Mapping[int, float | None]:
