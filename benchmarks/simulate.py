@@ -48,7 +48,7 @@ def highway_env(seconds: float, repeat: int) -> float | None:
         return None
     env = gym.make(
         "highway-fast-v0",
-        config={"vehicles_count": VEHICLES, "duration": 10_000, "offscreen_rendering": True},
+        config={"vehicles_count": VEHICLES, "duration": 10_000},
     )
     config = env.unwrapped.config  # type: ignore[attr-defined]
     frames_per_step = config["simulation_frequency"] // config["policy_frequency"]
