@@ -1,0 +1,262 @@
+"""Hybrid A*: a search over (x, y, heading) of the rear axle with Reeds-Shepp analytic expansion.
+
+Nodes are reached by short arcs of a few curvatures up to ``1 / radius``, driven forward or
+backward, so every path is kinematically feasible by construction; the continuous pose is kept
+while a coarse (x, y, heading) cell closes duplicates. The cost charges backward driving and gear
+changes, the heuristic is the obstacle-aware distance of a point robot. Whenever a node is close
+enough, the collision-free Reeds-Shepp curves to the goal are tried: the first one that is free
+ends the search exactly at the goal.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from behaviors.planning.errors import NoPathError
+from behaviors.planning.occupancy import Footprint, OccupancyGrid
+from behaviors.planning.pose import Pose
+from behaviors.planning.reeds_shepp import ReedsSheppPath, Samples, reeds_shepp_paths, sample
+
+FloatArray = npt.NDArray[np.float64]
+
+__all__ = ["SearchParameters", "search"]
+
+
+@dataclass(frozen=True, slots=True)
+class SearchParameters:
+    """Resolution, motion primitives and costs of the search (SI units)."""
+
+    radius: float = 5.0
+    step: float = 1.2
+    steer_levels: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
+    cell: float = 0.5
+    heading_bins: int = 72
+    reverse_factor: float = 1.5
+    cusp_penalty: float = 4.0
+    steer_change_penalty: float = 0.5
+    sample_step: float = 0.15
+    max_expansions: int = 3000
+    analytic_range: float = 25.0
+    analytic_every: int = 3
+    analytic_candidates: int = 4
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Primitives:
+    """Arc samples in the frame of the node they start from: ``(p, k)`` arrays, end at column -1."""
+
+    dx: FloatArray
+    dy: FloatArray
+    dh: FloatArray
+    curvature: FloatArray
+    direction: FloatArray
+
+    @staticmethod
+    def of(p: SearchParameters) -> _Primitives:
+        n = max(1, math.ceil(p.step / p.sample_step))
+        s = np.linspace(0.0, p.step, n + 1)[1:]
+        rows: list[tuple[FloatArray, FloatArray, FloatArray, float, float]] = []
+        for direction in (1.0, -1.0):
+            for level in p.steer_levels:
+                k = level / p.radius
+                d = direction * s
+                if k == 0.0:
+                    rows.append((d, np.zeros(n), np.zeros(n), k, direction))
+                else:
+                    h = k * d
+                    rows.append((np.sin(h) / k, (1.0 - np.cos(h)) / k, h, k, direction))
+        return _Primitives(
+            np.array([r[0] for r in rows]),
+            np.array([r[1] for r in rows]),
+            np.array([r[2] for r in rows]),
+            np.array([r[3] for r in rows]),
+            np.array([r[4] for r in rows]),
+        )
+
+
+def _distance_field(grid: OccupancyGrid, goal: Pose, cell: float) -> tuple[FloatArray, int]:
+    """Shortest 8-connected distance (m) of a point robot to the goal on a coarse raster.
+
+    A coarse cell is passable if any of its fine cells is free, so the estimate never exceeds the
+    true distance of the rear axle.
+    """
+    factor = max(1, round(cell / grid.resolution))
+    ny, nx = grid.blocked.shape
+    cy, cx = math.ceil(ny / factor), math.ceil(nx / factor)
+    padded = np.ones((cy * factor, cx * factor), dtype=bool)
+    padded[:ny, :nx] = grid.blocked
+    blocked: npt.NDArray[np.bool_] = np.asarray(padded.reshape(cy, factor, cx, factor).all(axis=(1, 3)))
+    size = grid.resolution * factor
+    dist = np.full((cy, cx), np.inf)
+    gr = int((goal.y - grid.y0) / size)
+    gc = int((goal.x - grid.x0) / size)
+    if 0 <= gr < cy and 0 <= gc < cx:
+        dist[gr, gc] = 0.0
+        blocked[gr, gc] = False
+    moves = [(dr, dc, size * math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    big = np.full((cy + 2, cx + 2), np.inf)
+    for _ in range(4 * (cy + cx)):
+        big[1:-1, 1:-1] = dist
+        relaxed = dist.copy()
+        for dr, dc, w in moves:
+            np.minimum(relaxed, big[1 + dr : 1 + dr + cy, 1 + dc : 1 + dc + cx] + w, out=relaxed)
+        relaxed[blocked] = np.inf
+        if np.array_equal(relaxed, dist):
+            break
+        dist = relaxed
+    return dist, factor
+
+
+@dataclass(slots=True)
+class _Node:
+    x: float
+    y: float
+    heading: float
+    g: float
+    parent: int
+    primitive: int
+    direction: float
+    curvature: float
+
+
+def search(
+    start: Pose,
+    goal: Pose,
+    grid: OccupancyGrid,
+    footprint: Footprint,
+    parameters: SearchParameters = SearchParameters(),
+    initial_direction: int = 0,
+) -> Samples:
+    """A feasible, collision-free path of rear-axle poses from ``start`` exactly to ``goal``.
+
+    ``initial_direction`` (+1, -1 or 0) is how the vehicle moves now: leaving in the other
+    direction costs a gear change.
+
+    Raises
+    ------
+    NoPathError
+        If the goal pose collides or the search exhausts its expansions; names both poses.
+    """
+    p = parameters
+    if grid.collides(footprint, np.array([goal.x]), np.array([goal.y]), np.array([goal.heading]))[0]:
+        raise NoPathError(start, goal, "the goal pose is blocked")
+    prims = _Primitives.of(p)
+    field, factor = _distance_field(grid, goal, p.cell)
+    size = grid.resolution * factor
+
+    def heuristic(x: float, y: float) -> float:
+        r, c = int((y - grid.y0) / size), int((x - grid.x0) / size)
+        if not (0 <= r < field.shape[0] and 0 <= c < field.shape[1]):
+            return math.inf
+        return max(float(field[r, c]), math.hypot(goal.x - x, goal.y - y))
+
+    def key(x: float, y: float, h: float) -> tuple[int, int, int]:
+        b = round(h / (2.0 * math.pi) * p.heading_bins) % p.heading_bins
+        return math.floor(x / p.cell), math.floor(y / p.cell), b
+
+    nodes = [_Node(start.x, start.y, start.heading, 0.0, -1, -1, float(initial_direction), 0.0)]
+    best: dict[tuple[int, int, int], float] = {key(start.x, start.y, start.heading): 0.0}
+    closed: set[tuple[int, int, int]] = set()
+    heap: list[tuple[float, int]] = [(heuristic(start.x, start.y), 0)]
+    expansions = 0
+    while heap and expansions < p.max_expansions:
+        _, index = heapq.heappop(heap)
+        node = nodes[index]
+        k = key(node.x, node.y, node.heading)
+        if k in closed:
+            continue
+        closed.add(k)
+        near = math.hypot(goal.x - node.x, goal.y - node.y) <= p.analytic_range
+        if near and (expansions % p.analytic_every == 0 or index == 0):
+            shot = _analytic(node, goal, grid, footprint, p)
+            if shot is not None:
+                return _assemble(nodes, index, shot, prims)
+        expansions += 1
+        c, s = math.cos(node.heading), math.sin(node.heading)
+        wx = node.x + c * prims.dx - s * prims.dy
+        wy = node.y + s * prims.dx + c * prims.dy
+        wh = node.heading + prims.dh
+        hit = grid.collides(footprint, wx.ravel(), wy.ravel(), wh.ravel()).reshape(wx.shape).any(axis=1)
+        for j in np.nonzero(~hit)[0]:
+            x, y, h = float(wx[j, -1]), float(wy[j, -1]), float(wh[j, -1])
+            kj = key(x, y, h)
+            if kj in closed:
+                continue
+            direction = float(prims.direction[j])
+            curvature = float(prims.curvature[j])
+            g = node.g + p.step * (p.reverse_factor if direction < 0 else 1.0)
+            if node.direction != 0.0 and direction != node.direction:
+                g += p.cusp_penalty
+            g += p.steer_change_penalty * abs(curvature - node.curvature) * p.radius
+            if g >= best.get(kj, math.inf):
+                continue
+            estimate = heuristic(x, y)
+            if not math.isfinite(estimate):
+                continue
+            best[kj] = g
+            nodes.append(_Node(x, y, h, g, index, int(j), direction, curvature))
+            heapq.heappush(heap, (g + estimate, len(nodes) - 1))
+    reason = "search space exhausted" if not heap else f"no path within {p.max_expansions} expansions"
+    raise NoPathError(start, goal, reason)
+
+
+def _analytic(
+    node: _Node, goal: Pose, grid: OccupancyGrid, footprint: Footprint, p: SearchParameters
+) -> tuple[ReedsSheppPath, Samples] | None:
+    """The cheapest collision-free Reeds-Shepp curve from ``node`` to the goal, if any."""
+    here = Pose(node.x, node.y, node.heading)
+    candidates = reeds_shepp_paths(here, goal, p.radius)
+
+    def cost(path: ReedsSheppPath) -> float:
+        extra = 0.0
+        if node.direction != 0.0 and path.segments and path.segments[0].direction != node.direction:
+            extra = p.cusp_penalty
+        return path.cost(p.reverse_factor, p.cusp_penalty) + extra
+
+    candidates.sort(key=cost)
+    for path in candidates[: p.analytic_candidates]:
+        samples = sample(path, here, p.sample_step)
+        if not grid.collides(footprint, samples.x, samples.y, samples.heading).any():
+            return path, samples
+    return None
+
+
+def _assemble(
+    nodes: list[_Node], index: int, shot: tuple[ReedsSheppPath, Samples], prims: _Primitives
+) -> Samples:
+    chain: list[_Node] = []
+    i = index
+    while i >= 0:
+        chain.append(nodes[i])
+        i = nodes[i].parent
+    chain.reverse()
+    root = chain[0]
+    first_direction = chain[1].direction if len(chain) > 1 else float(shot[1].direction[0])
+    xs: list[FloatArray] = [np.array([root.x])]
+    ys: list[FloatArray] = [np.array([root.y])]
+    hs: list[FloatArray] = [np.array([root.heading])]
+    ds: list[FloatArray] = [np.array([first_direction])]
+    ks: list[FloatArray] = [np.array([chain[1].curvature if len(chain) > 1 else shot[1].curvature[0]])]
+    for parent, child in itertools.pairwise(chain):
+        j = child.primitive
+        c, s = math.cos(parent.heading), math.sin(parent.heading)
+        xs.append(parent.x + c * prims.dx[j] - s * prims.dy[j])
+        ys.append(parent.y + s * prims.dx[j] + c * prims.dy[j])
+        hs.append(parent.heading + prims.dh[j])
+        ds.append(np.full(prims.dx.shape[1], child.direction))
+        ks.append(np.full(prims.dx.shape[1], child.curvature))
+    tail = shot[1]
+    xs.append(tail.x[1:])
+    ys.append(tail.y[1:])
+    hs.append(tail.heading[1:])
+    ds.append(tail.direction[1:])
+    ks.append(tail.curvature[1:])
+    return Samples(
+        np.concatenate(xs), np.concatenate(ys), np.concatenate(hs), np.concatenate(ds), np.concatenate(ks)
+    )

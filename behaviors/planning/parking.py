@@ -1,0 +1,283 @@
+"""Paths into a parking spot (ParkNearGoal) and out of a garage (LeaveGarage), planned once.
+
+The lot's condition helpers (`free_space`, `parking_distance`, ...) are re-exported here so that
+the behaviors find everything about parking in one module.
+
+The command is asked for every tick, a plan takes a good part of a tick's budget, and the
+environment is assumed static: so a path is planned once per goal and kept; each tick hands out
+the rest of the current leg. A new plan is made only when the ego strays more than
+``replan_deviation`` from its leg or the goal or the parked vehicles change.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import shapely
+
+from behaviors.planning.errors import NoGoalError, NoPathError
+from behaviors.planning.hybrid_astar import SearchParameters, search
+from behaviors.planning.lot import (
+    drivable_area,
+    exit_goal,
+    free_space,
+    in_parking_area,
+    parking_distance,
+    parking_goal,
+    parking_lot,
+    parking_reached,
+    static_obstacles,
+)
+from behaviors.planning.occupancy import Footprint, OccupancyGrid, box_polygons
+from behaviors.planning.path import ParkingPath, SpeedProfile
+from behaviors.planning.pose import Pose, wrap_angle
+from scenario_library.commands import ManeuverVariant, TrajectoryCommand
+from scenario_library.simulation.vehicle import BMW_320I
+from scenario_library.world import World
+
+__all__ = [
+    "DEFAULT_PARAMETERS",
+    "PlannerParameters",
+    "clear_plans",
+    "free_space",
+    "garage_exit_plan",
+    "in_parking_area",
+    "parking_distance",
+    "parking_goal",
+    "parking_lot",
+    "parking_plan",
+    "parking_reached",
+    "plan_garage_exit",
+    "plan_parking",
+    "plan_path",
+]
+
+PARK_VARIANT = "park"
+EXIT_VARIANT = "leave_garage"
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerParameters:
+    """Vehicle geometry, clearances and tolerances of the parking planner (SI units)."""
+
+    wheelbase: float = BMW_320I.wheelbase
+    search: SearchParameters = field(default_factory=SearchParameters)
+    speeds: SpeedProfile = field(default_factory=SpeedProfile)
+    resolution: float = 0.15
+    margins: tuple[float, ...] = (0.25, 0.1)
+    window_margin: float = 14.0
+    replan_deviation: float = 1.0
+    leg_done_distance: float = 0.4
+    standstill_speed: float = 0.1
+    at_goal_distance: float = 0.05
+    at_goal_heading: float = 0.02
+
+
+DEFAULT_PARAMETERS = PlannerParameters()
+
+_CACHE_SIZE = 16
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Plan:
+    path: ParkingPath
+    leg: int
+    network: object
+
+
+_plans: OrderedDict[tuple[object, ...], _Plan] = OrderedDict()
+
+
+def clear_plans() -> None:
+    """Forget every kept path (the next command plans afresh)."""
+    _plans.clear()
+
+
+def plan_path(
+    world: World,
+    start: Pose,
+    goal: Pose,
+    variant: str = PARK_VARIANT,
+    parameters: PlannerParameters = DEFAULT_PARAMETERS,
+    initial_direction: int = 0,
+) -> ParkingPath:
+    """A collision-free, feasible path of box-centre poses from ``start`` to ``goal``.
+
+    Obstacles are the world's static objects, kept ``margins[0]`` away (the smaller margins are
+    tried if that fails, e.g. when starting close to a parked car); the vehicle stays inside the
+    parking lots and lanelets around start and goal.
+
+    Raises
+    ------
+    NoPathError
+        If no margin admits a path; names start and goal.
+    """
+    ego = world.ego
+    offset = 0.5 * parameters.wheelbase
+    rear_start = start.ahead(-offset)
+    rear_goal = goal.ahead(-offset)
+    pad = parameters.window_margin
+    bounds = (
+        min(start.x, goal.x) - pad,
+        min(start.y, goal.y) - pad,
+        max(start.x, goal.x) + pad,
+        max(start.y, goal.y) + pad,
+    )
+    window = shapely.box(*bounds)
+    ends = box_polygons(
+        [start.x, goal.x], [start.y, goal.y], [start.heading, goal.heading], ego.length, ego.width
+    )
+    drivable = shapely.union_all([drivable_area(world, window), *ends]).intersection(window)
+    obstacles = static_obstacles(world)
+    footprint = Footprint.of(ego.length, ego.width, offset, 0.8 * parameters.resolution)
+    failure: NoPathError | None = None
+    for margin in parameters.margins:
+        grid = OccupancyGrid.build(drivable, obstacles, bounds, parameters.resolution, margin)
+        try:
+            samples = search(rear_start, rear_goal, grid, footprint, parameters.search, initial_direction)
+        except NoPathError as error:
+            failure = error
+            continue
+        return ParkingPath.from_samples(samples, offset, parameters.speeds, goal, variant)
+    assert failure is not None
+    raise NoPathError(start, goal, failure.detail)
+
+
+def _signature(world: World) -> bytes:
+    o = world.objects
+    mask = np.array([kind == "static" for kind in o.kinds], dtype=bool)
+    rows = np.column_stack([o.x, o.y, o.heading, o.length, o.width])[mask] if len(o) else np.zeros((0, 5))
+    return np.round(rows, 2).tobytes()
+
+
+def _key(world: World, variant: str, goal: Pose) -> tuple[object, ...]:
+    return (
+        variant,
+        id(world.network),
+        round(goal.x, 2),
+        round(goal.y, 2),
+        round(goal.heading, 3),
+        _signature(world),
+    )
+
+
+def _leg_done(plan: _Plan, world: World, p: PlannerParameters) -> bool:
+    leg = plan.path.legs[plan.leg]
+    ego = world.ego
+    if abs(ego.velocity) > p.standstill_speed:
+        return False
+    _, station, _ = leg.locate(ego.x, ego.y)
+    near_end = math.hypot(leg.end.x - ego.x, leg.end.y - ego.y) <= p.leg_done_distance
+    return near_end or station >= leg.length - p.leg_done_distance
+
+
+def _current(world: World, goal: Pose, variant: str, p: PlannerParameters) -> _Plan:
+    """The kept plan towards ``goal`` advanced to the ego's leg, or a fresh one."""
+    key = _key(world, variant, goal)
+    plan = _plans.get(key)
+    if plan is not None and plan.network is world.network:
+        while plan.leg < len(plan.path.legs) - 1 and _leg_done(plan, world, p):
+            plan = replace(plan, leg=plan.leg + 1)
+        _, _, deviation = plan.path.legs[plan.leg].locate(world.ego.x, world.ego.y)
+        if deviation <= p.replan_deviation:
+            _plans[key] = plan
+            _plans.move_to_end(key)
+            return plan
+    ego = world.ego
+    start = Pose(ego.x, ego.y, ego.heading)
+    moving = 0 if abs(ego.velocity) < p.standstill_speed else (1 if ego.velocity > 0 else -1)
+    path = plan_path(world, start, goal, variant, p, moving)
+    plan = _Plan(path, 0, world.network)
+    _plans[key] = plan
+    while len(_plans) > _CACHE_SIZE:
+        _plans.popitem(last=False)
+    return plan
+
+
+def _hold(world: World, variant: str) -> TrajectoryCommand:
+    """Stand still where the ego is (it has arrived)."""
+    ego = world.ego
+    here = Pose(ego.x, ego.y, ego.heading)
+    there = here.ahead(0.01)
+    return TrajectoryCommand(
+        positions=np.array([[here.x, here.y], [there.x, there.y]]),
+        headings=np.array([here.heading, here.heading]),
+        velocities=np.zeros(2),
+        variant=ManeuverVariant(variant),
+    )
+
+
+def _arrived(world: World, goal: Pose, p: PlannerParameters) -> bool:
+    ego = world.ego
+    return (
+        math.hypot(goal.x - ego.x, goal.y - ego.y) <= p.at_goal_distance
+        and abs(wrap_angle(goal.heading - ego.heading)) <= p.at_goal_heading
+    )
+
+
+def _drive(world: World, goal: Pose, variant: str, p: PlannerParameters) -> TrajectoryCommand:
+    if _arrived(world, goal, p):
+        return _hold(world, variant)
+    plan = _current(world, goal, variant, p)
+    return plan.path.command(plan.leg, world.ego.x, world.ego.y)
+
+
+def parking_plan(
+    world: World, goal: Pose | None = None, parameters: PlannerParameters = DEFAULT_PARAMETERS
+) -> ParkingPath:
+    """The whole kept path into the goal spot (planned now if there is none)."""
+    target = _parking_target(world, goal)
+    return _current(world, target, PARK_VARIANT, parameters).path
+
+
+def garage_exit_plan(world: World, parameters: PlannerParameters = DEFAULT_PARAMETERS) -> ParkingPath:
+    """The whole kept path out of the garage (planned now if there is none)."""
+    return _current(world, _exit_target(world), EXIT_VARIANT, parameters).path
+
+
+def _parking_target(world: World, goal: Pose | None) -> Pose:
+    target = goal if goal is not None else parking_goal(world)
+    if target is None:
+        raise NoGoalError("the planning problem has no goal spot (a shaped position with a heading)")
+    return target
+
+
+def _exit_target(world: World) -> Pose:
+    target = exit_goal(world)
+    if target is None:
+        raise NoGoalError("the world has no route with a drivable lanelet to leave the garage onto")
+    return target
+
+
+def plan_parking(
+    world: World, goal: Pose | None = None, parameters: PlannerParameters = DEFAULT_PARAMETERS
+) -> TrajectoryCommand:
+    """ParkNearGoal's command: the rest of the current leg of a path into the goal spot.
+
+    ``goal`` defaults to the planning problem's goal (`parking_goal`). Forward and backward legs
+    alternate at standstill; at the goal the command holds the ego.
+
+    Raises
+    ------
+    NoGoalError
+        If there is no goal spot.
+    NoPathError
+        If no collision-free path exists; names start and goal.
+    """
+    return _drive(world, _parking_target(world, goal), PARK_VARIANT, parameters)
+
+
+def plan_garage_exit(world: World, parameters: PlannerParameters = DEFAULT_PARAMETERS) -> TrajectoryCommand:
+    """LeaveGarage's command: the rest of the current leg of a path onto the route's first lane.
+
+    Raises
+    ------
+    NoGoalError
+        If the world has no route with a drivable lanelet.
+    NoPathError
+        If no collision-free path exists; names start and goal.
+    """
+    return _drive(world, _exit_target(world), EXIT_VARIANT, parameters)
