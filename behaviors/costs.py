@@ -1,0 +1,137 @@
+"""The cost estimators of the paper's cost arbitrators (III-D, IV-B).
+
+URBAN_DRIVING: ``J = -v_hat + n_LCNeeded * J_LCNeeded (+ J_LCManeuver for lane changes)`` with ``v_hat``
+estimated from the maneuver corridor's length and speed limits. HIGHWAY_DRIVING: the same, with
+``v_hat`` capped by a slower vehicle ahead in the maneuver's lane, so overtaking pays. The last-resort
+arbitrator costs its options by their expected damage.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from arbitration import Candidate
+from behaviors import parameters as p
+from behaviors.maneuvers import lane_changes_after, situation_of
+from scenario_library.commands import CorridorCommand
+from scenario_library.world import World
+
+LEADER_HORIZON = 120.0
+"""A slower vehicle this close (m) ahead in the maneuver's lane caps the highway ``v_hat``."""
+
+
+def expected_velocity(command: CorridorCommand) -> float:
+    """``v_hat`` (m/s): mean speed along the corridor at its velocity objectives, stopping at its end."""
+    stations = command.stations
+    velocities = np.maximum(command.velocities, 1e-3)
+    time = float(np.sum(np.diff(stations) / velocities[:-1]))
+    if not command.open_end:
+        time += float(velocities[-1]) / (2.0 * p.STOP_DECELERATION)
+    return command.length / time if time > 0 else 0.0
+
+
+def lane_changes_needed_after(command: CorridorCommand, world: World) -> int:
+    """Lane changes the route still needs within the corridor's length after this maneuver."""
+    return lane_changes_after(world, command.reference, command.lanelet_ids, command.length)
+
+
+def maneuver_cost(v_hat: float, lane_changes_needed: int, lane_change: bool) -> float:
+    """``J = -v_hat + n_LCNeeded * J_LCNeeded (+ J_LCManeuver)`` in m/s.
+
+    Examples
+    --------
+    >>> kmh = 1 / 3.6
+    >>> round(maneuver_cost(25.0 * kmh, 1, False) / kmh, 6)
+    -15.0
+    >>> round(maneuver_cost(33.4 * kmh, 0, True) / kmh, 6)
+    -28.4
+    """
+    return -v_hat + lane_changes_needed * p.J_LC_NEEDED + (p.J_LC_MANEUVER if lane_change else 0.0)
+
+
+@dataclass(frozen=True, slots=True)
+class CostInputs:
+    """What the cost of one maneuver depends on."""
+
+    v_hat: float
+    lane_changes_needed: int
+    lane_change: bool
+
+
+def urban_inputs(command: object, world: World) -> CostInputs | None:
+    """The cost inputs of a corridor command: ``v_hat`` and ``n_LCNeeded`` off its corridor."""
+    if not isinstance(command, CorridorCommand):
+        return None
+    return CostInputs(
+        expected_velocity(command),
+        lane_changes_needed_after(command, world),
+        command.variant.is_lane_change,
+    )
+
+
+def highway_inputs(command: object, world: World) -> CostInputs | None:
+    """As :func:`urban_inputs`, with ``v_hat`` capped by a slower leader in the maneuver's lane."""
+    inputs = urban_inputs(command, world)
+    if inputs is None or not isinstance(command, CorridorCommand):
+        return inputs
+    leader = _leader_velocity(command, world)
+    return CostInputs(min(inputs.v_hat, leader), inputs.lane_changes_needed, inputs.lane_change)
+
+
+@dataclass(frozen=True, slots=True)
+class ManeuverCost:
+    """A batch estimator costing every candidate by :func:`maneuver_cost` of its inputs."""
+
+    inputs: Callable[[object, World], CostInputs | None]
+
+    def __call__(self, candidates: Sequence[Candidate], context: Any) -> list[float]:
+        costs: list[float] = []
+        for candidate in candidates:
+            found = self.inputs(candidate.command, context)
+            costs.append(
+                0.0
+                if found is None
+                else maneuver_cost(found.v_hat, found.lane_changes_needed, found.lane_change)
+            )
+        return costs
+
+
+urban_cost = ManeuverCost(urban_inputs)
+"""URBAN_DRIVING's estimator."""
+
+
+def _leader_velocity(command: CorridorCommand, world: World) -> float:
+    situation = situation_of(world)
+    if situation is None:
+        return math.inf
+    name = command.variant.name
+    if name == "change_left":
+        gap, velocity = situation["left.gap_ahead"], situation["left.velocity_ahead"]
+    elif name == "change_right":
+        gap, velocity = situation["right.gap_ahead"], situation["right.velocity_ahead"]
+    else:
+        gap, velocity = situation["lead.distance"], situation["lead.velocity"]
+    return float(velocity) if float(gap) < LEADER_HORIZON else math.inf
+
+
+highway_cost = ManeuverCost(highway_inputs)
+"""HIGHWAY_DRIVING's estimator."""
+
+
+def expected_damage(candidates: Sequence[Candidate], context: Any) -> list[float]:
+    """Expected damage of each last-resort maneuver, from the tick's collision assessment."""
+    assessment = context.cache.get("collision") if isinstance(context, World) else None
+    costs: list[float] = []
+    for candidate in candidates:
+        if assessment is None:
+            costs.append(0.0)
+        elif candidate.option.name.startswith("Evade"):
+            costs.append(float(assessment.damage_evade))
+        else:
+            costs.append(float(assessment.damage_stop))
+    return costs

@@ -1,0 +1,53 @@
+"""CrossIntersection (paper III-C/D): clear intersections with priority, yielding where the sign says so."""
+
+from __future__ import annotations
+
+from behaviors import parameters as p
+from behaviors.maneuvers import CorridorBehavior, NoCorridorError, holds, objects_in
+from behaviors.situation import (
+    DISTANCE_LEFT,
+    INTERSECTION_CONFLICT,
+    INTERSECTION_DISTANCE,
+    INTERSECTION_INSIDE,
+    INTERSECTION_YIELD,
+    ON_HIGHWAY,
+    ON_ROUTE,
+)
+from scenario_library.commands import CorridorCommand, VirtualStop
+from scenario_library.corridor import Corridor, follow_lane_corridor
+from scenario_library.world import World
+
+STOP_MARGIN = 1.0
+"""The virtual stop lies this far (m) before the intersection's first lanelet."""
+
+
+class CrossIntersection(CorridorBehavior):
+    """Invocable approaching an intersection (within ``D_INTERSECTION``) when the route's lane continues
+    through it, and inside one; committed until the intersection is cleared. The corridor follows the
+    route; when the ego must yield and another vehicle is about to enter, a virtual stop holds it at the
+    intersection's entry. It has clear priority over URBAN_DRIVING so no lane is changed inside."""
+
+    def __init__(self, name: str = "CrossIntersection") -> None:
+        approaching = (INTERSECTION_DISTANCE < p.D_INTERSECTION) & (
+            DISTANCE_LEFT > INTERSECTION_DISTANCE + 20.0
+        )
+        super().__init__(
+            name,
+            invocation=ON_ROUTE & ~ON_HIGHWAY & (INTERSECTION_INSIDE | approaching),
+            commitment=ON_ROUTE & INTERSECTION_INSIDE,
+        )
+
+    def corridor(self, world: World) -> Corridor:
+        where = world.lane_position
+        if where is None:
+            raise NoCorridorError("the ego is not on the map")
+        return follow_lane_corridor(world.network, where, world.route, horizon=p.CORRIDOR_HORIZON)
+
+    def command(self, context: World) -> CorridorCommand:
+        built = self.build(context)
+        stops: tuple[VirtualStop, ...] = ()
+        situation = context.cache.get("situation")
+        if holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT & ~INTERSECTION_INSIDE, context) and situation:
+            distance = float(situation["intersection.distance"])  # type: ignore[index]
+            stops = (VirtualStop(max(distance - STOP_MARGIN, 0.0), "yield at intersection"),)
+        return built.command.derive(objects=objects_in(context, built.area), stops=stops)

@@ -1,0 +1,28 @@
+"""FollowEgoLane (paper III-C): follow the route's lane in ACC."""
+
+from __future__ import annotations
+
+from behaviors import parameters as p
+from behaviors.maneuvers import CorridorBehavior, NoCorridorError
+from behaviors.situation import ON_HIGHWAY, ON_RAMP, ON_ROUTE
+from scenario_library.corridor import Corridor, follow_lane_corridor
+from scenario_library.world import World
+
+
+class FollowEgoLane(CorridorBehavior):
+    """Invocable while the ego pose matches an urban lanelet of the route; committed likewise.
+
+    The corridor runs along consecutive lanelets of the route from the ego lanelet; where a lane change
+    is needed it ends at the last lanelet where the change is still possible (Fig. 6), and at the end of
+    the route it ends there, so the car stops. Leading vehicles in it are flagged for ACC.
+    """
+
+    def __init__(self, name: str = "FollowEgoLane") -> None:
+        urban = ON_ROUTE & ~ON_HIGHWAY & ~ON_RAMP
+        super().__init__(name, invocation=urban)
+
+    def corridor(self, world: World) -> Corridor:
+        where = world.lane_position
+        if where is None:
+            raise NoCorridorError("the ego is not on the map")
+        return follow_lane_corridor(world.network, where, world.route, horizon=p.CORRIDOR_HORIZON)

@@ -1,0 +1,147 @@
+"""What the corridor-driving behaviors share: corridor caching, relevant objects and cost terms.
+
+A behavior builds its maneuver corridor from the map (`scenario_library.corridor`), keeps it while
+the ego stays on the same lanelet and near where it was built, and refreshes only the objects each
+tick; the cost arbitrators read ``v_hat`` and the lane changes still needed off the command.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+import shapely
+from shapely.geometry.base import BaseGeometry
+
+from arbitration import Behavior, Condition, Situation
+from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
+from scenario_library.corridor import Corridor, CorridorError
+from scenario_library.routing import RoutingError
+from scenario_library.world import World
+
+Side = Literal["left", "right"]
+
+REBUILD_DISTANCE = 20.0
+"""A cached corridor is rebuilt once the ego has moved this far (m), or changed lanelet."""
+
+
+@dataclass(frozen=True, slots=True)
+class Built:
+    """A corridor command as built, with its area prepared for point queries."""
+
+    command: CorridorCommand
+    area: BaseGeometry
+
+
+def situation_of(world: World) -> Situation | None:
+    """The situation computed for this tick (the extraction leaves it in the world's cache)."""
+    found = world.cache.get("situation")
+    return found if isinstance(found, Situation) else None
+
+
+def holds(condition: Condition, world: World) -> bool:
+    """Whether ``condition`` holds on this tick's situation (False when there is none)."""
+    found = situation_of(world)
+    return found is not None and condition.evaluate(found)
+
+
+def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tuple[PredictedObject, ...]:
+    """Objects whose centre lies in ``area`` ahead of the ego; the closest ahead is flagged for ACC."""
+    objects = world.objects
+    if len(objects) == 0:
+        return ()
+    inside = objects.inside(area)
+    ego = world.ego
+    ahead = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(ego.heading)
+    chosen = np.flatnonzero(inside & (ahead > 0.0))
+    if len(chosen) == 0:
+        return ()
+    nearest = int(chosen[np.argmin(ahead[chosen])])
+    return tuple(objects.predicted(int(i), role=role, acc=int(i) == nearest) for i in chosen[:8])
+
+
+def followers_in(world: World, area: BaseGeometry) -> tuple[PredictedObject, ...]:
+    """Objects in ``area`` behind the ego (the followers a lane change must respect)."""
+    objects = world.objects
+    if len(objects) == 0:
+        return ()
+    inside = objects.inside(area)
+    ego = world.ego
+    behind = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(ego.heading)
+    chosen = np.flatnonzero(inside & (behind <= 0.0))
+    return tuple(objects.predicted(int(i), role="following") for i in chosen[:4])
+
+
+def lane_changes_after(
+    world: World, reference: np.ndarray, lanelet_ids: tuple[int, ...], length: float
+) -> int:
+    """Lane changes the route still needs within ``length`` metres after driving a maneuver corridor.
+
+    The corridor's reference line starts on one of ``lanelet_ids``: the lane the maneuver ends in. This
+    is the paper's ``n_LCNeeded`` (at point E: 1 for FollowEgoLane's 74 m, 0 for ChangeLaneRight's 243 m).
+    """
+    route = world.route
+    if route is None or not lanelet_ids:
+        return 0
+    best: tuple[float, int, float] | None = None
+    for lid in lanelet_ids:
+        if lid not in world.network:
+            continue
+        s, d = world.network.project(lid, reference[:1])
+        score = abs(float(d[0]))
+        if best is None or score < best[0]:
+            best = (score, lid, float(s[0]))
+    if best is None:
+        return 0
+    try:
+        return route.lane_changes_due(best[1], best[2], length)
+    except RoutingError:
+        return 0
+
+
+class CorridorBehavior(Behavior):
+    """A behavior whose command drives a maneuver corridor built from the map."""
+
+    variant_name = "follow_lane"
+
+    def __init__(self, name: str, invocation: Condition, commitment: Condition | None = None) -> None:
+        super().__init__(name, invocation=invocation, commitment=commitment)
+        self._built: Built | None = None
+        self._key: tuple[object, ...] | None = None
+        self._where = (math.inf, math.inf)
+
+    def corridor(self, world: World) -> Corridor:
+        """The maneuver corridor for this tick (subclasses say how it is laid)."""
+        raise NotImplementedError
+
+    def key(self, world: World) -> tuple[object, ...]:
+        """What the cached corridor depends on besides the ego's position."""
+        return (world.ego_lanelet, id(world.route))
+
+    def build(self, world: World) -> Built:
+        """The corridor command, from the cache while it is still valid."""
+        key = self.key(world)
+        moved = math.hypot(world.ego.x - self._where[0], world.ego.y - self._where[1])
+        if self._built is None or key != self._key or moved > REBUILD_DISTANCE:
+            corridor = self.corridor(world)
+            variant = ManeuverVariant(self.variant_name, target_lanelets=corridor.lanelet_ids)
+            command = corridor_command(corridor, variant=variant)
+            area = command.polygon()
+            shapely.prepare(area)
+            self._built = Built(command, area)
+            self._key = key
+            self._where = (world.ego.x, world.ego.y)
+        return self._built
+
+    def command(self, context: World) -> CorridorCommand:
+        built = self.build(context)
+        return built.command.derive(objects=objects_in(context, built.area))
+
+    def lose_control(self, context: Any) -> None:
+        self._built = None
+
+
+class NoCorridorError(CorridorError):
+    """The behavior cannot lay its corridor here (e.g. the ego is off the map)."""

@@ -1,0 +1,90 @@
+"""Every tunable constant of the driving behaviors, in SI units, in one place.
+
+The paper's cost constants are given in km/h; they are converted here, once.
+"""
+
+from __future__ import annotations
+
+KMH = 1.0 / 3.6
+"""One km/h in m/s."""
+
+# --- urban cost (paper IV-B) --------------------------------------------------------------------------
+J_LC_NEEDED = 10.0 * KMH
+"""Cost of each lane change still needed to follow the route after a maneuver (m/s)."""
+J_LC_MANEUVER = 5.0 * KMH
+"""Penalty of a lane-change maneuver itself (m/s)."""
+URBAN_HYSTERESIS = 2.0 * KMH
+"""URBAN_DRIVING keeps its active option unless a rival is cheaper by more than this (m/s)."""
+HIGHWAY_HYSTERESIS = 3.0 * KMH
+"""HIGHWAY_DRIVING's hysteresis (m/s)."""
+DAMAGE_HYSTERESIS = 0.5
+"""AVOID_COLLISION_IN_LAST_RESORT's hysteresis on expected damage (dimensionless)."""
+STOP_DECELERATION = 2.0
+"""Deceleration (m/s^2) assumed at a corridor's end when estimating v_hat."""
+
+# --- corridors ----------------------------------------------------------------------------------------
+CORRIDOR_HORIZON = 250.0
+"""How far ahead (m) maneuver corridors reach."""
+D_MAX_LANE_CHANGE = 60.0
+"""A lane-change corridor cuts the ego lane after this distance (m), enforcing the change."""
+
+# --- lane-change gaps (paper III-C ChangeLane) -----------------------------------------------------
+D_MIN_AHEAD = 5.0
+"""Minimum bumper gap (m) to the leader in the target lane."""
+D_MIN_BEHIND = 15.0
+"""Minimum bumper gap (m) to the follower in the target lane."""
+TTC_MIN_AHEAD = 3.0
+"""Minimum time to collision (s) with the leader in the target lane."""
+TTC_MIN_BEHIND = 3.0
+"""Minimum time to collision (s) with the follower in the target lane."""
+T_GAP_AHEAD = 2.0
+"""Speed-dependent part of the gap ahead: metres per m/s of ego speed."""
+T_GAP_BEHIND = 4.0
+"""Speed-dependent part of the gap behind: metres per m/s of the follower's speed."""
+B_GAP = 4.0
+"""Braking (m/s^2) of the rear car assumed by the quadratic part of the gap conditions."""
+B_FRONT = 8.0
+"""Braking (m/s^2) credited to the front car by the quadratic part of the gap conditions."""
+
+# --- parking (paper III-C ParkNearGoal) ----------------------------------------------------------
+V_MAX_PARKING = 1.0
+"""ParkNearGoal needs the ego near standstill: below this speed (m/s)."""
+R_MAX_PARKING = 40.0
+"""...and the parking spot closer than this (m)."""
+R_MIN_FREESPACE = 6.0
+"""...and no dynamic object within this radius (m)."""
+R_MIN_PARKING = 0.5
+"""Parking is complete within this distance (m) of the parking pose."""
+HEADING_TOLERANCE_PARKING = 0.15
+"""...and this heading error (rad)."""
+
+# --- route end, intersections ------------------------------------------------------------------------
+ROUTE_END_DISTANCE = 8.0
+"""The ego counts as at the end of its route within this distance (m)."""
+D_INTERSECTION = 40.0
+"""CrossIntersection takes over this far (m) before an intersection."""
+
+# --- highway ------------------------------------------------------------------------------------------
+D_EXIT = 400.0
+"""ExitFromHighway becomes invocable this far (m) before the exit lane ends."""
+
+# --- emergency ---------------------------------------------------------------------------------------
+TTC_CAP = 1000.0
+"""Times to collision and gaps are capped at this value (s, m) when nothing is there."""
+GAP_CAP = 1000.0
+SAFE_STOP_DECELERATION = 3.0
+"""SafeStop's comfortable deceleration (m/s^2)."""
+
+# --- Responsibility-Sensitive Safety (RSS) defaults, for the lane-change lemma ----------------------
+RSS_RESPONSE_EGO = 1.0
+"""Response time (s) of the ego as the rear car."""
+RSS_RESPONSE_OTHER = 2.0
+"""Response time (s) of another car as the rear car."""
+RSS_ACCEL_MAX = 3.5
+"""Maximum acceleration (m/s^2) of the rear car during its response time."""
+RSS_BRAKE_MIN = 4.0
+"""Minimum braking (m/s^2) of the rear car after its response time."""
+RSS_BRAKE_MAX = 8.0
+"""Maximum braking (m/s^2) of the front car."""
+RSS_MAX_SPEED = 36.0
+"""Speeds (m/s) up to which the lane-change lemma is proven."""
