@@ -16,8 +16,8 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable
-from dataclasses import dataclass, replace
-from typing import Any, NoReturn, cast
+from dataclasses import replace
+from typing import Any, NamedTuple, NoReturn, cast
 
 import numpy as np
 from lxml import etree
@@ -270,16 +270,17 @@ def _tag(element: _Element | None) -> str | None:
     return tag if isinstance(tag, str) else None
 
 
-@dataclass(frozen=True, slots=True)
-class _PendingBound:
-    """A regular bound whose coordinates are converted with all others at the end."""
+class _PendingBound(NamedTuple):
+    """A regular bound whose coordinates are converted with all others at the end (a named tuple:
+    there is one per bound, and it is built on the hot path)."""
 
     element: _Element
     start: int
-    count: int
+    points: int
 
-    def __len__(self) -> int:
-        return self.count
+
+def _point_count(bound: _PendingBound | Vertices) -> int:
+    return bound.points if isinstance(bound, _PendingBound) else len(bound)
 
 
 class _Reader:
@@ -706,11 +707,11 @@ class _Reader:
             self.error(element, "missing <leftBound>")
         if "right_vertices" not in fields:
             self.error(element, "missing <rightBound>")
-        left, right = fields["left_vertices"], fields["right_vertices"]
-        if len(left) != len(right):
+        left, right = _point_count(fields["left_vertices"]), _point_count(fields["right_vertices"])
+        if left != right:
             self.error(
                 element,
-                f"left bound has {len(left)} points, right bound {len(right)}; they must match",
+                f"left bound has {left} points, right bound {right}; they must match",
             )
         if not types:
             if self.version != "2018b":
@@ -1197,7 +1198,7 @@ class _Reader:
                 bound = fields[side]
                 if isinstance(bound, _PendingBound):
                     fields[side] = (
-                        coordinates[bound.start : bound.start + bound.count]
+                        coordinates[bound.start : bound.start + bound.points]
                         if coordinates is not None
                         else self.slow_bound(bound.element)
                     )
