@@ -162,3 +162,17 @@ def test_public_names_load_from_the_package() -> None:
     assert set(simulation.__all__) >= {"simulate", "Simulator", "TrackingController", "BMW_320I"}
     with pytest.raises(AttributeError, match="nothing"):
         simulation.nothing  # noqa: B018
+
+
+@pytest.mark.parametrize("ego", [(20.0, 1.75, 15.0), (20.0, -6.0, 8.0)], ids=["in lane", "off road"])
+def test_safe_stop_without_a_route_brings_the_ego_to_rest(ego: tuple[float, float, float]) -> None:
+    unreachable = State(Interval(0, 10), position=LaneletSet((999,)))
+    run = experiment()
+    result = simulate(
+        scenario(goal=unreachable, ego=ego), run.graph, run.situation, duration=30.0, standstill_timeout=2.0
+    )
+    assert result.outcome == "standstill"
+    assert set(result.behaviors()) == {"SafeStop"}
+    assert abs(result.ticks[-1].ego.velocity) < 0.05
+    expected = "corridor:stop" if ego[1] > 0 else "trajectory:stop"
+    assert result.ticks[-1].command == expected
