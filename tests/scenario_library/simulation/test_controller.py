@@ -225,3 +225,23 @@ def test_a_reachable_virtual_stop_is_never_passed(v0: float, margin: float) -> N
         assert state.center(BMW_320I)[0] + 0.5 * BMW_320I.length <= stop + 1e-9
         if state.velocity == 0.0 and c.acceleration <= 0.0:
             break
+
+
+def test_a_curve_is_tracked_closely() -> None:
+    radius, speed = 50.0, 12.0
+    angle = np.linspace(0.0, math.pi, 181)
+    centre = np.column_stack([radius * np.sin(angle), radius - radius * np.cos(angle)])
+    normal = np.column_stack([-np.sin(angle), np.cos(angle)])
+    command = CorridorCommand(
+        centre + 1.75 * normal, centre - 1.75 * normal, centre, np.full(len(angle), speed), open_end=True
+    )
+    controller = TrackingController()
+    state = state_from_center(0.0, 0.0, 0.0, speed, BMW_320I)
+    worst = 0.0
+    for k in range(int(math.pi * radius / speed / DT) - 10):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT)
+        cx, cy = state.center(BMW_320I)
+        if k > 20:
+            worst = max(worst, abs(math.hypot(cx, cy - radius) - radius))
+    assert worst < 0.1, worst
