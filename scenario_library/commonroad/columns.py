@@ -16,6 +16,7 @@ import numpy as np
 from lxml import etree
 
 from scenario_library.commonroad.model import (
+    STATE_QUANTITIES,
     Circle,
     Interval,
     Polygon,
@@ -33,16 +34,7 @@ Column = list[Any]
 """One quantity of all states, in state order."""
 Builder = Callable[["_Table"], Column | None]
 
-_STATE_FIELDS = {
-    "orientation": "orientation",
-    "velocity": "velocity",
-    "acceleration": "acceleration",
-    "yawRate": "yaw_rate",
-    "slipAngle": "slip_angle",
-    "steeringAngle": "steering_angle",
-    "velocityY": "velocity_y",
-    "jerk": "jerk",
-}
+_STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
 _MAX_DEPTH = 4
 _LEVELS = tuple(etree.XPath("state" + "/*" * depth) for depth in range(1, _MAX_DEPTH + 1))

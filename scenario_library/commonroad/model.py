@@ -22,6 +22,7 @@ from scenario_library.commonroad.errors import ScenarioWarning
 __all__ = [
     "MAX_SPEED_SIGN_IDS",
     "SCENARIO_TAGS",
+    "STATE_QUANTITIES",
     "Circle",
     "Environment",
     "ExactOrInterval",
@@ -359,6 +360,20 @@ Position: TypeAlias = Vertices | Shape | LaneletSet
 
 
 # --- states ---------------------------------------------------------------------------------
+
+
+STATE_QUANTITIES: tuple[tuple[str, str], ...] = (
+    ("orientation", "orientation"),
+    ("velocity", "velocity"),
+    ("acceleration", "acceleration"),
+    ("yaw_rate", "yawRate"),
+    ("slip_angle", "slipAngle"),
+    ("steering_angle", "steeringAngle"),
+    ("velocity_y", "velocityY"),
+    ("jerk", "jerk"),
+)
+"""The quantities ``State`` has fields for: ``(field name, CommonRoad element name)``, in the order
+of ``State``'s fields and of ``trusted_state``'s parameters."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -26,6 +26,7 @@ from scenario_library.commonroad.columns import read_uniform_trajectory
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
 from scenario_library.commonroad.model import (
     SCENARIO_TAGS,
+    STATE_QUANTITIES,
     Circle,
     Environment,
     ExactOrInterval,
@@ -69,16 +70,7 @@ SUPPORTED_VERSIONS = ("2018b", "2020a")
 
 _Element = etree._Element
 
-_STATE_FIELDS = {
-    "orientation": "orientation",
-    "velocity": "velocity",
-    "acceleration": "acceleration",
-    "yawRate": "yaw_rate",
-    "slipAngle": "slip_angle",
-    "steeringAngle": "steering_angle",
-    "velocityY": "velocity_y",
-    "jerk": "jerk",
-}
+_STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _STATE_EXTRA = frozenset(
     {
         "rollAngle",
@@ -963,19 +955,7 @@ class _Reader:
                 trusted_state,
                 times,
                 points,
-                *(
-                    columns.get(name, none)
-                    for name in (
-                        "orientation",
-                        "velocity",
-                        "acceleration",
-                        "yaw_rate",
-                        "slip_angle",
-                        "steering_angle",
-                        "velocity_y",
-                        "jerk",
-                    )
-                ),
+                *(columns.get(name, none) for name, _ in STATE_QUANTITIES),
             )
         )
 

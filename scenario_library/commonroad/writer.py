@@ -21,6 +21,7 @@ from lxml import etree
 
 from scenario_library.commonroad.errors import ScenarioWriteError
 from scenario_library.commonroad.model import (
+    STATE_QUANTITIES,
     Circle,
     ExactOrInterval,
     Intersection,
@@ -54,16 +55,6 @@ PLACEHOLDER_DATE = "1970-01-01"
 _Element = etree._Element
 _sub = etree.SubElement
 
-_STATE_ORDER = (
-    ("orientation", "orientation"),
-    ("velocity", "velocity"),
-    ("acceleration", "acceleration"),
-    ("yaw_rate", "yawRate"),
-    ("slip_angle", "slipAngle"),
-    ("steering_angle", "steeringAngle"),
-    ("velocity_y", "velocityY"),
-    ("jerk", "jerk"),
-)
 _SIGNAL_ORDER = (
     ("horn", "horn"),
     ("indicator_left", "indicatorLeft"),
@@ -262,7 +253,7 @@ def _state(parent: _Element, tag: str, state: State) -> None:
     if state.position is not None:
         _position(element, state.position)
     _time(element, state.time_step)
-    for name, xml_name in _STATE_ORDER:
+    for name, xml_name in STATE_QUANTITIES:
         value = getattr(state, name)
         if value is not None:
             _value(element, xml_name, value)
