@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+from dataclasses import fields
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ from scenario_library.commonroad import (
     TrafficSign,
     TrafficSignElement,
 )
-from scenario_library.commonroad.model import FrozenMap, trusted_state
+from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, trusted_state
 
 
 def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
@@ -119,3 +120,9 @@ def test_traffic_light_cycle_and_sign_speed() -> None:
     sign = TrafficSign(1, (TrafficSignElement("274", ("13.89",)),))
     assert sign.max_speed == 13.89
     assert TrafficSign(2, (TrafficSignElement("206"),)).max_speed is None
+
+
+def test_state_quantities_follow_the_state_fields() -> None:
+    names = [f.name for f in fields(State)]
+    assert names[2 : 2 + len(STATE_QUANTITIES)] == [name for name, _ in STATE_QUANTITIES]
+    assert names[2 + len(STATE_QUANTITIES) :] == ["extra"]
