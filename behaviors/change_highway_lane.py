@@ -26,7 +26,7 @@ class ChangeHighwayLane(ChangeLane):
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        if self.aborting(world):
+        if self.aborting(world) or self.crossed(world):
             return super().corridor(world)
         route = world.route
         target = world.network.neighbour(where.lanelet_id, self.direction)

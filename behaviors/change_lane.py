@@ -24,8 +24,6 @@ from behaviors.situation import (
 from scenario_library.corridor import Corridor, follow_lane_corridor, lane_change_corridor
 from scenario_library.world import World
 
-_OPPOSITE: dict[Side, Side] = {"left": "right", "right": "left"}
-
 
 def safe_gap(lane: SideLane) -> Condition:
     """The target lane has a gap the ego can change into (paper: d_min and TTC_min, ahead and behind).
@@ -78,26 +76,32 @@ class ChangeLane(CorridorBehavior):
             commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES,
         )
         self.variant_name = f"change_{direction}"
+        self._safe_gap = safe_gap(lane)
         self._start: int | None = None
 
     def aborting(self, world: World) -> bool:
-        """Whether the change has begun and its gap is no longer safe."""
-        return self._start is not None and not holds(self.invocation, world)
+        """Whether the change must be aborted: its centre is still in the starting lane and the gap closed."""
+        return (
+            self._start is not None
+            and world.ego_lanelet == self._start
+            and not holds(self._safe_gap, world)
+        )
+
+    def crossed(self, world: World) -> bool:
+        """Whether the ego's centre has left the starting lane: the change is then completed."""
+        return self._start is not None and world.ego_lanelet not in (None, self._start)
 
     def key(self, world: World) -> tuple[object, ...]:
-        return (world.ego_lanelet, id(world.route), self.aborting(world))
+        return (world.ego_lanelet, id(world.route), self.aborting(world), self.crossed(world))
 
     def corridor(self, world: World) -> Corridor:
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        if self.aborting(world):
-            if where.lanelet_id == self._start:
-                return follow_lane_corridor(world.network, where, None, horizon=p.CORRIDOR_HORIZON)
-            back = _OPPOSITE[self.direction]
-            return lane_change_corridor(
-                world.network, where, back, None, d_max_lane_change=p.D_MAX_LANE_CHANGE
-            )
+        if self.aborting(world) or self.crossed(world):
+            # Back to the middle of the starting lane, or on into the middle of the target lane.
+            route = world.route if world.route is not None and where.lanelet_id in world.route else None
+            return follow_lane_corridor(world.network, where, route, horizon=p.CORRIDOR_HORIZON)
         return lane_change_corridor(
             world.network,
             where,
