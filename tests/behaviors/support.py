@@ -1,0 +1,65 @@
+"""Hand-made driving situations for behavior tests: a quiet urban cruise, changed where a test says."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from arbitration import Situation
+from behaviors import parameters as p
+from behaviors.situation import DOMAIN, VARIABLES
+
+CRUISE: dict[str, Any] = {
+    "ego.velocity": 13.0,
+    "ego.on_road": True,
+    "ego.between_lanes": False,
+    "ego.in_parking_area": False,
+    "route.on_route": True,
+    "route.on_highway": False,
+    "route.on_ramp": False,
+    "route.exit_ahead": False,
+    "route.lane_changes_needed": 0,
+    "route.distance_left": 500.0,
+    "route.distance_to_end": 900.0,
+    "lead.distance": p.GAP_CAP,
+    "lead.velocity": 13.0,
+    "lead.ttc": p.TTC_CAP,
+    "intersection.distance": p.GAP_CAP,
+    "intersection.inside": False,
+    "intersection.must_yield": False,
+    "intersection.conflict": False,
+    "parking.distance": 900.0,
+    "parking.free_space": True,
+    "parking.reached": False,
+    "collision.imminent": False,
+    "collision.evadable": False,
+    "collision.ttc": p.TTC_CAP,
+    "merge.gap_exists": False,
+    "merge.aligned": False,
+}
+for _side in ("left", "right"):
+    CRUISE.update(
+        {
+            f"{_side}.available": False,
+            f"{_side}.gap_ahead": p.GAP_CAP,
+            f"{_side}.gap_behind": p.GAP_CAP,
+            f"{_side}.ttc_ahead": p.TTC_CAP,
+            f"{_side}.ttc_behind": p.TTC_CAP,
+            f"{_side}.velocity_ahead": 13.0,
+            f"{_side}.velocity_behind": 13.0,
+            f"{_side}.helps_route": False,
+        }
+    )
+
+assert set(CRUISE) == {variable.name for variable in VARIABLES}
+
+
+def situation(**changes: Any) -> Situation:
+    """The cruise with ``changes`` (``left__gap_ahead=3.0`` sets ``left.gap_ahead``), checked in-domain."""
+    values = dict(CRUISE)
+    for key, value in changes.items():
+        name = key.replace("__", ".")
+        assert name in values, name
+        values[name] = value
+    result = Situation(values)
+    assert DOMAIN.check(result) == (), DOMAIN.check(result)
+    return result

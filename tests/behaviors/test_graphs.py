@@ -1,0 +1,119 @@
+"""The paper's arbitration graphs: structure, proofs with Z3 under the driving domain, point E."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from arbitration import CostArbitrator, iter_options
+from arbitration.graph import leaves
+from behaviors import parameters as p
+from behaviors.costs import CostInputs, ManeuverCost, maneuver_cost
+from behaviors.graphs import automated_driving, paper_experiment
+from behaviors.situation import COLLISION_IMMINENT, DOMAIN
+from tests.behaviors.support import situation
+from verification import fallback_reachable, invariant, no_dead_behavior, no_undefined_state, selected
+
+PAPER_BEHAVIORS = {
+    "FollowEgoLane",
+    "ChangeLaneLeft",
+    "ChangeLaneRight",
+    "CrossIntersection",
+    "ApproachGapLeft",
+    "IndicateIntentionLeft",
+    "MergeIntoGapLeft",
+    "ApproachGapRight",
+    "IndicateIntentionRight",
+    "MergeIntoGapRight",
+    "MergeOntoHighway",
+    "FollowHighwayLane",
+    "ChangeHighwayLaneLeft",
+    "ChangeHighwayLaneRight",
+    "ExitFromHighway",
+    "LeaveGarage",
+    "ParkNearGoal",
+    "EmergencyStop",
+    "EvadeObject",
+    "SafeStop",
+}
+
+
+def test_automated_driving_composes_section_iii_d() -> None:
+    root = automated_driving()
+    assert [placement.option.name for placement in root.options] == [
+        "AVOID_COLLISION_IN_LAST_RESORT",
+        "PARKING",
+        "CrossIntersection",
+        "URBAN_DRIVING",
+        "HIGHWAY_DRIVING",
+        "SafeStop",
+    ]
+    assert all(placement.interruptable for placement in root.options)  # the emergency branch can take over
+    assert root.options[-1].fallback
+    kinds = {option.name: option.kind for option in iter_options(root)}
+    assert kinds["URBAN_DRIVING"] == kinds["HIGHWAY_DRIVING"] == "cost"
+    assert kinds["AVOID_COLLISION_IN_LAST_RESORT"] == "cost"
+    assert kinds["PARKING"] == "priority"
+    assert kinds["MERGE_INTO_LANE_LEFT"] == kinds["MERGE_INTO_LANE_RIGHT"] == "sequence"
+    assert {leaf.name for leaf in leaves(root)} == PAPER_BEHAVIORS
+
+
+def test_paper_experiment_is_fig_5() -> None:
+    root = paper_experiment()
+    assert [placement.option.name for placement in root.options] == [
+        "ParkNearGoal",
+        "URBAN_DRIVING",
+        "SafeStop",
+    ]
+    urban = root.options[1].option
+    assert isinstance(urban, CostArbitrator)
+    assert [placement.option.name for placement in urban.options] == [
+        "FollowEgoLane",
+        "ChangeLaneLeft",
+        "ChangeLaneRight",
+    ]
+
+
+@pytest.mark.parametrize("make", [automated_driving, paper_experiment])
+def test_proved_under_the_driving_domain(make: Any) -> None:
+    root = make()
+    for result in (
+        no_undefined_state(root, DOMAIN, timeout_s=120),
+        no_undefined_state(root, DOMAIN, robust=True, timeout_s=120),
+        fallback_reachable(root, DOMAIN, timeout_s=120),
+        no_dead_behavior(root, DOMAIN, timeout_s=120),
+    ):
+        assert result.status == "proved", result.explanation
+
+
+def test_imminent_collision_selects_the_last_resort_branch() -> None:
+    claim = COLLISION_IMMINENT.implies(selected("AVOID_COLLISION_IN_LAST_RESORT"))
+    result = invariant("collision.imminent selects the last resort", claim).check(
+        automated_driving(), DOMAIN, timeout_s=120
+    )
+    assert result.status == "proved", result.explanation
+
+
+def test_point_e() -> None:
+    """v_hat 25.0 and 33.4 km/h, one and zero lane changes needed: J = -15.0 and -28.4 km/h."""
+    kmh = p.KMH
+    assert maneuver_cost(25.0 * kmh, 1, False) == pytest.approx(-15.0 * kmh)
+    assert maneuver_cost(33.4 * kmh, 0, True) == pytest.approx(-28.4 * kmh)
+    at_e = {
+        "FollowEgoLane": CostInputs(25.0 * kmh, 1, False),
+        "ChangeLaneRight": CostInputs(33.4 * kmh, 0, True),
+    }
+    root = paper_experiment()
+    urban = root.options[1].option
+    assert isinstance(urban, CostArbitrator)
+    urban.estimator = ManeuverCost(lambda command, world: at_e[command])
+    for placement in urban.options:
+        placement.option.run_command = lambda context, name=placement.option.name: name  # type: ignore[attr-defined]
+    values = situation(
+        route__lane_changes_needed=1, right__available=True, right__helps_route=True, ego__velocity=8.0
+    )
+    decision = root.tick(values)
+    assert decision.path == ("AUTOMATED_DRIVING", "URBAN_DRIVING", "ChangeLaneRight")
+    assert decision.trace.node("FollowEgoLane").cost == pytest.approx(-15.0 * kmh)
+    assert decision.trace.node("ChangeLaneRight").cost == pytest.approx(-28.4 * kmh)
