@@ -1,0 +1,630 @@
+"""Collision prediction for the last-resort maneuvers (paper III-C EmergencyStop, EvadeObject; III-D).
+
+The ego is predicted along its current lane (or straight ahead off the road) at its current lateral
+offset; every other road user at constant velocity. Oriented boxes are checked at 0.1 s samples for
+several ego motion profiles at once: constant speed (is a collision predicted, and when), braking at
+a grid of decelerations (which braking avoids it: comfortable, full, none) and lateral evasion to
+either side while braking moderately (can it be evaded, to which side, within the lanelets). Each
+option's expected damage is the impact speed squared, weighted by how vulnerable the obstacle is,
+so that AVOID_COLLISION_IN_LAST_RESORT can pick the least harmful one.
+
+Objects behind the ego that travel its way are left out: braking is never blamed for being hit
+from behind by a follower (responsibility lies with the follower, as in RSS).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from scenario_library.corridor import lane_sequence
+from scenario_library.geometry import arc_lengths, concatenate
+from scenario_library.network import DRIVABLE_EXCLUDED_TYPES, RoadNetwork
+from scenario_library.simulation.collision import boxes_overlap
+from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
+from scenario_library.world import World
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+Side = Literal["left", "right"]
+
+__all__ = [
+    "ASSESSMENT_STEP",
+    "BRAKING_GRID",
+    "DEFAULT_HORIZON",
+    "DEFAULT_SEVERITY",
+    "EVADE_CLEARANCE",
+    "EVADE_DECELERATION",
+    "EVADE_OFFSETS",
+    "EVASION_RISK",
+    "IMMINENT_DECELERATION",
+    "IMMINENT_TTC",
+    "SEVERITY",
+    "CollisionAssessment",
+    "EgoPath",
+    "assess_collision",
+    "ego_path",
+    "evasive_lateral",
+    "evasive_length",
+    "stopping_distance",
+]
+
+DEFAULT_HORIZON = 5.0
+"""How far ahead (s) collisions are predicted at constant speed: the environment model's horizon."""
+
+ASSESSMENT_STEP = 0.1
+"""Spacing (s) of the sampled states: the simulator's step."""
+
+MAX_EXTENT = 10.0
+"""Braking profiles are followed until the ego stops at `IMMINENT_DECELERATION`, up to this (s)."""
+
+IMMINENT_DECELERATION = 4.0
+"""A collision is imminent when avoiding it by braking needs more than this (m/s^2).
+
+Above the 3 m/s^2 that the lane behaviors brake with for comfort, with a margin so that ordinary
+following (whose IDM may brake somewhat harder) is not taken for an emergency.
+"""
+
+IMMINENT_TTC = 1.0
+"""A collision predicted closer than this (s) is imminent whatever braking could still do."""
+
+BRAKING_GRID = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0)
+"""Decelerations (m/s^2) tried to find the least braking that avoids the collision; the vehicle's
+maximum is always tried last."""
+
+EVADE_DECELERATION = 3.0
+"""Moderate braking (m/s^2) while evading: slows down without taking time from the lateral motion."""
+
+EVADE_OFFSETS = (1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0)
+"""Lateral offsets (m) tried to each side, smallest first; ego width plus margin (2.1 m) and a
+full lane width lie in this range."""
+
+EVADE_CLEARANCE = 0.5
+"""Margin (m) around the ego box that an evasive path must keep free of every predicted object."""
+
+EVADE_MAX_LATERAL_ACCELERATION = 8.0
+"""Lateral acceleration (m/s^2) an evasive offset may take at most: near the friction limit."""
+
+EVADE_COMFORT_LATERAL_ACCELERATION = 3.0
+"""No evasive offset is stretched out more than this lateral acceleration (m/s^2) allows."""
+
+EVADE_MIN_LENGTH = 5.0
+"""Shortest distance (m) over which a lateral offset is driven, for low speeds."""
+
+DRIVABLE_MARGIN = 0.2
+"""Sideways margin (m) of the ego box that must also lie in the lanelets when evading."""
+
+EVASION_RISK = 1.0
+"""Damage charged to a successful evasion (severity-weighted (m/s)^2): leaving the lane on a
+prediction is a risk of its own, so braking wins when both avoid the collision."""
+
+LANE_HEADING_TOLERANCE = math.pi / 3
+"""The ego follows its lane in the prediction only while heading within this (rad) of it."""
+
+SEVERITY: Mapping[str, float] = {
+    "pedestrian": 10.0,
+    "bicycle": 8.0,
+    "motorcycle": 5.0,
+    "car": 1.0,
+    "taxi": 1.0,
+    "priorityVehicle": 1.0,
+    "parkedVehicle": 1.0,
+    "truck": 1.5,
+    "bus": 1.5,
+    "train": 3.0,
+    "building": 2.0,
+    "pillar": 2.0,
+    "median_strip": 1.0,
+    "constructionZone": 0.5,
+    "roadBoundary": 0.5,
+    "unknown": 1.0,
+}
+"""Weight of an impact by obstacle type: vulnerable road users highest, heavy or rigid ones above cars."""
+
+DEFAULT_SEVERITY = 1.0
+"""Weight of obstacle types not in `SEVERITY`."""
+
+EVASION_SURFACE_EXCLUDED: frozenset[str] = DRIVABLE_EXCLUDED_TYPES - {"parking"}
+"""Lanelet types an evasion must not enter: a parking lot is drivable surface, a sidewalk is not."""
+
+_PATH_STEP = 1.0
+_FOLLOWER_SPEED = 0.1
+_CACHE_KEY = "behaviors.planning.collision"
+
+
+# --- the ego's predicted path ----------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class EgoPath:
+    """Where the ego goes if it keeps to its lane: a centre line sampled from the ego onwards.
+
+    ``points[i]`` lies ``stations[i]`` metres ahead of the ego's foot point on the line; the ego sits
+    ``d0`` to the left of it (negative: right) and heads ``slope`` (tan of the angle) off the line.
+    Off the road (or reversing) the line runs straight from the ego centre in its direction of
+    motion. ``lanelet_ids`` are the lanelets the line follows (empty when straight).
+    """
+
+    points: FloatArray
+    stations: FloatArray
+    headings: FloatArray
+    d0: float
+    slope: float
+    lanelet_ids: tuple[int, ...]
+
+    def pose(
+        self, s: npt.ArrayLike, d: npt.ArrayLike | float = 0.0
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``x, y, heading`` at arc lengths ``s`` and lateral offsets ``d`` (left > 0), broadcast.
+
+        Beyond its last point the line continues straight.
+        """
+        s_arr = np.asarray(s, dtype=np.float64)
+        d_arr = np.asarray(d, dtype=np.float64)
+        end = float(self.stations[-1])
+        inside = np.minimum(s_arr, end)
+        heading = np.interp(inside, self.stations, self.headings)
+        x = np.interp(inside, self.stations, self.points[:, 0])
+        y = np.interp(inside, self.stations, self.points[:, 1])
+        beyond = np.maximum(s_arr - end, 0.0)
+        last = float(self.headings[-1])
+        x = x + beyond * math.cos(last) - d_arr * np.sin(heading)
+        y = y + beyond * math.sin(last) + d_arr * np.cos(heading)
+        if heading.shape != x.shape:
+            heading = heading + np.zeros(x.shape)
+        return np.asarray(x), np.asarray(y), np.asarray(heading)
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _straight(x: float, y: float, heading: float, reach: float) -> EgoPath:
+    stations = np.array([0.0, max(reach, 1.0)])
+    c, s = math.cos(heading), math.sin(heading)
+    points = np.column_stack([x + c * stations, y + s * stations])
+    return EgoPath(points, stations, np.full(2, heading), 0.0, 0.0, ())
+
+
+@functools.lru_cache(maxsize=32)
+def _lane_line(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
+    """Centre line of consecutive lanelets and its arc lengths (read-only; networks never change)."""
+    centre = concatenate([network.center(lid) for lid in ids])
+    along = arc_lengths(centre)
+    centre.flags.writeable = False
+    along.flags.writeable = False
+    return centre, along
+
+
+def ego_path(world: World, reach: float) -> EgoPath:
+    """The ego's predicted path over ``reach`` metres: its lane (following the route) or straight.
+
+    The lane is used while the ego's centre lies in a lanelet, it drives forwards and heads within
+    `LANE_HEADING_TOLERANCE` of the lane; otherwise the path runs straight in its direction of motion.
+    """
+    ego = world.ego
+    where = world.lane_position
+    backwards = ego.velocity < 0.0
+    aligned = where is not None and abs(_wrap(ego.heading - where.heading)) < LANE_HEADING_TOLERANCE
+    if where is None or not where.inside or backwards or not aligned:
+        heading = ego.heading + (math.pi if backwards else 0.0)
+        return _straight(ego.x, ego.y, heading, reach)
+    ids = lane_sequence(world.network, where.lanelet_id, where.s + reach, world.route)
+    centre, along = _lane_line(world.network, ids)
+    start = min(max(where.s, 0.0), float(along[-1]))
+    count = max(math.ceil(reach / _PATH_STEP), 1) + 1
+    stations = np.linspace(0.0, reach, count)
+    where_s = np.minimum(start + stations, along[-1])
+    x = np.interp(where_s, along, centre[:, 0])
+    y = np.interp(where_s, along, centre[:, 1])
+    over = start + stations - along[-1]
+    if np.any(over > 0):
+        tail = centre[-1] - centre[-2]
+        tail_heading = math.atan2(float(tail[1]), float(tail[0]))
+        extra = np.maximum(over, 0.0)
+        x = x + extra * math.cos(tail_heading)
+        y = y + extra * math.sin(tail_heading)
+    points = np.column_stack([x, y])
+    steps = np.diff(points, axis=0)
+    raw = np.arctan2(steps[:, 1], steps[:, 0])
+    turns = np.diff(raw)
+    segment = raw[0] + np.concatenate(([0.0], np.cumsum((turns + math.pi) % (2.0 * math.pi) - math.pi)))
+    headings = np.concatenate(([segment[0]], 0.5 * (segment[:-1] + segment[1:]), [segment[-1]]))
+    slope = math.tan(max(min(_wrap(ego.heading - float(headings[0])), 0.7), -0.7))
+    return EgoPath(points, stations, headings, where.d, slope, ids)
+
+
+# --- motion profiles -------------------------------------------------------------------------------
+
+
+def stopping_distance(speed: float, deceleration: float) -> float:
+    """Distance (m) to stand still from ``speed`` at a constant ``deceleration``."""
+    return speed * speed / (2.0 * deceleration) if deceleration > 0 else math.inf
+
+
+def _braking(speed: float, decelerations: FloatArray, times: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Distance travelled and speed, ``(m, k)``, braking at each deceleration from ``speed``."""
+    a = decelerations[:, None]
+    t_stop = np.where(a > 0, speed / np.maximum(a, 1e-12), np.inf)
+    t = np.minimum(times[None, :], t_stop)
+    travelled = speed * t - 0.5 * a * t * t
+    velocity = np.maximum(speed - a * times[None, :], 0.0)
+    return travelled, velocity
+
+
+def evasive_length(speed: float, offset: float, available: float) -> float:
+    """Distance (m) over which a lateral ``offset`` is driven: the ``available`` distance, kept
+    between what the maximum and the comfortable evasive lateral acceleration allow."""
+    shape = 5.7735 * abs(offset)  # peak second derivative of the quintic ramp, times its length^2
+    shortest = speed * math.sqrt(shape / EVADE_MAX_LATERAL_ACCELERATION)
+    longest = speed * math.sqrt(shape / EVADE_COMFORT_LATERAL_ACCELERATION)
+    return max(min(max(available, shortest), longest), EVADE_MIN_LENGTH)
+
+
+def evasive_lateral(
+    s: npt.ArrayLike, d0: float, offset: npt.ArrayLike, length: npt.ArrayLike, slope: float
+) -> tuple[FloatArray, FloatArray]:
+    """Lateral position and its slope along an evasive path, broadcast over ``s``, offsets, lengths.
+
+    A quintic Hermite ramp from ``d0`` (leaving at ``slope``) to ``d0 + offset`` over ``length``,
+    with zero slope and curvature at its end: steering starts and ends smoothly.
+    """
+    s_arr = np.asarray(s, dtype=np.float64)
+    off = np.asarray(offset, dtype=np.float64)
+    span = np.asarray(length, dtype=np.float64)
+    u = np.clip(s_arr / span, 0.0, 1.0)
+    u2, u3 = u * u, u * u * u
+    ramp = u3 * (10.0 - 15.0 * u + 6.0 * u2)
+    ramp_du = 30.0 * u2 * (1.0 - u) ** 2
+    lead = u - 6.0 * u3 + 8.0 * u3 * u - 3.0 * u3 * u2
+    lead_du = 1.0 - 18.0 * u2 + 32.0 * u3 - 15.0 * u2 * u2
+    inside = (s_arr >= 0.0) & (s_arr <= span)
+    lateral = d0 + off * ramp + slope * span * lead
+    gradient = np.where(inside, (off * ramp_du + slope * span * lead_du) / span, 0.0)
+    return np.asarray(lateral), np.asarray(gradient)
+
+
+# --- objects and box checks ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Objects:
+    """The objects that matter, predicted at constant velocity: positions ``(n, k)``."""
+
+    ids: npt.NDArray[np.int64]
+    types: tuple[str, ...]
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+    length: FloatArray
+    width: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    severity: FloatArray
+
+
+def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) -> npt.NDArray[np.intp]:
+    """Indices of objects that could meet the ego: near its reach, and not a follower behind it."""
+    objects = world.objects
+    if len(objects) == 0:
+        return np.zeros(0, dtype=np.intp)
+    ego = world.ego
+    motion = float(path.headings[0])
+    c, s = math.cos(motion), math.sin(motion)
+    dx, dy = objects.x - ego.x, objects.y - ego.y
+    along = dx * c + dy * s
+    same_way = np.cos(objects.heading - motion) > 0.0
+    follower = (along < -0.5 * ego.length) & same_way & (objects.velocity > _FOLLOWER_SPEED)
+    vx = objects.velocity * np.cos(objects.heading)
+    vy = objects.velocity * np.sin(objects.heading)
+    radius = 0.5 * np.hypot(objects.length, objects.width)
+    lo_x = np.minimum(objects.x, objects.x + vx * extent) - radius
+    hi_x = np.maximum(objects.x, objects.x + vx * extent) + radius
+    lo_y = np.minimum(objects.y, objects.y + vy * extent) - radius
+    hi_y = np.maximum(objects.y, objects.y + vy * extent) + radius
+    grow = 0.5 * math.hypot(ego.length, ego.width) + lateral_reach
+    px, py = path.points[:, 0], path.points[:, 1]
+    near = (
+        (hi_x >= px.min() - grow)
+        & (lo_x <= px.max() + grow)
+        & (hi_y >= py.min() - grow)
+        & (lo_y <= py.max() + grow)
+    )
+    return np.nonzero(near & ~follower)[0]
+
+
+def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> _Objects:
+    objects = world.objects
+    heading = objects.heading[index]
+    vx = objects.velocity[index] * np.cos(heading)
+    vy = objects.velocity[index] * np.sin(heading)
+    types = tuple(objects.obstacle_types[i] for i in index)
+    return _Objects(
+        ids=objects.ids[index],
+        types=types,
+        x=objects.x[index, None] + vx[:, None] * times[None, :],
+        y=objects.y[index, None] + vy[:, None] * times[None, :],
+        heading=heading,
+        length=objects.length[index],
+        width=objects.width[index],
+        vx=vx,
+        vy=vy,
+        severity=np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in types]),
+    )
+
+
+def _hits(
+    x: FloatArray, y: FloatArray, heading: FloatArray, length: float, width: float, obj: _Objects
+) -> BoolArray:
+    """Overlap of ego boxes ``(m, k)`` with every object, ``(m, n, k)``; bounding circles first."""
+    m, k = x.shape
+    n = len(obj.ids)
+    result = np.zeros((m, n, k), dtype=bool)
+    if n == 0 or m == 0:
+        return result
+    dx = obj.x[None, :, :] - x[:, None, :]
+    dy = obj.y[None, :, :] - y[:, None, :]
+    reach = 0.5 * (math.hypot(length, width) + np.hypot(obj.length, obj.width))
+    close = dx * dx + dy * dy <= (reach * reach)[None, :, None]
+    where = np.nonzero(close)
+    if len(where[0]) == 0:
+        return result
+    p, i, j = where
+    result[where] = boxes_overlap(
+        (x[p, j], y[p, j], heading[p, j], length, width),
+        (obj.x[i, j], obj.y[i, j], obj.heading[i], obj.length[i], obj.width[i]),
+    )
+    return result
+
+
+def _first_contact(
+    hits: BoolArray, speed: FloatArray, heading: FloatArray, obj: _Objects
+) -> tuple[FloatArray, npt.NDArray[np.intp], FloatArray, FloatArray]:
+    """Per profile: first contact step (``k`` if none), partner, impact speed and damage there.
+
+    The partner is the most damaging object touched at that step; impact speed is the magnitude of
+    the relative velocity of ego and partner.
+    """
+    m, _, k = hits.shape
+    any_hit: BoolArray = np.any(hits, axis=1)
+    collides: BoolArray = np.any(any_hit, axis=1)
+    step = np.where(collides, np.argmax(any_hit, axis=1), k)
+    partner = np.full(m, -1, dtype=np.intp)
+    impact = np.zeros(m)
+    damage = np.zeros(m)
+    for p in np.nonzero(collides)[0]:
+        j = int(step[p])
+        touched = np.nonzero(hits[p, :, j])[0]
+        evx = speed[p, j] * math.cos(heading[p, j])
+        evy = speed[p, j] * math.sin(heading[p, j])
+        rel = np.hypot(evx - obj.vx[touched], evy - obj.vy[touched])
+        harm = obj.severity[touched] * rel * rel
+        best = int(np.argmax(harm))
+        partner[p] = int(touched[best])
+        impact[p] = float(rel[best])
+        damage[p] = float(harm[best])
+    return step.astype(np.float64), partner, impact, damage
+
+
+# --- the assessment --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class CollisionAssessment:
+    """What the last-resort maneuvers need to know about the predicted collision, if any.
+
+    ``time_to_collision`` (s) is when the ego, keeping its speed along its lane, first touches an
+    object's predicted box (``inf``: no contact within the horizon); ``object_id`` and
+    ``obstacle_type`` name that object. ``required_deceleration`` (m/s^2) is the least braking found
+    that avoids every predicted contact (0 without a collision, ``inf`` if not even full braking
+    does). ``imminent``: comfortable braking cannot avoid it (``required_deceleration`` above
+    `IMMINENT_DECELERATION`, or ``time_to_collision`` below `IMMINENT_TTC`). ``avoidable_by_braking``:
+    full braking at the vehicle's limit avoids it. ``evadable``: a lateral offset to ``evade_side``
+    avoids it with `EVADE_CLEARANCE` to spare, within the lanelets, braking moderately;
+    ``evadable_left`` / ``evadable_right`` per side. ``evade_side``, ``evade_offset`` (m, left > 0)
+    and ``evade_length`` (m) describe the best drivable evasive path (even when it does not fully
+    avoid the collision; ``None``/0 when there is none). ``damage_stop`` and ``damage_evade`` are the
+    expected damage of EmergencyStop and EvadeObject (severity times impact speed squared;
+    ``inf`` for an infeasible option), ``impact_speed_stop`` / ``impact_speed_evade`` (m/s) the
+    relative speeds at their first contact (0 if none).
+    """
+
+    time_to_collision: float = math.inf
+    object_id: int | None = None
+    obstacle_type: str | None = None
+    required_deceleration: float = 0.0
+    imminent: bool = False
+    avoidable_by_braking: bool = True
+    evadable: bool = False
+    evadable_left: bool = False
+    evadable_right: bool = False
+    evade_side: Side | None = None
+    evade_offset: float = 0.0
+    evade_length: float = 0.0
+    damage_stop: float = 0.0
+    damage_evade: float = math.inf
+    impact_speed_stop: float = 0.0
+    impact_speed_evade: float = 0.0
+    horizon: float = DEFAULT_HORIZON
+
+    @property
+    def collision_predicted(self) -> bool:
+        """Whether a contact is predicted within the horizon at constant speed."""
+        return math.isfinite(self.time_to_collision)
+
+
+def _drivable(network: RoadNetwork, x: FloatArray, y: FloatArray) -> BoolArray:
+    """Which points lie in (or on the border of) a lanelet a car may evade onto."""
+    inside = np.zeros(x.shape, dtype=bool)
+    if len(network) == 0 or x.size == 0:
+        return inside
+    area = shapely.box(float(x.min()), float(y.min()), float(x.max()), float(y.max()))
+    for lid in network.lanelets_intersecting(area):
+        if EVASION_SURFACE_EXCLUDED.intersection(network.types(lid)):
+            continue
+        pending = ~inside
+        if not pending.any():
+            break
+        inside[pending] = shapely.intersects_xy(network.polygon(lid), x[pending], y[pending])
+    return inside
+
+
+def _corners(x: FloatArray, y: FloatArray, heading: FloatArray, length: float, width: float) -> FloatArray:
+    """Corners ``(..., 4, 2)`` of boxes at the given poses."""
+    c, s = np.cos(heading)[..., None], np.sin(heading)[..., None]
+    along = np.array([0.5, -0.5, -0.5, 0.5]) * length
+    across = np.array([0.5, 0.5, -0.5, -0.5]) * width
+    cx = x[..., None] + along * c - across * s
+    cy = y[..., None] + along * s + across * c
+    return np.stack([cx, cy], axis=-1)
+
+
+def assess_collision(
+    world: World,
+    horizon: float = DEFAULT_HORIZON,
+    *,
+    step: float = ASSESSMENT_STEP,
+    vehicle: VehicleParameters = BMW_320I,
+) -> CollisionAssessment:
+    """Predict the ego's first collision and how braking and evading would fare (module docstring).
+
+    The result is kept in ``world.cache`` for the tick, so the situation and the commands share it.
+    """
+    key = f"{_CACHE_KEY}:{horizon}:{step}:{vehicle.acceleration_max}"
+    cached = world.cache.get(key)
+    if isinstance(cached, CollisionAssessment):
+        return cached
+    result = _assess(world, horizon, step, vehicle)
+    world.cache[key] = result
+    return result
+
+
+def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> CollisionAssessment:
+    ego = world.ego
+    speed = abs(ego.velocity)
+    a_max = vehicle.acceleration_max
+    extent = max(horizon, min(speed / IMMINENT_DECELERATION, MAX_EXTENT))
+    times = np.arange(0.0, extent + 1e-9, step)
+    within = times <= horizon + 1e-9
+    reach = speed * extent + ego.length + EVADE_MIN_LENGTH
+    path = ego_path(world, reach)
+    lateral_reach = abs(path.d0) + max(EVADE_OFFSETS) + EVADE_CLEARANCE
+    index = _relevant(world, path, extent, lateral_reach)
+    none = CollisionAssessment(horizon=horizon)
+    if len(index) == 0:
+        return none
+    obj = _predicted(world, index, times)
+    # 1. Constant speed: is a contact predicted, when, with whom?
+    travel, velocity = _braking(speed, np.zeros(1), times)
+    x, y, h = path.pose(travel, path.d0)
+    cruise = _hits(x, y, h, ego.length, ego.width, obj)
+    cruise[:, :, ~within] = False
+    first, partner, _, _ = _first_contact(cruise, velocity, h, obj)
+    if partner[0] < 0:
+        return none
+    ttc = float(times[int(first[0])])
+    who = int(partner[0])
+    # 2. Braking at a grid of decelerations, the vehicle's maximum last.
+    grid = np.array([a for a in BRAKING_GRID if a < a_max] + [a_max])
+    travel, velocity = _braking(speed, grid, times)
+    x, y, h = path.pose(travel, path.d0)
+    braking = _hits(x, y, h, ego.length, ego.width, obj)
+    _, stop_partner, stop_impact, stop_damage = _first_contact(braking[-1:], velocity[-1:], h[-1:], obj)
+    free: BoolArray = ~np.any(braking, axis=(1, 2))
+    required = float(grid[np.argmax(free)]) if free.any() else math.inf
+    imminent = required > IMMINENT_DECELERATION or ttc < IMMINENT_TTC
+    avoidable = bool(free[-1])
+    # 3. Evading to either side at each offset, braking moderately.
+    evade = _evasion(world, path, obj, times, speed, ttc, who)
+    return CollisionAssessment(
+        time_to_collision=ttc,
+        object_id=int(obj.ids[who]),
+        obstacle_type=obj.types[who],
+        required_deceleration=required,
+        imminent=bool(imminent),
+        avoidable_by_braking=avoidable,
+        evadable=evade.left or evade.right,
+        evadable_left=evade.left,
+        evadable_right=evade.right,
+        evade_side=evade.side,
+        evade_offset=evade.offset,
+        evade_length=evade.length,
+        damage_stop=0.0 if avoidable else float(stop_damage[0]),
+        damage_evade=evade.damage,
+        impact_speed_stop=0.0 if stop_partner[0] < 0 else float(stop_impact[0]),
+        impact_speed_evade=evade.impact,
+        horizon=horizon,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class _Evasion:
+    left: bool = False
+    right: bool = False
+    side: Side | None = None
+    offset: float = 0.0
+    length: float = 0.0
+    damage: float = math.inf
+    impact: float = 0.0
+
+
+def _evasion(
+    world: World, path: EgoPath, obj: _Objects, times: FloatArray, speed: float, ttc: float, who: int
+) -> _Evasion:
+    """The evasive candidates: both sides, every offset; free, drivable, and the best of them."""
+    ego = world.ego
+    if speed < 1e-3:
+        return _Evasion()
+    signs = np.array([1.0] * len(EVADE_OFFSETS) + [-1.0] * len(EVADE_OFFSETS))
+    offsets = np.concatenate([EVADE_OFFSETS, EVADE_OFFSETS]) * signs
+    available = speed * ttc
+    lengths = np.array([evasive_length(speed, float(o), available) for o in offsets])
+    travel, velocity = _braking(speed, np.array([EVADE_DECELERATION]), times)
+    s = np.broadcast_to(travel, (len(offsets), len(times)))
+    lateral, gradient = evasive_lateral(s, path.d0, offsets[:, None], lengths[:, None], path.slope)
+    x, y, h = path.pose(s, lateral)
+    h = h + np.arctan(gradient)
+    v = np.broadcast_to(velocity, s.shape)
+    hits = _hits(x, y, h, ego.length + 2.0 * EVADE_CLEARANCE, ego.width + 2.0 * EVADE_CLEARANCE, obj)
+    _, partner, impact, damage = _first_contact(hits, v, h, obj)
+    moving = np.concatenate(([True], np.diff(travel[0]) > 1e-6))
+    corners = _corners(
+        x[:, moving], y[:, moving], h[:, moving], ego.length, ego.width + 2.0 * DRIVABLE_MARGIN
+    )
+    inside = _drivable(world.network, corners[..., 0], corners[..., 1])
+    drivable = inside.reshape(len(offsets), -1).all(axis=1)
+    free = partner < 0
+    ok = free & drivable
+    left = bool(ok[signs > 0].any())
+    right = bool(ok[signs < 0].any())
+    if not drivable.any():
+        return _Evasion(left, right)
+    cost = np.where(drivable, EVASION_RISK + np.where(free, 0.0, damage), np.inf)
+    # Least damage; among equals the smallest offset, then away from the obstacle's side.
+    lateral_obstacle = _lateral_of(path, obj, who, ego.x, ego.y)
+    away = np.where(signs * lateral_obstacle <= 0.0, 0.0, 0.5)
+    order = np.lexsort((away, np.abs(offsets), cost))
+    best = int(order[0])
+    side: Side = "left" if offsets[best] > 0 else "right"
+    return _Evasion(
+        left=left,
+        right=right,
+        side=side,
+        offset=float(offsets[best]),
+        length=float(lengths[best]),
+        damage=float(cost[best]),
+        impact=float(impact[best]),
+    )
+
+
+def _lateral_of(path: EgoPath, obj: _Objects, who: int, x: float, y: float) -> float:
+    """Which side of the ego (left > 0) the collision partner is on now, relative to its path."""
+    h = float(path.headings[0])
+    return float(-(obj.x[who, 0] - x) * math.sin(h) + (obj.y[who, 0] - y) * math.cos(h))

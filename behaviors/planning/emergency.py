@@ -1,0 +1,259 @@
+"""The last-resort maneuvers and the fail-safe stop as driving commands (paper III-C).
+
+``EmergencyStop``: a full stop at the vehicle's maximum deceleration, straight on in the lane at the
+ego's current lateral offset (steering away from the lane while braking hard helps nobody).
+``EvadeObject``: the evasive path the collision assessment found, a smooth lateral offset braking
+moderately. ``SafeStop``: a comfortable stop in the current lane, or straight ahead off the road,
+that keeps a standing car standing. Each command ends in a virtual stop placed at the distance its
+deceleration needs, so the tracking controller brakes with exactly that deceleration throughout.
+
+The collision prediction itself lives in `behaviors.planning.collision`; it is re-exported here so
+that the behaviors need one import.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import shapely
+
+from behaviors.planning.collision import (
+    EVADE_DECELERATION,
+    EVASION_SURFACE_EXCLUDED,
+    CollisionAssessment,
+    EgoPath,
+    assess_collision,
+    ego_path,
+    evasive_lateral,
+    stopping_distance,
+)
+from scenario_library.commands import (
+    CorridorCommand,
+    DrivingCommand,
+    ManeuverVariant,
+    ObjectRole,
+    PredictedObject,
+    TrajectoryCommand,
+    VirtualStop,
+)
+from scenario_library.corridor import CorridorError, lane_corridor, lane_sequence
+from scenario_library.geometry import FloatArray
+from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
+from scenario_library.world import World
+
+__all__ = [
+    "CORRIDOR_MARGIN",
+    "SAFE_STOP_DECELERATION",
+    "CollisionAssessment",
+    "EvasionError",
+    "assess_collision",
+    "emergency_stop_command",
+    "evade_command",
+    "safe_stop_command",
+]
+
+SAFE_STOP_DECELERATION = 3.0
+"""SafeStop brakes comfortably (m/s^2): the lane behaviors' comfortable deceleration."""
+
+CORRIDOR_MARGIN = 0.2
+"""The corridors of the stop and evasion commands are the ego's swept width plus this (m) each side."""
+
+STOP_TAIL = 1.0
+"""A stop command's reference line runs this far (m) beyond its virtual stop."""
+
+EVADE_TAIL = 10.0
+"""An evasive corridor runs this far (m) beyond the end of the offset or the stop, whichever is later."""
+
+SAMPLE_SPACING = 0.5
+"""Spacing (m) of the reference line points of the commands built here."""
+
+MIN_TRAJECTORY = 0.2
+"""Shortest straight stop trajectory (m); at standstill it only holds the car."""
+
+
+class EvasionError(ValueError):
+    """No drivable evasive path: the assessment found none (or no collision to evade)."""
+
+
+def _stations(length: float) -> FloatArray:
+    count = max(math.ceil(length / SAMPLE_SPACING), 1) + 1
+    return np.linspace(0.0, length, count)
+
+
+def _role(world: World, index: int) -> ObjectRole:
+    objects = world.objects
+    if abs(float(objects.velocity[index])) < 0.1:
+        return "static"
+    relative = math.cos(float(objects.heading[index]) - world.ego.heading)
+    if relative > math.cos(math.pi / 4):
+        return "leading"
+    if relative < -math.cos(math.pi / 4):
+        return "oncoming"
+    return "crossing"
+
+
+def _partner(world: World, assessment: CollisionAssessment | None) -> tuple[PredictedObject, ...]:
+    """The collision partner with its prediction, for the command's object list."""
+    if assessment is None or assessment.object_id is None:
+        return ()
+    try:
+        index = world.objects.index_of(assessment.object_id)
+    except KeyError:
+        return ()
+    return (world.objects.predicted(index, role=_role(world, index), horizon=world.prediction_horizon),)
+
+
+def _band(path: EgoPath, s: FloatArray, lateral: FloatArray, half_width: float) -> tuple[FloatArray, ...]:
+    """Reference line and left/right bounds of a corridor ``half_width`` either side of it."""
+    x, y, _ = path.pose(s, lateral)
+    lx, ly, _ = path.pose(s, lateral + half_width)
+    rx, ry, _ = path.pose(s, lateral - half_width)
+    return np.column_stack([x, y]), np.column_stack([lx, ly]), np.column_stack([rx, ry])
+
+
+def _straight_stop(world: World, distance: float, deceleration: float, name: str) -> TrajectoryCommand:
+    """A trajectory straight on in the direction of motion that ends ``distance`` ahead, at rest."""
+    ego = world.ego
+    direction = 1.0 if ego.velocity >= 0 else -1.0
+    s = np.linspace(0.0, max(distance, MIN_TRAJECTORY), 5)
+    c, sn = math.cos(ego.heading), math.sin(ego.heading)
+    positions = np.column_stack([ego.x + direction * c * s, ego.y + direction * sn * s])
+    return TrajectoryCommand(
+        positions,
+        np.full(len(s), ego.heading),
+        np.zeros(len(s)),
+        variant=ManeuverVariant(name),
+        max_deceleration=deceleration,
+    )
+
+
+def emergency_stop_command(
+    world: World,
+    assessment: CollisionAssessment | None = None,
+    *,
+    vehicle: VehicleParameters = BMW_320I,
+) -> DrivingCommand:
+    """EmergencyStop: brake at the vehicle's maximum deceleration to a standstill, straight on.
+
+    In a lane: a corridor along it at the ego's lateral offset whose virtual stop lies exactly at the
+    full-braking distance. Off the road or reversing: a straight trajectory of that length.
+    """
+    ego = world.ego
+    a_max = vehicle.acceleration_max
+    if assessment is None:
+        assessment = assess_collision(world, vehicle=vehicle)
+    braking = stopping_distance(abs(ego.velocity), a_max)
+    stop = 0.5 * ego.length + braking
+    path = ego_path(world, stop + STOP_TAIL)
+    if not path.lanelet_ids:
+        return _straight_stop(world, braking, a_max, "emergency_stop")
+    s = _stations(stop + STOP_TAIL)
+    reference, left, right = _band(path, s, np.full(len(s), path.d0), 0.5 * ego.width + CORRIDOR_MARGIN)
+    objects = _partner(world, assessment)
+    return CorridorCommand(
+        left_bound=left,
+        right_bound=right,
+        reference=reference,
+        velocities=np.zeros(len(s)),
+        objects=objects,
+        stops=(VirtualStop(stop, "emergency stop"),),
+        variant=ManeuverVariant("emergency_stop", passing=tuple((o.object_id, "behind") for o in objects)),
+        lanelet_ids=path.lanelet_ids,
+        max_deceleration=a_max,
+    )
+
+
+def evade_command(world: World, assessment: CollisionAssessment | None = None) -> CorridorCommand:
+    """EvadeObject: drive the assessment's evasive offset, braking moderately (`EVADE_DECELERATION`).
+
+    The corridor is the ego's swept band along the offset path; the velocity objectives fall at the
+    moderate deceleration from the current speed. Raises `EvasionError` without a drivable evasion.
+    """
+    ego = world.ego
+    if assessment is None:
+        assessment = assess_collision(world)
+    side = assessment.evade_side
+    if side is None:
+        raise EvasionError("no drivable evasive path: nothing to evade, or both sides are blocked")
+    speed = max(ego.velocity, 0.0)
+    half = 0.5 * ego.length
+    braking = stopping_distance(speed, EVADE_DECELERATION)
+    length = max(assessment.evade_length, braking) + half + EVADE_TAIL
+    path = ego_path(world, length)
+    s = _stations(length)
+    lateral, _ = evasive_lateral(s, path.d0, assessment.evade_offset, assessment.evade_length, path.slope)
+    reference, left, right = _band(path, s, lateral, 0.5 * ego.width + CORRIDOR_MARGIN)
+    # The controller reads the objective at the ego's front: there it is the speed the centre should have.
+    centre_travel = np.maximum(s - half, 0.0)
+    velocities = np.sqrt(np.maximum(speed * speed - 2.0 * EVADE_DECELERATION * centre_travel, 0.0))
+    network = world.network
+    covered = tuple(
+        lid
+        for lid in network.lanelets_intersecting(shapely.LineString(reference))
+        if not EVASION_SURFACE_EXCLUDED.intersection(network.types(lid))
+    )
+    target = tuple(lid for lid in network.lanelets_at(*reference[-1]) if lid in covered)
+    objects = _partner(world, assessment)
+    return CorridorCommand(
+        left_bound=left,
+        right_bound=right,
+        reference=reference,
+        velocities=velocities,
+        objects=objects,
+        variant=ManeuverVariant(
+            f"evade_{side}",
+            passing=tuple((o.object_id, side) for o in objects),
+            target_lanelets=target,
+        ),
+        lanelet_ids=covered,
+        max_deceleration=EVADE_DECELERATION,
+    )
+
+
+def _lane_ids(world: World, reach: float) -> tuple[int, ...] | None:
+    """The ego's lane over ``reach`` metres (along the route where it can), ``None`` off the lane."""
+    where = world.lane_position
+    ego = world.ego
+    if where is None or not where.inside or ego.velocity < 0:
+        return None
+    if abs(math.atan2(math.sin(ego.heading - where.heading), math.cos(ego.heading - where.heading))) > (
+        math.pi / 3
+    ):
+        return None
+    network = world.network
+    ids = lane_sequence(network, where.lanelet_id, where.s + reach, world.route)
+    if sum(network.length(lid) for lid in ids) < where.s + reach:
+        ids = lane_sequence(network, where.lanelet_id, where.s + reach)
+    return ids
+
+
+def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERATION) -> DrivingCommand:
+    """SafeStop: brake comfortably to a standstill in the current lane, else straight on; hold it.
+
+    The lane corridor's virtual stop lies at the comfortable braking distance; at standstill it lies
+    at the ego's front, so the controller keeps the car standing.
+    """
+    ego = world.ego
+    braking = stopping_distance(abs(ego.velocity), deceleration)
+    stop = 0.5 * ego.length + braking
+    reach = stop + STOP_TAIL
+    where = world.lane_position
+    ids = _lane_ids(world, reach)
+    if ids is not None and where is not None:
+        try:
+            corridor = lane_corridor(world.network, ids, start_s=where.s, length=reach)
+        except CorridorError:
+            corridor = None
+        if corridor is not None and corridor.length >= stop:
+            return CorridorCommand(
+                left_bound=corridor.left,
+                right_bound=corridor.right,
+                reference=corridor.reference,
+                velocities=np.zeros(len(corridor.reference)),
+                stops=(VirtualStop(stop, "safe stop"),),
+                variant=ManeuverVariant("safe_stop"),
+                lanelet_ids=corridor.lanelet_ids,
+                max_deceleration=deceleration,
+            )
+    return _straight_stop(world, braking, deceleration, "safe_stop")
