@@ -14,7 +14,7 @@ import numpy as np
 import shapely
 from shapely.geometry.base import BaseGeometry
 
-from arbitration import Behavior, PriorityArbitrator, Situation, boolean, real
+from arbitration import Behavior, Domain, PriorityArbitrator, Situation, boolean, real
 from scenario_library.commands import (
     CorridorCommand,
     DrivingCommand,
@@ -30,6 +30,8 @@ from scenario_library.world import World
 EGO_VELOCITY = real("ego.velocity", unit="m/s", low=-20.0, high=60.0)
 ON_ROUTE = boolean("route.on_route", description="the ego's lanelet belongs to the route")
 ON_LANE = boolean("ego.on_lane", description="the ego's centre lies in some lanelet")
+DOMAIN = Domain([EGO_VELOCITY, ON_ROUTE, ON_LANE])
+"""The situations the graph is built for; each tick is checked against it."""
 
 _REBUILD_DISTANCE = 60.0
 """A cached corridor is rebuilt once the ego has moved this far (or changed lanelet)."""
@@ -140,7 +142,7 @@ class SafeStop(Behavior):
 
 def lane_keeping_graph() -> PriorityArbitrator:
     """A fresh ``LANE_KEEPING`` root: ``FollowLane`` before the ``SafeStop`` fallback."""
-    root = PriorityArbitrator("LANE_KEEPING")
+    root = PriorityArbitrator("LANE_KEEPING", domain=DOMAIN)
     root.add(FollowLane())
     root.add(SafeStop(), fallback=True)
     return root
