@@ -40,6 +40,7 @@ class _Check:
     width: int
     violations: Callable[[Sequence[TickModel], int], list[tuple[str, Any]]]
     holds: str
+    subject: str
 
 
 @dataclass
@@ -136,16 +137,25 @@ def _sequence_jumps(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]
 
 _CHECKS: dict[str, _Check] = {
     "no_oscillation": _Check(
-        "no_oscillation", 3, _oscillations, "no cost arbitrator switches to another option and straight back"
+        "no_oscillation",
+        3,
+        _oscillations,
+        "no cost arbitrator switches to another option and straight back",
+        "no cost arbitrator with two or more options",
     ),
     "commitment_honoured": _Check(
         "commitment_honoured",
         1,
         _preemptions,
         "no committed behavior on a non-interruptable path loses control while the graph yields",
+        "no behavior on a path of non-interruptable placements",
     ),
     "sequence_in_order": _Check(
-        "sequence_in_order", 1, _sequence_jumps, "every sequence stays, advances by one, or restarts after its last"
+        "sequence_in_order",
+        1,
+        _sequence_jumps,
+        "every sequence stays, advances by one, or restarts after its last",
+        "no sequence arbitrator",
     ),
 }
 
@@ -195,8 +205,13 @@ def bounded(
         windows = [v for t in range(k - check.width + 1) for v in check.violations(base.ticks, t)]
         if not windows:
             results.append(
-                Result(label, "proved", time.perf_counter() - started, f"nothing to check: {check.holds} "
-                       "(no arbitrator it applies to)", details={"k": k, "unbounded": True})
+                Result(
+                    label,
+                    "proved",
+                    time.perf_counter() - started,
+                    f"nothing to check ({check.subject} in the graph)",
+                    details={"k": k, "unbounded": True},
+                )
             )
             continue
         answer = _solve(base.solver, budget, z3.Or([e for _, e in windows]))

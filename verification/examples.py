@@ -81,8 +81,8 @@ def _driving(parking_interruptable: bool) -> PriorityArbitrator:
     )
     root.add(emergency)
     root.add(parking, interruptable=parking_interruptable)
-    root.add(_behavior("FollowEgoLane", velocity > 1.0))
     root.add(_behavior("ChangeLane", (velocity > 5.0) & (gap > 30.0)), interruptable=True)
+    root.add(_behavior("FollowEgoLane", velocity > 1.0), interruptable=True)
     root.add(_behavior("SafeStop", TRUE), interruptable=True, fallback=True)
     return root
 

@@ -7,6 +7,7 @@ counterexample is concrete and replayed through the runtime before it is reporte
 from __future__ import annotations
 
 import time
+from fractions import Fraction
 from typing import Any
 
 import z3
@@ -16,10 +17,11 @@ from arbitration.behavior import Behavior
 from arbitration.conditions import And, Condition
 from arbitration.domain import Domain
 from arbitration.option import Placement
-from arbitration.priority import PriorityArbitrator
+from arbitration.cost import CostArbitrator
+from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
-from verification.counterexample import Counterexample, as_runtime
-from verification.fast import conj, neg
+from verification.counterexample import Counterexample, Tick, as_runtime
+from verification.fast import conj, disj, neg
 from verification.replay import paths_from
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, open_session
@@ -230,7 +232,7 @@ def no_dead_behavior(
     contradictory: dict[str, tuple[str, list[str]]] = {}
     undecided: list[str] = []
     alive: set[str] = set()
-    probes: list[tuple[dict[str, Any], dict[str, str]]] = []
+    probes: list[Tick] = []
     for leaf in leaves:
         answer, found = local.invocation(leaf)
         if answer == "unsat":
@@ -240,8 +242,8 @@ def no_dead_behavior(
             probe = local.clear_path(tick, leaf)
             if probe is not None:
                 probes.append(probe)
-    for path, (_, state) in zip(paths_from(root, probes), probes, strict=True):
-        if path is not None and path[-1] not in state.values():
+    for path, probe in zip(paths_from(root, probes), probes, strict=True):
+        if path is not None and path[-1] not in probe.active.values():
             alive.add(path[-1])
     for leaf in leaves:
         if leaf.name in alive or leaf.name in contradictory:
@@ -344,16 +346,19 @@ class _Local:
         listed = "; ".join(core) if core else str(leaf.invocation)
         return "unsat", (f"{leaf.name!r} can never be invoked: {listed} cannot hold together.", core)
 
-    def clear_path(self, tick: Any, leaf: Behavior) -> tuple[dict[str, Any], dict[str, str]] | None:
+    def clear_path(self, tick: Any, leaf: Behavior) -> Tick | None:
         """A situation and active state in which ``leaf`` should gain control: a cheap witness to try.
 
-        Below the lowest sequence that must advance to reach ``leaf`` nothing is active and every option
-        ranked before the path is not invocable; from that sequence up, the path is active (the
-        sequence on the option before, whose commitment has ended) and only interruptable levels need
-        their rivals not invocable. None when the path has no such simple shape.
+        Below the lowest sequence that must advance to reach ``leaf`` nothing is active; from that
+        sequence up, the path is active (the sequence on the option before, whose commitment has
+        ended). Where the path can lose, rivals are ruled out: options ranked before it in a priority
+        arbitrator are not invocable, rivals in a cost arbitrator are not invocable or dearer; random
+        draws and estimated costs are chosen to favour the path. None when there is no such simple shape.
         """
         constraints = [tick.invocation[leaf.name]]
         state: dict[str, str] = {}
+        draws: dict[str, str] = {}
+        costs: dict[str, Fraction] = {}
         name = leaf.name
         pivot = False
         while name in tick.slots:
@@ -373,11 +378,20 @@ class _Local:
             else:
                 if pivot:
                     state[arbitrator.name] = name
-                if not pivot or slot.placement.interruptable:
-                    if isinstance(arbitrator, PriorityArbitrator):
-                        constraints.extend(neg(tick.invocation[s]) for s in siblings[: slot.index])
-                    else:
-                        constraints.extend(neg(tick.invocation[s]) for s in siblings if s != name)
+                contested = not pivot or slot.placement.interruptable
+                if isinstance(arbitrator, RandomArbitrator):
+                    draws[arbitrator.name] = name
+                elif isinstance(arbitrator, CostArbitrator):
+                    if arbitrator.estimator is not None:
+                        costs.update({s: Fraction(0 if s == name else 1) for s in siblings})
+                    elif contested:
+                        mine = tick.cost[name]
+                        for index, rival in enumerate(siblings):
+                            if rival != name:
+                                cheaper = mine < tick.cost[rival] if index < slot.index else mine <= tick.cost[rival]
+                                constraints.append(disj([neg(tick.invocation[rival]), cheaper]))
+                elif contested:
+                    constraints.extend(neg(tick.invocation[s]) for s in siblings[: slot.index])
             name = arbitrator.name
         self.solver.push()
         try:
@@ -387,14 +401,15 @@ class _Local:
             values = self.compiler.values(self.solver.model())
         finally:
             self.solver.pop()
-        return {key: as_runtime(value) for key, value in values.items()}, state
+        situation = {key: as_runtime(value) for key, value in values.items()}
+        return Tick(situation, state, expected=None, costs=costs, draws=draws)
 
 
 def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
     """Why an invocable ``leaf`` never gains control: the options that take precedence (unsat core)."""
     tick = explainer.tick
     keep = {leaf.name, *tick.ancestors(leaf.name)}
-    literals = {str(enabled): n for n, enabled in tick.enabled.items() if n not in keep}
+    literals = {enabled.get_id(): n for n, enabled in tick.enabled.items() if n not in keep}
     assumptions = [enabled for n, enabled in tick.enabled.items() if n not in keep]
     explainer.solver.push()
     try:
@@ -402,9 +417,10 @@ def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str
         answer = explainer.check(*assumptions)
         if answer != "unsat":
             return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
-        core_items = [str(item) for item in explainer.solver.unsat_core()]
-        shadows = [literals[item] for item in core_items if item in literals]
-        domain_part = [explainer.tracked[item] for item in core_items if item in explainer.tracked]
+        core_items = list(explainer.solver.unsat_core())
+        shadows = [literals[item.get_id()] for item in core_items if item.get_id() in literals]
+        domain_part = [explainer.tracked[str(i)] for i in core_items if i.get_id() not in literals
+                       and str(i) in explainer.tracked]
     finally:
         explainer.solver.pop()
     words = []

@@ -219,18 +219,14 @@ def applicable_now(root: Arbitrator, active: Mapping[str, str], values: Mapping[
     return found
 
 
-def paths_from(
-    root: Arbitrator, probes: Sequence[tuple[Mapping[str, Any], Mapping[str, str]]]
-) -> list[tuple[str, ...] | None]:
-    """The path the runtime chooses for each (situation, active state), all commands succeeding."""
+def paths_from(root: Arbitrator, probes: Sequence[Tick]) -> list[tuple[str, ...] | None]:
+    """The path the runtime chooses for each probe (situation, active state, draws, estimated costs)."""
     paths: list[tuple[str, ...] | None] = []
-    nominal = Tick(situation={}, active={}, expected=None)
     with staged(root) as stage:
-        stage.tick = nominal
-        for situation, active in probes:
-            set_active(root, active)
-            values = runtime_values(situation)
-            stage.values = values
+        for probe in probes:
+            set_active(root, probe.active)
+            values = runtime_values(probe.situation)
+            stage.tick, stage.values = probe, values
             try:
                 paths.append(root.tick(Situation(values)).path)
             except UndefinedStateError:

@@ -1,0 +1,185 @@
+"""``arbiter verify``: prove the standard properties of an arbitration graph, or show counterexamples.
+
+Exit code 0 when every property is proved, 1 when any has a counterexample, 2 when any is unknown or
+the input is bad (unimportable module, wrong object, undeclared variable).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from arbitration.arbitrator import Arbitrator
+from arbitration.domain import Domain
+from verification.errors import VerificationError
+from verification.invariants import Invariant
+from verification.report import check
+
+DEFAULT_GRAPH = "verification.examples:safe_driving"
+DEFAULT_TIMEOUT_S = 60.0
+DEFAULT_K = 3
+
+
+class GraphSpecError(ValueError):
+    """A ``module:attr`` argument that does not name an importable graph or domain."""
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    """What to verify: the root, its domain (None: derived from the graph) and optional extras."""
+
+    root: Arbitrator
+    domain: Domain | None
+    steps: Mapping[str, float]
+    invariants: tuple[Invariant, ...]
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``verify`` parser to the ``arbiter`` command line."""
+    parser = subparsers.add_parser(
+        "verify",
+        help="prove properties of an arbitration graph with Z3",
+        description=(
+            "Prove no undefined state (plain and robust), fallback reachability, no dead behavior, the "
+            "graph's invariants and bounded properties; print a table and counterexamples."
+        ),
+    )
+    parser.add_argument(
+        "--graph",
+        default=DEFAULT_GRAPH,
+        help="module:attr naming a root arbitrator, or a zero-argument function returning one, "
+        f"(root, domain) or an object with .root and .domain (default {DEFAULT_GRAPH})",
+    )
+    parser.add_argument(
+        "--domain", default=None, help="module:attr naming a Domain (default: the graph's variables and bounds)"
+    )
+    parser.add_argument("--json", default=None, metavar="OUT", help="also write the report as JSON to OUT")
+    parser.add_argument(
+        "--timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S", help="budget per property in seconds"
+    )
+    parser.add_argument(
+        "--k", type=int, default=DEFAULT_K, help="ticks for the bounded properties (0 leaves them out)"
+    )
+    parser.add_argument(
+        "--step",
+        action="append",
+        default=[],
+        metavar="NAME=MAX",
+        help="largest change of a variable per tick for bounded properties (repeatable)",
+    )
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Verify the graph named by ``args`` and print the report; returns the exit code."""
+    try:
+        target = load_target(args.graph, args.domain)
+        steps = dict(target.steps)
+        steps.update(parse_steps(args.step))
+        if not args.timeout > 0:
+            raise GraphSpecError(f"--timeout must be positive, got {args.timeout}")
+        report = check(
+            target.root,
+            target.domain,
+            timeout_s=args.timeout,
+            invariants=target.invariants,
+            k=args.k if args.k > 0 else None,
+            steps=steps,
+        )
+    except (GraphSpecError, VerificationError) as error:
+        print(f"arbiter verify: {error}", file=sys.stderr)
+        return 2
+    print(report.table())
+    if args.json:
+        try:
+            write_atomically(Path(args.json), report.to_json())
+        except OSError as error:
+            print(f"arbiter verify: cannot write {args.json}: {error}", file=sys.stderr)
+            return 2
+    return report.exit_code
+
+
+def resolve(spec: str) -> Any:
+    """The object ``module:attr`` names (``attr`` may be dotted)."""
+    module_name, colon, attribute = spec.partition(":")
+    if not colon or not module_name or not attribute:
+        raise GraphSpecError(f"expected module:attr, got {spec!r}")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as error:
+        raise GraphSpecError(f"cannot import module {module_name!r}: {error}") from None
+    value: Any = module
+    for part in attribute.split("."):
+        try:
+            value = getattr(value, part)
+        except AttributeError:
+            raise GraphSpecError(f"module {module_name!r} has no attribute {attribute!r}") from None
+    return value
+
+
+def load_target(graph: str, domain: str | None = None) -> Target:
+    """Resolve ``--graph`` (and ``--domain``) into what to verify."""
+    value = resolve(graph)
+    if callable(value) and not isinstance(value, Arbitrator):
+        try:
+            value = value()
+        except TypeError as error:
+            raise GraphSpecError(f"{graph} must take no arguments: {error}") from None
+    root: Any
+    found_domain: Any = None
+    steps: Mapping[str, float] = {}
+    invariants: tuple[Invariant, ...] = ()
+    if isinstance(value, Arbitrator):
+        root = value
+    elif isinstance(value, tuple) and len(value) == 2:
+        root, found_domain = value
+    elif hasattr(value, "root") and hasattr(value, "domain"):
+        root, found_domain = value.root, value.domain
+        steps = dict(getattr(value, "steps", {}) or {})
+        invariants = tuple(getattr(value, "invariants", ()) or ())
+    else:
+        raise GraphSpecError(f"{graph} is {type(value).__name__}, not a root arbitrator or (root, domain)")
+    if not isinstance(root, Arbitrator):
+        raise GraphSpecError(f"{graph} gives {type(root).__name__} as root, not an arbitrator")
+    if domain is not None:
+        found_domain = resolve(domain)
+        if callable(found_domain) and not isinstance(found_domain, Domain):
+            found_domain = found_domain()
+    if found_domain is not None and not isinstance(found_domain, Domain):
+        raise GraphSpecError(f"the domain is {type(found_domain).__name__}, not a Domain")
+    return Target(root, found_domain, steps, invariants)
+
+
+def parse_steps(items: Sequence[str]) -> dict[str, float]:
+    """``NAME=MAX`` pairs as a mapping."""
+    steps: dict[str, float] = {}
+    for item in items:
+        name, equals, text = item.rpartition("=")
+        try:
+            steps[name] = float(text)
+        except ValueError:
+            raise GraphSpecError(f"--step expects NAME=MAX, got {item!r}") from None
+        if not equals or not name:
+            raise GraphSpecError(f"--step expects NAME=MAX, got {item!r}")
+    return steps
+
+
+def write_atomically(path: Path, text: str) -> None:
+    """Write through a temporary file in the same directory and ``os.replace``, so readers never see half."""
+    directory = path.parent if str(path.parent) else Path(".")
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as stream:
+            stream.write(text)
+            stream.write("\n")
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
