@@ -238,6 +238,77 @@ def _describe(command: object) -> str:
     return type(command).__name__
 
 
+@dataclass(frozen=True, slots=True)
+class _Ending:
+    """Why a run stops: its outcome, a message for people and the failure details, if any."""
+
+    outcome: Outcome
+    message: str
+    failure: dict[str, Any] | None = None
+
+
+def _world(sim: Simulator, scenario: Scenario, network: RoadNetwork, route: Route | None) -> World:
+    """The environment model of the simulator's current step."""
+    observed = sim.observe()
+    return World(
+        scenario=scenario,
+        network=network,
+        route=route,
+        problem=sim.problem,
+        time=sim.time,
+        step=sim.steps,
+        dt=sim.dt,
+        ego=observed.ego,
+        objects=observed.objects,
+        lane_position=observed.lane_position,
+        lead=observed.lead,
+        lanes=sim.frame,
+        object_lanes=observed.object_lanes(),
+        ego_lane=observed.ego_lane,
+    )
+
+
+def _decide(
+    graph: Graph, situation_fn: SituationFunction, world: World
+) -> tuple[Decision | None, Situation | Mapping[str, Any] | None, _Ending | None]:
+    """Extract the situation and tick the graph; a failure of either becomes the run's ending."""
+    situation: Situation | Mapping[str, Any] | None = None
+    stage = "situation extraction"
+    at = f"t={world.time:.2f} s"
+    try:
+        situation = situation_fn(world)
+        stage = "arbitration"
+        return graph.tick(situation, context=world), situation, None
+    except UndefinedStateError as error:
+        trace = getattr(error, "trace", None)
+        details = trace.to_dict() if trace is not None and hasattr(trace, "to_dict") else None
+        return None, situation, _Ending("undefined_state", f"undefined state at {at}: {error}", details)
+    except Exception as error:
+        message = f"{stage} raised {type(error).__name__} at {at}: {error}"
+        return None, situation, _Ending("error", message, {"traceback": traceback.format_exc()})
+
+
+def _stop_reason(
+    world: World,
+    collision: tuple[int, ...],
+    stop_at_goal: bool,
+    standing: float,
+    standstill_timeout: float,
+    limit: float,
+) -> _Ending | None:
+    """Why the run ends after this tick, if it does: collision, goal, standstill or duration."""
+    at = f"t={world.time:.2f} s"
+    if collision:
+        return _Ending("collision", f"collision with object(s) {', '.join(map(str, collision))} at {at}")
+    if stop_at_goal and world.problem is not None and goal_reached(world.problem, world):
+        return _Ending("goal", f"goal reached at {at}")
+    if standing >= standstill_timeout:
+        return _Ending("standstill", f"standing still for {standstill_timeout:.0f} s at {at}")
+    if world.time >= limit - 1e-9:
+        return _Ending("duration", f"duration of {limit:.1f} s reached")
+    return None
+
+
 def simulate(
     scenario: Scenario,
     graph: Graph,
@@ -257,114 +328,66 @@ def simulate(
 ) -> RunResult:
     """Run ``graph`` in closed loop on ``scenario``; see the module docstring for the stop rules.
 
-    ``duration`` defaults to the end of the goal's time interval (or `DEFAULT_DURATION`).
+    ``duration`` defaults to the end of the goal's time interval (or `DEFAULT_DURATION`);
+    ``route`` to the planning problem's route (``None`` when it has none).
     """
     started = wallclock.perf_counter()
     base = config if config is not None else SimulationConfig()
     settings = replace(base, dt=dt if dt is not None else base.dt, seed=seed)
     network = network if network is not None else RoadNetwork.from_scenario(scenario)
     sim = Simulator(scenario, problem=problem, config=settings, network=network)
-    problem = sim.problem
-    if route is None and problem is not None:
+    if route is None and sim.problem is not None:
         try:
-            route = route_for_problem(network, problem)
+            route = route_for_problem(network, sim.problem)
         except (RoutingError, ValueError):
             route = None
-    limit = duration if duration is not None else default_duration(scenario, problem)
+    limit = duration if duration is not None else default_duration(scenario, sim.problem)
     looping = wallclock.perf_counter()
     ticks: list[TickRecord] = []
     seen: list[Objects] = []
     standing = 0.0
-    outcome: Outcome = "duration"
-    message = f"duration of {limit:.1f} s reached"
-    failure: dict[str, Any] | None = None
-    scenario_id = scenario.benchmark_id or "scenario"
     while True:
-        observed = sim.observe()
-        objects, ego = observed.objects, observed.ego
-        collision, lead = observed.collision, observed.lead
-        world = World(
-            scenario=scenario,
-            network=network,
-            route=route,
-            problem=problem,
-            time=sim.time,
-            step=sim.steps,
-            dt=sim.dt,
-            ego=ego,
-            objects=objects,
-            lane_position=observed.lane_position,
-            lanes=sim.frame,
-            object_lanes=observed.object_lanes(),
-            ego_lane=observed.ego_lane,
-            lead=lead,
-        )
-        metrics = measure(network, ego, collision, lead)
-        if record_objects:
-            seen.append(objects)
-        decision: Decision | None = None
-        situation: Situation | Mapping[str, Any] | None = None
-        stage = "situation extraction"
-        try:
-            situation = situation_fn(world)
-            stage = "arbitration"
-            decision = graph.tick(situation, context=world)
-        except UndefinedStateError as error:
-            outcome, message = "undefined_state", f"undefined state at t={sim.time:.2f} s: {error}"
-            trace = getattr(error, "trace", None)
-            failure = trace.to_dict() if trace is not None and hasattr(trace, "to_dict") else None
-        except Exception as error:
-            outcome = "error"
-            message = f"{stage} raised {type(error).__name__} at t={sim.time:.2f} s: {error}"
-            failure = {"traceback": traceback.format_exc()}
+        world = _world(sim, scenario, network, route)
+        collision = sim.observe().collision
+        decision, situation, ending = _decide(graph, situation_fn, world)
         record = TickRecord(
             t=sim.time,
             step=sim.steps,
             path=decision.path if decision is not None else (),
-            metrics=metrics,
-            ego=ego,
+            metrics=measure(network, world.ego, collision, world.lead),
+            ego=world.ego,
             command=_describe(decision.command) if decision is not None else "",
             domain_violations=decision.domain_violations if decision is not None else (),
             situation=situation,
             decision=decision,
         )
         ticks.append(record)
+        if record_objects:
+            seen.append(world.objects)
         if on_tick is not None:
             on_tick(record)
-        if decision is None:
+        standing = standing + sim.dt if abs(world.ego.velocity) < 0.05 else 0.0
+        if ending is None:
+            ending = _stop_reason(world, collision, stop_at_goal, standing, standstill_timeout, limit)
+        if ending is not None:
             break
-        if collision:
-            outcome = "collision"
-            message = f"collision with object(s) {', '.join(map(str, collision))} at t={sim.time:.2f} s"
-            break
-        if stop_at_goal and problem is not None and goal_reached(problem, world):
-            outcome, message = "goal", f"goal reached at t={sim.time:.2f} s"
-            break
-        standing = standing + sim.dt if abs(ego.velocity) < 0.05 else 0.0
-        if standing >= standstill_timeout:
-            outcome = "standstill"
-            message = f"standing still for {standstill_timeout:.0f} s at t={sim.time:.2f} s"
-            break
-        if sim.time >= limit - 1e-9:
-            break
+        assert decision is not None
         try:
             sim.execute(decision.command)
         except Exception as error:
-            outcome = "error"
             message = (
-                f"executing {_describe(decision.command)} raised {type(error).__name__} "
-                f"at t={sim.time:.2f} s: {error}"
+                f"executing {record.command} raised {type(error).__name__} at t={sim.time:.2f} s: {error}"
             )
-            failure = {"traceback": traceback.format_exc()}
+            ending = _Ending("error", message, {"traceback": traceback.format_exc()})
             break
     return RunResult(
-        scenario_id=scenario_id,
-        outcome=outcome,
-        message=message,
+        scenario_id=scenario.benchmark_id or "scenario",
+        outcome=ending.outcome,
+        message=ending.message,
         ticks=tuple(ticks),
         dt=sim.dt,
         wall_time=wallclock.perf_counter() - looping,
         setup_time=looping - started,
         objects=tuple(seen),
-        failure=failure,
+        failure=ending.failure,
     )
