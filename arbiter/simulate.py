@@ -19,6 +19,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
+DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.
+
+SCENARIO is a CommonRoad file or the name of a built-in scenario. --graph MODULE:ATTR names an
+Experiment (graph plus situation function), a factory returning one or a (graph, situation) pair,
+or a graph whose module defines situation(world). Exit code 0 when the run ends at the goal, the
+duration or a standstill, 1 at a collision, an undefined state or an error, 2 for a scenario or
+graph that does not exist."""
+
 #: The graph a run uses unless ``--graph`` says otherwise.
 DEFAULT_GRAPH = "scenario_library.simulation.lane_keeping:experiment"
 
@@ -40,7 +48,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "simulate",
         help="run a graph in closed loop on a scenario",
-        description=__doc__,
+        description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="CommonRoad XML file or built-in name")
