@@ -28,6 +28,7 @@ from .documents import (
     valid_2020a,
 )
 from .documents import document as doc
+from .support import shared_file_params
 
 
 def _error(data: bytes, **kwargs: object) -> ScenarioFormatError:
@@ -382,3 +383,16 @@ def test_repeated_breach_is_reported_once_with_a_count() -> None:
     )
     (warning,) = read_bytes(data).warnings
     assert "without trajectory" in warning.message and "3 times" in warning.message
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_strict_reading_of_shared_files_refuses_exactly_the_warned_breaches(path: Path) -> None:
+    lenient = read(path)
+    if not lenient.warnings:
+        assert read(path, strict=True) == lenient
+        return
+    with pytest.raises(ScenarioFormatError) as info:
+        read(path, strict=True)
+    first = lenient.warnings[0]
+    assert first.message.split(" (")[0] in info.value.reason
+    assert (info.value.line, info.value.element) == (first.line, first.element)
