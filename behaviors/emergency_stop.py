@@ -25,4 +25,5 @@ class EmergencyStop(Behavior):
     def command(self, context: World) -> Any:
         from behaviors.planning.emergency import emergency_stop_command
 
-        return emergency_stop_command(context)
+        assessment = context.cache.get("collision")
+        return emergency_stop_command(context, assessment if assessment is not None else None)  # type: ignore[arg-type]

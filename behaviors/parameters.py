@@ -47,7 +47,7 @@ B_FRONT = 8.0
 """Braking (m/s^2) credited to the front car by the quadratic part of the gap conditions."""
 
 # --- parking (paper III-C ParkNearGoal) ----------------------------------------------------------
-V_MAX_PARKING = 1.0
+V_MAX_PARKING = 0.3
 """ParkNearGoal needs the ego near standstill: below this speed (m/s)."""
 R_MAX_PARKING = 40.0
 """...and the parking spot closer than this (m)."""
