@@ -18,6 +18,7 @@ import numpy as np
 from arbitration import Candidate
 from behaviors import parameters as p
 from behaviors.maneuvers import lane_changes_after, situation_of
+from behaviors.situation import collision_assessment
 from scenario_library.commands import CorridorCommand
 from scenario_library.world import World
 
@@ -125,7 +126,7 @@ highway_cost = ManeuverCost(highway_inputs)
 
 def expected_damage(candidates: Sequence[Candidate], context: Any) -> list[float]:
     """Expected damage of each last-resort maneuver, from the tick's collision assessment."""
-    assessment = context.cache.get("collision") if isinstance(context, World) else None
+    assessment = collision_assessment(context) if isinstance(context, World) else None
     costs: list[float] = []
     for candidate in candidates:
         if assessment is None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from arbitration import Behavior
-from behaviors.situation import COLLISION_IMMINENT, EGO_VELOCITY
+from behaviors.situation import COLLISION_IMMINENT, EGO_VELOCITY, collision_assessment
 from scenario_library.world import World
 
 STANDSTILL = 0.1
@@ -25,5 +25,4 @@ class EmergencyStop(Behavior):
     def command(self, context: World) -> Any:
         from behaviors.planning.emergency import emergency_stop_command
 
-        assessment = context.cache.get("collision")
-        return emergency_stop_command(context, assessment if assessment is not None else None)  # type: ignore[arg-type]
+        return emergency_stop_command(context, collision_assessment(context))

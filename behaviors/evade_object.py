@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from arbitration import Behavior
-from behaviors.situation import COLLISION_EVADABLE, COLLISION_IMMINENT
+from behaviors.situation import COLLISION_EVADABLE, COLLISION_IMMINENT, collision_assessment
 from scenario_library.world import World
 
 
@@ -16,9 +16,6 @@ class EvadeObject(Behavior):
         super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_IMMINENT)
 
     def command(self, context: World) -> Any:
-        from behaviors.planning.emergency import assess_collision, evade_command
+        from behaviors.planning.emergency import evade_command
 
-        assessment = context.cache.get("collision")
-        if assessment is None:
-            assessment = assess_collision(context)
-        return evade_command(context, assessment)
+        return evade_command(context, collision_assessment(context))

@@ -19,6 +19,7 @@ import numpy as np
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
+from behaviors.planning.collision import CollisionAssessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
@@ -362,9 +363,9 @@ def _parking_facts(world: World) -> tuple[float, bool, bool, bool]:
 
 
 def _collision_facts(world: World) -> tuple[bool, bool, float]:
-    from behaviors.planning import emergency
+    from behaviors.planning.collision import assess_collision
 
-    assessment = emergency.assess_collision(world)
+    assessment = assess_collision(world)
     world.cache["collision"] = assessment
     ttc = assessment.time_to_collision
     return (
@@ -372,6 +373,12 @@ def _collision_facts(world: World) -> tuple[bool, bool, float]:
         bool(assessment.imminent and assessment.evadable),
         float(min(ttc, p.TTC_CAP)) if math.isfinite(ttc) else p.TTC_CAP,
     )
+
+
+def collision_assessment(world: World) -> CollisionAssessment | None:
+    """This tick's collision assessment, as the situation extraction left it in the world's cache."""
+    found = world.cache.get("collision")
+    return found if isinstance(found, CollisionAssessment) else None
 
 
 def situation(world: World) -> Situation:
@@ -519,6 +526,7 @@ __all__ = [
     "SIDES",
     "VARIABLES",
     "SideLane",
+    "collision_assessment",
     "lanes_ahead",
     "situation",
     "variable_table",

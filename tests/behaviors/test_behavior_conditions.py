@@ -72,7 +72,9 @@ def test_highway_behaviors() -> None:
     assert follow.invocation.evaluate(situation(route__on_ramp=True))
     free_left = {**HIGHWAY, "left__available": True}
     assert left.invocation.evaluate(situation(**free_left))  # overtaking needs no route reason
-    assert not left.invocation.evaluate(situation(**free_left, left__gap_behind=50.0, left__velocity_behind=30.0))
+    assert not left.invocation.evaluate(
+        situation(**free_left, left__gap_behind=50.0, left__velocity_behind=30.0)
+    )
     ramp = {"route__on_ramp": True, "ego__velocity": 20.0, "left__available": True}
     assert MergeOntoHighway().invocation.evaluate(situation(**ramp))
     assert not MergeOntoHighway().invocation.evaluate(situation(**ramp, left__ttc_behind=1.0))
