@@ -82,9 +82,7 @@ class ChangeLane(CorridorBehavior):
     def aborting(self, world: World) -> bool:
         """Whether the change must be aborted: its centre is still in the starting lane and the gap closed."""
         return (
-            self._start is not None
-            and world.ego_lanelet == self._start
-            and not holds(self._safe_gap, world)
+            self._start is not None and world.ego_lanelet == self._start and not holds(self._safe_gap, world)
         )
 
     def crossed(self, world: World) -> bool:
