@@ -2,7 +2,8 @@
 
 Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the shared
 scenarios in ``../shared/scenarios/commonroad``. Prints the median per file for both readers, the
-ratio per file and the ratio of the summed medians. A benchmark, not a test: it asserts nothing.
+ratio per file and the ratio of the summed medians; for reference also the median of a bare
+``lxml.etree.parse`` of the file (no model built). A benchmark, not a test: it asserts nothing.
 """
 
 from __future__ import annotations
@@ -19,6 +20,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 SHARED = REPO.parent / "shared" / "scenarios" / "commonroad"
 sys.path.insert(0, str(REPO))
+
+from lxml import etree  # noqa: E402
 
 from scenario_library.commonroad import read  # noqa: E402
 
@@ -57,13 +60,18 @@ def main(argv: list[str] | None = None) -> int:
     if not files:
         print(f"no files given and none found in {SHARED}")
         return 1
+    missing = [path for path in files if not path.is_file()]
+    if missing:
+        print("not found: " + ", ".join(map(str, missing)))
+        return 1
 
     import logging
 
     logging.disable(logging.CRITICAL)
-    print(f"{'file':46} {'size':>8} {'ours ms':>9} {'cr-io ms':>9} {'ratio':>7}")
-    ours_total = theirs_total = 0.0
+    print(f"{'file':46} {'size':>8} {'lxml ms':>8} {'ours ms':>8} {'cr-io ms':>9} {'ratio':>7}")
+    bare_total = ours_total = theirs_total = 0.0
     for path in files:
+        bare = _median_seconds(lambda p=path: etree.parse(str(p)), args.repeat)
         ours = _median_seconds(lambda p=path: read(p), args.repeat)
         loader = _commonroad_io_loader(path)
         theirs: float | None = None
@@ -72,18 +80,20 @@ def main(argv: list[str] | None = None) -> int:
                 theirs = _median_seconds(loader, args.repeat)
             except Exception as error:  # commonroad-io failing on a file is a finding, not a crash
                 print(f"{path.name:46} commonroad-io fails: {type(error).__name__}: {error}")
-        size = path.stat().st_size
+        row = f"{path.name:46} {path.stat().st_size:8d} {bare * 1e3:8.2f} {ours * 1e3:8.2f}"
         if theirs is None:
-            print(f"{path.name:46} {size:8d} {ours * 1e3:9.2f} {'-':>9} {'-':>7}")
+            print(f"{row} {'-':>9} {'-':>7}")
             continue
+        bare_total += bare
         ours_total += ours
         theirs_total += theirs
-        print(f"{path.name:46} {size:8d} {ours * 1e3:9.2f} {theirs * 1e3:9.2f} {theirs / ours:6.1f}x")
+        print(f"{row} {theirs * 1e3:9.2f} {theirs / ours:6.1f}x")
     if ours_total:
         print(
-            f"{'overall (sum of medians)':46} {'':8} {ours_total * 1e3:9.2f} "
+            f"{'overall (sum of medians)':46} {'':8} {bare_total * 1e3:8.2f} {ours_total * 1e3:8.2f} "
             f"{theirs_total * 1e3:9.2f} {theirs_total / ours_total:6.1f}x"
         )
+        print(f"for reference, commonroad-io against a bare lxml parse: {theirs_total / bare_total:.1f}x")
     return 0
 
 
