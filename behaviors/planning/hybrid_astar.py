@@ -21,7 +21,14 @@ import numpy.typing as npt
 from behaviors.planning.errors import NoPathError
 from behaviors.planning.occupancy import Footprint, OccupancyGrid
 from behaviors.planning.pose import Pose
-from behaviors.planning.reeds_shepp import ReedsSheppPath, Samples, reeds_shepp_paths, sample
+from behaviors.planning.reeds_shepp import (
+    STRAIGHT,
+    ReedsSheppPath,
+    Samples,
+    Segment,
+    reeds_shepp_paths,
+    sample,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -44,7 +51,9 @@ class SearchParameters:
     max_expansions: int = 3000
     analytic_range: float = 25.0
     analytic_every: int = 3
-    analytic_candidates: int = 4
+    analytic_candidates: int = 6
+    final_straights: tuple[float, ...] = (2.0, 1.0)
+    final_straight_penalty: float = 1.0
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -206,21 +215,36 @@ def search(
     raise NoPathError(start, goal, reason)
 
 
+def _approaches(node: _Node, goal: Pose, p: SearchParameters) -> list[tuple[float, ReedsSheppPath]]:
+    """Reeds-Shepp curves to the goal, each with its cost, preferring a straight final approach.
+
+    A curve may end with a straight of each of ``final_straights`` metres, forward or backward:
+    the tracking controller settles on a straight, so a path that ends turning is charged
+    ``final_straight_penalty`` per metre of straight it lacks.
+    """
+    here = Pose(node.x, node.y, node.heading)
+    longest = max(p.final_straights, default=0.0)
+    found: list[tuple[float, ReedsSheppPath]] = []
+    for straight in (*p.final_straights, 0.0):
+        for direction in (1.0, -1.0) if straight > 0 else (1.0,):
+            entry = goal.ahead(-direction * straight)
+            tail = (Segment(STRAIGHT, direction * straight),) if straight > 0 else ()
+            for path in reeds_shepp_paths(here, entry, p.radius):
+                full = ReedsSheppPath(path.segments + tail, p.radius)
+                cost = full.cost(p.reverse_factor, p.cusp_penalty)
+                if node.direction != 0.0 and full.segments and full.segments[0].direction != node.direction:
+                    cost += p.cusp_penalty
+                found.append((cost + p.final_straight_penalty * (longest - straight), full))
+    found.sort(key=lambda item: item[0])
+    return found
+
+
 def _analytic(
     node: _Node, goal: Pose, grid: OccupancyGrid, footprint: Footprint, p: SearchParameters
 ) -> tuple[ReedsSheppPath, Samples] | None:
     """The cheapest collision-free Reeds-Shepp curve from ``node`` to the goal, if any."""
     here = Pose(node.x, node.y, node.heading)
-    candidates = reeds_shepp_paths(here, goal, p.radius)
-
-    def cost(path: ReedsSheppPath) -> float:
-        extra = 0.0
-        if node.direction != 0.0 and path.segments and path.segments[0].direction != node.direction:
-            extra = p.cusp_penalty
-        return path.cost(p.reverse_factor, p.cusp_penalty) + extra
-
-    candidates.sort(key=cost)
-    for path in candidates[: p.analytic_candidates]:
+    for _, path in _approaches(node, goal, p)[: p.analytic_candidates]:
         samples = sample(path, here, p.sample_step)
         if not grid.collides(footprint, samples.x, samples.y, samples.heading).any():
             return path, samples

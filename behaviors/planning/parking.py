@@ -69,11 +69,15 @@ class PlannerParameters:
     resolution: float = 0.15
     margins: tuple[float, ...] = (0.25, 0.1)
     window_margin: float = 14.0
+    max_distance: float = 120.0
     replan_deviation: float = 1.0
     leg_done_distance: float = 0.4
     standstill_speed: float = 0.1
     at_goal_distance: float = 0.05
     at_goal_heading: float = 0.02
+    correction_distance: float = 0.2
+    correction_heading: float = 0.06
+    max_corrections: int = 2
 
 
 DEFAULT_PARAMETERS = PlannerParameters()
@@ -86,6 +90,7 @@ class _Plan:
     path: ParkingPath
     leg: int
     network: object
+    corrections: int = 0
 
 
 _plans: OrderedDict[tuple[object, ...], _Plan] = OrderedDict()
@@ -113,8 +118,11 @@ def plan_path(
     Raises
     ------
     NoPathError
-        If no margin admits a path; names start and goal.
+        If no margin admits a path or the poses lie more than ``max_distance`` apart (the lot's
+        planner is no route planner); names start and goal.
     """
+    if start.distance_to(goal) > parameters.max_distance:
+        raise NoPathError(start, goal, f"farther apart than the planner's {parameters.max_distance:.0f} m")
     ego = world.ego
     offset = 0.5 * parameters.wheelbase
     rear_start = start.ahead(-offset)
@@ -174,23 +182,52 @@ def _leg_done(plan: _Plan, world: World, p: PlannerParameters) -> bool:
     return near_end or station >= leg.length - p.leg_done_distance
 
 
+def _needs_correction(plan: _Plan, world: World, goal: Pose, p: PlannerParameters) -> bool:
+    """Whether the ego came to rest at the path's end but missed the goal by more than tolerated.
+
+    The tracking controller cuts corners; a short correction maneuver from where it stopped
+    (parking in several moves, as drivers do) settles what a single pass leaves.
+    """
+    if plan.leg < len(plan.path.legs) - 1 or plan.corrections >= p.max_corrections:
+        return False
+    if not _leg_done(plan, world, p):
+        return False
+    ego = world.ego
+    off = math.hypot(goal.x - ego.x, goal.y - ego.y) > p.correction_distance
+    return off or abs(wrap_angle(goal.heading - ego.heading)) > p.correction_heading
+
+
 def _current(world: World, goal: Pose, variant: str, p: PlannerParameters) -> _Plan:
     """The kept plan towards ``goal`` advanced to the ego's leg, or a fresh one."""
     key = _key(world, variant, goal)
     plan = _plans.get(key)
-    if plan is not None and plan.network is world.network:
+    corrections = 0
+    deviation = math.inf
+    if plan is not None and plan.network is not world.network:
+        plan = None
+    if plan is not None:
         while plan.leg < len(plan.path.legs) - 1 and _leg_done(plan, world, p):
             plan = replace(plan, leg=plan.leg + 1)
         _, _, deviation = plan.path.legs[plan.leg].locate(world.ego.x, world.ego.y)
-        if deviation <= p.replan_deviation:
+        correct = _needs_correction(plan, world, goal, p)
+        if deviation <= p.replan_deviation and not correct:
             _plans[key] = plan
             _plans.move_to_end(key)
             return plan
+        corrections = plan.corrections + (1 if correct else 0)
     ego = world.ego
     start = Pose(ego.x, ego.y, ego.heading)
     moving = 0 if abs(ego.velocity) < p.standstill_speed else (1 if ego.velocity > 0 else -1)
-    path = plan_path(world, start, goal, variant, p, moving)
-    plan = _Plan(path, 0, world.network)
+    try:
+        path = plan_path(world, start, goal, variant, p, moving)
+    except NoPathError:
+        if plan is None or deviation > p.replan_deviation:
+            raise
+        # No correction fits: stay where the first pass ended.
+        plan = replace(plan, corrections=p.max_corrections)
+        _plans[key] = plan
+        return plan
+    plan = _Plan(path, 0, world.network, corrections)
     _plans[key] = plan
     while len(_plans) > _CACHE_SIZE:
         _plans.popitem(last=False)

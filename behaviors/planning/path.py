@@ -16,6 +16,7 @@ import numpy.typing as npt
 from behaviors.planning.pose import Pose, wrap_angle
 from behaviors.planning.reeds_shepp import Samples
 from scenario_library.commands import ManeuverVariant, TrajectoryCommand
+from scenario_library.simulation.vehicle import BMW_320I
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -27,7 +28,12 @@ _MIN_SPACING = 1e-6
 
 @dataclass(frozen=True, slots=True)
 class SpeedProfile:
-    """Slow speeds for unstructured areas: start creeping, ramp up, end each leg at rest."""
+    """Slow speeds for unstructured areas: start creeping, ramp up, end each leg at rest.
+
+    Where the curvature jumps the steering actuator needs ``steering change / steering_rate``
+    seconds to follow; the vehicle passes such a point slowly enough to cover at most ``lag``
+    metres meanwhile (never slower than ``kink_min``), so that it stays on the path.
+    """
 
     forward: float = 1.5
     reverse: float = 0.8
@@ -35,20 +41,24 @@ class SpeedProfile:
     acceleration: float = 0.5
     deceleration: float = 0.5
     kink_speed: float = 0.6
+    kink_min: float = 0.15
+    lag: float = 0.3
+    steering_rate: float = BMW_320I.steering_rate_max
+    wheelbase: float = BMW_320I.wheelbase
 
-    def velocities(self, stations: FloatArray, direction: int, kinks: FloatArray) -> FloatArray:
-        """Signed velocities at ``stations`` of a leg; slower near curvature jumps at ``kinks``.
-
-        The steering actuator needs time to follow a jump of curvature, so the vehicle passes it
-        slowly.
-        """
+    def velocities(self, stations: FloatArray, curvatures: FloatArray, direction: int) -> FloatArray:
+        """Signed velocities at ``stations`` of a leg with the path's ``curvatures`` there."""
         length = float(stations[-1])
         top = self.forward if direction > 0 else self.reverse
         v = np.minimum(top, np.sqrt(self.creep**2 + 2.0 * self.acceleration * stations))
         v = np.minimum(v, np.sqrt(2.0 * self.deceleration * np.maximum(length - stations, 0.0)))
-        for station in kinks:
-            gap = np.abs(stations - station)
-            v = np.minimum(v, np.sqrt(self.kink_speed**2 + 2.0 * self.deceleration * gap))
+        steering = np.arctan(curvatures * self.wheelbase)
+        for i in np.nonzero(np.abs(np.diff(steering)) > 1e-3)[0]:
+            duration = abs(float(steering[i + 1] - steering[i])) / self.steering_rate
+            slow = min(max(self.lag / duration, self.kink_min), self.kink_speed)
+            first, last = float(stations[i]), float(stations[i]) + slow * duration
+            gap = np.maximum(np.maximum(first - stations, stations - last), 0.0)
+            v = np.minimum(v, np.sqrt(slow**2 + 2.0 * self.deceleration * gap))
         v[-1] = 0.0
         result: FloatArray = direction * v
         return result
@@ -121,9 +131,7 @@ class ParkingPath:
                 continue
             stations = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pos, axis=0).T))])
             sign = int(direction[b])
-            jumps = np.nonzero(np.abs(np.diff(curv)) > 1e-3)[0]
-            kinks = stations[jumps + 1]
-            legs.append(Leg(pos, head, curv, profile.velocities(stations, sign, kinks), stations, sign))
+            legs.append(Leg(pos, head, curv, profile.velocities(stations, curv, sign), stations, sign))
         return ParkingPath(tuple(legs), goal, variant)
 
     @property

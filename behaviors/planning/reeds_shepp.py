@@ -22,7 +22,17 @@ from behaviors.planning.pose import Pose, wrap_angle
 
 FloatArray = npt.NDArray[np.float64]
 
-__all__ = ["ReedsSheppPath", "Samples", "Segment", "reeds_shepp_paths", "sample", "shortest"]
+__all__ = [
+    "LEFT",
+    "RIGHT",
+    "STRAIGHT",
+    "ReedsSheppPath",
+    "Samples",
+    "Segment",
+    "reeds_shepp_paths",
+    "sample",
+    "shortest",
+]
 
 LEFT, STRAIGHT, RIGHT = 1, 0, -1
 """Steering of a segment: its curvature in units of ``1 / radius``."""
