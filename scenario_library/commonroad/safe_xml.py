@@ -24,12 +24,23 @@ _DOCTYPE_MARKERS = tuple(
     for encoding in ("utf-8", "utf-16-le", "utf-16-be", "utf-32-le", "utf-32-be")
 )
 _BYTE_ORDER_MARKS = (b"\xff\xfe", b"\xfe\xff")
+_FIRST_ELEMENT = re.compile(rb"<[A-Za-z_:]")
 _EXTERNAL_ID = re.compile(r"<!DOCTYPE\s+[^\s>\[]+\s+(SYSTEM|PUBLIC)\b")
+
+
+def _prolog(data: bytes) -> bytes:
+    """What precedes the root element, where alone a DOCTYPE may stand; the whole document if a
+    comment there could hide the root's true start."""
+    match = _FIRST_ELEMENT.search(data)
+    prolog = data if match is None else data[: match.start()]
+    return data if b"<!--" in prolog else prolog
 
 
 def _refuse_doctype(data: bytes, source: str) -> None:
     """Refuse entity declarations and external DTDs before the parser sees them."""
     wide = data.startswith(_BYTE_ORDER_MARKS) or b"\x00" in data[:4]
+    if not wide:
+        data = _prolog(data)
     for encoding, doctype, entity in _DOCTYPE_MARKERS if wide else _DOCTYPE_MARKERS[:1]:
         if data.find(entity) >= 0:
             raise ScenarioFormatError(

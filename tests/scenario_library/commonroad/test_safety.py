@@ -54,6 +54,7 @@ HOSTILE = {
     "external URL entity": EXTERNAL_URL,
     "parameter entity": PARAMETER_ENTITY,
     "external DTD": EXTERNAL_DTD,
+    "bomb behind a comment": BOMB.replace(b"<!DOCTYPE", b"<!-- <a> -->\n<!DOCTYPE", 1),
     "UTF-16 bomb": BOMB.decode()
     .replace('version="1.0"?', 'version="1.0" encoding="UTF-16"?')
     .encode("utf-16"),
