@@ -28,7 +28,7 @@ duration or a standstill, 1 at a collision, an undefined state or an error, 2 fo
 graph that does not exist."""
 
 #: The graph a run uses unless ``--graph`` says otherwise.
-DEFAULT_GRAPH = "scenario_library.simulation.lane_keeping:experiment"
+DEFAULT_GRAPH = "behaviors.graphs:paper_experiment"
 
 #: Graphs offered in error messages (those whose module imports are listed).
 KNOWN_GRAPHS: tuple[str, ...] = (

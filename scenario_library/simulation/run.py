@@ -334,8 +334,20 @@ def simulate(
     started = wallclock.perf_counter()
     base = config if config is not None else SimulationConfig()
     settings = replace(base, dt=dt if dt is not None else base.dt, seed=seed)
-    network = network if network is not None else RoadNetwork.from_scenario(scenario)
-    sim = Simulator(scenario, problem=problem, config=settings, network=network)
+    try:
+        network = network if network is not None else RoadNetwork.from_scenario(scenario)
+        sim = Simulator(scenario, problem=problem, config=settings, network=network)
+    except Exception as error:  # a scenario that cannot be driven ends the run, never the harness
+        return RunResult(
+            scenario_id=scenario.benchmark_id or "scenario",
+            outcome="error",
+            message=f"cannot set up the simulation: {type(error).__name__}: {error}",
+            ticks=(),
+            dt=settings.dt,
+            wall_time=0.0,
+            setup_time=wallclock.perf_counter() - started,
+            failure={"stage": "setup", "error": type(error).__name__, "message": str(error)},
+        )
     if route is None and sim.problem is not None:
         try:
             route = route_for_problem(network, sim.problem)
