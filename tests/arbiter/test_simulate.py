@@ -16,7 +16,21 @@ SHARED = Path(__file__).resolve().parents[3] / "shared" / "scenarios" / "commonr
 
 def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     trace, plot = tmp_path / "run.jsonl", tmp_path / "run.png"
-    code = main(["simulate", "highway_dense", "--duration", "2", "--trace", str(trace), "--plot", str(plot)])
+    lane_keeping = "scenario_library.simulation.lane_keeping:experiment"
+    code = main(
+        [
+            "simulate",
+            "highway_dense",
+            "--graph",
+            lane_keeping,
+            "--duration",
+            "2",
+            "--trace",
+            str(trace),
+            "--plot",
+            str(plot),
+        ]
+    )
     assert code == 0
     out = capsys.readouterr()
     assert "duration" in out.out and "FollowLane" in out.out
@@ -28,6 +42,29 @@ def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture
     assert {"collision", "ttc", "headway", "lead_distance", "over_limit", "lanelets"} <= set(lines[0])
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_paper_route_runs_under_the_default_graph(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "paper.jsonl"
+    assert (
+        main(
+            [
+                "simulate",
+                "paper_route",
+                "--graph",
+                "behaviors.graphs:paper_experiment",
+                "--trace",
+                str(trace),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    lines = [json.loads(line) for line in trace.read_text().splitlines()]
+    assert {"t", "path"} <= set(lines[0])
+    assert lines[0]["path"] == ["AUTOMATED_DRIVING", "URBAN_DRIVING", "FollowEgoLane"]
+    assert lines[-1]["path"][-1] == "ParkNearGoal"
+    assert "goal reached" in capsys.readouterr().out
 
 
 def test_a_commonroad_file_runs(capsys: pytest.CaptureFixture[str]) -> None:
