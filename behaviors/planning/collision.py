@@ -361,24 +361,44 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> 
 
 
 def _hits(
-    x: FloatArray, y: FloatArray, heading: FloatArray, length: float, width: float, obj: _Objects
+    x: FloatArray,
+    y: FloatArray,
+    heading: FloatArray,
+    length: FloatArray,
+    width: FloatArray,
+    obj: _Objects,
 ) -> BoolArray:
-    """Overlap of ego boxes ``(m, k)`` with every object, ``(m, n, k)``; bounding circles first."""
+    """Overlap of ego boxes ``(m, k)`` (sizes per profile, ``(m,)``) with every object, ``(m, n, k)``.
+
+    Bounding circles first: the exact oriented-box test runs only where they meet.
+    """
     m, k = x.shape
     n = len(obj.ids)
     result = np.zeros((m, n, k), dtype=bool)
     if n == 0 or m == 0:
         return result
-    dx = obj.x[None, :, :] - x[:, None, :]
-    dy = obj.y[None, :, :] - y[:, None, :]
-    reach = 0.5 * (math.hypot(length, width) + np.hypot(obj.length, obj.width))
-    close = dx * dx + dy * dy <= (reach * reach)[None, :, None]
-    where = np.nonzero(close)
-    if len(where[0]) == 0:
+    # Objects that never come near the box around all ego poses of a step are done with.
+    ego_radius = 0.5 * np.hypot(length, width)
+    grow = float(ego_radius.max())
+    radius = 0.5 * np.hypot(obj.length, obj.width)
+    lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
+    lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
+    r = radius[:, None]
+    near = (obj.x + r >= lo_x) & (obj.x - r <= hi_x) & (obj.y + r >= lo_y) & (obj.y - r <= hi_y)
+    some = np.nonzero(near.any(axis=1))[0]
+    if len(some) == 0:
         return result
-    p, i, j = where
-    result[where] = boxes_overlap(
-        (x[p, j], y[p, j], heading[p, j], length, width),
+    ox, oy = obj.x[some], obj.y[some]
+    dx = ox[None, :, :] - x[:, None, :]
+    dy = oy[None, :, :] - y[:, None, :]
+    reach = ego_radius[:, None] + radius[some][None, :]
+    close = dx * dx + dy * dy <= (reach * reach)[:, :, None]
+    p, q, j = np.nonzero(close)
+    if len(p) == 0:
+        return result
+    i = some[q]
+    result[p, i, j] = boxes_overlap(
+        (x[p, j], y[p, j], heading[p, j], length[p], width[p]),
         (obj.x[i, j], obj.y[i, j], obj.heading[i], obj.length[i], obj.width[i]),
     )
     return result
@@ -386,8 +406,8 @@ def _hits(
 
 def _first_contact(
     hits: BoolArray, speed: FloatArray, heading: FloatArray, obj: _Objects
-) -> tuple[FloatArray, npt.NDArray[np.intp], FloatArray, FloatArray]:
-    """Per profile: first contact step (``k`` if none), partner, impact speed and damage there.
+) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp], FloatArray, FloatArray]:
+    """Per profile: first contact step (``k`` if none), partner (-1), impact speed and damage there.
 
     The partner is the most damaging object touched at that step; impact speed is the magnitude of
     the relative velocity of ego and partner.
@@ -396,21 +416,19 @@ def _first_contact(
     any_hit: BoolArray = np.any(hits, axis=1)
     collides: BoolArray = np.any(any_hit, axis=1)
     step = np.where(collides, np.argmax(any_hit, axis=1), k)
-    partner = np.full(m, -1, dtype=np.intp)
-    impact = np.zeros(m)
-    damage = np.zeros(m)
-    for p in np.nonzero(collides)[0]:
-        j = int(step[p])
-        touched = np.nonzero(hits[p, :, j])[0]
-        evx = speed[p, j] * math.cos(heading[p, j])
-        evy = speed[p, j] * math.sin(heading[p, j])
-        rel = np.hypot(evx - obj.vx[touched], evy - obj.vy[touched])
-        harm = obj.severity[touched] * rel * rel
-        best = int(np.argmax(harm))
-        partner[p] = int(touched[best])
-        impact[p] = float(rel[best])
-        damage[p] = float(harm[best])
-    return step.astype(np.float64), partner, impact, damage
+    at = np.minimum(step, k - 1)
+    rows = np.arange(m)
+    touched = hits[rows, :, at] & collides[:, None]
+    v, h = speed[rows, at], heading[rows, at]
+    rel = np.hypot(
+        v[:, None] * np.cos(h)[:, None] - obj.vx[None, :], v[:, None] * np.sin(h)[:, None] - obj.vy[None, :]
+    )
+    harm = np.where(touched, obj.severity[None, :] * rel * rel, -1.0)
+    best = np.argmax(harm, axis=1)
+    partner = np.where(collides, best, -1)
+    impact = np.where(collides, rel[rows, best], 0.0)
+    damage = np.where(collides, harm[rows, best], 0.0)
+    return step, partner, impact, damage
 
 
 # --- the assessment --------------------------------------------------------------------------------
@@ -524,25 +542,39 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     # 1. Constant speed: is a contact predicted, when, with whom?
     travel, velocity = _braking(speed, np.zeros(1), times)
     x, y, h = path.pose(travel, path.d0)
-    cruise = _hits(x, y, h, ego.length, ego.width, obj)
+    cruise = _hits(x, y, h, np.array([ego.length]), np.array([ego.width]), obj)
     cruise[:, :, ~within] = False
     first, partner, _, _ = _first_contact(cruise, velocity, h, obj)
     if partner[0] < 0:
         return none
     ttc = float(times[int(first[0])])
     who = int(partner[0])
-    # 2. Braking at a grid of decelerations, the vehicle's maximum last.
+    # 2. Braking at a grid of decelerations (the vehicle's maximum last), and 3. evading to either
+    # side at each offset braking moderately: one box check for all of them.
     grid = np.array([a for a in BRAKING_GRID if a < a_max] + [a_max])
     travel, velocity = _braking(speed, grid, times)
     x, y, h = path.pose(travel, path.d0)
-    braking = _hits(x, y, h, ego.length, ego.width, obj)
-    _, stop_partner, stop_impact, stop_damage = _first_contact(braking[-1:], velocity[-1:], h[-1:], obj)
-    free: BoolArray = ~np.any(braking, axis=(1, 2))
-    required = float(grid[np.argmax(free)]) if free.any() else math.inf
+    lengths = np.full(len(grid), ego.length)
+    widths = np.full(len(grid), ego.width)
+    candidates = _candidates(path, times, speed, ttc) if speed >= 1e-3 else None
+    if candidates is not None:
+        x = np.vstack([x, candidates.x])
+        y = np.vstack([y, candidates.y])
+        h = np.vstack([h, candidates.heading])
+        velocity = np.vstack([velocity, candidates.velocity])
+        grown = len(candidates.offsets)
+        lengths = np.concatenate([lengths, np.full(grown, ego.length + 2.0 * EVADE_CLEARANCE)])
+        widths = np.concatenate([widths, np.full(grown, ego.width + 2.0 * EVADE_CLEARANCE)])
+    hits = _hits(x, y, h, lengths, widths, obj)
+    _, contact, impact, damage = _first_contact(hits, velocity, h, obj)
+    braking = contact[: len(grid)] >= 0
+    required = float(grid[np.argmin(braking)]) if not braking.all() else math.inf
     imminent = required > IMMINENT_DECELERATION or ttc < IMMINENT_TTC
-    avoidable = bool(free[-1])
-    # 3. Evading to either side at each offset, braking moderately.
-    evade = _evasion(world, path, obj, times, speed, ttc, who)
+    avoidable = not bool(braking[-1])
+    evade = _Evasion()
+    if candidates is not None:
+        tail = slice(len(grid), None)
+        evade = _evasion(world, path, candidates, contact[tail], impact[tail], damage[tail], obj, who)
     return CollisionAssessment(
         time_to_collision=ttc,
         object_id=int(obj.ids[who]),
@@ -556,11 +588,44 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
         evade_side=evade.side,
         evade_offset=evade.offset,
         evade_length=evade.length,
-        damage_stop=0.0 if avoidable else float(stop_damage[0]),
+        damage_stop=0.0 if avoidable else float(damage[len(grid) - 1]),
         damage_evade=evade.damage,
-        impact_speed_stop=0.0 if stop_partner[0] < 0 else float(stop_impact[0]),
+        impact_speed_stop=0.0 if avoidable else float(impact[len(grid) - 1]),
         impact_speed_evade=evade.impact,
         horizon=horizon,
+    )
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Candidates:
+    """Evasive profiles, both sides and every offset: signed offsets, ramp lengths, poses ``(c, k)``."""
+
+    offsets: FloatArray
+    lengths: FloatArray
+    x: FloatArray
+    y: FloatArray
+    heading: FloatArray
+    velocity: FloatArray
+    moving: BoolArray
+
+
+def _candidates(path: EgoPath, times: FloatArray, speed: float, ttc: float) -> _Candidates:
+    offsets = np.concatenate([EVADE_OFFSETS, -np.asarray(EVADE_OFFSETS)])
+    available = speed * ttc
+    lengths = np.array([evasive_length(speed, float(o), available) for o in offsets])
+    travel, velocity = _braking(speed, np.array([EVADE_DECELERATION]), times)
+    s = np.broadcast_to(travel, (len(offsets), len(times)))
+    lateral, gradient = evasive_lateral(s, path.d0, offsets[:, None], lengths[:, None], path.slope)
+    x, y, h = path.pose(s, lateral)
+    moving = np.concatenate(([False], np.diff(travel[0]) > 1e-6))  # where it is now is given
+    return _Candidates(
+        offsets=offsets,
+        lengths=lengths,
+        x=x,
+        y=y,
+        heading=h + np.arctan(gradient),
+        velocity=np.broadcast_to(velocity, s.shape),
+        moving=moving,
     )
 
 
@@ -576,40 +641,43 @@ class _Evasion:
 
 
 def _evasion(
-    world: World, path: EgoPath, obj: _Objects, times: FloatArray, speed: float, ttc: float, who: int
+    world: World,
+    path: EgoPath,
+    candidates: _Candidates,
+    contact: npt.NDArray[np.intp],
+    impact: FloatArray,
+    damage: FloatArray,
+    obj: _Objects,
+    who: int,
 ) -> _Evasion:
-    """The evasive candidates: both sides, every offset; free, drivable, and the best of them."""
+    """Which evasive candidates are free and drivable, and the best of them."""
     ego = world.ego
-    if speed < 1e-3:
-        return _Evasion()
-    signs = np.array([1.0] * len(EVADE_OFFSETS) + [-1.0] * len(EVADE_OFFSETS))
-    offsets = np.concatenate([EVADE_OFFSETS, EVADE_OFFSETS]) * signs
-    available = speed * ttc
-    lengths = np.array([evasive_length(speed, float(o), available) for o in offsets])
-    travel, velocity = _braking(speed, np.array([EVADE_DECELERATION]), times)
-    s = np.broadcast_to(travel, (len(offsets), len(times)))
-    lateral, gradient = evasive_lateral(s, path.d0, offsets[:, None], lengths[:, None], path.slope)
-    x, y, h = path.pose(s, lateral)
-    h = h + np.arctan(gradient)
-    v = np.broadcast_to(velocity, s.shape)
-    hits = _hits(x, y, h, ego.length + 2.0 * EVADE_CLEARANCE, ego.width + 2.0 * EVADE_CLEARANCE, obj)
-    _, partner, impact, damage = _first_contact(hits, v, h, obj)
-    moving = np.concatenate(([True], np.diff(travel[0]) > 1e-6))
+    offsets = candidates.offsets
+    # Only the two corners on the side the ego moves to can leave the road; every other sample.
+    keep = candidates.moving.copy()
+    keep[::2] = False
+    keep[np.nonzero(candidates.moving)[0][-1:]] = True  # where it comes to rest
     corners = _corners(
-        x[:, moving], y[:, moving], h[:, moving], ego.length, ego.width + 2.0 * DRIVABLE_MARGIN
+        candidates.x[:, keep],
+        candidates.y[:, keep],
+        candidates.heading[:, keep],
+        ego.length,
+        ego.width + 2.0 * DRIVABLE_MARGIN,
     )
-    inside = _drivable(world.network, corners[..., 0], corners[..., 1])
+    left_side = offsets > 0
+    chosen = np.where(left_side[:, None, None, None], corners[:, :, :2, :], corners[:, :, 2:, :])
+    inside = _drivable(world.network, chosen[..., 0], chosen[..., 1])
     drivable = inside.reshape(len(offsets), -1).all(axis=1)
-    free = partner < 0
+    free = contact < 0
     ok = free & drivable
-    left = bool(ok[signs > 0].any())
-    right = bool(ok[signs < 0].any())
+    left = bool(ok[left_side].any())
+    right = bool(ok[~left_side].any())
     if not drivable.any():
         return _Evasion(left, right)
     cost = np.where(drivable, EVASION_RISK + np.where(free, 0.0, damage), np.inf)
     # Least damage; among equals the smallest offset, then away from the obstacle's side.
     lateral_obstacle = _lateral_of(path, obj, who, ego.x, ego.y)
-    away = np.where(signs * lateral_obstacle <= 0.0, 0.0, 0.5)
+    away = np.where(np.sign(offsets) * lateral_obstacle <= 0.0, 0.0, 0.5)
     order = np.lexsort((away, np.abs(offsets), cost))
     best = int(order[0])
     side: Side = "left" if offsets[best] > 0 else "right"
@@ -618,7 +686,7 @@ def _evasion(
         right=right,
         side=side,
         offset=float(offsets[best]),
-        length=float(lengths[best]),
+        length=float(candidates.lengths[best]),
         damage=float(cost[best]),
         impact=float(impact[best]),
     )

@@ -1,0 +1,252 @@
+"""The collision assessment: when a collision is predicted, imminent, avoidable by braking, evadable."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+from behaviors.planning import collision as c
+from behaviors.planning.collision import CollisionAssessment, assess_collision, ego_path
+from tests.behaviors.planning import emergency_worlds as ew
+
+EGO_X = 20.0
+FRONT = EGO_X + 0.5 * 4.508
+
+
+def ahead(gap: float, lane_y: float = 1.75, kind: str = "car", object_id: int = 7) -> ew.Row:
+    """A standing object whose rear is ``gap`` metres ahead of the ego's front bumper."""
+    length = 0.6 if kind == "pedestrian" else 4.5
+    return (object_id, kind, FRONT + gap + 0.5 * length, lane_y, 0.0, 0.0)
+
+
+def assess(rows: list[ew.Row], speed: float, lanes: int = 2, lane_y: float = 1.75) -> CollisionAssessment:
+    return assess_collision(ew.world(ew.straight_road(lanes), (EGO_X, lane_y, 0.0, speed), rows))
+
+
+def test_a_free_road_predicts_nothing() -> None:
+    a = assess([], 15.0)
+    assert a == CollisionAssessment()
+    assert not a.collision_predicted and not a.imminent and a.avoidable_by_braking
+    assert a.damage_stop == 0.0 and a.damage_evade == math.inf
+
+
+def test_a_far_standing_car_is_predicted_but_comfortable_braking_avoids_it() -> None:
+    a = assess([ahead(55.0)], 15.0)
+    assert a.collision_predicted and a.object_id == 7 and a.obstacle_type == "car"
+    assert a.time_to_collision == pytest.approx(55.0 / 15.0, abs=0.11)
+    assert a.required_deceleration == pytest.approx(15.0**2 / (2 * 55.0), abs=0.5)
+    assert not a.imminent and a.avoidable_by_braking and a.damage_stop == 0.0
+
+
+def test_a_near_standing_car_is_imminent_but_full_braking_stops_in_time() -> None:
+    a = assess([ahead(20.0)], 15.0)
+    assert a.imminent and a.avoidable_by_braking
+    assert a.required_deceleration > c.IMMINENT_DECELERATION
+    assert a.required_deceleration >= 15.0**2 / (2 * 20.0)
+    assert a.damage_stop == 0.0 and a.impact_speed_stop == 0.0
+
+
+def test_too_close_for_full_braking_gives_the_impact_speed() -> None:
+    a = assess([ahead(12.0)], 20.0)
+    assert a.imminent and not a.avoidable_by_braking and a.required_deceleration == math.inf
+    expected = math.sqrt(20.0**2 - 2 * 11.5 * 12.0)  # full braking over the gap
+    assert a.impact_speed_stop == pytest.approx(expected, abs=1.0)
+    assert a.damage_stop == pytest.approx(a.impact_speed_stop**2)
+
+
+def test_a_short_time_to_collision_is_imminent_whatever_the_deceleration() -> None:
+    a = assess([ahead(0.8)], 1.0)
+    assert a.time_to_collision < c.IMMINENT_TTC
+    assert a.required_deceleration <= c.IMMINENT_DECELERATION
+    assert a.imminent
+
+
+def test_evading_to_the_free_left_lane() -> None:
+    a = assess([ahead(25.0)], 20.0)
+    assert a.imminent and a.evadable and a.evadable_left and not a.evadable_right
+    assert a.evade_side == "left" and a.evade_offset > 0
+    # The offset clears the obstacle's box with the margin: half widths plus the clearance.
+    assert a.evade_offset >= 0.9 + 0.805 + c.EVADE_CLEARANCE - 0.25
+    assert a.damage_evade == c.EVASION_RISK
+    assert a.damage_stop <= a.damage_evade  # both avoid: braking is preferred
+
+
+def test_a_single_lane_has_no_side_to_evade_to() -> None:
+    a = assess([ahead(25.0)], 20.0, lanes=1)
+    assert a.imminent and not a.evadable and a.evade_side is None
+    assert a.damage_evade == math.inf
+
+
+def test_a_sidewalk_is_no_drivable_area() -> None:
+    scenario = ew.straight_road(1, sidewalk=True)
+    a = assess_collision(ew.world(scenario, (EGO_X, 1.75, 0.0, 20.0), [ahead(25.0)]))
+    assert not a.evadable_right and a.evade_side is None
+
+
+def test_a_car_alongside_blocks_the_left_so_the_evasion_goes_right() -> None:
+    alongside = (8, "car", EGO_X + 2.0, 8.75, 0.0, 20.0)
+    a = assess([ahead(25.0, lane_y=5.25), alongside], 20.0, lanes=3, lane_y=5.25)
+    assert a.imminent and a.evadable and not a.evadable_left and a.evadable_right
+    assert a.evade_side == "right" and a.evade_offset < 0
+
+
+def test_both_sides_blocked() -> None:
+    left = (8, "car", EGO_X + 2.0, 8.75, 0.0, 20.0)
+    right = (9, "car", EGO_X + 2.0, 1.75, 0.0, 20.0)
+    a = assess([ahead(25.0, lane_y=5.25), left, right], 20.0, lanes=3, lane_y=5.25)
+    assert a.imminent and not a.evadable and not a.evadable_left and not a.evadable_right
+    assert a.damage_evade > c.EVASION_RISK  # drivable, but into the neighbours
+
+
+def test_a_crossing_pedestrian_is_predicted_and_weighs_heavily() -> None:
+    # The pedestrian reaches the lane centre when the ego (14 m/s) gets there: 2.5 s from now.
+    walker = (7, "pedestrian", FRONT + 35.0, 1.75 - 2.5 * 1.4, math.pi / 2, 1.4)
+    a = assess([walker], 14.0)
+    assert a.collision_predicted and a.obstacle_type == "pedestrian"
+    assert a.time_to_collision == pytest.approx(2.4, abs=0.3)
+    assert not a.imminent  # 3 m/s^2 or so suffice from 35 m
+
+
+def test_a_pedestrian_costs_more_than_a_car_at_the_same_impact() -> None:
+    car = assess([ahead(8.0)], 16.0)
+    walker = assess([ahead(8.0, kind="pedestrian")], 16.0)
+    assert not car.avoidable_by_braking and not walker.avoidable_by_braking
+    assert walker.impact_speed_stop == pytest.approx(car.impact_speed_stop, abs=1.2)
+    assert walker.damage_stop > 5 * car.damage_stop
+
+
+def test_damage_orders_the_options() -> None:
+    # Too close to stop, no room to evade cleanly: evading brakes less and hits harder.
+    a = assess([ahead(10.0)], 20.0)
+    assert a.damage_stop < a.damage_evade < math.inf
+    # Braking stops in time: it beats any evasion.
+    b = assess([ahead(25.0)], 20.0)
+    assert b.damage_stop == 0.0 < b.damage_evade
+    # Faster means a harder impact.
+    slow, fast = assess([ahead(8.0)], 14.0), assess([ahead(8.0)], 20.0)
+    assert 0.0 < slow.damage_stop < fast.damage_stop
+
+
+def test_a_follower_is_not_the_egos_collision() -> None:
+    assert not assess([(7, "car", EGO_X - 10.0, 1.75, 0.0, 25.0)], 14.0).collision_predicted
+
+
+def test_oncoming_traffic_in_its_own_lane_passes() -> None:
+    assert not assess([(7, "car", EGO_X + 60.0, 5.25, math.pi, 14.0)], 14.0).collision_predicted
+
+
+def test_an_oncoming_car_in_the_ego_lane_is_a_collision() -> None:
+    a = assess([(7, "car", EGO_X + 60.0, 1.75, math.pi, 14.0)], 14.0)
+    assert a.collision_predicted and a.time_to_collision == pytest.approx((60.0 - 4.5) / 28.0, abs=0.11)
+
+
+def test_a_leader_at_the_same_speed_is_no_collision() -> None:
+    assert not assess([(7, "car", EGO_X + 12.0, 1.75, 0.0, 15.0)], 15.0).collision_predicted
+
+
+def test_a_slower_leader_needs_only_light_braking() -> None:
+    a = assess([(7, "car", EGO_X + 25.0, 1.75, 0.0, 10.0)], 15.0)
+    assert a.collision_predicted and not a.imminent and a.required_deceleration <= 1.0
+
+
+def test_the_ego_at_standstill_causes_nothing() -> None:
+    a = assess([ahead(1.0)], 0.0)
+    assert not a.collision_predicted and not a.imminent
+
+
+def test_something_driving_into_a_standing_ego_is_imminent_and_not_evadable() -> None:
+    a = assess([(7, "car", EGO_X + 12.0, 1.75, math.pi, 10.0)], 0.0)
+    assert a.imminent and not a.avoidable_by_braking and not a.evadable
+    assert a.impact_speed_stop == pytest.approx(10.0)
+
+
+def test_the_prediction_follows_a_curved_lane() -> None:
+    road = ew.curved_road(40.0)
+    angle = math.radians(35.0)
+    on_curve = (7, "car", 20.0 + 40.0 * math.sin(angle), 40.0 * (1.0 - math.cos(angle)), angle, 0.0)
+    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [on_curve]))
+    assert a.collision_predicted and a.object_id == 7
+    # A car straight ahead, beside the bend: a straight-line prediction would hit it, the lane does not.
+    beside = (8, "car", 50.0, 0.0, 0.0, 0.0)
+    assert not assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [beside])).collision_predicted
+
+
+def test_off_the_road_the_prediction_runs_straight_ahead() -> None:
+    w = ew.world(ew.straight_road(1), (EGO_X, 20.0, 0.5, 5.0), [])
+    path = ego_path(w, 30.0)
+    assert path.lanelet_ids == ()
+    x, y, h = path.pose(np.array([10.0]))
+    assert (x[0], y[0], h[0]) == pytest.approx((EGO_X + 10 * math.cos(0.5), 20.0 + 10 * math.sin(0.5), 0.5))
+
+
+def test_reversing_predicts_backwards() -> None:
+    behind = (7, "car", EGO_X - 8.0, 1.75, 0.0, 0.0)
+    a = assess([behind], -3.0)
+    assert a.collision_predicted and a.object_id == 7
+
+
+def test_the_lane_path_starts_at_the_ego_and_keeps_its_offset() -> None:
+    w = ew.world(ew.straight_road(2), (EGO_X, 2.25, 0.0, 10.0), [])
+    path = ego_path(w, 50.0)
+    assert path.d0 == pytest.approx(0.5) and path.lanelet_ids[0] == 1
+    x, y, _ = path.pose(np.array([0.0, 40.0]), path.d0)
+    assert x.tolist() == pytest.approx([EGO_X, EGO_X + 40.0]) and y.tolist() == pytest.approx([2.25, 2.25])
+
+
+def test_the_evasive_ramp_is_smooth_and_reaches_its_offset() -> None:
+    s = np.linspace(0.0, 30.0, 301)
+    lateral, gradient = c.evasive_lateral(s, 0.5, 3.0, 20.0, 0.0)
+    assert lateral[0] == pytest.approx(0.5) and lateral[-1] == pytest.approx(3.5)
+    assert np.all(np.diff(lateral) >= -1e-12) and gradient[0] == 0.0 and gradient[-1] == 0.0
+    # Leaving at an angle: the initial slope is kept.
+    _, slope = c.evasive_lateral(np.array([0.0]), 0.0, 3.0, 20.0, 0.1)
+    assert slope[0] == pytest.approx(0.1)
+    # The length keeps within the lateral acceleration limits.
+    short = c.evasive_length(20.0, 3.0, 1.0)
+    assert 5.7735 * 3.0 * 20.0**2 / short**2 == pytest.approx(c.EVADE_MAX_LATERAL_ACCELERATION)
+
+
+def test_the_assessment_is_kept_for_the_tick() -> None:
+    w = ew.world(ew.straight_road(2), (EGO_X, 1.75, 0.0, 15.0), [ahead(20.0)])
+    assert assess_collision(w) is assess_collision(w)
+
+
+def _thirty(rng: np.random.Generator, hazard: bool) -> list[ew.Row]:
+    rows: list[ew.Row] = []
+    for i in range(30):
+        lane = int(rng.integers(0, 3))
+        x = float(rng.uniform(EGO_X - 80.0, EGO_X + 150.0))
+        if abs(x - EGO_X) < 8.0:
+            x += 16.0
+        oncoming = lane == 2
+        rows.append(
+            (
+                100 + i,
+                "car",
+                x,
+                1.75 + 3.5 * lane,
+                math.pi if oncoming else 0.0,
+                float(rng.uniform(8.0, 16.0)),
+            )
+        )
+    if hazard:
+        rows[0] = ahead(25.0, lane_y=5.25, object_id=100)
+    return rows
+
+
+@pytest.mark.parametrize("hazard", [False, True], ids=["ordinary", "emergency"])
+def test_thirty_objects_assess_in_a_few_milliseconds(hazard: bool) -> None:
+    rng = np.random.default_rng(3)
+    road = ew.straight_road(3)
+    worlds = [ew.world(road, (EGO_X, 5.25, 0.0, 20.0), _thirty(rng, hazard)) for _ in range(20)]
+    assess_collision(worlds[0])
+    times = []
+    for w in worlds[1:]:
+        started = time.perf_counter()
+        a = assess_collision(w)
+        times.append(time.perf_counter() - started)
+        assert a.collision_predicted or not hazard
+    assert float(np.median(times)) < 0.005
