@@ -44,7 +44,7 @@ def _lane(k: int, count: int, left: np.ndarray, right: np.ndarray, kind: str) ->
     )
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def straight_road(lanes: int = 2, length: float = 400.0, sidewalk: bool = False) -> Scenario:
     """``lanes`` parallel lanes along +x, lane ``k`` (id ``k + 1``) centred at ``1.75 + 3.5 k``.
 
@@ -71,7 +71,7 @@ def straight_road(lanes: int = 2, length: float = 400.0, sidewalk: bool = False)
     return _scenario(lanelets)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def curved_road(radius: float = 40.0) -> Scenario:
     """One lane turning left: 20 m straight along +x from the origin, then a quarter circle."""
     straight = np.column_stack([np.linspace(0.0, 20.0, 5), np.zeros(5)])
