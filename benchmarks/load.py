@@ -23,18 +23,22 @@ sys.path.insert(0, str(REPO))
 
 from lxml import etree  # noqa: E402
 
-from scenario_library.commonroad import read  # noqa: E402
+from scenario_library.commonroad import ScenarioFormatError, read  # noqa: E402
 
 
-def _median_seconds(load: Callable[[], object], repeat: int) -> float:
-    load()
-    times = []
-    for _ in range(repeat):
-        gc.collect()
-        start = time.perf_counter()
+def _medians(loads: list[Callable[[], object]], repeat: int) -> list[float]:
+    """Median seconds of each load; the loads take turns in every round, so that a change in the
+    machine's load affects all of them alike."""
+    for load in loads:
         load()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    times: list[list[float]] = [[] for _ in loads]
+    for _ in range(repeat):
+        for load, samples in zip(loads, times, strict=True):
+            gc.collect()
+            start = time.perf_counter()
+            load()
+            samples.append(time.perf_counter() - start)
+    return [statistics.median(samples) for samples in times]
 
 
 def _commonroad_io_loader(path: Path) -> Callable[[], object] | None:
@@ -71,15 +75,27 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'file':46} {'size':>8} {'lxml ms':>8} {'ours ms':>8} {'cr-io ms':>9} {'ratio':>7}")
     bare_total = ours_total = theirs_total = 0.0
     for path in files:
-        bare = _median_seconds(lambda p=path: etree.parse(str(p)), args.repeat)
-        ours = _median_seconds(lambda p=path: read(p), args.repeat)
+        loads: list[Callable[[], object]] = [
+            lambda p=path: etree.parse(str(p)),
+            lambda p=path: read(p),
+        ]
+        try:
+            read(path)
+        except ScenarioFormatError as error:
+            print(f"{path.name:46} not readable: {error}")
+            continue
         loader = _commonroad_io_loader(path)
-        theirs: float | None = None
         if loader is not None:
             try:
-                theirs = _median_seconds(loader, args.repeat)
+                loader()
             except Exception as error:  # commonroad-io failing on a file is a finding, not a crash
                 print(f"{path.name:46} commonroad-io fails: {type(error).__name__}: {error}")
+                loader = None
+        theirs: float | None = None
+        if loader is None:
+            bare, ours = _medians(loads, args.repeat)
+        else:
+            bare, ours, theirs = _medians([*loads, loader], args.repeat)
         row = f"{path.name:46} {path.stat().st_size:8d} {bare * 1e3:8.2f} {ours * 1e3:8.2f}"
         if theirs is None:
             print(f"{row} {'-':>9} {'-':>7}")
