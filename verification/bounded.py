@@ -22,6 +22,7 @@ from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
 from arbitration.sequence import SequenceArbitrator
 from verification.compile import Compiler, rational
+from verification.fast import conj, neg
 from verification.errors import BadPropertyError
 from verification.model import TickModel, tick_model
 from verification.result import Result
@@ -94,8 +95,7 @@ def _oscillations(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
     return found
 
 
-def _uninterruptable(tick: TickModel, leaf: Behavior) -> bool:
-    name = leaf.name
+def _uninterruptable(tick: TickModel, name: str) -> bool:
     while name in tick.slots:
         slot = tick.slots[name]
         if slot.placement.interruptable and not isinstance(slot.arbitrator, SequenceArbitrator):
@@ -108,11 +108,12 @@ def _preemptions(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
     tick = ticks[t]
     root = tick.root.name
     found = []
-    for leaf in tick.leaves():
-        if _uninterruptable(tick, leaf):
-            name = leaf.name
-            broken = z3.And(tick.active[name], tick.commitment[name], tick.yields[root], z3.Not(tick.selected[name]))
-            found.append((f"committed {name!r} (commitment {leaf.commitment}) loses control in tick {t}", broken))
+    for name, option in tick.options.items():
+        if option is tick.root or not _uninterruptable(tick, name):
+            continue
+        broken = conj([tick.active[name], tick.commitment[name], tick.yields[root], neg(tick.selected[name])])
+        what = f"commitment {option.commitment}" if isinstance(option, Behavior) else "its active option committed"
+        found.append((f"committed {name!r} ({what}) loses control in tick {t}", broken))
     return found
 
 
@@ -147,8 +148,8 @@ _CHECKS: dict[str, _Check] = {
         "commitment_honoured",
         1,
         _preemptions,
-        "no committed behavior on a non-interruptable path loses control while the graph yields",
-        "no behavior on a path of non-interruptable placements",
+        "no committed option on a path of non-interruptable placements loses control while the graph yields",
+        "no option on a path of non-interruptable placements",
     ),
     "sequence_in_order": _Check(
         "sequence_in_order",

@@ -65,7 +65,8 @@ class Invariant:
                 )
             model = concrete_model(session.solver, session.solver.model(), [session.compiler], [tick])
             facts = tick_of(tick, session.compiler, model)
-            summary = f"{self.claim} is false here"
+            outcome = " > ".join(facts.expected) if facts.expected else "no command (undefined state)"
+            summary = f"{self.claim} is false here: the root chooses {outcome}"
             witness = replayed(root, [facts], summary)
             witness = _confirm(root, witness, self.claim)
         finally:

@@ -202,7 +202,7 @@ def _selection_path(scope: Arbitrator, selection: Selection | None) -> tuple[str
     path = [scope.name]
     node: Selection | None = selection
     while node is not None:
-        path.append(node.arbitrator.options[node.index].option.name)
+        path.append(node.arbitrator.options[node.choice].option.name)
         node = node.child
     return tuple(path)
 
