@@ -58,7 +58,9 @@ def register(subparsers: Any) -> None:
         f"(root, domain) or an object with .root and .domain (default {DEFAULT_GRAPH})",
     )
     parser.add_argument(
-        "--domain", default=None, help="module:attr naming a Domain (default: the graph's variables and bounds)"
+        "--domain",
+        default=None,
+        help="module:attr naming a Domain (default: the graph's variables and bounds)",
     )
     parser.add_argument("--json", default=None, metavar="OUT", help="also write the report as JSON to OUT")
     parser.add_argument(

@@ -22,8 +22,8 @@ from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
 from arbitration.sequence import SequenceArbitrator
 from verification.compile import Compiler, rational
-from verification.fast import conj, neg
 from verification.errors import BadPropertyError
+from verification.fast import conj, neg
 from verification.model import TickModel, tick_model
 from verification.result import Result
 from verification.session import Budget, graph_domain
@@ -91,7 +91,9 @@ def _oscillations(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
                 )
                 for p in option.options
             ]
-            found.append((f"cost arbitrator {name!r} switches away and back in ticks {t}-{t + 2}", z3.Or(flips)))
+            found.append(
+                (f"cost arbitrator {name!r} switches away and back in ticks {t}-{t + 2}", z3.Or(flips))
+            )
     return found
 
 
@@ -112,7 +114,11 @@ def _preemptions(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
         if option is tick.root or not _uninterruptable(tick, name):
             continue
         broken = conj([tick.active[name], tick.commitment[name], tick.yields[root], neg(tick.selected[name])])
-        what = f"commitment {option.commitment}" if isinstance(option, Behavior) else "its active option committed"
+        what = (
+            f"commitment {option.commitment}"
+            if isinstance(option, Behavior)
+            else "its active option committed"
+        )
         found.append((f"committed {name!r} ({what}) loses control in tick {t}", broken))
     return found
 
@@ -198,7 +204,9 @@ def bounded(
         label = f"bounded {name}"
         if k < check.width:
             results.append(
-                Result(label, "unknown", 0.0, f"needs k >= {check.width} ticks, got k = {k}", details={"k": k})
+                Result(
+                    label, "unknown", 0.0, f"needs k >= {check.width} ticks, got k = {k}", details={"k": k}
+                )
             )
             continue
         if base is None:
@@ -224,8 +232,13 @@ def bounded(
         base.solver.pop()
         if answer != z3.unsat:
             results.append(
-                Result(label, "unknown", time.perf_counter() - started,
-                       f"undecided within {timeout_s:g} s at k = {k}", details={"k": k})
+                Result(
+                    label,
+                    "unknown",
+                    time.perf_counter() - started,
+                    f"undecided within {timeout_s:g} s at k = {k}",
+                    details={"k": k},
+                )
             )
             continue
         unbounded = False
@@ -240,11 +253,14 @@ def bounded(
             step.solver.pop()
             unbounded = induction_answer == z3.unsat
             if not unbounded:
-                note = (
-                    f"; k-induction at k = {k} did not close"
-                    + (" (timeout)" if induction_answer != z3.sat else " (an unreachable state breaks the step)")
+                note = f"; k-induction at k = {k} did not close" + (
+                    " (timeout)" if induction_answer != z3.sat else " (an unreachable state breaks the step)"
                 )
-        scope = f"for all ticks (k-induction at k = {k})" if unbounded else f"for the first {k} ticks from the initial state"
+        scope = (
+            f"for all ticks (k-induction at k = {k})"
+            if unbounded
+            else f"for the first {k} ticks from the initial state"
+        )
         results.append(
             Result(
                 label,
@@ -284,14 +300,17 @@ def _counterexample(
         if any(truth(model, e) for _, e in check.violations(unrolling.ticks, t)):
             end = t + check.width
             break
-    facts = [
-        tick_of(unrolling.ticks[t], unrolling.compilers[t], model) for t in range(end)
-    ]
+    facts = [tick_of(unrolling.ticks[t], unrolling.compilers[t], model) for t in range(end)]
     paths = " ; ".join(" > ".join(f.expected) if f.expected else "no command" for f in facts)
     summary = f"{broken}: {paths}"
     witness = replayed(root, facts, summary)
     return Result(
-        label, "counterexample", time.perf_counter() - started, summary, (witness,), {"k": k, "unbounded": False}
+        label,
+        "counterexample",
+        time.perf_counter() - started,
+        summary,
+        (witness,),
+        {"k": k, "unbounded": False},
     )
 
 
@@ -301,7 +320,9 @@ def _steps(domain: Domain, steps: Mapping[str, float]) -> dict[str, float]:
     for name, step in steps.items():
         variable = variables.get(name)
         if not isinstance(variable, NumericVariable):
-            raise BadPropertyError(f"step bound for {name!r}: the domain has no numeric variable of that name")
+            raise BadPropertyError(
+                f"step bound for {name!r}: the domain has no numeric variable of that name"
+            )
         if not (isinstance(step, int | float) and step >= 0):
             raise BadPropertyError(f"step bound for {name!r} must be a number >= 0, got {step!r}")
         checked[name] = float(step)

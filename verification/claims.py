@@ -23,7 +23,7 @@ Aspect: TypeAlias = Literal["selected", "applicable", "active"]
 
 @dataclass(frozen=True, slots=True)
 class SelectionAtom(BooleanVariable):
-    """A fact about option ``option`` this tick: on the chosen path, applicable in its parent, or active before."""
+    """A fact about ``option`` this tick: on the chosen path, applicable in its parent, or active before."""
 
     option: str = ""
     aspect: Aspect = "selected"

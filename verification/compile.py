@@ -74,9 +74,7 @@ class Compiler:
         name = variable.name + self.suffix
         if isinstance(variable, BooleanVariable):
             constant = z3.Bool(name)
-        elif isinstance(variable, EnumVariable):
-            constant = z3.Int(name)
-        elif variable.kind == "int":
+        elif isinstance(variable, EnumVariable) or variable.kind == "int":
             constant = z3.Int(name)
         else:
             constant = z3.Real(name)
@@ -102,7 +100,7 @@ class Compiler:
             return self.variable(term)
         if isinstance(term, Constant):
             value = term.value
-            if isinstance(value, bool) or isinstance(value, str):
+            if isinstance(value, bool | str):
                 raise UnsupportedExpressionError(f"constant {value!r} is not a number in {term}")
             if isinstance(value, int):
                 return z3.IntVal(value)
@@ -174,10 +172,8 @@ class Compiler:
         if isinstance(other, EnumVariable):
             equal = index == self.variable(other)
         elif isinstance(other, Constant) and isinstance(other.value, str):
-            if other.value in enum_side.values:
-                equal = index == enum_side.values.index(other.value)
-            else:
-                equal = FALSE
+            known = other.value in enum_side.values
+            equal = index == enum_side.values.index(other.value) if known else FALSE
         else:
             raise UnsupportedExpressionError(f"cannot compare enum {enum_side.name!r} with {other}")
         if node.op == "==":
@@ -201,8 +197,10 @@ class Compiler:
     def values(self, model: Any, names: Iterable[str] | None = None) -> dict[str, Value | Fraction]:
         """The situation a Z3 model describes: every (or every named) variable a Python value."""
         chosen = self.declared if names is None else {name: self.declared[name] for name in names}
-        return {name: python_value(variable, model.eval(self.constants[name], model_completion=True))
-                for name, variable in chosen.items()}
+        return {
+            name: python_value(variable, model.eval(self.constants[name], model_completion=True))
+            for name, variable in chosen.items()
+        }
 
 
 def python_value(variable: Variable, value: Any) -> Value | Fraction:
@@ -242,7 +240,7 @@ def substitution(compiler: Compiler, values: Mapping[str, Value | Fraction]) -> 
         elif isinstance(variable, EnumVariable):
             pinned.append(constant == variable.values.index(str(value)))
         elif variable.kind == "int":
-            pinned.append(constant == int(value))  # type: ignore[arg-type]
+            pinned.append(constant == int(value))
         else:
             pinned.append(constant == rational(value))  # type: ignore[arg-type]
     return pinned

@@ -101,7 +101,9 @@ class Counterexample:
             lines.append(
                 f"  {prefix}model: {outcome_text(tick.expected)}; runtime: {outcome_text(tick.observed)}"
             )
-        lines.append(f"  reproduced by the runtime: {'yes' if self.reproduced else 'NO (model and runtime disagree)'}")
+        lines.append(
+            f"  reproduced by the runtime: {'yes' if self.reproduced else 'NO (model and runtime disagree)'}"
+        )
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -165,9 +167,11 @@ def floats_first(
         value = model.eval(constant, model_completion=True)
         if not (z3.is_rational_value(value) or z3.is_int_value(value)):
             continue
-        exact = Fraction(value.numerator_as_long(), value.denominator_as_long()) if z3.is_rational_value(
-            value
-        ) else Fraction(value.as_long())
+        exact = (
+            Fraction(value.numerator_as_long(), value.denominator_as_long())
+            if z3.is_rational_value(value)
+            else Fraction(value.as_long())
+        )
         if Fraction(float(exact)) != exact:
             candidates.append((constant, Fraction(float(exact))))
     if not candidates:
@@ -198,7 +202,5 @@ def floats_first(
 
 def _reals(compiler: Compiler) -> list[Any]:
     return [
-        compiler.constants[name]
-        for name, variable in compiler.declared.items()
-        if variable.kind == "real"
+        compiler.constants[name] for name, variable in compiler.declared.items() if variable.kind == "real"
     ]

@@ -27,7 +27,9 @@ class UndeclaredGraphVariableError(VerificationError):
     """The graph reads a variable the domain does not declare, so no proof can be stated over it."""
 
     def __init__(self, node: str, variable: str) -> None:
-        super().__init__(f"condition of {node!r} reads variable {variable!r}, which the domain does not declare")
+        super().__init__(
+            f"condition of {node!r} reads variable {variable!r}, which the domain does not declare"
+        )
         self.node = node
         self.variable = variable
 

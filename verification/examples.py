@@ -49,7 +49,9 @@ def _command(name: str) -> Callable[[Any], str]:
     return command
 
 
-def _behavior(name: str, invocation: Condition | bool, commitment: Condition | bool | None = None) -> Behavior:
+def _behavior(
+    name: str, invocation: Condition | bool, commitment: Condition | bool | None = None
+) -> Behavior:
     return Behavior(name, invocation, commitment, command=_command(name))
 
 
@@ -99,7 +101,9 @@ def safe_driving() -> Example:
     emergency.add(_behavior("EmergencyStop", imminent))
     parking = PriorityArbitrator("PARKING")
     parking.add(
-        _behavior("ParkNearGoal", (velocity < 2.0) & (parking_distance < 30.0), commitment=parking_distance < 40.0)
+        _behavior(
+            "ParkNearGoal", (velocity < 2.0) & (parking_distance < 30.0), commitment=parking_distance < 40.0
+        )
     )
     root.add(emergency)
     root.add(parking, interruptable=True)
@@ -181,15 +185,19 @@ def blocking_parking() -> Example:
 def _lane_choice(hysteresis: float) -> PriorityArbitrator:
     root = PriorityArbitrator("AUTOMATED_DRIVING")
     urban = CostArbitrator("URBAN_DRIVING", hysteresis=hysteresis)
-    urban.add(_behavior("FollowEgoLane", lane_cost < 9.0, commitment=TRUE), cost=lane_cost, interruptable=True)
-    urban.add(_behavior("ChangeLaneLeft", left_cost < 9.0, commitment=TRUE), cost=left_cost, interruptable=True)
+    urban.add(
+        _behavior("FollowEgoLane", lane_cost < 9.0, commitment=TRUE), cost=lane_cost, interruptable=True
+    )
+    urban.add(
+        _behavior("ChangeLaneLeft", left_cost < 9.0, commitment=TRUE), cost=left_cost, interruptable=True
+    )
     root.add(urban)
     root.add(_behavior("SafeStop", TRUE), interruptable=True, fallback=True)
     return root
 
 
 def oscillating_cost() -> Example:
-    """Two lanes whose costs drift by up to 0.25 per tick and no hysteresis: the choice flips back and forth."""
+    """Two lanes whose costs drift by up to 0.25 per tick, no hysteresis: the choice flips back and forth."""
     return Example(
         "oscillating_cost",
         _lane_choice(0.0),
@@ -227,7 +235,9 @@ EXAMPLES: dict[str, Callable[[], Example]] = {
 # Synthetic graphs
 
 
-def synthetic(leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0) -> tuple[Arbitrator, Domain]:
+def synthetic(
+    leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0
+) -> tuple[Arbitrator, Domain]:
     """A random graph of ``leaves`` behaviors with 3-5 linear atoms each over ``variables`` bounded reals.
 
     Arbitrators nest ``depth`` levels below the root, mixing priority, cost (symbolic costs), random and

@@ -102,7 +102,9 @@ def claim_holds(
     return evaluate_unchecked(claim, values, exact=True)
 
 
-def _atom_value(atom: SelectionAtom, chosen: set[str], was_active: set[str], applicable: dict[str, bool]) -> bool:
+def _atom_value(
+    atom: SelectionAtom, chosen: set[str], was_active: set[str], applicable: dict[str, bool]
+) -> bool:
     if atom.aspect == "selected":
         return atom.option in chosen
     if atom.aspect == "active":

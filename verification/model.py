@@ -101,9 +101,7 @@ class TickModel:
     def next_active(self) -> dict[str, Any]:
         """The active state after this tick: the chosen path, or unchanged when the root yields nothing."""
         root_yields = self.yields[self.root.name]
-        return {
-            name: z3.If(root_yields, self.selected[name], self.active[name]) for name in self.active
-        }
+        return {name: z3.If(root_yields, self.selected[name], self.active[name]) for name in self.active}
 
     def leaves(self) -> list[Behavior]:
         """The behavior blocks, depth first."""
@@ -243,7 +241,9 @@ def _select(model: TickModel, arbitrator: Arbitrator) -> None:
     for placement in arbitrator.options:
         if isinstance(placement.option, Arbitrator):
             _select(model, placement.option)
-    rows = [_Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)]
+    rows = [
+        _Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)
+    ]
     if not rows:
         model.yields[arbitrator.name] = FALSE
         return

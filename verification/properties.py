@@ -15,9 +15,9 @@ import z3
 from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
 from arbitration.conditions import And, Condition
+from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
 from arbitration.option import Placement
-from arbitration.cost import CostArbitrator
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from verification.counterexample import Counterexample, Tick, as_runtime
@@ -95,7 +95,7 @@ def fallback_reachable(
     domain: Domain | None = None,
     timeout_s: float = DEFAULT_TIMEOUT_S,
 ) -> Result:
-    """Every fallback's invocation is valid, it is chosen whenever nothing else applies, and it can be selected.
+    """Each fallback's invocation is valid, it wins whenever nothing else applies, and it can be selected.
 
     The root must have an option placed as fallback; each fallback placement anywhere in the graph is
     checked in its own arbitrator.
@@ -175,7 +175,9 @@ def _one_fallback(
                 f"no option of {arbitrator.name!r} but fallback {name!r} applies, yet {name!r} is not chosen"
             )
             witnesses.append(_witness(session, summary, scope=arbitrator))
-            problems.append(f"it is not chosen by {arbitrator.name!r} in a situation where nothing else applies")
+            problems.append(
+                f"it is not chosen by {arbitrator.name!r} in a situation where nothing else applies"
+            )
         undecided |= answer == "unknown"
     finally:
         session.solver.pop()
@@ -186,7 +188,11 @@ def _one_fallback(
     undecided |= answer == "unknown"
 
     if problems:
-        return "counterexample", f"fallback {name!r} in {arbitrator.name!r}: " + "; ".join(problems), witnesses
+        return (
+            "counterexample",
+            f"fallback {name!r} in {arbitrator.name!r}: " + "; ".join(problems),
+            witnesses,
+        )
     if undecided:
         return "unknown", f"fallback {name!r} in {arbitrator.name!r}: undecided ({session.reason})", witnesses
     return (
@@ -388,7 +394,11 @@ class _Local:
                         mine = tick.cost[name]
                         for index, rival in enumerate(siblings):
                             if rival != name:
-                                cheaper = mine < tick.cost[rival] if index < slot.index else mine <= tick.cost[rival]
+                                cheaper = (
+                                    mine < tick.cost[rival]
+                                    if index < slot.index
+                                    else mine <= tick.cost[rival]
+                                )
                                 constraints.append(disj([neg(tick.invocation[rival]), cheaper]))
                 elif contested:
                     constraints.extend(neg(tick.invocation[s]) for s in siblings[: slot.index])
@@ -419,8 +429,11 @@ def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str
             return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
         core_items = list(explainer.solver.unsat_core())
         shadows = [literals[item.get_id()] for item in core_items if item.get_id() in literals]
-        domain_part = [explainer.tracked[str(i)] for i in core_items if i.get_id() not in literals
-                       and str(i) in explainer.tracked]
+        domain_part = [
+            explainer.tracked[str(i)]
+            for i in core_items
+            if i.get_id() not in literals and str(i) in explainer.tracked
+        ]
     finally:
         explainer.solver.pop()
     words = []

@@ -150,7 +150,9 @@ class _ForcedDraw:
             index
             for index, placement in enumerate(arbitrator.options)
             if index != kept
-            and (placement.option.invocable(values) or (index == active and placement.option.committed(values)))
+            and (
+                placement.option.invocable(values) or (index == active and placement.option.committed(values))
+            )
         ]
         names = [arbitrator.options[index].option.name for index in pool]
         if wanted not in names:

@@ -81,7 +81,9 @@ class Session:
         if answer == z3.unsat:
             return "unsat"
         why = self.solver.reason_unknown()
-        self.reason = f"timeout after {self.budget.timeout_s:g} s" if "timeout" in why or "canceled" in why else why
+        self.reason = (
+            f"timeout after {self.budget.timeout_s:g} s" if "timeout" in why or "canceled" in why else why
+        )
         return "unknown"
 
     def ask(self, goal: Any) -> Answer:

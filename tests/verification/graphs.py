@@ -87,7 +87,9 @@ def graphs(draw: Any, max_depth: int = 3) -> Arbitrator:
         verifier = (lambda command, context: True) if draw(st.integers(0, 4)) == 0 else None
         arbitrator: Arbitrator
         if kind == "cost":
-            arbitrator = CostArbitrator(name, hysteresis=draw(st.sampled_from([0.0, 0.5, 1.0])), verifier=verifier)
+            arbitrator = CostArbitrator(
+                name, hysteresis=draw(st.sampled_from([0.0, 0.5, 1.0])), verifier=verifier
+            )
         elif kind == "random":
             arbitrator = RandomArbitrator(name, seed=draw(st.integers(0, 9)), verifier=verifier)
         elif kind == "sequence":
@@ -100,7 +102,9 @@ def graphs(draw: Any, max_depth: int = 3) -> Arbitrator:
             cost = None
             if isinstance(arbitrator, CostArbitrator):
                 cost = draw(st.sampled_from(XS)) + float(draw(st.integers(0, 2)))
-            arbitrator.add(child, interruptable=draw(st.booleans()), fallback=draw(st.integers(0, 4)) == 0, cost=cost)
+            arbitrator.add(
+                child, interruptable=draw(st.booleans()), fallback=draw(st.integers(0, 4)) == 0, cost=cost
+            )
         return arbitrator
 
     return node(1)

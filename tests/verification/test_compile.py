@@ -10,8 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from arbitration.conditions import Condition, evaluate_unchecked
-from verification.compile import Compiler, substitution
 from tests.verification.graphs import DOMAIN_VARIABLES, conditions, random_situation
+from verification.compile import Compiler, substitution
 
 
 @given(conditions(), st.integers(0, 2**32 - 1))

@@ -10,15 +10,17 @@ from hypothesis import strategies as st
 
 from arbitration import Arbitrator, Situation, UndefinedStateError
 from arbitration.graph import leaves
+from tests.verification.graphs import atoms, domain, graphs, random_situation, random_state
 from verification import invariant, no_undefined_state, selected
 from verification.invariants import claim_holds
 from verification.replay import runtime_values, set_active
-from tests.verification.graphs import atoms, domain, graphs, random_situation, random_state
 
 SAMPLES = 40
 
 
-def _runtime_path(root: Arbitrator, situation: dict[str, object], state: dict[str, str]) -> tuple[str, ...] | None:
+def _runtime_path(
+    root: Arbitrator, situation: dict[str, object], state: dict[str, str]
+) -> tuple[str, ...] | None:
     root.reset()
     set_active(root, state)
     try:
@@ -43,7 +45,9 @@ def test_no_undefined_state_agrees_with_runtime(root: Arbitrator, seed: int) -> 
 
 
 @given(graphs(), atoms(), st.data(), st.integers(0, 2**32 - 1))
-def test_selection_invariant_agrees_with_runtime(root: Arbitrator, atom: object, data: st.DataObject, seed: int) -> None:
+def test_selection_invariant_agrees_with_runtime(
+    root: Arbitrator, atom: object, data: st.DataObject, seed: int
+) -> None:
     names = [leaf.name for leaf in leaves(root)]
     target = data.draw(st.sampled_from(names))
     claim = atom.implies(selected(target))  # type: ignore[attr-defined]

@@ -5,8 +5,15 @@ from __future__ import annotations
 import pytest
 
 from verification import check, fallback_reachable, no_dead_behavior, no_undefined_state
-from verification.examples import EXAMPLES, Example, blocking_parking, missing_fallback, partial_fallback
-from verification.examples import safe_driving, shadowed_behavior
+from verification.examples import (
+    EXAMPLES,
+    Example,
+    blocking_parking,
+    missing_fallback,
+    partial_fallback,
+    safe_driving,
+    shadowed_behavior,
+)
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES))
@@ -72,7 +79,10 @@ def test_contradictory_invocation_is_explained_by_the_domain() -> None:
     root.add(Behavior("SafeStop", TRUE, command=lambda c: "s"), fallback=True)
     result = no_dead_behavior(root, Domain([v]))
     assert result.status == "counterexample"
-    assert result.details["cores"]["Reverse"] == ["ego.velocity >= 0.0", "invocation of Reverse: ego.velocity < 0.0"]
+    assert result.details["cores"]["Reverse"] == [
+        "ego.velocity >= 0.0",
+        "invocation of Reverse: ego.velocity < 0.0",
+    ]
     assert "'Reverse' can never be invoked" in result.explanation
 
 
@@ -92,8 +102,15 @@ def test_replay_leaves_the_graph_as_it_was() -> None:
     from arbitration import iter_options
 
     example = blocking_parking()
-    example.root.tick({"ego.velocity": 10.0, "collision.imminent": False, "collision.evadable": False,
-                       "parking.distance": 100.0, "left.gap": 0.0})
+    example.root.tick(
+        {
+            "ego.velocity": 10.0,
+            "collision.imminent": False,
+            "collision.evadable": False,
+            "parking.distance": 100.0,
+            "left.gap": 0.0,
+        }
+    )
     nodes = list(iter_options(example.root))
     before = [_own(node) for node in nodes]
     (claim,) = example.invariants

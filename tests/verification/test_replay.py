@@ -39,7 +39,11 @@ def test_report_serialises_to_json() -> None:
     report = check(root, domain, k=None)
     data = json.loads(report.to_json())
     assert data["status"] == "counterexample"
-    assert {r["name"] for r in data["results"]} >= {"no_undefined_state", "fallback_reachable", "no_dead_behavior"}
+    assert {r["name"] for r in data["results"]} >= {
+        "no_undefined_state",
+        "fallback_reachable",
+        "no_dead_behavior",
+    }
     first = data["results"][0]
     assert first["counterexamples"][0]["reproduced"] is True
     assert report.exit_code == 1
