@@ -375,6 +375,10 @@ class _Reader:
         return found
 
     def value(self, element: _Element) -> ExactOrInterval:
+        if len(element) == 1:
+            only = element[0]
+            if only.tag == "exact":
+                return self.number(only)
         parts = _children(element)
         exact = parts.get("exact")
         if exact is not None:
@@ -406,7 +410,10 @@ class _Reader:
         return Interval(low, high)
 
     def reference(self, element: _Element, kind: str) -> int:
-        ref = self.attribute_int(element, "ref")
+        try:
+            ref = int(element.get("ref"))  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            ref = self.attribute_int(element, "ref")
         self.refs.append((element, kind, ref))
         return ref
 
@@ -1170,6 +1177,7 @@ class _Reader:
         limit_signs: dict[str, int] = {}
         lanelets: dict[int, Lanelet] = {}
         coordinates = self.coordinates() if self.coordinate_texts else None
+        max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
         for fields in lanelet_fields:
             element = fields.pop("source_element")
             if dangling:
@@ -1192,9 +1200,7 @@ class _Reader:
                 fields["traffic_signs"] += (sign_id,)
             else:
                 limits = [
-                    limit
-                    for ref in fields["traffic_signs"]
-                    if ref in signs and (limit := signs[ref].max_speed) is not None
+                    limit for ref in fields["traffic_signs"] if (limit := max_speeds.get(ref)) is not None
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
