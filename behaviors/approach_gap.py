@@ -35,7 +35,9 @@ class ApproachGap(CorridorBehavior):
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        return follow_lane_corridor(world.network, where, world.route, horizon=p.CORRIDOR_HORIZON)
+        return follow_lane_corridor(
+            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
+        )
 
     def command(self, context: World) -> CorridorCommand:
         built = self.build(context)

@@ -14,6 +14,8 @@ class ChangeHighwayLane(ChangeLane):
     """Invocable on the highway with a safe gap in the adjacent lane (not only where the route needs it);
     HIGHWAY_DRIVING's cost decides whether it pays (a slower leader ahead, say)."""
 
+    default_speed = p.HIGHWAY_DEFAULT_SPEED
+
     def __init__(self, direction: Side, name: str | None = None) -> None:
         lane = LANES[direction]
         super().__init__(
@@ -38,4 +40,5 @@ class ChangeHighwayLane(ChangeLane):
             route if on_corridor else None,
             d_max_lane_change=p.D_MAX_LANE_CHANGE * 2.0,
             horizon=p.CORRIDOR_HORIZON,
+            default_speed=self.default_speed,
         )

@@ -99,7 +99,9 @@ class ChangeLane(CorridorBehavior):
         if self.aborting(world) or self.crossed(world):
             # Back to the middle of the starting lane, or on into the middle of the target lane.
             route = world.route if world.route is not None and where.lanelet_id in world.route else None
-            return follow_lane_corridor(world.network, where, route, horizon=p.CORRIDOR_HORIZON)
+            return follow_lane_corridor(
+                world.network, where, route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
+            )
         return lane_change_corridor(
             world.network,
             where,
@@ -107,6 +109,7 @@ class ChangeLane(CorridorBehavior):
             world.route,
             d_max_lane_change=p.D_MAX_LANE_CHANGE,
             horizon=p.CORRIDOR_HORIZON,
+            default_speed=self.default_speed,
         )
 
     def command(self, context: World) -> Any:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from behaviors import parameters as p
-from behaviors.maneuvers import CorridorBehavior, NoCorridorError, holds, objects_in
+from behaviors.maneuvers import CorridorBehavior, NoCorridorError, holds, lane_follow_open_end, objects_in
 from behaviors.situation import (
     DISTANCE_LEFT,
     INTERSECTION_CONFLICT,
@@ -37,11 +37,16 @@ class CrossIntersection(CorridorBehavior):
             commitment=ON_ROUTE & INTERSECTION_INSIDE,
         )
 
+    def open_end(self, world: World, corridor: Corridor) -> bool:
+        return lane_follow_open_end(world, corridor)
+
     def corridor(self, world: World) -> Corridor:
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        return follow_lane_corridor(world.network, where, world.route, horizon=p.CORRIDOR_HORIZON)
+        return follow_lane_corridor(
+            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
+        )
 
     def command(self, context: World) -> CorridorCommand:
         built = self.build(context)

@@ -16,7 +16,9 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from arbitration import Behavior, Condition, Situation
+from behaviors import parameters as p
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
+from scenario_library.commonroad.model import Interval
 from scenario_library.corridor import Corridor, CorridorError
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
@@ -101,10 +103,42 @@ def lane_changes_after(
         return 0
 
 
+STANDSTILL_GOAL_SPEED = 1.0
+"""A goal whose velocity interval ends below this (m/s) asks the car to stop at the route's end."""
+
+
+def stops_at_route_end(world: World) -> bool:
+    """Whether the car must come to a stop at the end of its route.
+
+    It must when the goal asks for (near) standstill or lies in a parking lot (the paper's route ends
+    at one); a goal region passed at speed, as most benchmark goals are, leaves the end open.
+    """
+    cached = world.cache.get("stops_at_route_end")
+    if isinstance(cached, bool):
+        return cached
+    problem = world.problem
+    stop = problem is None
+    if problem is not None:
+        for goal in problem.goal_states:
+            velocity = goal.velocity
+            high = velocity.end if isinstance(velocity, Interval) else velocity
+            if isinstance(high, int | float) and high < STANDSTILL_GOAL_SPEED:
+                stop = True
+        if not stop:
+            from behaviors.planning.lot import parking_goal, parking_lot
+
+            lot, spot = parking_lot(world), parking_goal(world)
+            stop = lot is not None and spot is not None and bool(shapely.contains_xy(lot, spot.x, spot.y))
+    world.cache["stops_at_route_end"] = stop
+    return stop
+
+
 class CorridorBehavior(Behavior):
     """A behavior whose command drives a maneuver corridor built from the map."""
 
     variant_name = "follow_lane"
+    #: Velocity objective (m/s) where the map gives no speed limit.
+    default_speed = p.URBAN_DEFAULT_SPEED
 
     def __init__(self, name: str, invocation: Condition, commitment: Condition | None = None) -> None:
         super().__init__(name, invocation=invocation, commitment=commitment)
@@ -120,6 +154,10 @@ class CorridorBehavior(Behavior):
         """What the cached corridor depends on besides the ego's position."""
         return (world.ego_lanelet, id(world.route))
 
+    def open_end(self, world: World, corridor: Corridor) -> bool:
+        """Whether the corridor's end is no stop (by default every end is one: the car never leaves it)."""
+        return False
+
     def build(self, world: World) -> Built:
         """The corridor command, from the cache while it is still valid."""
         key = self.key(world)
@@ -127,7 +165,7 @@ class CorridorBehavior(Behavior):
         if self._built is None or key != self._key or moved > REBUILD_DISTANCE:
             corridor = self.corridor(world)
             variant = ManeuverVariant(self.variant_name, target_lanelets=corridor.lanelet_ids)
-            command = corridor_command(corridor, variant=variant)
+            command = corridor_command(corridor, variant=variant, open_end=self.open_end(world, corridor))
             area = command.polygon()
             shapely.prepare(area)
             self._built = Built(command, area)
@@ -141,6 +179,18 @@ class CorridorBehavior(Behavior):
 
     def lose_control(self, context: Any) -> None:
         self._built = None
+
+
+def lane_follow_open_end(world: World, corridor: Corridor) -> bool:
+    """A lane-following corridor is open where it is cut by the horizon, or where it runs to the route's
+    end without a lane change pending and the goal does not ask for a stop there."""
+    if corridor.length >= p.CORRIDOR_HORIZON - 1.0:
+        return True
+    lanelet_id = world.ego_lanelet
+    route = world.route
+    if route is None or lanelet_id is None or lanelet_id not in route:
+        return False
+    return route.lane_changes_needed(lanelet_id) == 0 and not stops_at_route_end(world)
 
 
 class NoCorridorError(CorridorError):

@@ -28,6 +28,11 @@ CORRIDOR_HORIZON = 250.0
 D_MAX_LANE_CHANGE = 60.0
 """A lane-change corridor cuts the ego lane after this distance (m), enforcing the change."""
 
+URBAN_DEFAULT_SPEED = 50.0 * KMH
+"""Velocity objective (m/s) on urban lanelets without a known speed limit."""
+HIGHWAY_DEFAULT_SPEED = 130.0 * KMH
+"""Velocity objective (m/s) on highway lanelets without a known speed limit (the advisory speed)."""
+
 # --- lane-change gaps (paper III-C ChangeLane) -----------------------------------------------------
 D_MIN_AHEAD = 5.0
 """Minimum bumper gap (m) to the leader in the target lane."""

@@ -95,8 +95,12 @@ EVADE_MAX_LATERAL_ACCELERATION = 8.0
 EVADE_COMFORT_LATERAL_ACCELERATION = 3.0
 """No evasive offset is stretched out more than this lateral acceleration (m/s^2) allows."""
 
+EVADE_MAX_CURVATURE = 0.05
+"""Curvature (1/m) an evasive path may take at most: a 20 m radius, which the steering (0.4 rad/s)
+follows in time; at low speed this, not the lateral acceleration, keeps the offset trackable."""
+
 EVADE_MIN_LENGTH = 5.0
-"""Shortest distance (m) over which a lateral offset is driven, for low speeds."""
+"""Shortest distance (m) over which a lateral offset is driven."""
 
 DRIVABLE_MARGIN = 0.2
 """Sideways margin (m) of the ego box that must also lie in the lanelets when evading."""
@@ -186,11 +190,11 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
-def _straight(x: float, y: float, heading: float, reach: float) -> EgoPath:
+def _straight(x: float, y: float, heading: float, reach: float, slope: float) -> EgoPath:
     stations = np.array([0.0, max(reach, 1.0)])
     c, s = math.cos(heading), math.sin(heading)
     points = np.column_stack([x + c * stations, y + s * stations])
-    return EgoPath(points, stations, np.full(2, heading), 0.0, 0.0, ())
+    return EgoPath(points, stations, np.full(2, heading), 0.0, slope, ())
 
 
 @functools.lru_cache(maxsize=32)
@@ -214,8 +218,15 @@ def ego_path(world: World, reach: float) -> EgoPath:
     backwards = ego.velocity < 0.0
     aligned = where is not None and abs(_wrap(ego.heading - where.heading)) < LANE_HEADING_TOLERANCE
     if where is None or not where.inside or backwards or not aligned:
-        heading = ego.heading + (math.pi if backwards else 0.0)
-        return _straight(ego.x, ego.y, heading, reach)
+        motion = ego.heading + (math.pi if backwards else 0.0)
+        if where is None or not where.inside:
+            return _straight(ego.x, ego.y, motion, reach, 0.0)
+        # On the road but not along the lane (an oncoming lane after evading): along the road's axis.
+        axis = where.heading if math.cos(motion - where.heading) >= 0 else where.heading + math.pi
+        off = _wrap(motion - axis)
+        if abs(off) >= LANE_HEADING_TOLERANCE:
+            return _straight(ego.x, ego.y, motion, reach, 0.0)
+        return _straight(ego.x, ego.y, axis, reach, math.tan(off))
     ids = lane_sequence(world.network, where.lanelet_id, where.s + reach, world.route)
     centre, along = _lane_line(world.network, ids)
     start = min(max(where.s, 0.0), float(along[-1]))
@@ -261,10 +272,13 @@ def _braking(speed: float, decelerations: FloatArray, times: FloatArray) -> tupl
 
 def evasive_length(speed: float, offset: float, available: float) -> float:
     """Distance (m) over which a lateral ``offset`` is driven: the ``available`` distance, kept
-    between what the maximum and the comfortable evasive lateral acceleration allow."""
+    between what the maximum and the comfortable evasive lateral acceleration allow, and never
+    curving more than `EVADE_MAX_CURVATURE`."""
     shape = 5.7735 * abs(offset)  # peak second derivative of the quintic ramp, times its length^2
-    shortest = speed * math.sqrt(shape / EVADE_MAX_LATERAL_ACCELERATION)
-    longest = speed * math.sqrt(shape / EVADE_COMFORT_LATERAL_ACCELERATION)
+    shortest = max(
+        speed * math.sqrt(shape / EVADE_MAX_LATERAL_ACCELERATION), math.sqrt(shape / EVADE_MAX_CURVATURE)
+    )
+    longest = max(speed * math.sqrt(shape / EVADE_COMFORT_LATERAL_ACCELERATION), shortest)
     return max(min(max(available, shortest), longest), EVADE_MIN_LENGTH)
 
 
@@ -556,7 +570,8 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     x, y, h = path.pose(travel, path.d0)
     lengths = np.full(len(grid), ego.length)
     widths = np.full(len(grid), ego.width)
-    candidates = _candidates(path, times, speed, ttc) if speed >= 1e-3 else None
+    forwards = ego.velocity >= 1e-3
+    candidates = _candidates(path, times, speed, ttc) if forwards else None
     if candidates is not None:
         x = np.vstack([x, candidates.x])
         y = np.vstack([y, candidates.y])

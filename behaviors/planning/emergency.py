@@ -71,6 +71,10 @@ SAMPLE_SPACING = 0.5
 MIN_TRAJECTORY = 0.2
 """Shortest straight stop trajectory (m); at standstill it only holds the car."""
 
+ALIGN_TOLERANCE = math.pi / 3
+"""A stop follows the lane while the ego heads within this (rad) of it; a straight stop follows the
+road's axis within it."""
+
 
 class EvasionError(ValueError):
     """No drivable evasive path: the assessment found none (or no collision to evade)."""
@@ -112,16 +116,32 @@ def _band(path: EgoPath, s: FloatArray, lateral: FloatArray, half_width: float) 
     return np.column_stack([x, y]), np.column_stack([lx, ly]), np.column_stack([rx, ry])
 
 
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+def _stop_heading(world: World) -> float:
+    """Direction of a straight stop: along the road where the ego roughly follows its axis (either
+    way, as in an oncoming lane after an evasion), else the ego's own heading."""
+    ego = world.ego
+    where = world.lane_position
+    if where is None or not where.inside:
+        return ego.heading
+    axis = where.heading if math.cos(ego.heading - where.heading) >= 0 else where.heading + math.pi
+    return _wrap(axis) if abs(_wrap(ego.heading - axis)) < ALIGN_TOLERANCE else ego.heading
+
+
 def _straight_stop(world: World, distance: float, deceleration: float, name: str) -> TrajectoryCommand:
     """A trajectory straight on in the direction of motion that ends ``distance`` ahead, at rest."""
     ego = world.ego
     direction = 1.0 if ego.velocity >= 0 else -1.0
     s = np.linspace(0.0, max(distance, MIN_TRAJECTORY), 5)
-    c, sn = math.cos(ego.heading), math.sin(ego.heading)
+    heading = _stop_heading(world)
+    c, sn = math.cos(heading), math.sin(heading)
     positions = np.column_stack([ego.x + direction * c * s, ego.y + direction * sn * s])
     return TrajectoryCommand(
         positions,
-        np.full(len(s), ego.heading),
+        np.full(len(s), heading),
         np.zeros(len(s)),
         variant=ManeuverVariant(name),
         max_deceleration=deceleration,
@@ -217,9 +237,7 @@ def _lane_ids(world: World, reach: float) -> tuple[int, ...] | None:
     ego = world.ego
     if where is None or not where.inside or ego.velocity < 0:
         return None
-    if abs(math.atan2(math.sin(ego.heading - where.heading), math.cos(ego.heading - where.heading))) > (
-        math.pi / 3
-    ):
+    if abs(_wrap(ego.heading - where.heading)) >= ALIGN_TOLERANCE:
         return None
     network = world.network
     ids = lane_sequence(network, where.lanelet_id, where.s + reach, world.route)

@@ -48,9 +48,10 @@ class SearchParameters:
     cusp_penalty: float = 4.0
     steer_change_penalty: float = 0.5
     sample_step: float = 0.15
+    coarse_step: float = 0.6
     max_expansions: int = 3000
     analytic_range: float = 25.0
-    analytic_every: int = 3
+    analytic_every: int = 5
     analytic_candidates: int = 6
     final_straights: tuple[float, ...] = (2.0, 1.0)
     final_straight_penalty: float = 1.0
@@ -245,6 +246,9 @@ def _analytic(
     """The cheapest collision-free Reeds-Shepp curve from ``node`` to the goal, if any."""
     here = Pose(node.x, node.y, node.heading)
     for _, path in _approaches(node, goal, p)[: p.analytic_candidates]:
+        coarse = sample(path, here, p.coarse_step)
+        if grid.collides(footprint, coarse.x, coarse.y, coarse.heading).any():
+            continue
         samples = sample(path, here, p.sample_step)
         if not grid.collides(footprint, samples.x, samples.y, samples.heading).any():
             return path, samples

@@ -140,7 +140,7 @@ def plan_path(
     )
     drivable = shapely.union_all([drivable_area(world, window), *ends]).intersection(window)
     obstacles = static_obstacles(world)
-    footprint = Footprint.of(ego.length, ego.width, offset, 0.8 * parameters.resolution)
+    footprint = Footprint.of(ego.length, ego.width, offset, parameters.resolution)
     failure: NoPathError | None = None
     for margin in parameters.margins:
         grid = OccupancyGrid.build(drivable, obstacles, bounds, parameters.resolution, margin)

@@ -316,10 +316,11 @@ def reeds_shepp_paths(start: Pose, goal: Pose, radius: float) -> list[ReedsShepp
     for word in _words(x, y, phi):
         if not _ends_at(word, x, y, phi):
             continue
-        kept = tuple((steer, round(d, 9)) for steer, d in word if abs(d) > _EPS)
-        if kept in seen:
+        kept = [(steer, d) for steer, d in word if abs(d) > _EPS]
+        signature = tuple((steer, round(d, 9)) for steer, d in kept)
+        if signature in seen:
             continue
-        seen.add(kept)
+        seen.add(signature)
         found.append(ReedsSheppPath(tuple(Segment(steer, d * radius) for steer, d in kept), radius))
     found.sort(key=lambda p: p.length)
     return found
