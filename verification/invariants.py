@@ -20,7 +20,7 @@ from verification.claims import SelectionAtom, selection_atoms
 from verification.counterexample import Counterexample
 from verification.replay import applicable_now, runtime_values
 from verification.result import Result
-from verification.session import Budget, open_session
+from verification.session import Budget, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of
 
 DEFAULT_TIMEOUT_S = 60.0
@@ -40,11 +40,12 @@ class Invariant:
         *,
         robust: bool = False,
         timeout_s: float = DEFAULT_TIMEOUT_S,
+        pool: SessionPool | None = None,
     ) -> Result:
         """Prove the claim or return a replayed counterexample."""
         started = time.perf_counter()
         label = f"invariant {self.name}"
-        session = open_session(root, domain, Budget(timeout_s), robust=robust)
+        session = session_for(root, domain, Budget(timeout_s), robust, pool)
         tick = session.tick
         for atom in selection_atoms(self.claim):
             tick.option(atom.option)

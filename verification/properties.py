@@ -24,7 +24,7 @@ from verification.counterexample import Counterexample, Tick, as_runtime
 from verification.fast import conj, disj, neg
 from verification.replay import paths_from
 from verification.result import Result, Status, combine
-from verification.session import Budget, Session, open_session
+from verification.session import Budget, Session, SessionPool, open_session, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
 DEFAULT_TIMEOUT_S = 60.0
@@ -57,6 +57,8 @@ def no_undefined_state(
     domain: Domain | None = None,
     robust: bool = False,
     timeout_s: float = DEFAULT_TIMEOUT_S,
+    *,
+    pool: SessionPool | None = None,
 ) -> Result:
     """Under the domain, for every consistent active state, the root yields a command.
 
@@ -65,7 +67,7 @@ def no_undefined_state(
     """
     name = "no_undefined_state" + (" (robust)" if robust else "")
     started = time.perf_counter()
-    session = open_session(root, domain, Budget(timeout_s), robust=robust)
+    session = session_for(root, domain, Budget(timeout_s), robust, pool)
     answer = _ask_witness(session, z3.Not(session.tick.yields[root.name]))
     try:
         if answer == "unknown":
@@ -94,6 +96,8 @@ def fallback_reachable(
     root: Arbitrator,
     domain: Domain | None = None,
     timeout_s: float = DEFAULT_TIMEOUT_S,
+    *,
+    pool: SessionPool | None = None,
 ) -> Result:
     """Each fallback's invocation is valid, it wins whenever nothing else applies, and it can be selected.
 
@@ -102,7 +106,7 @@ def fallback_reachable(
     """
     name = "fallback_reachable"
     started = time.perf_counter()
-    session = open_session(root, domain, Budget(timeout_s))
+    session = session_for(root, domain, Budget(timeout_s), False, pool)
     tick = session.tick
     fallbacks: list[tuple[Arbitrator, Placement]] = [
         (arbitrator, placement)
@@ -221,6 +225,8 @@ def no_dead_behavior(
     root: Arbitrator,
     domain: Domain | None = None,
     timeout_s: float = DEFAULT_TIMEOUT_S,
+    *,
+    pool: SessionPool | None = None,
 ) -> Result:
     """Each leaf can gain control: some situation selects it from a state in which it is not active.
 
@@ -230,7 +236,7 @@ def no_dead_behavior(
     name = "no_dead_behavior"
     started = time.perf_counter()
     budget = Budget(timeout_s)
-    session = open_session(root, domain, budget)
+    session = session_for(root, domain, budget, False, pool)
     tick = session.tick
     leaves = tick.leaves()
     local = _Local(session)
@@ -240,14 +246,14 @@ def no_dead_behavior(
     alive: set[str] = set()
     probes: list[Tick] = []
     for leaf in leaves:
+        probe = local.clear_path(tick, leaf)
+        if probe is not None:
+            probes.append(probe)
+            continue
         answer, found = local.invocation(leaf)
         if answer == "unsat":
             dead.append(leaf)
             contradictory[leaf.name] = found  # type: ignore[assignment]
-        elif answer == "sat":
-            probe = local.clear_path(tick, leaf)
-            if probe is not None:
-                probes.append(probe)
     for path, probe in zip(paths_from(root, probes), probes, strict=True):
         if path is not None and path[-1] not in probe.active.values():
             alive.add(path[-1])
@@ -284,7 +290,9 @@ def no_dead_behavior(
             text, core = contradictory[leaf.name]
         else:
             if explainer is None:
-                explainer = open_session(root, session.domain, budget, suppressible=True, minimize_cores=True)
+                explainer = open_session(
+                    root, session.domain, budget, suppressible=True, minimize_cores=True, compiler=session.compiler
+                )
             text, core = _explain_shadowed(explainer, leaf)
             witness = _shadowing_witness(session, leaf)
             if witness is not None:

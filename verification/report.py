@@ -15,7 +15,7 @@ from verification.counterexample import Counterexample
 from verification.invariants import Invariant
 from verification.properties import fallback_reachable, no_dead_behavior, no_undefined_state
 from verification.result import Result, Status, combine
-from verification.session import graph_domain
+from verification.session import SessionPool
 
 DEFAULT_TIMEOUT_S = 60.0
 
@@ -94,14 +94,15 @@ def check(
     ``timeout_s`` is the budget of each property.
     """
     started = time.perf_counter()
-    checked = graph_domain(root, domain)
+    pool = SessionPool(root, domain)
+    checked = pool.domain
     results: list[Result] = [
-        no_undefined_state(root, checked, timeout_s=timeout_s),
-        no_undefined_state(root, checked, robust=True, timeout_s=timeout_s),
-        fallback_reachable(root, checked, timeout_s=timeout_s),
-        no_dead_behavior(root, checked, timeout_s=timeout_s),
+        no_undefined_state(root, checked, timeout_s=timeout_s, pool=pool),
+        no_undefined_state(root, checked, robust=True, timeout_s=timeout_s, pool=pool),
+        fallback_reachable(root, checked, timeout_s=timeout_s, pool=pool),
+        no_dead_behavior(root, checked, timeout_s=timeout_s, pool=pool),
     ]
-    results.extend(item.check(root, checked, timeout_s=timeout_s) for item in invariants)
+    results.extend(item.check(root, checked, timeout_s=timeout_s, pool=pool) for item in invariants)
     if k is not None:
         results.extend(bounded(root, checked, k, steps=steps, timeout_s=timeout_s))
     return Report(root.name, repr(checked), tuple(results), time.perf_counter() - started)

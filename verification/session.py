@@ -7,7 +7,7 @@ per-option questions are asked incrementally with push/pop on the one loaded sol
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Literal, TypeAlias
 
@@ -109,10 +109,11 @@ def open_session(
     suppressible: bool = False,
     extra: Iterable[Any] = (),
     minimize_cores: bool = False,
+    compiler: Compiler | None = None,
 ) -> Session:
     """Load the domain (tracked) and one tick of ``root`` into a fresh solver."""
     checked = graph_domain(root, domain)
-    compiler = Compiler()
+    compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
     model = tick_model(root, compiler, robust=robust, suppressible=suppressible)
     solver = z3.Solver()
@@ -129,6 +130,33 @@ def open_session(
     return Session(root, checked, compiler, model, solver, budget, tracked)
 
 
-def untracked(solver: Any, items: Sequence[Any]) -> None:
-    """Add plain assertions."""
-    solver.add(list(items))
+class SessionPool:
+    """Loaded solvers shared by the properties of one check, one nominal and one robust.
+
+    Properties leave a session as they found it (push/pop), so loading the graph once is enough.
+    """
+
+    def __init__(self, root: Arbitrator, domain: Domain | None) -> None:
+        self.root = root
+        self.domain = graph_domain(root, domain)
+        self._sessions: dict[bool, Session] = {}
+        self._compiler = Compiler()
+
+    def session(self, budget: Budget, robust: bool = False) -> Session:
+        """The session for ``robust``, now running under ``budget``."""
+        found = self._sessions.get(robust)
+        if found is None:
+            found = open_session(self.root, self.domain, budget, robust=robust, compiler=self._compiler)
+            self._sessions[robust] = found
+        found.budget = budget
+        found.reason = ""
+        return found
+
+
+def session_for(
+    root: Arbitrator, domain: Domain | None, budget: Budget, robust: bool, pool: SessionPool | None
+) -> Session:
+    """A session from ``pool`` when it serves ``root``, else a fresh one."""
+    if pool is not None and pool.root is root:
+        return pool.session(budget, robust)
+    return open_session(root, domain, budget, robust=robust)
