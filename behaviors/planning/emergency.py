@@ -62,6 +62,9 @@ CORRIDOR_MARGIN = 0.2
 STOP_TAIL = 1.0
 """A stop command's reference line runs this far (m) beyond its virtual stop."""
 
+SAFE_STOP_TAIL = 10.0
+"""A SafeStop corridor runs twice the braking distance plus this (m) ahead of the ego's front."""
+
 EVADE_TAIL = 10.0
 """An evasive corridor runs this far (m) beyond the end of the offset or the stop, whichever is later."""
 
@@ -215,12 +218,18 @@ def evade_command(world: World, assessment: CollisionAssessment | None = None) -
     )
     target = tuple(lid for lid in network.lanelets_at(*reference[-1]) if lid in covered)
     objects = _partner(world, assessment)
+    # Coming to rest within the offset (at low speed), a virtual stop makes the controller brake in
+    # time; at speed the falling objectives alone give the moderate braking.
+    rest = (
+        (VirtualStop(half + braking, "evasion comes to rest"),) if braking < assessment.evade_length else ()
+    )
     return CorridorCommand(
         left_bound=left,
         right_bound=right,
         reference=reference,
         velocities=velocities,
         objects=objects,
+        stops=rest,
         variant=ManeuverVariant(
             f"evade_{side}",
             passing=tuple((o.object_id, side) for o in objects),
@@ -249,13 +258,13 @@ def _lane_ids(world: World, reach: float) -> tuple[int, ...] | None:
 def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERATION) -> DrivingCommand:
     """SafeStop: brake comfortably to a standstill in the current lane, else straight on; hold it.
 
-    The lane corridor's virtual stop lies at the comfortable braking distance; at standstill it lies
-    at the ego's front, so the controller keeps the car standing.
+    In the lane, zero velocity objectives make the controller brake at ``deceleration`` (the
+    corridor runs well beyond the stopping point, so that its end does not demand harder braking);
+    a standing car's objective of zero keeps it standing.
     """
     ego = world.ego
     braking = stopping_distance(abs(ego.velocity), deceleration)
-    stop = 0.5 * ego.length + braking
-    reach = stop + STOP_TAIL
+    reach = 2.0 * braking + 0.5 * ego.length + SAFE_STOP_TAIL
     where = world.lane_position
     ids = _lane_ids(world, reach)
     if ids is not None and where is not None:
@@ -263,13 +272,12 @@ def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERAT
             corridor = lane_corridor(world.network, ids, start_s=where.s, length=reach)
         except CorridorError:
             corridor = None
-        if corridor is not None and corridor.length >= stop:
+        if corridor is not None and corridor.length >= braking + 0.5 * ego.length:
             return CorridorCommand(
                 left_bound=corridor.left,
                 right_bound=corridor.right,
                 reference=corridor.reference,
                 velocities=np.zeros(len(corridor.reference)),
-                stops=(VirtualStop(stop, "safe stop"),),
                 variant=ManeuverVariant("safe_stop"),
                 lanelet_ids=corridor.lanelet_ids,
                 max_deceleration=deceleration,
