@@ -28,7 +28,8 @@ from scenario_library.commonroad.model import (
     PlanningProblem,
     Scenario,
 )
-from scenario_library.network import RoadNetwork
+from scenario_library.geometry import interpolate
+from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.routing import Route, RoutingError, route_for_problem
 from scenario_library.simulation.metrics import StepMetrics, measure
 from scenario_library.simulation.simulator import SimulationConfig, Simulator
@@ -247,6 +248,32 @@ class _Ending:
     failure: dict[str, Any] | None = None
 
 
+def route_position(
+    network: RoadNetwork, route: Route | None, ego: EgoState, position: LanePosition | None
+) -> LanePosition | None:
+    """The ego's lane position, preferring a route lanelet where lanelets overlap (intersections).
+
+    The simulator locates the ego by heading alone; inside an intersection the branch the route takes
+    may overlap others, and the environment model must see the ego on its route there.
+    """
+    if route is None or (position is not None and position.lanelet_id in route):
+        return position
+    on_route = [lid for lid in network.lanelets_at(ego.x, ego.y) if lid in route]
+    if not on_route:
+        return position
+    best: LanePosition | None = None
+    for lid in on_route:
+        s, d = network.project(lid, [[ego.x, ego.y]])
+        center = network.center(lid)
+        ahead = interpolate(center, float(s[0]) + 0.5)
+        behind = interpolate(center, max(float(s[0]) - 0.5, 0.0))
+        heading = math.atan2(float(ahead[1] - behind[1]), float(ahead[0] - behind[0]))
+        candidate = LanePosition(lid, float(s[0]), float(d[0]), heading, True)
+        if best is None or abs(candidate.d) < abs(best.d):
+            best = candidate
+    return best
+
+
 def _world(sim: Simulator, scenario: Scenario, network: RoadNetwork, route: Route | None) -> World:
     """The environment model of the simulator's current step."""
     observed = sim.observe()
@@ -260,7 +287,7 @@ def _world(sim: Simulator, scenario: Scenario, network: RoadNetwork, route: Rout
         dt=sim.dt,
         ego=observed.ego,
         objects=observed.objects,
-        lane_position=observed.lane_position,
+        lane_position=route_position(network, route, observed.ego, observed.lane_position),
         lead=observed.lead,
         lanes=sim.frame,
         object_lanes=observed.object_lanes(),
@@ -343,7 +370,7 @@ def simulate(
             outcome="error",
             message=f"cannot set up the simulation: {type(error).__name__}: {error}",
             ticks=(),
-            dt=settings.dt,
+            dt=settings.dt if settings.dt is not None else scenario.time_step,
             wall_time=0.0,
             setup_time=wallclock.perf_counter() - started,
             failure={"stage": "setup", "error": type(error).__name__, "message": str(error)},
