@@ -4,8 +4,9 @@ Nodes are reached by short arcs of a few curvatures up to ``1 / radius``, driven
 backward, so every path is kinematically feasible by construction; the continuous pose is kept
 while a coarse (x, y, heading) cell closes duplicates. The cost charges backward driving and gear
 changes, the heuristic is the obstacle-aware distance of a point robot. Whenever a node is close
-enough, the collision-free Reeds-Shepp curves to the goal are tried: the first one that is free
-ends the search exactly at the goal.
+enough, the collision-free Reeds-Shepp curves to the goal are tried; a free one ends the path
+exactly at the goal. The search goes on for at most ``refine_expansions`` while a cheaper
+solution may still exist (the first curve found is often a detour).
 """
 
 from __future__ import annotations
@@ -53,8 +54,11 @@ class SearchParameters:
     analytic_range: float = 25.0
     analytic_every: int = 5
     analytic_candidates: int = 6
+    refine_expansions: int = 80
     final_straights: tuple[float, ...] = (2.0, 1.0)
     final_straight_penalty: float = 1.0
+    min_leg: float = 1.0
+    short_leg_penalty: float = 6.0
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -175,8 +179,12 @@ def search(
     closed: set[tuple[int, int, int]] = set()
     heap: list[tuple[float, int]] = [(heuristic(start.x, start.y), 0)]
     expansions = 0
+    found: tuple[float, int, tuple[ReedsSheppPath, Samples]] | None = None
+    found_at = 0
     while heap and expansions < p.max_expansions:
-        _, index = heapq.heappop(heap)
+        f, index = heapq.heappop(heap)
+        if found is not None and (f >= found[0] or expansions - found_at >= p.refine_expansions):
+            break
         node = nodes[index]
         k = key(node.x, node.y, node.heading)
         if k in closed:
@@ -185,8 +193,10 @@ def search(
         near = math.hypot(goal.x - node.x, goal.y - node.y) <= p.analytic_range
         if near and (expansions % p.analytic_every == 0 or index == 0):
             shot = _analytic(node, goal, grid, footprint, p)
-            if shot is not None:
-                return _assemble(nodes, index, shot, prims)
+            if shot is not None and (found is None or node.g + shot[0] < found[0]):
+                if found is None:
+                    found_at = expansions
+                found = (node.g + shot[0], index, (shot[1], shot[2]))
         expansions += 1
         c, s = math.cos(node.heading), math.sin(node.heading)
         wx = node.x + c * prims.dx - s * prims.dy
@@ -212,6 +222,8 @@ def search(
             best[kj] = g
             nodes.append(_Node(x, y, h, g, index, int(j), direction, curvature))
             heapq.heappush(heap, (g + estimate, len(nodes) - 1))
+    if found is not None:
+        return _assemble(nodes, found[1], found[2], prims)
     reason = "search space exhausted" if not heap else f"no path within {p.max_expansions} expansions"
     raise NoPathError(start, goal, reason)
 
@@ -221,7 +233,9 @@ def _approaches(node: _Node, goal: Pose, p: SearchParameters) -> list[tuple[floa
 
     A curve may end with a straight of each of ``final_straights`` metres, forward or backward:
     the tracking controller settles on a straight, so a path that ends turning is charged
-    ``final_straight_penalty`` per metre of straight it lacks.
+    ``final_straight_penalty`` per metre of straight it lacks. A stretch between gear changes
+    shorter than ``min_leg`` is hard to track (stop, shift, creep a few centimetres): each costs
+    ``short_leg_penalty``.
     """
     here = Pose(node.x, node.y, node.heading)
     longest = max(p.final_straights, default=0.0)
@@ -233,6 +247,7 @@ def _approaches(node: _Node, goal: Pose, p: SearchParameters) -> list[tuple[floa
             for path in reeds_shepp_paths(here, entry, p.radius):
                 full = ReedsSheppPath(path.segments + tail, p.radius)
                 cost = full.cost(p.reverse_factor, p.cusp_penalty)
+                cost += p.short_leg_penalty * sum(1 for leg in full.legs() if leg < p.min_leg)
                 if node.direction != 0.0 and full.segments and full.segments[0].direction != node.direction:
                     cost += p.cusp_penalty
                 found.append((cost + p.final_straight_penalty * (longest - straight), full))
@@ -242,16 +257,16 @@ def _approaches(node: _Node, goal: Pose, p: SearchParameters) -> list[tuple[floa
 
 def _analytic(
     node: _Node, goal: Pose, grid: OccupancyGrid, footprint: Footprint, p: SearchParameters
-) -> tuple[ReedsSheppPath, Samples] | None:
-    """The cheapest collision-free Reeds-Shepp curve from ``node`` to the goal, if any."""
+) -> tuple[float, ReedsSheppPath, Samples] | None:
+    """The cheapest collision-free Reeds-Shepp curve from ``node`` to the goal with its cost, if any."""
     here = Pose(node.x, node.y, node.heading)
-    for _, path in _approaches(node, goal, p)[: p.analytic_candidates]:
+    for cost, path in _approaches(node, goal, p)[: p.analytic_candidates]:
         coarse = sample(path, here, p.coarse_step)
         if grid.collides(footprint, coarse.x, coarse.y, coarse.heading).any():
             continue
         samples = sample(path, here, p.sample_step)
         if not grid.collides(footprint, samples.x, samples.y, samples.heading).any():
-            return path, samples
+            return cost, path, samples
     return None
 
 

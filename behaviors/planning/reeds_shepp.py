@@ -86,6 +86,18 @@ class ReedsSheppPath:
         """Length with backward driving weighted and each change of gear charged (m)."""
         return self.length + (reverse_factor - 1.0) * self.reverse_length + cusp_penalty * self.cusps
 
+    def legs(self) -> tuple[float, ...]:
+        """Lengths (m) of the stretches driven in one direction, between gear changes."""
+        lengths: list[float] = []
+        previous = 0
+        for s in self.segments:
+            if s.direction == previous:
+                lengths[-1] += abs(s.length)
+            else:
+                lengths.append(abs(s.length))
+                previous = s.direction
+        return tuple(lengths)
+
     def end(self, start: Pose) -> Pose:
         """Where the path ends when driven from ``start``."""
         x, y, h = start.x, start.y, start.heading
