@@ -139,6 +139,7 @@ EVASION_SURFACE_EXCLUDED: frozenset[str] = DRIVABLE_EXCLUDED_TYPES - {"parking"}
 """Lanelet types an evasion must not enter: a parking lot is drivable surface, a sidewalk is not."""
 
 _PATH_STEP = 1.0
+_ARC_STEP = 0.5
 _FOLLOWER_SPEED = 0.1
 _CACHE_KEY = "behaviors.planning.collision"
 
@@ -207,26 +208,51 @@ def _lane_line(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, 
     return centre, along
 
 
-def ego_path(world: World, reach: float) -> EgoPath:
-    """The ego's predicted path over ``reach`` metres: its lane (following the route) or straight.
+def _circle(x: float, y: float, heading: float, reach: float, curvature: float, slope: float) -> EgoPath:
+    """A path turning at ``curvature`` (1/m, left > 0) for at most half a circle, then straight."""
+    if abs(curvature) < 1e-4:
+        return _straight(x, y, heading, reach, slope)
+    count = max(math.ceil(reach / _ARC_STEP), 1) + 1
+    stations = np.linspace(0.0, max(reach, 1.0), count)
+    turning = np.minimum(stations, math.pi / abs(curvature))
+    headings = heading + curvature * turning
+    px = x + (np.sin(headings) - math.sin(heading)) / curvature + (stations - turning) * np.cos(headings)
+    py = y - (np.cos(headings) - math.cos(heading)) / curvature + (stations - turning) * np.sin(headings)
+    return EgoPath(np.column_stack([px, py]), stations, headings, 0.0, slope, ())
 
-    The lane is used while the ego's centre lies in a lanelet, it drives forwards and heads within
-    `LANE_HEADING_TOLERANCE` of the lane; otherwise the path runs straight in its direction of motion.
+
+def ego_path(world: World, reach: float, vehicle: VehicleParameters = BMW_320I) -> EgoPath:
+    """The ego's predicted path over ``reach`` metres from its centre.
+
+    Driving forwards along a lane (centre in a drivable lanelet, heading within
+    `LANE_HEADING_TOLERANCE` of it): the lane, following the route, at the ego's lateral offset.
+    On the road but across its lane (reversing, or in an oncoming lane after evading): straight along
+    the road's axis. Elsewhere (a parking lot, off the road, crosswise): on the circle its steering
+    angle sets, for at most half a turn.
     """
     ego = world.ego
     where = world.lane_position
     backwards = ego.velocity < 0.0
-    aligned = where is not None and abs(_wrap(ego.heading - where.heading)) < LANE_HEADING_TOLERANCE
-    if where is None or not where.inside or backwards or not aligned:
-        motion = ego.heading + (math.pi if backwards else 0.0)
-        if where is None or not where.inside:
-            return _straight(ego.x, ego.y, motion, reach, 0.0)
-        # On the road but not along the lane (an oncoming lane after evading): along the road's axis.
+    motion = ego.heading + (math.pi if backwards else 0.0)
+    on_road = where is not None and where.inside and world.network.is_drivable(where.lanelet_id)
+    if where is not None and on_road:
+        off_lane = _wrap(ego.heading - where.heading)
+        if not backwards and abs(off_lane) < LANE_HEADING_TOLERANCE:
+            return _lane_path(world, reach)
         axis = where.heading if math.cos(motion - where.heading) >= 0 else where.heading + math.pi
         off = _wrap(motion - axis)
-        if abs(off) >= LANE_HEADING_TOLERANCE:
-            return _straight(ego.x, ego.y, motion, reach, 0.0)
-        return _straight(ego.x, ego.y, axis, reach, math.tan(off))
+        if abs(off) < LANE_HEADING_TOLERANCE:
+            return _straight(ego.x, ego.y, axis, reach, math.tan(off))
+    limit = vehicle.max_curvature
+    curvature = min(max(math.tan(ego.steering) / vehicle.wheelbase, -limit), limit)
+    return _circle(ego.x, ego.y, motion, reach, -curvature if backwards else curvature, 0.0)
+
+
+def _lane_path(world: World, reach: float) -> EgoPath:
+    """The ego's lane ahead as a path (see `ego_path`)."""
+    ego = world.ego
+    where = world.lane_position
+    assert where is not None
     ids = lane_sequence(world.network, where.lanelet_id, where.s + reach, world.route)
     centre, along = _lane_line(world.network, ids)
     start = min(max(where.s, 0.0), float(along[-1]))

@@ -244,8 +244,13 @@ def _lane_ids(world: World, reach: float) -> tuple[int, ...] | None:
     """The ego's lane over ``reach`` metres (along the route where it can), ``None`` off the lane."""
     where = world.lane_position
     ego = world.ego
-    if where is None or not where.inside or ego.velocity < 0:
-        return None
+    if (
+        where is None
+        or not where.inside
+        or ego.velocity < 0
+        or not world.network.is_drivable(where.lanelet_id)
+    ):
+        return None  # reversing, off the road or in a parking lot: no lane to stop in
     if abs(_wrap(ego.heading - where.heading)) >= ALIGN_TOLERANCE:
         return None
     network = world.network

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -10,6 +11,10 @@ import pytest
 
 from behaviors.planning import collision as c
 from behaviors.planning.collision import CollisionAssessment, assess_collision, ego_path
+from scenario_library.library import load
+from scenario_library.network import RoadNetwork
+from scenario_library.simulation.vehicle import BMW_320I
+from scenario_library.world import EgoState, World
 from tests.behaviors.planning import emergency_worlds as ew
 
 EGO_X = 20.0
@@ -250,3 +255,27 @@ def test_thirty_objects_assess_in_a_few_milliseconds(hazard: bool) -> None:
         times.append(time.perf_counter() - started)
         assert a.collision_predicted or not hazard
     assert float(np.median(times)) < 0.005
+
+
+def test_off_the_lanes_the_prediction_follows_the_steering() -> None:
+    w = ew.world(ew.straight_road(1), (EGO_X, 20.0, 0.0, 3.0), [])
+    w = dataclasses.replace(w, ego=EgoState(EGO_X, 20.0, 0.0, 3.0, steering=0.2))
+    path = ego_path(w, 10.0)
+    curvature = math.tan(0.2) / BMW_320I.wheelbase
+    x, y, h = path.pose(np.array([5.0]))
+    assert h[0] == pytest.approx(5.0 * curvature)
+    assert (x[0], y[0]) == pytest.approx(
+        (EGO_X + math.sin(5 * curvature) / curvature, 20.0 + (1 - math.cos(5 * curvature)) / curvature)
+    )
+
+
+def test_a_parking_lot_is_no_lane_to_follow() -> None:
+    scenario = load("emergency_in_parking")
+    network = RoadNetwork.from_scenario(scenario)
+    lot = network.ids_of_type("parking")[0]
+    where = network.locate(70.0, 1.75, 0.0)
+    assert where.lanelet_id == lot and where.inside
+    w = World(
+        scenario, network, None, None, 0.0, 0, 0.1, EgoState(70.0, 1.75, 0.0, 2.0), ew.objects([]), where
+    )
+    assert ego_path(w, 10.0).lanelet_ids == ()
