@@ -14,6 +14,7 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +54,7 @@ class SearchParameters:
     max_expansions: int = 3000
     analytic_range: float = 25.0
     analytic_every: int = 5
-    analytic_candidates: int = 6
+    analytic_candidates: int = 4
     refine_expansions: int = 80
     final_straights: tuple[float, ...] = (2.0, 1.0)
     final_straight_penalty: float = 1.0
@@ -146,16 +147,19 @@ def search(
     footprint: Footprint,
     parameters: SearchParameters = SearchParameters(),
     initial_direction: int = 0,
+    deadline: float = math.inf,
 ) -> Samples:
     """A feasible, collision-free path of rear-axle poses from ``start`` exactly to ``goal``.
 
     ``initial_direction`` (+1, -1 or 0) is how the vehicle moves now: leaving in the other
-    direction costs a gear change.
+    direction costs a gear change. At ``deadline`` (`time.perf_counter` seconds) the search
+    stops with the best solution so far.
 
     Raises
     ------
     NoPathError
-        If the goal pose collides or the search exhausts its expansions; names both poses.
+        If the goal pose collides or the search exhausts its expansions or its time; names both
+        poses.
     """
     p = parameters
     if grid.collides(footprint, np.array([goal.x]), np.array([goal.y]), np.array([goal.heading]))[0]:
@@ -181,9 +185,13 @@ def search(
     expansions = 0
     found: tuple[float, int, tuple[ReedsSheppPath, Samples]] | None = None
     found_at = 0
+    timed_out = False
     while heap and expansions < p.max_expansions:
         f, index = heapq.heappop(heap)
         if found is not None and (f >= found[0] or expansions - found_at >= p.refine_expansions):
+            break
+        if expansions % 16 == 0 and time.perf_counter() > deadline:
+            timed_out = True
             break
         node = nodes[index]
         k = key(node.x, node.y, node.heading)
@@ -224,7 +232,12 @@ def search(
             heapq.heappush(heap, (g + estimate, len(nodes) - 1))
     if found is not None:
         return _assemble(nodes, found[1], found[2], prims)
-    reason = "search space exhausted" if not heap else f"no path within {p.max_expansions} expansions"
+    if timed_out:
+        reason = "out of planning time"
+    elif not heap:
+        reason = "search space exhausted"
+    else:
+        reason = f"no path within {p.max_expansions} expansions"
     raise NoPathError(start, goal, reason)
 
 

@@ -12,8 +12,10 @@ the rest of the current leg. A new plan is made only when the ego strays more th
 from __future__ import annotations
 
 import math
+import time
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 import shapely
@@ -21,6 +23,7 @@ import shapely
 from behaviors.planning.errors import NoGoalError, NoPathError
 from behaviors.planning.hybrid_astar import SearchParameters, search
 from behaviors.planning.lot import (
+    STATIC_KIND,
     drivable_area,
     exit_goal,
     free_space,
@@ -70,6 +73,7 @@ class PlannerParameters:
     margins: tuple[float, ...] = (0.25, 0.1)
     window_margin: float = 14.0
     max_distance: float = 120.0
+    time_budget: float = 1.0
     replan_deviation: float = 1.0
     leg_done_distance: float = 0.4
     standstill_speed: float = 0.1
@@ -94,11 +98,22 @@ class _Plan:
 
 
 _plans: OrderedDict[tuple[object, ...], _Plan] = OrderedDict()
+_failures: OrderedDict[tuple[object, ...], tuple[object, Pose, NoPathError]] = OrderedDict()
+"""Plans that failed, by key: the network, the start and the error. A start within
+``replan_deviation`` of a failed one fails alike, without spending another planning budget."""
 
 
 def clear_plans() -> None:
-    """Forget every kept path (the next command plans afresh)."""
+    """Forget every kept path and failure (the next command plans afresh)."""
     _plans.clear()
+    _failures.clear()
+
+
+def _remember(table: OrderedDict[tuple[object, ...], Any], key: tuple[object, ...], value: Any) -> None:
+    table[key] = value
+    table.move_to_end(key)
+    while len(table) > _CACHE_SIZE:
+        table.popitem(last=False)
 
 
 def plan_path(
@@ -113,7 +128,7 @@ def plan_path(
 
     Obstacles are the world's static objects, kept ``margins[0]`` away (the smaller margins are
     tried if that fails, e.g. when starting close to a parked car); the vehicle stays inside the
-    parking lots and lanelets around start and goal.
+    parking lots and lanelets around start and goal. All tries share ``time_budget`` seconds.
 
     Raises
     ------
@@ -142,10 +157,13 @@ def plan_path(
     obstacles = static_obstacles(world)
     footprint = Footprint.of(ego.length, ego.width, offset, parameters.resolution)
     failure: NoPathError | None = None
+    deadline = time.perf_counter() + parameters.time_budget
     for margin in parameters.margins:
         grid = OccupancyGrid.build(drivable, obstacles, bounds, parameters.resolution, margin)
         try:
-            samples = search(rear_start, rear_goal, grid, footprint, parameters.search, initial_direction)
+            samples = search(
+                rear_start, rear_goal, grid, footprint, parameters.search, initial_direction, deadline
+            )
         except NoPathError as error:
             failure = error
             continue
@@ -156,7 +174,7 @@ def plan_path(
 
 def _signature(world: World) -> bytes:
     o = world.objects
-    mask = np.array([kind == "static" for kind in o.kinds], dtype=bool)
+    mask = np.array([kind == STATIC_KIND for kind in o.kinds], dtype=bool)
     rows = np.column_stack([o.x, o.y, o.heading, o.length, o.width])[mask] if len(o) else np.zeros((0, 5))
     return np.round(rows, 2).tobytes()
 
@@ -211,26 +229,32 @@ def _current(world: World, goal: Pose, variant: str, p: PlannerParameters) -> _P
         _, _, deviation = plan.path.legs[plan.leg].locate(world.ego.x, world.ego.y)
         correct = _needs_correction(plan, world, goal, p)
         if deviation <= p.replan_deviation and not correct:
-            _plans[key] = plan
-            _plans.move_to_end(key)
+            _remember(_plans, key, plan)
             return plan
         corrections = plan.corrections + (1 if correct else 0)
     ego = world.ego
     start = Pose(ego.x, ego.y, ego.heading)
+    failed = _failures.get(key)
+    if (
+        failed is not None
+        and failed[0] is world.network
+        and failed[1].distance_to(start) <= p.replan_deviation
+    ):
+        raise failed[2]
     moving = 0 if abs(ego.velocity) < p.standstill_speed else (1 if ego.velocity > 0 else -1)
     try:
         path = plan_path(world, start, goal, variant, p, moving)
-    except NoPathError:
+    except NoPathError as error:
         if plan is None or deviation > p.replan_deviation:
+            _remember(_failures, key, (world.network, start, error))
             raise
         # No correction fits: stay where the first pass ended.
         plan = replace(plan, corrections=p.max_corrections)
-        _plans[key] = plan
+        _remember(_plans, key, plan)
         return plan
+    _failures.pop(key, None)
     plan = _Plan(path, 0, world.network, corrections)
-    _plans[key] = plan
-    while len(_plans) > _CACHE_SIZE:
-        _plans.popitem(last=False)
+    _remember(_plans, key, plan)
     return plan
 
 

@@ -17,6 +17,7 @@ from behaviors.planning import (
     NoGoalError,
     NoPathError,
     ParkingPath,
+    PlannerParameters,
     Pose,
     clear_plans,
     garage_exit_plan,
@@ -202,3 +203,24 @@ def test_without_a_goal_there_is_nothing_to_plan() -> None:
         plan_parking(replace(w, problem=None))
     with pytest.raises(NoGoalError):
         plan_garage_exit(replace(w, route=None))
+
+
+def test_the_planning_time_is_bounded() -> None:
+    lot = parallel_lot()
+    w = world(lot.scenario, lot.start)
+    with pytest.raises(NoPathError, match="out of planning time"):
+        plan_parking(w, parameters=PlannerParameters(time_budget=0.0))
+
+
+def test_a_failed_plan_is_not_retried_from_the_same_place() -> None:
+    lot = perpendicular_lot(backwards=False)
+    w = world(lot.scenario, lot.start)
+    occupied = Pose(13.0, 16.5, math.pi / 2)
+    with pytest.raises(NoPathError) as first:
+        plan_parking(w, occupied)
+    with pytest.raises(NoPathError) as second:
+        plan_parking(world(lot.scenario, lot.start.ahead(0.5)), occupied)
+    assert second.value is first.value
+    with pytest.raises(NoPathError) as elsewhere:
+        plan_parking(world(lot.scenario, lot.start.ahead(2.0)), occupied)
+    assert elsewhere.value is not first.value
