@@ -10,8 +10,11 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean, real
+from behaviors.planning import collision as c
 from behaviors.planning.emergency import (
     CollisionAssessment,
     EvasionError,
@@ -272,3 +275,59 @@ def test_evading_a_standing_car_into_the_free_lane() -> None:
     last = result.ticks[-1].ego
     assert last.x > 50.0 + 2.25 + HALF and last.y > 3.5 + 0.805  # past it, wholly in the left lane
     assert all(abs(t.ego.y - 3.5) < 3.5 - 0.8 for t in result.ticks)  # never off the road
+
+
+# --- properties ------------------------------------------------------------------------------------
+
+lane_y = st.sampled_from([1.75, 5.25, 8.75])
+rows = st.lists(
+    st.tuples(
+        st.sampled_from(["car", "pedestrian", "bicycle", "truck"]),
+        st.floats(-30.0, 90.0),
+        st.floats(-1.0, 11.5),
+        st.floats(-math.pi, math.pi),
+        st.floats(0.0, 20.0),
+    ),
+    max_size=6,
+)
+
+
+@settings(deadline=None)
+@given(
+    ego_y=lane_y,
+    offset=st.floats(-0.8, 0.8),
+    heading=st.floats(-0.3, 0.3),
+    speed=st.floats(0.0, 30.0),
+    others=rows,
+)
+def test_assessment_and_commands_are_consistent_and_valid(
+    ego_y: float,
+    offset: float,
+    heading: float,
+    speed: float,
+    others: list[tuple[str, float, float, float, float]],
+) -> None:
+    road = ew.straight_road(3)
+    table = [(10 + i, kind, EGO_X + x, y, h, v) for i, (kind, x, y, h, v) in enumerate(others)]
+    w = ew.world(road, (EGO_X, ego_y + offset, heading, speed), table)
+    a = assess_collision(w)
+    assert a.damage_stop >= 0.0 and a.damage_evade >= 0.0
+    assert not a.imminent or a.collision_predicted
+    assert a.collision_predicted == (a.object_id is not None)
+    assert not a.avoidable_by_braking or a.damage_stop == 0.0
+    assert a.evadable == (a.evadable_left or a.evadable_right)
+    if a.evadable:
+        assert a.evade_side is not None and a.damage_evade == pytest.approx(c.EVASION_RISK)
+    if a.evade_side is None:
+        assert a.damage_evade == math.inf
+    else:
+        evasion = evade_command(w, a)
+        assert evasion.variant.name == f"evade_{a.evade_side}"
+        assert (evasion.reference[-1][1] - evasion.reference[0][1]) * a.evade_offset > 0
+    stop = emergency_stop_command(w, a)
+    assert isinstance(stop, CorridorCommand) and stop.max_deceleration == A_MAX
+    band = 0.805 + 0.2  # half the ego's width plus the corridor margin
+    if band <= ego_y + offset <= 3 * 3.5 - band:
+        assert inside_road(stop, road)
+    safe = safe_stop_command(w)
+    assert isinstance(safe, CorridorCommand) and np.all(safe.velocities == 0.0)
