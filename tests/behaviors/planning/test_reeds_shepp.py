@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import doctest
 import math
 
 import numpy as np
@@ -9,6 +10,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+import behaviors.planning.pose
+import behaviors.planning.reeds_shepp
 from behaviors.planning.pose import Pose, wrap_angle
 from behaviors.planning.reeds_shepp import ReedsSheppPath, Segment, reeds_shepp_paths, sample, shortest
 
@@ -17,6 +20,11 @@ RADIUS = 5.0
 coordinates = st.floats(-30.0, 30.0, allow_nan=False)
 headings = st.floats(-math.pi, math.pi, allow_nan=False)
 poses = st.builds(Pose, coordinates, coordinates, headings)
+
+
+def test_doctests() -> None:
+    assert doctest.testmod(behaviors.planning.reeds_shepp).failed == 0
+    assert doctest.testmod(behaviors.planning.pose).failed == 0
 
 
 @given(poses, poses)
