@@ -371,8 +371,15 @@ class Arbitrator(Option):
             check_values(variables, values)
             situation._checked = variables
         violations: tuple[str, ...] = ()
-        if self.domain is not None:
-            violations = tuple(str(condition) for condition in self.domain.check(situation))
+        domain = self.domain
+        if domain is not None:
+            # The graph's variables were just checked; the domain's others are checked once per situation.
+            if situation._checked_domain is not domain:
+                check_values(domain.variables.values(), values)
+                situation._checked_domain = domain
+            found = domain.violated(values)
+            if found:
+                violations = tuple(str(condition) for condition in found)
         prestate = self._snapshot()
         state = TickState(values, context)
         selection = self.select(state)

@@ -9,13 +9,15 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 
 from arbitration.conditions import (
+    CompiledScan,
     Condition,
+    Not,
     NumericVariable,
     Value,
     Variable,
     as_condition,
     check_values,
-    compile_condition,
+    compile_scan,
     variables_of,
 )
 from arbitration.errors import ExpressionError, UndeclaredVariableError
@@ -33,7 +35,7 @@ class Domain:
     ['ego.velocity >= 0.0']
     """
 
-    __slots__ = ("_assumptions", "_bounds", "_variables")
+    __slots__ = ("_assumptions", "_bounds", "_scan", "_variables")
 
     def __init__(self, variables: Iterable[Variable], assumptions: Iterable[Condition] = ()) -> None:
         declared: dict[str, Variable] = {}
@@ -52,6 +54,7 @@ class Domain:
                 if self._variables.get(variable.name) != variable:
                     raise UndeclaredVariableError(f"assumption {assumption}", variable.name)
         self._bounds = tuple(_bounds(self._variables.values()))
+        self._scan: tuple[tuple[Condition, ...], CompiledScan] | None = None
 
     @property
     def variables(self) -> Mapping[str, Variable]:
@@ -90,7 +93,18 @@ class Domain:
         """
         raw = getattr(situation, "_values", situation)
         check_values(self._variables.values(), raw)
-        return tuple(c for c in self.all_assumptions() if not compile_condition(c)(raw))
+        return self.violated(raw)
+
+    def violated(self, values: Mapping[str, Value]) -> tuple[Condition, ...]:
+        """The assumptions ``values`` violate, without checking types first (they must be checked).
+
+        All assumptions are evaluated by one compiled function, as a tick checks them every time.
+        """
+        if self._scan is None:
+            everything = self.all_assumptions()
+            self._scan = (everything, compile_scan(tuple(Not(c) for c in everything)))
+        everything, scan = self._scan
+        return tuple(everything[index] for index in scan(values))
 
     def __repr__(self) -> str:
         variables = ", ".join(repr(v) for v in self._variables.values())

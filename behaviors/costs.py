@@ -64,15 +64,32 @@ class CostInputs:
     lane_change: bool
 
 
+_INPUTS: dict[tuple[int, int, int], tuple[object, object, object, CostInputs]] = {}
+"""Cost inputs by corridor: a behavior keeps its corridor over many ticks, refreshing only objects."""
+
+
 def urban_inputs(command: object, world: World) -> CostInputs | None:
     """The cost inputs of a corridor command: ``v_hat`` and ``n_LCNeeded`` off its corridor."""
     if not isinstance(command, CorridorCommand):
         return None
-    return CostInputs(
+    key = (id(command.reference), id(command.velocities), id(world.route))
+    found = _INPUTS.get(key)
+    if (
+        found is not None
+        and found[0] is command.reference
+        and found[1] is command.velocities
+        and found[2] is world.route
+    ):
+        return found[3]
+    inputs = CostInputs(
         expected_velocity(command),
         lane_changes_needed_after(command, world),
         command.variant.is_lane_change,
     )
+    if len(_INPUTS) > 512:
+        _INPUTS.clear()
+    _INPUTS[key] = (command.reference, command.velocities, world.route, inputs)
+    return inputs
 
 
 def highway_inputs(command: object, world: World) -> CostInputs | None:

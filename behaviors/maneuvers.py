@@ -25,6 +25,9 @@ from scenario_library.world import World
 
 Side = Literal["left", "right"]
 
+RELEVANT_OBJECTS = 4
+"""How many of the closest objects ahead a corridor command carries (the closest is the ACC target)."""
+
 REBUILD_DISTANCE = 20.0
 """A cached corridor is rebuilt once the ego has moved this far (m), or changed lanelet."""
 
@@ -60,8 +63,8 @@ def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tu
     chosen = np.flatnonzero(inside & (ahead > 0.0))
     if len(chosen) == 0:
         return ()
-    nearest = int(chosen[np.argmin(ahead[chosen])])
-    return tuple(objects.predicted(int(i), role=role, acc=int(i) == nearest) for i in chosen[:8])
+    closest = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]]
+    return tuple(objects.predicted(int(i), role=role, acc=k == 0) for k, i in enumerate(closest))
 
 
 def followers_in(world: World, area: BaseGeometry) -> tuple[PredictedObject, ...]:
