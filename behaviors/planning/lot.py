@@ -8,6 +8,7 @@ The condition helpers are cheap and vectorised because they run every tick.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import shapely
@@ -159,10 +160,20 @@ def static_obstacles(world: World) -> BaseGeometry:
     return shapely.union_all(boxes)
 
 
-def drivable_area(world: World, window: BaseGeometry) -> BaseGeometry:
-    """Where the ego may drive near ``window``: the parking lots and every lanelet touching it."""
+def drivable_area(world: World, window: BaseGeometry, anchors: Sequence[Pose] = ()) -> BaseGeometry:
+    """Where the ego may drive in ``window``: the parking lots, the route's lanelets and the
+    drivable lanelets under the ego and the ``anchors`` (start and goal), so that a maneuver
+    in the lot never cuts across an unrelated road or a sidewalk."""
     network = world.network
-    parts = [network.polygon(i) for i in network.lanelets_intersecting(window)]
+    ego = world.ego
+    points = [(ego.x, ego.y), *((a.x, a.y) for a in anchors)]
+    under = {lid for x, y in points for lid in network.lanelets_at(x, y)}
+    route = world.route
+    parts = [
+        network.polygon(lid)
+        for lid in network.lanelets_intersecting(window)
+        if network.is_drivable(lid) and ((route is not None and lid in route) or lid in under)
+    ]
     lot = parking_lot(world)
     if lot is not None:
         parts.append(lot)

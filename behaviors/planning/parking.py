@@ -153,7 +153,7 @@ def plan_path(
     ends = box_polygons(
         [start.x, goal.x], [start.y, goal.y], [start.heading, goal.heading], ego.length, ego.width
     )
-    drivable = shapely.union_all([drivable_area(world, window), *ends]).intersection(window)
+    drivable = shapely.union_all([drivable_area(world, window, (start, goal)), *ends]).intersection(window)
     obstacles = static_obstacles(world)
     footprint = Footprint.of(ego.length, ego.width, offset, parameters.resolution)
     failure: NoPathError | None = None

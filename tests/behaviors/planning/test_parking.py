@@ -28,9 +28,12 @@ from behaviors.planning import (
     plan_parking,
 )
 from behaviors.planning.lot import drivable_area
+from behaviors.planning.occupancy import box_polygons
 from scenario_library.commonroad.model import Scenario
 from scenario_library.world import World
 from tests.behaviors.planning.lots import (
+    EGO_LENGTH,
+    EGO_WIDTH,
     RADIUS,
     Lot,
     collides,
@@ -75,7 +78,11 @@ def check(path: ParkingPath, w: World, sc: Scenario) -> None:
     window = shapely.box(
         *shapely.MultiPoint([p for leg in path.legs for p in leg.positions]).buffer(10).bounds
     )
-    assert inside(path, drivable_area(w, window))
+    first = path.legs[0]
+    start = Pose(float(first.positions[0, 0]), float(first.positions[0, 1]), float(first.headings[0]))
+    # the ego's own outline at the start counts as drivable (it may stand partly off the lane)
+    own = box_polygons(start.x, start.y, start.heading, EGO_LENGTH, EGO_WIDTH)[0]
+    assert inside(path, drivable_area(w, window, (start, path.goal)).union(own))
     distance, heading = path.end_error()
     assert distance <= POSITION_TOLERANCE
     assert heading <= HEADING_TOLERANCE
