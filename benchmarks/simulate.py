@@ -1,4 +1,4 @@
-"""Closed-loop simulation speed: ``highway_dense`` with the lane-keeping graph against highway-env.
+"""Closed-loop simulation speed on ``highway_dense``: the lane-keeping and the full graph against highway-env.
 
 Run ``python benchmarks/simulate.py [--seconds S] [--repeat N]``. Ours: simulated steps per wall
 second of `simulate` on the built-in ``highway_dense`` (30 IDM/MOBIL vehicles), each step including
@@ -28,12 +28,16 @@ from scenario_library.simulation.run import simulate  # noqa: E402
 VEHICLES = 30
 
 
-def ours_once(scenario: Scenario, seconds: float) -> float:
-    """Closed-loop steps per wall second of one run."""
-    run = experiment()
-    result = simulate(
-        scenario, run.graph, run.situation, duration=seconds, stop_at_goal=False, record_objects=False
-    )
+def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> float:
+    """Closed-loop steps per wall second of one run (the lane-keeping graph, or the paper's full one)."""
+    if full:
+        from behaviors.graphs import automated_driving, situation
+
+        graph, extract = automated_driving(), situation
+    else:
+        run = experiment()
+        graph, extract = run.graph, run.situation
+    result = simulate(scenario, graph, extract, duration=seconds, stop_at_goal=False, record_objects=False)
     return len(result.ticks) / result.wall_time
 
 
@@ -80,16 +84,23 @@ def main() -> None:
     agents = sum(1 for o in scenario.obstacles.values() if o.kind == "dynamic")
     theirs_env = HighwayEnv.make()
     rates: list[float] = []
+    full_rates: list[float] = []
     theirs: list[float] = []
     for trial in range(args.repeat):
         rates.append(ours_once(scenario, args.seconds))
+        full_rates.append(ours_once(scenario, args.seconds, full=True))
         if theirs_env is not None:
             theirs.append(theirs_env.once(min(args.seconds, 20.0), seed=trial))
     rate = statistics.median(rates)
+    full_rate = statistics.median(full_rates)
     print(f"arbitration-harness highway_dense ({agents} IDM/MOBIL vehicles, lane-keeping graph):")
     print(
         f"  {rate:10.0f} simulated steps per wall second (situation, arbitration, control, traffic, metrics)"
     )
+    print(
+        f"arbitration-harness highway_dense ({agents} vehicles, full graph automated_driving):"
+    )
+    print(f"  {full_rate:10.0f} simulated steps per wall second")
     if theirs_env is None:
         print("highway-env is not installed (test extra): no comparison")
         return
@@ -97,6 +108,7 @@ def main() -> None:
     frames = statistics.median(theirs)
     print(f"highway-env highway-fast-v0 ({VEHICLES} vehicles, no rendering):")
     print(f"  {frames:10.0f} simulation frames per second")
+    print(f"full graph speed-up over highway-env: {full_rate / frames:.1f}x")
     print(f"speed-up over highway-env: {rate / frames:.1f}x")
 
 
