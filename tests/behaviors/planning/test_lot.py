@@ -10,6 +10,7 @@ import pytest
 import shapely
 
 from behaviors.planning import (
+    Pose,
     exit_goal,
     free_space,
     in_parking_area,
@@ -18,11 +19,11 @@ from behaviors.planning import (
     parking_lot,
     parking_reached,
 )
-from behaviors.planning.lot import goal_of_problem
+from behaviors.planning.lot import drivable_area, goal_of_problem
 from scenario_library.commonroad.model import Circle, Interval, LaneletSet, PlanningProblem, State
 from scenario_library.library import load
 from scenario_library.world import EgoState, Objects
-from tests.behaviors.planning.lots import garage_lot, perpendicular_lot, world
+from tests.behaviors.planning.lots import garage_lot, lanelet, perpendicular_lot, scenario, world
 
 
 def test_goal_is_the_spot_centre_with_the_middle_of_the_orientation_interval() -> None:
@@ -106,3 +107,20 @@ def test_exit_goal_is_on_the_first_road_lanelet_past_the_ego_length() -> None:
     assert goal.x == pytest.approx(-(0.5 * EgoState(0, 0, 0, 0).length + 0.5))
     assert abs(abs(goal.heading) - math.pi) < 1e-9
     assert exit_goal(replace(w, route=None)) is None
+
+
+def test_the_drivable_area_is_the_lot_the_route_and_what_lies_under_ego_start_and_goal() -> None:
+    lot = lanelet(1, 0.0, 0.0, 30.0, 20.0, ("parking",))
+    sidewalk = lanelet(2, 0.0, -2.0, 30.0, 0.0, ("sidewalk",))
+    road = lanelet(3, 0.0, -5.5, 30.0, -2.0, ("urban",))
+    start = Pose(5.0, 10.0, 0.0)
+    sc = scenario([lot, sidewalk, road], [], start, Pose(20.0, 10.0, 0.0))
+    w = world(sc, start)
+    window = shapely.box(-10.0, -10.0, 40.0, 30.0)
+    area = drivable_area(w, window)
+    assert area.contains(shapely.Point(15.0, 10.0))
+    assert not area.contains(shapely.Point(15.0, -1.0))  # the sidewalk
+    assert not area.contains(shapely.Point(15.0, -4.0))  # an unrelated road
+    on_road = drivable_area(w, window, (Pose(25.0, -4.0, 0.0),))
+    assert on_road.contains(shapely.Point(15.0, -4.0))
+    assert not on_road.contains(shapely.Point(15.0, -1.0))
