@@ -73,6 +73,8 @@ def parking_lot(world: World) -> BaseGeometry | None:
 
 
 def _heading(state: State, shape: object) -> float | None:
+    if isinstance(shape, ShapeGroup) and shape.shapes:
+        return _heading(state, shape.shapes[0])
     orientation = state.orientation
     if isinstance(orientation, Interval):
         return orientation.midpoint
@@ -86,7 +88,9 @@ def _heading(state: State, shape: object) -> float | None:
 def _centre(shape: object) -> tuple[float, float] | None:
     if isinstance(shape, Rectangle | Circle):
         return float(shape.center[0]), float(shape.center[1])
-    if isinstance(shape, Polygon | ShapeGroup):
+    if isinstance(shape, ShapeGroup):
+        return _centre(shape.shapes[0]) if shape.shapes else None
+    if isinstance(shape, Polygon):
         c = shape.geometry().centroid
         return float(c.x), float(c.y)
     return None
@@ -95,8 +99,9 @@ def _centre(shape: object) -> tuple[float, float] | None:
 def goal_of_problem(problem: PlanningProblem | None) -> Pose | None:
     """The first goal state with a shaped position and a heading, as a pose.
 
-    Position: the shape's centre; heading: the orientation interval's middle (else the exact
-    orientation, else a rectangle's own orientation). Lanelet goals give no spot: ``None``.
+    Position: the shape's centre (of a group's first shape: one spot, not the middle between
+    several); heading: the orientation interval's middle (else the exact orientation, else a
+    rectangle's own orientation). Lanelet goals give no spot: ``None``.
     """
     if problem is None:
         return None

@@ -20,7 +20,15 @@ from behaviors.planning import (
     parking_reached,
 )
 from behaviors.planning.lot import drivable_area, goal_of_problem
-from scenario_library.commonroad.model import Circle, Interval, LaneletSet, PlanningProblem, State
+from scenario_library.commonroad.model import (
+    Circle,
+    Interval,
+    LaneletSet,
+    PlanningProblem,
+    Rectangle,
+    ShapeGroup,
+    State,
+)
 from scenario_library.library import load
 from scenario_library.world import EgoState, Objects
 from tests.behaviors.planning.lots import garage_lot, lanelet, perpendicular_lot, scenario, world
@@ -124,3 +132,12 @@ def test_the_drivable_area_is_the_lot_the_route_and_what_lies_under_ego_start_an
     on_road = drivable_area(w, window, (Pose(25.0, -4.0, 0.0),))
     assert on_road.contains(shapely.Point(15.0, -4.0))
     assert not on_road.contains(shapely.Point(15.0, -1.0))
+
+
+def test_a_group_of_spots_gives_its_first_spot() -> None:
+    initial = State(time_step=0, position=np.zeros(2), orientation=0.0, velocity=0.0)
+    spots = ShapeGroup(
+        (Rectangle(5.0, 3.0, np.array([1.0, 2.0]), 0.5), Rectangle(5.0, 3.0, np.array([4.0, 2.0]), 0.5))
+    )
+    goal = goal_of_problem(PlanningProblem(1, initial, (State(time_step=Interval(0, 9), position=spots),)))
+    assert goal is not None and (goal.x, goal.y, goal.heading) == (1.0, 2.0, 0.5)
