@@ -23,3 +23,16 @@ def test_setup_commands_match_ci() -> None:
     ci = (README.parent / ".ci" / "run").read_text(encoding="utf-8")
     assert 'pip install -e ".[test]" && python -m pytest' in text
     assert "python -m pytest" in ci
+
+
+def test_vocabulary_table_is_current() -> None:
+    from behaviors.situation import variable_table
+
+    assert variable_table() in README.read_text(encoding="utf-8")
+
+
+def test_main_job_runs_the_paper_route() -> None:
+    from arbiter.cli import main
+
+    assert "&& arbiter simulate paper_route" in README.read_text(encoding="utf-8")
+    assert main(["simulate", "paper_route", "--quiet"]) == 0
