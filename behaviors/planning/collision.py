@@ -135,10 +135,16 @@ SEVERITY: Mapping[str, float] = {
 DEFAULT_SEVERITY = 1.0
 """Weight of obstacle types not in `SEVERITY`."""
 
+WALKERS: frozenset[str] = frozenset({"pedestrian", "bicycle"})
+"""Obstacle types predicted straight on even on a lane: they cross it rather than follow it."""
+
 EVASION_SURFACE_EXCLUDED: frozenset[str] = DRIVABLE_EXCLUDED_TYPES - {"parking"}
 """Lanelet types an evasion must not enter: a parking lot is drivable surface, a sidewalk is not."""
 
 _PATH_STEP = 1.0
+_LANE_SPEED = 0.5
+_LANE_ALIGNMENT = math.pi / 4
+_LANE_BUCKET = 50.0
 _ARC_STEP = 0.5
 _FOLLOWER_SPEED = 0.1
 _CACHE_KEY = "behaviors.planning.collision"
@@ -336,7 +342,7 @@ def evasive_lateral(
 
 @dataclass(frozen=True, slots=True, eq=False)
 class _Objects:
-    """The objects that matter, predicted at constant velocity: positions ``(n, k)``."""
+    """The objects that matter with their predictions: poses and velocities ``(n, k)``."""
 
     ids: npt.NDArray[np.int64]
     types: tuple[str, ...]
@@ -362,13 +368,10 @@ def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) 
     along = dx * c + dy * s
     same_way = np.cos(objects.heading - motion) > 0.0
     follower = (along < -0.5 * ego.length) & same_way & (objects.velocity > _FOLLOWER_SPEED)
-    vx = objects.velocity * np.cos(objects.heading)
-    vy = objects.velocity * np.sin(objects.heading)
-    radius = 0.5 * np.hypot(objects.length, objects.width)
-    lo_x = np.minimum(objects.x, objects.x + vx * extent) - radius
-    hi_x = np.maximum(objects.x, objects.x + vx * extent) + radius
-    lo_y = np.minimum(objects.y, objects.y + vy * extent) - radius
-    hi_y = np.maximum(objects.y, objects.y + vy * extent) + radius
+    # Anywhere within its travel: lane-following predictions may bend away from the straight line.
+    radius = 0.5 * np.hypot(objects.length, objects.width) + np.abs(objects.velocity) * extent
+    lo_x, hi_x = objects.x - radius, objects.x + radius
+    lo_y, hi_y = objects.y - radius, objects.y + radius
     grow = 0.5 * math.hypot(ego.length, ego.width) + lateral_reach
     px, py = path.points[:, 0], path.points[:, 1]
     near = (
@@ -380,23 +383,91 @@ def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) 
     return np.nonzero(near & ~follower)[0]
 
 
+@functools.lru_cache(maxsize=4096)
+def _drivable_lanelet(network: RoadNetwork, lanelet_id: int) -> bool:
+    return network.is_drivable(lanelet_id)
+
+
+@functools.lru_cache(maxsize=1024)
+def _object_lane(network: RoadNetwork, lanelet_id: int, length: float) -> EgoPath:
+    """The lane an object drives along: successors while there is exactly one, ``length`` metres."""
+    ids = [lanelet_id]
+    covered = network.length(lanelet_id)
+    while covered < length:
+        following = network.successors(ids[-1])
+        if len(following) != 1 or following[0] in ids:
+            break  # a branch: which way it goes is unknown, so it carries straight on from here
+        ids.append(following[0])
+        covered += network.length(following[0])
+    centre, along = _lane_line(network, tuple(ids))
+    steps = np.diff(centre, axis=0)
+    raw = np.arctan2(steps[:, 1], steps[:, 0])
+    turns = (np.diff(raw) + math.pi) % (2.0 * math.pi) - math.pi
+    segment = raw[0] + np.concatenate(([0.0], np.cumsum(turns)))
+    headings = np.concatenate(([segment[0]], 0.5 * (segment[:-1] + segment[1:]), [segment[-1]]))
+    return EgoPath(centre, along, headings, 0.0, 0.0, tuple(ids))
+
+
 def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> _Objects:
+    """Constant-velocity predictions; a vehicle driving along a lane keeps to it.
+
+    Constant velocity in the lane's frame (speed along it and across it held): on straight lanes
+    exactly the straight-line prediction, on curves it does not cut through the neighbouring lanes.
+    Objects at branches carry straight on from the branch; walkers and standing objects go straight.
+    """
     objects = world.objects
-    heading = objects.heading[index]
-    vx = objects.velocity[index] * np.cos(heading)
-    vy = objects.velocity[index] * np.sin(heading)
+    n, k = len(index), len(times)
+    heading = np.repeat(objects.heading[index, None], k, axis=1)
+    speed = objects.velocity[index]
+    vx = np.repeat((speed * np.cos(objects.heading[index]))[:, None], k, axis=1)
+    vy = np.repeat((speed * np.sin(objects.heading[index]))[:, None], k, axis=1)
+    x = objects.x[index, None] + vx * times[None, :]
+    y = objects.y[index, None] + vy * times[None, :]
     types = tuple(objects.obstacle_types[i] for i in index)
+    network = world.network
+    movers = np.nonzero(
+        (np.abs(speed) > _LANE_SPEED) & np.array([t not in WALKERS for t in types], dtype=bool)
+    )[0]
+    if len(movers) and len(network):
+        found = network.locate_many(
+            np.column_stack([objects.x[index[movers]], objects.y[index[movers]]]),
+            objects.heading[index[movers]],
+        )
+        offset = (objects.heading[index[movers]] - found.heading + math.pi) % (2.0 * math.pi) - math.pi
+        horizon = float(times[-1])
+        reach = found.s + np.abs(speed[movers]) * horizon
+        buckets = _LANE_BUCKET * np.ceil(reach / _LANE_BUCKET)
+        along_lane = found.inside & (np.abs(offset) < _LANE_ALIGNMENT)
+        keys: dict[tuple[int, float], list[int]] = {}
+        for q in np.nonzero(along_lane)[0].tolist():
+            keys.setdefault((int(found.lanelet_id[q]), float(buckets[q])), []).append(q)
+        groups = [
+            (_object_lane(network, lanelet, bucket), members)
+            for (lanelet, bucket), members in keys.items()
+            if _drivable_lanelet(network, lanelet)
+        ]
+        for lane, members in groups:
+            q_idx = np.array(members)
+            rows = movers[q_idx]
+            v = speed[rows][:, None]
+            along = found.s[q_idx][:, None] + v * np.cos(offset[q_idx])[:, None] * times[None, :]
+            lateral = found.d[q_idx][:, None] + v * np.sin(offset[q_idx])[:, None] * times[None, :]
+            px, py, ph = lane.pose(along, lateral)
+            x[rows], y[rows] = px, py
+            heading[rows] = ph + offset[q_idx][:, None]
+            vx[rows] = v * np.cos(heading[rows])
+            vy[rows] = v * np.sin(heading[rows])
     return _Objects(
         ids=objects.ids[index],
         types=types,
-        x=objects.x[index, None] + vx[:, None] * times[None, :],
-        y=objects.y[index, None] + vy[:, None] * times[None, :],
+        x=x,
+        y=y,
         heading=heading,
         length=objects.length[index],
         width=objects.width[index],
         vx=vx,
         vy=vy,
-        severity=np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in types]),
+        severity=np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in types], dtype=np.float64).reshape(n),
     )
 
 
@@ -439,7 +510,7 @@ def _hits(
     i = some[q]
     result[p, i, j] = boxes_overlap(
         (x[p, j], y[p, j], heading[p, j], length[p], width[p]),
-        (obj.x[i, j], obj.y[i, j], obj.heading[i], obj.length[i], obj.width[i]),
+        (obj.x[i, j], obj.y[i, j], obj.heading[i, j], obj.length[i], obj.width[i]),
     )
     return result
 
@@ -460,9 +531,8 @@ def _first_contact(
     rows = np.arange(m)
     touched = hits[rows, :, at] & collides[:, None]
     v, h = speed[rows, at], heading[rows, at]
-    rel = np.hypot(
-        v[:, None] * np.cos(h)[:, None] - obj.vx[None, :], v[:, None] * np.sin(h)[:, None] - obj.vy[None, :]
-    )
+    ovx, ovy = obj.vx[:, at].T, obj.vy[:, at].T
+    rel = np.hypot(v[:, None] * np.cos(h)[:, None] - ovx, v[:, None] * np.sin(h)[:, None] - ovy)
     harm = np.where(touched, obj.severity[None, :] * rel * rel, -1.0)
     best = np.argmax(harm, axis=1)
     partner = np.where(collides, best, -1)

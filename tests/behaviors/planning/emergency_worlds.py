@@ -83,6 +83,32 @@ def curved_road(radius: float = 40.0) -> Scenario:
     return _scenario({1: lanelet})
 
 
+@functools.cache
+def two_way_curve(radius: float = 40.0) -> Scenario:
+    """`curved_road` with an oncoming lane (id 2) on its left, running the other way."""
+    straight = np.column_stack([np.linspace(0.0, 20.0, 5), np.zeros(5)])
+    centre = np.vstack([straight, arc(straight[-1], 0.0, radius, math.pi / 2, step=1.0)[1:]])
+    back = offset(centre, LANE_WIDTH)[::-1]
+    half = 0.5 * LANE_WIDTH
+    ours = Lanelet(
+        1,
+        offset(centre, half),
+        offset(centre, -half),
+        adjacent_left=2,
+        adjacent_left_same_direction=False,
+        lanelet_types=("urban",),
+    )
+    theirs = Lanelet(
+        2,
+        offset(back, half),
+        offset(back, -half),
+        adjacent_left=1,
+        adjacent_left_same_direction=False,
+        lanelet_types=("urban",),
+    )
+    return _scenario({1: ours, 2: theirs})
+
+
 def _scenario(lanelets: dict[int, Lanelet]) -> Scenario:
     goal = State(Interval(99999, 100000), position=LaneletSet(tuple(lanelets)))
     problem = PlanningProblem(

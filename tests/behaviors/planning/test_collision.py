@@ -179,6 +179,26 @@ def test_the_prediction_follows_a_curved_lane() -> None:
     assert not assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [beside])).collision_predicted
 
 
+@pytest.mark.parametrize("angle", [10.0, 20.0, 35.0])
+def test_oncoming_traffic_in_a_bend_keeps_to_its_lane(angle: float) -> None:
+    # Leaving the bend towards the ego, its straight-line prediction would cut across the ego's lane.
+    road = ew.two_way_curve(40.0)
+    th = math.radians(angle)
+    inner = 40.0 - 3.5
+    car = (7, "car", 20.0 + inner * math.sin(th), 40.0 - inner * math.cos(th), th + math.pi, 12.0)
+    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [car]))
+    assert not a.collision_predicted and not a.imminent
+
+
+def test_a_slow_car_in_the_bend_ahead_is_predicted_along_the_lane() -> None:
+    road = ew.two_way_curve(40.0)
+    th = math.radians(30.0)
+    car = (7, "car", 20.0 + 40.0 * math.sin(th), 40.0 * (1.0 - math.cos(th)), th, 2.0)
+    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 14.0), [car]))
+    assert a.collision_predicted and a.object_id == 7
+    assert a.time_to_collision == pytest.approx((40.0 * th + 15.0 - 4.5) / 12.0, abs=0.3)
+
+
 def test_off_the_road_the_prediction_runs_straight_ahead() -> None:
     w = ew.world(ew.straight_road(1), (EGO_X, 20.0, 0.5, 5.0), [])
     path = ego_path(w, 30.0)
