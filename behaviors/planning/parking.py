@@ -37,7 +37,7 @@ from behaviors.planning.lot import (
 from behaviors.planning.occupancy import Footprint, OccupancyGrid, box_polygons
 from behaviors.planning.path import ParkingPath, SpeedProfile
 from behaviors.planning.pose import Pose, wrap_angle
-from scenario_library.commands import ManeuverVariant, TrajectoryCommand
+from scenario_library.commands import TrajectoryCommand
 from scenario_library.simulation.vehicle import BMW_320I
 from scenario_library.world import World
 
@@ -258,17 +258,10 @@ def _current(world: World, goal: Pose, variant: str, p: PlannerParameters) -> _P
     return plan
 
 
-def _hold(world: World, variant: str) -> TrajectoryCommand:
+def _hold(world: World, goal: Pose, variant: str) -> TrajectoryCommand:
     """Stand still where the ego is (it has arrived)."""
     ego = world.ego
-    here = Pose(ego.x, ego.y, ego.heading)
-    there = here.ahead(0.01)
-    return TrajectoryCommand(
-        positions=np.array([[here.x, here.y], [there.x, there.y]]),
-        headings=np.array([here.heading, here.heading]),
-        velocities=np.zeros(2),
-        variant=ManeuverVariant(variant),
-    )
+    return ParkingPath.standing(Pose(ego.x, ego.y, ego.heading), goal, variant).command(0, ego.x, ego.y)
 
 
 def _arrived(world: World, goal: Pose, p: PlannerParameters) -> bool:
@@ -281,7 +274,7 @@ def _arrived(world: World, goal: Pose, p: PlannerParameters) -> bool:
 
 def _drive(world: World, goal: Pose, variant: str, p: PlannerParameters) -> TrajectoryCommand:
     if _arrived(world, goal, p):
-        return _hold(world, variant)
+        return _hold(world, goal, variant)
     plan = _current(world, goal, variant, p)
     return plan.path.command(plan.leg, world.ego.x, world.ego.y)
 

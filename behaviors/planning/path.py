@@ -25,6 +25,9 @@ __all__ = ["Leg", "ParkingPath", "SpeedProfile"]
 _MIN_SPACING = 1e-6
 """Consecutive poses closer than this (m) are merged (the command needs distinct poses)."""
 
+_STANDING_LENGTH = 0.01
+"""Length (m) of the stub a standing path needs (a trajectory has two distinct poses)."""
+
 
 @dataclass(frozen=True, slots=True)
 class SpeedProfile:
@@ -74,6 +77,12 @@ class Leg:
     velocities: FloatArray
     stations: FloatArray
     direction: int
+
+    def __post_init__(self) -> None:
+        for name in ("positions", "headings", "curvatures", "velocities", "stations"):
+            array = np.array(getattr(self, name), dtype=np.float64)
+            array.flags.writeable = False
+            object.__setattr__(self, name, array)
 
     @property
     def length(self) -> float:
@@ -132,7 +141,24 @@ class ParkingPath:
             stations = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pos, axis=0).T))])
             sign = int(direction[b])
             legs.append(Leg(pos, head, curv, profile.velocities(stations, curv, sign), stations, sign))
+        if not legs:
+            start = Pose(float(cx[0]), float(cy[0]), float(samples.heading[0]))
+            return ParkingPath.standing(start, goal, variant)
         return ParkingPath(tuple(legs), goal, variant)
+
+    @staticmethod
+    def standing(pose: Pose, goal: Pose, variant: str) -> ParkingPath:
+        """A path that keeps the vehicle at rest at ``pose`` (there is nothing left to drive)."""
+        there = pose.ahead(_STANDING_LENGTH)
+        leg = Leg(
+            positions=np.array([[pose.x, pose.y], [there.x, there.y]]),
+            headings=np.array([pose.heading, pose.heading]),
+            curvatures=np.zeros(2),
+            velocities=np.zeros(2),
+            stations=np.array([0.0, _STANDING_LENGTH]),
+            direction=1,
+        )
+        return ParkingPath((leg,), goal, variant)
 
     @property
     def length(self) -> float:

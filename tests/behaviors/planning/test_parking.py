@@ -183,8 +183,11 @@ def test_a_deviation_of_more_than_a_metre_replans() -> None:
 
 def test_at_the_goal_the_command_holds() -> None:
     lot = perpendicular_lot(backwards=False)
-    command = plan_parking(world(lot.scenario, lot.goal))
+    there = world(lot.scenario, lot.goal)
+    command = plan_parking(there)
     assert np.all(command.velocities == 0.0)
+    path = parking_plan(there)
+    assert path.length < 0.05 and not path.reverse
 
 
 def test_a_blocked_goal_names_start_and_goal() -> None:
