@@ -1,12 +1,13 @@
 """Paths into a parking spot (ParkNearGoal) and out of a garage (LeaveGarage), planned once.
 
-The lot's condition helpers (`free_space`, `parking_distance`, ...) are re-exported here so that
-the behaviors find everything about parking in one module.
-
 The command is asked for every tick, a plan takes a good part of a tick's budget, and the
 environment is assumed static: so a path is planned once per goal and kept; each tick hands out
 the rest of the current leg. A new plan is made only when the ego strays more than
-``replan_deviation`` from its leg or the goal or the parked vehicles change.
+``replan_deviation`` from its leg, when the goal or the parked vehicles change, or for a short
+correction when the ego came to rest off the goal.
+
+The lot's condition helpers (`free_space`, `parking_distance`, ...) are re-exported here so that
+the behaviors find everything about parking in one module.
 """
 
 from __future__ import annotations
@@ -64,7 +65,14 @@ EXIT_VARIANT = "leave_garage"
 
 @dataclass(frozen=True, slots=True)
 class PlannerParameters:
-    """Vehicle geometry, clearances and tolerances of the parking planner (SI units)."""
+    """Vehicle geometry, clearances and tolerances of the parking planner (SI units).
+
+    ``margins`` are the clearances to parked vehicles tried in turn; ``window_margin`` pads the
+    planning area around start and goal; ``leg_done_distance`` is how close to a leg's end the
+    ego must come to rest before the next leg is handed out; a path that ends more than
+    ``correction_distance`` / ``correction_heading`` off the goal gets up to ``max_corrections``
+    correction maneuvers; within ``at_goal_distance`` / ``at_goal_heading`` the ego just holds.
+    """
 
     wheelbase: float = BMW_320I.wheelbase
     search: SearchParameters = field(default_factory=SearchParameters)
