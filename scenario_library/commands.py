@@ -321,13 +321,13 @@ def corridor_command(
 ) -> CorridorCommand:
     """A corridor command on a maneuver corridor built from the map (`scenario_library.corridor`).
 
-    The corridor's speed limits become the velocity objectives along its reference line.
+    The corridor's velocity objectives (speed limits, lowered in curves) become the command's.
     """
     return CorridorCommand(
         left_bound=corridor.left,
         right_bound=corridor.right,
         reference=corridor.reference,
-        velocities=corridor.speed_limits,
+        velocities=corridor.velocity_objectives,
         objects=objects,
         stops=stops,
         variant=variant if variant is not None else ManeuverVariant(),
