@@ -4,10 +4,22 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
+from dataclasses import replace
 
+import numpy as np
 import pytest
 
-from behaviors.planning import clear_plans, exit_goal, parking_reached, plan_garage_exit, plan_parking
+from arbitration import Behavior, PriorityArbitrator
+from behaviors.planning import (
+    Pose,
+    clear_plans,
+    exit_goal,
+    parking_goal,
+    parking_reached,
+    plan_garage_exit,
+    plan_parking,
+)
+from scenario_library.simulation.run import simulate
 from tests.behaviors.planning.lots import (
     Lot,
     drive,
@@ -65,3 +77,26 @@ def test_leaving_the_garage_reaches_the_road() -> None:
     assert goal is not None
     assert outcome.final.distance_to(goal) < R_MIN
     assert abs(math.remainder(outcome.final.heading - goal.heading, 2 * math.pi)) < HEADING_TOLERANCE
+
+
+def test_simulate_runs_a_one_behavior_graph_into_the_paper_route_spot() -> None:
+    """The same through the run loop: a graph of one always-invocable parking behavior whose
+    command is the planner, the ego starting at the lot entrance (a copy of the problem)."""
+    sc, start = entrance("paper_route")
+    problem = next(iter(sc.planning_problems.values()))
+    initial = replace(
+        problem.initial_state,
+        position=np.array([start.x, start.y]),
+        orientation=start.heading,
+        velocity=0.0,
+    )
+    at_entrance = replace(problem, initial_state=initial)
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("ParkNearGoal", invocation=True, command=plan_parking), fallback=True)
+    result = simulate(sc, root, lambda w: {}, duration=30.0, problem=at_entrance, stop_at_goal=False)
+    assert result.outcome == "duration", result.message
+    assert {tick.path for tick in result.ticks} == {("ROOT", "ParkNearGoal")}
+    final = result.ticks[-1].ego
+    goal = parking_goal(world(sc, Pose(final.x, final.y, final.heading)))
+    assert goal is not None and math.hypot(final.x - goal.x, final.y - goal.y) < R_MIN
+    assert abs(final.velocity) < 0.05
