@@ -329,6 +329,16 @@ def _lanes_goal(ids: list[int]) -> LaneletSet:
     return LaneletSet(tuple(ids))
 
 
+def _road_end_goal(first: Pose, last: Pose, length: float = 40.0) -> Rectangle:
+    """A goal rectangle over the lanes from ``first`` to ``last`` (poses at one station): the road's end.
+
+    A goal on the starting lanelets would be reached at once; this one is reached by driving on.
+    """
+    centre = Pose((first.x + last.x) / 2, (first.y + last.y) / 2, first.heading)
+    across = math.hypot(last.x - first.x, last.y - first.y) + LANE_WIDTH
+    return _rect_goal(centre, length, across)
+
+
 # --- highways ---------------------------------------------------------------------------------
 
 HIGHWAY = ("highway", "mainCarriageWay")
@@ -446,7 +456,7 @@ def cut_in() -> Scenario:
         ]
     )
     samples = _samples(points, np.array(speeds))
-    problem = _problem(1, start, 25.0, _lanes_goal([road[0], road[1]]), (1, 400))
+    problem = _problem(1, start, 25.0, _road_end_goal(road.pose(0, 560.0), road.pose(1, 560.0)), (1, 400))
     return _scenario("cut_in", b, problem, [vehicle(800, samples)],
                      ("cut_in", "multi_lane", "critical", "simulated"))
 
@@ -475,7 +485,8 @@ def pedestrian_crossing() -> Scenario:
             y += speed * TIME_STEP
     walker = _facing(points, speeds, math.pi / 2)
     pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
-    problem = _problem(1, road.pose(0, start_x), kmh(50), _lanes_goal([road[0]]), (1, 600))
+    goal = _road_end_goal(road.pose(0, 270.0), road.pose(0, 270.0))
+    problem = _problem(1, road.pose(0, start_x), kmh(50), goal, (1, 600))
     return _scenario("pedestrian_crossing", b, problem, [pedestrian],
                      ("urban", "oncoming_traffic", "critical", "simulated"))
 
@@ -495,7 +506,8 @@ def unavoidable_obstacle() -> Scenario:
         moving = t_go < t < t_go + duration
         speeds.append((y1 - y0) / duration if moving else 0.0)
     samples = _facing(points, speeds, math.pi / 2)
-    problem = _problem(1, start, kmh(50), _lanes_goal([road[0], road[1]]), (1, 600))
+    goal = _road_end_goal(road.pose(0, 270.0), road.pose(1, 270.0))
+    problem = _problem(1, start, kmh(50), goal, (1, 600))
     return _scenario("unavoidable_obstacle", b, problem, [vehicle(800, samples)],
                      ("urban", "multi_lane", "critical", "evasive", "emergency_braking", "simulated"))
 

@@ -3873,7 +3873,15 @@
     </initialState>
     <goalState>
       <position>
-        <lanelet ref="101"/>
+        <rectangle>
+          <length>40.0</length>
+          <width>3.5</width>
+          <orientation>0.0</orientation>
+          <center>
+            <x>270.0</x>
+            <y>1.75</y>
+          </center>
+        </rectangle>
       </position>
       <time>
         <intervalStart>1</intervalStart>

@@ -3153,8 +3153,15 @@
     </initialState>
     <goalState>
       <position>
-        <lanelet ref="101"/>
-        <lanelet ref="102"/>
+        <rectangle>
+          <length>40.0</length>
+          <width>7.0</width>
+          <orientation>0.0</orientation>
+          <center>
+            <x>270.0</x>
+            <y>3.5</y>
+          </center>
+        </rectangle>
       </position>
       <time>
         <intervalStart>1</intervalStart>

@@ -17,10 +17,7 @@ LAST_RESORT = {"EmergencyStop", "EvadeObject"}
 
 @cache
 def run(name: str) -> RunResult:
-    # These scenarios' goals lie on the start lanelet, so the run ignores them and goes on.
-    return simulate(
-        load(name), automated_driving(), situation, duration=40.0, stop_at_goal=False, standstill_timeout=8.0
-    )
+    return simulate(load(name), automated_driving(), situation, duration=40.0)
 
 
 def stretches(result: RunResult) -> list[str]:
@@ -33,6 +30,7 @@ def test_an_obstacle_appearing_ahead_triggers_the_last_resort_branch() -> None:
     takeover = next(index for index, name in enumerate(names) if name in LAST_RESORT)
     assert names[takeover - 1] == "FollowEgoLane"
     assert not any(tick.metrics.collision for tick in result.ticks)
+    assert result.outcome == "goal", result.message
 
 
 def stubbed_graph() -> PriorityArbitrator:
