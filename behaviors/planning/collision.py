@@ -383,6 +383,55 @@ def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) 
     return np.nonzero(near & ~follower)[0]
 
 
+def _along_lane_frame(
+    world: World,
+    index: npt.NDArray[np.intp],
+    movers: npt.NDArray[np.intp],
+    times: FloatArray,
+    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+) -> bool:
+    """Lane-following predictions from the simulator's lane frame, where the world has one.
+
+    The frame already places every object on its lanes; of several, the one its heading matches
+    best. Lanes there chain lanelets along their first successor. Fills ``out`` (rows ``movers``) and
+    says whether the frame was there to do it.
+    """
+    frame, on = world.lanes, world.object_lanes
+    if frame is None or on is None:
+        return False
+    objects = world.objects
+    wanted = index[movers]
+    pick = np.nonzero(np.isin(on.point, wanted))[0]
+    if len(pick) == 0:
+        return True
+    point, lane, station, lateral = on.point[pick], on.lane[pick], on.station[pick], on.offset[pick]
+    _, _, lane_heading = frame.pose(station, lane, np.zeros(len(pick)))
+    off = (objects.heading[point] - lane_heading + math.pi) % (2.0 * math.pi) - math.pi
+    order = np.lexsort((np.abs(lateral), np.abs(off), point))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = point[order][1:] != point[order][:-1]
+    best = order[first]
+    lanelets = np.asarray(frame.lanelet_ids)[frame.lanelet_at(station[best])]
+    drivable = np.array([_drivable_lanelet(world.network, int(lid)) for lid in lanelets], dtype=bool)
+    keep = best[(np.abs(off[best]) < _LANE_ALIGNMENT) & drivable]
+    if len(keep) == 0:
+        return True
+    row_of = {int(i): r for r, i in zip(movers.tolist(), wanted.tolist(), strict=True)}
+    rows = np.array([row_of[int(i)] for i in point[keep]])
+    v = objects.velocity[point[keep]][:, None]
+    dh = off[keep][:, None]
+    along = station[keep][:, None] + v * np.cos(dh) * times[None, :]
+    across = lateral[keep][:, None] + v * np.sin(dh) * times[None, :]
+    lanes = np.broadcast_to(lane[keep][:, None], along.shape)
+    px, py, ph = frame.pose(along, lanes, across)
+    x, y, heading, vx, vy = out
+    x[rows], y[rows] = px, py
+    heading[rows] = ph + dh
+    vx[rows] = v * np.cos(heading[rows])
+    vy[rows] = v * np.sin(heading[rows])
+    return True
+
+
 @functools.lru_cache(maxsize=4096)
 def _drivable_lanelet(network: RoadNetwork, lanelet_id: int) -> bool:
     return network.is_drivable(lanelet_id)
@@ -428,7 +477,8 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> 
     movers = np.nonzero(
         (np.abs(speed) > _LANE_SPEED) & np.array([t not in WALKERS for t in types], dtype=bool)
     )[0]
-    if len(movers) and len(network):
+    out = (x, y, heading, vx, vy)
+    if len(movers) and not _along_lane_frame(world, index, movers, times, out) and len(network):
         found = network.locate_many(
             np.column_stack([objects.x[index[movers]], objects.y[index[movers]]]),
             objects.heading[index[movers]],

@@ -22,6 +22,7 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.geometry import arc, offset
 from scenario_library.network import RoadNetwork
+from scenario_library.simulation.lanes import LaneFrame
 from scenario_library.world import EgoState, Objects, World
 
 LANE_WIDTH = 3.5
@@ -151,14 +152,33 @@ def objects(rows: Sequence[Row]) -> Objects:
     )
 
 
+_FRAMES: dict[int, tuple[Scenario, LaneFrame]] = {}
+
+
+def frame_of(scenario: Scenario) -> LaneFrame:
+    """The scenario's lanes on one station axis, as the simulator lays them out, built once."""
+    known = _FRAMES.get(id(scenario))
+    if known is None or known[0] is not scenario:
+        known = (scenario, LaneFrame(scenario.lanelets))
+        _FRAMES[id(scenario)] = known
+    return known[1]
+
+
 def world(
     scenario: Scenario,
     ego: tuple[float, float, float, float],
     rows: Sequence[Row] = (),
+    *,
+    framed: bool = False,
 ) -> World:
-    """The environment model with the ego at ``(x, y, heading, velocity)`` and the given objects."""
+    """The environment model with the ego at ``(x, y, heading, velocity)`` and the given objects.
+
+    ``framed`` adds the lane frame with the objects placed on it, as the simulator's worlds have.
+    """
     network = network_of(scenario)
     x, y, heading, velocity = ego
+    placed = objects(rows)
+    lanes = frame_of(scenario) if framed else None
     return World(
         scenario=scenario,
         network=network,
@@ -168,8 +188,10 @@ def world(
         step=0,
         dt=0.1,
         ego=EgoState(x, y, heading, velocity),
-        objects=objects(rows),
+        objects=placed,
         lane_position=network.locate(x, y, heading),
+        lanes=lanes,
+        object_lanes=None if lanes is None else lanes.locate(placed.x, placed.y),
     )
 
 

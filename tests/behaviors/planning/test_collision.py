@@ -13,6 +13,7 @@ from behaviors.planning import collision as c
 from behaviors.planning.collision import CollisionAssessment, assess_collision, ego_path
 from scenario_library.library import load
 from scenario_library.network import RoadNetwork
+from scenario_library.simulation.lanes import LaneFrame
 from scenario_library.simulation.vehicle import BMW_320I
 from scenario_library.world import EgoState, World
 from tests.behaviors.planning import emergency_worlds as ew
@@ -266,7 +267,7 @@ def _thirty(rng: np.random.Generator, hazard: bool) -> list[ew.Row]:
 def test_thirty_objects_assess_in_a_few_milliseconds(hazard: bool) -> None:
     rng = np.random.default_rng(3)
     road = ew.straight_road(3)
-    worlds = [ew.world(road, (EGO_X, 5.25, 0.0, 20.0), _thirty(rng, hazard)) for _ in range(20)]
+    worlds = [ew.world(road, (EGO_X, 5.25, 0.0, 20.0), _thirty(rng, hazard), framed=True) for _ in range(20)]
     assess_collision(worlds[0])
     times = []
     for w in worlds[1:]:
@@ -299,3 +300,28 @@ def test_a_parking_lot_is_no_lane_to_follow() -> None:
         scenario, network, None, None, 0.0, 0, 0.1, EgoState(70.0, 1.75, 0.0, 2.0), ew.objects([]), where
     )
     assert ego_path(w, 10.0).lanelet_ids == ()
+
+
+def test_the_simulators_lane_frame_gives_the_same_lane_following_prediction() -> None:
+    road = ew.two_way_curve(40.0)
+    rows: list[ew.Row] = []
+    for i, angle in enumerate((10.0, 25.0, 40.0)):
+        th = math.radians(angle)
+        rows.append(
+            (7 + i, "car", 20.0 + 36.5 * math.sin(th), 40.0 - 36.5 * math.cos(th), th + math.pi, 12.0)
+        )
+    rows.append((20, "car", 10.0, 0.3, 0.05, 8.0))
+    rows.append((21, "pedestrian", 15.0, -3.0, 1.5, 1.0))
+    w = ew.world(road, (5.0, 0.0, 0.0, 12.0), rows)
+    frame = LaneFrame(road.lanelets)
+    framed = dataclasses.replace(
+        w, lanes=frame, object_lanes=frame.locate(w.objects.x, w.objects.y), cache={}
+    )
+    times = np.arange(0.0, 2.0 + 1e-9, 0.1)  # within the lanes (past their ends the two extrapolate apart)
+    index = np.arange(len(rows))
+    by_map, by_frame = c._predicted(w, index, times), c._predicted(framed, index, times)
+    # The frame's headings are per segment: a small heading offset, a few decimetres of drift in 2 s.
+    assert np.abs(by_map.x - by_frame.x).max() < 0.5 and np.abs(by_map.y - by_frame.y).max() < 0.5
+    assert by_frame.x[-1].tolist() == pytest.approx((15.0 + np.cos(1.5) * times).tolist())  # the walker
+    a, b = assess_collision(w), assess_collision(framed)
+    assert a.object_id == b.object_id == 20 and a.time_to_collision == pytest.approx(b.time_to_collision)
