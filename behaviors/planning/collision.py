@@ -1,12 +1,13 @@
 """Collision prediction for the last-resort maneuvers (paper III-C EmergencyStop, EvadeObject; III-D).
 
-The ego is predicted along its current lane (or straight ahead off the road) at its current lateral
-offset; every other road user at constant velocity. Oriented boxes are checked at 0.1 s samples for
-several ego motion profiles at once: constant speed (is a collision predicted, and when), braking at
-a grid of decelerations (which braking avoids it: comfortable, full, none) and lateral evasion to
-either side while braking moderately (can it be evaded, to which side, within the lanelets). Each
-option's expected damage is the impact speed squared, weighted by how vulnerable the obstacle is,
-so that AVOID_COLLISION_IN_LAST_RESORT can pick the least harmful one.
+The ego is predicted along its current lane at its current speed and lateral offset (off the lanes:
+on the circle its steering sets); every other road user at constant velocity, vehicles on a lane in
+that lane's frame so that traffic in a bend keeps to its lane. Oriented boxes are checked at 0.1 s
+samples for several ego motion profiles at once: constant speed (is a collision predicted, when,
+with whom), braking at a grid of decelerations (which braking avoids it: comfortable, full, none)
+and lateral evasion to either side while braking moderately (can it be evaded, to which side,
+within the lanelets). Each option's expected damage is the impact speed squared, weighted by how
+vulnerable the obstacle is, so that AVOID_COLLISION_IN_LAST_RESORT can pick the least harmful one.
 
 Objects behind the ego that travel its way are left out: braking is never blamed for being hit
 from behind by a follower (responsibility lies with the follower, as in RSS).
@@ -155,12 +156,11 @@ _CACHE_KEY = "behaviors.planning.collision"
 
 @dataclass(frozen=True, slots=True, eq=False)
 class EgoPath:
-    """Where the ego goes if it keeps to its lane: a centre line sampled from the ego onwards.
+    """A predicted path: a line sampled from a vehicle's foot point onwards (see `ego_path`).
 
-    ``points[i]`` lies ``stations[i]`` metres ahead of the ego's foot point on the line; the ego sits
-    ``d0`` to the left of it (negative: right) and heads ``slope`` (tan of the angle) off the line.
-    Off the road (or reversing) the line runs straight from the ego centre in its direction of
-    motion. ``lanelet_ids`` are the lanelets the line follows (empty when straight).
+    ``points[i]`` lies ``stations[i]`` metres along the line; the vehicle sits ``d0`` to the left of
+    it (negative: right) and heads ``slope`` (tan of the angle) off it. ``lanelet_ids`` are the
+    lanelets the line follows (empty off the lanes). Objects' lanes use the same shape.
     """
 
     points: FloatArray
@@ -204,7 +204,7 @@ def _straight(x: float, y: float, heading: float, reach: float, slope: float) ->
     return EgoPath(points, stations, np.full(2, heading), 0.0, slope, ())
 
 
-@functools.lru_cache(maxsize=32)
+@functools.lru_cache(maxsize=1024)
 def _lane_line(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
     """Centre line of consecutive lanelets and its arc lengths (read-only; networks never change)."""
     centre = concatenate([network.center(lid) for lid in ids])
