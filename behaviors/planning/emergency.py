@@ -4,8 +4,13 @@
 ego's current lateral offset (steering away from the lane while braking hard helps nobody).
 ``EvadeObject``: the evasive path the collision assessment found, a smooth lateral offset braking
 moderately. ``SafeStop``: a comfortable stop in the current lane, or straight ahead off the road,
-that keeps a standing car standing. Each command ends in a virtual stop placed at the distance its
-deceleration needs, so the tracking controller brakes with exactly that deceleration throughout.
+that keeps a standing car standing.
+
+Each is built for the project's tracking controller: the full stop puts a virtual stop exactly at
+the full-braking distance (so the controller brakes at the limit throughout), the comfortable stop
+only lowers the velocity objectives to zero (a virtual stop would make its IDM brake harder than
+comfortable), the evasion lowers them at its moderate deceleration and adds a virtual stop only
+where the car comes to rest within the offset.
 
 The collision prediction itself lives in `behaviors.planning.collision`; it is re-exported here so
 that the behaviors need one import.
