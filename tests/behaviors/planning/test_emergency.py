@@ -26,11 +26,12 @@ from behaviors.planning.emergency import (
 from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand, corridor_command
 from scenario_library.corridor import follow_lane_corridor
 from scenario_library.library import load
+from scenario_library.network import RoadNetwork
 from scenario_library.simulation import lane_keeping
 from scenario_library.simulation.controller import TrackingController
 from scenario_library.simulation.run import RunResult, simulate
 from scenario_library.simulation.vehicle import BMW_320I, VehicleState, state_from_center, step
-from scenario_library.world import World
+from scenario_library.world import EgoState, World
 from tests.behaviors.planning import emergency_worlds as ew
 
 EGO_X = 20.0
@@ -331,3 +332,18 @@ def test_assessment_and_commands_are_consistent_and_valid(
         assert inside_road(stop, road)
     safe = safe_stop_command(w)
     assert isinstance(safe, CorridorCommand) and np.all(safe.velocities == 0.0)
+
+
+def test_a_pedestrian_stepping_out_in_the_parking_lot() -> None:
+    scenario = load("emergency_in_parking")
+    network = RoadNetwork.from_scenario(scenario)
+    ego = EgoState(68.0, 1.75, 0.0, 2.0)
+    walker = ew.objects([(800, "pedestrian", 71.5, 0.5, math.pi / 2, 1.2)])
+    w = World(scenario, network, None, None, 0.0, 0, 0.1, ego, walker, network.locate(68.0, 1.75, 0.0))
+    a = assess_collision(w)
+    assert a.imminent and a.obstacle_type == "pedestrian" and a.avoidable_by_braking
+    assert a.damage_stop == 0.0
+    command = emergency_stop_command(w, a)
+    assert isinstance(command, TrajectoryCommand) and command.max_deceleration == A_MAX
+    states = drive(command, (68.0, 1.75, 0.0, 2.0), 5)
+    assert states[-1].velocity == 0.0 and states[-1].x - states[0].x < 0.3
