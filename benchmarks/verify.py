@@ -15,6 +15,7 @@ from verification import bounded, check
 from verification.examples import EXAMPLES, synthetic
 
 GOALS_S = {100: 1.0, 1000: 30.0}
+BUDGET_S = 600.0
 
 
 def _examples() -> None:
@@ -35,11 +36,11 @@ def _examples() -> None:
 def _synthetic(size: int, seed: int) -> None:
     root, domain = synthetic(size, seed=seed)
     started = time.perf_counter()
-    report = check(root, domain, k=None)
+    report = check(root, domain, timeout_s=BUDGET_S, k=None)
     seconds = time.perf_counter() - started
     goal = GOALS_S.get(size)
     verdict = "" if goal is None else f" (goal < {goal:g} s: {'met' if seconds < goal else 'missed'})"
-    print(f"synthetic graph, {len(leaves(root))} leaves, seed {seed}: standard check {seconds:.3f} s{verdict}")
+    print(f"synthetic graph, {len(leaves(root))} leaves, seed {seed}: check {seconds:.3f} s{verdict}")
     for result in report.results:
         extra = ""
         if result.name == "no_dead_behavior":

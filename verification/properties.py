@@ -20,8 +20,10 @@ from arbitration.domain import Domain
 from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
+from verification.compile import Compiler, substitution, z3_fraction
 from verification.counterexample import Counterexample, Tick, as_runtime
 from verification.fast import conj, disj, neg
+from verification.model import TickModel
 from verification.replay import paths_from
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
@@ -254,11 +256,31 @@ def no_dead_behavior(
         if answer == "unsat":
             dead.append(leaf)
             contradictory[leaf.name] = found  # type: ignore[assignment]
-    for path, probe in zip(paths_from(root, probes), probes, strict=True):
-        if path is not None and path[-1] not in probe.active.values():
-            alive.add(path[-1])
+    _confirm_alive(root, probes, alive)
+    remaining = [leaf for leaf in leaves if leaf.name not in alive and leaf.name not in contradictory]
+    relaxed: Session | None = None
+    explained: dict[str, tuple[str, list[str]]] = dict(contradictory)
+    if remaining:
+        relaxed = open_session(
+            root,
+            session.domain,
+            budget,
+            suppressible=True,
+            minimize_cores=True,
+            compiler=session.compiler,
+            relaxed=True,
+        )
+        candidates: list[Tick] = []
+        for leaf in remaining:
+            answer, found = _relaxed_reach(relaxed, leaf)
+            if answer == "unsat":
+                dead.append(leaf)
+                explained[leaf.name] = found
+            elif answer == "sat":
+                candidates.append(found)
+        _confirm_alive(root, candidates, alive)
     for leaf in leaves:
-        if leaf.name in alive or leaf.name in contradictory:
+        if leaf.name in alive or leaf.name in explained:
             continue
         answer = session.ask(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
         if answer == "unsat":
@@ -286,15 +308,21 @@ def no_dead_behavior(
     witnesses: list[Counterexample] = []
     cores: dict[str, list[str]] = {}
     for leaf in dead:
-        if leaf.name in contradictory:
-            text, core = contradictory[leaf.name]
+        if leaf.name in explained:
+            text, core = explained[leaf.name]
         else:
             if explainer is None:
                 explainer = open_session(
-                    root, session.domain, budget, suppressible=True, minimize_cores=True, compiler=session.compiler
+                    root,
+                    session.domain,
+                    budget,
+                    suppressible=True,
+                    minimize_cores=True,
+                    compiler=session.compiler,
                 )
             text, core = _explain_shadowed(explainer, leaf)
-            witness = _shadowing_witness(session, leaf)
+        if leaf.name not in contradictory:
+            witness = _shadowing_witness(session, relaxed or session, leaf)
             if witness is not None:
                 witnesses.append(witness)
         reasons.append(text)
@@ -311,6 +339,63 @@ def no_dead_behavior(
         tuple(witnesses),
         {"dead": [leaf.name for leaf in dead], "cores": cores, "undecided": undecided},
     )
+
+
+def _confirm_alive(root: Arbitrator, probes: list[Tick], alive: set[str]) -> None:
+    """Run the probes through the runtime; a leaf it selects from a state where it was not active lives."""
+    for path, probe in zip(paths_from(root, probes), probes, strict=True):
+        if path is not None and path[-1] not in probe.active.values():
+            alive.add(path[-1])
+
+
+def _lean_probe(tick: TickModel, compiler: Compiler, model: Any, leaf: Behavior) -> Tick:
+    """What the runtime needs to try a model's tick: situation, active path, draws and costs on the path."""
+    situation = {name: as_runtime(value) for name, value in compiler.values(model).items()}
+    state: dict[str, str] = {}
+    node: Any = tick.root
+    while isinstance(node, Arbitrator):
+        following = None
+        for placement in node.options:
+            if z3.is_true(model.eval(tick.active[placement.option.name], model_completion=True)):
+                following = placement.option
+                break
+        if following is None:
+            break
+        state[node.name] = following.name
+        node = following
+    draws: dict[str, str] = {}
+    costs: dict[str, Fraction] = {}
+    name = leaf.name
+    while name in tick.slots:
+        arbitrator = tick.slots[name].arbitrator
+        if isinstance(arbitrator, RandomArbitrator):
+            draws[arbitrator.name] = name
+        for placement in arbitrator.options:
+            constant = tick.free_cost.get(placement.option.name)
+            if constant is not None:
+                costs[placement.option.name] = z3_fraction(model.eval(constant, model_completion=True))
+        name = arbitrator.name
+    return Tick(situation, state, expected=None, costs=costs, draws=draws)
+
+
+def _relaxed_reach(relaxed: Session, leaf: Behavior) -> tuple[str, Any]:
+    """Ask the relaxed model whether ``leaf`` can gain control.
+
+    "unsat" is final (the relaxation only adds behaviors) and comes with the explanation; "sat" gives a
+    candidate tick for the runtime to confirm.
+    """
+    tick = relaxed.tick
+    relaxed.solver.push()
+    try:
+        relaxed.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
+        answer = relaxed.check(*tick.enabled.values())
+        if answer == "sat":
+            return answer, _lean_probe(tick, relaxed.compiler, relaxed.solver.model(), leaf)
+        if answer == "unsat":
+            return answer, _core_words(relaxed, leaf, list(relaxed.solver.unsat_core()))
+        return answer, None
+    finally:
+        relaxed.solver.pop()
 
 
 def _conjuncts(condition: Condition) -> tuple[Condition, ...]:
@@ -330,14 +415,23 @@ class _Local:
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
+        self.literals: dict[object, Any] = {}
 
-    def _check(self) -> str:
+    def literal(self, key: object, expression: Any) -> Any:
+        """A boolean that implies ``expression``, asserted once: later checks only name it."""
+        found = self.literals.get(key)
+        if found is None:
+            found = self.literals[key] = z3.Bool(f"local-literal#{len(self.literals)}")
+            self.solver.add(disj([neg(found), expression]))
+        return found
+
+    def _check(self, *assumptions: Any) -> str:
         remaining = self.session.budget.remaining_ms()
         if remaining <= 0:
             self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
             return "unknown"
         self.solver.set("timeout", max(1, remaining))
-        return str(self.solver.check())
+        return str(self.solver.check(*assumptions))
 
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
@@ -369,7 +463,7 @@ class _Local:
         arbitrator are not invocable, rivals in a cost arbitrator are not invocable or dearer; random
         draws and estimated costs are chosen to favour the path. None when there is no such simple shape.
         """
-        constraints = [tick.invocation[leaf.name]]
+        constraints = [self.literal(("invoked", leaf.name), tick.invocation[leaf.name])]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
         costs: dict[str, Fraction] = {}
@@ -386,7 +480,9 @@ class _Local:
                         return None
                     pivot = True
                     state[arbitrator.name] = before.name
-                    constraints.append(neg(tick.commitment[before.name]))
+                    constraints.append(
+                        self.literal(("ended", before.name), neg(tick.commitment[before.name]))
+                    )
                 elif pivot:
                     state[arbitrator.name] = name
             else:
@@ -407,18 +503,17 @@ class _Local:
                                     if index < slot.index
                                     else mine <= tick.cost[rival]
                                 )
-                                constraints.append(disj([neg(tick.invocation[rival]), cheaper]))
+                                constraints.append(
+                                    self.literal((name, rival), disj([neg(tick.invocation[rival]), cheaper]))
+                                )
                 elif contested:
-                    constraints.extend(neg(tick.invocation[s]) for s in siblings[: slot.index])
+                    constraints.extend(
+                        self.literal(("idle", s), neg(tick.invocation[s])) for s in siblings[: slot.index]
+                    )
             name = arbitrator.name
-        self.solver.push()
-        try:
-            self.solver.add(conj(constraints))
-            if self._check() != "sat":
-                return None
-            values = self.compiler.values(self.solver.model())
-        finally:
-            self.solver.pop()
+        if self._check(*constraints) != "sat":
+            return None
+        values = self.compiler.values(self.solver.model())
         situation = {key: as_runtime(value) for key, value in values.items()}
         return Tick(situation, state, expected=None, costs=costs, draws=draws)
 
@@ -427,7 +522,6 @@ def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str
     """Why an invocable ``leaf`` never gains control: the options that take precedence (unsat core)."""
     tick = explainer.tick
     keep = {leaf.name, *tick.ancestors(leaf.name)}
-    literals = {enabled.get_id(): n for n, enabled in tick.enabled.items() if n not in keep}
     assumptions = [enabled for n, enabled in tick.enabled.items() if n not in keep]
     explainer.solver.push()
     try:
@@ -435,15 +529,19 @@ def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str
         answer = explainer.check(*assumptions)
         if answer != "unsat":
             return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
-        core_items = list(explainer.solver.unsat_core())
-        shadows = [literals[item.get_id()] for item in core_items if item.get_id() in literals]
-        domain_part = [
-            explainer.tracked[str(i)]
-            for i in core_items
-            if i.get_id() not in literals and str(i) in explainer.tracked
-        ]
+        return _core_words(explainer, leaf, list(explainer.solver.unsat_core()))
     finally:
         explainer.solver.pop()
+
+
+def _core_words(session: Session, leaf: Behavior, core_items: list[Any]) -> tuple[str, list[str]]:
+    """An unsat core of a reachability question in the graph's words: rival options and domain facts."""
+    tick = session.tick
+    keep = {leaf.name, *tick.ancestors(leaf.name)}
+    literals = {enabled.get_id(): n for n, enabled in tick.enabled.items() if n not in keep}
+    ids = [item.get_id() for item in core_items]
+    shadows = [literals[i] for i in ids if i in literals]
+    domain_part = [session.tracked[str(item)] for item in core_items if str(item) in session.tracked]
     words = []
     if shadows:
         described = ", ".join(_described(tick.options[n]) for n in shadows)
@@ -461,21 +559,42 @@ def _described(option: Any) -> str:
     return f"{option.name!r}"
 
 
-def _shadowing_witness(session: Session, leaf: Behavior) -> Counterexample | None:
-    """A situation where ``leaf`` is invocable yet something else is chosen, replayed."""
-    tick = session.tick
-    goal = z3.And(tick.invocation[leaf.name], z3.Not(tick.active[leaf.name]))
-    for extra in (tick.initial(), z3.BoolVal(True)):
-        answer = _ask_witness(session, z3.And(goal, extra))
+def _shadowing_witness(session: Session, finder: Session, leaf: Behavior) -> Counterexample | None:
+    """A situation where ``leaf`` is invocable yet something else is chosen, replayed.
+
+    ``finder`` (a cheaper, relaxed session) proposes the situation and state; the exact ``session``,
+    with every variable and the state pinned, predicts the outcome.
+    """
+    goal = conj([finder.tick.invocation[leaf.name], neg(finder.tick.active[leaf.name])])
+    for extra in (finder.tick.initial(), None):
+        finder.solver.push()
         try:
-            if answer == "sat":
-                model = session.solver.model()
-                path = tick.path(model)
-                summary = (
-                    f"{leaf.name!r} is invocable here ({leaf.invocation}), but the root chooses "
-                    f"{' > '.join(path) if path else 'nothing'}"
-                )
-                return _witness(session, summary)
+            finder.solver.add(goal if extra is None else conj([goal, extra]))
+            answer = finder.check(*finder.tick.enabled.values())
+            if answer != "sat":
+                continue
+            model = finder.solver.model()
+            values = finder.compiler.values(model)
+            state = finder.tick.active_state(model)
+        finally:
+            finder.solver.pop()
+        tick = session.tick
+        pins = substitution(session.compiler, values)
+        pins += [
+            constant if state.get(tick.slots[n].arbitrator.name) == n else neg(constant)
+            for n, constant in tick.active.items()
+        ]
+        session.solver.push()
+        try:
+            session.solver.add(pins)
+            if session.check() != "sat":
+                continue
+            path = tick.path(session.solver.model())
+            summary = (
+                f"{leaf.name!r} is invocable here ({leaf.invocation}), but the root chooses "
+                f"{' > '.join(path) if path else 'nothing'}"
+            )
+            return _witness(session, summary)
         finally:
             session.solver.pop()
     return None
