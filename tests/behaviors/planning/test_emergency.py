@@ -300,6 +300,7 @@ rows = st.lists(
     heading=st.floats(-0.3, 0.3),
     speed=st.floats(0.0, 30.0),
     others=rows,
+    framed=st.booleans(),
 )
 def test_assessment_and_commands_are_consistent_and_valid(
     ego_y: float,
@@ -307,10 +308,11 @@ def test_assessment_and_commands_are_consistent_and_valid(
     heading: float,
     speed: float,
     others: list[tuple[str, float, float, float, float]],
+    framed: bool,
 ) -> None:
     road = ew.straight_road(3)
     table = [(10 + i, kind, EGO_X + x, y, h, v) for i, (kind, x, y, h, v) in enumerate(others)]
-    w = ew.world(road, (EGO_X, ego_y + offset, heading, speed), table)
+    w = ew.world(road, (EGO_X, ego_y + offset, heading, speed), table, framed=framed)
     a = assess_collision(w)
     assert a.damage_stop >= 0.0 and a.damage_evade >= 0.0
     assert not a.imminent or a.collision_predicted
