@@ -272,13 +272,19 @@ class Arbitrator(Option):
         """The policy: choose tentatively, without changing state; None when no option yields."""
         raise NotImplementedError
 
-    def keeps_control(self, tick: TickState) -> bool:
-        """Whether the active option is committed and not interruptable, so it keeps control."""
-        index = self.active_index
-        if index is None:
-            return False
-        placement = self._placements[index]
-        return not placement.interruptable and placement.option.committed(tick.values)
+    def try_kept(self, tick: TickState) -> tuple[Selection | None, int]:
+        """Try the active option first when it is committed and not interruptable, so it keeps control.
+
+        Returns its selection (None if it was not kept or lost the tick) and the index tried (-1: none),
+        which the policy then skips.
+        """
+        active = self.active_index
+        if active is None:
+            return None, -1
+        placement = self._placements[active]
+        if placement.interruptable or not placement.option.committed(tick.values):
+            return None, -1
+        return self.try_option(tick, active), active
 
     def command_of(self, tick: TickState, index: int) -> tuple[bool, Any, Selection | None]:
         """Ask option ``index`` for its command: ``(ok, command, selection below)``.

@@ -99,6 +99,9 @@ class Term:
     def __str__(self) -> str:
         return _format(self)
 
+    def __repr__(self) -> str:
+        return f"<Term {self}>"
+
 
 class Condition:
     """A boolean expression over situation variables: the invocation and commitment conditions."""
@@ -132,6 +135,9 @@ class Condition:
 
     def __str__(self) -> str:
         return _format(self)
+
+    def __repr__(self) -> str:
+        return f"<Condition {self}>"
 
     def variables(self) -> tuple[Variable, ...]:
         """Every variable the condition reads, once each, in order of appearance."""
@@ -319,7 +325,7 @@ class Constant(Term):
         return f"Constant({self.value!r})"
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Arithmetic(Term):
     """``left op right`` for ``op`` in ``+ - *``."""
 
@@ -327,20 +333,14 @@ class Arithmetic(Term):
     left: Term
     right: Term
 
-    def __repr__(self) -> str:
-        return f"<Term {self}>"
 
-
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Comparison(Condition):
     """``left op right``: an atom of a condition."""
 
     op: ComparisonOp
     left: Term
     right: Term
-
-    def __repr__(self) -> str:
-        return f"<Condition {self}>"
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,45 +353,33 @@ class BoolConstant(Condition):
         return "TRUE" if self.value else "FALSE"
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class And(Condition):
     """All of ``items`` hold."""
 
     items: tuple[Condition, ...]
 
-    def __repr__(self) -> str:
-        return f"<Condition {self}>"
 
-
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Or(Condition):
     """At least one of ``items`` holds."""
 
     items: tuple[Condition, ...]
 
-    def __repr__(self) -> str:
-        return f"<Condition {self}>"
 
-
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Not(Condition):
     """``item`` does not hold."""
 
     item: Condition
 
-    def __repr__(self) -> str:
-        return f"<Condition {self}>"
 
-
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, repr=False)
 class Implies(Condition):
     """If ``antecedent`` holds, so does ``consequent``."""
 
     antecedent: Condition
     consequent: Condition
-
-    def __repr__(self) -> str:
-        return f"<Condition {self}>"
 
 
 Atom: TypeAlias = Comparison | BooleanVariable

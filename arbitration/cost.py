@@ -92,16 +92,9 @@ class CostArbitrator(Arbitrator):
     def select(self, tick: TickState) -> Selection | None:
         values = tick.values
         active = self.active_index
-        kept = -1
-        if (
-            active is not None
-            and not self._placements[active].interruptable
-            and self._placements[active].option.committed(values)
-        ):
-            selection = self.try_option(tick, active)
-            if selection is not None:
-                return selection
-            kept = active
+        selection, kept = self.try_kept(tick)
+        if selection is not None:
+            return selection
         candidates: list[Candidate] = []
         indices: list[int] = []
         belows: dict[int, Selection] = {}

@@ -27,16 +27,9 @@ class PriorityArbitrator(Arbitrator):
     def select(self, tick: TickState) -> Selection | None:
         values = tick.values
         active = self.active_index
-        kept = -1
-        if (
-            active is not None
-            and not self._placements[active].interruptable
-            and self._placements[active].option.committed(values)
-        ):
-            selection = self.try_option(tick, active)
-            if selection is not None:
-                return selection
-            kept = active
+        selection, kept = self.try_kept(tick)
+        if selection is not None:
+            return selection
         for index, option, invocable in self.hot_options():
             if index == kept:
                 continue

@@ -25,12 +25,9 @@ class RandomArbitrator(Arbitrator):
     def select(self, tick: TickState) -> Selection | None:
         values = tick.values
         active = self.active_index
-        kept = -1
-        if active is not None and self.keeps_control(tick):
-            selection = self.try_option(tick, active)
-            if selection is not None:
-                return selection
-            kept = active
+        selection, kept = self.try_kept(tick)
+        if selection is not None:
+            return selection
         pool = [
             index
             for index, placement in enumerate(self._placements)
