@@ -23,19 +23,10 @@ class RandomArbitrator(Arbitrator):
         self._random = random.Random(seed)
 
     def select(self, tick: TickState) -> Selection | None:
-        values = tick.values
-        active = self.active_index
         selection, kept = self.try_kept(tick)
         if selection is not None:
             return selection
-        pool = [
-            index
-            for index, placement in enumerate(self._placements)
-            if index != kept
-            and (
-                placement.option.invocable(values) or (index == active and placement.option.committed(values))
-            )
-        ]
+        pool = self.applicable_indices(tick.values, kept)
         while pool:
             weights = [self._placements[index].weight for index in pool]
             draw = self._random.random() * sum(weights)
