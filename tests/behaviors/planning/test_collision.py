@@ -8,6 +8,8 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from behaviors.planning import collision as c
 from behaviors.planning.collision import CollisionAssessment, assess_collision, ego_path
@@ -325,3 +327,42 @@ def test_the_simulators_lane_frame_gives_the_same_lane_following_prediction() ->
     assert by_frame.x[-1].tolist() == pytest.approx((15.0 + np.cos(1.5) * times).tolist())  # the walker
     a, b = assess_collision(w), assess_collision(framed)
     assert a.object_id == b.object_id == 20 and a.time_to_collision == pytest.approx(b.time_to_collision)
+
+
+@settings(deadline=None)
+@given(
+    x=st.floats(-20.0, 80.0),
+    y=st.floats(-10.0, 60.0),
+    heading=st.floats(-math.pi, math.pi),
+    speed=st.floats(-5.0, 25.0),
+    steering=st.floats(-0.6, 0.6),
+    framed=st.booleans(),
+    others=st.lists(
+        st.tuples(
+            st.floats(-20.0, 80.0), st.floats(-10.0, 60.0), st.floats(-math.pi, math.pi), st.floats(0, 15)
+        ),
+        max_size=5,
+    ),
+)
+def test_anywhere_on_or_off_a_bend_the_assessment_holds_together(
+    x: float,
+    y: float,
+    heading: float,
+    speed: float,
+    steering: float,
+    framed: bool,
+    others: list[tuple[float, float, float, float]],
+) -> None:
+    road = ew.two_way_curve(40.0)
+    rows = [(10 + i, "car", ox, oy, oh, ov) for i, (ox, oy, oh, ov) in enumerate(others)]
+    w = ew.world(road, (x, y, heading, speed), rows, framed=framed)
+    w = dataclasses.replace(w, ego=EgoState(x, y, heading, speed, steering=steering))
+    a = assess_collision(w)
+    assert math.isnan(a.time_to_collision) is False and a.time_to_collision >= 0.0
+    assert not a.imminent or a.collision_predicted
+    assert not a.evadable or (speed > 0 and a.evade_side is not None)
+    assert a.damage_stop >= 0.0 and (
+        a.avoidable_by_braking or a.damage_stop > 0.0 or a.impact_speed_stop == 0.0
+    )
+    path = ego_path(w, 20.0)
+    assert np.all(np.isfinite(path.points)) and np.all(np.diff(path.stations) > 0)
