@@ -814,7 +814,7 @@ def _evasion(
     """Which evasive candidates are free and drivable, and the best of them."""
     ego = world.ego
     offsets = candidates.offsets
-    # Only the two corners on the side the ego moves to can leave the road; every other sample.
+    # The corners on the side the ego moves to are the ones that can leave the road; every other sample.
     keep = candidates.moving.copy()
     keep[::2] = False
     keep[np.nonzero(candidates.moving)[0][-1:]] = True  # where it comes to rest
@@ -828,7 +828,15 @@ def _evasion(
     left_side = offsets > 0
     chosen = np.where(left_side[:, None, None, None], corners[:, :, :2, :], corners[:, :, 2:, :])
     inside = _drivable(world.network, chosen[..., 0], chosen[..., 1])
-    drivable = inside.reshape(len(offsets), -1).all(axis=1)
+    drivable: BoolArray = np.all(inside.reshape(len(offsets), -1), axis=1)
+    if path.slope != 0.0:
+        # Heading the other way first, the ego swings out on its other side before it turns.
+        back = np.nonzero(np.sign(offsets) * path.slope < 0.0)[0]
+        trailing = np.where(
+            left_side[back, None, None, None], corners[back, :, 2:, :], corners[back, :, :2, :]
+        )
+        behind = _drivable(world.network, trailing[..., 0], trailing[..., 1])
+        drivable[back] &= behind.reshape(len(back), -1).all(axis=1)
     free = contact < 0
     ok = free & drivable
     left = bool(ok[left_side].any())

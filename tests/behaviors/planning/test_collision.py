@@ -366,3 +366,12 @@ def test_anywhere_on_or_off_a_bend_the_assessment_holds_together(
     )
     path = ego_path(w, 20.0)
     assert np.all(np.isfinite(path.points)) and np.all(np.diff(path.stations) > 0)
+
+
+def test_an_evasion_that_first_swings_off_the_road_is_not_drivable() -> None:
+    # At the right edge of the right lane, heading right: evading left swings the right side off.
+    road = ew.straight_road(2)
+    straight = assess_collision(ew.world(road, (EGO_X, 1.0, 0.0, 20.0), [ahead(25.0, lane_y=1.0)]))
+    swinging = assess_collision(ew.world(road, (EGO_X, 1.0, -0.3, 20.0), [ahead(25.0, lane_y=1.0)]))
+    assert straight.evadable_left
+    assert not swinging.evadable and swinging.evade_side is None and swinging.damage_evade == math.inf
