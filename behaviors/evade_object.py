@@ -5,15 +5,20 @@ from __future__ import annotations
 from typing import Any
 
 from arbitration import Behavior
-from behaviors.situation import COLLISION_EVADABLE, COLLISION_IMMINENT, collision_assessment
+from behaviors import parameters as p
+from behaviors.situation import COLLISION_EVADABLE, COLLISION_TTC, collision_assessment
 from scenario_library.world import World
 
 
 class EvadeObject(Behavior):
-    """Invocable when the imminent collision is evadable; committed while the threat lasts."""
+    """Invocable when the imminent collision is evadable; committed while any collision is predicted.
+
+    Evading brakes moderately, which soon lowers the braking needed below the imminence threshold: the
+    maneuver must not hand control back while the obstacle is still ahead on the predicted path.
+    """
 
     def __init__(self, name: str = "EvadeObject") -> None:
-        super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_IMMINENT)
+        super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_TTC < p.TTC_CAP)
 
     def command(self, context: World) -> Any:
         from behaviors.planning.emergency import evade_command

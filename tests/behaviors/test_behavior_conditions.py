@@ -112,4 +112,6 @@ def test_emergency_behaviors_and_safe_stop() -> None:
     assert not stop.commitment.evaluate(situation(ego__velocity=0.0))
     assert not evade.invocation.evaluate(situation(collision__imminent=True))
     assert evade.invocation.evaluate(situation(collision__imminent=True, collision__evadable=True))
+    assert evade.commitment.evaluate(situation(collision__ttc=2.5))  # still on the predicted path
+    assert not evade.commitment.evaluate(situation())
     assert safe.invocation.evaluate(situation()) and safe.invocation.evaluate(situation(**OFF_ROAD))
