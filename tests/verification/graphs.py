@@ -86,9 +86,14 @@ def graphs(draw: Any, max_depth: int = 3) -> Arbitrator:
         name = fresh(kind[0].upper())
         verifier = (lambda command, context: True) if draw(st.integers(0, 4)) == 0 else None
         arbitrator: Arbitrator
+        estimated = False
         if kind == "cost":
+            estimated = draw(st.integers(0, 3)) == 0
             arbitrator = CostArbitrator(
-                name, hysteresis=draw(st.sampled_from([0.0, 0.5, 1.0])), verifier=verifier
+                name,
+                estimator=_by_name_length if estimated else None,
+                hysteresis=draw(st.sampled_from([0.0, 0.5, 1.0])),
+                verifier=verifier,
             )
         elif kind == "random":
             arbitrator = RandomArbitrator(name, seed=draw(st.integers(0, 9)), verifier=verifier)
@@ -100,7 +105,7 @@ def graphs(draw: Any, max_depth: int = 3) -> Arbitrator:
             nested = depth < max_depth and draw(st.integers(0, 3)) == 0
             child = node(depth + 1) if nested else leaf()
             cost = None
-            if isinstance(arbitrator, CostArbitrator):
+            if isinstance(arbitrator, CostArbitrator) and not estimated:
                 cost = draw(st.sampled_from(XS)) + float(draw(st.integers(0, 2)))
             arbitrator.add(
                 child, interruptable=draw(st.booleans()), fallback=draw(st.integers(0, 4)) == 0, cost=cost
@@ -108,6 +113,10 @@ def graphs(draw: Any, max_depth: int = 3) -> Arbitrator:
         return arbitrator
 
     return node(1)
+
+
+def _by_name_length(candidates: Any, context: Any) -> list[float]:
+    return [float(len(candidate.option.name)) for candidate in candidates]
 
 
 def random_state(root: Arbitrator, rng: random.Random) -> dict[str, str]:
