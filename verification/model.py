@@ -253,15 +253,17 @@ def _select(model: TickModel, arbitrator: Arbitrator) -> None:
     if not rows:
         model.yields[arbitrator.name] = FALSE
         return
+    # Each policy also returns when it yields, in a form that does not repeat its ranking: some option
+    # that could win succeeds (equal to "some option is chosen", and far smaller for the parent to read).
     if isinstance(arbitrator, SequenceArbitrator):
-        _sequence(model, arbitrator, rows)
+        yields = _sequence(model, arbitrator, rows)
     elif isinstance(arbitrator, CostArbitrator):
-        _cost(model, arbitrator, rows)
+        yields = _cost(model, arbitrator, rows)
     elif isinstance(arbitrator, RandomArbitrator):
-        _random(model, arbitrator, rows)
+        yields = _random(model, arbitrator, rows)
     else:
-        _priority(model, rows)
-    model.yields[arbitrator.name] = disj([model.chosen[row.name] for row in rows])
+        yields = _priority(model, rows)
+    model.yields[arbitrator.name] = yields
 
 
 @dataclass(frozen=True, slots=True)
@@ -312,16 +314,17 @@ def _kept(model: TickModel, rows: list[_Row]) -> tuple[list[Any], Any]:
     return kept, disj(kept)
 
 
-def _priority(model: TickModel, rows: list[_Row]) -> None:
+def _priority(model: TickModel, rows: list[_Row]) -> Any:
     kept, any_kept = _kept(model, rows)
     none_before: Any = TRUE
     for row, keep in zip(rows, kept, strict=True):
         wins = conj([row.applicable, row.good])
         model.chosen[row.name] = disj([keep, conj([neg(any_kept), wins, none_before])])
         none_before = conj([none_before, neg(wins)])
+    return disj([conj([row.applicable, row.good]) for row in rows])
 
 
-def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> None:
+def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any:
     kept, any_kept = _kept(model, rows)
     costs: list[Any] = []
     ranked: list[Any] = []
@@ -356,9 +359,10 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Non
         lowest = conj([neg(holds_accepted), accepted[i], neg(disj(beaten))])
         held = conj([holds[i], neg(row.rejected)])
         model.chosen[row.name] = disj([kept[i], conj([neg(any_kept), disj([held, lowest])])])
+    return disj([any_kept, *accepted])
 
 
-def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> None:
+def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> Any:
     """Any candidate may be drawn: free ``pick`` flags choose the first picked candidate, or the first
     candidate when none is picked, so every candidate is reachable and the choice is always defined."""
     kept, any_kept = _kept(model, rows)
@@ -374,9 +378,10 @@ def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) ->
         model.chosen[row.name] = disj([keep, conj([neg(any_kept), drawn])])
         no_pick_before = conj([no_pick_before, neg(pick)])
         no_candidate_before = conj([no_candidate_before, neg(candidate)])
+    return disj([any_kept, *candidates])
 
 
-def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]) -> None:
+def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]) -> Any:
     last = rows[-1]
     idle = neg(disj([row.active for row in rows]))
     finished = conj([last.active, neg(last.commitment)])
@@ -388,3 +393,4 @@ def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]
         else:
             ways.append(conj([disj([idle, finished]), row.invocation]))
         model.chosen[row.name] = conj([row.good, disj(ways)])
+    return disj([model.chosen[row.name] for row in rows])
