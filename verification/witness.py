@@ -27,25 +27,42 @@ def concrete_model(solver: Any, model: Any, compilers: Sequence[Compiler], ticks
 
 
 def tick_of(tick: TickModel, compiler: Compiler, model: Any, scope: Arbitrator | None = None) -> Tick:
-    """The facts of one tick as the model has them (the path predicted from ``scope``, default the root)."""
+    """The facts of one tick as the model has them (the path predicted from ``scope``, default the root).
+
+    Only what a replay reads is taken from the model: the active path, the random draws along the
+    predicted path, the estimated costs of applicable options and the failures.
+    """
     situation = {name: as_runtime(value) for name, value in compiler.values(model).items()}
-    applicable = {name for name, expression in tick.applicable.items() if truth(model, expression)}
-    costs = {name: value for name, value in tick.costs(model).items() if name in applicable}
-    draws = {
-        name: option
-        for name, option in tick.choices(model).items()
-        if truth(model, tick.yields[name]) and truth(model, tick.chosen[option])
-    }
+    priced = [name for name in (*tick.free_cost, *tick.invalid) if truth(model, tick.applicable[name])]
+    costs = {name: value for name, value in tick.costs(model).items() if name in priced}
+    path = tick.path(model, scope)
+    draws: dict[str, str] = {}
+    for upper, lower in zip(path or (), (path or ())[1:], strict=False):
+        if upper in tick.choice:
+            draws[upper] = lower
     return Tick(
         situation=situation,
-        active=tick.active_state(model),
-        expected=tick.path(model, scope),
+        active=_active_path(tick, model),
+        expected=path,
         failing=tick.true_names(model, tick.fail),
         rejected=tick.true_names(model, tick.reject),
-        invalid_costs=tuple(n for n in tick.true_names(model, tick.invalid) if n in applicable),
+        invalid_costs=tuple(n for n in tick.true_names(model, tick.invalid) if n in priced),
         costs=costs,
         draws=draws,
     )
+
+
+def _active_path(tick: TickModel, model: Any) -> dict[str, str]:
+    """Arbitrator name to active option, walking the (single) active path down from the root."""
+    state: dict[str, str] = {}
+    node: Any = tick.root
+    while isinstance(node, Arbitrator):
+        following = next((p.option for p in node.options if truth(model, tick.active[p.option.name])), None)
+        if following is None:
+            break
+        state[node.name] = following.name
+        node = following
+    return state
 
 
 def replayed(
