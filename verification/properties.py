@@ -385,15 +385,26 @@ def _relaxed_reach(relaxed: Session, leaf: Behavior) -> tuple[str, Any]:
     candidate tick for the runtime to confirm.
     """
     tick = relaxed.tick
+    goal = conj([tick.selected[leaf.name], neg(tick.active[leaf.name])])
     relaxed.solver.push()
     try:
-        relaxed.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
-        answer = relaxed.check(*tick.enabled.values())
+        # Every option enabled as plain facts first (fast); only an unsat answer is asked again with
+        # them as assumptions, for the core.
+        relaxed.solver.add(goal, *tick.enabled.values())
+        answer = relaxed.check()
         if answer == "sat":
             return answer, _lean_probe(tick, relaxed.compiler, relaxed.solver.model(), leaf)
+    finally:
+        relaxed.solver.pop()
+    if answer != "unsat":
+        return answer, None
+    relaxed.solver.push()
+    try:
+        relaxed.solver.add(goal)
+        answer = relaxed.check(*tick.enabled.values())
         if answer == "unsat":
             return answer, _core_words(relaxed, leaf, list(relaxed.solver.unsat_core()))
-        return answer, None
+        return "unknown", None
     finally:
         relaxed.solver.pop()
 
