@@ -15,7 +15,7 @@ from typing import Any
 
 import z3
 
-from arbitration.arbitrator import Arbitrator, iter_options
+from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
 from arbitration.conditions import NumericVariable
 from arbitration.cost import CostArbitrator
@@ -327,7 +327,3 @@ def _steps(domain: Domain, steps: Mapping[str, float]) -> dict[str, float]:
             raise BadPropertyError(f"step bound for {name!r} must be a number >= 0, got {step!r}")
         checked[name] = float(step)
     return checked
-
-
-def _behaviors(root: Arbitrator) -> list[Behavior]:
-    return [o for o in iter_options(root) if isinstance(o, Behavior)]

@@ -24,7 +24,7 @@ from verification.compile import Compiler, substitution, z3_fraction
 from verification.counterexample import Counterexample, Tick, as_runtime
 from verification.fast import conj, disj, neg
 from verification.model import TickModel
-from verification.replay import paths_from
+from verification.replay import paths_from, runtime_values
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
@@ -210,8 +210,6 @@ def _one_fallback(
 
 
 def _runtime(witness: Counterexample) -> dict[str, Any]:
-    from verification.replay import runtime_values
-
     return runtime_values(witness.situation)
 
 

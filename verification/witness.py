@@ -10,7 +10,7 @@ import z3
 from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
 from verification.compile import Compiler
-from verification.counterexample import Counterexample, Tick, as_runtime, floats_first, outcome_text
+from verification.counterexample import Counterexample, Tick, as_runtime, floats_first
 from verification.model import TickModel
 from verification.replay import Observed, replay
 
@@ -118,8 +118,3 @@ def undefined_summary(tick: TickModel, model: Any, arbitrator: Arbitrator) -> st
     """Why ``arbitrator`` yields no command in the model, option by option."""
     reasons = "; ".join(why_not(tick, model, p.option.name) for p in arbitrator.options)
     return f"no option of {arbitrator.name!r} yields a command: {reasons}"
-
-
-def path_text(path: tuple[str, ...] | None) -> str:
-    """A path for explanations."""
-    return outcome_text(path)
