@@ -48,7 +48,6 @@ class TickModel:
     compiler: Compiler
     tag: str
     robust: bool
-    relaxed: bool = False
     options: dict[str, Option] = field(default_factory=dict)
     slots: dict[str, Slot] = field(default_factory=dict)
     active: dict[str, Any] = field(default_factory=dict)
@@ -173,19 +172,14 @@ def tick_model(
     robust: bool = False,
     suppressible: bool = False,
     active: Mapping[str, Any] | None = None,
-    relaxed: bool = False,
 ) -> TickModel:
     """The formulas of one tick of ``root`` over ``compiler``'s situation variables.
 
     ``active`` gives the active state as formulas (a bounded unrolling passes the previous tick's
     outcome); without it the state is free and constrained to the consistent configurations: at most one
     active option per arbitrator, and an arbitrator's options are active exactly when it is.
-
-    ``relaxed`` lets every nested arbitrator yield or not freely as seen by its parent: an
-    over-approximation whose formulas stay local to a path, so "unsat" there is a proof for the real
-    graph and "sat" is a candidate for the runtime to confirm.
     """
-    model = TickModel(root, compiler, tag, robust, relaxed)
+    model = TickModel(root, compiler, tag, robust)
     for option in iter_options(root):
         model.options[option.name] = option
         if isinstance(option, Arbitrator):
@@ -292,7 +286,7 @@ class _Row:
         model.applicable[name] = applicable
         parts = []
         if isinstance(option, Arbitrator):
-            parts.append(z3.Bool(f"yields?[{name}]{model.tag}") if model.relaxed else model.yields[name])
+            parts.append(model.yields[name])
         elif model.robust and not placement.fallback:
             model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
             parts.append(neg(model.fail[name]))

@@ -20,10 +20,8 @@ from arbitration.domain import Domain
 from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
-from verification.compile import Compiler, substitution, z3_fraction
 from verification.counterexample import Counterexample, Tick, as_runtime
-from verification.fast import conj, disj, neg
-from verification.model import TickModel
+from verification.fast import TRUE, conj, disj, neg
 from verification.replay import paths_from, runtime_values
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
@@ -232,6 +230,10 @@ def no_dead_behavior(
 
     A dead leaf is explained by an unsat core in the graph's words: the domain assumptions and invocation
     parts that cannot hold together, or the higher-ranked options that win whenever it could.
+
+    Most leaves are shown alive cheaply: a small domain-only query proposes a situation where the path to
+    the leaf is clear, and the runtime itself confirms that it selects the leaf. Only the leaves left
+    over are asked of the full model of the tick.
     """
     name = "no_dead_behavior"
     started = time.perf_counter()
@@ -255,28 +257,7 @@ def no_dead_behavior(
             dead.append(leaf)
             contradictory[leaf.name] = found  # type: ignore[assignment]
     _confirm_alive(root, probes, alive)
-    remaining = [leaf for leaf in leaves if leaf.name not in alive and leaf.name not in contradictory]
-    relaxed: Session | None = None
     explained: dict[str, tuple[str, list[str]]] = dict(contradictory)
-    if remaining:
-        relaxed = open_session(
-            root,
-            session.domain,
-            budget,
-            suppressible=True,
-            minimize_cores=True,
-            compiler=session.compiler,
-            relaxed=True,
-        )
-        candidates: list[Tick] = []
-        for leaf in remaining:
-            answer, found = _relaxed_reach(relaxed, leaf)
-            if answer == "unsat":
-                dead.append(leaf)
-                explained[leaf.name] = found
-            elif answer == "sat":
-                candidates.append(found)
-        _confirm_alive(root, candidates, alive)
     for leaf in leaves:
         if leaf.name in alive or leaf.name in explained:
             continue
@@ -320,7 +301,7 @@ def no_dead_behavior(
                 )
             text, core = _explain_shadowed(explainer, leaf)
         if leaf.name not in contradictory:
-            witness = _shadowing_witness(session, relaxed or session, leaf)
+            witness = _shadowing_witness(session, leaf)
             if witness is not None:
                 witnesses.append(witness)
         reasons.append(text)
@@ -344,67 +325,6 @@ def _confirm_alive(root: Arbitrator, probes: list[Tick], alive: set[str]) -> Non
     for path, probe in zip(paths_from(root, probes), probes, strict=True):
         if path is not None and path[-1] not in probe.active.values():
             alive.add(path[-1])
-
-
-def _lean_probe(tick: TickModel, compiler: Compiler, model: Any, leaf: Behavior) -> Tick:
-    """What the runtime needs to try a model's tick: situation, active path, draws and costs on the path."""
-    situation = {name: as_runtime(value) for name, value in compiler.values(model).items()}
-    state: dict[str, str] = {}
-    node: Any = tick.root
-    while isinstance(node, Arbitrator):
-        following = None
-        for placement in node.options:
-            if z3.is_true(model.eval(tick.active[placement.option.name], model_completion=True)):
-                following = placement.option
-                break
-        if following is None:
-            break
-        state[node.name] = following.name
-        node = following
-    draws: dict[str, str] = {}
-    costs: dict[str, Fraction] = {}
-    name = leaf.name
-    while name in tick.slots:
-        arbitrator = tick.slots[name].arbitrator
-        if isinstance(arbitrator, RandomArbitrator):
-            draws[arbitrator.name] = name
-        for placement in arbitrator.options:
-            constant = tick.free_cost.get(placement.option.name)
-            if constant is not None:
-                costs[placement.option.name] = z3_fraction(model.eval(constant, model_completion=True))
-        name = arbitrator.name
-    return Tick(situation, state, expected=None, costs=costs, draws=draws)
-
-
-def _relaxed_reach(relaxed: Session, leaf: Behavior) -> tuple[str, Any]:
-    """Ask the relaxed model whether ``leaf`` can gain control.
-
-    "unsat" is final (the relaxation only adds behaviors) and comes with the explanation; "sat" gives a
-    candidate tick for the runtime to confirm.
-    """
-    tick = relaxed.tick
-    goal = conj([tick.selected[leaf.name], neg(tick.active[leaf.name])])
-    relaxed.solver.push()
-    try:
-        # Every option enabled as plain facts first (fast); only an unsat answer is asked again with
-        # them as assumptions, for the core.
-        relaxed.solver.add(goal, *tick.enabled.values())
-        answer = relaxed.check()
-        if answer == "sat":
-            return answer, _lean_probe(tick, relaxed.compiler, relaxed.solver.model(), leaf)
-    finally:
-        relaxed.solver.pop()
-    if answer != "unsat":
-        return answer, None
-    relaxed.solver.push()
-    try:
-        relaxed.solver.add(goal)
-        answer = relaxed.check(*tick.enabled.values())
-        if answer == "unsat":
-            return answer, _core_words(relaxed, leaf, list(relaxed.solver.unsat_core()))
-        return "unknown", None
-    finally:
-        relaxed.solver.pop()
 
 
 def _conjuncts(condition: Condition) -> tuple[Condition, ...]:
@@ -568,42 +488,23 @@ def _described(option: Any) -> str:
     return f"{option.name!r}"
 
 
-def _shadowing_witness(session: Session, finder: Session, leaf: Behavior) -> Counterexample | None:
+def _shadowing_witness(session: Session, leaf: Behavior) -> Counterexample | None:
     """A situation where ``leaf`` is invocable yet something else is chosen, replayed.
 
-    ``finder`` (a cheaper, relaxed session) proposes the situation and state; the exact ``session``,
-    with every variable and the state pinned, predicts the outcome.
+    The initial state (nothing active) is preferred, as the easiest to read.
     """
-    goal = conj([finder.tick.invocation[leaf.name], neg(finder.tick.active[leaf.name])])
-    for extra in (finder.tick.initial(), None):
-        finder.solver.push()
+    tick = session.tick
+    goal = conj([tick.invocation[leaf.name], neg(tick.active[leaf.name])])
+    for extra in (tick.initial(), TRUE):
+        answer = _ask_witness(session, conj([goal, extra]))
         try:
-            finder.solver.add(goal if extra is None else conj([goal, extra]))
-            answer = finder.check(*finder.tick.enabled.values())
-            if answer != "sat":
-                continue
-            model = finder.solver.model()
-            values = finder.compiler.values(model)
-            state = finder.tick.active_state(model)
-        finally:
-            finder.solver.pop()
-        tick = session.tick
-        pins = substitution(session.compiler, values)
-        pins += [
-            constant if state.get(tick.slots[n].arbitrator.name) == n else neg(constant)
-            for n, constant in tick.active.items()
-        ]
-        session.solver.push()
-        try:
-            session.solver.add(pins)
-            if session.check() != "sat":
-                continue
-            path = tick.path(session.solver.model())
-            summary = (
-                f"{leaf.name!r} is invocable here ({leaf.invocation}), but the root chooses "
-                f"{' > '.join(path) if path else 'nothing'}"
-            )
-            return _witness(session, summary)
+            if answer == "sat":
+                path = tick.path(session.solver.model())
+                summary = (
+                    f"{leaf.name!r} is invocable here ({leaf.invocation}), but the root chooses "
+                    f"{' > '.join(path) if path else 'nothing'}"
+                )
+                return _witness(session, summary)
         finally:
             session.solver.pop()
     return None

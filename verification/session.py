@@ -110,13 +110,12 @@ def open_session(
     extra: Iterable[Any] = (),
     minimize_cores: bool = False,
     compiler: Compiler | None = None,
-    relaxed: bool = False,
 ) -> Session:
     """Load the domain (tracked) and one tick of ``root`` into a fresh solver."""
     checked = graph_domain(root, domain)
     compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
-    model = tick_model(root, compiler, robust=robust, suppressible=suppressible, relaxed=relaxed)
+    model = tick_model(root, compiler, robust=robust, suppressible=suppressible)
     solver = z3.Solver()
     if minimize_cores:
         solver.set("core.minimize", True)
