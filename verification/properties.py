@@ -405,12 +405,11 @@ class _Local:
             if isinstance(arbitrator, SequenceArbitrator):
                 if slot.index != 0 and not pivot:
                     before = arbitrator.options[slot.index - 1].option
-                    if not isinstance(before, Behavior):
-                        return None
                     pivot = True
                     state[arbitrator.name] = before.name
+                    bottom = _descend(before, state)
                     constraints.append(
-                        self.literal(("ended", before.name), neg(tick.commitment[before.name]))
+                        self.literal(("ended", bottom.name), neg(tick.commitment[bottom.name]))
                     )
                 elif pivot:
                     state[arbitrator.name] = name
@@ -445,6 +444,18 @@ class _Local:
         values = self.compiler.values(self.solver.model())
         situation = {key: as_runtime(value) for key, value in values.items()}
         return Tick(situation, state, expected=None, costs=costs, draws=draws)
+
+
+def _descend(option: Any, state: dict[str, str]) -> Behavior:
+    """Make ``option`` active down to a leaf whose commitment alone decides whether ``option`` is
+    committed (a sequence on its last option), recording the path in ``state``; the leaf."""
+    node = option
+    while isinstance(node, Arbitrator):
+        following = node.options[-1 if isinstance(node, SequenceArbitrator) else 0].option
+        state[node.name] = following.name
+        node = following
+    assert isinstance(node, Behavior)
+    return node
 
 
 def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
