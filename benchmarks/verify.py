@@ -53,14 +53,16 @@ def _bounded(seed: int) -> None:
     steps = {name: 0.5 for name in domain.variables}
     print(f"bounded properties on a synthetic graph of {len(leaves(root))} leaves (steps 0.5 per tick):")
     for k in (3, 5, 8):
-        started = time.perf_counter()
-        results = bounded(root, domain, k, steps=steps)
-        seconds = time.perf_counter() - started
-        parts = []
-        for result in results:
-            scope = " all ticks" if result.details.get("unbounded") else ""
-            parts.append(f"{result.name.removeprefix('bounded ')}={result.status}{scope}")
-        print(f"  k = {k}: {seconds:7.3f} s  " + ", ".join(parts))
+        for induction in (False, True):
+            started = time.perf_counter()
+            results = bounded(root, domain, k, steps=steps, induction=induction)
+            seconds = time.perf_counter() - started
+            parts = []
+            for result in results:
+                scope = " all ticks" if result.details.get("unbounded") else ""
+                parts.append(f"{result.name.removeprefix('bounded ')}={result.status}{scope}")
+            mode = "k ticks + k-induction" if induction else "k ticks only        "
+            print(f"  k = {k}, {mode}: {seconds:7.3f} s  " + ", ".join(parts))
 
 
 def main() -> None:
