@@ -10,6 +10,7 @@ import argparse
 import time
 from collections import Counter
 
+from arbitration import CostArbitrator, iter_options
 from arbitration.graph import leaves
 from verification import bounded, check
 from verification.examples import EXAMPLES, synthetic
@@ -49,9 +50,15 @@ def _synthetic(size: int, seed: int) -> None:
 
 
 def _bounded(seed: int) -> None:
-    root, domain = synthetic(30, seed=seed)
+    root, domain = synthetic(30, seed=seed, interruptable_top=False)
+    while not any(isinstance(o, CostArbitrator) and len(o.options) > 1 for o in iter_options(root)):
+        seed += 1
+        root, domain = synthetic(30, seed=seed, interruptable_top=False)
     steps = {name: 0.5 for name in domain.variables}
-    print(f"bounded properties on a synthetic graph of {len(leaves(root))} leaves (steps 0.5 per tick):")
+    print(
+        f"bounded properties on a synthetic graph of {len(leaves(root))} leaves with a cost arbitrator "
+        f"(seed {seed}, steps 0.5 per tick):"
+    )
     for k in (3, 5, 8):
         for induction in (False, True):
             started = time.perf_counter()
@@ -60,6 +67,8 @@ def _bounded(seed: int) -> None:
             parts = []
             for result in results:
                 scope = " all ticks" if result.details.get("unbounded") else ""
+                if result.counterexample is not None:
+                    scope = " (replayed)" if result.counterexample.reproduced else " (NOT REPRODUCED)"
                 parts.append(f"{result.name.removeprefix('bounded ')}={result.status}{scope}")
             mode = "k ticks + k-induction" if induction else "k ticks only        "
             print(f"  k = {k}, {mode}: {seconds:7.3f} s  " + ", ".join(parts))

@@ -236,13 +236,14 @@ EXAMPLES: dict[str, Callable[[], Example]] = {
 
 
 def synthetic(
-    leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0
+    leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0, interruptable_top: bool = True
 ) -> tuple[Arbitrator, Domain]:
     """A random graph of ``leaves`` behaviors with 3-5 linear atoms each over ``variables`` bounded reals.
 
     Arbitrators nest ``depth`` levels below the root, mixing priority, cost (symbolic costs), random and
     sequence policies; the root ends with a ``SafeStop`` fallback so the standard properties are
-    non-trivial but decidable.
+    non-trivial but decidable. ``interruptable_top=False`` places the root's options interruptable only
+    at random, so commitment has something to honour.
     """
     rng = random.Random(seed)
     xs = [real(f"x{i}", low=-10.0, high=10.0) for i in range(variables)]
@@ -287,7 +288,8 @@ def synthetic(
     remaining = leaves - 1
     top = max(1, min(remaining, rng.randint(3, 6)))
     for share in _split(remaining, top, rng):
-        root.add(arbitrator(2, share) if share > 1 else leaf(), interruptable=True)
+        top = interruptable_top or rng.random() < 0.5
+        root.add(arbitrator(2, share) if share > 1 else leaf(), interruptable=top)
     root.add(_behavior("SafeStop", TRUE), interruptable=True, fallback=True)
     return root, Domain(xs)
 
