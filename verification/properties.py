@@ -42,7 +42,7 @@ def _witness(session: Session, summary: str, scope: Arbitrator | None = None) ->
 
 
 def _ask_witness(session: Session, goal: Any) -> Any:
-    """Like :meth:`Session.ask`, but leaves the goal asserted when satisfiable (caller pops)."""
+    """Push, assert ``goal`` and check, leaving the model readable; the caller pops."""
     session.solver.push()
     session.solver.add(goal)
     return session.check()
