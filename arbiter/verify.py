@@ -156,6 +156,8 @@ def load_target(graph: str, domain: str | None = None) -> Target:
             found_domain = found_domain()
     if found_domain is not None and not isinstance(found_domain, Domain):
         raise GraphSpecError(f"the domain is {type(found_domain).__name__}, not a Domain")
+    if found_domain is None:
+        found_domain = root.domain  # a root built with its domain proves under it
     return Target(root, found_domain, steps, invariants)
 
 

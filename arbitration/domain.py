@@ -6,6 +6,7 @@ evidence against a proof's premise.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterable, Mapping
 
 from arbitration.conditions import (
@@ -113,9 +114,16 @@ class Domain:
 
 
 def _bounds(variables: Iterable[Variable]) -> Iterable[Condition]:
+    """The declared bounds; a real variable's missing side is the largest float, so that a NaN or
+    infinite value, which proofs over real numbers do not cover, is always reported as a violation."""
     for variable in variables:
         if isinstance(variable, NumericVariable):
+            floats = variable.kind == "real"
             if variable.low is not None:
                 yield variable >= variable.low
+            elif floats:
+                yield variable >= -sys.float_info.max
             if variable.high is not None:
                 yield variable <= variable.high
+            elif floats:
+                yield variable <= sys.float_info.max

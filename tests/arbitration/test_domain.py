@@ -24,8 +24,19 @@ def test_bounds_count_as_assumptions() -> None:
         "ego.velocity >= 0.0",
         "ego.velocity <= 60.0",
         "lead.ttc >= 0.0",
+        "lead.ttc <= 1.7976931348623157e+308",  # the missing side: the largest float
     ]
     assert [str(c) for c in domain.all_assumptions()][-1] == "collision.imminent -> lead.ttc < 2.0"
+
+
+def test_non_finite_reals_always_violate_the_domain() -> None:
+    free = real("x")
+    domain = Domain([free, TTC])
+    assert domain.check({"x": 1e300, "lead.ttc": 0.0}) == ()
+    assert len(domain.check({"x": float("nan"), "lead.ttc": 0.0})) == 2
+    assert [str(c) for c in domain.check({"x": 0.0, "lead.ttc": float("inf")})] == [
+        "lead.ttc <= 1.7976931348623157e+308"
+    ]
 
 
 def test_check_returns_the_violated_assumptions() -> None:
