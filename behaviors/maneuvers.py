@@ -67,18 +67,6 @@ def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tu
     return tuple(objects.predicted(int(i), role=role, acc=k == 0) for k, i in enumerate(closest))
 
 
-def followers_in(world: World, area: BaseGeometry) -> tuple[PredictedObject, ...]:
-    """Objects in ``area`` behind the ego (the followers a lane change must respect)."""
-    objects = world.objects
-    if len(objects) == 0:
-        return ()
-    inside = objects.inside(area)
-    ego = world.ego
-    behind = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(ego.heading)
-    chosen = np.flatnonzero(inside & (behind <= 0.0))
-    return tuple(objects.predicted(int(i), role="following") for i in chosen[:4])
-
-
 def lane_changes_after(
     world: World, reference: np.ndarray, lanelet_ids: tuple[int, ...], length: float
 ) -> int:
