@@ -192,8 +192,26 @@ class NumericVariable(Term):
         return ()
 
 
+class _Unbounded:
+    """The unit and bounds of a variable that has neither (enumerated and boolean variables)."""
+
+    __slots__ = ()
+
+    @property
+    def unit(self) -> str:
+        return ""
+
+    @property
+    def low(self) -> None:
+        return None
+
+    @property
+    def high(self) -> None:
+        return None
+
+
 @dataclass(frozen=True, slots=True)
-class EnumVariable(Term):
+class EnumVariable(_Unbounded, Term):
     """A situation variable taking one of a fixed set of named values."""
 
     name: str
@@ -205,21 +223,9 @@ class EnumVariable(Term):
     def __repr__(self) -> str:
         return f"enum({self.name!r}, {self.values!r})"
 
-    @property
-    def unit(self) -> str:
-        return ""
-
-    @property
-    def low(self) -> None:
-        return None
-
-    @property
-    def high(self) -> None:
-        return None
-
 
 @dataclass(frozen=True, slots=True)
-class BooleanVariable(Condition):
+class BooleanVariable(_Unbounded, Condition):
     """A boolean situation variable; it is itself a condition."""
 
     name: str
@@ -229,18 +235,6 @@ class BooleanVariable(Condition):
 
     def __repr__(self) -> str:
         return f"boolean({self.name!r})"
-
-    @property
-    def unit(self) -> str:
-        return ""
-
-    @property
-    def low(self) -> None:
-        return None
-
-    @property
-    def high(self) -> None:
-        return None
 
     @property
     def values(self) -> tuple[str, ...]:
@@ -680,8 +674,7 @@ def _compare(op: ComparisonOp, left: object, right: object) -> bool:
         raise ExpressionError(f"ordering comparison {op} of enumerated values")
     lhs: float | Fraction = left  # type: ignore[assignment]
     rhs: float | Fraction = right  # type: ignore[assignment]
-    if exact_nan(lhs) or exact_nan(rhs):
-        return False
+    # A NaN makes every ordering comparison false, with floats and fractions alike (IEEE 754).
     if op == "<":
         return lhs < rhs
     if op == "<=":
@@ -689,11 +682,6 @@ def _compare(op: ComparisonOp, left: object, right: object) -> bool:
     if op == ">":
         return lhs > rhs
     return lhs >= rhs
-
-
-def exact_nan(value: object) -> bool:
-    """True for a float NaN (it makes every ordering comparison false, as in IEEE 754)."""
-    return isinstance(value, float) and value != value
 
 
 def _eval_condition(node: Condition, values: Mapping[str, Value], exact: bool) -> bool:
