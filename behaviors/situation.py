@@ -15,15 +15,12 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-import shapely
-from shapely.geometry.base import BaseGeometry
 
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
 from behaviors.planning.collision import CollisionAssessment
 from scenario_library.corridor import lane_sequence
-from scenario_library.network import RoadNetwork
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
 
@@ -297,34 +294,14 @@ def _lane_changes(world: World, lanelet_id: int | None) -> int:
     return world.route.lane_changes_needed(lanelet_id)
 
 
-_LANE_AREAS: dict[tuple[int, int], tuple[RoadNetwork, BaseGeometry]] = {}
-"""The area of each lanelet with its predecessors and successors, by network and lanelet (cached)."""
-
-
-def _lane_area(network: RoadNetwork, lanelet_id: int) -> BaseGeometry:
-    key = (id(network), lanelet_id)
-    cached = _LANE_AREAS.get(key)
-    if cached is not None and cached[0] is network:
-        return cached[1]
-    lane = {lanelet_id, *network.successors(lanelet_id), *network.predecessors(lanelet_id)}
-    area = shapely.union_all([network.polygon(lid) for lid in sorted(lane)])
-    shapely.prepare(area)
-    if len(_LANE_AREAS) > 4096:
-        _LANE_AREAS.clear()
-    _LANE_AREAS[key] = (network, area)
-    return area
-
-
 def _between_lanes(world: World) -> bool:
     """Whether the ego's full shape leaves its lane (the lanelet with its predecessors and successors)."""
     lanelet_id = world.ego_lanelet
     if lanelet_id is None:
         return False
-    shape = world.ego.polygon()
-    area = _lane_area(world.network, lanelet_id)
-    if area.covers(shape):
-        return False
-    return bool(shape.difference(area).area > 1e-6)
+    network = world.network
+    lane = {lanelet_id, *network.successors(lanelet_id), *network.predecessors(lanelet_id)}
+    return not network.is_covered(world.ego.polygon(), lane)
 
 
 def _exit_ahead(world: World, ahead: list[tuple[int, float]]) -> bool:

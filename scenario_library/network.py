@@ -120,6 +120,7 @@ class RoadNetwork:
     __slots__ = (
         "_adjacent_left",
         "_adjacent_right",
+        "_areas",
         "_centers",
         "_ids",
         "_index",
@@ -141,6 +142,7 @@ class RoadNetwork:
         self._lanelets: dict[int, Lanelet] = dict(lanelets)
         self._ids: tuple[int, ...] = tuple(self._lanelets)
         self._index = {lid: i for i, lid in enumerate(self._ids)}
+        self._areas: dict[frozenset[int], BaseGeometry] = {}
         known = set(self._ids)
         self._successors: dict[int, tuple[int, ...]] = {}
         self._predecessors: dict[int, list[int]] = {lid: [] for lid in self._ids}
@@ -386,10 +388,18 @@ class RoadNetwork:
         >>> RoadNetwork({1: a, 2: b}).is_covered(car, [1, 2])
         True
         """
-        polygons = [self.polygon(lid) for lid in lanelet_ids]
-        if not polygons:
+        key = frozenset(lanelet_ids)
+        if not key:
             return False
-        area = polygons[0] if len(polygons) == 1 else shapely.union_all(polygons)
+        area = self._areas.get(key)
+        if area is None:
+            # Lanes are asked about every simulation step: their union is built once and prepared.
+            polygons = [self.polygon(lid) for lid in sorted(key)]
+            area = polygons[0] if len(polygons) == 1 else shapely.union_all(polygons)
+            shapely.prepare(area)
+            if len(self._areas) > 4096:
+                self._areas.clear()
+            self._areas[key] = area
         if area.covers(shape):
             return True
         return bool(shape.difference(area).area <= _COVER_TOLERANCE)
