@@ -206,7 +206,12 @@ def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = 
         if size > max_size:
             raise ScenarioFormatError(f"file has {size} bytes, more than the limit of {max_size}", path=name)
         with open(name, "rb") as handle:
-            data = handle.read(max_size + 1)
+            # Ask for the size stat gave, not the limit: ``read(n)`` allocates n bytes up front, and
+            # a 64 MiB buffer per file costs more than reading a small file. One byte more notices a
+            # file that grew since; then the rest is read, up to one byte over the limit.
+            data = handle.read(size + 1)
+            if len(data) > size:
+                data += handle.read(max_size + 1 - len(data))
     except ScenarioFormatError:
         raise
     except (OSError, ValueError) as error:
