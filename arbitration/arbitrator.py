@@ -13,13 +13,14 @@ from typing import Any, NamedTuple
 
 from arbitration.behavior import Behavior
 from arbitration.conditions import (
+    CompiledCheck,
     CompiledScan,
     Condition,
     Term,
     Value,
     Variable,
     any_of,
-    check_values,
+    compile_check,
     compile_condition,
     compile_scan,
     variables_of,
@@ -113,6 +114,7 @@ class Arbitrator(Option):
         self.active_index: int | None = None
         self._invocation_cache: tuple[int, Condition, Callable[[Mapping[str, Value]], bool]] | None = None
         self._variables_cache: tuple[int, tuple[Variable, ...]] | None = None
+        self._check_cache: tuple[int, Domain | None, CompiledCheck] | None = None
         self._hot_cache: tuple[int, tuple[HotOption, ...]] | None = None
         self._scan_cache: tuple[int, CompiledScan] | None = None
 
@@ -359,6 +361,15 @@ class Arbitrator(Option):
             cache = self._variables_cache = (version, tuple(found.values()))
         return cache[1]
 
+    def _checker(self) -> CompiledCheck:
+        """The type check of a tick's values: the graph's variables and, on a root, its domain's."""
+        version, domain = STRUCTURE["version"], self.domain
+        cache = self._check_cache
+        if cache is None or cache[0] != version or cache[1] is not domain:
+            variables = [*self.variables(), *(domain.variables.values() if domain is not None else ())]
+            cache = self._check_cache = (version, domain, compile_check(variables))
+        return cache[2]
+
     def tick(self, situation: Situation | Mapping[str, Value], context: Any = None) -> Decision:
         """Run one arbitration cycle on ``situation``; ``context`` is handed to commands and verifiers.
 
@@ -372,17 +383,13 @@ class Arbitrator(Option):
         if not isinstance(situation, Situation):
             situation = Situation(situation)
         values = situation._values
-        variables = self.variables()
-        if situation._checked is not variables:
-            check_values(variables, values)
-            situation._checked = variables
+        checker = self._checker()
+        if situation._checked is not checker:
+            checker(values)
+            situation._checked = checker
         violations: tuple[str, ...] = ()
         domain = self.domain
         if domain is not None:
-            # The graph's variables were just checked; the domain's others are checked once per situation.
-            if situation._checked_domain is not domain:
-                check_values(domain.variables.values(), values)
-                situation._checked_domain = domain
             found = domain.violated(values)
             if found:
                 violations = tuple(str(condition) for condition in found)

@@ -24,7 +24,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import Literal, TypeAlias
+from typing import Literal, NoReturn, TypeAlias
 
 from arbitration.errors import ExpressionError, MissingVariableError, VariableTypeError
 
@@ -631,6 +631,37 @@ def check_values(variables: Iterable[Variable], values: Mapping[str, Value]) -> 
             raise MissingVariableError(variable.name) from None
         if type(value) not in fast[variable.kind]:
             check_value(variable, value)
+
+
+CompiledCheck: TypeAlias = Callable[[Mapping[str, Value]], None]
+
+
+def _missing(name: str) -> NoReturn:
+    raise MissingVariableError(name) from None
+
+
+def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
+    """One generated function with the semantics of :func:`check_values` for these ``variables``.
+
+    A tick checks every variable of the graph; inlined, each costs a dictionary lookup and a type
+    test instead of a loop iteration with attribute lookups.
+    """
+    lines = ["def check(v):"]
+    namespace: dict[str, object] = {"_missing": _missing, "_slow": check_value}
+    for index, variable in enumerate(dict.fromkeys(variables)):
+        namespace[f"_v{index}"] = variable
+        namespace[f"_t{index}"] = _FAST_TYPES[variable.kind]
+        lines += [
+            "    try:",
+            f"        x = v[{variable.name!r}]",
+            "    except KeyError:",
+            f"        _missing({variable.name!r})",
+            f"    if type(x) not in _t{index}: _slow(_v{index}, x)",
+        ]
+    lines.append("    return None")
+    exec("\n".join(lines), namespace)
+    function: CompiledCheck = namespace["check"]  # type: ignore[assignment]
+    return function
 
 
 def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | Fraction:

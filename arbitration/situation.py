@@ -21,12 +21,11 @@ class Situation(Mapping[str, Value]):
     0.0
     """
 
-    __slots__ = ("_checked", "_checked_domain", "_values")
+    __slots__ = ("_checked", "_values")
 
     def __init__(self, values: Mapping[str, Value] | None = None) -> None:
         self._values: dict[str, Value] = dict(values) if values is not None else {}
         self._checked: object = None
-        self._checked_domain: object = None
 
     def __getitem__(self, name: str) -> Value:
         return self._values[name]

@@ -111,6 +111,39 @@ class PredictedObject:
         if not (self.length > 0 and self.width > 0):
             raise CommandError(f"object {self.object_id}: length and width must be positive")
 
+    @classmethod
+    def trusted(
+        cls,
+        object_id: int,
+        obstacle_type: str,
+        length: float,
+        width: float,
+        times: FloatArray,
+        positions: FloatArray,
+        headings: FloatArray,
+        velocities: FloatArray,
+        role: ObjectRole = "leading",
+        acc: bool = False,
+    ) -> PredictedObject:
+        """An object whose arrays the caller has built checked: read-only float arrays of matching
+        lengths, increasing times, finite values, positive size. Skips the checks of the constructor,
+        which cost more than the prediction itself when the environment model builds a few per tick."""
+        new = object.__new__(cls)
+        for name, value in (
+            ("object_id", object_id),
+            ("obstacle_type", obstacle_type),
+            ("length", length),
+            ("width", width),
+            ("times", times),
+            ("positions", positions),
+            ("headings", headings),
+            ("velocities", velocities),
+            ("role", role),
+            ("acc", acc),
+        ):
+            object.__setattr__(new, name, value)
+        return new
+
     @property
     def position(self) -> FloatArray:
         """Position now (the first predicted state)."""

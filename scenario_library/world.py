@@ -72,16 +72,27 @@ class EgoState:
         """``(x, y, heading, length, width)`` for the collision checks."""
         return self.x, self.y, self.heading, self.length, self.width
 
+    _polygon: BaseGeometry | None = field(default=None, init=False, repr=False, compare=False)
+
     def polygon(self) -> BaseGeometry:
-        """The ego's outline as a shapely polygon."""
+        """The ego's outline as a shapely polygon (built once: the situation and the metrics both ask)."""
+        if self._polygon is not None:
+            return self._polygon
         c, s = math.cos(self.heading), math.sin(self.heading)
-        hl, hw = 0.5 * self.length, 0.5 * self.width
-        corners = np.array([(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)])
-        ring = np.column_stack(
-            [self.x + corners[:, 0] * c - corners[:, 1] * s, self.y + corners[:, 0] * s + corners[:, 1] * c]
+        ax, ay = 0.5 * self.length * c, 0.5 * self.length * s
+        bx, by = -0.5 * self.width * s, 0.5 * self.width * c
+        x, y = self.x, self.y
+        ring = np.array(
+            (
+                (x + ax + bx, y + ay + by),
+                (x - ax + bx, y - ay + by),
+                (x - ax - bx, y - ay - by),
+                (x + ax - bx, y + ay - by),
+            )
         )
         polygon = shapely.polygons(ring)
         assert isinstance(polygon, shapely.Polygon)
+        object.__setattr__(self, "_polygon", polygon)
         return polygon
 
 
@@ -187,27 +198,32 @@ class Objects:
     ) -> PredictedObject:
         """One object with its constant-velocity prediction, ready for a driving command."""
         times = self.prediction_times(horizon, step)
+        x, y = float(self.x[index]), float(self.y[index])
         heading = float(self.heading[index])
         v = float(self.velocity[index])
+        length, width = float(self.length[index]), float(self.width[index])
         positions = np.empty((len(times), 2))
-        positions[:, 0] = self.x[index] + v * math.cos(heading) * times
-        positions[:, 1] = self.y[index] + v * math.sin(heading) * times
+        positions[:, 0] = x + v * math.cos(heading) * times
+        positions[:, 1] = y + v * math.sin(heading) * times
         headings = np.full(len(times), heading)
         velocities = np.full(len(times), v)
         for array in (positions, headings, velocities):
             array.flags.writeable = False
-        return PredictedObject(
-            object_id=int(self.ids[index]),
-            obstacle_type=self.obstacle_types[index],
-            length=float(self.length[index]),
-            width=float(self.width[index]),
-            times=times,
-            positions=positions,
-            headings=headings,
-            velocities=velocities,
-            role=role,
-            acc=acc,
+        fields = (
+            int(self.ids[index]),
+            self.obstacle_types[index],
+            length,
+            width,
+            times,
+            positions,
+            headings,
+            velocities,
+            role,
+            acc,
         )
+        if math.isfinite(x + y + heading + v) and length > 0 and width > 0:
+            return PredictedObject.trusted(*fields)
+        return PredictedObject(*fields)  # the checked constructor names what is wrong
 
     def inside(self, area: BaseGeometry) -> BoolArray:
         """Which objects have their centre inside ``area`` (a corridor polygon, say)."""
