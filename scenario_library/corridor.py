@@ -9,6 +9,7 @@ expected travel speed ``v_hat``.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -153,11 +154,39 @@ def _speeds(network: RoadNetwork, lanelet_id: int, default_speed: float) -> floa
     return default_speed if limit is None else limit
 
 
-def _cut_bound(bound: FloatArray, reference: FloatArray, s0: float, s1: float) -> FloatArray:
+@dataclass(frozen=True, slots=True, eq=False)
+class _Band:
+    """One lane of consecutive lanelets joined: its three lines with their arc lengths, and where
+    each lanelet starts along it. Read-only and cached per network and lanelet sequence: behaviors
+    lay corridors on the same lanelets again and again as the ego moves along them."""
+
+    reference: FloatArray
+    left: FloatArray
+    right: FloatArray
+    reference_stations: FloatArray
+    left_stations: FloatArray
+    right_stations: FloatArray
+    lane_starts: FloatArray
+
+
+@functools.lru_cache(maxsize=1024)
+def _band(network: RoadNetwork, lanelet_ids: tuple[int, ...]) -> _Band:
+    pieces = [network.lanelet(lid) for lid in lanelet_ids]
+    reference = concatenate([np.asarray(p.center_vertices) for p in pieces])
+    left = concatenate([np.asarray(p.left_vertices) for p in pieces])
+    right = concatenate([np.asarray(p.right_vertices) for p in pieces])
+    lane_starts = np.cumsum([0.0] + [network.length(lid) for lid in lanelet_ids[:-1]])
+    stations = (arc_lengths(reference), arc_lengths(left), arc_lengths(right))
+    for array in (reference, left, right, *stations, lane_starts):
+        array.flags.writeable = False
+    return _Band(reference, left, right, stations[0], stations[1], stations[2], lane_starts)
+
+
+def _cut_bound(bound: FloatArray, along: FloatArray, band: _Band, s0: float, s1: float) -> FloatArray:
     """Cut a bound where the normals of the reference at ``s0`` and ``s1`` meet it."""
-    ends = interpolate(reference, np.array([s0, s1]))
-    stations = project(bound, ends).s
-    return cut(bound, float(stations[0]), float(stations[1]))
+    ends = interpolate(band.reference, np.array([s0, s1]), stations=band.reference_stations)
+    stations = project(bound, ends, stations=along).s
+    return cut(bound, float(stations[0]), float(stations[1]), stations=along)
 
 
 def lane_corridor(
@@ -181,30 +210,28 @@ def lane_corridor(
     for here, nxt in itertools.pairwise(lanelet_ids):
         if nxt not in network.successors(here):
             raise CorridorError(f"lanelet {nxt} does not succeed lanelet {here}")
-    pieces = [network.lanelet(lid) for lid in lanelet_ids]
-    reference = concatenate([np.asarray(p.center_vertices) for p in pieces])
-    left = concatenate([np.asarray(p.left_vertices) for p in pieces])
-    right = concatenate([np.asarray(p.right_vertices) for p in pieces])
-    total = float(arc_lengths(reference)[-1])
+    band = _band(network, tuple(lanelet_ids))
+    reference = band.reference
+    total = float(band.reference_stations[-1])
     s0 = max(0.0, start_s)
     s1 = total if length is None else min(total, s0 + max(0.0, length))
     if s1 - s0 < _MIN_LENGTH:
         raise CorridorError(
             f"nothing left to drive on lanelets {list(lanelet_ids)}: from {s0:.2f} m of {total:.2f} m"
         )
-    ref = cut(reference, s0, s1)
-    lane_starts = np.cumsum([0.0] + [network.length(lid) for lid in lanelet_ids[:-1]])
+    ref = cut(reference, s0, s1, stations=band.reference_stations)
     stations = s0 + arc_lengths(ref)
-    owner = np.clip(np.searchsorted(lane_starts, stations, side="right") - 1, 0, len(pieces) - 1)
+    owner = np.clip(np.searchsorted(band.lane_starts, stations, side="right") - 1, 0, len(lanelet_ids) - 1)
     owner[-1] = owner[-2] if len(owner) > 1 else owner[-1]
-    limits = np.array([_speeds(network, lanelet_ids[i], default_speed) for i in owner])
+    speeds = np.array([_speeds(network, lid, default_speed) for lid in lanelet_ids])
+    limits = speeds[owner]
     bend = np.abs(curvature(ref)) if len(ref) > 2 else np.zeros(len(ref))
     with np.errstate(divide="ignore"):
         comfortable = np.sqrt(max_lateral_acceleration / bend)
     first, last = int(owner[0]), int(owner[-1])
     return Corridor(
-        left=_cut_bound(left, reference, s0, s1),
-        right=_cut_bound(right, reference, s0, s1),
+        left=_cut_bound(band.left, band.left_stations, band, s0, s1),
+        right=_cut_bound(band.right, band.right_stations, band, s0, s1),
         reference=ref,
         speed_limits=limits,
         velocity_objectives=np.minimum(limits, comfortable),

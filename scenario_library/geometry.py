@@ -72,7 +72,7 @@ def arc_lengths(polyline: FloatArray) -> FloatArray:
     return np.concatenate(([0.0], np.cumsum(steps)))
 
 
-def interpolate(polyline: FloatArray, s: npt.ArrayLike) -> FloatArray:
+def interpolate(polyline: FloatArray, s: npt.ArrayLike, *, stations: FloatArray | None = None) -> FloatArray:
     """Points at arc lengths ``s`` (clipped to the polyline); shape ``(len(s), 2)`` or ``(2,)``.
 
     Examples
@@ -80,7 +80,8 @@ def interpolate(polyline: FloatArray, s: npt.ArrayLike) -> FloatArray:
     >>> interpolate(np.array([[0.0, 0.0], [10.0, 0.0]]), 2.5).tolist()
     [2.5, 0.0]
     """
-    stations = arc_lengths(polyline)
+    if stations is None:
+        stations = arc_lengths(polyline)
     s_array = np.clip(np.asarray(s, dtype=np.float64), 0.0, stations[-1])
     x = np.interp(s_array, stations, polyline[:, 0])
     y = np.interp(s_array, stations, polyline[:, 1])
@@ -130,8 +131,12 @@ class Projection:
     heading: FloatArray
 
 
-def project(polyline: FloatArray, points: npt.ArrayLike) -> Projection:
+def project(
+    polyline: FloatArray, points: npt.ArrayLike, *, stations: FloatArray | None = None
+) -> Projection:
     """Project points onto the closest place of ``polyline`` (vectorised over points and segments).
+
+    ``stations`` may pass the polyline's `arc_lengths` where the caller keeps them.
 
     Points beyond the ends are projected onto the extended first or last segment, so ``s`` may be
     negative or exceed the length there: a vehicle just past the end keeps a useful arc length.
@@ -160,7 +165,8 @@ def project(polyline: FloatArray, points: npt.ArrayLike) -> Projection:
     t_best = np.where(before | after, raw, t_best)
     seg = delta[best]
     seg_length = np.sqrt(seg_len2[best])
-    stations = arc_lengths(polyline)
+    if stations is None:
+        stations = arc_lengths(polyline)
     s = stations[best] + t_best * seg_length
     foot = start[best] + t_best[:, None] * seg
     offset_vec = pts - foot
@@ -170,21 +176,26 @@ def project(polyline: FloatArray, points: npt.ArrayLike) -> Projection:
     return Projection(s=s, d=d, heading=heading)
 
 
-def cut(polyline: FloatArray, s_start: float, s_end: float) -> FloatArray:
+def cut(
+    polyline: FloatArray, s_start: float, s_end: float, *, stations: FloatArray | None = None
+) -> FloatArray:
     """Sub-polyline between arc lengths ``s_start`` and ``s_end`` (clipped), with exact end points.
+
+    ``stations`` may pass the polyline's `arc_lengths` where the caller keeps them.
 
     Examples
     --------
     >>> cut(np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]]), 5.0, 15.0).tolist()
     [[5.0, 0.0], [10.0, 0.0], [10.0, 5.0]]
     """
-    stations = arc_lengths(polyline)
+    if stations is None:
+        stations = arc_lengths(polyline)
     lo = float(np.clip(s_start, 0.0, stations[-1]))
     hi = float(np.clip(s_end, 0.0, stations[-1]))
     if hi - lo < 1e-9:
         raise GeometryError(f"cut: empty range [{s_start}, {s_end}] on a polyline of length {stations[-1]}")
     inner = polyline[(stations > lo + 1e-9) & (stations < hi - 1e-9)]
-    ends = interpolate(polyline, np.array([lo, hi]))
+    ends = interpolate(polyline, np.array([lo, hi]), stations=stations)
     return np.vstack((ends[:1], inner, ends[1:]))
 
 
