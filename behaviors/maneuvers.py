@@ -64,7 +64,7 @@ def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tu
     if len(chosen) == 0:
         return ()
     closest = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]]
-    return tuple(objects.predicted(int(i), role=role, acc=k == 0) for k, i in enumerate(closest))
+    return objects.predictions(closest.tolist(), role=role, acc=(True,))
 
 
 def lane_changes_after(

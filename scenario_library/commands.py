@@ -10,7 +10,7 @@ tracking controller executes them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Literal, TypeAlias
 
 import numpy as np
@@ -129,19 +129,9 @@ class PredictedObject:
         lengths, increasing times, finite values, positive size. Skips the checks of the constructor,
         which cost more than the prediction itself when the environment model builds a few per tick."""
         new = object.__new__(cls)
-        for name, value in (
-            ("object_id", object_id),
-            ("obstacle_type", obstacle_type),
-            ("length", length),
-            ("width", width),
-            ("times", times),
-            ("positions", positions),
-            ("headings", headings),
-            ("velocities", velocities),
-            ("role", role),
-            ("acc", acc),
-        ):
-            object.__setattr__(new, name, value)
+        values = (object_id, obstacle_type, length, width, times, positions, headings, velocities, role, acc)
+        for setter, value in zip(_PREDICTED_SETTERS, values, strict=True):
+            setter(new, value)
         return new
 
     @property
@@ -154,6 +144,10 @@ class PredictedObject:
     def velocity(self) -> float:
         """Velocity now."""
         return float(self.velocities[0])
+
+
+# The slot descriptors in field order: `PredictedObject.trusted` fills a new object through them.
+_PREDICTED_SETTERS = tuple(getattr(PredictedObject, f.name).__set__ for f in fields(PredictedObject))
 
 
 @dataclass(frozen=True, slots=True)

@@ -8,9 +8,10 @@ relevant ones for a maneuver is vectorised.
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -45,6 +46,9 @@ DEFAULT_HORIZON = 5.0
 
 DEFAULT_PREDICTION_STEP = 0.5
 """Spacing (s) of predicted states."""
+
+
+_LANE_INDEX_KEY = "scenario_library.world.lane_index"
 
 
 @functools.lru_cache(maxsize=16)
@@ -197,33 +201,58 @@ class Objects:
         step: float = DEFAULT_PREDICTION_STEP,
     ) -> PredictedObject:
         """One object with its constant-velocity prediction, ready for a driving command."""
+        return self.predictions([index], role=role, acc=(acc,), horizon=horizon, step=step)[0]
+
+    def predictions(
+        self,
+        indices: Sequence[int],
+        *,
+        role: ObjectRole = "leading",
+        acc: Sequence[bool] = (),
+        horizon: float = DEFAULT_HORIZON,
+        step: float = DEFAULT_PREDICTION_STEP,
+    ) -> tuple[PredictedObject, ...]:
+        """Several objects with their constant-velocity predictions (see `predicted`), computed
+        together: a corridor command takes the few closest each tick. ``acc[k]`` flags the k-th."""
         times = self.prediction_times(horizon, step)
-        x, y = float(self.x[index]), float(self.y[index])
-        heading = float(self.heading[index])
-        v = float(self.velocity[index])
-        length, width = float(self.length[index]), float(self.width[index])
-        positions = np.empty((len(times), 2))
-        positions[:, 0] = x + v * math.cos(heading) * times
-        positions[:, 1] = y + v * math.sin(heading) * times
-        headings = np.full(len(times), heading)
-        velocities = np.full(len(times), v)
-        for array in (positions, headings, velocities):
-            array.flags.writeable = False
-        fields = (
-            int(self.ids[index]),
-            self.obstacle_types[index],
-            length,
-            width,
-            times,
-            positions,
-            headings,
-            velocities,
-            role,
-            acc,
+        rows = [int(i) for i in indices]
+        headings = [float(self.heading[i]) for i in rows]
+        speeds = [float(self.velocity[i]) for i in rows]
+        k = len(times)
+        positions = np.empty((len(rows), k, 2))
+        positions[:, :, 0] = (
+            self.x[rows, None]
+            + np.array([v * math.cos(h) for v, h in zip(speeds, headings, strict=True)])[:, None] * times
         )
-        if math.isfinite(x + y + heading + v) and length > 0 and width > 0:
-            return PredictedObject.trusted(*fields)
-        return PredictedObject(*fields)  # the checked constructor names what is wrong
+        positions[:, :, 1] = (
+            self.y[rows, None]
+            + np.array([v * math.sin(h) for v, h in zip(speeds, headings, strict=True)])[:, None] * times
+        )
+        heading_rows = np.repeat(np.array(headings)[:, None], k, axis=1)
+        speed_rows = np.repeat(np.array(speeds)[:, None], k, axis=1)
+        for array in (positions, heading_rows, speed_rows):
+            array.flags.writeable = False  # each object's rows are read-only views
+        found: list[PredictedObject] = []
+        for n, i in enumerate(rows):
+            length, width = float(self.length[i]), float(self.width[i])
+            fields = (
+                int(self.ids[i]),
+                self.obstacle_types[i],
+                length,
+                width,
+                times,
+                positions[n],
+                heading_rows[n],
+                speed_rows[n],
+                role,
+                n < len(acc) and acc[n],
+            )
+            ok = math.isfinite(float(self.x[i]) + float(self.y[i]) + headings[n] + speeds[n])
+            if ok and length > 0 and width > 0:
+                found.append(PredictedObject.trusted(*fields))
+            else:
+                found.append(PredictedObject(*fields))  # the checked constructor names what is wrong
+        return tuple(found)
 
     def inside(self, area: BaseGeometry) -> BoolArray:
         """Which objects have their centre inside ``area`` (a corridor polygon, say)."""
@@ -302,6 +331,25 @@ class World:
         """Constant-velocity prediction of all objects over the horizon, ``(n, k, 2)``."""
         return self.objects.predict(self.prediction_horizon)
 
+    def _lane_index(self) -> dict[int, tuple[list[float], list[int]]]:
+        """Per lane of the frame, the stations of the objects on it in increasing order (ties in the
+        order the objects were placed) and the objects' indices; built once per tick for `gap`."""
+        cached = self.cache.get(_LANE_INDEX_KEY)
+        if isinstance(cached, dict):
+            return cached
+        index: dict[int, tuple[list[float], list[int]]] = {}
+        on = self.object_lanes
+        if on is not None:
+            order = np.lexsort((on.station, on.lane))  # stable: equal stations keep their order
+            for lane, station, point in zip(
+                on.lane[order].tolist(), on.station[order].tolist(), on.point[order].tolist(), strict=True
+            ):
+                stations, points = index.setdefault(lane, ([], []))
+                stations.append(station)
+                points.append(point)
+        self.cache[_LANE_INDEX_KEY] = index
+        return index
+
     def gap(self, side: Literal["left", "ego", "right"] = "ego") -> Gap:
         """The closest objects ahead of and behind the ego in its lane or a neighbouring one.
 
@@ -316,21 +364,20 @@ class World:
             lane, station = int(lanes[0]), float(stations[0])
             if lane < 0:
                 return Gap(False, None, None)
-        on = self.object_lanes
-        mine = np.nonzero(on.lane == lane)[0]
+        placed, points = self._lane_index().get(lane, ([], []))
         heading = float(self.lanes.segment_heading[self.lanes.segment_at(station, lane)])
         v_ego = self.ego.velocity * math.cos(self.ego.heading - heading)
         found: list[Lead | None] = []
+        first_ahead = bisect.bisect_right(placed, station)
         for ahead in (True, False):
-            pick = mine[on.station[mine] > station] if ahead else mine[on.station[mine] <= station]
-            if len(pick) == 0:
+            k = first_ahead if ahead else first_ahead - 1
+            if not 0 <= k < len(placed):
                 found.append(None)
                 continue
-            k = int(pick[np.argmin(on.station[pick])] if ahead else pick[np.argmax(on.station[pick])])
-            i = int(on.point[k])
-            distance = abs(float(on.station[k]) - station) - 0.5 * (
-                self.ego.length + float(self.objects.length[i])
-            )
+            if not ahead:
+                k = bisect.bisect_left(placed, placed[k])  # of equal stations, the first placed
+            i = points[k]
+            distance = abs(placed[k] - station) - 0.5 * (self.ego.length + float(self.objects.length[i]))
             v_obj = float(self.objects.velocity[i] * math.cos(self.objects.heading[i] - heading))
             closing = v_ego - v_obj if ahead else v_obj - v_ego
             ttc = distance / closing if closing > 1e-9 else math.inf
