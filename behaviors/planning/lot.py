@@ -114,8 +114,16 @@ def goal_of_problem(problem: PlanningProblem | None) -> Pose | None:
 
 
 def parking_goal(world: World) -> Pose | None:
-    """The goal parking pose (box centre and heading) of the world's planning problem."""
-    return goal_of_problem(world.problem)
+    """The goal parking pose (box centre and heading) of the world's planning problem (per tick
+    from the world's cache: the situation asks several times)."""
+    cached = world.cache.get(_GOAL_KEY, _GOAL_KEY)
+    if cached is _GOAL_KEY:
+        cached = goal_of_problem(world.problem)
+        world.cache[_GOAL_KEY] = cached
+    return cached if isinstance(cached, Pose) else None
+
+
+_GOAL_KEY = "behaviors.planning.lot.parking_goal"
 
 
 def in_parking_area(world: World) -> bool:
@@ -130,9 +138,8 @@ def free_space(world: World, radius: float) -> bool:
     objects = world.objects
     if len(objects) == 0:
         return True
-    dynamic = np.array([kind != STATIC_KIND for kind in objects.kinds], dtype=bool)
-    distance = np.hypot(objects.x - world.ego.x, objects.y - world.ego.y)
-    return not bool(np.any(dynamic & (distance < radius)))
+    near = np.flatnonzero(np.hypot(objects.x - world.ego.x, objects.y - world.ego.y) < radius)
+    return all(objects.kinds[i] == STATIC_KIND for i in near.tolist())
 
 
 def parking_distance(world: World) -> float:
