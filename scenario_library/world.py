@@ -334,11 +334,12 @@ class World:
     def _lane_index(self) -> dict[int, tuple[list[float], list[int]]]:
         """Per lane of the frame, the stations of the objects on it in increasing order (ties in the
         order the objects were placed) and the objects' indices; built once per tick for `gap`."""
-        cached = self.cache.get(_LANE_INDEX_KEY)
-        if isinstance(cached, dict):
-            return cached
-        index: dict[int, tuple[list[float], list[int]]] = {}
         on = self.object_lanes
+        cached = self.cache.get(_LANE_INDEX_KEY)
+        if isinstance(cached, tuple) and cached[0] is on:
+            found: dict[int, tuple[list[float], list[int]]] = cached[1]
+            return found
+        index: dict[int, tuple[list[float], list[int]]] = {}
         if on is not None:
             order = np.lexsort((on.station, on.lane))  # stable: equal stations keep their order
             for lane, station, point in zip(
@@ -347,7 +348,7 @@ class World:
                 stations, points = index.setdefault(lane, ([], []))
                 stations.append(station)
                 points.append(point)
-        self.cache[_LANE_INDEX_KEY] = index
+        self.cache[_LANE_INDEX_KEY] = (on, index)  # a replaced world may share the cache
         return index
 
     def gap(self, side: Literal["left", "ego", "right"] = "ego") -> Gap:
