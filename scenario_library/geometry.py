@@ -190,8 +190,9 @@ def cut(
     """
     if stations is None:
         stations = arc_lengths(polyline)
-    lo = float(np.clip(s_start, 0.0, stations[-1]))
-    hi = float(np.clip(s_end, 0.0, stations[-1]))
+    end = float(stations[-1])
+    lo = min(max(float(s_start), 0.0), end)
+    hi = min(max(float(s_end), 0.0), end)
     if hi - lo < 1e-9:
         raise GeometryError(f"cut: empty range [{s_start}, {s_end}] on a polyline of length {stations[-1]}")
     inner = polyline[(stations > lo + 1e-9) & (stations < hi - 1e-9)]
