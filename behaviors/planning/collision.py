@@ -29,11 +29,13 @@ from scenario_library.corridor import lane_sequence
 from scenario_library.geometry import arc_lengths, concatenate
 from scenario_library.network import DRIVABLE_EXCLUDED_TYPES, RoadNetwork
 from scenario_library.simulation.collision import boxes_overlap
+from scenario_library.simulation.lanes import LaneFrame
 from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import World
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
 Side = Literal["left", "right"]
 
 __all__ = [
@@ -214,6 +216,16 @@ def _lane_line(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, 
     return centre, along
 
 
+@functools.lru_cache(maxsize=1024)
+def _lane_columns(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`_lane_line` as contiguous ``x`` and ``y`` columns, for interpolation (read-only)."""
+    centre, along = _lane_line(network, ids)
+    x, y = np.ascontiguousarray(centre[:, 0]), np.ascontiguousarray(centre[:, 1])
+    x.flags.writeable = False
+    y.flags.writeable = False
+    return x, y, along
+
+
 def _circle(x: float, y: float, heading: float, reach: float, curvature: float, slope: float) -> EgoPath:
     """A path turning at ``curvature`` (1/m, left > 0) for at most half a circle, then straight."""
     if abs(curvature) < 1e-4:
@@ -260,28 +272,38 @@ def _lane_path(world: World, reach: float) -> EgoPath:
     where = world.lane_position
     assert where is not None
     ids = lane_sequence(world.network, where.lanelet_id, where.s + reach, world.route)
-    centre, along = _lane_line(world.network, ids)
-    start = min(max(where.s, 0.0), float(along[-1]))
-    count = max(math.ceil(reach / _PATH_STEP), 1) + 1
-    stations = np.linspace(0.0, reach, count)
-    where_s = np.minimum(start + stations, along[-1])
-    x = np.interp(where_s, along, centre[:, 0])
-    y = np.interp(where_s, along, centre[:, 1])
-    over = start + stations - along[-1]
-    if np.any(over > 0):
-        tail = centre[-1] - centre[-2]
-        tail_heading = math.atan2(float(tail[1]), float(tail[0]))
-        extra = np.maximum(over, 0.0)
+    centre_x, centre_y, along = _lane_columns(world.network, ids)
+    end = float(along[-1])
+    start = min(max(where.s, 0.0), end)
+    stations = _samples(reach, max(math.ceil(reach / _PATH_STEP), 1) + 1)
+    ahead = start + stations
+    where_s = np.minimum(ahead, end)
+    x = np.interp(where_s, along, centre_x)
+    y = np.interp(where_s, along, centre_y)
+    if float(ahead[-1]) > end:  # past the lane's end it runs straight on
+        tail_heading = math.atan2(float(centre_y[-1] - centre_y[-2]), float(centre_x[-1] - centre_x[-2]))
+        extra = np.maximum(ahead - end, 0.0)
         x = x + extra * math.cos(tail_heading)
         y = y + extra * math.sin(tail_heading)
-    points = np.column_stack([x, y])
-    steps = np.diff(points, axis=0)
-    raw = np.arctan2(steps[:, 1], steps[:, 0])
-    turns = np.diff(raw)
-    segment = raw[0] + np.concatenate(([0.0], np.cumsum((turns + math.pi) % (2.0 * math.pi) - math.pi)))
-    headings = np.concatenate(([segment[0]], 0.5 * (segment[:-1] + segment[1:]), [segment[-1]]))
+    raw = np.arctan2(y[1:] - y[:-1], x[1:] - x[:-1])
+    segment = np.empty(len(raw))
+    segment[0] = raw[0]
+    segment[1:] = raw[0] + np.cumsum((raw[1:] - raw[:-1] + math.pi) % (2.0 * math.pi) - math.pi)
+    headings = np.empty(len(stations))
+    headings[0], headings[-1] = segment[0], segment[-1]
+    headings[1:-1] = 0.5 * (segment[:-1] + segment[1:])
     slope = math.tan(max(min(_wrap(ego.heading - float(headings[0])), 0.7), -0.7))
-    return EgoPath(points, stations, headings, where.d, slope, ids)
+    return EgoPath(np.column_stack([x, y]), stations, headings, where.d, slope, ids)
+
+
+def _samples(reach: float, count: int) -> FloatArray:
+    """``np.linspace(0.0, reach, count)``, the same values without its fixed cost (a few µs a call)."""
+    step = reach / (count - 1)
+    if step == 0.0:
+        return np.linspace(0.0, reach, count)
+    stations = np.arange(count, dtype=np.float64) * step
+    stations[-1] = reach
+    return stations
 
 
 # --- motion profiles -------------------------------------------------------------------------------
@@ -342,7 +364,7 @@ def evasive_lateral(
 
 @dataclass(frozen=True, slots=True, eq=False)
 class _Objects:
-    """The objects that matter with their predictions: poses and velocities ``(n, k)``."""
+    """The objects that matter with their predicted poses ``(n, k)``; speeds ``(n,)`` are held."""
 
     ids: npt.NDArray[np.int64]
     types: tuple[str, ...]
@@ -351,9 +373,12 @@ class _Objects:
     heading: FloatArray
     length: FloatArray
     width: FloatArray
-    vx: FloatArray
-    vy: FloatArray
-    severity: FloatArray
+    speed: FloatArray
+
+    @property
+    def severity(self) -> FloatArray:
+        """Impact weight per object (`SEVERITY`): needed only where a contact is found."""
+        return np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in self.types], dtype=np.float64)
 
 
 def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) -> npt.NDArray[np.intp]:
@@ -388,7 +413,7 @@ def _along_lane_frame(
     index: npt.NDArray[np.intp],
     movers: npt.NDArray[np.intp],
     times: FloatArray,
-    out: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+    out: tuple[FloatArray, FloatArray, FloatArray],
 ) -> bool:
     """Lane-following predictions from the simulator's lane frame, where the world has one.
 
@@ -401,35 +426,51 @@ def _along_lane_frame(
         return False
     objects = world.objects
     wanted = index[movers]
-    pick = np.nonzero(np.isin(on.point, wanted))[0]
+    row_of = np.full(len(objects), -1, dtype=np.intp)  # object -> its row in ``out`` (-1: not wanted)
+    row_of[wanted] = movers
+    pick = np.nonzero(row_of[on.point] >= 0)[0]
     if len(pick) == 0:
         return True
     point, lane, station, lateral = on.point[pick], on.lane[pick], on.station[pick], on.offset[pick]
-    _, _, lane_heading = frame.pose(station, lane, np.zeros(len(pick)))
-    off = (objects.heading[point] - lane_heading + math.pi) % (2.0 * math.pi) - math.pi
+    off = (objects.heading[point] - _lane_heading(frame, station, lane) + math.pi) % (2.0 * math.pi) - math.pi
     order = np.lexsort((np.abs(lateral), np.abs(off), point))
     first = np.ones(len(order), dtype=bool)
     first[1:] = point[order][1:] != point[order][:-1]
     best = order[first]
-    lanelets = np.asarray(frame.lanelet_ids)[frame.lanelet_at(station[best])]
-    drivable = np.array([_drivable_lanelet(world.network, int(lid)) for lid in lanelets], dtype=bool)
+    drivable = _drivable_frame_lanelets(world.network, frame)[frame.lanelet_at(station[best])]
     keep = best[(np.abs(off[best]) < _LANE_ALIGNMENT) & drivable]
     if len(keep) == 0:
         return True
-    row_of = {int(i): r for r, i in zip(movers.tolist(), wanted.tolist(), strict=True)}
-    rows = np.array([row_of[int(i)] for i in point[keep]])
+    rows = row_of[point[keep]]
     v = objects.velocity[point[keep]][:, None]
     dh = off[keep][:, None]
-    along = station[keep][:, None] + v * np.cos(dh) * times[None, :]
-    across = lateral[keep][:, None] + v * np.sin(dh) * times[None, :]
-    lanes = np.broadcast_to(lane[keep][:, None], along.shape)
+    along = station[keep][:, None] + v * np.cos(dh) * times
+    across = lateral[keep][:, None] + v * np.sin(dh) * times
+    lanes = np.repeat(lane[keep][:, None], len(times), axis=1)
     px, py, ph = frame.pose(along, lanes, across)
-    x, y, heading, vx, vy = out
+    x, y, heading = out
     x[rows], y[rows] = px, py
     heading[rows] = ph + dh
-    vx[rows] = v * np.cos(heading[rows])
-    vy[rows] = v * np.sin(heading[rows])
     return True
+
+
+def _lane_heading(frame: LaneFrame, station: FloatArray, lane: IntArray) -> FloatArray:
+    """The heading `LaneFrame.pose` gives at these stations of these lanes, without the positions.
+
+    Its segment: the last vertex at or before the station, kept within the lane's own segments.
+    """
+    k = np.searchsorted(frame.stations, station, side="right") - 1
+    k = np.minimum(np.maximum(k, frame.lane_first_vertex[lane]), frame.lane_last_vertex[lane] - 1)
+    heading: FloatArray = frame.segment_heading[k]
+    return heading
+
+
+@functools.lru_cache(maxsize=64)
+def _drivable_frame_lanelets(network: RoadNetwork, frame: LaneFrame) -> BoolArray:
+    """Per lanelet of the frame (``frame.lanelet_ids``), whether it is drivable (read-only)."""
+    drivable = np.array([network.is_drivable(lid) for lid in frame.lanelet_ids], dtype=bool)
+    drivable.flags.writeable = False
+    return drivable
 
 
 @functools.lru_cache(maxsize=4096)
@@ -457,35 +498,35 @@ def _object_lane(network: RoadNetwork, lanelet_id: int, length: float) -> EgoPat
     return EgoPath(centre, along, headings, 0.0, 0.0, tuple(ids))
 
 
-def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> _Objects:
-    """Constant-velocity predictions; a vehicle driving along a lane keeps to it.
+def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray, extent: float) -> _Objects:
+    """Constant-velocity predictions at ``times``; a vehicle driving along a lane keeps to it.
 
     Constant velocity in the lane's frame (speed along it and across it held): on straight lanes
     exactly the straight-line prediction, on curves it does not cut through the neighbouring lanes.
     Objects at branches carry straight on from the branch; walkers and standing objects go straight.
+    ``extent`` (s) is the longest horizon predicted for this tick: lanes off the map are looked up
+    that far whatever ``times`` asks for, so that predictions at the same time are the same.
     """
     objects = world.objects
-    n, k = len(index), len(times)
-    heading = np.repeat(objects.heading[index, None], k, axis=1)
+    k = len(times)
     speed = objects.velocity[index]
-    vx = np.repeat((speed * np.cos(objects.heading[index]))[:, None], k, axis=1)
-    vy = np.repeat((speed * np.sin(objects.heading[index]))[:, None], k, axis=1)
-    x = objects.x[index, None] + vx * times[None, :]
-    y = objects.y[index, None] + vy * times[None, :]
-    types = tuple(objects.obstacle_types[i] for i in index)
+    start = objects.heading[index]
+    heading = np.repeat(start[:, None], k, axis=1)
+    x = objects.x[index, None] + (speed * np.cos(start))[:, None] * times
+    y = objects.y[index, None] + (speed * np.sin(start))[:, None] * times
+    types = tuple(objects.obstacle_types[i] for i in index.tolist())
     network = world.network
     movers = np.nonzero(
         (np.abs(speed) > _LANE_SPEED) & np.array([t not in WALKERS for t in types], dtype=bool)
     )[0]
-    out = (x, y, heading, vx, vy)
+    out = (x, y, heading)
     if len(movers) and not _along_lane_frame(world, index, movers, times, out) and len(network):
         found = network.locate_many(
             np.column_stack([objects.x[index[movers]], objects.y[index[movers]]]),
             objects.heading[index[movers]],
         )
         offset = (objects.heading[index[movers]] - found.heading + math.pi) % (2.0 * math.pi) - math.pi
-        horizon = float(times[-1])
-        reach = found.s + np.abs(speed[movers]) * horizon
+        reach = found.s + np.abs(speed[movers]) * extent
         buckets = _LANE_BUCKET * np.ceil(reach / _LANE_BUCKET)
         along_lane = found.inside & (np.abs(offset) < _LANE_ALIGNMENT)
         keys: dict[tuple[int, float], list[int]] = {}
@@ -505,8 +546,6 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> 
             px, py, ph = lane.pose(along, lateral)
             x[rows], y[rows] = px, py
             heading[rows] = ph + offset[q_idx][:, None]
-            vx[rows] = v * np.cos(heading[rows])
-            vy[rows] = v * np.sin(heading[rows])
     return _Objects(
         ids=objects.ids[index],
         types=types,
@@ -515,9 +554,7 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray) -> 
         heading=heading,
         length=objects.length[index],
         width=objects.width[index],
-        vx=vx,
-        vy=vy,
-        severity=np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in types], dtype=np.float64).reshape(n),
+        speed=speed,
     )
 
 
@@ -538,17 +575,20 @@ def _hits(
     result = np.zeros((m, n, k), dtype=bool)
     if n == 0 or m == 0:
         return result
-    # Objects that never come near the box around all ego poses of a step are done with.
     ego_radius = 0.5 * np.hypot(length, width)
-    grow = float(ego_radius.max())
     radius = 0.5 * np.hypot(obj.length, obj.width)
-    lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
-    lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
-    r = radius[:, None]
-    near = (obj.x + r >= lo_x) & (obj.x - r <= hi_x) & (obj.y + r >= lo_y) & (obj.y - r <= hi_y)
-    some = np.nonzero(near.any(axis=1))[0]
-    if len(some) == 0:
-        return result
+    if m == 1:
+        some = np.arange(n)  # one profile: the circle test is cheaper than a box test before it
+    else:
+        # Objects that never come near the box around all ego poses of a step are done with.
+        grow = float(ego_radius.max())
+        lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
+        lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
+        r = radius[:, None]
+        near = (obj.x + r >= lo_x) & (obj.x - r <= hi_x) & (obj.y + r >= lo_y) & (obj.y - r <= hi_y)
+        some = np.nonzero(near.any(axis=1))[0]
+        if len(some) == 0:
+            return result
     ox, oy = obj.x[some], obj.y[some]
     dx = ox[None, :, :] - x[:, None, :]
     dy = oy[None, :, :] - y[:, None, :]
@@ -576,12 +616,16 @@ def _first_contact(
     m, _, k = hits.shape
     any_hit: BoolArray = np.any(hits, axis=1)
     collides: BoolArray = np.any(any_hit, axis=1)
+    if not collides.any():
+        return np.full(m, k, dtype=np.intp), np.full(m, -1, dtype=np.intp), np.zeros(m), np.zeros(m)
     step = np.where(collides, np.argmax(any_hit, axis=1), k)
     at = np.minimum(step, k - 1)
     rows = np.arange(m)
     touched = hits[rows, :, at] & collides[:, None]
     v, h = speed[rows, at], heading[rows, at]
-    ovx, ovy = obj.vx[:, at].T, obj.vy[:, at].T
+    # Velocity along the predicted heading: the prediction holds each object's speed.
+    object_heading = obj.heading[:, at].T
+    ovx, ovy = obj.speed * np.cos(object_heading), obj.speed * np.sin(object_heading)
     rel = np.hypot(v[:, None] * np.cos(h)[:, None] - ovx, v[:, None] * np.sin(h)[:, None] - ovy)
     harm = np.where(touched, obj.severity[None, :] * rel * rel, -1.0)
     best = np.argmax(harm, axis=1)
@@ -690,7 +734,6 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     a_max = vehicle.acceleration_max
     extent = max(horizon, min(speed / IMMINENT_DECELERATION, MAX_EXTENT))
     times = np.arange(0.0, extent + 1e-9, step)
-    within = times <= horizon + 1e-9
     reach = speed * extent + ego.length + EVADE_MIN_LENGTH
     path = ego_path(world, reach)
     lateral_reach = abs(path.d0) + max(EVADE_OFFSETS) + EVADE_CLEARANCE
@@ -698,17 +741,19 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     none = CollisionAssessment(horizon=horizon)
     if len(index) == 0:
         return none
-    obj = _predicted(world, index, times)
-    # 1. Constant speed: is a contact predicted, when, with whom?
-    travel, velocity = _braking(speed, np.zeros(1), times)
-    x, y, h = path.pose(travel, path.d0)
+    # 1. Constant speed: is a contact predicted within the horizon, when, with whom? Most ticks end
+    # here, so the objects are predicted beyond the horizon only once a contact is found.
+    within = times[times <= horizon + 1e-9]
+    obj = _predicted(world, index, within, extent)
+    x, y, h = path.pose(speed * within, path.d0)
+    x, y, h = x[None, :], y[None, :], h[None, :]
     cruise = _hits(x, y, h, np.array([ego.length]), np.array([ego.width]), obj)
-    cruise[:, :, ~within] = False
-    first, partner, _, _ = _first_contact(cruise, velocity, h, obj)
-    if partner[0] < 0:
+    if not cruise.any():
         return none
+    first, partner, _, _ = _first_contact(cruise, np.full(h.shape, speed), h, obj)
     ttc = float(times[int(first[0])])
     who = int(partner[0])
+    obj = _predicted(world, index, times, extent)
     # 2. Braking at a grid of decelerations (the vehicle's maximum last), and 3. evading to either
     # side at each offset braking moderately: one box check for all of them.
     grid = np.array([a for a in BRAKING_GRID if a < a_max] + [a_max])

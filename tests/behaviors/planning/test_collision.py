@@ -321,7 +321,7 @@ def test_the_simulators_lane_frame_gives_the_same_lane_following_prediction() ->
     )
     times = np.arange(0.0, 2.0 + 1e-9, 0.1)  # within the lanes (past their ends the two extrapolate apart)
     index = np.arange(len(rows))
-    by_map, by_frame = c._predicted(w, index, times), c._predicted(framed, index, times)
+    by_map, by_frame = c._predicted(w, index, times, 2.0), c._predicted(framed, index, times, 2.0)
     # The frame's headings are per segment: a small heading offset, a few decimetres of drift in 2 s.
     assert np.abs(by_map.x - by_frame.x).max() < 0.5 and np.abs(by_map.y - by_frame.y).max() < 0.5
     assert by_frame.x[-1].tolist() == pytest.approx((15.0 + np.cos(1.5) * times).tolist())  # the walker
