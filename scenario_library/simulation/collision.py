@@ -7,6 +7,8 @@ Touching boxes count as colliding, as with shapely's ``intersects``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -69,6 +71,34 @@ def boxes_overlap(
     on_b_lat = np.abs(-dx * sb + dy * cb) <= hbw + hal * s + haw * c + tol
     result: BoolArray = on_a_long & on_a_lat & on_b_long & on_b_lat
     return result
+
+
+def box_overlap(
+    a: tuple[float, float, float, float, float], b: tuple[float, float, float, float, float]
+) -> bool:
+    """`boxes_overlap` of one pair of boxes in plain floats: the ego and the few objects near it.
+
+    Examples
+    --------
+    >>> box_overlap((0.0, 0.0, 0.0, 4.0, 2.0), (3.9, 0.0, 0.0, 4.0, 2.0))
+    True
+    """
+    ax, ay, ah, al, aw = a
+    bx, by, bh, bl, bw = b
+    dx = bx - ax
+    dy = by - ay
+    ca, sa = math.cos(ah), math.sin(ah)
+    cb, sb = math.cos(bh), math.sin(bh)
+    c = abs(ca * cb + sa * sb)
+    s = abs(sa * cb - ca * sb)
+    hal, haw, hbl, hbw = 0.5 * al, 0.5 * aw, 0.5 * bl, 0.5 * bw
+    tol = 1e-12
+    return (
+        abs(dx * ca + dy * sa) <= hal + hbl * c + hbw * s + tol
+        and abs(-dx * sa + dy * ca) <= haw + hbl * s + hbw * c + tol
+        and abs(dx * cb + dy * sb) <= hbl + hal * c + haw * s + tol
+        and abs(-dx * sb + dy * cb) <= hbw + hal * s + haw * c + tol
+    )
 
 
 def box_circle_overlap(

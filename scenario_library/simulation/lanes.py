@@ -29,6 +29,8 @@ _GRID_CELL = 20.0
 _GRID_MARGIN = 3.0
 #: Up to this many point-segment pairs, locating runs in plain floats rather than numpy.
 _SMALL = 48
+#: Up to this many points, the grid cells are looked up in plain lists rather than numpy.
+_FEW_POINTS = 8
 
 
 class LaneFrameError(ValueError):
@@ -169,17 +171,41 @@ class LaneFrame:
         self.lanelet_speed_limit = limits
         self.index = index
         self._grid = self._build_grid()
+        self._grid_lists: dict[tuple[int, int], list[int]] = {
+            key: value.tolist() for key, value in self._grid.items()
+        }
+        # searchsorted on all but the first start gives the clamped index of the lanelet (segment)
+        # in one call: a station before the first start counts as on the first.
+        self._lanelet_start_tail = self.lanelet_start[1:]
+        self._station_tail = self.stations[1:]
+        self._lane_first_segment = self.lane_first_vertex
+        self._lane_last_segment = self.lane_last_vertex - 1
+        self._segment_cos = np.cos(self.segment_heading)
+        self._segment_sin = np.sin(self.segment_heading)
+        self._point_x = self.points[:, 0].copy()
+        self._point_y = self.points[:, 1].copy()
+        self._safe_length = np.maximum(self.lanelet_length, 1e-9)
+        self._neighbours = {side: self._neighbour_table(side) for side in (1, -1)}
+        self._lane_first_list: list[int] = self.lane_first_vertex.tolist()
+        self._lane_last_list: list[int] = self.lane_last_vertex.tolist()
+        self._lanelet_length_list: list[float] = self.lanelet_length.tolist()
         self._lanelet_start_list: list[float] = self.lanelet_start.tolist()
         self._station_list: list[float] = self.stations.tolist()
-        self._seg_list: tuple[list[list[float]], list[list[float]], list[float]] = (
-            self._seg_start.tolist(),
-            self._seg_delta.tolist(),
-            self._seg_len2.tolist(),
-        )
-        self._seg_index_list: list[int] = self._seg_index.tolist()
+        # Per real segment: start, direction, squared length, index and lane, for `_locate_few`.
+        self._segment_table: list[tuple[float, float, float, float, float, int, int]] = [
+            (sx, sy, dx, dy, length2, k, lane)
+            for (sx, sy), (dx, dy), length2, k, lane in zip(
+                self._seg_start.tolist(),
+                self._seg_delta.tolist(),
+                self._seg_len2.tolist(),
+                self._seg_index.tolist(),
+                self.segment_lane[self._seg_index].tolist(),
+                strict=True,
+            )
+        ]
         self._half_list: list[float] = self.half_widths.tolist()
-        self._segment_lane_list: list[int] = self.segment_lane.tolist()
         self._length_list: list[float] = self.segment_length.tolist()
+        self._heading_list: list[float] = self.segment_heading.tolist()
 
     @property
     def lane_count(self) -> int:
@@ -188,8 +214,7 @@ class LaneFrame:
 
     def lanelet_at(self, station: npt.ArrayLike) -> IntArray:
         """Index (into ``lanelet_ids``) of the lanelet at each global station."""
-        k = np.searchsorted(self.lanelet_start, np.asarray(station, dtype=float), side="right") - 1
-        result: IntArray = np.minimum(np.maximum(k, 0), len(self.lanelet_start) - 1)
+        result: IntArray = np.searchsorted(self._lanelet_start_tail, station, side="right")
         return result
 
     def lanelet_of(self, station: float) -> tuple[int, float]:
@@ -200,18 +225,18 @@ class LaneFrame:
     def segment_at(self, station: float, lane: int) -> int:
         """Index of the segment of ``lane`` at one global station (scalar, fast)."""
         k = bisect.bisect_right(self._station_list, station) - 1
-        return min(max(k, int(self.lane_first_vertex[lane])), int(self.lane_last_vertex[lane]) - 1)
+        return min(max(k, self._lane_first_list[lane]), self._lane_last_list[lane] - 1)
 
     def half_width_at(self, station: float, lane: int) -> float:
         """Half the lane width at one global station (scalar, fast)."""
         k = self.segment_at(station, lane)
-        t = min(max((station - self._station_list[k]) / float(self.segment_length[k]), 0.0), 1.0)
-        return float(self.half_widths[k] * (1.0 - t) + self.half_widths[k + 1] * t)
+        t = min(max((station - self._station_list[k]) / self._length_list[k], 0.0), 1.0)
+        return self._half_list[k] * (1.0 - t) + self._half_list[k + 1] * t
 
     def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:
-        k = np.searchsorted(self.stations, station, side="right") - 1
+        k = np.searchsorted(self._station_tail, station, side="right")
         result: IntArray = np.minimum(
-            np.maximum(k, self.lane_first_vertex[lane]), self.lane_last_vertex[lane] - 1
+            np.maximum(k, self._lane_first_segment[lane]), self._lane_last_segment[lane]
         )
         return result
 
@@ -220,12 +245,11 @@ class LaneFrame:
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Position and lane heading at global stations with lateral offsets (vectorised)."""
         k = self._segment(station, lane)
-        heading = self.segment_heading[k]
         along = station - self.stations[k]
-        cos, sin = np.cos(heading), np.sin(heading)
-        x = self.points[k, 0] + along * cos - offset * sin
-        y = self.points[k, 1] + along * sin + offset * cos
-        return x, y, heading
+        cos, sin = self._segment_cos[k], self._segment_sin[k]
+        x = self._point_x[k] + along * cos - offset * sin
+        y = self._point_y[k] + along * sin + offset * cos
+        return x, y, self.segment_heading[k]
 
     def half_width(self, station: FloatArray, lane: IntArray) -> FloatArray:
         """Half the lane width at global stations."""
@@ -242,8 +266,17 @@ class LaneFrame:
         """
         px = np.atleast_1d(np.asarray(x, dtype=float))
         py = np.atleast_1d(np.asarray(y, dtype=float))
-        margin = np.broadcast_to(np.asarray(reach, dtype=float), px.shape)
-        pp, col = self._candidates(px, py, margin)
+        reach_array = np.asarray(reach, dtype=float)
+        margin = reach_array if reach_array.shape == px.shape else np.broadcast_to(reach_array, px.shape)
+        if 0 < len(px) <= _FEW_POINTS and not self._scans_all(len(px), max(margin.tolist())):
+            # The simulator locates the ego (and a few others) every step: plain floats throughout.
+            xs, ys = px.tolist(), py.tolist()
+            pairs, cols = self._grid_pairs(xs, ys)
+            if len(pairs) <= _SMALL:
+                return self._locate_few(xs, ys, margin.tolist(), pairs, cols)
+            pp, col = np.array(pairs, dtype=np.int64), np.array(cols, dtype=np.int64)
+        else:
+            pp, col = self._candidates(px, py, margin)
         empty_i = np.zeros(0, dtype=np.int64)
         empty = LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
         if len(pp) == 0:
@@ -281,43 +314,40 @@ class LaneFrame:
         self, px: list[float], py: list[float], margin: list[float], pp: list[int], cols: list[int]
     ) -> LanePoints:
         """`locate` for a handful of point-segment pairs, in plain floats (cheaper than numpy)."""
-        best: dict[tuple[int, int], tuple[float, int, float, float]] = {}
-        seg_start, seg_delta, seg_len2 = self._seg_list
+        best: dict[tuple[int, int], tuple[float, float, float, int]] = {}
+        table = self._segment_table
+        half = self._half_list
         for p, c in zip(pp, cols, strict=True):
-            sx, sy = seg_start[c]
-            dx, dy = seg_delta[c]
+            sx, sy, dx, dy, length2, k, lane = table[c]
             rx, ry = px[p] - sx, py[p] - sy
-            t = min(max((rx * dx + ry * dy) / seg_len2[c], 0.0), 1.0)
+            t = (rx * dx + ry * dy) / length2
+            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
             fx, fy = rx - t * dx, ry - t * dy
             dist2 = fx * fx + fy * fy
-            k = self._seg_index_list[c]
-            limit = self._half_list[k] * (1.0 - t) + self._half_list[k + 1] * t + margin[p]
+            limit = half[k] * (1.0 - t) + half[k + 1] * t + margin[p]
             if dist2 > limit * limit:
                 continue
-            key = (p, self._segment_lane_list[k])
+            key = (p, lane)
             if key not in best or dist2 < best[key][0]:
-                best[key] = (dist2, c, t, (dx * fy - dy * fx) / math.sqrt(seg_len2[c]))
+                best[key] = (dist2, t, (dx * fy - dy * fx) / math.sqrt(length2), k)
         if not best:
             empty_i = np.zeros(0, dtype=np.int64)
             return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
         keys = sorted(best)
-        ks = [self._seg_index_list[best[key][1]] for key in keys]
-        stations = [
-            self._station_list[k] + best[key][2] * self._length_list[k]
-            for key, k in zip(keys, ks, strict=True)
-        ]
+        found = [best[key] for key in keys]
+        ks = [k for _, _, _, k in found]
         return LanePoints(
-            np.array([key[0] for key in keys], dtype=np.int64),
-            np.array([key[1] for key in keys], dtype=np.int64),
-            np.array(stations),
-            np.array([best[key][3] for key in keys]),
-            self.segment_heading[np.array(ks, dtype=np.int64)],
+            np.array([p for p, _ in keys], dtype=np.int64),
+            np.array([lane for _, lane in keys], dtype=np.int64),
+            np.array([self._station_list[k] + t * self._length_list[k] for _, t, _, k in found]),
+            np.array([offset for _, _, offset, _ in found]),
+            np.array([self._heading_list[k] for k in ks]),
         )
 
     def _candidates(self, px: FloatArray, py: FloatArray, margin: FloatArray) -> tuple[IntArray, IntArray]:
         """Point-segment pairs worth an exact test: from the grid cell of each point."""
         n_seg = len(self._seg_index)
-        if len(px) * n_seg <= 256 or (len(margin) and float(margin.max()) > _GRID_MARGIN):
+        if self._scans_all(len(px), float(margin.max()) if len(margin) else 0.0):
             pp = np.repeat(np.arange(len(px)), n_seg)
             return pp, np.tile(np.arange(n_seg), len(px))
         points: list[IntArray] = []
@@ -331,6 +361,21 @@ class LaneFrame:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty
         return np.concatenate(points), np.concatenate(cols)
+
+    def _scans_all(self, n_points: int, widest: float) -> bool:
+        """Whether to test every segment: there are few, or a reach is wider than the grid covers."""
+        return n_points * len(self._seg_index) <= 256 or widest > _GRID_MARGIN
+
+    def _grid_pairs(self, xs: list[float], ys: list[float]) -> tuple[list[int], list[int]]:
+        """`_candidates` for a few points, in plain lists."""
+        pairs: list[int] = []
+        cols: list[int] = []
+        for i, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            found = self._grid_lists.get((math.floor(x / _GRID_CELL), math.floor(y / _GRID_CELL)))
+            if found is not None:
+                cols.extend(found)
+                pairs.extend([i] * len(found))
+        return pairs, cols
 
     def _build_grid(self) -> dict[tuple[int, int], IntArray]:
         """Segments by the grid cells their (widened) bounding boxes touch."""
@@ -347,16 +392,41 @@ class LaneFrame:
                     cells.setdefault((gx, gy), []).append(j)
         return {key: np.array(value, dtype=np.int64) for key, value in cells.items()}
 
+    def _neighbour_table(self, side: int) -> _Neighbours:
+        """Per lanelet: the neighbour's lane (-1 if none), its start and length (lanelet 0's if none)."""
+        neighbour = self.lanelet_left if side > 0 else self.lanelet_right
+        nb = np.where(neighbour >= 0, neighbour, 0)
+        lane = np.where(neighbour >= 0, self.lanelet_lane[nb], -1).astype(np.int64)
+        start = self.lanelet_start[nb]
+        length = self.lanelet_length[nb]
+        return _Neighbours(lane, start, length, lane.tolist(), start.tolist(), length.tolist())
+
     def adjacent_station(self, station: FloatArray, side: int) -> tuple[IntArray, FloatArray]:
         """Lane and station on the same-direction neighbour (``side`` +1 left, -1 right) or -1.
 
         The station keeps its fraction along the lanelet, which is exact for parallel lanelets.
         """
+        table = self._neighbours[1 if side > 0 else -1]
+        if station.shape == (1,):
+            # The situation asks about the ego alone every tick: plain floats are cheaper.
+            s = float(station[0])
+            one, first = self.lanelet_of(s)
+            fraction = (s - first) / max(self._lanelet_length_list[one], 1e-9)
+            target = table.start_list[one] + fraction * table.length_list[one]
+            return np.array([table.lane_list[one]], dtype=np.int64), np.array([target])
         k = self.lanelet_at(station)
-        neighbour = self.lanelet_left[k] if side > 0 else self.lanelet_right[k]
-        has = neighbour >= 0
-        nb = np.where(has, neighbour, 0)
-        fraction = (station - self.lanelet_start[k]) / np.maximum(self.lanelet_length[k], 1e-9)
-        target = self.lanelet_start[nb] + fraction * self.lanelet_length[nb]
-        lane = np.where(has, self.lanelet_lane[nb], -1)
-        return lane.astype(np.int64), target
+        along = (station - self.lanelet_start[k]) / self._safe_length[k]
+        result: FloatArray = table.start[k] + along * table.length[k]
+        return table.lane[k], result
+
+
+@dataclass(frozen=True, slots=True)
+class _Neighbours:
+    """`LaneFrame.adjacent_station`'s look-up of one side, as arrays and as lists."""
+
+    lane: IntArray
+    start: FloatArray
+    length: FloatArray
+    lane_list: list[int]
+    start_list: list[float]
+    length_list: list[float]

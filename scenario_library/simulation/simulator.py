@@ -19,7 +19,7 @@ from scenario_library.commands import DrivingCommand
 from scenario_library.commonroad.model import Interval, Lanelet, Obstacle, PlanningProblem, Scenario, State
 from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.simulation.agents import Occupants, Traffic
-from scenario_library.simulation.collision import box_circle_overlap, boxes_overlap
+from scenario_library.simulation.collision import box_circle_overlap, box_overlap
 from scenario_library.simulation.controller import Control, TrackingController
 from scenario_library.simulation.idm import IDMParameters, MOBILParameters
 from scenario_library.simulation.lanes import LaneFrame, LanePoints
@@ -120,8 +120,17 @@ class Observation:
 
     def object_lanes(self) -> LanePoints:
         """Every object on the lanes, point ``i`` being ``objects[i]`` (agents included)."""
-        others = np.nonzero(self.located.point > 0)[0]
         n = self.agent_count
+        if not self.located.point.any():
+            # Only the ego is located (the usual case on a highway): the agents are all there is.
+            return LanePoints(
+                np.arange(n, dtype=np.int64),
+                self.agent_lane,
+                self.agent_station,
+                self.agent_offset,
+                self.objects.heading[:n].copy(),
+            )
+        others = np.nonzero(self.located.point > 0)[0]
         agents = np.arange(n, dtype=np.int64)
         located = self.located
         return LanePoints(
@@ -381,9 +390,9 @@ class Simulator:
         ego = self.ego_state()
         objects = self.objects()
         n_agents = len(self.traffic)
-        x = np.concatenate([[ego.x], objects.x[n_agents:]])
-        y = np.concatenate([[ego.y], objects.y[n_agents:]])
-        reach = 0.5 * np.concatenate([[ego.width], objects.width[n_agents:]])
+        x = [ego.x, *objects.x[n_agents:].tolist()]
+        y = [ego.y, *objects.y[n_agents:].tolist()]
+        reach = [0.5 * ego.width, *(0.5 * objects.width[n_agents:]).tolist()]
         located = self.frame.locate(x, y, reach)
         lane_position, lane, station, lane_heading = self._ego_on_lane(ego, located)
         observation = Observation(
@@ -408,26 +417,34 @@ class Simulator:
     ) -> tuple[LanePosition | None, int, float, float]:
         """The ego's lanelet position and its lane on the global axis (-1 off every lane)."""
         # Lanes within 60 degrees of the ego's heading (either way: it may be reversing).
-        mine = np.nonzero((located.point == 0) & (np.abs(np.cos(located.heading - ego.heading)) > 0.5))[0]
-        if len(mine) == 0:
+        # Few entries (the ego's come first): plain floats are cheaper than numpy here.
+        points = located.point.tolist()
+        headings = located.heading.tolist()
+        offsets = located.offset.tolist()
+        mine = [
+            i
+            for i, (point, heading) in enumerate(zip(points, headings, strict=True))
+            if point == 0 and abs(math.cos(heading - ego.heading)) > 0.5
+        ]
+        if not mine:
             try:
                 return self.network.locate(ego.x, ego.y, ego.heading), -1, 0.0, 0.0
             except (KeyError, ValueError):
                 return None, -1, 0.0, 0.0
-        k = int(mine[np.argmin(np.abs(located.offset[mine]))]) if len(mine) > 1 else int(mine[0])
+        k = min(mine, key=lambda i: abs(offsets[i]))
         station = float(located.station[k])
         lane = int(located.lane[k])
         index, start = self.frame.lanelet_of(station)
-        offset = float(located.offset[k])
+        offset = offsets[k]
         half = self.frame.half_width_at(station, lane)
         position = LanePosition(
             lanelet_id=self.frame.lanelet_ids[index],
             s=station - start,
             d=offset,
-            heading=float(located.heading[k]),
+            heading=headings[k],
             inside=abs(offset) <= half,
         )
-        return position, lane, station, float(located.heading[k])
+        return position, lane, station, headings[k]
 
     def _traffic_types(self) -> tuple[str, ...]:
         """Obstacle types of the agents, recomputed only when agents leave the road."""
@@ -446,26 +463,21 @@ class Simulator:
         # Only objects within the sum of the two half diagonals can touch the ego.
         reach = 0.5 * (math.hypot(box[3], box[4]) + np.hypot(objects.length, objects.width))
         near = np.nonzero((objects.x - box[0]) ** 2 + (objects.y - box[1]) ** 2 <= reach * reach)[0]
-        hit = np.zeros(len(objects), dtype=bool)
         if len(near) == 0:
             return ()
-        hit[near] = boxes_overlap(
-            box,
-            (
-                objects.x[near],
-                objects.y[near],
-                objects.heading[near],
-                objects.length[near],
-                objects.width[near],
-            ),
-        )
-        if self._circle_radius:
+        # Rarely more than one or two objects are near: their boxes are checked in plain floats.
+        hit: list[int] = []
+        for i in near.tolist():
+            x, y = float(objects.x[i]), float(objects.y[i])
+            other = (x, y, float(objects.heading[i]), float(objects.length[i]), float(objects.width[i]))
+            if not box_overlap(box, other):
+                continue
             # Circles (from replayed circle shapes) are checked exactly.
-            for i in np.nonzero(hit)[0]:
-                r = self._circle_radius.get(int(objects.ids[i]))
-                if r is not None:
-                    hit[i] = bool(box_circle_overlap(box, objects.x[i], objects.y[i], r))
-        return tuple(int(i) for i in objects.ids[hit])
+            object_id = int(objects.ids[i])
+            r = self._circle_radius.get(object_id)
+            if r is None or bool(box_circle_overlap(box, x, y, r)):
+                hit.append(object_id)
+        return tuple(hit)
 
     def _lead(
         self,
@@ -480,19 +492,25 @@ class Simulator:
         if lane < 0:
             return None
         n_agents = len(self.traffic)
-        agents = np.nonzero((self.traffic.lane == lane) & (self.traffic.station > station))[0]
-        others = np.nonzero((located.lane == lane) & (located.point > 0) & (located.station > station))[0]
-        stations = np.concatenate([self.traffic.station[agents], located.station[others]])
-        if len(stations) == 0:
+        # The first closest of the agents, then of the other located objects, in the ego's lane.
+        best, i = math.inf, -1
+        for agent, (on, at) in enumerate(
+            zip(self.traffic.lane.tolist(), self.traffic.station.tolist(), strict=True)
+        ):
+            if on == lane and station < at < best:
+                best, i = at, agent
+        for point, on, at in zip(
+            located.point.tolist(), located.lane.tolist(), located.station.tolist(), strict=True
+        ):
+            if on == lane and point > 0 and station < at < best:
+                best, i = at, n_agents + point - 1
+        if i < 0:
             return None
-        k = int(np.argmin(stations))
-        if k < len(agents):
-            i = int(agents[k])
+        if i < n_agents:
             v_obj = float(self.traffic.velocity[i])
         else:
-            i = n_agents + int(located.point[others[k - len(agents)]]) - 1
             v_obj = float(objects.velocity[i] * math.cos(objects.heading[i] - lane_heading))
-        gap = float(stations[k]) - station - 0.5 * (ego.length + objects.length[i])
+        gap = best - station - 0.5 * (ego.length + float(objects.length[i]))
         v_ego = ego.velocity * math.cos(ego.heading - lane_heading)
         closing = v_ego - v_obj
         ttc = gap / closing if closing > 1e-9 else math.inf
@@ -511,6 +529,10 @@ class Simulator:
         n = seen.agent_count
         ego = seen.ego
         p = located.point
+        if not p.any():
+            # The ego alone is on the lanes (the usual case on a highway): plain floats.
+            speeds = [max(ego.velocity * math.cos(ego.heading - h), 0.0) for h in located.heading.tolist()]
+            return Occupants(located.lane, located.station, np.array(speeds), np.full(len(p), ego.length))
         velocity = np.concatenate([[ego.velocity], objects.velocity[n:]])[p]
         heading = np.concatenate([[ego.heading], objects.heading[n:]])[p]
         length = np.concatenate([[ego.length], objects.length[n:]])[p]

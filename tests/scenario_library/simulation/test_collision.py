@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from scenario_library.simulation.collision import (
     box_circle_overlap,
     box_corners,
+    box_overlap,
     boxes_overlap,
     pairwise_overlaps,
 )
@@ -35,6 +36,11 @@ def test_boxes_overlap_like_shapely(a: tuple[float, ...], b: tuple[float, ...]) 
     if distance < 1e-7 and overlap < 1e-7:
         return  # touching within rounding: either answer is right
     assert bool(boxes_overlap(a, b)) == pa.intersects(pb)  # type: ignore[arg-type]
+
+
+@given(box, box)
+def test_one_pair_in_plain_floats_as_vectorised(a: tuple[float, ...], b: tuple[float, ...]) -> None:
+    assert box_overlap(a, b) == bool(boxes_overlap(a, b))  # type: ignore[arg-type]
 
 
 @given(box, coordinate, coordinate, st.floats(0.1, 3.0))

@@ -53,6 +53,26 @@ def test_neighbours_keep_the_fraction_along_the_lanelet() -> None:
     assert lane.tolist() == [-1]
 
 
+@given(st.lists(st.tuples(st.floats(-20.0, 1020.0), st.floats(-3.0, 14.0)), min_size=1, max_size=6))
+def test_locating_a_few_points_in_floats_matches_numpy(points: list[tuple[float, float]]) -> None:
+    frame = LaneFrame(lanes(count=3, length=1000.0))
+    x, y = np.array(points).T
+    few = frame.locate(x, y, reach=0.8)
+    # Past the few-point bound the same points go through numpy (repeated far away, off every lane).
+    many = frame.locate(np.concatenate([x, np.full(10, -1e4)]), np.concatenate([y, np.zeros(10)]), 0.8)
+    for name in ("point", "lane", "station", "offset", "heading"):
+        assert getattr(few, name).tolist() == getattr(many, name).tolist()
+
+
+@given(st.floats(-50.0, 3100.0), st.sampled_from([1, -1]))
+def test_neighbour_of_one_station_as_of_many(station: float, side: int) -> None:
+    frame = LaneFrame(lanes())
+    stations = np.array([station, 0.0])
+    lane, target = frame.adjacent_station(stations[:1], side)
+    lanes_many, targets_many = frame.adjacent_station(stations, side)
+    assert (lane[0], target[0]) == (lanes_many[0], targets_many[0])
+
+
 def test_no_lanelets_is_an_error() -> None:
     with pytest.raises(LaneFrameError, match="no lanelets"):
         LaneFrame({})
