@@ -9,6 +9,7 @@ front pass a stop. Trajectory commands are followed slowly, forward or backward,
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -51,6 +52,10 @@ class ControllerParameters:
     parking_speed_gain: float = 1.0
 
 
+#: Up to this many points, a line's stations are found in plain floats rather than numpy.
+_FEW_POINTS = 48
+
+
 class TrackingController:
     """Executes corridor and trajectory commands on the kinematic single-track model."""
 
@@ -61,6 +66,7 @@ class TrackingController:
     ) -> None:
         self.vehicle = vehicle
         self.parameters = parameters
+        self._line: _Line | None = None
 
     def control(self, state: VehicleState, command: DrivingCommand, dt: float) -> Control:
         """The inputs that track ``command`` from ``state`` over the next step of ``dt``."""
@@ -73,7 +79,12 @@ class TrackingController:
     # --- steering -------------------------------------------------------------------------
 
     def _steer_towards(
-        self, state: VehicleState, target: FloatArray, lookahead: float, backwards: bool, dt: float
+        self,
+        state: VehicleState,
+        target: FloatArray | tuple[float, float],
+        lookahead: float,
+        backwards: bool,
+        dt: float,
     ) -> float:
         """Steering rate for pure pursuit of ``target`` from the rear axle."""
         direction = state.heading + (math.pi if backwards else 0.0)
@@ -91,24 +102,24 @@ class TrackingController:
 
     def _corridor(self, state: VehicleState, command: CorridorCommand, dt: float) -> Control:
         p = self.parameters
+        line = self._line_of(command)
         v = max(state.velocity, 0.0)
-        rear = np.array([state.x, state.y])
-        station_rear = _station(command.reference, command.stations, rear)
+        station_rear = line.station(state.x, state.y)
         lookahead = min(max(p.lookahead_time * v, p.lookahead_min), p.lookahead_max)
-        target = _point_at(command.reference, command.stations, station_rear + lookahead)
+        target = line.point_at(station_rear + lookahead)
         steering_rate = self._steer_towards(state, target, lookahead, False, dt)
         half_length = 0.5 * self.vehicle.length
         station_center = station_rear + 0.5 * self.vehicle.wheelbase
         station_front = station_center + half_length
-        acceleration = self._cruise(v, station_front, command)
+        objective = line.velocity_at(station_front)
+        acceleration = self._cruise(v, station_front, objective, line, command.max_deceleration)
         for obj in command.acc_objects:
-            obj_station = _station(command.reference, command.stations, obj.position)
+            position = obj.position
+            obj_station = line.station(float(position[0]), float(position[1]))
             gap = obj_station - station_center - 0.5 * (self.vehicle.length + obj.length)
             if obj_station < station_center:
                 continue
-            follow = idm_scalar(
-                v, max(self._objective(station_front, command), 0.1), gap, obj.velocity, p.acc
-            )
+            follow = idm_scalar(v, max(objective, 0.1), gap, obj.velocity, p.acc)
             acceleration = min(acceleration, follow)
         for stop in command.all_stops():
             gap = stop.station - station_front - p.stop_margin
@@ -117,22 +128,37 @@ class TrackingController:
             acceleration = min(acceleration, self._stop_acceleration(v, gap, command))
         return Control(acceleration, steering_rate, reverse=False)
 
-    def _objective(self, station_front: float, command: CorridorCommand) -> float:
-        return float(command.velocity_at(station_front))
+    def _line_of(self, command: CorridorCommand) -> _Line:
+        """The command's reference line in plain floats, rebuilt only when the line changes.
 
-    def _cruise(self, v: float, station_front: float, command: CorridorCommand) -> float:
+        Behaviors hand over a new command every tick but keep a corridor's (frozen) arrays, so
+        the same line is looked up many ticks in a row.
+        """
+        line = self._line
+        if (
+            line is None
+            or line.reference is not command.reference
+            or line.velocities is not command.velocities
+        ):
+            line = _Line.of(command)
+            self._line = line
+        return line
+
+    def _cruise(
+        self, v: float, station_front: float, objective: float, line: _Line, max_deceleration: float
+    ) -> float:
         """Speed control towards the objective, previewing lower objectives ahead."""
         p = self.parameters
-        ahead = command.stations - station_front
-        reachable = np.sqrt(
-            np.square(command.velocities) + 2.0 * command.max_deceleration * np.maximum(ahead, 0.0)
-        )
-        mask = ahead > 0
-        wanted = self._objective(station_front, command)
-        if mask.any():
-            wanted = min(wanted, float(reachable[mask].min()))
+        wanted = objective
+        # Objectives ahead of the front, each as the speed from which it is reachable braking.
+        stations, speeds = line.stations, line.speeds
+        for k in range(bisect.bisect_right(stations, station_front), len(stations)):
+            reachable = math.sqrt(
+                speeds[k] * speeds[k] + 2.0 * max_deceleration * (stations[k] - station_front)
+            )
+            wanted = min(wanted, reachable)
         accel = p.speed_gain * (wanted - v)
-        return min(max(accel, -command.max_deceleration), p.comfort_acceleration)
+        return min(max(accel, -max_deceleration), p.comfort_acceleration)
 
     def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
         """Braking for a virtual stop ``gap`` metres ahead of the front (minus a margin)."""
@@ -198,6 +224,81 @@ class TrackingController:
         return Control(acceleration, steering_rate, reverse=backwards)
 
 
+@dataclass(frozen=True, slots=True, eq=False)
+class _Line:
+    """A corridor's reference line, its arc lengths and velocity objectives as plain floats.
+
+    ``reference``, ``velocities`` and ``station_array`` are the command's own arrays, kept to
+    recognise the line and for lines too long for plain floats.
+    """
+
+    reference: FloatArray
+    velocities: FloatArray
+    station_array: FloatArray
+    stations: list[float]
+    speeds: list[float]
+    xs: list[float]
+    ys: list[float]
+    #: `_segments` of the line.
+    segments: list[tuple[float, float, float, float, float, float]]
+    #: Unit direction of the last segment, along which the line extends beyond its end.
+    tangent: tuple[float, float]
+
+    @staticmethod
+    def of(command: CorridorCommand) -> _Line:
+        """The line of a corridor command."""
+        reference = command.reference
+        xs, ys = reference[:, 0].tolist(), reference[:, 1].tolist()
+        last = reference[-1] - reference[-2]
+        tangent = last / max(float(np.hypot(*last)), 1e-12)
+        return _Line(
+            reference,
+            command.velocities,
+            command.stations,
+            command.stations.tolist(),
+            command.velocities.tolist(),
+            xs,
+            ys,
+            _segments(xs, ys),
+            (float(tangent[0]), float(tangent[1])),
+        )
+
+    def belongs_to(self, command: CorridorCommand) -> bool:
+        """Whether this is the line of ``command`` (its arrays are frozen: identity suffices)."""
+        return self.reference is command.reference and self.velocities is command.velocities
+
+    def station(self, px: float, py: float) -> float:
+        """`_station` of a point: the arc length of its foot, extending the first and last segments."""
+        if len(self.xs) > _FEW_POINTS:
+            return _station(self.reference, self.station_array, np.array([px, py]))
+        return _station_on(self.segments, self.stations, px, py)
+
+    def point_at(self, station: float) -> tuple[float, float]:
+        """`_point_at`: the point at an arc length, extending the last segment beyond the end."""
+        stations = self.stations
+        if station <= stations[-1]:
+            return _interp(station, stations, self.xs), _interp(station, stations, self.ys)
+        beyond = station - stations[-1]
+        return self.xs[-1] + self.tangent[0] * beyond, self.ys[-1] + self.tangent[1] * beyond
+
+    def velocity_at(self, station: float) -> float:
+        """The velocity objective at an arc length (clamped at the ends), as the command's."""
+        return _interp(station, self.stations, self.speeds)
+
+
+def _interp(x: float, xp: list[float], fp: list[float]) -> float:
+    """``np.interp`` of one value on increasing ``xp``, in plain floats with numpy's arithmetic."""
+    if x >= xp[-1]:
+        return fp[-1]
+    if x < xp[0]:
+        return fp[0]
+    j = bisect.bisect_right(xp, x) - 1
+    if xp[j] == x:
+        return fp[j]
+    slope = (fp[j + 1] - fp[j]) / (xp[j + 1] - xp[j])
+    return slope * (x - xp[j]) + fp[j]
+
+
 def _point_at(line: FloatArray, stations: FloatArray, station: float) -> FloatArray:
     """Point at arc length ``station``, extending the last segment beyond the line's end."""
     if station <= stations[-1]:
@@ -212,8 +313,9 @@ def _point_at(line: FloatArray, stations: FloatArray, station: float) -> FloatAr
 
 def _station(line: FloatArray, stations: FloatArray, point: FloatArray) -> float:
     """Arc length of the point's foot on ``line``, extending the first and last segments."""
-    if len(line) <= 48:
-        return _station_few(line.tolist(), stations.tolist(), float(point[0]), float(point[1]))
+    if len(line) <= _FEW_POINTS:
+        segments = _segments(line[:, 0].tolist(), line[:, 1].tolist())
+        return _station_on(segments, stations.tolist(), float(point[0]), float(point[1]))
     start = line[:-1]
     delta = line[1:] - start
     length2 = np.maximum(np.einsum("ij,ij->i", delta, delta), 1e-12)
@@ -226,19 +328,31 @@ def _station(line: FloatArray, stations: FloatArray, point: FloatArray) -> float
     return float(stations[k]) + along * math.sqrt(float(length2[k]))
 
 
-def _station_few(line: list[list[float]], stations: list[float], px: float, py: float) -> float:
-    """`_station` on a short polyline, in plain floats."""
-    best, best_station = math.inf, 0.0
-    last = len(line) - 2
-    for k in range(last + 1):
-        ax, ay = line[k]
-        dx, dy = line[k + 1][0] - ax, line[k + 1][1] - ay
+def _segments(xs: list[float], ys: list[float]) -> list[tuple[float, float, float, float, float, float]]:
+    """Per segment of a polyline: start, direction, squared length (at least 1e-12) and length."""
+    segments = []
+    for k in range(len(xs) - 1):
+        dx, dy = xs[k + 1] - xs[k], ys[k + 1] - ys[k]
         length2 = max(dx * dx + dy * dy, 1e-12)
+        segments.append((xs[k], ys[k], dx, dy, length2, math.sqrt(length2)))
+    return segments
+
+
+def _station_on(
+    segments: list[tuple[float, float, float, float, float, float]],
+    stations: list[float],
+    px: float,
+    py: float,
+) -> float:
+    """`_station` on a short polyline given by its `_segments`, in plain floats."""
+    best, best_station = math.inf, 0.0
+    last = len(segments) - 1
+    for k, (ax, ay, dx, dy, length2, length) in enumerate(segments):
         t = ((px - ax) * dx + (py - ay) * dy) / length2
-        clipped = min(max(t, 0.0), 1.0)
+        clipped = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
         fx, fy = px - ax - clipped * dx, py - ay - clipped * dy
         dist2 = fx * fx + fy * fy
         if dist2 < best:
             along = t if (k == 0 and t < 0) or (k == last and t > 1) else clipped
-            best, best_station = dist2, stations[k] + along * math.sqrt(length2)
+            best, best_station = dist2, stations[k] + along * length
     return best_station

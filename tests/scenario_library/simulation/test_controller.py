@@ -22,7 +22,14 @@ from scenario_library.commonroad.model import Lanelet
 from scenario_library.corridor import lane_change_corridor
 from scenario_library.network import RoadNetwork
 from scenario_library.simulation.collision import box_corners
-from scenario_library.simulation.controller import ACC_IDM, TrackingController
+from scenario_library.simulation.controller import (
+    ACC_IDM,
+    TrackingController,
+    _interp,
+    _Line,
+    _point_at,
+    _station,
+)
 from scenario_library.simulation.idm import equilibrium_gap
 from scenario_library.simulation.vehicle import BMW_320I, state_from_center, step
 
@@ -245,3 +252,26 @@ def test_a_curve_is_tracked_closely() -> None:
         if k > 20:
             worst = max(worst, abs(math.hypot(cx, cy - radius) - radius))
     assert worst < 0.1, worst
+
+
+@given(
+    st.lists(st.floats(0.01, 30.0), min_size=1, max_size=12),
+    st.lists(st.floats(-40.0, 40.0), min_size=13, max_size=13),
+    st.floats(-20.0, 400.0),
+)
+def test_interpolation_in_plain_floats_is_numpys(steps: list[float], values: list[float], x: float) -> None:
+    xp = np.concatenate([[0.0], np.cumsum(steps)])
+    fp = np.array(values[: len(xp)])
+    for at in (x, float(xp[len(xp) // 2])):
+        assert _interp(at, xp.tolist(), fp.tolist()) == float(np.interp(at, xp, fp))
+
+
+def test_the_line_in_plain_floats_agrees_with_the_array_functions() -> None:
+    reference = np.array([[0.0, 0.0], [10.0, 1.0], [25.0, 4.0], [40.0, 4.5]])
+    shift = np.array([0.0, 2.0])
+    command = CorridorCommand(reference + shift, reference - shift, reference, np.full(4, 10.0))
+    line = _Line.of(command)
+    for station in (-5.0, 0.0, 12.3, 25.0, 60.0):
+        assert line.point_at(station) == tuple(_point_at(reference, command.stations, station).tolist())
+    for point in ((-3.0, 0.5), (12.0, 3.0), (50.0, 4.0)):
+        assert line.station(*point) == _station(reference, command.stations, np.array(point))
