@@ -128,6 +128,22 @@ _LANELET_ORDER = {
         )
     )
 }
+"""The children of a lanelet in the schema's order; the rank also names the child in the reader."""
+(
+    _LEFT_BOUND,
+    _RIGHT_BOUND,
+    _PREDECESSOR,
+    _SUCCESSOR,
+    _ADJACENT_LEFT,
+    _ADJACENT_RIGHT,
+    _SPEED_LIMIT,
+    _STOP_LINE,
+    _LANELET_TYPE,
+    _USER_ONE_WAY,
+    _USER_BIDIRECTIONAL,
+    _TRAFFIC_SIGN_REF,
+    _TRAFFIC_LIGHT_REF,
+) = range(len(_LANELET_ORDER))
 _ROOT_ORDER_2020A = {
     "location": 0,
     "scenarioTags": 1,
@@ -268,16 +284,24 @@ def _tag(element: _Element | None) -> str | None:
 
 
 class _PendingBound(NamedTuple):
-    """A regular bound whose coordinates are converted with all others at the end (a named tuple:
-    there is one per bound, and it is built on the hot path)."""
+    """A regular bound whose coordinate texts are converted with all others at the end (a named
+    tuple: there is one per bound, and it is built on the hot path)."""
 
     element: _Element
-    start: int
-    points: int
+    texts: list[str]
+
+
+class _Coordinates(NamedTuple):
+    """The converted coordinates of all regular bounds: left bounds in one table, right bounds in
+    another, row-aligned, so that every centre line is a slice of one sum."""
+
+    left: Vertices
+    right: Vertices
+    center: Vertices
 
 
 def _point_count(bound: _PendingBound | Vertices) -> int:
-    return bound.points if isinstance(bound, _PendingBound) else len(bound)
+    return len(bound.texts) // 2 if isinstance(bound, _PendingBound) else len(bound)
 
 
 class _Reader:
@@ -292,7 +316,8 @@ class _Reader:
         self.repeats: dict[int, int] = {}
         self.ids: dict[int, tuple[str, _Element]] = {}
         self.refs: list[tuple[_Element, str, int]] = []
-        self.coordinate_texts: list[str] = []
+        self.left_texts: list[str] = []
+        self.right_texts: list[str] = []
 
     # --- reporting --------------------------------------------------------------------------
 
@@ -600,7 +625,8 @@ class _Reader:
     # --- road network -----------------------------------------------------------------------
 
     def bound(self, element: _Element) -> tuple[_PendingBound | Vertices, str | None]:
-        """A bound's points, converted later together with all other bounds (one numpy call).
+        """A bound's points; a regular bound's are converted later together with all other bounds
+        (one numpy call).
 
         Only a regular bound (points of exactly ``x`` and ``y``, then an optional line marking)
         takes the fast way; anything else is read point by point for an exact error place.
@@ -613,9 +639,7 @@ class _Reader:
         else:
             marking = None
         if len(texts) == 2 * n and n >= 2:
-            pending = _PendingBound(element, len(self.coordinate_texts) // 2, n)
-            self.coordinate_texts.extend(texts)
-            return pending, self.text(marking) if marking is not None else None
+            return _PendingBound(element, texts), self.text(marking) if marking is not None else None
         marking = _find(element, "lineMarking")
         line_marking = self.text(marking) if marking is not None else None
         return self.slow_bound(element), line_marking
@@ -626,16 +650,28 @@ class _Reader:
                 self.warn(child, f"unknown element <{child.tag}> in a bound ignored")
         return self.points(element, 2)
 
-    def coordinates(self) -> Vertices | None:
+    def table_rows(self, left: _PendingBound | Vertices, right: _PendingBound | Vertices) -> slice:
+        """Give a lanelet with a regular bound its rows in the coordinate tables; a partner read
+        point by point gets rows of zeros, which keep the two tables aligned and are never used."""
+        n = _point_count(left)
+        start = len(self.left_texts) // 2
+        self.left_texts += left.texts if isinstance(left, _PendingBound) else ["0"] * (2 * n)
+        self.right_texts += right.texts if isinstance(right, _PendingBound) else ["0"] * (2 * n)
+        return slice(start, start + n)
+
+    def coordinates(self) -> _Coordinates | None:
         """Convert the texts of all regular bounds at once; ``None`` if some text is no number."""
         try:
-            coordinates = np.array(self.coordinate_texts, dtype=np.float64).reshape(-1, 2)
+            left = np.array(self.left_texts, dtype=np.float64).reshape(-1, 2)
+            right = np.array(self.right_texts, dtype=np.float64).reshape(-1, 2)
         except ValueError:
             return None
-        if not np.isfinite(coordinates).all():
+        if not (np.isfinite(left).all() and np.isfinite(right).all()):
             return None
-        coordinates.flags.writeable = False
-        return coordinates
+        center = (left + right) * 0.5
+        for table in (left, right, center):
+            table.flags.writeable = False
+        return _Coordinates(left, right, center)
 
     def stop_line(self, element: _Element) -> StopLine:
         points = [self.point(p) for p in element.iterchildren("point")]
@@ -658,7 +694,12 @@ class _Reader:
         return ref, direction == "same"
 
     def lanelet(self, element: _Element) -> dict[str, Any]:
+        """The lanelet's fields, its bounds still pending if regular (``finish_lanelets`` builds it).
+
+        The children are dispatched by their rank in the schema's order (the same number also finds
+        elements out of order), most frequent first."""
         fields: dict[str, Any] = {"lanelet_id": self.identifier(element, "lanelet")}
+        fields["source_element"] = element
         predecessors: list[int] = []
         successors: list[int] = []
         types: list[str] = []
@@ -666,71 +707,73 @@ class _Reader:
         bidirectional: list[str] = []
         signs: list[int] = []
         lights: list[int] = []
+        declared_2018b = self.version == "2018b"
         rank = -1
         for child in element:
             tag = child.tag
             order = _LANELET_ORDER.get(tag)
-            if order is not None:
-                if order < rank:
-                    self.warn(child, f"<{tag}> out of order in <lanelet>", once="lanelet-order")
-                rank = order
-                if order > _LANELET_ORDER["speedLimit"] and self.version == "2018b":
-                    self.warn(child, f"2020a element <{tag}> in a file declared 2018b", once="2020a")
-            if tag == "leftBound":
-                fields["left_vertices"], fields["line_marking_left_vertices"] = self.bound(child)
-            elif tag == "rightBound":
-                fields["right_vertices"], fields["line_marking_right_vertices"] = self.bound(child)
-            elif tag == "predecessor":
-                predecessors.append(self.reference(child, "lanelet"))
-            elif tag == "successor":
+            if order is None:
+                self.warn(child, f"unknown lanelet element <{tag}> ignored", once="lanelet")
+                continue
+            if order < rank:
+                self.warn(child, f"<{tag}> out of order in <lanelet>", once="lanelet-order")
+            rank = order
+            if order > _SPEED_LIMIT and declared_2018b:
+                self.warn(child, f"2020a element <{tag}> in a file declared 2018b", once="2020a")
+            if order == _SUCCESSOR:
                 successors.append(self.reference(child, "lanelet"))
-            elif tag == "adjacentLeft":
-                fields["adjacent_left"], fields["adjacent_left_same_direction"] = self.adjacent(child)
-            elif tag == "adjacentRight":
-                fields["adjacent_right"], fields["adjacent_right_same_direction"] = self.adjacent(child)
-            elif tag == "laneletType":
+            elif order == _PREDECESSOR:
+                predecessors.append(self.reference(child, "lanelet"))
+            elif order == _LEFT_BOUND:
+                fields["left_vertices"], fields["line_marking_left_vertices"] = self.bound(child)
+            elif order == _RIGHT_BOUND:
+                fields["right_vertices"], fields["line_marking_right_vertices"] = self.bound(child)
+            elif order == _LANELET_TYPE:
                 types.append(self.text(child))
-            elif tag == "userOneWay":
-                one_way.append(self.text(child))
-            elif tag == "userBidirectional":
-                bidirectional.append(self.text(child))
-            elif tag == "trafficSignRef":
+            elif order == _ADJACENT_LEFT:
+                fields["adjacent_left"], fields["adjacent_left_same_direction"] = self.adjacent(child)
+            elif order == _TRAFFIC_SIGN_REF:
                 signs.append(self.reference(child, "trafficSign"))
-            elif tag == "trafficLightRef":
+            elif order == _ADJACENT_RIGHT:
+                fields["adjacent_right"], fields["adjacent_right_same_direction"] = self.adjacent(child)
+            elif order == _TRAFFIC_LIGHT_REF:
                 lights.append(self.reference(child, "trafficLight"))
-            elif tag == "stopLine":
+            elif order == _STOP_LINE:
                 fields["stop_line"] = self.stop_line(child)
-            elif tag == "speedLimit":
-                if self.version != "2018b":
+            elif order == _SPEED_LIMIT:
+                if not declared_2018b:
                     self.warn(child, "2018b <speedLimit> in a 2020a lanelet", once="speedLimit")
                 fields["speed_limit"] = self.positive(child)
                 fields["speed_limit_text"] = self.text(child)
-            else:
-                self.warn(child, f"unknown lanelet element <{tag}> ignored", once="lanelet")
-        if "left_vertices" not in fields:
+            elif order == _USER_ONE_WAY:
+                one_way.append(self.text(child))
+            elif order == _USER_BIDIRECTIONAL:
+                bidirectional.append(self.text(child))
+        left = fields.get("left_vertices")
+        if left is None:
             self.error(element, "missing <leftBound>")
-        if "right_vertices" not in fields:
+        right = fields.get("right_vertices")
+        if right is None:
             self.error(element, "missing <rightBound>")
-        left, right = _point_count(fields["left_vertices"]), _point_count(fields["right_vertices"])
-        if left != right:
+        left_points, right_points = _point_count(left), _point_count(right)
+        if left_points != right_points:
             self.error(
                 element,
-                f"left bound has {left} points, right bound {right}; they must match",
+                f"left bound has {left_points} points, right bound {right_points}; they must match",
             )
+        if isinstance(left, _PendingBound) or isinstance(right, _PendingBound):
+            fields["rows"] = self.table_rows(left, right)
         if not types:
-            if self.version != "2018b":
+            if not declared_2018b:
                 self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
             types.append("unknown")
-        fields.update(
-            predecessors=tuple(predecessors),
-            successors=tuple(successors),
-            lanelet_types=tuple(types),
-            user_one_way=tuple(one_way),
-            user_bidirectional=tuple(bidirectional),
-            traffic_signs=tuple(signs),
-            traffic_lights=tuple(lights),
-            source_element=element,
-        )
+        fields["predecessors"] = tuple(predecessors)
+        fields["successors"] = tuple(successors)
+        fields["lanelet_types"] = tuple(types)
+        fields["user_one_way"] = tuple(one_way)
+        fields["user_bidirectional"] = tuple(bidirectional)
+        fields["traffic_signs"] = tuple(signs)
+        fields["traffic_lights"] = tuple(lights)
         return fields
 
     def traffic_sign(self, element: _Element) -> TrafficSign:
@@ -1181,20 +1224,15 @@ class _Reader:
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
         lanelets: dict[int, Lanelet] = {}
-        coordinates = self.coordinates() if self.coordinate_texts else None
+        coordinates = self.coordinates() if self.left_texts else None
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
         for fields in lanelet_fields:
             element = fields.pop("source_element")
             if dangling:
                 _drop_dangling(fields, dangling)
-            for side in ("left_vertices", "right_vertices"):
-                bound = fields[side]
-                if isinstance(bound, _PendingBound):
-                    fields[side] = (
-                        coordinates[bound.start : bound.start + bound.points]
-                        if coordinates is not None
-                        else self.slow_bound(bound.element)
-                    )
+            rows = fields.pop("rows", None)
+            if rows is not None:
+                self.convert_bounds(fields, rows, coordinates)
             text = fields.pop("speed_limit_text", None)
             if text is not None:
                 sign_id = limit_signs.get(text)
@@ -1203,18 +1241,36 @@ class _Reader:
                     next_id += 1
                     signs[sign_id] = TrafficSign(sign_id, (TrafficSignElement("274", (text,)),), None, True)
                 fields["traffic_signs"] += (sign_id,)
-            else:
+            elif max_speeds:
                 limits = [
                     limit for ref in fields["traffic_signs"] if (limit := max_speeds.get(ref)) is not None
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
-            left, right = fields["left_vertices"], fields["right_vertices"]
-            if left.shape != right.shape or left.ndim != 2 or len(left) < 2:
-                self.error(element, "bounds must have equally many points, at least 2")
+            if "center_vertices" not in fields:
+                left, right = fields["left_vertices"], fields["right_vertices"]
+                if left.shape != right.shape or left.ndim != 2 or len(left) < 2:
+                    self.error(element, "bounds must have equally many points, at least 2")
             lanelet = trusted_lanelet(fields)
             lanelets[lanelet.lanelet_id] = lanelet
         return lanelets
+
+    def convert_bounds(self, fields: dict[str, Any], rows: slice, coordinates: _Coordinates | None) -> None:
+        """Put a lanelet's converted bounds in place of the pending ones: slices of the tables (and,
+        when both bounds were regular, the centre line too), or without tables the bounds read point
+        by point, which reports the text that is no number."""
+        left, right = fields["left_vertices"], fields["right_vertices"]
+        if coordinates is None:
+            for side, bound in (("left_vertices", left), ("right_vertices", right)):
+                if isinstance(bound, _PendingBound):
+                    fields[side] = self.slow_bound(bound.element)
+            return
+        if isinstance(left, _PendingBound):
+            fields["left_vertices"] = coordinates.left[rows]
+        if isinstance(right, _PendingBound):
+            fields["right_vertices"] = coordinates.right[rows]
+            if isinstance(left, _PendingBound):
+                fields["center_vertices"] = coordinates.center[rows]
 
     def check_references(
         self,
