@@ -82,10 +82,13 @@ def interpolate(polyline: FloatArray, s: npt.ArrayLike, *, stations: FloatArray 
     """
     if stations is None:
         stations = arc_lengths(polyline)
-    s_array = np.clip(np.asarray(s, dtype=np.float64), 0.0, stations[-1])
-    x = np.interp(s_array, stations, polyline[:, 0])
-    y = np.interp(s_array, stations, polyline[:, 1])
-    return np.stack((x, y), axis=-1)
+    # minimum/maximum rather than clip and stack: corridors interpolate two points at a time, where
+    # the wrappers of those cost more than the arithmetic.
+    s_array = np.minimum(np.maximum(np.asarray(s, dtype=np.float64), 0.0), stations[-1])
+    points = np.empty((*s_array.shape, 2))
+    points[..., 0] = np.interp(s_array, stations, polyline[:, 0])
+    points[..., 1] = np.interp(s_array, stations, polyline[:, 1])
+    return points
 
 
 def headings_at(polyline: FloatArray, s: npt.ArrayLike) -> FloatArray:
@@ -131,9 +134,7 @@ class Projection:
     heading: FloatArray
 
 
-def project(
-    polyline: FloatArray, points: npt.ArrayLike, *, stations: FloatArray | None = None
-) -> Projection:
+def project(polyline: FloatArray, points: npt.ArrayLike, *, stations: FloatArray | None = None) -> Projection:
     """Project points onto the closest place of ``polyline`` (vectorised over points and segments).
 
     ``stations`` may pass the polyline's `arc_lengths` where the caller keeps them.
@@ -153,7 +154,7 @@ def project(
     seg_len2 = np.maximum(np.einsum("ij,ij->i", delta, delta), _EPS)
     rel = pts[:, None, :] - start[None, :, :]
     t = np.einsum("nmk,mk->nm", rel, delta) / seg_len2
-    t_clipped = np.clip(t, 0.0, 1.0)
+    t_clipped = np.minimum(np.maximum(t, 0.0), 1.0)
     closest = start[None, :, :] + t_clipped[..., None] * delta[None, :, :]
     dist2 = np.sum((pts[:, None, :] - closest) ** 2, axis=-1)
     best = np.argmin(dist2, axis=1)
