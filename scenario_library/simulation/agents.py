@@ -26,6 +26,9 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 _NEAR = 0.1 * LANE_GAP
+#: The queue's sentinel entry: at an infinite station, standing and zero long.
+_NOBODY = np.array([np.inf])
+_STANDING = np.zeros(1)
 _AGENT_ARRAYS = (
     "ids",
     "lane",
@@ -139,58 +142,72 @@ class Traffic:
         lead_v: FloatArray,
         accel: FloatArray,
     ) -> bool:
-        """MOBIL for all agents not changing lanes already; apply each one's best change."""
+        """MOBIL for all agents not changing lanes already; apply each one's best change.
+
+        Both sides are evaluated at once, as ``2 n`` candidates (left neighbours first, then right),
+        and all IDM accelerations MOBIL compares come from one call: the numpy calls on tiny
+        arrays, not the arithmetic, are what costs.
+        """
         n = len(self.ids)
         m = self.mobil
-        p = self.idm
         settled = np.abs(self.offset) < 0.2
-        follower = queue.entry(queue.rank[:n] - 1, self.station, ahead=False)
-        of = np.maximum(follower, 0)
-        has_of = (follower >= 0) & queue.is_agent[of]
-        of_v = queue.velocity[of]
+        # Values computed for a missing follower (the sentinel, index -1) are masked out below.
+        of = queue.entry(queue.rank[:n] - 1, self.station)
+        has_of = (of >= 0) & (of < queue.agent_count)
+        of_v, of_desired = queue.velocity[of], queue.desired[of]
         of_gap = np.where(
             has_of,
             self.station - queue.station[of] - 0.5 * (queue.length[of] + self.length),
             np.inf,
         )
-        a_of_old = idm_acceleration(of_v, queue.desired[of], of_gap, self.velocity, p)
-        a_of_new = idm_acceleration(of_v, queue.desired[of], of_gap + self.length + gap, lead_v, p)
+        left_lane, left = self.frame.adjacent_station(self.station, 1)
+        right_lane, right = self.frame.adjacent_station(self.station, -1)
+        lane = np.concatenate([left_lane, right_lane])
+        target = np.where(lane >= 0, np.concatenate([left, right]), -1e12)
+        length = np.concatenate([self.length, self.length])
+        velocity = np.concatenate([self.velocity, self.velocity])
+        at = np.searchsorted(queue.sorted_station, target, side="left")
+        _, new_gap, nl_v = queue.ahead_of(target, length, at)
+        nf = queue.entry(at - 1, target)
+        has_nf = nf >= 0
+        nf_gap = np.where(has_nf, target - queue.station[nf] - 0.5 * (queue.length[nf] + length), np.inf)
+        nf_gap_old = np.where(has_nf, new_gap + nf_gap + length, np.inf)
+        nf_v, nf_desired = queue.velocity[nf], queue.desired[nf]
+        # Old follower before and after the change, the agent in the target lane, new follower
+        # after and before: n, n, 2n, 2n and 2n accelerations.
+        accelerations = idm_acceleration(
+            np.concatenate([of_v, of_v, velocity, nf_v, nf_v]),
+            np.concatenate([of_desired, of_desired, desired, desired, nf_desired, nf_desired]),
+            np.concatenate([of_gap, of_gap + self.length + gap, new_gap, nf_gap, nf_gap_old]),
+            np.concatenate([self.velocity, lead_v, nl_v, velocity, nl_v]),
+            self.idm,
+        )
+        a_of_old, a_of_new, a_self, a_nf_new, a_nf_old = np.split(accelerations, [n, 2 * n, 4 * n, 6 * n])
         old_follower_gain = np.where(has_of, a_of_new - a_of_old, 0.0)
-        best_gain = np.full(n, -np.inf)
-        best_lane = np.full(n, -1, dtype=np.int64)
-        best_station = np.zeros(n)
-        for side in (1, -1):
-            lane, target = self.frame.adjacent_station(self.station, side)
-            target = np.where(lane >= 0, target, -1e12)
-            at = np.searchsorted(queue.sorted_station, target, side="left")
-            _, new_gap, nl_v = queue.ahead_of(target, self.length, at)
-            a_self = idm_acceleration(self.velocity, desired, new_gap, nl_v, p)
-            new_follower = queue.entry(at - 1, target, ahead=False)
-            nf = np.maximum(new_follower, 0)
-            has_nf = new_follower >= 0
-            nf_gap = np.where(
-                has_nf, target - queue.station[nf] - 0.5 * (queue.length[nf] + self.length), np.inf
-            )
-            nf_gap_old = np.where(has_nf, new_gap + nf_gap + self.length, np.inf)
-            nf_v, nf_desired = queue.velocity[nf], queue.desired[nf]
-            a_nf_new = idm_acceleration(nf_v, nf_desired, nf_gap, self.velocity, p)
-            a_nf_old = idm_acceleration(nf_v, nf_desired, nf_gap_old, nl_v, p)
-            polite = np.where(has_nf, a_nf_new - a_nf_old, 0.0) + old_follower_gain
-            gain = a_self - accel + m.politeness * polite
-            safe = (~has_nf | (a_nf_new >= -m.max_imposed_braking)) & (nf_gap > 0) & (new_gap > 0)
-            ok = (lane >= 0) & settled & safe & (gain >= m.gain_threshold) & (gain > best_gain)
-            best_gain = np.where(ok, gain, best_gain)
-            best_lane = np.where(ok, lane, best_lane)
-            best_station = np.where(ok, target, best_station)
-        change = np.nonzero(best_lane >= 0)[0]
+        polite = np.where(has_nf, a_nf_new - a_nf_old, 0.0) + np.concatenate([old_follower_gain] * 2)
+        gain = a_self - np.concatenate([accel, accel]) + m.politeness * polite
+        safe = (~has_nf | (a_nf_new >= -m.max_imposed_braking)) & (nf_gap > 0) & (new_gap > 0)
+        ok = (lane >= 0) & np.concatenate([settled, settled]) & safe & (gain >= m.gain_threshold)
+        ok_left = ok[:n] & (gain[:n] > -np.inf)
+        # The right neighbour wins only with a strictly larger gain than an acceptable left one.
+        ok_right = ok[n:] & (gain[n:] > np.where(ok_left, gain[:n], -np.inf))
+        change = np.nonzero(ok_left | ok_right)[0]
         if len(change) == 0:
             return False
-        x, y, _ = self.frame.pose(self.station[change], self.lane[change], self.offset[change])
-        cx, cy, heading = self.frame.pose(best_station[change], best_lane[change], np.zeros(len(change)))
-        self.offset[change] = -(x - cx) * np.sin(heading) + (y - cy) * np.cos(heading)
-        self.lane[change] = best_lane[change]
-        self.station[change] = best_station[change]
-        self.lane_changes += len(change)
+        best_lane = np.where(ok_right, lane[n:], lane[:n])[change]
+        best_station = np.where(ok_right, target[n:], target[:n])[change]
+        k = len(change)
+        # The agent's position now and the target lane's centre there, in one call.
+        x, y, heading = self.frame.pose(
+            np.concatenate([self.station[change], best_station]),
+            np.concatenate([self.lane[change], best_lane]),
+            np.concatenate([self.offset[change], np.zeros(k)]),
+        )
+        sin, cos = np.sin(heading[k:]), np.cos(heading[k:])
+        self.offset[change] = -(x[:k] - x[k:]) * sin + (y[:k] - y[k:]) * cos
+        self.lane[change] = best_lane
+        self.station[change] = best_station
+        self.lane_changes += k
         return True
 
     def _leave_lanes(self) -> None:
@@ -214,54 +231,55 @@ class Traffic:
 
 @dataclass(frozen=True, slots=True)
 class _Queue:
-    """Agents and occupants of all lanes sorted by global station: who is ahead of whom."""
+    """Agents and occupants of all lanes sorted by global station: who is ahead of whom.
+
+    Entries are the agents, then the occupants, then one sentinel: nobody, at an infinite station,
+    standing, zero long. It sorts last, and index -1 is it too, so a missing leader or follower
+    needs no special case: its gap comes out infinite, as IDM's free road.
+    """
 
     station: FloatArray
     velocity: FloatArray
     length: FloatArray
     desired: FloatArray
-    is_agent: BoolArray
+    agent_count: int
     order: IntArray
     rank: IntArray
     sorted_station: FloatArray
 
     @staticmethod
     def build(traffic: Traffic, others: Occupants, desired: FloatArray) -> _Queue:
-        station = np.concatenate([traffic.station, others.station])
+        station = np.concatenate([traffic.station, others.station, _NOBODY])
         total = len(station)
         order = np.argsort(station, kind="stable")
         rank = np.empty(total, dtype=np.int64)
         rank[order] = np.arange(total)
-        is_agent = np.zeros(total, dtype=bool)
-        is_agent[: len(traffic)] = True
         return _Queue(
             station=station,
-            velocity=np.concatenate([traffic.velocity, others.velocity]),
-            length=np.concatenate([traffic.length, others.length]),
-            desired=np.concatenate([desired, np.full(len(others.station), np.inf)]),
-            is_agent=is_agent,
+            velocity=np.concatenate([traffic.velocity, others.velocity, _STANDING]),
+            length=np.concatenate([traffic.length, others.length, _STANDING]),
+            desired=np.concatenate([desired, np.full(len(others.station) + 1, np.inf)]),
+            agent_count=len(traffic),
             order=order,
             rank=rank,
             sorted_station=station[order],
         )
 
-    def entry(self, at: IntArray, ref: FloatArray, ahead: bool) -> IntArray:
-        """Entry at sorted position ``at`` if it exists and lies on the lane of ``ref``; else -1."""
-        total = len(self.order)
-        safe = np.minimum(np.maximum(at, 0), total - 1)
-        found = self.sorted_station[safe]
-        ok = (at >= 0) & (at < total) & (np.abs(found - ref) < _NEAR)
-        ok &= (found >= ref) if ahead else (found <= ref)
-        result: IntArray = np.where(ok, self.order[safe], -1)
+    def entry(self, at: IntArray, ref: FloatArray) -> IntArray:
+        """Entry at sorted position ``at`` if it lies on the lane of ``ref``; else -1.
+
+        ``at`` is -1 up to the sentinel's position, both of which find the sentinel. Callers pass
+        positions on the side of ``ref`` they ask about (the next or previous in the sort, or
+        where ``ref`` would be inserted), so only the lane needs checking.
+        """
+        on_lane = np.abs(self.sorted_station[at] - ref) < _NEAR
+        result: IntArray = np.where(on_lane, self.order[at], -1)
         return result
 
     def ahead_of(
         self, station: FloatArray, length: FloatArray, at: IntArray
     ) -> tuple[IntArray, FloatArray, FloatArray]:
         """Leader (entry at ``at``), bumper gap (``inf`` if none) and its velocity."""
-        front = self.entry(at, station, ahead=True)
-        idx = np.maximum(front, 0)
-        has = front >= 0
-        gap = np.where(has, self.station[idx] - station - 0.5 * (self.length[idx] + length), np.inf)
-        velocity = np.where(has, self.velocity[idx], 0.0)
-        return front, gap, velocity
+        front = self.entry(at, station)
+        gap = self.station[front] - station - 0.5 * (self.length[front] + length)
+        return front, gap, self.velocity[front]
