@@ -454,7 +454,7 @@ _STATE_SETTERS = tuple(
 
 def trusted_state(
     time_step: TimeStep,
-    position: Vertices,
+    position: Position | None,
     orientation: ExactOrInterval | None,
     velocity: ExactOrInterval | None,
     acceleration: ExactOrInterval | None,
@@ -463,10 +463,11 @@ def trusted_state(
     steering_angle: ExactOrInterval | None,
     velocity_y: ExactOrInterval | None,
     jerk: ExactOrInterval | None,
+    extra: tuple[tuple[str, ExactOrInterval], ...] = (),
 ) -> State:
     """A ``State`` built without ``__init__`` checks, for readers that validated the values and
-    pass a read-only ``(2,)`` position; trajectories have thousands of states, and this is the
-    cost that dominates reading them."""
+    pass a point position as a read-only ``(2,)`` float array; trajectories have thousands of
+    states, and this is the cost that dominates reading them."""
     state: State = _new_object(State)
     (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10) = _STATE_SETTERS
     s0(state, time_step)
@@ -479,7 +480,7 @@ def trusted_state(
     s7(state, steering_angle)
     s8(state, velocity_y)
     s9(state, jerk)
-    s10(state, ())
+    s10(state, extra)
     return state
 
 

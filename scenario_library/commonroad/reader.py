@@ -218,21 +218,39 @@ def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = 
     """
     name = os.fspath(path)
     try:
-        size = os.stat(name).st_size
-        if size > max_size:
-            raise ScenarioFormatError(f"file has {size} bytes, more than the limit of {max_size}", path=name)
-        with open(name, "rb") as handle:
-            # Ask for the size stat gave, not the limit: ``read(n)`` allocates n bytes up front, and
-            # a 64 MiB buffer per file costs more than reading a small file. One byte more notices a
-            # file that grew since; then the rest is read, up to one byte over the limit.
-            data = handle.read(size + 1)
-            if len(data) > size:
-                data += handle.read(max_size + 1 - len(data))
+        data = _read_file(name, max_size)
     except ScenarioFormatError:
         raise
     except (OSError, ValueError) as error:
         raise ScenarioFormatError(f"cannot read file: {error}", path=name) from error
     return read_bytes(data, source=name, strict=strict, max_size=max_size)
+
+
+_READ_CHUNK = 64 * 1024
+
+
+def _read_file(name: str, max_size: int) -> bytes:
+    """The file's bytes, refused unread when ``fstat`` finds it larger than ``max_size``.
+
+    Plain ``os`` calls: a buffered file object costs more than reading a small file. The first
+    read asks for the size ``fstat`` gave plus one byte (``read(n)`` allocates n bytes up front, so
+    not the limit); what follows, if the file grew or a read came back short, is read in chunks
+    up to one byte over the limit, which ``read_bytes`` refuses.
+    """
+    fd = os.open(name, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+    try:
+        size = os.fstat(fd).st_size
+        if size > max_size:
+            raise ScenarioFormatError(f"file has {size} bytes, more than the limit of {max_size}", path=name)
+        data = os.read(fd, size + 1)
+        while len(data) <= max_size:
+            more = os.read(fd, min(max_size + 1 - len(data), _READ_CHUNK))
+            if not more:
+                break
+            data += more
+        return data
+    finally:
+        os.close(fd)
 
 
 def read_bytes(
@@ -471,14 +489,16 @@ class _Reader:
     def point(self, element: _Element) -> Vertices:
         x: _Element | None
         y: _Element | None
-        if len(element) == 2 and element[0].tag == "x" and element[1].tag == "y":
-            x, y = element[0], element[1]
+        if len(element) == 2:
+            x, y = element
+            if x.tag != "x" or y.tag != "y":
+                x, y = _find(element, "x"), _find(element, "y")
         else:
             x, y = _find(element, "x"), _find(element, "y")
         if x is None or y is None:
             self.error(element, "a point needs <x> and <y>")
         array = np.array((self.number(x), self.number(y)))
-        array.flags.writeable = False
+        array.setflags(write=False)
         return array
 
     def polygon(self, element: _Element) -> Polygon:
@@ -589,7 +609,20 @@ class _Reader:
                 self.warn(child, f"unknown state element <{tag}> ignored", once="state")
         if time is None:
             self.error(element, "missing <time>")
-        return State(time, position, extra=tuple(extra), **values)
+        get = values.get
+        return trusted_state(
+            time,
+            position,
+            get("orientation"),
+            get("velocity"),
+            get("acceleration"),
+            get("yaw_rate"),
+            get("slip_angle"),
+            get("steering_angle"),
+            get("velocity_y"),
+            get("jerk"),
+            tuple(extra),
+        )
 
     def signal_state(self, element: _Element) -> SignalState:
         time: TimeStep | None = None

@@ -9,6 +9,7 @@ which also makes the tree smaller and the reading faster.
 from __future__ import annotations
 
 import re
+import threading
 from typing import Any
 
 from lxml import etree
@@ -66,6 +67,27 @@ def _line_at(data: bytes, offset: int, encoding: str) -> int:
     return data[:offset].decode(encoding, errors="replace").count("\n") + 1
 
 
+_PARSERS = threading.local()
+
+
+def _parser() -> etree.XMLParser:
+    """This thread's parser, made once: a parser keeps no document between parses, and lxml
+    advises one per thread rather than one shared (or one per parse, which costs time per file)."""
+    parser: etree.XMLParser | None = getattr(_PARSERS, "parser", None)
+    if parser is None:
+        parser = _PARSERS.parser = etree.XMLParser(
+            resolve_entities=False,
+            no_network=True,
+            load_dtd=False,
+            dtd_validation=False,
+            huge_tree=False,
+            remove_blank_text=True,
+            remove_comments=True,
+            remove_pis=True,
+        )
+    return parser
+
+
 def parse_safely(data: bytes, source: str) -> _Element:
     """Parse ``data`` with entities, DTDs and network access all refused.
 
@@ -76,18 +98,8 @@ def parse_safely(data: bytes, source: str) -> _Element:
         nothing is ever expanded or fetched), and for XML that is not well-formed.
     """
     _refuse_doctype(data, source)
-    parser = etree.XMLParser(
-        resolve_entities=False,
-        no_network=True,
-        load_dtd=False,
-        dtd_validation=False,
-        huge_tree=False,
-        remove_blank_text=True,
-        remove_comments=True,
-        remove_pis=True,
-    )
     try:
-        root = etree.fromstring(data, parser)
+        root = etree.fromstring(data, _parser())
     except etree.XMLSyntaxError as error:
         line = error.lineno if error.lineno else None
         raise ScenarioFormatError(f"not well-formed XML: {error.msg}", path=source, line=line) from error
