@@ -214,7 +214,7 @@ class Traffic:
         """Agents past the end of their lane continue on its successor or leave the road."""
         frame = self.frame
         beyond = self.station > frame.lane_end[self.lane]
-        if not beyond.any():
+        if not np.count_nonzero(beyond):  # cheaper than ndarray.any() on a few elements
             return
         successor = frame.lane_successor[self.lane]
         moves = beyond & (successor >= 0)

@@ -152,11 +152,11 @@ class TrackingController:
         wanted = objective
         # Objectives ahead of the front, each as the speed from which it is reachable braking.
         stations, speeds = line.stations, line.speeds
+        braking = 2.0 * max_deceleration
         for k in range(bisect.bisect_right(stations, station_front), len(stations)):
-            reachable = math.sqrt(
-                speeds[k] * speeds[k] + 2.0 * max_deceleration * (stations[k] - station_front)
-            )
-            wanted = min(wanted, reachable)
+            reachable = math.sqrt(speeds[k] * speeds[k] + braking * (stations[k] - station_front))
+            if reachable < wanted:
+                wanted = reachable
         accel = p.speed_gain * (wanted - v)
         return min(max(accel, -max_deceleration), p.comfort_acceleration)
 

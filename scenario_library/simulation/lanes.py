@@ -262,21 +262,42 @@ class LaneFrame:
         """Every lane each point lies on: lateral offset within the half width plus ``reach``.
 
         A point can lie on several lanes (a car changing lanes occupies both); for each point and
-        lane, the closest location on that lane is returned.
+        lane, the closest location on that lane is returned. Entries are sorted by point, then lane.
         """
         px = np.atleast_1d(np.asarray(x, dtype=float))
         py = np.atleast_1d(np.asarray(y, dtype=float))
         reach_array = np.asarray(reach, dtype=float)
         margin = reach_array if reach_array.shape == px.shape else np.broadcast_to(reach_array, px.shape)
-        if 0 < len(px) <= _FEW_POINTS and not self._scans_all(len(px), max(margin.tolist())):
-            # The simulator locates the ego (and a few others) every step: plain floats throughout.
-            xs, ys = px.tolist(), py.tolist()
-            pairs, cols = self._grid_pairs(xs, ys)
-            if len(pairs) <= _SMALL:
-                return self._locate_few(xs, ys, margin.tolist(), pairs, cols)
-            pp, col = np.array(pairs, dtype=np.int64), np.array(cols, dtype=np.int64)
-        else:
+        if 0 < len(px) <= _FEW_POINTS:
+            return self.locate_floats(px.tolist(), py.tolist(), margin.tolist())
+        pp, col = self._candidates(px, py, margin)
+        return self._locate_pairs(px, py, margin, pp, col)
+
+    def locate_floats(self, xs: list[float], ys: list[float], reach: list[float]) -> LanePoints:
+        """`locate` for a few points given as plain floats (the simulator's ego, every step)."""
+        if not xs or self._scans_all(len(xs), max(reach)):
+            px, py, margin = (
+                np.array(xs, dtype=float),
+                np.array(ys, dtype=float),
+                np.array(reach, dtype=float),
+            )
             pp, col = self._candidates(px, py, margin)
+            return self._locate_pairs(px, py, margin, pp, col)
+        pairs, cols = self._grid_pairs(xs, ys)
+        if len(pairs) <= _SMALL:
+            return self._locate_few(xs, ys, reach, pairs, cols)
+        return self._locate_pairs(
+            np.array(xs),
+            np.array(ys),
+            np.array(reach),
+            np.array(pairs, dtype=np.int64),
+            np.array(cols, dtype=np.int64),
+        )
+
+    def _locate_pairs(
+        self, px: FloatArray, py: FloatArray, margin: FloatArray, pp: IntArray, col: IntArray
+    ) -> LanePoints:
+        """`locate` over candidate point-segment pairs (point ``pp[i]``, real segment ``col[i]``)."""
         empty_i = np.zeros(0, dtype=np.int64)
         empty = LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
         if len(pp) == 0:

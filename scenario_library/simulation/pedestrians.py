@@ -43,6 +43,8 @@ class Pedestrians:
 
     def step(self, dt: float, time: float) -> None:
         """Walk for ``dt`` starting at ``time``; waiting walkers stay where they are."""
+        if not len(self.ids):
+            return  # most scenarios have none: skip numpy's fixed cost per call
         moving = np.minimum(np.maximum(time + dt - np.maximum(self.delay, time), 0.0), dt)
         self.x = self.x + self.speed * moving * np.cos(self.heading)
         self.y = self.y + self.speed * moving * np.sin(self.heading)

@@ -121,7 +121,7 @@ class Observation:
     def object_lanes(self) -> LanePoints:
         """Every object on the lanes, point ``i`` being ``objects[i]`` (agents included)."""
         n = self.agent_count
-        if not self.located.point.any():
+        if not any(self.located.point.tolist()):
             # Only the ego is located (the usual case on a highway): the agents are all there is.
             return LanePoints(
                 np.arange(n, dtype=np.int64),
@@ -393,7 +393,7 @@ class Simulator:
         x = [ego.x, *objects.x[n_agents:].tolist()]
         y = [ego.y, *objects.y[n_agents:].tolist()]
         reach = [0.5 * ego.width, *(0.5 * objects.width[n_agents:]).tolist()]
-        located = self.frame.locate(x, y, reach)
+        located = self.frame.locate_floats(x, y, reach)
         lane_position, lane, station, lane_heading = self._ego_on_lane(ego, located)
         observation = Observation(
             step=self.steps,
@@ -401,7 +401,7 @@ class Simulator:
             objects=objects,
             agent_count=n_agents,
             located=located,
-            collision=self.collisions(objects),
+            collision=self.collisions(ego, objects),
             lead=self._lead(ego, objects, located, lane, station, lane_heading),
             lane_position=lane_position,
             ego_lane=(lane, station) if lane >= 0 else None,
@@ -455,11 +455,11 @@ class Simulator:
             self._types_cache = cached
         return cached[1]
 
-    def collisions(self, objects: Objects) -> tuple[int, ...]:
+    def collisions(self, ego: EgoState, objects: Objects) -> tuple[int, ...]:
         """Ids of the objects whose box overlaps the ego's."""
         if len(objects) == 0:
             return ()
-        box = self.ego_state().box
+        box = ego.box
         # Only objects within the sum of the two half diagonals can touch the ego.
         reach = 0.5 * (math.hypot(box[3], box[4]) + np.hypot(objects.length, objects.width))
         near = np.nonzero((objects.x - box[0]) ** 2 + (objects.y - box[1]) ** 2 <= reach * reach)[0]
@@ -529,7 +529,7 @@ class Simulator:
         n = seen.agent_count
         ego = seen.ego
         p = located.point
-        if not p.any():
+        if not any(p.tolist()):
             # The ego alone is on the lanes (the usual case on a highway): plain floats.
             speeds = [max(ego.velocity * math.cos(ego.heading - h), 0.0) for h in located.heading.tolist()]
             return Occupants(located.lane, located.station, np.array(speeds), np.full(len(p), ego.length))
