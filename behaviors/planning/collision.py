@@ -31,11 +31,13 @@ from scenario_library.network import DRIVABLE_EXCLUDED_TYPES, RoadNetwork
 from scenario_library.simulation.collision import boxes_overlap
 from scenario_library.simulation.lanes import LaneFrame
 from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
-from scenario_library.world import World
+from scenario_library.world import Objects, World
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.int64]
+_Boxes = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+"""Boxes over time: ``x, y, heading`` ``(n, k)`` and ``length, width`` ``(n,)``."""
 Side = Literal["left", "right"]
 
 __all__ = [
@@ -150,6 +152,7 @@ _LANE_ALIGNMENT = math.pi / 4
 _LANE_BUCKET = 50.0
 _ARC_STEP = 0.5
 _FOLLOWER_SPEED = 0.1
+_ROUNDING = 1e-6
 _CACHE_KEY = "behaviors.planning.collision"
 
 
@@ -376,6 +379,11 @@ class _Objects:
     speed: FloatArray
 
     @property
+    def boxes(self) -> _Boxes:
+        """The predicted boxes, for `_hits`."""
+        return self.x, self.y, self.heading, self.length, self.width
+
+    @property
     def severity(self) -> FloatArray:
         """Impact weight per object (`SEVERITY`): needed only where a contact is found."""
         return np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in self.types], dtype=np.float64)
@@ -508,17 +516,12 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray, ext
     that far whatever ``times`` asks for, so that predictions at the same time are the same.
     """
     objects = world.objects
-    k = len(times)
     speed = objects.velocity[index]
-    start = objects.heading[index]
-    heading = np.repeat(start[:, None], k, axis=1)
-    x = objects.x[index, None] + (speed * np.cos(start))[:, None] * times
-    y = objects.y[index, None] + (speed * np.sin(start))[:, None] * times
+    heading = np.repeat(objects.heading[index, None], len(times), axis=1)
+    x, y = _straight_on(objects, index, times)
     types = tuple(objects.obstacle_types[i] for i in index.tolist())
     network = world.network
-    movers = np.nonzero(
-        (np.abs(speed) > _LANE_SPEED) & np.array([t not in WALKERS for t in types], dtype=bool)
-    )[0]
+    movers = np.nonzero(_may_follow_lanes(types, speed))[0]
     out = (x, y, heading)
     if len(movers) and not _along_lane_frame(world, index, movers, times, out) and len(network):
         found = network.locate_many(
@@ -558,40 +561,121 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray, ext
     )
 
 
-def _hits(
-    x: FloatArray,
-    y: FloatArray,
-    heading: FloatArray,
-    length: FloatArray,
-    width: FloatArray,
-    obj: _Objects,
+def _straight_on(
+    objects: Objects, index: npt.NDArray[np.intp] | None, times: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Positions ``(n, k)`` of the objects ``index`` (all: ``None``) keeping their velocity straight on."""
+    x, y, heading, speed = objects.x, objects.y, objects.heading, objects.velocity
+    if index is not None:
+        x, y, heading, speed = x[index], y[index], heading[index], speed[index]
+    along_x = x[:, None] + (speed * np.cos(heading))[:, None] * times
+    along_y = y[:, None] + (speed * np.sin(heading))[:, None] * times
+    return along_x, along_y
+
+
+def _may_follow_lanes(types: tuple[str, ...], speed: FloatArray) -> BoolArray:
+    """Which objects `_predicted` tries to keep to a lane: vehicles that move (the rest go straight)."""
+    vehicle = np.array([t not in WALKERS for t in types], dtype=bool)
+    moving: BoolArray = (np.abs(speed) > _LANE_SPEED) & vehicle
+    return moving
+
+
+def _may_touch(
+    world: World,
+    times: FloatArray,
+    ego_poses: tuple[FloatArray, FloatArray, FloatArray],
+    ego_size: tuple[float, float],
 ) -> BoolArray:
-    """Overlap of ego boxes ``(m, k)`` (sizes per profile, ``(m,)``) with every object, ``(m, n, k)``.
+    """Which objects the ego at ``ego_poses`` (``x, y, heading`` at ``times``) may touch, ``(n,)``.
+
+    A sound pre-test for the cruise check, which then needs the exact predictions of these only:
+    each object on its straight line, its box grown by how far (and how much turned) `_predicted` can
+    take it from there (`_deviation`), checked as `_hits` checks the exact ones. A box within the
+    grown one cannot touch the ego where the grown one does not.
+    """
+    objects = world.objects
+    shift, turn = _deviation(world, float(times[-1]))
+    if not math.isfinite(shift):
+        return np.ones(len(objects), dtype=bool)
+    # Turned by ``turn`` about its centre, a box's points move at most ``turn`` times its half diagonal.
+    margin = 2.0 * (shift + turn * 0.5 * np.hypot(objects.length, objects.width) + _ROUNDING)
+    x, y = _straight_on(objects, None, times)
+    heading = np.repeat(objects.heading[:, None], len(times), axis=1)
+    ex, ey, eh = ego_poses
+    ego = (ex[None, :], ey[None, :], eh[None, :], np.array([ego_size[0]]), np.array([ego_size[1]]))
+    hits = _hits(ego, (x, y, heading, objects.length + margin, objects.width + margin))
+    touch: BoolArray = np.logical_or.reduce(hits[0], axis=1)
+    return touch
+
+
+def _deviation(world: World, horizon: float) -> tuple[float, float]:
+    """How far (m) and how much turned (rad) `_predicted` can take any object from its straight line.
+
+    Within ``horizon`` (s). Walkers and standing objects go straight. Vehicles may follow a lane of
+    the lane frame (without a frame, lanes of the map: no bound is derived for those, inf). A lane
+    of the frame is a chain of straight segments; a prediction holds the speed along and across it,
+    and takes the heading of its segment plus its start's heading off the lane. Within a segment it
+    moves as the straight line does, turned by the lane's turn since its start: that pulls it away
+    at most at ``|v| * turn`` (``|R(a) - I| = 2 |sin(a / 2)| <= |a|``, and turns add up). Onto the
+    next segment its lateral offset ``d`` jumps round by the turn there: at most ``|d| * turn``,
+    with ``|d|`` growing at most at ``|v|``. It starts at the frame's pose of its located station
+    and offset, which can be off the object's position (beyond a lane's end). Any of an object's
+    lanes may be the one it keeps to: the worst of all of them counts, each with its whole turn.
+    """
+    frame, on = world.lanes, world.object_lanes
+    if frame is None or on is None:
+        return math.inf, math.inf
+    if len(on.point) == 0:
+        return 0.0, 0.0
+    objects = world.objects
+    start_x, start_y, _ = frame.pose(on.station, on.lane, on.offset)
+    off_start = np.hypot(start_x - objects.x[on.point], start_y - objects.y[on.point])
+    travel = np.abs(objects.velocity[on.point]) * horizon
+    turn = _lane_turning(frame)[on.lane]
+    shift = off_start + (np.abs(on.offset) + 2.0 * travel) * turn
+    return float(shift.max()), float(turn.max())
+
+
+@functools.lru_cache(maxsize=64)
+def _lane_turning(frame: LaneFrame) -> FloatArray:
+    """Per lane of the frame, the sum of the absolute heading changes between its segments (rad)."""
+    turning = np.zeros(frame.lane_count)
+    for lane in range(frame.lane_count):
+        heading = frame.segment_heading[
+            int(frame.lane_first_vertex[lane]) : int(frame.lane_last_vertex[lane])
+        ]
+        turning[lane] = np.abs((np.diff(heading) + math.pi) % (2.0 * math.pi) - math.pi).sum()
+    turning.flags.writeable = False
+    return turning
+
+
+def _hits(ego: _Boxes, objects: _Boxes) -> BoolArray:
+    """Overlap of the ego's boxes (``m`` profiles) with every object's, ``(m, n, k)``.
 
     Bounding circles first: the exact oriented-box test runs only where they meet.
     """
+    x, y, heading, length, width = ego
+    ox, oy, oh, ol, ow = objects
     m, k = x.shape
-    n = len(obj.ids)
+    n = len(ol)
     result = np.zeros((m, n, k), dtype=bool)
     if n == 0 or m == 0:
         return result
     ego_radius = 0.5 * np.hypot(length, width)
-    radius = 0.5 * np.hypot(obj.length, obj.width)
-    if m == 1:
-        some = np.arange(n)  # one profile: the circle test is cheaper than a box test before it
-    else:
+    radius = 0.5 * np.hypot(ol, ow)
+    some = np.arange(n)  # with one profile the circle test is cheaper than a box test before it
+    if m > 1:
         # Objects that never come near the box around all ego poses of a step are done with.
         grow = float(ego_radius.max())
         lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
         lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
         r = radius[:, None]
-        near = (obj.x + r >= lo_x) & (obj.x - r <= hi_x) & (obj.y + r >= lo_y) & (obj.y - r <= hi_y)
+        near = (ox + r >= lo_x) & (ox - r <= hi_x) & (oy + r >= lo_y) & (oy - r <= hi_y)
         some = np.nonzero(near.any(axis=1))[0]
         if len(some) == 0:
             return result
-    ox, oy = obj.x[some], obj.y[some]
-    dx = ox[None, :, :] - x[:, None, :]
-    dy = oy[None, :, :] - y[:, None, :]
+    dx = ox[some][None, :, :] - x[:, None, :]
+    dy = oy[some][None, :, :] - y[:, None, :]
     reach = ego_radius[:, None] + radius[some][None, :]
     close = dx * dx + dy * dy <= (reach * reach)[:, :, None]
     p, q, j = np.nonzero(close)
@@ -600,7 +684,7 @@ def _hits(
     i = some[q]
     result[p, i, j] = boxes_overlap(
         (x[p, j], y[p, j], heading[p, j], length[p], width[p]),
-        (obj.x[i, j], obj.y[i, j], obj.heading[i, j], obj.length[i], obj.width[i]),
+        (ox[i, j], oy[i, j], oh[i, j], ol[i], ow[i]),
     )
     return result
 
@@ -728,6 +812,12 @@ def assess_collision(
     return result
 
 
+@functools.lru_cache(maxsize=16)
+def _no_collision(horizon: float) -> CollisionAssessment:
+    """The assessment of a tick without a predicted contact (immutable, so it is shared)."""
+    return CollisionAssessment(horizon=horizon)
+
+
 def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> CollisionAssessment:
     ego = world.ego
     speed = abs(ego.velocity)
@@ -736,23 +826,28 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     times = np.arange(0.0, extent + 1e-9, step)
     reach = speed * extent + ego.length + EVADE_MIN_LENGTH
     path = ego_path(world, reach)
+    # 1. Constant speed: is a contact predicted within the horizon, when, with whom? Most ticks end
+    # here, so a sound pre-test rules objects out first, and objects are predicted exactly, and
+    # beyond the horizon, only once a contact is found.
+    within = times[times <= horizon + 1e-9]
+    x, y, h = path.pose(speed * within, path.d0)
+    touch = _may_touch(world, within, (x, y, h), (ego.length, ego.width))
+    none = _no_collision(horizon)
+    if not touch.any():
+        return none
     lateral_reach = abs(path.d0) + max(EVADE_OFFSETS) + EVADE_CLEARANCE
     index = _relevant(world, path, extent, lateral_reach)
-    none = CollisionAssessment(horizon=horizon)
-    if len(index) == 0:
+    near = np.nonzero(touch[index])[0]
+    if len(near) == 0:
         return none
-    # 1. Constant speed: is a contact predicted within the horizon, when, with whom? Most ticks end
-    # here, so the objects are predicted beyond the horizon only once a contact is found.
-    within = times[times <= horizon + 1e-9]
-    obj = _predicted(world, index, within, extent)
-    x, y, h = path.pose(speed * within, path.d0)
+    obj = _predicted(world, index[near], within, extent)
     x, y, h = x[None, :], y[None, :], h[None, :]
-    cruise = _hits(x, y, h, np.array([ego.length]), np.array([ego.width]), obj)
+    cruise = _hits((x, y, h, np.array([ego.length]), np.array([ego.width])), obj.boxes)
     if not cruise.any():
         return none
     first, partner, _, _ = _first_contact(cruise, np.full(h.shape, speed), h, obj)
     ttc = float(times[int(first[0])])
-    who = int(partner[0])
+    who = int(near[partner[0]])  # its row among all of them
     obj = _predicted(world, index, times, extent)
     # 2. Braking at a grid of decelerations (the vehicle's maximum last), and 3. evading to either
     # side at each offset braking moderately: one box check for all of them.
@@ -771,7 +866,7 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
         grown = len(candidates.offsets)
         lengths = np.concatenate([lengths, np.full(grown, ego.length + 2.0 * EVADE_CLEARANCE)])
         widths = np.concatenate([widths, np.full(grown, ego.width + 2.0 * EVADE_CLEARANCE)])
-    hits = _hits(x, y, h, lengths, widths, obj)
+    hits = _hits((x, y, h, lengths, widths), obj.boxes)
     _, contact, impact, damage = _first_contact(hits, velocity, h, obj)
     braking = contact[: len(grid)] >= 0
     required = float(grid[np.argmin(braking)]) if not braking.all() else math.inf

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -375,3 +376,74 @@ def test_an_evasion_that_first_swings_off_the_road_is_not_drivable() -> None:
     swinging = assess_collision(ew.world(road, (EGO_X, 1.0, -0.3, 20.0), [ahead(25.0, lane_y=1.0)]))
     assert straight.evadable_left
     assert not swinging.evadable and swinging.evade_side is None and swinging.damage_evade == math.inf
+
+
+_ANY_OBJECT = st.tuples(
+    st.floats(-30.0, 90.0),
+    st.floats(-15.0, 60.0),
+    st.floats(-math.pi, math.pi),
+    st.floats(-5.0, 25.0),
+    st.sampled_from(["car", "truck", "pedestrian"]),
+)
+
+
+_ON_A_LANE = st.tuples(
+    st.integers(0, 1),  # which lane
+    st.floats(-0.1, 1.1),  # how far along it (past its ends too)
+    st.floats(-2.5, 2.5),  # lateral offset
+    st.floats(-0.8, 0.8),  # heading off the lane
+    st.booleans(),  # against it
+    st.floats(-5.0, 25.0),  # speed
+)
+
+
+@settings(deadline=None, max_examples=300)
+@given(
+    road=st.sampled_from(["bend", "two-way bend", "short straight"]), placed=st.lists(_ON_A_LANE, max_size=6)
+)
+def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
+    road: str, placed: list[tuple[int, float, float, float, bool, float]]
+) -> None:
+    # The cruise pre-test relies on it: past a lane's ends, round its bends, at lateral offsets.
+    scenario = {
+        "bend": ew.curved_road(40.0),
+        "two-way bend": ew.two_way_curve(15.0),
+        "short straight": ew.straight_road(2, length=60.0),
+    }[road]
+    frame = ew.frame_of(scenario)
+    rows: list[ew.Row] = []
+    for i, (lane, along, lateral, off, against, speed) in enumerate(placed):
+        lane %= frame.lane_count
+        start, end = float(frame.lane_start[lane]), float(frame.lane_end[lane])
+        station = np.array([start + along * (end - start)])
+        x, y, h = frame.pose(station, np.array([lane]), np.array([lateral]))
+        heading = float(h[0]) + off + (math.pi if against else 0.0)
+        rows.append((10 + i, "car", float(x[0]), float(y[0]), heading, speed))
+    w = ew.world(scenario, (0.0, 0.0, 0.0, 10.0), rows, framed=True)
+    times = np.arange(0.0, 5.0 + 1e-9, 0.1)
+    index = np.arange(len(rows))
+    exact = c._predicted(w, index, times, 5.0)
+    x_straight, y_straight = c._straight_on(w.objects, index, times)
+    shift, turn = c._deviation(w, 5.0)
+    assert np.all(np.hypot(exact.x - x_straight, exact.y - y_straight) <= shift + 1e-9)
+    turned = (exact.heading - w.objects.heading[index, None] + math.pi) % (2.0 * math.pi) - math.pi
+    assert np.all(np.abs(turned) <= turn + 1e-9)
+
+
+@settings(deadline=None, max_examples=200)
+@given(
+    road=st.sampled_from(["straight", "two-way bend"]),
+    ego=st.tuples(st.floats(0.0, 60.0), st.floats(-2.0, 40.0), st.floats(-0.5, 1.6), st.floats(0.0, 25.0)),
+    others=st.lists(_ANY_OBJECT, max_size=6),
+)
+def test_the_cruise_pre_test_changes_no_assessment(
+    road: str,
+    ego: tuple[float, float, float, float],
+    others: list[tuple[float, float, float, float, str]],
+) -> None:
+    scenario = ew.straight_road(3) if road == "straight" else ew.two_way_curve(25.0)
+    rows = [(10 + i, kind, ox, oy, oh, ov) for i, (ox, oy, oh, ov, kind) in enumerate(others)]
+    w = ew.world(scenario, ego, rows, framed=True)
+    everyone = dataclasses.replace(w, cache={})
+    with mock.patch.object(c, "_may_touch", lambda world, *_: np.ones(len(world.objects), dtype=bool)):
+        assert assess_collision(everyone) == assess_collision(w)
