@@ -9,6 +9,7 @@ occupies the target lane for everyone behind it from the start, as in highway-en
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -229,6 +230,14 @@ class Traffic:
                 setattr(self, name, getattr(self, name)[keep])
 
 
+@functools.lru_cache(maxsize=64)
+def _unbounded(count: int) -> FloatArray:
+    """Desired velocities of the occupants and the sentinel: none (read-only, shared)."""
+    result = np.full(count, np.inf)
+    result.flags.writeable = False
+    return result
+
+
 @dataclass(frozen=True, slots=True)
 class _Queue:
     """Agents and occupants of all lanes sorted by global station: who is ahead of whom.
@@ -258,7 +267,7 @@ class _Queue:
             station=station,
             velocity=np.concatenate([traffic.velocity, others.velocity, _STANDING]),
             length=np.concatenate([traffic.length, others.length, _STANDING]),
-            desired=np.concatenate([desired, np.full(len(others.station) + 1, np.inf)]),
+            desired=np.concatenate([desired, _unbounded(len(others.station) + 1)]),
             agent_count=len(traffic),
             order=order,
             rank=rank,

@@ -181,7 +181,7 @@ class Simulator:
         self.steps = 0
         self.last_control = Control(0.0, 0.0)
         self._observation: Observation | None = None
-        self._types_cache: tuple[int, tuple[str, ...]] | None = None
+        self._types_cache: tuple[int, tuple[str, ...], tuple[str, ...]] | None = None
         self._split_obstacles()
         self._circle_radius = {
             int(i): float(r) for i, r in zip(self.replay.ids, self.replay.radius, strict=True) if r > 0
@@ -334,8 +334,7 @@ class Simulator:
         parts = [
             Objects(
                 traffic.ids,
-                ("agent",) * len(traffic),
-                self._traffic_types(),
+                *self._traffic_kinds_and_types(),
                 ax,
                 ay,
                 ah,
@@ -390,9 +389,11 @@ class Simulator:
         ego = self.ego_state()
         objects = self.objects()
         n_agents = len(self.traffic)
-        x = [ego.x, *objects.x[n_agents:].tolist()]
-        y = [ego.y, *objects.y[n_agents:].tolist()]
-        reach = [0.5 * ego.width, *(0.5 * objects.width[n_agents:]).tolist()]
+        x, y, reach = [ego.x], [ego.y], [0.5 * ego.width]
+        if len(objects) > n_agents:
+            x += objects.x[n_agents:].tolist()
+            y += objects.y[n_agents:].tolist()
+            reach += (0.5 * objects.width[n_agents:]).tolist()
         located = self.frame.locate_floats(x, y, reach)
         lane_position, lane, station, lane_heading = self._ego_on_lane(ego, located)
         observation = Observation(
@@ -431,7 +432,7 @@ class Simulator:
                 return self.network.locate(ego.x, ego.y, ego.heading), -1, 0.0, 0.0
             except (KeyError, ValueError):
                 return None, -1, 0.0, 0.0
-        k = min(mine, key=lambda i: abs(offsets[i]))
+        k = mine[0] if len(mine) == 1 else min(mine, key=lambda i: abs(offsets[i]))
         station = float(located.station[k])
         lane = int(located.lane[k])
         index, start = self.frame.lanelet_of(station)
@@ -446,14 +447,15 @@ class Simulator:
         )
         return position, lane, station, headings[k]
 
-    def _traffic_types(self) -> tuple[str, ...]:
-        """Obstacle types of the agents, recomputed only when agents leave the road."""
+    def _traffic_kinds_and_types(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """Kinds and obstacle types of the agents, recomputed only when agents leave the road."""
         ids = self.traffic.ids
         cached = self._types_cache
         if cached is None or cached[0] != len(ids):
-            cached = (len(ids), tuple(self._agent_types.get(int(i), "car") for i in ids))
+            types = tuple(self._agent_types.get(int(i), "car") for i in ids)
+            cached = (len(ids), ("agent",) * len(ids), types)
             self._types_cache = cached
-        return cached[1]
+        return cached[1], cached[2]
 
     def collisions(self, ego: EgoState, objects: Objects) -> tuple[int, ...]:
         """Ids of the objects whose box overlaps the ego's."""
