@@ -218,20 +218,15 @@ class Objects:
         rows = [int(i) for i in indices]
         headings = [float(self.heading[i]) for i in rows]
         speeds = [float(self.velocity[i]) for i in rows]
-        k = len(times)
-        positions = np.empty((len(rows), k, 2))
-        positions[:, :, 0] = (
-            self.x[rows, None]
-            + np.array([v * math.cos(h) for v, h in zip(speeds, headings, strict=True)])[:, None] * times
+        starts = np.array([[[float(self.x[i]), float(self.y[i])]] for i in rows])
+        velocities = np.array(
+            [[[v * math.cos(h), v * math.sin(h)]] for v, h in zip(speeds, headings, strict=True)]
         )
-        positions[:, :, 1] = (
-            self.y[rows, None]
-            + np.array([v * math.sin(h) for v, h in zip(speeds, headings, strict=True)])[:, None] * times
-        )
-        heading_rows = np.repeat(np.array(headings)[:, None], k, axis=1)
-        speed_rows = np.repeat(np.array(speeds)[:, None], k, axis=1)
-        for array in (positions, heading_rows, speed_rows):
-            array.flags.writeable = False  # each object's rows are read-only views
+        positions = starts + velocities * times[:, None]  # (n, k, 2), in as few array operations as can be
+        held = np.repeat(np.array([headings, speeds])[:, :, None], len(times), axis=2)
+        heading_rows, speed_rows = held[0], held[1]
+        positions.flags.writeable = False  # each object's rows are read-only views
+        held.flags.writeable = False
         found: list[PredictedObject] = []
         for n, i in enumerate(rows):
             length, width = float(self.length[i]), float(self.width[i])
