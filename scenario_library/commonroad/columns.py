@@ -41,7 +41,6 @@ _LEVELS = tuple(etree.XPath("state" + "/*" * depth) for depth in range(1, _MAX_D
 _TEMPLATE_LEVELS = tuple(etree.XPath("/".join(["*"] * depth)) for depth in range(1, _MAX_DEPTH + 1))
 _TOO_DEEP = etree.XPath("*" + "/*" * _MAX_DEPTH)
 _TEXTS = etree.XPath("state//text()", smart_strings=False)
-_STATES = etree.XPath("count(state)")
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
 
@@ -242,8 +241,10 @@ def _centers(table: _Table, center: tuple[int, int] | None) -> Sequence[np.ndarr
     return list(table.points(*center))
 
 
-def _structure(elements: list[_Element]) -> list[object]:
-    return [element.tag for element in elements]
+def _structure(elements: list[_Element]) -> list[tuple[object, int]]:
+    """Tag and number of children of each element: with the numbers, the elements of the next
+    level can only be distributed among these in one way."""
+    return [(element.tag, len(element)) for element in elements]
 
 
 def read_uniform_trajectory(element: _Element) -> list[State] | None:
@@ -262,9 +263,11 @@ def read_uniform_trajectory(element: _Element) -> list[State] | None:
         would refuse or warn about.
     """
     n = len(element)
-    if n == 0 or int(cast(float, _STATES(element))) != n:
+    if n == 0:
         return None
     first = element[0]
+    if _structure(list(element)) != [("state", len(first))] * n:
+        return None
     for level, template_level in zip(_LEVELS, _TEMPLATE_LEVELS, strict=True):
         template = _structure(cast(list[_Element], template_level(first)))
         if _structure(cast(list[_Element], level(element))) != template * n:

@@ -60,6 +60,7 @@ from scenario_library.commonroad.model import (
     trusted_state,
 )
 from scenario_library.commonroad.safe_xml import parse_safely
+from scenario_library.commonroad.writer import PLACEHOLDER_DATE
 
 __all__ = ["MAX_FILE_SIZE", "SUPPORTED_VERSIONS", "read", "read_bytes"]
 
@@ -1002,38 +1003,50 @@ class _Reader:
     def regular_trajectory(self, element: _Element) -> list[State] | None:
         """Read a trajectory whose states all have the same exact quantities in the same order
         with one numpy conversion; ``None`` if it is not that regular (then read state by state).
+
+        Regular means: every child is a ``state`` with as many children as the first (else a child
+        moved from one state to the one before would leave the sequence below unchanged), the tags
+        of all their children in sequence are the first state's repeated, and the texts are one
+        ``exact`` per quantity and two per point. A first state whose position is not a point gives
+        up at once.
         """
         n = len(element)
         if n == 0:
             return None
-        layout = [child.tag for child in element[0]]
+        first = element[0]
+        layout = [child.tag for child in first]
+        k = len(layout)
         if (
             "position" not in layout
             or "time" not in layout
-            or len(set(layout)) != len(layout)
+            or len(set(layout)) != k
             or not all(tag in _STATE_FIELDS or tag in ("position", "time") for tag in layout)
         ):
             return None
+        position = first[layout.index("position")]
+        if len(position) != 1 or position[0].tag != "point":
+            return None
+        if set(map(len, element)) != {k} or int(cast(float, _STATE_COUNT(element))) != n:
+            return None
         if [child.tag for child in cast(list[_Element], _STATE_CHILDREN(element))] != layout * n:
             return None
-        if int(cast(float, _STATE_COUNT(element))) != n:
-            return None
         values = [tag for tag in layout if tag != "position"]
+        m = len(values)
         texts = cast(list[str], _STATE_VALUE_TEXTS(element))
         coordinates = cast(list[str], _STATE_POINT_TEXTS(element))
-        if len(texts) != n * len(values) or len(coordinates) != 2 * n:
+        if len(texts) != n * m or len(coordinates) != 2 * n:
             return None
         if int(cast(float, _STATE_EXACT_COUNT(element))) != len(texts):
             return None
         try:
-            table = np.array(texts, dtype=np.float64).reshape(n, len(values))
+            table = np.array(texts, dtype=np.float64).reshape(n, m)
             points = np.array(coordinates, dtype=np.float64).reshape(n, 2)
-            times = [int(t) for t in texts[values.index("time") :: len(values)]]
+            times = list(map(int, texts[values.index("time") :: m]))
         except ValueError:
             return None
         if not (np.isfinite(table).all() and np.isfinite(points).all()) or min(times) < 0:
             return None
-        points.flags.writeable = False
+        points.setflags(write=False)
         none: list[None] = [None] * n
         columns = {
             _STATE_FIELDS[tag]: table[:, index].tolist() for index, tag in enumerate(values) if tag != "time"
@@ -1232,7 +1245,9 @@ class _Reader:
             author=root.get("author", ""),
             affiliation=root.get("affiliation", ""),
             source=root.get("source", ""),
-            date=root.get("date", ""),
+            # The schema requires a date: a file without one reads as what the writer writes for
+            # a scenario without one, so that it survives a round trip unchanged.
+            date=root.get("date", PLACEHOLDER_DATE),
             version=version,
             warnings=self.reported_warnings(),
         )

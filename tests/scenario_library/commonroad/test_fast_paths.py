@@ -6,8 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from lxml import etree
 
-from scenario_library.commonroad import read
+from scenario_library.commonroad import ScenarioFormatError, read, read_bytes
 from scenario_library.commonroad import reader as reader_module
 
 from .support import SCENARIO_DIR, shared_file_params
@@ -57,3 +58,32 @@ def test_regular_files_take_the_bulk_way(name: str, monkeypatch: pytest.MonkeyPa
     scenario = read(path)
     assert any(o.trajectory for o in scenario.obstacles.values())
     assert slow_calls == []
+
+
+@pytest.mark.parametrize(
+    ("name", "shape"),
+    [("ZAM_Zip-2_1_T-1.xml", "point"), ("DEU_A9-3_1_T-1.xml", "rectangle")],
+    ids=["regular", "uniform"],
+)
+def test_a_state_child_moved_to_the_state_before_is_refused_as_element_by_element(
+    name: str, shape: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Moving the position of one state to the end of the state before leaves the sequence of all
+    state children unchanged; the bulk readers must still see that a state lacks its position."""
+    path = SCENARIO_DIR / name
+    if not path.is_file():
+        pytest.skip(f"{path} not available")
+    root = etree.fromstring(path.read_bytes())
+    trajectory = next(
+        t for t in root.iter("trajectory") if t.find(f"state/position/{shape}") is not None and len(t) > 4
+    )
+    position = trajectory[4].find("position")
+    assert position is not None
+    trajectory[3].append(position)
+    data = etree.tostring(root)
+    with pytest.raises(ScenarioFormatError) as bulk:
+        read_bytes(data, source="moved.xml")
+    _element_by_element(monkeypatch)
+    with pytest.raises(ScenarioFormatError) as slow:
+        read_bytes(data, source="moved.xml")
+    assert str(bulk.value) == str(slow.value)
