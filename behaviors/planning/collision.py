@@ -588,23 +588,32 @@ def _may_touch(
 ) -> BoolArray:
     """Which objects the ego at ``ego_poses`` (``x, y, heading`` at ``times``) may touch, ``(n,)``.
 
-    A sound pre-test for the cruise check, which then needs the exact predictions of these only:
-    each object on its straight line, its box grown by how far (and how much turned) `_predicted` can
-    take it from there (`_deviation`), checked as `_hits` checks the exact ones. A box within the
-    grown one cannot touch the ego where the grown one does not.
+    A sound pre-test for the cruise check, which then needs the exact predictions of these only.
+    Each object is taken on its straight line; `_deviation` bounds how far (``shift``) and how much
+    turned (``turn``) its exact prediction can be from there. So the exact box lies within the
+    straight one grown by ``shift + turn * r`` (``r`` its half diagonal: a box turned by ``turn``
+    about its centre moves its points at most ``turn * r``), and its bounding circle within the
+    straight one grown by ``shift``. Both are checked as `_hits` checks the exact ones, circles first.
     """
     objects = world.objects
+    touch = np.zeros(len(objects), dtype=bool)
     shift, turn = _deviation(world, float(times[-1]))
     if not math.isfinite(shift):
-        return np.ones(len(objects), dtype=bool)
-    # Turned by ``turn`` about its centre, a box's points move at most ``turn`` times its half diagonal.
-    margin = 2.0 * (shift + turn * 0.5 * np.hypot(objects.length, objects.width) + _ROUNDING)
+        return ~touch
     x, y = _straight_on(objects, None, times)
-    heading = np.repeat(objects.heading[:, None], len(times), axis=1)
     ex, ey, eh = ego_poses
-    ego = (ex[None, :], ey[None, :], eh[None, :], np.array([ego_size[0]]), np.array([ego_size[1]]))
-    hits = _hits(ego, (x, y, heading, objects.length + margin, objects.width + margin))
-    touch: BoolArray = np.logical_or.reduce(hits[0], axis=1)
+    half_diagonal = 0.5 * np.hypot(objects.length, objects.width)
+    reach = 0.5 * math.hypot(*ego_size) + half_diagonal + (shift + _ROUNDING)
+    dx, dy = x - ex, y - ey
+    i, j = np.nonzero(dx * dx + dy * dy <= (reach * reach)[:, None])
+    if len(i) == 0:
+        return touch
+    grow = 2.0 * (shift + turn * half_diagonal[i] + _ROUNDING)
+    overlap = boxes_overlap(
+        (ex[j], ey[j], eh[j], ego_size[0], ego_size[1]),
+        (x[i, j], y[i, j], objects.heading[i], objects.length[i] + grow, objects.width[i] + grow),
+    )
+    touch[i[overlap]] = True
     return touch
 
 

@@ -203,6 +203,19 @@ def test_a_slow_car_in_the_bend_ahead_is_predicted_along_the_lane() -> None:
     assert a.time_to_collision == pytest.approx((40.0 * th + 15.0 - 4.5) / 12.0, abs=0.3)
 
 
+@pytest.mark.parametrize("framed", [False, True], ids=["map", "lane frame"])
+@pytest.mark.parametrize(("radius", "angle"), [(15.0, 20.0), (15.0, 60.0), (25.0, 45.0)])
+def test_a_slower_car_ahead_in_a_tight_bend_is_caught_up_with_along_its_lane(
+    radius: float, angle: float, framed: bool
+) -> None:
+    # Its straight line leaves the bend long before the ego gets there: only along the lane do they meet.
+    th = math.radians(angle)
+    car = (7, "car", 20.0 + radius * math.sin(th), radius * (1.0 - math.cos(th)), th, 6.0)
+    a = assess_collision(ew.world(ew.two_way_curve(radius), (5.0, 0.0, 0.0, 14.0), [car], framed=framed))
+    assert a.collision_predicted and a.object_id == 7
+    assert a.time_to_collision == pytest.approx((15.0 + radius * th - 4.5) / 8.0, abs=0.3)
+
+
 def test_off_the_road_the_prediction_runs_straight_ahead() -> None:
     w = ew.world(ew.straight_road(1), (EGO_X, 20.0, 0.5, 5.0), [])
     path = ego_path(w, 30.0)
@@ -378,15 +391,6 @@ def test_an_evasion_that_first_swings_off_the_road_is_not_drivable() -> None:
     assert not swinging.evadable and swinging.evade_side is None and swinging.damage_evade == math.inf
 
 
-_ANY_OBJECT = st.tuples(
-    st.floats(-30.0, 90.0),
-    st.floats(-15.0, 60.0),
-    st.floats(-math.pi, math.pi),
-    st.floats(-5.0, 25.0),
-    st.sampled_from(["car", "truck", "pedestrian"]),
-)
-
-
 _ON_A_LANE = st.tuples(
     st.integers(0, 1),  # which lane
     st.floats(-0.1, 1.1),  # how far along it (past its ends too)
@@ -396,29 +400,35 @@ _ON_A_LANE = st.tuples(
     st.floats(-5.0, 25.0),  # speed
 )
 
+_FRAMED_ROADS = {
+    "bend": lambda: ew.curved_road(40.0),
+    "two-way bend": lambda: ew.two_way_curve(15.0),
+    "short straight": lambda: ew.straight_road(2, length=60.0),
+}
+
+
+def _on_lanes(
+    frame: LaneFrame, placed: list[tuple[int, float, float, float, bool, float]]
+) -> list[tuple[float, float, float, float]]:
+    """``x, y, heading, speed`` of things placed along the frame's lanes (see `_ON_A_LANE`)."""
+    states = []
+    for lane, along, lateral, off, against, speed in placed:
+        lane %= frame.lane_count
+        start, end = float(frame.lane_start[lane]), float(frame.lane_end[lane])
+        x, y, h = frame.pose(np.array([start + along * (end - start)]), np.array([lane]), np.array([lateral]))
+        states.append((float(x[0]), float(y[0]), float(h[0]) + off + (math.pi if against else 0.0), speed))
+    return states
+
 
 @settings(deadline=None, max_examples=300)
-@given(
-    road=st.sampled_from(["bend", "two-way bend", "short straight"]), placed=st.lists(_ON_A_LANE, max_size=6)
-)
+@given(road=st.sampled_from(sorted(_FRAMED_ROADS)), placed=st.lists(_ON_A_LANE, max_size=6))
 def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
     road: str, placed: list[tuple[int, float, float, float, bool, float]]
 ) -> None:
     # The cruise pre-test relies on it: past a lane's ends, round its bends, at lateral offsets.
-    scenario = {
-        "bend": ew.curved_road(40.0),
-        "two-way bend": ew.two_way_curve(15.0),
-        "short straight": ew.straight_road(2, length=60.0),
-    }[road]
-    frame = ew.frame_of(scenario)
-    rows: list[ew.Row] = []
-    for i, (lane, along, lateral, off, against, speed) in enumerate(placed):
-        lane %= frame.lane_count
-        start, end = float(frame.lane_start[lane]), float(frame.lane_end[lane])
-        station = np.array([start + along * (end - start)])
-        x, y, h = frame.pose(station, np.array([lane]), np.array([lateral]))
-        heading = float(h[0]) + off + (math.pi if against else 0.0)
-        rows.append((10 + i, "car", float(x[0]), float(y[0]), heading, speed))
+    scenario = _FRAMED_ROADS[road]()
+    states = _on_lanes(ew.frame_of(scenario), placed)
+    rows = [(10 + i, "car", x, y, h, v) for i, (x, y, h, v) in enumerate(states)]
     w = ew.world(scenario, (0.0, 0.0, 0.0, 10.0), rows, framed=True)
     times = np.arange(0.0, 5.0 + 1e-9, 0.1)
     index = np.arange(len(rows))
@@ -430,20 +440,25 @@ def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
     assert np.all(np.abs(turned) <= turn + 1e-9)
 
 
-@settings(deadline=None, max_examples=200)
+@settings(deadline=None, max_examples=400)
 @given(
-    road=st.sampled_from(["straight", "two-way bend"]),
-    ego=st.tuples(st.floats(0.0, 60.0), st.floats(-2.0, 40.0), st.floats(-0.5, 1.6), st.floats(0.0, 25.0)),
-    others=st.lists(_ANY_OBJECT, max_size=6),
+    road=st.sampled_from(sorted(_FRAMED_ROADS)),
+    ego=_ON_A_LANE,
+    placed=st.lists(_ON_A_LANE, min_size=1, max_size=6),
+    walker=st.booleans(),
 )
 def test_the_cruise_pre_test_changes_no_assessment(
     road: str,
-    ego: tuple[float, float, float, float],
-    others: list[tuple[float, float, float, float, str]],
+    ego: tuple[int, float, float, float, bool, float],
+    placed: list[tuple[int, float, float, float, bool, float]],
+    walker: bool,
 ) -> None:
-    scenario = ew.straight_road(3) if road == "straight" else ew.two_way_curve(25.0)
-    rows = [(10 + i, kind, ox, oy, oh, ov) for i, (ox, oy, oh, ov, kind) in enumerate(others)]
-    w = ew.world(scenario, ego, rows, framed=True)
+    scenario = _FRAMED_ROADS[road]()
+    (x, y, h, v), *states = _on_lanes(ew.frame_of(scenario), [ego, *placed])
+    rows = [(10 + i, "car", *state) for i, state in enumerate(states)]
+    if walker:
+        rows[0] = (10, "pedestrian", *states[0][:3], min(abs(states[0][3]), 2.0))
+    w = ew.world(scenario, (x, y, h, v), rows, framed=True)
     everyone = dataclasses.replace(w, cache={})
     with mock.patch.object(c, "_may_touch", lambda world, *_: np.ones(len(world.objects), dtype=bool)):
         assert assess_collision(everyone) == assess_collision(w)
