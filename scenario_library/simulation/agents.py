@@ -69,7 +69,11 @@ class LateralParameters:
 
 @dataclass(slots=True)
 class Traffic:
-    """State of all IDM/MOBIL agents; ``step`` advances them in place."""
+    """State of all IDM/MOBIL agents; ``step`` advances them in place.
+
+    ``step`` replaces the state arrays and never writes into them, so that what was read from them
+    (an observation, say) may keep them without a copy.
+    """
 
     frame: LaneFrame
     ids: IntArray
@@ -115,13 +119,13 @@ class Traffic:
             return
         desired = np.minimum(self.desired_velocity, self._speed_limit())
         queue = _Queue.build(self, others, desired)
-        leader, gap, lead_v = queue.ahead_of(self.station, self.length, queue.rank[:n] + 1)
+        gap, lead_v = queue.leaders()
         accel = idm_acceleration(self.velocity, desired, gap, lead_v, self.idm)
         if time + 1e-9 >= self._next_decision:
             self._next_decision = time + self.mobil.decision_period
-            if self._change_lanes(queue, desired, leader, gap, lead_v, accel):
+            if self._change_lanes(queue, desired, gap, lead_v, accel):
                 queue = _Queue.build(self, others, desired)
-                _, gap, lead_v = queue.ahead_of(self.station, self.length, queue.rank[:n] + 1)
+                gap, lead_v = queue.leaders()
                 accel = idm_acceleration(self.velocity, desired, gap, lead_v, self.idm)
         v_new = np.maximum(self.velocity + accel * dt, 0.0)
         self.station = self.station + 0.5 * (self.velocity + v_new) * dt
@@ -138,7 +142,6 @@ class Traffic:
         self,
         queue: _Queue,
         desired: FloatArray,
-        leader: IntArray,
         gap: FloatArray,
         lead_v: FloatArray,
         accel: FloatArray,
@@ -167,7 +170,7 @@ class Traffic:
         target = np.where(lane >= 0, np.concatenate([left, right]), -1e12)
         length = np.concatenate([self.length, self.length])
         velocity = np.concatenate([self.velocity, self.velocity])
-        at = np.searchsorted(queue.sorted_station, target, side="left")
+        at = queue.sorted_station.searchsorted(target, side="left")
         _, new_gap, nl_v = queue.ahead_of(target, length, at)
         nf = queue.entry(at - 1, target)
         has_nf = nf >= 0
@@ -183,7 +186,9 @@ class Traffic:
             np.concatenate([self.velocity, lead_v, nl_v, velocity, nl_v]),
             self.idm,
         )
-        a_of_old, a_of_new, a_self, a_nf_new, a_nf_old = np.split(accelerations, [n, 2 * n, 4 * n, 6 * n])
+        a_of_old, a_of_new = accelerations[:n], accelerations[n : 2 * n]
+        a_self, a_nf_new = accelerations[2 * n : 4 * n], accelerations[4 * n : 6 * n]
+        a_nf_old = accelerations[6 * n :]
         old_follower_gain = np.where(has_of, a_of_new - a_of_old, 0.0)
         polite = np.where(has_nf, a_nf_new - a_nf_old, 0.0) + np.concatenate([old_follower_gain] * 2)
         gain = a_self - np.concatenate([accel, accel]) + m.politeness * polite
@@ -192,7 +197,7 @@ class Traffic:
         ok_left = ok[:n] & (gain[:n] > -np.inf)
         # The right neighbour wins only with a strictly larger gain than an acceptable left one.
         ok_right = ok[n:] & (gain[n:] > np.where(ok_left, gain[:n], -np.inf))
-        change = np.nonzero(ok_left | ok_right)[0]
+        change = (ok_left | ok_right).nonzero()[0]
         if len(change) == 0:
             return False
         best_lane = np.where(ok_right, lane[n:], lane[:n])[change]
@@ -205,8 +210,12 @@ class Traffic:
             np.concatenate([self.offset[change], np.zeros(k)]),
         )
         sin, cos = np.sin(heading[k:]), np.cos(heading[k:])
+        # New arrays rather than writes into the old ones, which observations may share.
+        self.offset = self.offset.copy()
         self.offset[change] = -(x[:k] - x[k:]) * sin + (y[:k] - y[k:]) * cos
+        self.lane = self.lane.copy()
         self.lane[change] = best_lane
+        self.station = self.station.copy()
         self.station[change] = best_station
         self.lane_changes += k
         return True
@@ -222,7 +231,9 @@ class Traffic:
         if moves.any():
             k = successor[moves]
             overshoot = self.station[moves] - frame.lane_end[self.lane[moves]]
+            self.lane = self.lane.copy()
             self.lane[moves] = frame.lanelet_lane[k]
+            self.station = self.station.copy()
             self.station[moves] = frame.lanelet_start[k] + overshoot
         keep = ~(beyond & (successor < 0))
         if not keep.all():
@@ -259,10 +270,9 @@ class _Queue:
     @staticmethod
     def build(traffic: Traffic, others: Occupants, desired: FloatArray) -> _Queue:
         station = np.concatenate([traffic.station, others.station, _NOBODY])
-        total = len(station)
-        order = np.argsort(station, kind="stable")
-        rank = np.empty(total, dtype=np.int64)
-        rank[order] = np.arange(total)
+        # ndarray methods: numpy's module functions add a Python-level wrapper per call.
+        order = station.argsort(kind="stable")
+        rank = order.argsort()  # the inverse permutation
         return _Queue(
             station=station,
             velocity=np.concatenate([traffic.velocity, others.velocity, _STANDING]),
@@ -284,6 +294,21 @@ class _Queue:
         on_lane = np.abs(self.sorted_station[at] - ref) < _NEAR
         result: IntArray = np.where(on_lane, self.order[at], -1)
         return result
+
+    def leaders(self) -> tuple[FloatArray, FloatArray]:
+        """Bumper gap to each agent's leader (``inf`` if none) and the leader's velocity.
+
+        An agent's leader is the next entry in the sort if that lies on its lane; the gaps between
+        all consecutive entries are a few array operations, without looking entries up.
+        """
+        sorted_station = self.sorted_station
+        sorted_length = self.length[self.order]
+        ahead = sorted_station[1:] - sorted_station[:-1]
+        on_lane = ahead < _NEAR  # never negative: the stations are sorted
+        gap = np.where(on_lane, ahead - 0.5 * (sorted_length[1:] + sorted_length[:-1]), np.inf)
+        velocity = np.where(on_lane, self.velocity[self.order[1:]], 0.0)
+        agents = self.rank[: self.agent_count]
+        return gap[agents], velocity[agents]
 
     def ahead_of(
         self, station: FloatArray, length: FloatArray, at: IntArray

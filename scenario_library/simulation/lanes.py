@@ -214,7 +214,7 @@ class LaneFrame:
 
     def lanelet_at(self, station: npt.ArrayLike) -> IntArray:
         """Index (into ``lanelet_ids``) of the lanelet at each global station."""
-        result: IntArray = np.searchsorted(self._lanelet_start_tail, station, side="right")
+        result: IntArray = self._lanelet_start_tail.searchsorted(station, side="right")
         return result
 
     def lanelet_of(self, station: float) -> tuple[int, float]:
@@ -234,7 +234,7 @@ class LaneFrame:
         return self._half_list[k] * (1.0 - t) + self._half_list[k + 1] * t
 
     def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:
-        k = np.searchsorted(self._station_tail, station, side="right")
+        k = self._station_tail.searchsorted(station, side="right")
         result: IntArray = np.minimum(
             np.maximum(k, self._lane_first_segment[lane]), self._lane_last_segment[lane]
         )
@@ -354,15 +354,18 @@ class LaneFrame:
         if not best:
             empty_i = np.zeros(0, dtype=np.int64)
             return LanePoints(empty_i, empty_i, np.zeros(0), np.zeros(0), np.zeros(0))
-        keys = sorted(best)
-        found = [best[key] for key in keys]
-        ks = [k for _, _, _, k in found]
+        stations, lengths, headings = self._station_list, self._length_list, self._heading_list
+        rows = [
+            (p, lane, stations[k] + t * lengths[k], offset, headings[k])
+            for (p, lane), (_, t, offset, k) in sorted(best.items())
+        ]
+        point, lane_of, station, offset_of, heading = zip(*rows, strict=True)
         return LanePoints(
-            np.array([p for p, _ in keys], dtype=np.int64),
-            np.array([lane for _, lane in keys], dtype=np.int64),
-            np.array([self._station_list[k] + t * self._length_list[k] for _, t, _, k in found]),
-            np.array([offset for _, _, offset, _ in found]),
-            np.array([self._heading_list[k] for k in ks]),
+            np.array(point, dtype=np.int64),
+            np.array(lane_of, dtype=np.int64),
+            np.array(station),
+            np.array(offset_of),
+            np.array(heading),
         )
 
     def _candidates(self, px: FloatArray, py: FloatArray, margin: FloatArray) -> tuple[IntArray, IntArray]:

@@ -128,7 +128,7 @@ class Observation:
                 self.agent_lane,
                 self.agent_station,
                 self.agent_offset,
-                self.objects.heading[:n].copy(),
+                self.objects.heading[:n],
             )
         others = np.nonzero(self.located.point > 0)[0]
         agents = np.arange(n, dtype=np.int64)
@@ -406,9 +406,9 @@ class Simulator:
             lead=self._lead(ego, objects, located, lane, station, lane_heading),
             lane_position=lane_position,
             ego_lane=(lane, station) if lane >= 0 else None,
-            agent_lane=self.traffic.lane.copy(),
-            agent_station=self.traffic.station.copy(),
-            agent_offset=self.traffic.offset.copy(),
+            agent_lane=self.traffic.lane,
+            agent_station=self.traffic.station,
+            agent_offset=self.traffic.offset,
         )
         self._observation = observation
         return observation
@@ -464,7 +464,7 @@ class Simulator:
         box = ego.box
         # Only objects within the sum of the two half diagonals can touch the ego.
         reach = 0.5 * (math.hypot(box[3], box[4]) + np.hypot(objects.length, objects.width))
-        near = np.nonzero((objects.x - box[0]) ** 2 + (objects.y - box[1]) ** 2 <= reach * reach)[0]
+        near = ((objects.x - box[0]) ** 2 + (objects.y - box[1]) ** 2 <= reach * reach).nonzero()[0]
         if len(near) == 0:
             return ()
         # Rarely more than one or two objects are near: their boxes are checked in plain floats.
@@ -534,7 +534,7 @@ class Simulator:
         if not any(p.tolist()):
             # The ego alone is on the lanes (the usual case on a highway): plain floats.
             speeds = [max(ego.velocity * math.cos(ego.heading - h), 0.0) for h in located.heading.tolist()]
-            return Occupants(located.lane, located.station, np.array(speeds), np.full(len(p), ego.length))
+            return Occupants(located.lane, located.station, np.array(speeds), np.array([ego.length] * len(p)))
         velocity = np.concatenate([[ego.velocity], objects.velocity[n:]])[p]
         heading = np.concatenate([[ego.heading], objects.heading[n:]])[p]
         length = np.concatenate([[ego.length], objects.length[n:]])[p]
