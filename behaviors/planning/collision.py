@@ -11,6 +11,10 @@ vulnerable the obstacle is, so that AVOID_COLLISION_IN_LAST_RESORT can pick the 
 
 Objects behind the ego that travel its way are left out: braking is never blamed for being hit
 from behind by a follower (responsibility lies with the follower, as in RSS).
+
+Most ticks predict no contact at all. So each object is first checked on its straight line,
+widened by how far its lane can bend the prediction away (`_may_touch`, a sound pre-test), and
+only objects that pass are predicted exactly; beyond the horizon only once a contact is found.
 """
 
 from __future__ import annotations
@@ -189,10 +193,13 @@ class EgoPath:
         heading = np.interp(inside, self.stations, self.headings)
         x = np.interp(inside, self.stations, self.points[:, 0])
         y = np.interp(inside, self.stations, self.points[:, 1])
-        beyond = np.maximum(s_arr - end, 0.0)
-        last = float(self.headings[-1])
-        x = x + beyond * math.cos(last) - d_arr * np.sin(heading)
-        y = y + beyond * math.sin(last) + d_arr * np.cos(heading)
+        if s_arr.size and float(s_arr.max()) > end:
+            beyond = np.maximum(s_arr - end, 0.0)
+            last = float(self.headings[-1])
+            x = x + beyond * math.cos(last)
+            y = y + beyond * math.sin(last)
+        x = x - d_arr * np.sin(heading)
+        y = y + d_arr * np.cos(heading)
         if heading.shape != x.shape:
             heading = heading + np.zeros(x.shape)
         return np.asarray(x), np.asarray(y), np.asarray(heading)
@@ -836,8 +843,8 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     reach = speed * extent + ego.length + EVADE_MIN_LENGTH
     path = ego_path(world, reach)
     # 1. Constant speed: is a contact predicted within the horizon, when, with whom? Most ticks end
-    # here, so a sound pre-test rules objects out first, and objects are predicted exactly, and
-    # beyond the horizon, only once a contact is found.
+    # here: a sound pre-test rules objects out before the exact predictions, and those go beyond
+    # the horizon only once a contact is found.
     within = times[times <= horizon + 1e-9]
     x, y, h = path.pose(speed * within, path.d0)
     touch = _may_touch(world, within, (x, y, h), (ego.length, ego.width))
@@ -856,7 +863,7 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
         return none
     first, partner, _, _ = _first_contact(cruise, np.full(h.shape, speed), h, obj)
     ttc = float(times[int(first[0])])
-    who = int(near[partner[0]])  # its row among all of them
+    who = int(near[partner[0]])  # its row in ``index``
     obj = _predicted(world, index, times, extent)
     # 2. Braking at a grid of decelerations (the vehicle's maximum last), and 3. evading to either
     # side at each offset braking moderately: one box check for all of them.
