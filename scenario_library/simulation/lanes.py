@@ -29,8 +29,14 @@ _GRID_CELL = 20.0
 _GRID_MARGIN = 3.0
 #: Up to this many point-segment pairs, locating runs in plain floats rather than numpy.
 _SMALL = 48
+#: Margin (m) added to the segment boxes `_locate_few` rejects points by: far above rounding.
+_BOX_SLACK = 1e-6
 #: Up to this many points, the grid cells are looked up in plain lists rather than numpy.
 _FEW_POINTS = 8
+
+
+#: `LaneFrame._locate_few`'s look-up of one segment (see where it is built).
+_SegmentRow = tuple[float, float, float, float, float, float, float, float, float, int, int]
 
 
 class LaneFrameError(ValueError):
@@ -191,15 +197,25 @@ class LaneFrame:
         self._lanelet_length_list: list[float] = self.lanelet_length.tolist()
         self._lanelet_start_list: list[float] = self.lanelet_start.tolist()
         self._station_list: list[float] = self.stations.tolist()
-        # Per real segment: start, direction, squared length, index and lane, for `_locate_few`.
-        self._segment_table: list[tuple[float, float, float, float, float, int, int]] = [
-            (sx, sy, dx, dy, length2, k, lane)
-            for (sx, sy), (dx, dy), length2, k, lane in zip(
+        # Per real segment, for `_locate_few`: its bounding box widened by the larger half width
+        # (and a slack far above rounding), start, direction, squared length, index and lane.
+        seg = self._seg_index
+        end = self._seg_start + self._seg_delta
+        widen = (np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _BOX_SLACK)[:, None]
+        low = np.minimum(self._seg_start, end) - widen
+        high = np.maximum(self._seg_start, end) + widen
+        self._segment_table: list[
+            tuple[float, float, float, float, float, float, float, float, float, int, int]
+        ] = [
+            (x0, y0, x1, y1, sx, sy, dx, dy, length2, k, lane)
+            for (x0, y0), (x1, y1), (sx, sy), (dx, dy), length2, k, lane in zip(
+                low.tolist(),
+                high.tolist(),
                 self._seg_start.tolist(),
                 self._seg_delta.tolist(),
                 self._seg_len2.tolist(),
-                self._seg_index.tolist(),
-                self.segment_lane[self._seg_index].tolist(),
+                seg.tolist(),
+                self.segment_lane[seg].tolist(),
                 strict=True,
             )
         ]
@@ -339,13 +355,16 @@ class LaneFrame:
         table = self._segment_table
         half = self._half_list
         for p, c in zip(pp, cols, strict=True):
-            sx, sy, dx, dy, length2, k, lane = table[c]
-            rx, ry = px[p] - sx, py[p] - sy
+            x0, y0, x1, y1, sx, sy, dx, dy, length2, k, lane = table[c]
+            x, y, reach = px[p], py[p], margin[p]
+            if x < x0 - reach or x > x1 + reach or y < y0 - reach or y > y1 + reach:
+                continue  # farther from the segment than any half width plus reach
+            rx, ry = x - sx, y - sy
             t = (rx * dx + ry * dy) / length2
             t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
             fx, fy = rx - t * dx, ry - t * dy
             dist2 = fx * fx + fy * fy
-            limit = half[k] * (1.0 - t) + half[k + 1] * t + margin[p]
+            limit = half[k] * (1.0 - t) + half[k + 1] * t + reach
             if dist2 > limit * limit:
                 continue
             key = (p, lane)
