@@ -246,7 +246,8 @@ class LaneFrame:
     def half_width_at(self, station: float, lane: int) -> float:
         """Half the lane width at one global station (scalar, fast)."""
         k = self.segment_at(station, lane)
-        t = min(max((station - self._station_list[k]) / self._length_list[k], 0.0), 1.0)
+        t = (station - self._station_list[k]) / self._length_list[k]
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
         return self._half_list[k] * (1.0 - t) + self._half_list[k + 1] * t
 
     def _segment(self, station: FloatArray, lane: IntArray) -> IntArray:

@@ -183,6 +183,8 @@ class Simulator:
         self._observation: Observation | None = None
         self._types_cache: tuple[int, tuple[str, ...], tuple[str, ...]] | None = None
         self._split_obstacles()
+        # Replayed, static and walking road users (fixed in number): objects beyond the agents.
+        self._non_agents = bool(len(self.replay) or len(self.statics) or len(self.walkers))
         self._circle_radius = {
             int(i): float(r) for i, r in zip(self.replay.ids, self.replay.radius, strict=True) if r > 0
         }
@@ -343,6 +345,8 @@ class Simulator:
                 traffic.width,
             )
         ]
+        if not self._non_agents:
+            return parts[0]
         replay = self.replay
         if len(replay):
             rx, ry, rh, present = replay.boxes(self.time)
