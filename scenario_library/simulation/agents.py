@@ -132,8 +132,9 @@ class Traffic:
         self.acceleration = (v_new - self.velocity) / dt
         self.velocity = v_new
         lat = self.lateral
-        self.offset_rate = -np.minimum(
-            np.maximum(self.offset / lat.time_constant, -lat.max_speed), lat.max_speed
+        # The offset decays towards the lane centre: minus offset over time constant, bounded.
+        self.offset_rate = np.minimum(
+            np.maximum(self.offset / -lat.time_constant, -lat.max_speed), lat.max_speed
         )
         self.offset = self.offset + self.offset_rate * dt
         self._leave_lanes()
