@@ -9,7 +9,6 @@ occupies the target lane for everyone behind it from the start, as in highway-en
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -118,13 +117,13 @@ class Traffic:
         if n == 0:
             return
         desired = np.minimum(self.desired_velocity, self._speed_limit())
-        queue = _Queue.build(self, others, desired)
+        queue = _Queue.build(self, others)
         gap, lead_v = queue.leaders()
         accel = idm_acceleration(self.velocity, desired, gap, lead_v, self.idm)
         if time + 1e-9 >= self._next_decision:
             self._next_decision = time + self.mobil.decision_period
             if self._change_lanes(queue, desired, gap, lead_v, accel):
-                queue = _Queue.build(self, others, desired)
+                queue = _Queue.build(self, others)
                 gap, lead_v = queue.leaders()
                 accel = idm_acceleration(self.velocity, desired, gap, lead_v, self.idm)
         v_new = np.maximum(self.velocity + accel * dt, 0.0)
@@ -159,7 +158,9 @@ class Traffic:
         # Values computed for a missing follower (the sentinel, index -1) are masked out below.
         of = queue.entry(queue.rank[:n] - 1, self.station)
         has_of = (of >= 0) & (of < queue.agent_count)
-        of_v, of_desired = queue.velocity[of], queue.desired[of]
+        # Occupants and the sentinel have no desired velocity of their own (no bound).
+        queue_desired = np.concatenate([desired, np.full(len(queue.station) - n, np.inf)])
+        of_v, of_desired = queue.velocity[of], queue_desired[of]
         of_gap = np.where(
             has_of,
             self.station - queue.station[of] - 0.5 * (queue.length[of] + self.length),
@@ -177,7 +178,7 @@ class Traffic:
         has_nf = nf >= 0
         nf_gap = np.where(has_nf, target - queue.station[nf] - 0.5 * (queue.length[nf] + length), np.inf)
         nf_gap_old = np.where(has_nf, new_gap + nf_gap + length, np.inf)
-        nf_v, nf_desired = queue.velocity[nf], queue.desired[nf]
+        nf_v, nf_desired = queue.velocity[nf], queue_desired[nf]
         # Old follower before and after the change, the agent in the target lane, new follower
         # after and before: n, n, 2n, 2n and 2n accelerations.
         accelerations = idm_acceleration(
@@ -242,14 +243,6 @@ class Traffic:
                 setattr(self, name, getattr(self, name)[keep])
 
 
-@functools.lru_cache(maxsize=64)
-def _unbounded(count: int) -> FloatArray:
-    """Desired velocities of the occupants and the sentinel: none (read-only, shared)."""
-    result = np.full(count, np.inf)
-    result.flags.writeable = False
-    return result
-
-
 @dataclass(frozen=True, slots=True)
 class _Queue:
     """Agents and occupants of all lanes sorted by global station: who is ahead of whom.
@@ -262,14 +255,13 @@ class _Queue:
     station: FloatArray
     velocity: FloatArray
     length: FloatArray
-    desired: FloatArray
     agent_count: int
     order: IntArray
     rank: IntArray
     sorted_station: FloatArray
 
     @staticmethod
-    def build(traffic: Traffic, others: Occupants, desired: FloatArray) -> _Queue:
+    def build(traffic: Traffic, others: Occupants) -> _Queue:
         station = np.concatenate([traffic.station, others.station, _NOBODY])
         # ndarray methods: numpy's module functions add a Python-level wrapper per call.
         order = station.argsort(kind="stable")
@@ -278,7 +270,6 @@ class _Queue:
             station=station,
             velocity=np.concatenate([traffic.velocity, others.velocity, _STANDING]),
             length=np.concatenate([traffic.length, others.length, _STANDING]),
-            desired=np.concatenate([desired, _unbounded(len(others.station) + 1)]),
             agent_count=len(traffic),
             order=order,
             rank=rank,
