@@ -9,7 +9,8 @@ state by state, which reports the exact place of the problem.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from itertools import repeat
 from typing import Any, cast
 
 import numpy as np
@@ -24,7 +25,7 @@ from scenario_library.commonroad.model import (
     ShapeGroup,
     State,
     trusted,
-    trusted_state,
+    trusted_many,
 )
 
 __all__ = ["read_uniform_trajectory"]
@@ -36,10 +37,6 @@ Builder = Callable[["_Table"], Column | None]
 
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
-_MAX_DEPTH = 4
-_LEVELS = tuple(etree.XPath("state" + "/*" * depth) for depth in range(1, _MAX_DEPTH + 1))
-_TEMPLATE_LEVELS = tuple(etree.XPath("/".join(["*"] * depth)) for depth in range(1, _MAX_DEPTH + 1))
-_TOO_DEEP = etree.XPath("*" + "/*" * _MAX_DEPTH)
 _TEXTS = etree.XPath("state//text()", smart_strings=False)
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
@@ -67,7 +64,7 @@ class _Table:
 
     def points(self, x: int, y: int) -> np.ndarray:
         points = np.ascontiguousarray(self.numbers[:, [x, y]])
-        points.flags.writeable = False
+        points.setflags(write=False)
         return points
 
 
@@ -192,7 +189,7 @@ class _Compiler:
 
         def build(table: _Table) -> Column:
             vertices = np.ascontiguousarray(table.numbers[:, columns]).reshape(table.n, -1, 2)
-            vertices.flags.writeable = False
+            vertices.setflags(write=False)
             return [trusted(Polygon, v) for v in vertices]
 
         return build
@@ -241,9 +238,10 @@ def _centers(table: _Table, center: tuple[int, int] | None) -> Sequence[np.ndarr
     return list(table.points(*center))
 
 
-def _structure(elements: list[_Element]) -> list[tuple[object, int]]:
-    """Tag and number of children of each element: with the numbers, the elements of the next
-    level can only be distributed among these in one way."""
+def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:
+    """Tag and number of children of each element, in document order: for the descendants of a
+    trajectory this describes the trees of all states in full, boundaries included (the numbers of
+    children tell where each subtree ends), so equal to the first state's repeated means uniform."""
     return [(element.tag, len(element)) for element in elements]
 
 
@@ -266,13 +264,7 @@ def read_uniform_trajectory(element: _Element) -> list[State] | None:
     if n == 0:
         return None
     first = element[0]
-    if _structure(list(element)) != [("state", len(first))] * n:
-        return None
-    for level, template_level in zip(_LEVELS, _TEMPLATE_LEVELS, strict=True):
-        template = _structure(cast(list[_Element], template_level(first)))
-        if _structure(cast(list[_Element], level(element))) != template * n:
-            return None
-    if cast(list[_Element], _TOO_DEEP(first)):
+    if first.tag != "state" or _structure(element.iterdescendants()) != _structure(first.iter()) * n:
         return None
 
     compiler = _Compiler()
@@ -310,12 +302,12 @@ def read_uniform_trajectory(element: _Element) -> list[State] | None:
     columns = {name: builder(table) for name, builder in builders.items()}
     if any(column is None for column in columns.values()):
         return None
-    absent: Column = [None] * n
-    return list(
-        map(
-            trusted_state,
-            cast(Column, columns["time"]),
-            cast(Column, columns["position"]),
-            *(cast(Column, columns.get(name, absent)) for name in _FIELD_ORDER),
-        )
+    absent = repeat(None)
+    return trusted_many(
+        State,
+        n,
+        cast(Column, columns["time"]),
+        cast(Column, columns["position"]),
+        *(cast(Column, columns.get(name, absent)) for name in _FIELD_ORDER),
+        repeat(()),
     )

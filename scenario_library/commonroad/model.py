@@ -8,8 +8,10 @@ read again compares equal to the first one.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Mapping
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
+from itertools import repeat
 from typing import Any, Literal, TypeAlias, TypeVar
 
 import numpy as np
@@ -56,6 +58,7 @@ __all__ = [
     "as_vertices",
     "trusted",
     "trusted_lanelet",
+    "trusted_many",
     "trusted_state",
 ]
 
@@ -411,16 +414,19 @@ _T = TypeVar("_T")
 _SETTERS: dict[type, tuple[Any, ...]] = {}
 
 
+def _setters(cls: type) -> tuple[Any, ...]:
+    """The slot setters of the value type ``cls`` in field order."""
+    setters = _SETTERS.get(cls)
+    if setters is None:
+        setters = _SETTERS[cls] = tuple(getattr(cls, f.name).__set__ for f in fields(cls))
+    return setters
+
+
 def trusted(cls: type[_T], *values: object) -> _T:
     """An instance of the value type ``cls`` from all its field values in order, without
     ``__init__`` checks: for readers that validated the values in bulk (read-only arrays, ordered
     intervals, positive sizes) and build thousands of them."""
-    setters = _SETTERS.get(cls)
-    if setters is None:
-        setters = _SETTERS[cls] = tuple(
-            getattr(cls, f.name).__set__
-            for f in fields(cls)  # type: ignore[arg-type]
-        )
+    setters = _setters(cls)
     if len(values) != len(setters):
         raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(values)} values")
     instance: _T = _new_object(cls)
@@ -432,6 +438,27 @@ def trusted(cls: type[_T], *values: object) -> _T:
     for setter, value in zip(setters, values, strict=True):
         setter(instance, value)
     return instance
+
+
+_consume: Callable[[Iterable[object]], None] = deque[object](maxlen=0).extend
+"""Runs an iterator to its end in C (the ``consume`` recipe of ``itertools``)."""
+
+
+def trusted_many(cls: type[_T], n: int, *columns: Iterable[object]) -> list[_T]:
+    """``n`` instances of the value type ``cls`` from one column of values per field, in field
+    order, each column holding at least ``n`` values (``itertools.repeat`` for a constant one).
+
+    Like ``trusted``, without ``__init__`` checks; each field's setter is mapped over all new
+    instances, a loop in C, where ``trusted`` per instance costs a Python call and a loop over the
+    fields: trajectories have thousands of states.
+    """
+    setters = _setters(cls)
+    if len(columns) != len(setters):
+        raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(columns)} columns")
+    instances: list[_T] = list(map(_new_object, repeat(cls, n)))
+    for setter, column in zip(setters, columns, strict=True):
+        _consume(map(setter, instances, column))
+    return instances
 
 
 _STATE_SETTERS = tuple(

@@ -17,6 +17,7 @@ import math
 import os
 from collections.abc import Callable
 from dataclasses import replace
+from itertools import repeat
 from typing import Any, NamedTuple, NoReturn, cast
 
 import numpy as np
@@ -57,6 +58,7 @@ from scenario_library.commonroad.model import (
     TrafficSignElement,
     Vertices,
     trusted_lanelet,
+    trusted_many,
     trusted_state,
 )
 from scenario_library.commonroad.safe_xml import parse_safely
@@ -180,9 +182,8 @@ _ORIGIN.flags.writeable = False
 _POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
 _STATE_CHILDREN = etree.XPath("state/*")
 _STATE_COUNT = etree.XPath("count(state)")
-_STATE_VALUE_TEXTS = etree.XPath("state/*/*/text()", smart_strings=False)
+_STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
 _STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
-_STATE_EXACT_COUNT = etree.XPath("count(state/*/exact)")
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -1006,9 +1007,9 @@ class _Reader:
 
         Regular means: every child is a ``state`` with as many children as the first (else a child
         moved from one state to the one before would leave the sequence below unchanged), the tags
-        of all their children in sequence are the first state's repeated, and the texts are one
-        ``exact`` per quantity and two per point. A first state whose position is not a point gives
-        up at once.
+        of all their children in sequence are the first state's repeated, each of these has one
+        child, and the texts are one per ``exact`` (so each quantity's one child is an ``exact``)
+        and two per point. A first state whose position is not a point gives up at once.
         """
         n = len(element)
         if n == 0:
@@ -1028,15 +1029,14 @@ class _Reader:
             return None
         if set(map(len, element)) != {k} or int(cast(float, _STATE_COUNT(element))) != n:
             return None
-        if [child.tag for child in cast(list[_Element], _STATE_CHILDREN(element))] != layout * n:
+        children = cast(list[_Element], _STATE_CHILDREN(element))
+        if [child.tag for child in children] != layout * n or set(map(len, children)) != {1}:
             return None
         values = [tag for tag in layout if tag != "position"]
         m = len(values)
-        texts = cast(list[str], _STATE_VALUE_TEXTS(element))
+        texts = cast(list[str], _STATE_EXACT_TEXTS(element))
         coordinates = cast(list[str], _STATE_POINT_TEXTS(element))
         if len(texts) != n * m or len(coordinates) != 2 * n:
-            return None
-        if int(cast(float, _STATE_EXACT_COUNT(element))) != len(texts):
             return None
         try:
             table = np.array(texts, dtype=np.float64).reshape(n, m)
@@ -1047,17 +1047,12 @@ class _Reader:
         if not (np.isfinite(table).all() and np.isfinite(points).all()) or min(times) < 0:
             return None
         points.setflags(write=False)
-        none: list[None] = [None] * n
         columns = {
             _STATE_FIELDS[tag]: table[:, index].tolist() for index, tag in enumerate(values) if tag != "time"
         }
-        return list(
-            map(
-                trusted_state,
-                times,
-                points,
-                *(columns.get(name, none) for name, _ in STATE_QUANTITIES),
-            )
+        absent = repeat(None)
+        return trusted_many(
+            State, n, times, points, *(columns.get(name, absent) for name, _ in STATE_QUANTITIES), repeat(())
         )
 
     def irregular_trajectory(self, element: _Element) -> list[State]:
