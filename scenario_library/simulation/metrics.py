@@ -76,9 +76,11 @@ def measure(
             within = lanelet_id
             break
     on_road = within is not None or (bool(lanelets) and network.is_covered(shape, lanelets))
-    limits = [network.speed_limit(lid) for lid in lanelets]
-    known = [limit for limit in limits if limit is not None]
-    limit = min(known) if known else math.inf
+    limit = math.inf  # the lowest known limit of the overlapped lanelets
+    for lanelet_id in lanelets:
+        known = network.speed_limit(lanelet_id)
+        if known is not None and known < limit:
+            limit = known
     speed = abs(ego.velocity)
     return StepMetrics(
         collision=collision,
