@@ -396,8 +396,14 @@ class _Objects:
         return np.array([SEVERITY.get(t, DEFAULT_SEVERITY) for t in self.types], dtype=np.float64)
 
 
-def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) -> npt.NDArray[np.intp]:
-    """Indices of objects that could meet the ego: near its reach, and not a follower behind it."""
+def _relevant(
+    world: World, path: EgoPath, extent: float, lateral_reach: float, slack: float
+) -> npt.NDArray[np.intp]:
+    """Indices of objects that could meet the ego: near its reach, and not a follower behind it.
+
+    ``slack`` (m) is how far a prediction may stray beyond its travel (`_deviation` over ``extent``):
+    offsets carried round a lane's bends, starts off the object's position.
+    """
     objects = world.objects
     if len(objects) == 0:
         return np.zeros(0, dtype=np.intp)
@@ -409,7 +415,7 @@ def _relevant(world: World, path: EgoPath, extent: float, lateral_reach: float) 
     same_way = np.cos(objects.heading - motion) > 0.0
     follower = (along < -0.5 * ego.length) & same_way & (objects.velocity > _FOLLOWER_SPEED)
     # Anywhere within its travel: lane-following predictions may bend away from the straight line.
-    radius = 0.5 * np.hypot(objects.length, objects.width) + np.abs(objects.velocity) * extent
+    radius = 0.5 * np.hypot(objects.length, objects.width) + np.abs(objects.velocity) * extent + slack
     lo_x, hi_x = objects.x - radius, objects.x + radius
     lo_y, hi_y = objects.y - radius, objects.y + radius
     grow = 0.5 * math.hypot(ego.length, ego.width) + lateral_reach
@@ -852,7 +858,7 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     if not touch.any():
         return none
     lateral_reach = abs(path.d0) + max(EVADE_OFFSETS) + EVADE_CLEARANCE
-    index = _relevant(world, path, extent, lateral_reach)
+    index = _relevant(world, path, extent, lateral_reach, _deviation(world, extent)[0])
     near = np.nonzero(touch[index])[0]
     if len(near) == 0:
         return none
