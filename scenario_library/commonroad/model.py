@@ -619,16 +619,21 @@ _LANELET_CENTER_SETTER = next(setter for name, _, setter in _LANELET_SETTERS if 
 
 def trusted_lanelet(values: Mapping[str, object]) -> Lanelet:
     """A ``Lanelet`` built without ``__init__`` checks, for readers that pass read-only float
-    bounds of equal, sufficient length; unnamed fields take their defaults."""
+    bounds of equal, sufficient length; unnamed fields take their defaults, other keys are
+    ignored."""
     lanelet: Lanelet = _new_object(Lanelet)
     get = values.get
     for name, default, setter in _LANELET_SETTERS:
         setter(lanelet, get(name, default))
     if get("center_vertices") is None:
-        center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
-        center.flags.writeable = False
-        _LANELET_CENTER_SETTER(lanelet, center)
+        _set_center(lanelet)
     return lanelet
+
+
+def _set_center(lanelet: Lanelet) -> None:
+    center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
+    center.setflags(write=False)
+    _LANELET_CENTER_SETTER(lanelet, center)
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -57,6 +57,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     Vertices,
+    trusted,
     trusted_lanelet,
     trusted_many,
     trusted_state,
@@ -181,7 +182,6 @@ _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
 _POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
 _STATE_CHILDREN = etree.XPath("state/*")
-_STATE_COUNT = etree.XPath("count(state)")
 _STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
 _STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
 
@@ -513,8 +513,8 @@ class _Reader:
             except ValueError:
                 vertices = None
             if vertices is not None and np.isfinite(vertices).all():
-                vertices.flags.writeable = False
-                return Polygon(vertices)
+                vertices.setflags(write=False)
+                return trusted(Polygon, vertices)
         return Polygon(self.points(element, 3))
 
     def points(self, element: _Element, minimum: int) -> Vertices:
@@ -943,10 +943,10 @@ class _Reader:
             self.error(element, "missing <type>")
         shape = None
         if kind != "phantom":
-            shape = self.shape(self.child(element, "shape"))
+            shape = self.shape(self.required(element, parts, "shape"))
         initial_state = None
         if kind in ("static", "dynamic"):
-            initial_state = self.state(self.child(element, "initialState"))
+            initial_state = self.state(self.required(element, parts, "initialState"))
             if initial_state.position is None:
                 self.error(parts["initialState"], "missing <position>")
         trajectory: tuple[State, ...] = ()
@@ -1027,9 +1027,9 @@ class _Reader:
         position = first[layout.index("position")]
         if len(position) != 1 or position[0].tag != "point":
             return None
-        if set(map(len, element)) != {k} or int(cast(float, _STATE_COUNT(element))) != n:
+        if set(map(len, element)) != {k}:
             return None
-        children = cast(list[_Element], _STATE_CHILDREN(element))
+        children = cast(list[_Element], _STATE_CHILDREN(element))  # fewer than n * k unless all are states
         if [child.tag for child in children] != layout * n or set(map(len, children)) != {1}:
             return None
         values = [tag for tag in layout if tag != "position"]
@@ -1266,17 +1266,15 @@ class _Reader:
         """
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
-        lanelets: dict[int, Lanelet] = {}
         coordinates = self.coordinates() if self.left_texts else None
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
         for fields in lanelet_fields:
-            element = fields.pop("source_element")
             if dangling:
                 _drop_dangling(fields, dangling)
-            rows = fields.pop("rows", None)
+            rows = fields.get("rows")
             if rows is not None:
                 self.convert_bounds(fields, rows, coordinates)
-            text = fields.pop("speed_limit_text", None)
+            text = fields.get("speed_limit_text")
             if text is not None:
                 sign_id = limit_signs.get(text)
                 if sign_id is None:
@@ -1293,10 +1291,9 @@ class _Reader:
             if "center_vertices" not in fields:
                 left, right = fields["left_vertices"], fields["right_vertices"]
                 if left.shape != right.shape or left.ndim != 2 or len(left) < 2:
-                    self.error(element, "bounds must have equally many points, at least 2")
-            lanelet = trusted_lanelet(fields)
-            lanelets[lanelet.lanelet_id] = lanelet
-        return lanelets
+                    self.error(fields["source_element"], "bounds must have equally many points, at least 2")
+        lanelets = map(trusted_lanelet, lanelet_fields)
+        return {lanelet.lanelet_id: lanelet for lanelet in lanelets}
 
     def convert_bounds(self, fields: dict[str, Any], rows: slice, coordinates: _Coordinates | None) -> None:
         """Put a lanelet's converted bounds in place of the pending ones: slices of the tables (and,
