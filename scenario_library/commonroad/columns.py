@@ -9,7 +9,7 @@ state by state, which reports the exact place of the problem.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable
 from itertools import repeat
 from typing import Any, cast
 
@@ -136,18 +136,10 @@ class _Compiler:
             lengths, widths = table.floats(length), table.floats(width)
             if not ((lengths > 0).all() and (widths > 0).all()):
                 return None
-            centers = _centers(table, center)
-            orientations = table.floats(orientation).tolist() if orientation is not None else None
-            return [
-                trusted(Rectangle, length_, width_, c, o)
-                for length_, width_, c, o in zip(
-                    lengths.tolist(),
-                    widths.tolist(),
-                    centers,
-                    orientations or [0.0] * table.n,
-                    strict=True,
-                )
-            ]
+            orientations = table.floats(orientation).tolist() if orientation is not None else repeat(0.0)
+            return trusted_many(
+                Rectangle, table.n, lengths.tolist(), widths.tolist(), _centers(table, center), orientations
+            )
 
         return build
 
@@ -168,9 +160,7 @@ class _Compiler:
             radii = table.floats(radius)
             if not (radii > 0).all():
                 return None
-            return [
-                trusted(Circle, r, c) for r, c in zip(radii.tolist(), _centers(table, center), strict=True)
-            ]
+            return trusted_many(Circle, table.n, radii.tolist(), _centers(table, center))
 
         return build
 
@@ -190,7 +180,7 @@ class _Compiler:
         def build(table: _Table) -> Column:
             vertices = np.ascontiguousarray(table.numbers[:, columns]).reshape(table.n, -1, 2)
             vertices.setflags(write=False)
-            return [trusted(Polygon, v) for v in vertices]
+            return trusted_many(Polygon, table.n, vertices)
 
         return build
 
@@ -229,13 +219,13 @@ def _intervals(table: _Table, start: int, end: int, *, integer: bool) -> Column 
         starts, ends = table.floats(start).tolist(), table.floats(end).tolist()
     if any(a > b for a, b in zip(starts, ends, strict=True)):
         return None
-    return [trusted(Interval, a, b) for a, b in zip(starts, ends, strict=True)]
+    return trusted_many(Interval, table.n, starts, ends)
 
 
-def _centers(table: _Table, center: tuple[int, int] | None) -> Sequence[np.ndarray]:
+def _centers(table: _Table, center: tuple[int, int] | None) -> Iterable[np.ndarray]:
     if center is None:
-        return [_ORIGIN] * table.n
-    return list(table.points(*center))
+        return repeat(_ORIGIN)
+    return table.points(*center)
 
 
 def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:

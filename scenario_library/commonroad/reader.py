@@ -1039,17 +1039,16 @@ class _Reader:
         if len(texts) != n * m or len(coordinates) != 2 * n:
             return None
         try:
-            table = np.array(texts, dtype=np.float64).reshape(n, m)
-            points = np.array(coordinates, dtype=np.float64).reshape(n, 2)
+            numbers = np.array(coordinates + texts, dtype=np.float64)  # one conversion and check
             times = list(map(int, texts[values.index("time") :: m]))
         except ValueError:
             return None
-        if not (np.isfinite(table).all() and np.isfinite(points).all()) or min(times) < 0:
+        if not np.isfinite(numbers).all() or min(times) < 0:
             return None
-        points.setflags(write=False)
-        columns = {
-            _STATE_FIELDS[tag]: table[:, index].tolist() for index, tag in enumerate(values) if tag != "time"
-        }
+        numbers.setflags(write=False)
+        points = numbers[: 2 * n].reshape(n, 2)
+        table = numbers[2 * n :].reshape(n, m).T.tolist()
+        columns = {_STATE_FIELDS[tag]: table[index] for index, tag in enumerate(values) if tag != "time"}
         absent = repeat(None)
         return trusted_many(
             State, n, times, points, *(columns.get(name, absent) for name, _ in STATE_QUANTITIES), repeat(())
