@@ -822,7 +822,7 @@ class _Reader:
             if tag == "trafficSignElement":
                 sign_id = self.text(self.child(child, "trafficSignID"))
                 values = tuple((v.text or "").strip() for v in child.iterchildren("additionalValue"))
-                elements.append(TrafficSignElement(sign_id, values))
+                elements.append(trusted(TrafficSignElement, sign_id, values))
             elif tag == "position":
                 position = self.point(self.child(child, "point"))
             elif tag == "virtual":
@@ -833,7 +833,7 @@ class _Reader:
                 self.warn(child, f"unknown traffic sign element <{tag}> ignored", once="sign")
         if not elements:
             self.error(element, "missing <trafficSignElement>")
-        return TrafficSign(identifier, tuple(elements), position, virtual)
+        return trusted(TrafficSign, identifier, tuple(elements), position, virtual)
 
     def traffic_light(self, element: _Element) -> TrafficLight:
         identifier = self.identifier(element, "trafficLight")
