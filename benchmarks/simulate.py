@@ -75,10 +75,59 @@ class HighwayEnv:
         return float(steps * self.frames_per_step / elapsed)
 
 
+def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
+    """Milliseconds per step of the main parts of a full-graph step, by timing wrappers around them.
+
+    The wrappers cost a little themselves; the figures say where the time goes, not the speed.
+    """
+    from collections.abc import Callable
+
+    import behaviors.planning.collision as collision
+    import behaviors.situation as extraction
+    import scenario_library.simulation.run as run
+    from behaviors.graphs import automated_driving
+    from scenario_library.simulation.simulator import Simulator
+
+    spent: dict[str, float] = {}
+    originals: list[tuple[object, str, object]] = []
+
+    def timed(owner: object, name: str, label: str) -> None:
+        function: Callable[..., Any] = getattr(owner, name)
+
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[label] += time.perf_counter() - start
+
+        spent[label] = 0.0
+        originals.append((owner, name, function))
+        setattr(owner, name, wrapper)
+
+    graph = automated_driving()
+    timed(extraction, "situation", "situation extraction")
+    timed(collision, "assess_collision", "  of which collision assessment")
+    timed(graph, "tick", "arbitration tick (with commands)")
+    timed(Simulator, "execute", "control, traffic, ego motion")
+    timed(run, "_world", "environment model")
+    timed(run, "measure", "metrics")
+    try:
+        result = simulate(
+            scenario, graph, extraction.situation, duration=seconds, stop_at_goal=False, record_objects=False
+        )
+    finally:
+        for owner, name, function in reversed(originals):
+            setattr(owner, name, function)
+    steps = len(result.ticks)
+    return {"whole step": 1e3 * result.wall_time / steps, **{k: 1e3 * v / steps for k, v in spent.items()}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=60.0, help="simulated seconds per trial")
     parser.add_argument("--repeat", type=int, default=3, help="trials of each, interleaved; medians reported")
+    parser.add_argument("--parts", action="store_true", help="also print where a full-graph step goes")
     args = parser.parse_args()
     scenario = library.load("highway_dense")
     agents = sum(1 for o in scenario.obstacles.values() if o.kind == "dynamic")
@@ -97,10 +146,12 @@ def main() -> None:
     print(
         f"  {rate:10.0f} simulated steps per wall second (situation, arbitration, control, traffic, metrics)"
     )
-    print(
-        f"arbitration-harness highway_dense ({agents} vehicles, full graph automated_driving):"
-    )
+    print(f"arbitration-harness highway_dense ({agents} vehicles, full graph automated_driving):")
     print(f"  {full_rate:10.0f} simulated steps per wall second")
+    if args.parts:
+        print("  ms per step (timing wrappers around the parts):")
+        for label, ms in parts(scenario, args.seconds).items():
+            print(f"    {label:34} {ms:6.3f}")
     if theirs_env is None:
         print("highway-env is not installed (test extra): no comparison")
         return
