@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pickle
 from dataclasses import fields
+from itertools import repeat
 
 import numpy as np
 import pytest
@@ -23,7 +24,7 @@ from scenario_library.commonroad import (
     TrafficSign,
     TrafficSignElement,
 )
-from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, trusted_state
+from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, trusted_many, trusted_state
 
 
 def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
@@ -98,6 +99,18 @@ def test_trusted_state_equals_checked_state() -> None:
     position.flags.writeable = False
     fast = trusted_state(3, position, 0.5, 10.0, None, None, None, None, None, None)
     assert fast == State(3, position, orientation=0.5, velocity=10.0)
+
+
+def test_trusted_many_equals_checked_constructors() -> None:
+    points = np.array([[1.0, 2.0], [3.0, 4.0]])
+    points.flags.writeable = False
+    states = trusted_many(
+        State, 2, [3, 4], points, [0.5, 0.25], *([repeat(None)] * (len(STATE_QUANTITIES) - 1)), repeat(())
+    )
+    assert states == [State(3, points[0], orientation=0.5), State(4, points[1], orientation=0.25)]
+    assert trusted_many(Interval, 2, [0.0, 1.0], [1.0, 2.0]) == [Interval(0.0, 1.0), Interval(1.0, 2.0)]
+    with pytest.raises(TypeError):
+        trusted_many(Interval, 1, [0.0])
 
 
 def test_obstacle_state_lookup() -> None:
