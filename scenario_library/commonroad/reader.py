@@ -504,15 +504,18 @@ class _Reader:
         return array
 
     def polygon(self, element: _Element) -> Polygon:
-        """A polygon's points in one conversion when every child is a plain point."""
+        """A polygon's points in one conversion when every child is a plain point (Python floats
+        first: for a handful of numbers, float and isfinite cost less than numpy's conversion and
+        check of an array)."""
         n = len(element)
         texts = cast(list[str], _POINT_TEXTS(element))
         if n >= 3 and len(texts) == 2 * n:
             try:
-                vertices = np.array(texts, dtype=np.float64).reshape(n, 2)
+                numbers = list(map(float, texts))
             except ValueError:
-                vertices = None
-            if vertices is not None and np.isfinite(vertices).all():
+                numbers = []
+            if numbers and all(map(math.isfinite, numbers)):
+                vertices = np.array(numbers).reshape(n, 2)
                 vertices.setflags(write=False)
                 return trusted(Polygon, vertices)
         return Polygon(self.points(element, 3))
