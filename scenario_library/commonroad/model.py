@@ -626,14 +626,10 @@ def trusted_lanelet(values: Mapping[str, object]) -> Lanelet:
     for name, default, setter in _LANELET_SETTERS:
         setter(lanelet, get(name, default))
     if get("center_vertices") is None:
-        _set_center(lanelet)
+        center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
+        center.setflags(write=False)
+        _LANELET_CENTER_SETTER(lanelet, center)
     return lanelet
-
-
-def _set_center(lanelet: Lanelet) -> None:
-    center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
-    center.setflags(write=False)
-    _LANELET_CENTER_SETTER(lanelet, center)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
