@@ -1226,6 +1226,8 @@ class _Reader:
         if not problems:
             self.warn(root, "no <planningProblem> in the file")
 
+        if root.get("date") is None:
+            self.warn(root, f"missing attribute 'date' (the schema requires one); read as {PLACEHOLDER_DATE}")
         dangling = self.check_references(lanelet_fields, signs, lights)
         lanelets = self.finish_lanelets(lanelet_fields, signs, dangling)
         return Scenario(

@@ -19,6 +19,7 @@ from scenario_library.commonroad import reader as reader_module
 
 from .documents import (
     HEADER_2018B,
+    HEADER_2020A,
     dynamic_obstacle,
     exact,
     lanelet,
@@ -189,6 +190,11 @@ BREACHES = {
         "reference to undefined trafficSign 99 dropped",
         "trafficSignRef",
     ),
+    "missing date": (
+        doc(lanelet(), planning_problem(), header=HEADER_2020A.replace(' date="2024-01-01"', "")),
+        "missing attribute 'date'",
+        "commonRoad",
+    ),
     "unknown scenario tag": (
         doc(lanelet(), planning_problem(), location="<scenarioTags><nonsense/></scenarioTags>"),
         "unknown scenario tag 'nonsense'",
@@ -220,6 +226,11 @@ def test_breach_is_an_error_when_strict(name: str) -> None:
 
 def test_valid_document_reads_strictly() -> None:
     assert read_bytes(valid_2020a(), strict=True).warnings == ()
+
+
+def test_missing_date_reads_as_the_writers_placeholder() -> None:
+    data, _, _ = BREACHES["missing date"]
+    assert read_bytes(data).date == "1970-01-01"
 
 
 def test_dangling_sign_reference_is_dropped() -> None:
