@@ -3,7 +3,11 @@
 Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the shared
 scenarios in ``../shared/scenarios/commonroad``. Prints the median per file for both readers, the
 ratio per file and the ratio of the summed medians; for reference also the median of a bare
-``lxml.etree.parse`` of the file (no model built). A benchmark, not a test: it asserts nothing.
+``lxml.etree.parse`` of the file (no model built). The two readers take turns, so that a change in
+the machine's load affects both alike; the bare parse is timed in a pass of its own, because inside
+the rotation it slowed whichever reader came right after it (by about 9% on the shared files: the
+tree it frees leaves the allocator cold for the next parse). A benchmark, not a test: it asserts
+nothing.
 """
 
 from __future__ import annotations
@@ -75,10 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'file':46} {'size':>8} {'lxml ms':>8} {'ours ms':>8} {'cr-io ms':>9} {'ratio':>7}")
     bare_total = ours_total = theirs_total = 0.0
     for path in files:
-        loads: list[Callable[[], object]] = [
-            lambda p=path: etree.parse(str(p)),
-            lambda p=path: read(p),
-        ]
+        bare_load: Callable[[], object] = lambda p=path: etree.parse(str(p))  # noqa: E731
+        ours_load: Callable[[], object] = lambda p=path: read(p)  # noqa: E731
         try:
             read(path)
         except ScenarioFormatError as error:
@@ -92,10 +94,11 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{path.name:46} commonroad-io fails: {type(error).__name__}: {error}")
                 loader = None
         theirs: float | None = None
+        (bare,) = _medians([bare_load], args.repeat)
         if loader is None:
-            bare, ours = _medians(loads, args.repeat)
+            (ours,) = _medians([ours_load], args.repeat)
         else:
-            bare, ours, theirs = _medians([*loads, loader], args.repeat)
+            ours, theirs = _medians([ours_load, loader], args.repeat)
         row = f"{path.name:46} {path.stat().st_size:8d} {bare * 1e3:8.2f} {ours * 1e3:8.2f}"
         if theirs is None:
             print(f"{row} {'-':>9} {'-':>7}")
