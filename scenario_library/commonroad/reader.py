@@ -180,10 +180,15 @@ _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
-_POINT_TEXTS = etree.XPath("point/*/text()", smart_strings=False)
+# Coordinates are taken by name, the x and the y texts of a list of points apart: a renamed or
+# lost coordinate then changes a count, and swapped ones are still read right. (What counts cannot
+# see: a coordinate moved from one point to the next, or two errors that cancel out.)
+_POINT_X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
+_POINT_Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _STATE_CHILDREN = etree.XPath("state/*")
 _STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
-_STATE_POINT_TEXTS = etree.XPath("state/position/point/*/text()", smart_strings=False)
+_STATE_POINT_X_TEXTS = etree.XPath("state/position/point/x/text()", smart_strings=False)
+_STATE_POINT_Y_TEXTS = etree.XPath("state/position/point/y/text()", smart_strings=False)
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -308,7 +313,8 @@ class _PendingBound(NamedTuple):
     tuple: there is one per bound, and it is built on the hot path)."""
 
     element: _Element
-    texts: list[str]
+    xs: list[str]
+    ys: list[str]
 
 
 class _Coordinates(NamedTuple):
@@ -321,7 +327,7 @@ class _Coordinates(NamedTuple):
 
 
 def _point_count(bound: _PendingBound | Vertices) -> int:
-    return len(bound.texts) // 2 if isinstance(bound, _PendingBound) else len(bound)
+    return len(bound.xs) if isinstance(bound, _PendingBound) else len(bound)
 
 
 class _Reader:
@@ -336,8 +342,10 @@ class _Reader:
         self.repeats: dict[int, int] = {}
         self.ids: dict[int, tuple[str, _Element]] = {}
         self.refs: list[tuple[_Element, str, int]] = []
-        self.left_texts: list[str] = []
-        self.right_texts: list[str] = []
+        self.left_x: list[str] = []
+        self.left_y: list[str] = []
+        self.right_x: list[str] = []
+        self.right_y: list[str] = []
 
     # --- reporting --------------------------------------------------------------------------
 
@@ -508,14 +516,15 @@ class _Reader:
         first: for a handful of numbers, float and isfinite cost less than numpy's conversion and
         check of an array)."""
         n = len(element)
-        texts = cast(list[str], _POINT_TEXTS(element))
-        if n >= 3 and len(texts) == 2 * n:
+        xs = cast(list[str], _POINT_X_TEXTS(element))
+        ys = cast(list[str], _POINT_Y_TEXTS(element))
+        if n >= 3 and len(xs) == n and len(ys) == n:
             try:
-                numbers = list(map(float, texts))
+                numbers = list(map(float, xs + ys))
             except ValueError:
                 numbers = []
             if numbers and all(map(math.isfinite, numbers)):
-                vertices = np.array(numbers).reshape(n, 2)
+                vertices = np.array(numbers).reshape(2, n).T.copy()
                 vertices.setflags(write=False)
                 return trusted(Polygon, vertices)
         return Polygon(self.points(element, 3))
@@ -669,15 +678,16 @@ class _Reader:
         Only a regular bound (points of exactly ``x`` and ``y``, then an optional line marking)
         takes the fast way; anything else is read point by point for an exact error place.
         """
-        texts = cast(list[str], _POINT_TEXTS(element))
+        xs = cast(list[str], _POINT_X_TEXTS(element))
+        ys = cast(list[str], _POINT_Y_TEXTS(element))
         n = len(element)
         marking = element[n - 1] if n else None
         if marking is not None and marking.tag == "lineMarking":
             n -= 1
         else:
             marking = None
-        if len(texts) == 2 * n and n >= 2:
-            return _PendingBound(element, texts), self.text(marking) if marking is not None else None
+        if len(xs) == n and len(ys) == n and n >= 2:
+            return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
         marking = _find(element, "lineMarking")
         line_marking = self.text(marking) if marking is not None else None
         return self.slow_bound(element), line_marking
@@ -692,16 +702,22 @@ class _Reader:
         """Give a lanelet with a regular bound its rows in the coordinate tables; a partner read
         point by point gets rows of zeros, which keep the two tables aligned and are never used."""
         n = _point_count(left)
-        start = len(self.left_texts) // 2
-        self.left_texts += left.texts if isinstance(left, _PendingBound) else ["0"] * (2 * n)
-        self.right_texts += right.texts if isinstance(right, _PendingBound) else ["0"] * (2 * n)
+        start = len(self.left_x)
+        zeros = ["0"] * n
+        self.left_x += left.xs if isinstance(left, _PendingBound) else zeros
+        self.left_y += left.ys if isinstance(left, _PendingBound) else zeros
+        self.right_x += right.xs if isinstance(right, _PendingBound) else zeros
+        self.right_y += right.ys if isinstance(right, _PendingBound) else zeros
         return slice(start, start + n)
 
     def coordinates(self) -> _Coordinates | None:
         """Convert the texts of all regular bounds at once; ``None`` if some text is no number."""
+        rows = len(self.left_x)
+        left, right = np.empty((rows, 2)), np.empty((rows, 2))
         try:
-            left = np.array(self.left_texts, dtype=np.float64).reshape(-1, 2)
-            right = np.array(self.right_texts, dtype=np.float64).reshape(-1, 2)
+            for table, xs, ys in ((left, self.left_x, self.left_y), (right, self.right_x, self.right_y)):
+                table[:, 0] = np.array(xs, dtype=np.float64)
+                table[:, 1] = np.array(ys, dtype=np.float64)
         except ValueError:
             return None
         if not (np.isfinite(left).all() and np.isfinite(right).all()):
@@ -1038,18 +1054,19 @@ class _Reader:
         values = [tag for tag in layout if tag != "position"]
         m = len(values)
         texts = cast(list[str], _STATE_EXACT_TEXTS(element))
-        coordinates = cast(list[str], _STATE_POINT_TEXTS(element))
-        if len(texts) != n * m or len(coordinates) != 2 * n:
+        xs = cast(list[str], _STATE_POINT_X_TEXTS(element))
+        ys = cast(list[str], _STATE_POINT_Y_TEXTS(element))
+        if len(texts) != n * m or len(xs) != n or len(ys) != n:
             return None
         try:
-            numbers = np.array(coordinates + texts, dtype=np.float64)  # one conversion and check
+            numbers = np.array(xs + ys + texts, dtype=np.float64)  # one conversion and check
             times = list(map(int, texts[values.index("time") :: m]))
         except ValueError:
             return None
         if not np.isfinite(numbers).all() or min(times) < 0:
             return None
-        numbers.setflags(write=False)
-        points = numbers[: 2 * n].reshape(n, 2)
+        points = numbers[: 2 * n].reshape(2, n).T.copy()  # rows of (x, y)
+        points.setflags(write=False)
         table = numbers[2 * n :].reshape(n, m).T.tolist()
         columns = {_STATE_FIELDS[tag]: table[index] for index, tag in enumerate(values) if tag != "time"}
         absent = repeat(None)
@@ -1270,7 +1287,7 @@ class _Reader:
         """
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
-        coordinates = self.coordinates() if self.left_texts else None
+        coordinates = self.coordinates() if self.left_x else None
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
         for fields in lanelet_fields:
             if dangling:

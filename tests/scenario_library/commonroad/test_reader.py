@@ -238,6 +238,39 @@ def test_dangling_sign_reference_is_dropped() -> None:
     assert read_bytes(data).lanelets[1].traffic_signs == ()
 
 
+# --- points the bulk readers must not take -------------------------------------------------
+
+
+def _bound_with(point_xml: str) -> bytes:
+    """A document whose first left-bound point is ``point_xml``."""
+    data = doc(lanelet(), planning_problem()).decode()
+    replaced = data.replace("<point><x>0</x><y>3</y></point>", point_xml, 1)
+    assert replaced != data
+    return replaced.encode()
+
+
+def _trajectory_point(point_xml: str) -> bytes:
+    """A document whose first trajectory state's position is ``point_xml``."""
+    trajectory = f"<trajectory>{state(1, 2.0)}{state(2, 3.0)}</trajectory>"
+    changed = trajectory.replace("<point><x>2.0</x><y>1.5</y></point>", point_xml, 1)
+    assert changed != trajectory
+    return doc(lanelet(), dynamic_obstacle(trajectory=changed), planning_problem())
+
+
+def test_swapped_coordinates_are_read_by_name() -> None:
+    swapped = read_bytes(_bound_with("<point><y>3</y><x>0</x></point>"))
+    assert swapped.lanelets[1].left_vertices.tolist() == [[0.0, 3.0], [10.0, 3.0]]
+    states = read_bytes(_trajectory_point("<point><y>1.5</y><x>2.0</x></point>")).obstacles[10].trajectory
+    assert [s.position.tolist() for s in states] == [[2.0, 1.5], [3.0, 1.5]]  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize("point_xml", ["<point><x>0</x><x>3</x></point>", "<point><x>0</x><z>3</z></point>"])
+def test_a_renamed_coordinate_is_an_error_at_its_point(point_xml: str) -> None:
+    for data in (_bound_with(point_xml), _trajectory_point(point_xml.replace(">0<", ">2.0<"))):
+        error = _error(data)
+        assert "needs <x> and <y>" in str(error) and error.element == "point" and error.line
+
+
 # --- malformed input ----------------------------------------------------------------------
 
 MALFORMED = {
