@@ -181,14 +181,19 @@ _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
 # Coordinates are taken by name, the x and the y texts of a list of points apart: a renamed or
-# lost coordinate then changes a count, and swapped ones are still read right. (What counts cannot
-# see: a coordinate moved from one point to the next, or two errors that cancel out.)
+# lost coordinate then changes a count, and swapped ones are still read right. A coordinate moved
+# into another point gives that point a third child, which the "crowded" tests see (for all bounds
+# of a document at once: one query instead of one per bound). What is left unseen: two errors that
+# cancel out, one point's y renamed x and another's x renamed y.
 _POINT_X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _POINT_Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
+_POINTS_CROWDED = etree.XPath("boolean(point/*[3])")
+_BOUND_POINTS_CROWDED = etree.XPath("boolean(lanelet/*/point/*[3])")
 _STATE_CHILDREN = etree.XPath("state/*")
 _STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
 _STATE_POINT_X_TEXTS = etree.XPath("state/position/point/x/text()", smart_strings=False)
 _STATE_POINT_Y_TEXTS = etree.XPath("state/position/point/y/text()", smart_strings=False)
+_STATE_POINTS_CROWDED = etree.XPath("boolean(state/position/point/*[3])")
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -346,6 +351,7 @@ class _Reader:
         self.left_y: list[str] = []
         self.right_x: list[str] = []
         self.right_y: list[str] = []
+        self.crowded_bounds = True  # until the document is known to have no bound point of 3 children
 
     # --- reporting --------------------------------------------------------------------------
 
@@ -518,7 +524,7 @@ class _Reader:
         n = len(element)
         xs = cast(list[str], _POINT_X_TEXTS(element))
         ys = cast(list[str], _POINT_Y_TEXTS(element))
-        if n >= 3 and len(xs) == n and len(ys) == n:
+        if n >= 3 and len(xs) == n and len(ys) == n and not _POINTS_CROWDED(element):
             try:
                 numbers = list(map(float, xs + ys))
             except ValueError:
@@ -686,7 +692,8 @@ class _Reader:
             n -= 1
         else:
             marking = None
-        if len(xs) == n and len(ys) == n and n >= 2:
+        crowded = self.crowded_bounds and bool(_POINTS_CROWDED(element))
+        if len(xs) == n and len(ys) == n and n >= 2 and not crowded:
             return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
         marking = _find(element, "lineMarking")
         line_marking = self.text(marking) if marking is not None else None
@@ -1056,7 +1063,7 @@ class _Reader:
         texts = cast(list[str], _STATE_EXACT_TEXTS(element))
         xs = cast(list[str], _STATE_POINT_X_TEXTS(element))
         ys = cast(list[str], _STATE_POINT_Y_TEXTS(element))
-        if len(texts) != n * m or len(xs) != n or len(ys) != n:
+        if len(texts) != n * m or len(xs) != n or len(ys) != n or _STATE_POINTS_CROWDED(element):
             return None
         try:
             numbers = np.array(xs + ys + texts, dtype=np.float64)  # one conversion and check
@@ -1164,6 +1171,7 @@ class _Reader:
             self.warn(root, f"unsupported commonRoadVersion {version!r}; read as 2020a")
             version = "2020a"
         self.version = version
+        self.crowded_bounds = bool(_BOUND_POINTS_CROWDED(root))
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")

@@ -264,6 +264,18 @@ def test_swapped_coordinates_are_read_by_name() -> None:
     assert [s.position.tolist() for s in states] == [[2.0, 1.5], [3.0, 1.5]]  # type: ignore[union-attr]
 
 
+def test_a_coordinate_moved_into_the_point_before_is_an_error() -> None:
+    bound = _bound_with("<point><x>0</x><y>3</y><y>3</y></point>").decode()
+    moved = bound.replace("<point><x>10</x><y>3</y></point>", "<point><x>10</x></point>", 1)
+    assert moved != bound
+    trajectory = _trajectory_point("<point><x>2.0</x><y>1.5</y><y>1.5</y></point>").decode()
+    moved_state = trajectory.replace("<point><x>3.0</x><y>1.5</y></point>", "<point><x>3.0</x></point>", 1)
+    assert moved_state != trajectory
+    for data in (moved, moved_state):
+        error = _error(data.encode())
+        assert "needs <x> and <y>" in str(error) and error.element == "point" and error.line
+
+
 @pytest.mark.parametrize("point_xml", ["<point><x>0</x><x>3</x></point>", "<point><x>0</x><z>3</z></point>"])
 def test_a_renamed_coordinate_is_an_error_at_its_point(point_xml: str) -> None:
     for data in (_bound_with(point_xml), _trajectory_point(point_xml.replace(">0<", ">2.0<"))):
