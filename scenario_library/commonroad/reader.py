@@ -188,6 +188,12 @@ _ORIGIN.flags.writeable = False
 _POINT_X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _POINT_Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _POINTS_CROWDED = etree.XPath("boolean(point/*[3])")
+# All bounds' coordinates of a document in two queries (document order), handed out bound by bound;
+# a document where the counts then do not add up is read again bound by bound (`_Reader.bulk`).
+# (A predicate, not a union of two paths: a union sorts its nodes into document order, at 4x the cost.)
+_BOUNDS = "lanelet/*[self::leftBound or self::rightBound]"
+_DOCUMENT_BOUND_X_TEXTS = etree.XPath(f"{_BOUNDS}/point/x/text()", smart_strings=False)
+_DOCUMENT_BOUND_Y_TEXTS = etree.XPath(f"{_BOUNDS}/point/y/text()", smart_strings=False)
 _BOUND_POINTS_CROWDED = etree.XPath("boolean(lanelet/*/point/*[3])")
 _STATE_CHILDREN = etree.XPath("state/*")
 _STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
@@ -276,13 +282,30 @@ def read_bytes(
         raise ScenarioFormatError(f"document has more than the limit of {max_size} bytes", path=source)
     try:
         root = parse_safely(data, source)
-        return _Reader(source, strict).scenario(root)
+        return _scenario(root, source, strict)
     except ScenarioFormatError:
         raise
     except RecursionError as error:
         raise ScenarioFormatError("document nested too deeply", path=source) from error
     except Exception as error:  # the promise: nothing but ScenarioFormatError leaves the reader
         raise ScenarioFormatError(f"unexpected {type(error).__name__}: {error}", path=source) from error
+
+
+class _BoundByBound(Exception):
+    """The document's bound coordinates did not add up bound by bound: read it again that way."""
+
+
+def _scenario(root: _Element, source: str, strict: bool) -> Scenario:
+    """The scenario, with all bound coordinates fetched per document; a document whose bounds are
+    not all regular (or whose reading fails anyway: the error may come from misplaced coordinates)
+    is read again with every bound asked for its own, which then gives the exact result or error."""
+    reader = _Reader(source, strict)
+    try:
+        return reader.scenario(root)
+    except (_BoundByBound, ScenarioFormatError):
+        if reader.bound_xs is None:
+            raise
+    return _Reader(source, strict, bulk=False).scenario(root)
 
 
 def _find(element: _Element, tag: str) -> _Element | None:
@@ -338,9 +361,10 @@ def _point_count(bound: _PendingBound | Vertices) -> int:
 class _Reader:
     """One reading: the file's name, strictness, the warnings so far and the references to check."""
 
-    def __init__(self, path: str, strict: bool) -> None:
+    def __init__(self, path: str, strict: bool, bulk: bool = True) -> None:
         self.path = path
         self.strict = strict
+        self.bulk = bulk
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -352,6 +376,10 @@ class _Reader:
         self.right_x: list[str] = []
         self.right_y: list[str] = []
         self.crowded_bounds = True  # until the document is known to have no bound point of 3 children
+        # The document's bound coordinates, consumed in document order (``None``: bound by bound).
+        self.bound_xs: list[str] | None = None
+        self.bound_ys: list[str] = []
+        self.bound_cursor = 0
 
     # --- reporting --------------------------------------------------------------------------
 
@@ -684,14 +712,23 @@ class _Reader:
         Only a regular bound (points of exactly ``x`` and ``y``, then an optional line marking)
         takes the fast way; anything else is read point by point for an exact error place.
         """
-        xs = cast(list[str], _POINT_X_TEXTS(element))
-        ys = cast(list[str], _POINT_Y_TEXTS(element))
         n = len(element)
         marking = element[n - 1] if n else None
         if marking is not None and marking.tag == "lineMarking":
             n -= 1
         else:
             marking = None
+        if self.bound_xs is not None:
+            # Taken on trust from the document's lists; `check_bulk` sees whether the counts add up.
+            start = self.bound_cursor
+            self.bound_cursor += n
+            if n >= 2:
+                xs, ys = self.bound_xs[start : start + n], self.bound_ys[start : start + n]
+                if len(xs) == n and len(ys) == n:
+                    return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
+            raise _BoundByBound
+        xs = cast(list[str], _POINT_X_TEXTS(element))
+        ys = cast(list[str], _POINT_Y_TEXTS(element))
         crowded = self.crowded_bounds and bool(_POINTS_CROWDED(element))
         if len(xs) == n and len(ys) == n and n >= 2 and not crowded:
             return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
@@ -1172,6 +1209,9 @@ class _Reader:
             version = "2020a"
         self.version = version
         self.crowded_bounds = bool(_BOUND_POINTS_CROWDED(root))
+        if self.bulk and not self.crowded_bounds:
+            self.bound_xs = cast(list[str], _DOCUMENT_BOUND_X_TEXTS(root))
+            self.bound_ys = cast(list[str], _DOCUMENT_BOUND_Y_TEXTS(root))
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")
@@ -1253,6 +1293,8 @@ class _Reader:
 
         if root.get("date") is None:
             self.warn(root, f"missing attribute 'date' (the schema requires one); read as {PLACEHOLDER_DATE}")
+        if self.bound_xs is not None and not (self.bound_cursor == len(self.bound_xs) == len(self.bound_ys)):
+            raise _BoundByBound
         dangling = self.check_references(lanelet_fields, signs, lights)
         lanelets = self.finish_lanelets(lanelet_fields, signs, dangling)
         return Scenario(

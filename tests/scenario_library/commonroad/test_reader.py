@@ -276,6 +276,36 @@ def test_a_coordinate_moved_into_the_point_before_is_an_error() -> None:
         assert "needs <x> and <y>" in str(error) and error.element == "point" and error.line
 
 
+def _two_lanelets(first_left: str) -> bytes:
+    """Two lanelets; the first one's left bound holds ``first_left`` before its points."""
+    one = lanelet(1, left=((0, 3), (10, 3)), right=((0, 0), (10, 0)))
+    two = lanelet(2, left=((10, 3), (20, 3)), right=((10, 0), (20, 0)))
+    one = one.replace("<leftBound>", f"<leftBound>{first_left}", 1)
+    return doc(one, two, planning_problem())
+
+
+def test_an_irregular_bound_sends_the_document_back_to_bound_by_bound_reading() -> None:
+    scenario = read_bytes(_two_lanelets("<unknown><x>5</x><y>5</y></unknown>"))
+    assert scenario.lanelets[1].left_vertices.tolist() == [[0.0, 3.0], [10.0, 3.0]]
+    assert scenario.lanelets[2].left_vertices.tolist() == [[10.0, 3.0], [20.0, 3.0]]
+    assert any("unknown element <unknown> in a bound" in w.message for w in scenario.warnings)
+    error = _error(_two_lanelets("<unknown/>"), strict=True)
+    assert "unknown element <unknown>" in str(error) and error.line
+
+
+def test_a_coordinate_moved_into_the_next_lanelets_bound_is_an_error() -> None:
+    last, shortened, crowded = (
+        "<point><x>10</x><y>3</y></point>",
+        "<point><x>10</x></point>",
+        "<point><x>10</x><y>3</y><y>3</y></point>",
+    )
+    one = lanelet(1, left=((0, 3), (10, 3))).replace(last, shortened, 1)
+    two = lanelet(2, left=((10, 3), (20, 3))).replace(last, crowded, 1)
+    data = doc(one, two, planning_problem())
+    error = _error(data)
+    assert "needs <x> and <y>" in str(error) and error.element == "point" and error.line
+
+
 @pytest.mark.parametrize("point_xml", ["<point><x>0</x><x>3</x></point>", "<point><x>0</x><z>3</z></point>"])
 def test_a_renamed_coordinate_is_an_error_at_its_point(point_xml: str) -> None:
     for data in (_bound_with(point_xml), _trajectory_point(point_xml.replace(">0<", ">2.0<"))):
