@@ -303,7 +303,8 @@ class World:
     lanes: LaneFrame | None = None
     object_lanes: LanePoints | None = None
     ego_lane: tuple[int, float] | None = None
-    cache: dict[str, object] = field(default_factory=dict)
+    # Not an argument: a world derived with dataclasses.replace starts with an empty cache of its own.
+    cache: dict[str, object] = field(default_factory=dict, init=False)
 
     @property
     def map(self) -> RoadNetwork:
@@ -329,12 +330,11 @@ class World:
     def _lane_index(self) -> dict[int, tuple[list[float], list[int]]]:
         """Per lane of the frame, the stations of the objects on it in increasing order (ties in the
         order the objects were placed) and the objects' indices; built once per tick for `gap`."""
-        on = self.object_lanes
         cached = self.cache.get(_LANE_INDEX_KEY)
-        if isinstance(cached, tuple) and cached[0] is on:
-            found: dict[int, tuple[list[float], list[int]]] = cached[1]
-            return found
+        if isinstance(cached, dict):
+            return cached
         index: dict[int, tuple[list[float], list[int]]] = {}
+        on = self.object_lanes
         if on is not None:
             order = np.lexsort((on.station, on.lane))  # stable: equal stations keep their order
             for lane, station, point in zip(
@@ -343,7 +343,7 @@ class World:
                 stations, points = index.setdefault(lane, ([], []))
                 stations.append(station)
                 points.append(point)
-        self.cache[_LANE_INDEX_KEY] = (on, index)  # a replaced world may share the cache
+        self.cache[_LANE_INDEX_KEY] = index
         return index
 
     def gap(self, side: Literal["left", "ego", "right"] = "ego") -> Gap:

@@ -113,20 +113,18 @@ def goal_of_problem(problem: PlanningProblem | None) -> Pose | None:
     return None
 
 
+_GOAL_KEY = "behaviors.planning.lot.parking_goal"
+
+
 def parking_goal(world: World) -> Pose | None:
     """The goal parking pose (box centre and heading) of the world's planning problem (per tick
     from the world's cache: the situation asks several times)."""
-    problem = world.problem
-    cached = world.cache.get(_GOAL_KEY)
-    if isinstance(cached, tuple) and cached[0] is problem:
-        pose: Pose | None = cached[1]
-        return pose
-    pose = goal_of_problem(problem)
-    world.cache[_GOAL_KEY] = (problem, pose)
+    if _GOAL_KEY in world.cache:
+        cached = world.cache[_GOAL_KEY]
+        return cached if isinstance(cached, Pose) else None
+    pose = goal_of_problem(world.problem)
+    world.cache[_GOAL_KEY] = pose
     return pose
-
-
-_GOAL_KEY = "behaviors.planning.lot.parking_goal"
 
 
 def in_parking_area(world: World) -> bool:

@@ -330,9 +330,7 @@ def test_the_simulators_lane_frame_gives_the_same_lane_following_prediction() ->
     rows.append((21, "pedestrian", 15.0, -3.0, 1.5, 1.0))
     w = ew.world(road, (5.0, 0.0, 0.0, 12.0), rows)
     frame = LaneFrame(road.lanelets)
-    framed = dataclasses.replace(
-        w, lanes=frame, object_lanes=frame.locate(w.objects.x, w.objects.y), cache={}
-    )
+    framed = dataclasses.replace(w, lanes=frame, object_lanes=frame.locate(w.objects.x, w.objects.y))
     times = np.arange(0.0, 2.0 + 1e-9, 0.1)  # within the lanes (past their ends the two extrapolate apart)
     index = np.arange(len(rows))
     by_map, by_frame = c._predicted(w, index, times, 2.0), c._predicted(framed, index, times, 2.0)
@@ -459,6 +457,6 @@ def test_the_cruise_pre_test_changes_no_assessment(
     if walker:
         rows[0] = (10, "pedestrian", *states[0][:3], min(abs(states[0][3]), 2.0))
     w = ew.world(scenario, (x, y, h, v), rows, framed=True)
-    everyone = dataclasses.replace(w, cache={})
+    everyone = dataclasses.replace(w)  # a cache of its own
     with mock.patch.object(c, "_may_touch", lambda world, *_: np.ones(len(world.objects), dtype=bool)):
         assert assess_collision(everyone) == assess_collision(w)
