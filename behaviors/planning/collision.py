@@ -55,6 +55,7 @@ __all__ = [
     "EVASION_RISK",
     "IMMINENT_DECELERATION",
     "IMMINENT_TTC",
+    "IMPACT_RESOLUTION",
     "SEVERITY",
     "CollisionAssessment",
     "EgoPath",
@@ -80,6 +81,10 @@ IMMINENT_DECELERATION = 4.0
 Above the 3 m/s^2 that the lane behaviors brake with for comfort, with a margin so that ordinary
 following (whose IDM may brake somewhat harder) is not taken for an emergency.
 """
+
+IMPACT_RESOLUTION = 1e-9
+"""Relative speeds (m/s) below this are no impact: far below what anything measures, and their
+square (the damage) would underflow to zero while the impact speed itself did not."""
 
 IMMINENT_TTC = 1.0
 """A collision predicted closer than this (s) is imminent whatever braking could still do."""
@@ -733,6 +738,7 @@ def _first_contact(
     object_heading = obj.heading[:, at].T
     ovx, ovy = obj.speed * np.cos(object_heading), obj.speed * np.sin(object_heading)
     rel = np.hypot(v[:, None] * np.cos(h)[:, None] - ovx, v[:, None] * np.sin(h)[:, None] - ovy)
+    rel = np.where(rel < IMPACT_RESOLUTION, 0.0, rel)
     harm = np.where(touched, obj.severity[None, :] * rel * rel, -1.0)
     best = np.argmax(harm, axis=1)
     partner = np.where(collides, best, -1)

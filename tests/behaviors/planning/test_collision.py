@@ -9,7 +9,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from behaviors.planning import collision as c
@@ -342,6 +342,15 @@ def test_the_simulators_lane_frame_gives_the_same_lane_following_prediction() ->
 
 
 @settings(deadline=None)
+@example(  # a crawl whose impact speed squared underflowed: damage 0 with an impact speed above 0
+    x=0.0,
+    y=0.0,
+    heading=0.0,
+    speed=3.1570358386834605e-267,
+    steering=0.0,
+    framed=False,
+    others=[(0.0, 0.0, 0.0, 0.0)],
+)
 @given(
     x=st.floats(-20.0, 80.0),
     y=st.floats(-10.0, 60.0),
