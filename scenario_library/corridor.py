@@ -38,7 +38,9 @@ __all__ = [
     "MAX_LATERAL_ACCELERATION",
     "Corridor",
     "CorridorError",
+    "LaneBand",
     "follow_lane_corridor",
+    "lane_band",
     "lane_change_corridor",
     "lane_corridor",
     "lane_sequence",
@@ -155,7 +157,7 @@ def _speeds(network: RoadNetwork, lanelet_id: int, default_speed: float) -> floa
 
 
 @dataclass(frozen=True, slots=True, eq=False)
-class _Band:
+class LaneBand:
     """One lane of consecutive lanelets joined: its three lines with their arc lengths, and where
     each lanelet starts along it. Read-only and cached per network and lanelet sequence: behaviors
     lay corridors on the same lanelets again and again as the ego moves along them."""
@@ -170,7 +172,8 @@ class _Band:
 
 
 @functools.lru_cache(maxsize=1024)
-def _band(network: RoadNetwork, lanelet_ids: tuple[int, ...]) -> _Band:
+def lane_band(network: RoadNetwork, lanelet_ids: tuple[int, ...]) -> LaneBand:
+    """The lane along ``lanelet_ids`` (consecutive) joined into one `LaneBand`, cached."""
     pieces = [network.lanelet(lid) for lid in lanelet_ids]
     reference = concatenate([np.asarray(p.center_vertices) for p in pieces])
     left = concatenate([np.asarray(p.left_vertices) for p in pieces])
@@ -179,10 +182,10 @@ def _band(network: RoadNetwork, lanelet_ids: tuple[int, ...]) -> _Band:
     stations = (arc_lengths(reference), arc_lengths(left), arc_lengths(right))
     for array in (reference, left, right, *stations, lane_starts):
         array.flags.writeable = False
-    return _Band(reference, left, right, stations[0], stations[1], stations[2], lane_starts)
+    return LaneBand(reference, left, right, stations[0], stations[1], stations[2], lane_starts)
 
 
-def _cut_bound(bound: FloatArray, along: FloatArray, band: _Band, s0: float, s1: float) -> FloatArray:
+def _cut_bound(bound: FloatArray, along: FloatArray, band: LaneBand, s0: float, s1: float) -> FloatArray:
     """Cut a bound where the normals of the reference at ``s0`` and ``s1`` meet it."""
     ends = interpolate(band.reference, np.array([s0, s1]), stations=band.reference_stations)
     stations = project(bound, ends, stations=along).s
@@ -210,7 +213,7 @@ def lane_corridor(
     for here, nxt in itertools.pairwise(lanelet_ids):
         if nxt not in network.successors(here):
             raise CorridorError(f"lanelet {nxt} does not succeed lanelet {here}")
-    band = _band(network, tuple(lanelet_ids))
+    band = lane_band(network, tuple(lanelet_ids))
     reference = band.reference
     total = float(band.reference_stations[-1])
     s0 = max(0.0, start_s)

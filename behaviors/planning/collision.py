@@ -29,8 +29,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from scenario_library.corridor import lane_sequence
-from scenario_library.geometry import arc_lengths, concatenate
+from scenario_library.corridor import lane_band, lane_sequence
 from scenario_library.network import DRIVABLE_EXCLUDED_TYPES, RoadNetwork
 from scenario_library.simulation.collision import boxes_overlap
 from scenario_library.simulation.lanes import LaneFrame
@@ -222,19 +221,11 @@ def _straight(x: float, y: float, heading: float, reach: float, slope: float) ->
 
 
 @functools.lru_cache(maxsize=1024)
-def _lane_line(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
-    """Centre line of consecutive lanelets and its arc lengths (read-only; networks never change)."""
-    centre = concatenate([network.center(lid) for lid in ids])
-    along = arc_lengths(centre)
-    centre.flags.writeable = False
-    along.flags.writeable = False
-    return centre, along
-
-
-@functools.lru_cache(maxsize=1024)
 def _lane_columns(network: RoadNetwork, ids: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """`_lane_line` as contiguous ``x`` and ``y`` columns, for interpolation (read-only)."""
-    centre, along = _lane_line(network, ids)
+    """The lane's centre line (`lane_band`) as contiguous ``x`` and ``y`` columns with its arc
+    lengths, for interpolation (read-only)."""
+    band = lane_band(network, ids)
+    centre, along = band.reference, band.reference_stations
     x, y = np.ascontiguousarray(centre[:, 0]), np.ascontiguousarray(centre[:, 1])
     x.flags.writeable = False
     y.flags.writeable = False
@@ -515,7 +506,8 @@ def _object_lane(network: RoadNetwork, lanelet_id: int, length: float) -> EgoPat
             break  # a branch: which way it goes is unknown, so it carries straight on from here
         ids.append(following[0])
         covered += network.length(following[0])
-    centre, along = _lane_line(network, tuple(ids))
+    band = lane_band(network, tuple(ids))
+    centre, along = band.reference, band.reference_stations
     steps = np.diff(centre, axis=0)
     raw = np.arctan2(steps[:, 1], steps[:, 0])
     turns = (np.diff(raw) + math.pi) % (2.0 * math.pi) - math.pi
