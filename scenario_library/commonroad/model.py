@@ -23,6 +23,7 @@ from scenario_library.commonroad.errors import ScenarioWarning
 
 __all__ = [
     "MAX_SPEED_SIGN_IDS",
+    "PLACEHOLDER_DATE",
     "SCENARIO_TAGS",
     "STATE_QUANTITIES",
     "Circle",
@@ -69,6 +70,10 @@ K = TypeVar("K")
 V = TypeVar("V")
 
 ObstacleKind: TypeAlias = Literal["static", "dynamic", "environment", "phantom"]
+
+PLACEHOLDER_DATE = "1970-01-01"
+"""A scenario's ``date`` where the file gave none: the writer writes it (the schema requires a date),
+and the reader reads a file without one as it, so that such a file survives a round trip."""
 
 SCENARIO_TAGS: frozenset[str] = frozenset(
     {

@@ -26,6 +26,7 @@ from lxml import etree
 from scenario_library.commonroad.columns import read_uniform_trajectory
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
 from scenario_library.commonroad.model import (
+    PLACEHOLDER_DATE,
     SCENARIO_TAGS,
     STATE_QUANTITIES,
     Circle,
@@ -63,7 +64,6 @@ from scenario_library.commonroad.model import (
     trusted_state,
 )
 from scenario_library.commonroad.safe_xml import parse_safely
-from scenario_library.commonroad.writer import PLACEHOLDER_DATE
 
 __all__ = ["MAX_FILE_SIZE", "SUPPORTED_VERSIONS", "read", "read_bytes"]
 
@@ -719,7 +719,7 @@ class _Reader:
         else:
             marking = None
         if self.bound_xs is not None:
-            # Taken on trust from the document's lists; `check_bulk` sees whether the counts add up.
+            # Taken on trust from the document's lists; the end of `scenario` sees whether they add up.
             start = self.bound_cursor
             self.bound_cursor += n
             if n >= 2:
@@ -1072,7 +1072,8 @@ class _Reader:
         moved from one state to the one before would leave the sequence below unchanged), the tags
         of all their children in sequence are the first state's repeated, each of these has one
         child, and the texts are one per ``exact`` (so each quantity's one child is an ``exact``)
-        and two per point. A first state whose position is not a point gives up at once.
+        and one ``x`` and one ``y`` per point, none of which has a third child. A first state whose
+        position is not a point gives up at once.
         """
         n = len(element)
         if n == 0:
@@ -1311,8 +1312,6 @@ class _Reader:
             author=root.get("author", ""),
             affiliation=root.get("affiliation", ""),
             source=root.get("source", ""),
-            # The schema requires a date: a file without one reads as what the writer writes for
-            # a scenario without one, so that it survives a round trip unchanged.
             date=root.get("date", PLACEHOLDER_DATE),
             version=version,
             warnings=self.reported_warnings(),

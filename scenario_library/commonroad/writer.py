@@ -21,6 +21,7 @@ from lxml import etree
 
 from scenario_library.commonroad.errors import ScenarioWriteError
 from scenario_library.commonroad.model import (
+    PLACEHOLDER_DATE,
     STATE_QUANTITIES,
     Circle,
     ExactOrInterval,
@@ -49,8 +50,6 @@ from scenario_library.commonroad.model import (
 
 __all__ = ["PLACEHOLDER_DATE", "to_bytes", "to_element", "write"]
 
-PLACEHOLDER_DATE = "1970-01-01"
-"""Written as ``date`` when the scenario has none (the schema requires one)."""
 
 _Element = etree._Element
 _sub = etree.SubElement
