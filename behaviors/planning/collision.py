@@ -38,7 +38,6 @@ from scenario_library.world import Objects, World
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
-IntArray = npt.NDArray[np.int64]
 _Boxes = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 """Boxes over time: ``x, y, heading`` ``(n, k)`` and ``length, width`` ``(n,)``."""
 Side = Literal["left", "right"]
@@ -449,7 +448,7 @@ def _along_lane_frame(
     if len(pick) == 0:
         return True
     point, lane, station, lateral = on.point[pick], on.lane[pick], on.station[pick], on.offset[pick]
-    off = (objects.heading[point] - _lane_heading(frame, station, lane) + math.pi) % (2.0 * math.pi) - math.pi
+    off = (objects.heading[point] - frame.heading(station, lane) + math.pi) % (2.0 * math.pi) - math.pi
     order = np.lexsort((np.abs(lateral), np.abs(off), point))
     first = np.ones(len(order), dtype=bool)
     first[1:] = point[order][1:] != point[order][:-1]
@@ -469,17 +468,6 @@ def _along_lane_frame(
     x[rows], y[rows] = px, py
     heading[rows] = ph + dh
     return True
-
-
-def _lane_heading(frame: LaneFrame, station: FloatArray, lane: IntArray) -> FloatArray:
-    """The heading `LaneFrame.pose` gives at these stations of these lanes, without the positions.
-
-    Its segment: the last vertex at or before the station, kept within the lane's own segments.
-    """
-    k = np.searchsorted(frame.stations, station, side="right") - 1
-    k = np.minimum(np.maximum(k, frame.lane_first_vertex[lane]), frame.lane_last_vertex[lane] - 1)
-    heading: FloatArray = frame.segment_heading[k]
-    return heading
 
 
 @functools.lru_cache(maxsize=64)

@@ -268,6 +268,11 @@ class LaneFrame:
         y = self._point_y[k] + along * sin + offset * cos
         return x, y, self.segment_heading[k]
 
+    def heading(self, station: FloatArray, lane: IntArray) -> FloatArray:
+        """The lane heading `pose` gives at global stations, without the positions (vectorised)."""
+        heading: FloatArray = self.segment_heading[self._segment(station, lane)]
+        return heading
+
     def half_width(self, station: FloatArray, lane: IntArray) -> FloatArray:
         """Half the lane width at global stations."""
         k = self._segment(station, lane)
