@@ -135,11 +135,7 @@ class TrackingController:
         the same line is looked up many ticks in a row.
         """
         line = self._line
-        if (
-            line is None
-            or line.reference is not command.reference
-            or line.velocities is not command.velocities
-        ):
+        if line is None or not line.belongs_to(command):
             line = _Line.of(command)
             self._line = line
         return line

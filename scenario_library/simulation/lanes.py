@@ -204,9 +204,7 @@ class LaneFrame:
         widen = (np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _BOX_SLACK)[:, None]
         low = np.minimum(self._seg_start, end) - widen
         high = np.maximum(self._seg_start, end) + widen
-        self._segment_table: list[
-            tuple[float, float, float, float, float, float, float, float, float, int, int]
-        ] = [
+        self._segment_table: list[_SegmentRow] = [
             (x0, y0, x1, y1, sx, sy, dx, dy, length2, k, lane)
             for (x0, y0), (x1, y1), (sx, sy), (dx, dy), length2, k, lane in zip(
                 low.tolist(),
