@@ -196,7 +196,7 @@ class Traffic:
         gain = a_self - np.concatenate([accel, accel]) + m.politeness * polite
         safe = (~has_nf | (a_nf_new >= -m.max_imposed_braking)) & (nf_gap > 0) & (new_gap > 0)
         ok = (lane >= 0) & np.concatenate([settled, settled]) & safe & (gain >= m.gain_threshold)
-        ok_left = ok[:n] & (gain[:n] > -np.inf)
+        ok_left = ok[:n]
         # The right neighbour wins only with a strictly larger gain than an acceptable left one.
         ok_right = ok[n:] & (gain[n:] > np.where(ok_left, gain[:n], -np.inf))
         change = (ok_left | ok_right).nonzero()[0]
