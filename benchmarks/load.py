@@ -1,7 +1,7 @@
 """Load time of CommonRoad files: this project's reader against ``commonroad-io``, side by side.
 
 Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the shared
-scenarios in ``../shared/scenarios/commonroad``. Prints the median per file for both readers, the
+scenarios kept in ``tests/data/commonroad``. Prints the median per file for both readers, the
 ratio per file and the ratio of the summed medians; for reference also the median of a bare
 ``lxml.etree.parse`` of the file (no model built). The two readers take turns, so that a change in
 the machine's load affects both alike; the bare parse is timed in a pass of its own, because inside
@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared" / "scenarios" / "commonroad"
+SHARED = REPO / "tests" / "data" / "commonroad"
 sys.path.insert(0, str(REPO))
 
 from lxml import etree  # noqa: E402

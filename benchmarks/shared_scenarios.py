@@ -15,7 +15,7 @@ from behaviors.graphs import automated_driving, situation
 from scenario_library.commonroad import ScenarioFormatError, read
 from scenario_library.simulation.run import simulate
 
-DEFAULT_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "scenarios" / "commonroad"
+DEFAULT_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "commonroad"
 
 
 def main() -> None:

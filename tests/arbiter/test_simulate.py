@@ -10,8 +10,8 @@ import pytest
 from arbiter.cli import main
 from arbiter.simulate import DEFAULT_GRAPH, load_experiment
 from scenario_library.simulation.run import Experiment
+from tests.data import commonroad_file
 
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "scenarios" / "commonroad"
 
 
 def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -68,7 +68,7 @@ def test_paper_route_runs_under_the_default_graph(tmp_path: Path, capsys: pytest
 
 
 def test_a_commonroad_file_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    code = main(["simulate", str(SHARED / "USA_US101-3_3_T-1.xml"), "--duration", "1", "--quiet"])
+    code = main(["simulate", str(commonroad_file("USA_US101-3_3_T-1.xml")), "--duration", "1", "--quiet"])
     assert code == 0
     assert "USA_US101" in capsys.readouterr().out
 

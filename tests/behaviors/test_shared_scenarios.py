@@ -13,17 +13,15 @@ import pytest
 from behaviors.graphs import automated_driving, situation
 from scenario_library.commonroad import read
 from scenario_library.simulation.run import simulate
+from tests.data import commonroad_files
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "scenarios" / "commonroad"
-FILES = sorted(SHARED.glob("*.xml")) if SHARED.is_dir() else []
+FILES = commonroad_files(planning_problem=True)
 
 
-@pytest.mark.skipif(not FILES, reason=f"shared CommonRoad files not found at {SHARED}")
 @pytest.mark.parametrize("path", FILES, ids=[path.name for path in FILES])
 def test_runs_without_exception_or_undefined_state(path: Path) -> None:
     scenario = read(path)
-    if not scenario.planning_problems:
-        pytest.skip(f"{path.name} has no planning problem")
+    assert scenario.planning_problems
     result = simulate(scenario, automated_driving(), situation, duration=20.0)
     if not scenario.lanelets:
         assert result.outcome == "error" and "no lanelets" in result.message

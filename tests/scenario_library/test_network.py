@@ -117,11 +117,10 @@ def test_speed_limits_come_from_signs() -> None:
     assert not net.is_drivable(net.ids_of_type("parking")[0])
 
 
-@pytest.mark.parametrize("path", shared_file_params())
+@pytest.mark.parametrize("path", shared_file_params(planning_problem=True, lanelets=True))
 def test_initial_states_of_shared_files_lie_on_their_lanelets(path: Path) -> None:
     scenario = read(path)
-    if not scenario.lanelets or not scenario.planning_problems:
-        pytest.skip("no lanelets or no planning problem")
+    assert scenario.lanelets and scenario.planning_problems
     net = RoadNetwork.from_scenario(scenario)
     for problem in scenario.planning_problems.values():
         point = problem.initial_state.point

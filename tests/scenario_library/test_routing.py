@@ -151,11 +151,10 @@ def test_point_e_of_the_paper() -> None:
     assert route.lane_changes_due(right, s, horizon=243.0) == 0
 
 
-@pytest.mark.parametrize("path", shared_file_params())
+@pytest.mark.parametrize("path", shared_file_params(planning_problem=True, lanelets=True))
 def test_routes_on_shared_files(path: Path) -> None:
     scenario = read(path)
-    if not scenario.lanelets or not scenario.planning_problems:
-        pytest.skip("no lanelets or no planning problem")
+    assert scenario.lanelets and scenario.planning_problems
     net = RoadNetwork.from_scenario(scenario)
     for problem in scenario.planning_problems.values():
         if "intersection_traffic_sign" in path.name:

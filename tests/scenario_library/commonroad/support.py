@@ -17,24 +17,19 @@ import pytest
 from lxml import etree
 
 from scenario_library.commonroad import Scenario, read, write
+from tests.data import COMMONROAD_DIR, XSD_2020A, commonroad_files
 
-REPO = Path(__file__).resolve().parents[3]
-SHARED = REPO.parent / "shared"
-SCENARIO_DIR = SHARED / "scenarios" / "commonroad"
-XSD_DIR = SHARED / "commonroad-xsd"
-XSD_2020A = XSD_DIR / "XML_commonRoad_XSD_2020a.xsd"
+SCENARIO_DIR = COMMONROAD_DIR
 
 
 def shared_scenario_files() -> list[Path]:
-    """The shared real CommonRoad files (empty if the shared directory is absent)."""
-    return sorted(SCENARIO_DIR.glob("*.xml")) if SCENARIO_DIR.is_dir() else []
+    """The real CommonRoad files kept in the repository's test data."""
+    return commonroad_files()
 
 
-def shared_file_params() -> list[object]:
-    """``pytest.param`` per shared file, or one skipped parameter if there are none."""
-    files = shared_scenario_files()
-    if not files:
-        return [pytest.param(None, marks=pytest.mark.skip(reason=f"no files in {SCENARIO_DIR}"))]
+def shared_file_params(*, planning_problem: bool = False, lanelets: bool = False) -> list[object]:
+    """``pytest.param`` per real CommonRoad file of the test data (optionally only those with ...)."""
+    files = commonroad_files(planning_problem=planning_problem, lanelets=lanelets)
     return [pytest.param(path, id=path.name) for path in files]
 
 
@@ -44,9 +39,7 @@ def _schema(path: Path) -> etree.XMLSchema:
 
 
 def schema_2020a() -> etree.XMLSchema:
-    """The official 2020a schema; skips the calling test if it is not available."""
-    if not XSD_2020A.is_file():
-        pytest.skip(f"CommonRoad 2020a schema not found at {XSD_2020A}")
+    """The official 2020a schema, kept in the test data."""
     return _schema(XSD_2020A)
 
 

@@ -39,8 +39,6 @@ def test_bulk_and_element_by_element_reading_agree(path: Path, monkeypatch: pyte
 )
 def test_regular_files_take_the_bulk_way(name: str, monkeypatch: pytest.MonkeyPatch) -> None:
     path = SCENARIO_DIR / name
-    if not path.is_file():
-        pytest.skip(f"{path} not available")
     slow_calls: list[str] = []
     original_trajectory = reader_module._Reader.irregular_trajectory
     original_bound = reader_module._Reader.slow_bound
@@ -71,8 +69,6 @@ def test_a_state_child_moved_to_the_state_before_is_refused_as_element_by_elemen
     """Moving the position of one state to the end of the state before leaves the sequence of all
     state children unchanged; the bulk readers must still see that a state lacks its position."""
     path = SCENARIO_DIR / name
-    if not path.is_file():
-        pytest.skip(f"{path} not available")
     root = etree.fromstring(path.read_bytes())
     trajectory = next(
         t for t in root.iter("trajectory") if t.find(f"state/position/{shape}") is not None and len(t) > 4

@@ -26,8 +26,7 @@ FUZZ_FILES = (
     "ZAM_Zip-2_1_T-1.xml",
     "ZAM_Tutorial-1_1_T-1.xml",
 )
-AVAILABLE = tuple(name for name in FUZZ_FILES if (SCENARIO_DIR / name).is_file())
-pytestmark = pytest.mark.skipif(not AVAILABLE, reason=f"no shared files in {SCENARIO_DIR}")
+AVAILABLE = FUZZ_FILES
 
 TIME_LIMIT = 5.0
 BAD_TEXTS = (

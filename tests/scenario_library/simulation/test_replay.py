@@ -13,8 +13,8 @@ from scenario_library.simulation.controller import Control
 from scenario_library.simulation.replay import Replay
 from scenario_library.simulation.simulator import SimulationConfig, Simulator
 from scenario_library.simulation.vehicle import VehicleState
+from tests.data import commonroad_files
 
-SHARED = Path(__file__).resolve().parents[4] / "shared" / "scenarios" / "commonroad"
 
 
 def recorded(scenario: Scenario) -> list[Obstacle]:
@@ -25,7 +25,7 @@ def dynamic(scenario: Scenario) -> list[Obstacle]:
     return [o for o in scenario.obstacles.values() if o.kind == "dynamic" and o.initial_state is not None]
 
 
-FILES = sorted(SHARED.glob("*.xml"))
+FILES = commonroad_files()
 WITH_DYNAMIC = [f for f in FILES if dynamic(read(f))]
 WITH_TRAJECTORIES = [f for f in FILES if recorded(read(f))]
 

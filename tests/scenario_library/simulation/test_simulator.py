@@ -13,6 +13,7 @@ from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
 from scenario_library.simulation.controller import Control
 from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
 from scenario_library.simulation.vehicle import BMW_320I
+from tests.data import commonroad_file
 
 from .roads import scenario
 
@@ -101,9 +102,7 @@ def test_no_planning_problem_and_no_ego_is_an_error() -> None:
 
 
 def test_traffic_modes_choose_replay_or_agents() -> None:
-    path = (
-        Path(__file__).resolve().parents[4] / "shared" / "scenarios" / "commonroad" / "USA_US101-3_3_T-1.xml"
-    )
+    path = commonroad_file("USA_US101-3_3_T-1.xml")
     recorded = read(path)
     assert len(Simulator(recorded).replay) == 12 and len(Simulator(recorded).traffic) == 0
     reactive = Simulator(recorded, config=SimulationConfig(traffic="agents"))
