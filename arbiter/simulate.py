@@ -32,7 +32,7 @@ DEFAULT_GRAPH = "behaviors.graphs:paper_experiment"
 
 #: Graphs offered in error messages (those whose module imports are listed).
 KNOWN_GRAPHS: tuple[str, ...] = (
-    "scenario_library.simulation.lane_keeping:experiment",
+    "behaviors.lane_keeping:lane_keeping_graph",
     "behaviors.graphs:paper_experiment",
 )
 
@@ -102,7 +102,7 @@ def _importable_graphs() -> str:
 
 def load_experiment(spec: str) -> Any:
     """The `Experiment` named by ``module:attr``; `UsageError` listing known graphs if it fails."""
-    from scenario_library.simulation.run import Experiment
+    from simulation.closed_loop import Experiment
 
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
@@ -182,8 +182,8 @@ def write_trace(result: Any, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sub-command; 0 when the run ends at goal, duration or standstill, 1 otherwise."""
     from scenario_library.commonroad import ScenarioFormatError
-    from scenario_library.simulation.run import default_duration, simulate
-    from scenario_library.simulation.simulator import SimulationError
+    from simulation.closed_loop import default_duration, simulate
+    from simulation.simulator import SimulationError
 
     try:
         scenario = load_scenario(args.scenario)
@@ -218,7 +218,7 @@ def run(args: argparse.Namespace) -> int:
         write_trace(result, args.trace)
         print(f"  trace: {args.trace} ({len(result.ticks)} ticks)")
     if args.plot is not None:
-        from scenario_library.simulation.plot import save_run_plot
+        from simulation.plot import save_run_plot
 
         save_run_plot(result, scenario, args.plot)
         print(f"  plot: {args.plot}")

@@ -23,6 +23,6 @@ class EmergencyStop(Behavior):
         )
 
     def command(self, context: World) -> Any:
-        from behaviors.planning.emergency import emergency_stop_command
+        from behaviors.last_resort import emergency_stop_command
 
         return emergency_stop_command(context, collision_assessment(context))

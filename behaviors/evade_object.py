@@ -21,6 +21,6 @@ class EvadeObject(Behavior):
         super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_TTC < p.TTC_CAP)
 
     def command(self, context: World) -> Any:
-        from behaviors.planning.emergency import evade_command
+        from behaviors.last_resort import evade_command
 
         return evade_command(context, collision_assessment(context))

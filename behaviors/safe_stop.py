@@ -15,6 +15,6 @@ class SafeStop(Behavior):
         super().__init__(name, invocation=TRUE)
 
     def command(self, context: World) -> Any:
-        from behaviors.planning.emergency import safe_stop_command
+        from behaviors.last_resort import safe_stop_command
 
         return safe_stop_command(context)

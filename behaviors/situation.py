@@ -19,7 +19,7 @@ import numpy as np
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
-from behaviors.planning.collision import CollisionAssessment
+from behaviors.prediction.collision import CollisionAssessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
@@ -364,7 +364,7 @@ def _parking_facts(world: World) -> tuple[float, bool, bool, bool]:
 
 
 def _collision_facts(world: World) -> tuple[bool, bool, float]:
-    from behaviors.planning.collision import assess_collision
+    from behaviors.prediction.collision import assess_collision
 
     assessment = assess_collision(world)
     world.cache["collision"] = assessment

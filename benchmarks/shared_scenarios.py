@@ -13,7 +13,7 @@ from pathlib import Path
 
 from behaviors.graphs import automated_driving, situation
 from scenario_library.commonroad import ScenarioFormatError, read
-from scenario_library.simulation.run import simulate
+from simulation.closed_loop import simulate
 
 DEFAULT_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "commonroad"
 

@@ -20,10 +20,10 @@ from typing import Any
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from behaviors.lane_keeping import lane_keeping_graph  # noqa: E402
 from scenario_library import library  # noqa: E402
 from scenario_library.commonroad.model import Scenario  # noqa: E402
-from scenario_library.simulation.lane_keeping import experiment  # noqa: E402
-from scenario_library.simulation.run import simulate  # noqa: E402
+from simulation.closed_loop import simulate  # noqa: E402
 
 VEHICLES = 30
 
@@ -35,8 +35,7 @@ def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> float:
 
         graph, extract = automated_driving(), situation
     else:
-        run = experiment()
-        graph, extract = run.graph, run.situation
+            graph, extract = lane_keeping_graph(), situation
     result = simulate(scenario, graph, extract, duration=seconds, stop_at_goal=False, record_objects=False)
     return len(result.ticks) / result.wall_time
 
@@ -82,11 +81,11 @@ def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
     """
     from collections.abc import Callable
 
-    import behaviors.planning.collision as collision
+    import behaviors.prediction.collision as collision
     import behaviors.situation as extraction
-    import scenario_library.simulation.run as run
+    import simulation.closed_loop as run
     from behaviors.graphs import automated_driving
-    from scenario_library.simulation.simulator import Simulator
+    from simulation.simulator import Simulator
 
     spent: dict[str, float] = {}
     originals: list[tuple[object, str, object]] = []

@@ -22,9 +22,9 @@ from shapely.geometry.base import BaseGeometry
 
 from scenario_library.commands import ObjectRole, PredictedObject
 from scenario_library.commonroad.model import PlanningProblem, Scenario
+from scenario_library.lane_frame import LaneFrame, LanePoints
 from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.routing import Route
-from scenario_library.simulation.lanes import LaneFrame, LanePoints
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -39,7 +39,7 @@ from behaviors.planning.occupancy import Footprint, OccupancyGrid, box_polygons
 from behaviors.planning.path import ParkingPath, SpeedProfile
 from behaviors.planning.pose import Pose, wrap_angle
 from scenario_library.commands import TrajectoryCommand
-from scenario_library.simulation.vehicle import BMW_320I
+from scenario_library.vehicle import BMW_320I
 from scenario_library.world import World
 
 __all__ = [

@@ -16,7 +16,7 @@ import numpy.typing as npt
 from behaviors.planning.pose import Pose, wrap_angle
 from behaviors.planning.reeds_shepp import Samples
 from scenario_library.commands import ManeuverVariant, TrajectoryCommand
-from scenario_library.simulation.vehicle import BMW_320I
+from scenario_library.vehicle import BMW_320I
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -9,14 +9,13 @@ import pytest
 
 from arbiter.cli import main
 from arbiter.simulate import DEFAULT_GRAPH, load_experiment
-from scenario_library.simulation.run import Experiment
+from simulation.closed_loop import Experiment
 from tests.data import commonroad_file
-
 
 
 def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     trace, plot = tmp_path / "run.jsonl", tmp_path / "run.png"
-    lane_keeping = "scenario_library.simulation.lane_keeping:experiment"
+    lane_keeping = "behaviors.lane_keeping:lane_keeping_graph"
     code = main(
         [
             "simulate",
@@ -86,7 +85,7 @@ def test_missing_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]
 
 @pytest.mark.parametrize(
     "graph",
-    ["no_such_module:graph", "scenario_library.simulation.lane_keeping:nothing", "nocolon"],
+    ["no_such_module:graph", "behaviors.lane_keeping:nothing", "nocolon"],
 )
 def test_graphs_that_fail_to_import_exit_2(graph: str, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["simulate", "highway_dense", "--graph", graph, "--quiet"]) == 2
@@ -95,5 +94,5 @@ def test_graphs_that_fail_to_import_exit_2(graph: str, capsys: pytest.CaptureFix
 
 def test_graph_specs_resolve_to_experiments() -> None:
     assert isinstance(load_experiment(DEFAULT_GRAPH), Experiment)
-    direct = load_experiment("scenario_library.simulation.lane_keeping:lane_keeping_graph")
+    direct = load_experiment("behaviors.lane_keeping:lane_keeping_graph")
     assert direct.graph.name == "LANE_KEEPING"

@@ -9,7 +9,7 @@ from arbitration import CostArbitrator, PriorityArbitrator, iter_options
 from arbitration.graph import find
 from behaviors.graphs import automated_driving, situation
 from scenario_library.library import load
-from scenario_library.simulation.run import RunResult, simulate
+from simulation.closed_loop import RunResult, simulate
 from tests.behaviors.support import situation as hand_made
 
 LAST_RESORT = {"EmergencyStop", "EvadeObject"}

@@ -10,7 +10,7 @@ import pytest
 from behaviors import parameters as p
 from behaviors.graphs import paper_experiment, situation
 from scenario_library.library import load
-from scenario_library.simulation.run import RunResult, simulate
+from simulation.closed_loop import RunResult, simulate
 
 
 @cache

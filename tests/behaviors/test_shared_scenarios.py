@@ -12,7 +12,7 @@ import pytest
 
 from behaviors.graphs import automated_driving, situation
 from scenario_library.commonroad import read
-from scenario_library.simulation.run import simulate
+from simulation.closed_loop import simulate
 from tests.data import commonroad_files
 
 FILES = commonroad_files(planning_problem=True)

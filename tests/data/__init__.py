@@ -8,7 +8,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["COMMONROAD_DIR", "DATA_DIR", "XSD_2018B", "XSD_2020A", "XSD_DIR", "commonroad_file", "commonroad_files"]
+__all__ = [
+    "COMMONROAD_DIR",
+    "DATA_DIR",
+    "XSD_2018B",
+    "XSD_2020A",
+    "XSD_DIR",
+    "commonroad_file",
+    "commonroad_files",
+]
 
 DATA_DIR = Path(__file__).resolve().parent
 COMMONROAD_DIR = DATA_DIR / "commonroad"

@@ -21,8 +21,8 @@ from scenario_library.commonroad.model import (
     State,
 )
 from scenario_library.geometry import arc, offset
+from scenario_library.lane_frame import LaneFrame
 from scenario_library.network import RoadNetwork
-from scenario_library.simulation.lanes import LaneFrame
 from scenario_library.world import EgoState, Objects, World
 
 LANE_WIDTH = 3.5

@@ -27,9 +27,9 @@ from scenario_library.commonroad.model import (
 from scenario_library.library import load
 from scenario_library.network import RoadNetwork
 from scenario_library.routing import Route, plan_route, route_for_problem
-from scenario_library.simulation.simulator import Simulator
-from scenario_library.simulation.vehicle import BMW_320I, state_from_center
+from scenario_library.vehicle import BMW_320I, state_from_center
 from scenario_library.world import World
+from simulation.simulator import Simulator
 
 EGO_LENGTH, EGO_WIDTH = BMW_320I.length, BMW_320I.width
 OFFSET = 0.5 * BMW_320I.wheelbase

@@ -19,7 +19,7 @@ from behaviors.planning import (
     plan_garage_exit,
     plan_parking,
 )
-from scenario_library.simulation.run import simulate
+from simulation.closed_loop import simulate
 from tests.behaviors.planning.lots import (
     Lot,
     drive,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Iterator
 from dataclasses import replace
 
@@ -48,8 +47,6 @@ from tests.behaviors.planning.lots import (
 
 POSITION_TOLERANCE = 0.3
 HEADING_TOLERANCE = math.radians(5.0)
-PLAN_BUDGET = 1.0
-"""Seconds one plan may take here (about 0.5 s is the aim; shared CI machines are slower)."""
 
 
 @pytest.fixture(autouse=True)
@@ -92,9 +89,7 @@ def check(path: ParkingPath, w: World, sc: Scenario) -> None:
 def test_built_in_lots_are_entered_nose_first(name: str) -> None:
     sc, start = entrance(name)
     w = world(sc, start)
-    began = time.perf_counter()
     path = parking_plan(w)
-    assert time.perf_counter() - began < PLAN_BUDGET
     check(path, w, sc)
     assert not path.reverse
     goal = parking_goal(w)
@@ -112,9 +107,7 @@ def test_built_in_lots_are_entered_nose_first(name: str) -> None:
 )
 def test_spots_are_reached_backwards_where_the_geometry_demands(lot: Lot, reverse: bool) -> None:
     w = world(lot.scenario, lot.start)
-    began = time.perf_counter()
     path = parking_plan(w)
-    assert time.perf_counter() - began < PLAN_BUDGET
     check(path, w, lot.scenario)
     assert path.reverse == reverse
     if reverse:

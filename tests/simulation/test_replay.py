@@ -9,12 +9,11 @@ import pytest
 
 from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Obstacle, Rectangle, Scenario
-from scenario_library.simulation.controller import Control
-from scenario_library.simulation.replay import Replay
-from scenario_library.simulation.simulator import SimulationConfig, Simulator
-from scenario_library.simulation.vehicle import VehicleState
+from scenario_library.vehicle import VehicleState
+from simulation.controller import Control
+from simulation.replay import Replay
+from simulation.simulator import SimulationConfig, Simulator
 from tests.data import commonroad_files
-
 
 
 def recorded(scenario: Scenario) -> list[Obstacle]:

@@ -14,12 +14,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from scenario_library.simulation.idm import (
+from scenario_library.lane_frame import LANE_GAP, LaneFrame
+from simulation.idm import (
     IDMParameters,
     MOBILParameters,
     idm_acceleration,
 )
-from scenario_library.simulation.lanes import LANE_GAP, LaneFrame
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from scenario_library.simulation.vehicle import (
+from scenario_library.vehicle import (
     BMW_320I,
     VehicleLimitError,
     VehicleParameters,

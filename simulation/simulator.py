@@ -15,17 +15,12 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
+from scenario_library.boxes import box_circle_overlap, box_overlap
 from scenario_library.commands import DrivingCommand
 from scenario_library.commonroad.model import Interval, Lanelet, Obstacle, PlanningProblem, Scenario, State
+from scenario_library.lane_frame import LaneFrame, LanePoints
 from scenario_library.network import LanePosition, RoadNetwork
-from scenario_library.simulation.agents import Occupants, Traffic
-from scenario_library.simulation.collision import box_circle_overlap, box_overlap
-from scenario_library.simulation.controller import Control, TrackingController
-from scenario_library.simulation.idm import IDMParameters, MOBILParameters
-from scenario_library.simulation.lanes import LaneFrame, LanePoints
-from scenario_library.simulation.pedestrians import Pedestrians
-from scenario_library.simulation.replay import Replay, footprint
-from scenario_library.simulation.vehicle import (
+from scenario_library.vehicle import (
     BMW_320I,
     VehicleParameters,
     VehicleState,
@@ -33,6 +28,11 @@ from scenario_library.simulation.vehicle import (
     step,
 )
 from scenario_library.world import EgoState, Lead, Objects
+from simulation.agents import Occupants, Traffic
+from simulation.controller import Control, TrackingController
+from simulation.idm import IDMParameters, MOBILParameters
+from simulation.pedestrians import Pedestrians
+from simulation.replay import Replay, footprint
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

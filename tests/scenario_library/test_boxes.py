@@ -10,7 +10,7 @@ import shapely
 from hypothesis import given
 from hypothesis import strategies as st
 
-from scenario_library.simulation.collision import (
+from scenario_library.boxes import (
     box_circle_overlap,
     box_corners,
     box_overlap,

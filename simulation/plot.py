@@ -17,9 +17,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PolyCollection
 from matplotlib.figure import Figure
 
+from scenario_library.boxes import box_corners
 from scenario_library.commonroad.model import Scenario
-from scenario_library.simulation.collision import box_corners
-from scenario_library.simulation.run import RunResult
+from simulation.closed_loop import RunResult
 
 __all__ = ["behavior_timeline", "plot_behaviors", "plot_run", "plot_top_down", "save_run_plot"]
 

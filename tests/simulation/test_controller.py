@@ -10,6 +10,7 @@ import shapely
 from hypothesis import given
 from hypothesis import strategies as st
 
+from scenario_library.boxes import box_corners
 from scenario_library.commands import (
     CorridorCommand,
     ManeuverVariant,
@@ -21,8 +22,8 @@ from scenario_library.commands import (
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.corridor import lane_change_corridor
 from scenario_library.network import RoadNetwork
-from scenario_library.simulation.collision import box_corners
-from scenario_library.simulation.controller import (
+from scenario_library.vehicle import BMW_320I, state_from_center, step
+from simulation.controller import (
     ACC_IDM,
     TrackingController,
     _interp,
@@ -30,8 +31,7 @@ from scenario_library.simulation.controller import (
     _point_at,
     _station,
 )
-from scenario_library.simulation.idm import equilibrium_gap
-from scenario_library.simulation.vehicle import BMW_320I, state_from_center, step
+from simulation.idm import equilibrium_gap
 
 DT = 0.1
 

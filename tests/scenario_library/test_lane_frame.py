@@ -8,9 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from scenario_library.commonroad.model import Lanelet
-from scenario_library.simulation.lanes import LaneFrame, LaneFrameError
-
-from .roads import lanes
+from scenario_library.lane_frame import LaneFrame, LaneFrameError
+from tests.simulation.roads import lanes
 
 
 def chained() -> dict[int, Lanelet]:

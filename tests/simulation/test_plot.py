@@ -5,9 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean
-from scenario_library.simulation.lane_keeping import FollowLane, SafeStop, situation
-from scenario_library.simulation.plot import behavior_timeline, save_run_plot
-from scenario_library.simulation.run import simulate
+from behaviors.lane_keeping import FollowLane, SafeStop, situation
+from simulation.closed_loop import simulate
+from simulation.plot import behavior_timeline, save_run_plot
 
 from .roads import scenario
 

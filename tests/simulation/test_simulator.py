@@ -3,16 +3,15 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
-from scenario_library.simulation.controller import Control
-from scenario_library.simulation.simulator import SimulationConfig, SimulationError, Simulator
-from scenario_library.simulation.vehicle import BMW_320I
+from scenario_library.vehicle import BMW_320I
+from simulation.controller import Control
+from simulation.simulator import SimulationConfig, SimulationError, Simulator
 from tests.data import commonroad_file
 
 from .roads import scenario

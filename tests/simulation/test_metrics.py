@@ -7,8 +7,8 @@ import math
 import pytest
 
 from scenario_library.network import RoadNetwork
-from scenario_library.simulation.metrics import measure
 from scenario_library.world import EgoState, Lead
+from simulation.metrics import measure
 
 from .roads import lanes
 

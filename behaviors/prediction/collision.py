@@ -29,11 +29,11 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from scenario_library.boxes import boxes_overlap
 from scenario_library.corridor import lane_band, lane_sequence
+from scenario_library.lane_frame import LaneFrame
 from scenario_library.network import DRIVABLE_EXCLUDED_TYPES, RoadNetwork
-from scenario_library.simulation.collision import boxes_overlap
-from scenario_library.simulation.lanes import LaneFrame
-from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
+from scenario_library.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import Objects, World
 
 FloatArray = npt.NDArray[np.float64]
@@ -160,7 +160,7 @@ _LANE_BUCKET = 50.0
 _ARC_STEP = 0.5
 _FOLLOWER_SPEED = 0.1
 _ROUNDING = 1e-6
-_CACHE_KEY = "behaviors.planning.collision"
+_CACHE_KEY = "behaviors.prediction.collision"
 
 
 # --- the ego's predicted path ----------------------------------------------------------------------

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from scenario_library.simulation.agents import Occupants, Traffic
-from scenario_library.simulation.idm import equilibrium_gap
-from scenario_library.simulation.lanes import LaneFrame
+from scenario_library.lane_frame import LaneFrame
+from simulation.agents import Occupants, Traffic
+from simulation.idm import equilibrium_gap
 
 from .roads import lanes
 

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from scenario_library.simulation.lane_keeping import DOMAIN, experiment, lane_keeping_graph
-from scenario_library.simulation.run import simulate
-
-from .roads import scenario
+from behaviors.lane_keeping import DOMAIN, lane_keeping_graph, situation
+from simulation.closed_loop import simulate
+from tests.simulation.roads import scenario
 
 verification = pytest.importorskip("verification")
 
@@ -19,7 +18,6 @@ def test_graph_properties_are_proved(prove: str) -> None:
 
 
 def test_every_tick_lies_in_the_domain() -> None:
-    run = experiment()
-    result = simulate(scenario(), run.graph, run.situation, duration=5.0)
+    result = simulate(scenario(), lane_keeping_graph(), situation, duration=5.0)
     assert all(t.domain_violations == () for t in result.ticks)
     assert all(t.situation is not None and not DOMAIN.check(t.situation) for t in result.ticks)

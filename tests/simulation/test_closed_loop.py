@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean
+from behaviors.lane_keeping import lane_keeping_graph, situation
 from scenario_library.commands import CorridorCommand
 from scenario_library.commonroad.model import Interval, LaneletSet, State
-from scenario_library.simulation.lane_keeping import experiment, lane_keeping_graph, situation
-from scenario_library.simulation.run import Experiment, goal_reached, simulate
 from scenario_library.world import World
+from simulation.closed_loop import Experiment, goal_reached, simulate
 
 from .roads import scenario
 
@@ -32,8 +32,7 @@ def straight_command(world: World) -> CorridorCommand:
 
 
 def test_lane_keeping_run_records_every_tick() -> None:
-    run = experiment()
-    result = simulate(scenario(), run.graph, run.situation, duration=3.0)
+    result = simulate(scenario(), lane_keeping_graph(), situation, duration=3.0)
     assert result.outcome == "duration"
     assert len(result.ticks) == 31
     assert [t.t for t in result.ticks[:3]] == pytest.approx([0.0, 0.1, 0.2])
@@ -76,9 +75,8 @@ def test_collision_ends_the_run() -> None:
 
 
 def test_acc_avoids_the_same_obstacle() -> None:
-    run = experiment()
     rows = [(9, "static", "parkedVehicle", 80.0, 1.75, 0.0, 0.0)]
-    result = simulate(scenario(rows), run.graph, run.situation, duration=20.0, standstill_timeout=5.0)
+    result = simulate(scenario(rows), lane_keeping_graph(), situation, duration=20.0, standstill_timeout=5.0)
     assert result.outcome == "standstill"
     assert not any(t.metrics.collided for t in result.ticks)
 
@@ -155,21 +153,15 @@ def test_gaps_in_the_ego_lane_and_beside_it() -> None:
     assert not world.gap("right").exists
 
 
-def test_public_names_load_from_the_package() -> None:
-    import scenario_library.simulation as simulation
-
-    assert simulation.simulate is simulate
-    assert set(simulation.__all__) >= {"simulate", "Simulator", "TrackingController", "BMW_320I"}
-    with pytest.raises(AttributeError, match="nothing"):
-        simulation.nothing  # noqa: B018
-
-
 @pytest.mark.parametrize("ego", [(20.0, 1.75, 15.0), (20.0, -6.0, 8.0)], ids=["in lane", "off road"])
 def test_safe_stop_without_a_route_brings_the_ego_to_rest(ego: tuple[float, float, float]) -> None:
     unreachable = State(Interval(0, 10), position=LaneletSet((999,)))
-    run = experiment()
     result = simulate(
-        scenario(goal=unreachable, ego=ego), run.graph, run.situation, duration=30.0, standstill_timeout=2.0
+        scenario(goal=unreachable, ego=ego),
+        lane_keeping_graph(),
+        situation,
+        duration=30.0,
+        standstill_timeout=2.0,
     )
     assert result.outcome == "standstill"
     assert set(result.behaviors()) == {"SafeStop"}

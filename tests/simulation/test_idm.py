@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from scenario_library.simulation.idm import (
+from simulation.idm import (
     IDMParameters,
     ModelParameterError,
     equilibrium_gap,

@@ -17,8 +17,8 @@ import numpy as np
 
 from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand
 from scenario_library.geometry import FloatArray
-from scenario_library.simulation.idm import IDMParameters, idm_scalar
-from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters, VehicleState
+from scenario_library.vehicle import BMW_320I, VehicleParameters, VehicleState
+from simulation.idm import IDMParameters, idm_scalar
 
 
 @dataclass(frozen=True, slots=True)

@@ -31,9 +31,9 @@ from scenario_library.commonroad.model import (
 from scenario_library.geometry import interpolate
 from scenario_library.network import LanePosition, RoadNetwork
 from scenario_library.routing import Route, RoutingError, route_for_problem
-from scenario_library.simulation.metrics import StepMetrics, measure
-from scenario_library.simulation.simulator import SimulationConfig, Simulator
 from scenario_library.world import EgoState, Objects, World
+from simulation.metrics import StepMetrics, measure
+from simulation.simulator import SimulationConfig, Simulator
 
 __all__ = [
     "DEFAULT_DURATION",

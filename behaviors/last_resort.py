@@ -12,7 +12,7 @@ only lowers the velocity objectives to zero (a virtual stop would make its IDM b
 comfortable), the evasion lowers them at its moderate deceleration and adds a virtual stop only
 where the car comes to rest within the offset.
 
-The collision prediction itself lives in `behaviors.planning.collision`; it is re-exported here so
+The collision prediction itself lives in `behaviors.prediction.collision`; it is re-exported here so
 that the behaviors need one import.
 """
 
@@ -23,7 +23,7 @@ import math
 import numpy as np
 import shapely
 
-from behaviors.planning.collision import (
+from behaviors.prediction.collision import (
     EVADE_DECELERATION,
     EVASION_SURFACE_EXCLUDED,
     CollisionAssessment,
@@ -44,7 +44,7 @@ from scenario_library.commands import (
 )
 from scenario_library.corridor import CorridorError, lane_corridor, lane_sequence
 from scenario_library.geometry import FloatArray
-from scenario_library.simulation.vehicle import BMW_320I, VehicleParameters
+from scenario_library.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import World
 
 __all__ = [

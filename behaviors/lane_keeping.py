@@ -24,7 +24,6 @@ from scenario_library.commands import (
     corridor_command,
 )
 from scenario_library.corridor import CorridorError, follow_lane_corridor
-from scenario_library.simulation.run import Experiment
 from scenario_library.world import World
 
 EGO_VELOCITY = real("ego.velocity", unit="m/s", low=-20.0, high=60.0)
@@ -146,8 +145,3 @@ def lane_keeping_graph() -> PriorityArbitrator:
     root.add(FollowLane())
     root.add(SafeStop(), fallback=True)
     return root
-
-
-def experiment() -> Experiment:
-    """The lane-keeping graph with its situation function, ready for `simulate`."""
-    return Experiment(lane_keeping_graph(), situation, "lane keeping")

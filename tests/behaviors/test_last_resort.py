@@ -14,8 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean, real
-from behaviors.planning import collision as c
-from behaviors.planning.emergency import (
+from behaviors import lane_keeping
+from behaviors.last_resort import (
     CollisionAssessment,
     EvasionError,
     assess_collision,
@@ -23,15 +23,15 @@ from behaviors.planning.emergency import (
     evade_command,
     safe_stop_command,
 )
+from behaviors.prediction import collision as c
 from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand, corridor_command
 from scenario_library.corridor import follow_lane_corridor
 from scenario_library.library import load
 from scenario_library.network import RoadNetwork
-from scenario_library.simulation import lane_keeping
-from scenario_library.simulation.controller import TrackingController
-from scenario_library.simulation.run import RunResult, simulate
-from scenario_library.simulation.vehicle import BMW_320I, VehicleState, state_from_center, step
+from scenario_library.vehicle import BMW_320I, VehicleState, state_from_center, step
 from scenario_library.world import EgoState, World
+from simulation.closed_loop import RunResult, simulate
+from simulation.controller import TrackingController
 from tests.behaviors.planning import emergency_worlds as ew
 
 EGO_X = 20.0
