@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import inspect
 import json
 import math
 import os
@@ -18,6 +17,9 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
+
+from arbiter.errors import UsageError
+from arbiter.resolve import call_factory, resolve
 
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.
 
@@ -37,10 +39,6 @@ KNOWN_GRAPHS: tuple[str, ...] = (
 )
 
 EXIT_USAGE = 2
-
-
-class UsageError(Exception):
-    """A scenario or graph that does not exist; the message lists what does."""
 
 
 def register(subparsers: Any) -> None:
@@ -104,33 +102,14 @@ def load_experiment(spec: str) -> Any:
     """The `Experiment` named by ``module:attr``; `UsageError` listing known graphs if it fails."""
     from simulation.closed_loop import Experiment
 
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr:
-        raise UsageError(f"--graph needs MODULE:ATTR, got {spec!r}; known graphs: {_importable_graphs()}")
     try:
-        module = importlib.import_module(module_name)
-    except Exception as error:
-        raise UsageError(
-            f"cannot import graph module {module_name!r} ({type(error).__name__}: {error}); "
-            f"known graphs: {_importable_graphs()}"
-        ) from None
-    if not hasattr(module, attr):
-        offered = sorted(
-            name
-            for name, value in vars(module).items()
-            if not name.startswith("_")
-            and (hasattr(value, "tick") or (inspect.isfunction(value) and value.__module__ == module_name))
-        )
-        raise UsageError(
-            f"module {module_name!r} has no {attr!r}; it offers: {', '.join(offered)}; "
-            f"known graphs: {_importable_graphs()}"
-        )
-    target = getattr(module, attr)
+        target = resolve(spec)
+    except UsageError as error:
+        raise UsageError(f"{error}; known graphs: {_importable_graphs()}") from None
+    module_name = spec.partition(":")[0]
+    module = importlib.import_module(module_name)
     if callable(target) and not hasattr(target, "tick") and not isinstance(target, Experiment):
-        try:
-            target = target()
-        except Exception as error:
-            raise UsageError(f"building graph {spec!r} failed: {type(error).__name__}: {error}") from None
+        target = call_factory(target, spec)
     if isinstance(target, Experiment):
         return target
     if isinstance(target, tuple) and len(target) == 2 and hasattr(target[0], "tick"):

@@ -139,4 +139,3 @@ def test_an_edge_against_the_rule_is_found(tmp_path: Path, package: str, source:
     (folder / "bad.py").write_text(source)
     found = violations(tmp_path)
     assert any(expected in v for v in found), found
-
