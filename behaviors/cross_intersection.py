@@ -3,7 +3,14 @@
 from __future__ import annotations
 
 from behaviors import parameters as p
-from behaviors.maneuvers import CorridorBehavior, NoCorridorError, holds, lane_follow_open_end, objects_in
+from behaviors.maneuvers import (
+    CorridorBehavior,
+    NoCorridorError,
+    holds,
+    lane_follow_open_end,
+    objects_in,
+    situation_of,
+)
 from behaviors.situation import (
     DISTANCE_LEFT,
     INTERSECTION_CONFLICT,
@@ -51,8 +58,8 @@ class CrossIntersection(CorridorBehavior):
     def command(self, context: World) -> CorridorCommand:
         built = self.build(context)
         stops: tuple[VirtualStop, ...] = ()
-        situation = context.cache.get("situation")
+        situation = situation_of(context)
         if holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT & ~INTERSECTION_INSIDE, context) and situation:
-            distance = float(situation["intersection.distance"])  # type: ignore[index]
+            distance = float(situation["intersection.distance"])
             stops = (VirtualStop(max(distance - STOP_MARGIN, 0.0), "yield at intersection"),)
         return built.command.derive(objects=objects_in(context, built.area), stops=stops)

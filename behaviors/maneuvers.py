@@ -17,6 +17,7 @@ from shapely.geometry.base import BaseGeometry
 
 from arbitration import Behavior, Condition, Situation
 from behaviors import parameters as p
+from behaviors.situation import SituationSlot
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
 from scenario_library.commonroad.model import Interval
 from scenario_library.corridor import Corridor, CorridorError
@@ -41,9 +42,8 @@ class Built:
 
 
 def situation_of(world: World) -> Situation | None:
-    """The situation computed for this tick (the extraction leaves it in the world's cache)."""
-    found = world.cache.get("situation")
-    return found if isinstance(found, Situation) else None
+    """The situation computed for this tick (the extraction leaves it in the world's slot)."""
+    return world.slot(SituationSlot).situation
 
 
 def holds(condition: Condition, world: World) -> bool:
@@ -104,9 +104,9 @@ def stops_at_route_end(world: World) -> bool:
     It must when the goal asks for (near) standstill or lies in a parking lot (the paper's route ends
     at one); a goal region passed at speed, as most benchmark goals are, leaves the end open.
     """
-    cached = world.cache.get("stops_at_route_end")
-    if isinstance(cached, bool):
-        return cached
+    slot = world.slot(_RouteEndSlot)
+    if slot.stops is not None:
+        return slot.stops
     problem = world.problem
     stop = problem is None
     if problem is not None:
@@ -120,8 +120,15 @@ def stops_at_route_end(world: World) -> bool:
 
             lot, spot = parking_lot(world), parking_goal(world)
             stop = lot is not None and spot is not None and bool(shapely.contains_xy(lot, spot.x, spot.y))
-    world.cache["stops_at_route_end"] = stop
+    slot.stops = stop
     return stop
+
+
+@dataclass(slots=True)
+class _RouteEndSlot:
+    """This module's per-tick slot of a world: whether the route ends in a stop, once known."""
+
+    stops: bool | None = None
 
 
 class CorridorBehavior(Behavior):

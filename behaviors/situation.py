@@ -19,7 +19,7 @@ import numpy as np
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
-from behaviors.prediction.collision import CollisionAssessment
+from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
@@ -364,10 +364,7 @@ def _parking_facts(world: World) -> tuple[float, bool, bool, bool]:
 
 
 def _collision_facts(world: World) -> tuple[bool, bool, float]:
-    from behaviors.prediction.collision import assess_collision
-
     assessment = assess_collision(world)
-    world.cache["collision"] = assessment
     ttc = assessment.time_to_collision
     return (
         bool(assessment.imminent),
@@ -376,10 +373,16 @@ def _collision_facts(world: World) -> tuple[bool, bool, float]:
     )
 
 
+@dataclass(slots=True)
+class SituationSlot:
+    """The situation's per-tick slot of a world: what this tick's extraction returned."""
+
+    situation: Situation | None = None
+
+
 def collision_assessment(world: World) -> CollisionAssessment | None:
-    """This tick's collision assessment, as the situation extraction left it in the world's cache."""
-    found = world.cache.get("collision")
-    return found if isinstance(found, CollisionAssessment) else None
+    """This tick's collision assessment, as the situation extraction left it in the world's slot."""
+    return latest_assessment(world)
 
 
 def situation(world: World) -> Situation:
@@ -467,7 +470,7 @@ def situation(world: World) -> Situation:
     values["merge.gap_exists"] = gap_exists
     values["merge.aligned"] = aligned and gap_exists
     result = Situation(values)
-    world.cache["situation"] = result  # the commands of this tick read it (e.g. to abort a lane change)
+    world.slot(SituationSlot).situation = result  # the commands of this tick read it (to abort, say)
     return result
 
 
@@ -527,6 +530,7 @@ __all__ = [
     "SIDES",
     "VARIABLES",
     "SideLane",
+    "SituationSlot",
     "collision_assessment",
     "lanes_ahead",
     "situation",

@@ -13,7 +13,7 @@ import functools
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -48,7 +48,14 @@ DEFAULT_PREDICTION_STEP = 0.5
 """Spacing (s) of predicted states."""
 
 
-_LANE_INDEX_KEY = "scenario_library.world.lane_index"
+SlotT = TypeVar("SlotT")
+
+
+@dataclass(slots=True)
+class _LaneIndex:
+    """The world's own per-tick slot: objects per lane of the frame, sorted by station, for `gap`."""
+
+    index: dict[int, tuple[list[float], list[int]]] | None = None
 
 
 @functools.lru_cache(maxsize=16)
@@ -76,28 +83,28 @@ class EgoState:
         """``(x, y, heading, length, width)`` for the collision checks."""
         return self.x, self.y, self.heading, self.length, self.width
 
-    _polygon: BaseGeometry | None = field(default=None, init=False, repr=False, compare=False)
-
     def polygon(self) -> BaseGeometry:
-        """The ego's outline as a shapely polygon (built once: the situation and the metrics both ask)."""
-        if self._polygon is not None:
-            return self._polygon
-        c, s = math.cos(self.heading), math.sin(self.heading)
-        ax, ay = 0.5 * self.length * c, 0.5 * self.length * s
-        bx, by = -0.5 * self.width * s, 0.5 * self.width * c
-        x, y = self.x, self.y
-        ring = np.array(
-            (
-                (x + ax + bx, y + ay + by),
-                (x - ax + bx, y - ay + by),
-                (x - ax - bx, y - ay - by),
-                (x + ax - bx, y + ay - by),
-            )
+        """The ego's outline as a shapely polygon (the situation and the metrics both ask per tick)."""
+        return _outline(self.x, self.y, self.heading, self.length, self.width)
+
+
+@functools.lru_cache(maxsize=8)
+def _outline(x: float, y: float, heading: float, length: float, width: float) -> BaseGeometry:
+    """The outline of a box, kept by value: an `EgoState` stays immutable and still builds it once."""
+    c, s = math.cos(heading), math.sin(heading)
+    ax, ay = 0.5 * length * c, 0.5 * length * s
+    bx, by = -0.5 * width * s, 0.5 * width * c
+    ring = np.array(
+        (
+            (x + ax + bx, y + ay + by),
+            (x - ax + bx, y - ay + by),
+            (x - ax - bx, y - ay - by),
+            (x + ax - bx, y + ay - by),
         )
-        polygon = shapely.polygons(ring)
-        assert isinstance(polygon, shapely.Polygon)
-        object.__setattr__(self, "_polygon", polygon)
-        return polygon
+    )
+    polygon = shapely.polygons(ring)
+    assert isinstance(polygon, shapely.Polygon)
+    return polygon
 
 
 @dataclass(frozen=True, slots=True)
@@ -284,8 +291,9 @@ class World:
     ``lane_position`` locates the ego's centre on the map; ``lead`` is the closest object ahead in
     its lane (``None`` on a free lane). ``lanes`` lays the lanes on one station axis,
     ``object_lanes`` places every object on it (point ``i`` is ``objects[i]``; an object may lie on
-    two lanes) and ``ego_lane`` is the ego's ``(lane, station)``; `gap` uses them. ``cache`` is a
-    per-tick scratch space: features computed for the situation can be reused by the commands.
+    two lanes) and ``ego_lane`` is the ego's ``(lane, station)``; `gap` uses them. `slot` gives each
+    package typed per-tick storage of its own: features computed for the situation can be reused by
+    the commands.
     """
 
     scenario: Scenario
@@ -303,8 +311,20 @@ class World:
     lanes: LaneFrame | None = None
     object_lanes: LanePoints | None = None
     ego_lane: tuple[int, float] | None = None
-    # Not an argument: a world derived with dataclasses.replace starts with an empty cache of its own.
-    cache: dict[str, object] = field(default_factory=dict, init=False)
+    # Not an argument: a world derived with dataclasses.replace starts with empty slots of its own.
+    _slots: dict[type[Any], Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def slot(self, kind: type[SlotT]) -> SlotT:
+        """This tick's one instance of ``kind``, made by ``kind()`` on first use.
+
+        ``kind`` is a small mutable dataclass of named, typed fields that one module owns (the
+        collision assessment's, the situation's): what it derives from this world is kept for the
+        rest of the tick without string keys, and `World` needs to know nothing of it.
+        """
+        found = self._slots.get(kind)
+        if found is None:
+            found = self._slots[kind] = kind()
+        return found
 
     @property
     def map(self) -> RoadNetwork:
@@ -330,9 +350,9 @@ class World:
     def _lane_index(self) -> dict[int, tuple[list[float], list[int]]]:
         """Per lane of the frame, the stations of the objects on it in increasing order (ties in the
         order the objects were placed) and the objects' indices; built once per tick for `gap`."""
-        cached = self.cache.get(_LANE_INDEX_KEY)
-        if isinstance(cached, dict):
-            return cached
+        scratch = self.slot(_LaneIndex)
+        if scratch.index is not None:
+            return scratch.index
         index: dict[int, tuple[list[float], list[int]]] = {}
         on = self.object_lanes
         if on is not None:
@@ -343,7 +363,7 @@ class World:
                 stations, points = index.setdefault(lane, ([], []))
                 stations.append(station)
                 points.append(point)
-        self.cache[_LANE_INDEX_KEY] = index
+        scratch.index = index
         return index
 
     def gap(self, side: Literal["left", "ego", "right"] = "ego") -> Gap:

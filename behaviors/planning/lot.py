@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -113,17 +114,22 @@ def goal_of_problem(problem: PlanningProblem | None) -> Pose | None:
     return None
 
 
-_GOAL_KEY = "behaviors.planning.lot.parking_goal"
+@dataclass(slots=True)
+class _GoalSlot:
+    """This module's per-tick slot of a world: the goal pose, once it has been looked up."""
+
+    known: bool = False
+    pose: Pose | None = None
 
 
 def parking_goal(world: World) -> Pose | None:
-    """The goal parking pose (box centre and heading) of the world's planning problem (per tick
-    from the world's cache: the situation asks several times)."""
-    if _GOAL_KEY in world.cache:
-        cached = world.cache[_GOAL_KEY]
-        return cached if isinstance(cached, Pose) else None
+    """The goal parking pose (box centre and heading) of the world's planning problem (kept for the
+    tick in the world's slot: the situation asks several times)."""
+    slot = world.slot(_GoalSlot)
+    if slot.known:
+        return slot.pose
     pose = goal_of_problem(world.problem)
-    world.cache[_GOAL_KEY] = pose
+    slot.known, slot.pose = True, pose
     return pose
 
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -160,7 +160,6 @@ _LANE_BUCKET = 50.0
 _ARC_STEP = 0.5
 _FOLLOWER_SPEED = 0.1
 _ROUNDING = 1e-6
-_CACHE_KEY = "behaviors.prediction.collision"
 
 
 # --- the ego's predicted path ----------------------------------------------------------------------
@@ -809,15 +808,28 @@ def assess_collision(
 ) -> CollisionAssessment:
     """Predict the ego's first collision and how braking and evading would fare (module docstring).
 
-    The result is kept in ``world.cache`` for the tick, so the situation and the commands share it.
+    The result is kept in the world's slot for the tick, so the situation and the commands share it.
     """
-    key = f"{_CACHE_KEY}:{horizon}:{step}:{vehicle.acceleration_max}"
-    cached = world.cache.get(key)
-    if isinstance(cached, CollisionAssessment):
-        return cached
-    result = _assess(world, horizon, step, vehicle)
-    world.cache[key] = result
-    return result
+    assessments = world.slot(_Assessments).by_parameters
+    key = (horizon, step, vehicle)
+    found = assessments.get(key)
+    if found is None:
+        found = assessments[key] = _assess(world, horizon, step, vehicle)
+    return found
+
+
+@dataclass(slots=True)
+class _Assessments:
+    """This module's per-tick slot of a world: the assessments made, by their parameters."""
+
+    by_parameters: dict[tuple[float, float, VehicleParameters], CollisionAssessment] = field(
+        default_factory=dict
+    )
+
+
+def latest_assessment(world: World) -> CollisionAssessment | None:
+    """The assessment with the default parameters if this tick made one (the situation's)."""
+    return world.slot(_Assessments).by_parameters.get((DEFAULT_HORIZON, ASSESSMENT_STEP, BMW_320I))
 
 
 @functools.lru_cache(maxsize=16)

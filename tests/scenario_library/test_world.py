@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -55,3 +56,26 @@ def test_ego_polygon_is_its_box() -> None:
     ego = EgoState(1.0, 2.0, 0.3, 5.0, length=4.0, width=2.0)
     assert ego.polygon().area == pytest.approx(8.0)
     assert ego.polygon().centroid.coords[0] == pytest.approx((1.0, 2.0))
+
+
+@dataclasses.dataclass
+class _Counter:
+    seen: int = 0
+
+
+def test_a_slot_is_one_typed_instance_per_world_and_tick() -> None:
+    from tests.behaviors.planning.emergency_worlds import straight_road, world
+
+    w = world(straight_road(1), (10.0, 1.75, 0.0, 5.0), [])
+    w.slot(_Counter).seen += 1
+    w.slot(_Counter).seen += 1
+    assert w.slot(_Counter).seen == 2
+    derived = dataclasses.replace(w, time=w.time + 0.1)
+    assert derived.slot(_Counter).seen == 0, "a derived world starts with slots of its own"
+
+
+def test_the_ego_outline_is_built_from_its_values_and_the_state_stays_immutable() -> None:
+    ego = EgoState(1.0, 2.0, 0.3, 4.0)
+    assert ego.polygon() is EgoState(1.0, 2.0, 0.3, 4.0).polygon()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ego.x = 3.0  # type: ignore[misc]
