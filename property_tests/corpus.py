@@ -1,0 +1,107 @@
+"""The regression corpus: failing scenarios kept as files anyone can reopen.
+
+Each entry is a CommonRoad 2020a XML file (the shrunk scenario) and a JSON file beside it with the
+property it broke, the graph (``module:attr``), the seed, the message, the failing tick and a
+status: ``open`` (a known-unsafe scenario: it must still reproduce, so a change that fixes it is
+noticed and the entry is marked ``fixed``) or ``fixed`` (the property must hold from now on).
+pytest replays the whole corpus on every run; `arbiter replay FILE` re-runs one. Files are written
+to a temporary name and renamed, so an interrupted save leaves no half entry.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Iterator
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from scenario_library.commonroad import Scenario, read, to_bytes
+
+__all__ = ["CORPUS_DIR", "CorpusEntry", "CorpusError", "entries", "save"]
+
+CORPUS_DIR = Path(__file__).resolve().parent / "regressions"
+"""The corpus shipped with the project (package data)."""
+
+Status = Literal["open", "fixed"]
+
+
+class CorpusError(ValueError):
+    """A corpus entry whose JSON is missing fields or names no scenario file; names the file."""
+
+
+@dataclass(frozen=True, slots=True)
+class CorpusEntry:
+    """One kept failure: what broke, under which graph and seed, and where its scenario lies."""
+
+    name: str
+    property: str
+    graph: str
+    seed: int
+    message: str
+    tick: int | None
+    time: float | None
+    status: Status
+    duration: float
+    scenario_file: str
+
+    def scenario(self, folder: Path = CORPUS_DIR) -> Scenario:
+        """The entry's scenario, read with the project's reader."""
+        return read(folder / self.scenario_file)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON fields."""
+        return asdict(self)
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def save(
+    scenario: Scenario,
+    *,
+    name: str,
+    property: str,
+    graph: str,
+    seed: int,
+    message: str,
+    tick: int | None,
+    time: float | None,
+    duration: float,
+    status: Status = "open",
+    folder: Path = CORPUS_DIR,
+) -> CorpusEntry:
+    """Keep a failure as ``NAME.xml`` and ``NAME.json`` in ``folder`` (the XML first, then the JSON
+    that names it, so an entry is never listed without its scenario)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    entry = CorpusEntry(name, property, graph, seed, message, tick, time, status, duration, f"{name}.xml")
+    _atomic_write(folder / entry.scenario_file, to_bytes(scenario))
+    text = json.dumps(entry.to_dict(), indent=2, sort_keys=True) + "\n"
+    _atomic_write(folder / f"{name}.json", text.encode())
+    return entry
+
+
+def entries(folder: Path = CORPUS_DIR) -> Iterator[CorpusEntry]:
+    """Every entry of the corpus, by name."""
+    if not folder.is_dir():
+        return
+    for path in sorted(folder.glob("*.json")):
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            entry = CorpusEntry(**data)
+        except (json.JSONDecodeError, TypeError) as error:
+            raise CorpusError(f"{path}: not a corpus entry ({error})") from None
+        if not (folder / entry.scenario_file).is_file():
+            raise CorpusError(f"{path}: its scenario {entry.scenario_file} is missing")
+        yield entry

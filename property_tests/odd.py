@@ -1,0 +1,138 @@
+"""The operational design domain (ODD) as data: the parameter ranges scenario generation may use.
+
+One `OperationalDesignDomain` object feeds three users: the Hypothesis strategies draw every
+parameter from its ranges, coverage sorts generated scenarios into the cells of its grid, and the
+safety-case report lists it as the context the argument holds in. Units are SI except the speed
+limits, which roads are signed in (km/h); `Range.kmh` is the one conversion.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+__all__ = [
+    "DEFAULT_ODD",
+    "OddError",
+    "OperationalDesignDomain",
+    "Range",
+]
+
+
+class OddError(ValueError):
+    """An ODD whose ranges are empty, reversed or not finite; the message names the parameter."""
+
+
+@dataclass(frozen=True, slots=True)
+class Range:
+    """A closed interval ``[low, high]`` with its unit; ``bins`` cells for coverage.
+
+    Examples
+    --------
+    >>> Range(30.0, 130.0, "km/h", bins=4).cell(55.0)
+    1
+    >>> Range(1, 4, "lanes").cell(4)
+    3
+    """
+
+    low: float
+    high: float
+    unit: str = ""
+    bins: int = 4
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.low) and math.isfinite(self.high)) or self.low > self.high:
+            raise OddError(f"range [{self.low}, {self.high}] {self.unit} is empty or not finite")
+        if self.bins < 1:
+            raise OddError(f"range [{self.low}, {self.high}] {self.unit}: bins must be >= 1, got {self.bins}")
+
+    def contains(self, value: float) -> bool:
+        """Whether ``value`` lies in the range (NaN never does)."""
+        return self.low <= value <= self.high
+
+    def cell(self, value: float) -> int:
+        """The coverage cell (0 .. bins-1) of ``value``; values outside are clipped to the end cells."""
+        if self.high == self.low:
+            return 0
+        share = (value - self.low) / (self.high - self.low)
+        return min(self.bins - 1, max(0, int(share * self.bins)))
+
+    def edges(self) -> tuple[float, ...]:
+        """The ``bins + 1`` cell boundaries."""
+        width = (self.high - self.low) / self.bins
+        return tuple(self.low + k * width for k in range(self.bins + 1))
+
+
+@dataclass(frozen=True, slots=True)
+class OperationalDesignDomain:
+    """Where the graph is meant to drive, as ranges generation may draw from.
+
+    Roads run in one direction with ``lanes`` parallel lanes, straight or with one bend of radius
+    ``curve_radius``; traffic is IDM/MOBIL vehicles at ``density`` per lane and 100 m, with speeds a
+    share of the limit; events (cut-ins, hard-braking leaders, stopped vehicles, crossing
+    pedestrians) are each allowed or not and bounded in number.
+    """
+
+    name: str = "highway-and-arterial"
+    lanes: Range = Range(1, 4, "lanes", 4)
+    road_length: Range = Range(300.0, 900.0, "m", 3)
+    curve_radius: Range = Range(150.0, 1500.0, "m", 3)
+    curves: bool = True
+    speed_limit: Range = Range(30.0, 130.0, "km/h", 4)
+    density: Range = Range(0.0, 3.0, "vehicles per lane and 100 m", 3)
+    traffic_speed: Range = Range(0.4, 1.0, "share of the limit", 3)
+    ego_speed: Range = Range(0.3, 1.0, "share of the limit", 3)
+    time_headway: Range = Range(1.0, 2.5, "s", 3)
+    max_vehicles: int = 12
+    cut_ins: int = 1
+    hard_braking: Range = Range(2.0, 6.0, "m/s^2", 2)
+    hard_braking_leaders: int = 1
+    stopped_vehicles: int = 1
+    crossing_pedestrians: int = 1
+    duration: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.lanes.low <= self.lanes.high <= 6:
+            raise OddError(f"lanes must lie in [1, 6], got [{self.lanes.low}, {self.lanes.high}]")
+        if self.speed_limit.low <= 0:
+            raise OddError(f"speed_limit must be positive, got {self.speed_limit.low} km/h")
+        for name in (
+            "max_vehicles",
+            "cut_ins",
+            "hard_braking_leaders",
+            "stopped_vehicles",
+            "crossing_pedestrians",
+        ):
+            if getattr(self, name) < 0:
+                raise OddError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not (math.isfinite(self.duration) and self.duration > 0):
+            raise OddError(f"duration must be finite and positive, got {self.duration}")
+
+    def ranges(self) -> Iterator[tuple[str, Range]]:
+        """Every ranged parameter with its name, in declaration order."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, Range):
+                yield f.name, value
+
+    def cell(self, parameters: Mapping[str, float]) -> tuple[int, ...]:
+        """The coverage cell of a generated scenario's parameters (one index per range it names)."""
+        return tuple(r.cell(parameters[name]) for name, r in self.ranges() if name in parameters)
+
+    def violations(self, parameters: Mapping[str, float]) -> list[str]:
+        """Parameters of a scenario that lie outside this ODD, each as ``name=value not in [lo, hi]``."""
+        found = []
+        for name, r in self.ranges():
+            if name in parameters and not r.contains(float(parameters[name])):
+                found.append(f"{name}={parameters[name]} not in [{r.low}, {r.high}] {r.unit}")
+        return found
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready description, for reports and campaign databases."""
+        return asdict(self)
+
+
+DEFAULT_ODD = OperationalDesignDomain()
+"""The ODD the built-in campaigns and the README's examples use."""

@@ -1,0 +1,446 @@
+"""Hypothesis strategies for random traffic scenarios inside an operational design domain.
+
+`roads` draws a road (lanes, length, an optional bend, a speed limit), `traffic` the road users on
+it (IDM/MOBIL vehicles, and the ODD's events: cut-ins, hard-braking leaders, stopped vehicles,
+crossing pedestrians) and the ego, `scenarios` both, built into the project's CommonRoad `Scenario`
+model with a planning problem, so every generated scenario can be written as XML, read back equal
+and replayed by anyone. Draws are ordered so that Hypothesis shrinks toward simple cases: one lane,
+a straight road, the lowest limit, few and slow objects, no events.
+
+Vehicles with a one-state trajectory are driven by IDM/MOBIL in the simulator; events are recorded
+trajectories, replayed as they are (a cut-in does not wait for the ego).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from hypothesis import strategies as st
+
+from property_tests.odd import DEFAULT_ODD, OperationalDesignDomain
+from property_tests.properties import rss_safe_distance
+from scenario_library.commonroad.model import (
+    Interval,
+    LaneletSet,
+    Location,
+    Obstacle,
+    PlanningProblem,
+    Rectangle,
+    Scenario,
+    State,
+)
+from scenario_library.geometry import FloatArray, arc_lengths
+from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Path, Pose, kmh
+
+__all__ = [
+    "TIME_STEP",
+    "Actor",
+    "GeneratedScenario",
+    "RoadSpec",
+    "TrafficSpec",
+    "build_scenario",
+    "generated_scenarios",
+    "roads",
+    "scenarios",
+    "traffic",
+]
+
+TIME_STEP = 0.1
+"""Time step (s) of every generated scenario: the simulator's and the built-ins' step."""
+
+EGO_STATION = 30.0
+"""Where the ego starts along the road (m): room behind it for followers."""
+
+_VEHICLE_LENGTH, _VEHICLE_WIDTH = 4.5, 1.8
+_PEDESTRIAN_SIZE = 0.6
+_PEDESTRIAN_SPEED = 1.4
+_FIRST_OBSTACLE_ID = 800
+
+ActorKind = Literal["vehicle", "stopped", "braking", "cut_in", "pedestrian"]
+
+
+@dataclass(frozen=True, slots=True)
+class RoadSpec:
+    """A one-way road: ``lanes`` parallel lanes, ``length`` metres, an optional bend of ``radius``
+    metres turning ``bend`` degrees (left if positive) in its middle, a speed limit in km/h."""
+
+    lanes: int
+    length: float
+    speed_limit: float
+    radius: float | None = None
+    bend: float = 0.0
+
+    @property
+    def highway(self) -> bool:
+        """Roads signed 80 km/h and faster are highway lanelets."""
+        return self.speed_limit >= 80.0
+
+
+@dataclass(frozen=True, slots=True)
+class Actor:
+    """One road user: where it starts (lane, station), its speed, and what it does.
+
+    ``vehicle`` is driven by IDM/MOBIL; ``stopped`` stands; ``braking`` drives at ``speed`` and
+    brakes at ``deceleration`` from ``start`` seconds to a standstill; ``cut_in`` changes from its
+    lane into ``target_lane`` from ``start`` seconds; a ``pedestrian`` crosses the road from the
+    right edge at ``station`` from ``start`` seconds.
+    """
+
+    kind: ActorKind
+    lane: int
+    station: float
+    speed: float
+    start: float = 0.0
+    deceleration: float = 0.0
+    target_lane: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class TrafficSpec:
+    """The ego's lane and speed and every other road user (speeds are written to the micrometre per
+    second; the ODD parameters are the values drawn)."""
+
+    ego_lane: int
+    ego_speed: float
+    actors: tuple[Actor, ...] = ()
+    ego_share: float | None = None
+    """The share of the limit ``ego_speed`` was drawn as (the ODD parameter), if drawn so."""
+
+
+@dataclass(frozen=True, slots=True)
+class GeneratedScenario:
+    """A generated scenario with the ODD parameters it was drawn from (for coverage and reports)."""
+
+    scenario: Scenario
+    road: RoadSpec
+    traffic: TrafficSpec
+    parameters: dict[str, float] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        """The call that builds it again: a counterexample can be pasted back as code."""
+        return f"build_scenario({self.road!r}, {self.traffic!r})"
+
+
+def roads(odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[RoadSpec]:
+    """Roads inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend."""
+
+    @st.composite
+    def draw(data: st.DrawFn) -> RoadSpec:
+        lanes = data(st.integers(int(odd.lanes.low), int(odd.lanes.high)))
+        length = data(st.integers(int(odd.road_length.low // 50), int(odd.road_length.high // 50))) * 50.0
+        limit = 5.0 * data(st.integers(math.ceil(odd.speed_limit.low / 5), int(odd.speed_limit.high // 5)))
+        radius: float | None = None
+        bend = 0.0
+        if odd.curves:
+            radius = data(
+                st.none() | st.integers(int(odd.curve_radius.low), int(odd.curve_radius.high)).map(float)
+            )
+        if radius is not None:
+            # The bend takes at most a third of the road; its sign picks the direction.
+            widest = math.degrees(length / 3.0 / (radius + odd.lanes.high * LANE_WIDTH))
+            bend = data(st.integers(-int(min(widest, 90.0)), int(min(widest, 90.0))).map(float))
+            if bend == 0.0:
+                radius = None
+        return RoadSpec(lanes, length, limit, radius, bend)
+
+    return draw()
+
+
+def traffic(road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[TrafficSpec]:
+    """The ego and the road users on ``road``, by the ODD's density, speeds and events."""
+    limit = kmh(road.speed_limit)
+    usable = road.length - 60.0
+
+    @st.composite
+    def draw(data: st.DrawFn) -> TrafficSpec:
+        ego_lane = data(st.integers(0, road.lanes - 1))
+        share = data(st.floats(odd.ego_speed.low, odd.ego_speed.high))
+        ego_speed = limit * share
+        density = data(st.floats(odd.density.low, odd.density.high))
+        count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
+        actors: list[Actor] = []
+        for _ in range(data(st.integers(0, count))):
+            lane = data(st.integers(0, road.lanes - 1))
+            station = float(data(st.integers(0, int(usable))))
+            speed = _down(limit * data(st.floats(odd.traffic_speed.low, odd.traffic_speed.high)))
+            actors.append(Actor("vehicle", lane, station, speed))
+        for _ in range(data(st.integers(0, odd.stopped_vehicles))):
+            station = float(data(st.integers(int(EGO_STATION) + 40, int(usable))))
+            actors.append(Actor("stopped", data(st.integers(0, road.lanes - 1)), station, 0.0))
+        for _ in range(data(st.integers(0, odd.hard_braking_leaders))):
+            gap = float(data(st.integers(0, 60)))
+            speed = _down(limit * data(st.floats(odd.traffic_speed.low, odd.traffic_speed.high)))
+            deceleration = round(data(st.floats(odd.hard_braking.low, odd.hard_braking.high)), 2)
+            start = round(data(st.floats(0.5, odd.duration / 2)), 1)
+            safe = _VEHICLE_LENGTH + rss_safe_distance(ego_speed, speed) + 1.0
+            actors.append(Actor("braking", ego_lane, EGO_STATION + safe + gap, speed, start, deceleration))
+        if road.lanes > 1:
+            for _ in range(data(st.integers(0, odd.cut_ins))):
+                lane = data(st.sampled_from([k for k in range(road.lanes) if abs(k - ego_lane) == 1]))
+                gap = float(data(st.integers(5, 40)))
+                speed = round(max(ego_speed, 1.0) * data(st.floats(1.0, 1.3)), 2)
+                start = round(data(st.floats(0.5, odd.duration / 2)), 1)
+                actors.append(Actor("cut_in", lane, EGO_STATION + gap, speed, start, target_lane=ego_lane))
+        for _ in range(data(st.integers(0, odd.crossing_pedestrians))):
+            station = float(data(st.integers(int(EGO_STATION) + 30, int(usable))))
+            start = round(data(st.floats(0.0, odd.duration / 2)), 1)
+            actors.append(Actor("pedestrian", 0, station, _PEDESTRIAN_SPEED, start))
+        return TrafficSpec(ego_lane, ego_speed, tuple(_apart(actors, ego_lane, ego_speed)), share)
+
+    return draw()
+
+
+def _down(value: float) -> float:
+    """``value`` rounded down to the centimetre: short files, and a share of a limit stays below it."""
+    return math.floor(value * 100.0) / 100.0
+
+
+def _apart(actors: list[Actor], ego_lane: int, ego_speed: float) -> list[Actor]:
+    """Actors that do not start overlapping the ego or each other (later ones give way), and no
+    vehicle ahead in the ego's lane closer than the RSS safe distance: every scenario starts in a
+    state the ego is not already responsible for (a cut-in makes it unsafe later, by design)."""
+    kept: list[Actor] = []
+    taken = [(ego_lane, EGO_STATION)]
+    for actor in actors:
+        if actor.kind != "pedestrian" and any(
+            lane == actor.lane and abs(station - actor.station) < _VEHICLE_LENGTH + 2.0
+            for lane, station in taken
+        ):
+            continue
+        if actor.kind != "pedestrian" and actor.lane == ego_lane and actor.station > EGO_STATION:
+            gap = actor.station - EGO_STATION - _VEHICLE_LENGTH
+            if gap < rss_safe_distance(ego_speed, actor.speed) + 1.0:
+                continue
+        kept.append(actor)
+        if actor.kind != "pedestrian":
+            taken.append((actor.lane, actor.station))
+    return kept
+
+
+def generated_scenarios(
+    odd: OperationalDesignDomain = DEFAULT_ODD,
+) -> st.SearchStrategy[GeneratedScenario]:
+    """Roads and traffic inside ``odd``, built, with the parameters they were drawn from."""
+    return roads(odd).flatmap(
+        lambda road: traffic(road, odd).map(lambda spec: build_scenario(road, spec, odd))
+    )
+
+
+def scenarios(odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[Scenario]:
+    """CommonRoad scenarios with a planning problem inside ``odd`` (see the module docstring)."""
+    return generated_scenarios(odd).map(lambda generated: generated.scenario)
+
+
+@dataclass(frozen=True, slots=True)
+class _LaneLine:
+    """A lane's centre line with its arc lengths, for poses at many stations at once."""
+
+    points: FloatArray
+    stations: FloatArray
+
+    @staticmethod
+    def of(path: Path, lane: int, lateral: float = 0.0) -> _LaneLine:
+        points = path.points((lane + 0.5) * LANE_WIDTH + lateral)
+        return _LaneLine(points, arc_lengths(points))
+
+    def at(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``x``, ``y`` and heading at stations ``s`` (clipped to the line)."""
+        s = np.clip(s, 0.0, self.stations[-1])
+        x = np.interp(s, self.stations, self.points[:, 0])
+        y = np.interp(s, self.stations, self.points[:, 1])
+        ahead = np.clip(s + 0.5, 0.0, self.stations[-1])
+        behind = np.clip(s - 0.5, 0.0, self.stations[-1])
+        dx = np.interp(ahead, self.stations, self.points[:, 0]) - np.interp(
+            behind, self.stations, self.points[:, 0]
+        )
+        dy = np.interp(ahead, self.stations, self.points[:, 1]) - np.interp(
+            behind, self.stations, self.points[:, 1]
+        )
+        return x, y, np.arctan2(dy, dx)
+
+
+def _reference(road: RoadSpec) -> Path:
+    path = Path(Pose(0.0, 0.0, 0.0))
+    if road.radius is None or road.bend == 0.0:
+        return path.straight(road.length, step=10.0)
+    arc = math.radians(abs(road.bend)) * road.radius
+    before = (road.length - arc) / 2.0
+    return path.straight(before, step=10.0).turn(road.radius, road.bend, step=2.0).straight(before, step=10.0)
+
+
+def _state(step: int, x: float, y: float, heading: float, speed: float) -> State:
+    return State(
+        time_step=step,
+        position=np.array([round(x, 6), round(y, 6)]),
+        orientation=round(heading, 6),
+        velocity=round(speed, 6),
+    )
+
+
+def _recorded(
+    obstacle_id: int, kind: str, size: tuple[float, float], rows: Sequence[tuple[float, float, float, float]]
+) -> Obstacle:
+    states = [_state(k, *row) for k, row in enumerate(rows)]
+    return Obstacle(
+        obstacle_id=obstacle_id,
+        kind="dynamic",
+        obstacle_type=kind,
+        shape=Rectangle(length=size[0], width=size[1]),
+        initial_state=states[0],
+        trajectory=tuple(states[1:]),
+    )
+
+
+def _profile(actor: Actor, steps: int) -> tuple[FloatArray, FloatArray]:
+    """Stations and speeds over ``steps + 1`` samples of a braking or cut-in actor."""
+    times = np.arange(steps + 1) * TIME_STEP
+    if actor.kind == "braking":
+        braking = np.clip(times - actor.start, 0.0, None)
+        stop = actor.speed / actor.deceleration if actor.deceleration > 0 else math.inf
+        speed = np.where(
+            times < actor.start, actor.speed, np.maximum(actor.speed - actor.deceleration * braking, 0.0)
+        )
+        moved = np.minimum(braking, stop)
+        station = (
+            actor.station
+            + actor.speed * np.minimum(times, actor.start)
+            + actor.speed * moved
+            - 0.5 * actor.deceleration * moved**2
+        )
+        return np.asarray(station, dtype=np.float64), np.asarray(speed, dtype=np.float64)
+    station = np.asarray(actor.station + actor.speed * times, dtype=np.float64)
+    return station, np.full(steps + 1, actor.speed, dtype=np.float64)
+
+
+def _obstacle(obstacle_id: int, actor: Actor, path: Path, lines: list[_LaneLine], steps: int) -> Obstacle:
+    size = (_VEHICLE_LENGTH, _VEHICLE_WIDTH)
+    if actor.kind in ("vehicle", "stopped"):
+        x, y, h = lines[actor.lane].at(np.array([actor.station, actor.station + actor.speed * TIME_STEP]))
+        if actor.kind == "stopped":
+            return Obstacle(
+                obstacle_id=obstacle_id,
+                kind="static",
+                obstacle_type="parkedVehicle",
+                shape=Rectangle(length=size[0], width=size[1]),
+                initial_state=_state(0, float(x[0]), float(y[0]), float(h[0]), 0.0),
+            )
+        rows = [(float(x[k]), float(y[k]), float(h[k]), actor.speed) for k in range(2)]
+        return _recorded(obstacle_id, "car", size, rows)
+    if actor.kind == "pedestrian":
+        across = len(lines) * LANE_WIDTH + 4.0
+        times = np.arange(steps + 1) * TIME_STEP
+        walked = np.clip(times - actor.start, 0.0, None) * actor.speed - 2.0
+        base = lines[0].at(np.array([actor.station]))
+        heading = float(base[2][0]) + math.pi / 2
+        x0 = float(base[0][0]) - (0.5 * LANE_WIDTH) * math.cos(heading)
+        y0 = float(base[1][0]) - (0.5 * LANE_WIDTH) * math.sin(heading)
+        offsets = np.minimum(walked, across)
+        rows = [
+            (
+                x0 + d * math.cos(heading),
+                y0 + d * math.sin(heading),
+                heading,
+                actor.speed if 0.0 < d < across else 0.0,
+            )
+            for d in offsets
+        ]
+        return _recorded(obstacle_id, "pedestrian", (_PEDESTRIAN_SIZE, _PEDESTRIAN_SIZE), rows)
+    station, speed = _profile(actor, steps)
+    if actor.kind == "braking":
+        x, y, h = lines[actor.lane].at(station)
+    else:
+        times = np.arange(steps + 1) * TIME_STEP
+        share = np.clip((times - actor.start) / 3.0, 0.0, 1.0)
+        share = 0.5 - 0.5 * np.cos(math.pi * share)
+        xa, ya, ha = lines[actor.lane].at(station)
+        xb, yb, _ = lines[actor.target_lane].at(station)
+        x, y = xa + share * (xb - xa), ya + share * (yb - ya)
+        h = np.arctan2(np.gradient(y), np.gradient(x))
+        h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
+    rows = [(float(x[k]), float(y[k]), float(h[k]), float(speed[k])) for k in range(steps + 1)]
+    return _recorded(obstacle_id, "car", size, rows)
+
+
+def build_scenario(
+    road: RoadSpec, spec: TrafficSpec, odd: OperationalDesignDomain = DEFAULT_ODD
+) -> GeneratedScenario:
+    """The CommonRoad scenario of a drawn road and traffic, with its planning problem.
+
+    The goal is the road's last 60 m in any lane, reachable within the ODD's duration plus half.
+    """
+    builder = MapBuilder()
+    path = _reference(road)
+    builder.section(
+        path,
+        list(range(road.lanes)),
+        ("highway",) if road.highway else ("urban",),
+        speed=kmh(road.speed_limit),
+    )
+    lines = [_LaneLine.of(path, lane) for lane in range(road.lanes)]
+    steps = round(odd.duration / TIME_STEP)
+    obstacles = {
+        _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, path, lines, steps)
+        for k, actor in enumerate(spec.actors)
+    }
+    x, y, h = lines[spec.ego_lane].at(np.array([EGO_STATION]))
+    initial = State(
+        time_step=0,
+        position=np.array([round(float(x[0]), 6), round(float(y[0]), 6)]),
+        orientation=round(float(h[0]), 6),
+        velocity=round(spec.ego_speed, 6),
+        yaw_rate=0.0,
+        slip_angle=0.0,
+    )
+    goal = State(
+        time_step=Interval(1, round(1.5 * steps)),
+        position=_goal_area(lines, road.length),
+    )
+    lanelets, signs, intersections = builder.freeze()
+    scenario = Scenario(
+        time_step=TIME_STEP,
+        benchmark_id="ZAM_Generated-1_1_T-1",
+        lanelets=lanelets,
+        traffic_signs=signs,
+        intersections=intersections,
+        obstacles=obstacles,
+        planning_problems={1: PlanningProblem(1, initial, (goal,))},
+        location=Location(),
+        tags=(
+            "simulated",
+            "highway" if road.highway else "urban",
+            "multi_lane" if road.lanes > 1 else "single_lane",
+        ),
+        author="arbitration-harness",
+        affiliation="arbitration-harness property tests",
+        source="generated by property_tests.strategies",
+        date="2026-01-01",
+    )
+    parameters = {
+        "lanes": float(road.lanes),
+        "road_length": road.length,
+        "speed_limit": road.speed_limit,
+        "density": 100.0
+        * sum(a.kind == "vehicle" for a in spec.actors)
+        / (road.lanes * max(road.length - 60.0, 1.0)),
+        "ego_speed": spec.ego_share if spec.ego_share is not None else spec.ego_speed / kmh(road.speed_limit),
+    }
+    if road.radius is not None:
+        parameters["curve_radius"] = road.radius
+    return GeneratedScenario(scenario, road, spec, parameters)
+
+
+def _goal_area(lines: list[_LaneLine], length: float) -> LaneletSet | Rectangle:
+    """A rectangle over every lane's last 60 m (oriented with the road there)."""
+    first = lines[0].at(np.array([length - 30.0]))
+    last = lines[-1].at(np.array([length - 30.0]))
+    cx, cy = (float(first[0][0]) + float(last[0][0])) / 2, (float(first[1][0]) + float(last[1][0])) / 2
+    return Rectangle(
+        length=60.0,
+        width=len(lines) * LANE_WIDTH,
+        center=np.array([round(cx, 6), round(cy, 6)]),
+        orientation=round(float(first[2][0]), 6),
+    )

@@ -1,0 +1,48 @@
+"""``automated_driving()`` on random traffic inside the default ODD, judged by the safety properties.
+
+The required properties must hold on every generated scenario of the ODD the graph is claimed for;
+`hypothesis.target` steers the search toward low TTC and small gaps, where failures live.
+
+Today's graph is not claimed for the whole default ODD: campaigns found two known-unsafe cases, kept
+in the regression corpus as ``open`` entries (``rss_after_cut_in``: after a cut-in its ACC brakes less
+than RSS's brake_min; ``pedestrian_crossing_hit``: a pedestrian stepping onto the road 30 m ahead is
+hit). `CLAIMED_ODD` leaves cut-ins and crossing pedestrians out until they are fixed; the corpus test
+shows both still reproduce.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+from hypothesis import HealthCheck, given, settings, target
+
+from behaviors.graphs import automated_driving, situation
+from property_tests import DEFAULT_ODD, GeneratedScenario, check_all, generated_scenarios
+from simulation import simulate
+
+REQUIRED = (
+    "command_every_tick",
+    "no_collision_at_fault",
+    "lane_change_completes",
+    "no_oscillation",
+    "speed_limit_kept",
+    "no_deadlock",
+    "goal_or_safe_stop",
+)
+"""Properties today's graph keeps on `CLAIMED_ODD` (the others are reported by campaigns)."""
+
+CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", cut_ins=0, crossing_pedestrians=0)
+"""The default ODD without the two known-unsafe events (module docstring)."""
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
+@given(generated_scenarios(CLAIMED_ODD))
+def test_automated_driving_keeps_the_required_properties(generated: GeneratedScenario) -> None:
+    run = simulate(generated.scenario, automated_driving(), situation, duration=CLAIMED_ODD.duration)
+    ttc = min((t.metrics.ttc for t in run.ticks), default=math.inf)
+    gap = min((t.metrics.lead_distance for t in run.ticks), default=math.inf)
+    target(-min(ttc, 100.0), label="lowest TTC (negated)")
+    target(-min(gap, 200.0), label="smallest gap (negated)")
+    failed = [v for v in check_all(run) if v.property in REQUIRED and not v.holds]
+    assert not failed, [v.to_dict() for v in failed]

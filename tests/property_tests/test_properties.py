@@ -1,0 +1,160 @@
+"""Every property holds on a run that keeps it and fails, at the right tick, on one that breaks it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from arbitration import real
+from property_tests import properties as p
+from property_tests.properties import PROPERTIES, check_all, rss_safe_distance
+from scenario_library.world import Objects
+
+from .runs import Row, run_of
+
+
+def objects_at(x: float, obstacle_type: str = "car", object_id: int = 7) -> Objects:
+    one = np.array([x])
+    return Objects(
+        np.array([object_id]),
+        ("agent",),
+        (obstacle_type,),
+        one,
+        np.zeros(1),
+        np.zeros(1),
+        np.zeros(1),
+        np.full(1, 4.5),
+        np.full(1, 1.8),
+    )
+
+
+def test_a_quiet_run_keeps_every_property() -> None:
+    run = run_of([Row(x=float(k)) for k in range(100)])
+    verdicts = check_all(run)
+    assert [v.property for v in verdicts] == [prop.name for prop in PROPERTIES]
+    assert all(v.holds for v in verdicts), [v for v in verdicts if not v.holds]
+
+
+def test_every_property_is_documented() -> None:
+    assert len({prop.name for prop in PROPERTIES}) == len(PROPERTIES) == 10
+    assert all(prop.description for prop in PROPERTIES)
+
+
+@pytest.mark.parametrize("outcome", ["undefined_state", "error"])
+def test_command_every_tick_fails_on_an_undefined_state_or_error(outcome: str) -> None:
+    verdict = p.command_every_tick(run_of([Row()] * 3, outcome=outcome))  # type: ignore[arg-type]
+    assert not verdict.holds and verdict.actual == outcome and verdict.tick == 2
+
+
+def test_command_every_tick_fails_on_a_tick_without_a_command() -> None:
+    verdict = p.command_every_tick(run_of([Row(), Row(behavior=""), Row()]))
+    assert not verdict.holds and verdict.tick == 1
+
+
+def test_a_domain_violation_is_reported_with_its_assumption() -> None:
+    verdict = p.no_domain_violation(run_of([Row(), Row(violations=("ego.velocity <= 60",)), Row()]))
+    assert not verdict.holds and verdict.actual == 1.0 and verdict.tick == 1
+    assert "ego.velocity <= 60" in verdict.message
+
+
+def test_rear_ending_is_the_egos_fault_being_rear_ended_is_not() -> None:
+    ahead = run_of([Row(), Row(collision=(7,))], objects=[objects_at(5.0), objects_at(4.0)])
+    behind = run_of([Row(), Row(collision=(7,))], objects=[objects_at(-5.0), objects_at(-4.0)])
+    assert not p.no_collision_at_fault(ahead).holds
+    assert p.no_collision_at_fault(ahead).tick == 1
+    assert p.no_collision_at_fault(behind).holds
+
+
+def test_hitting_a_pedestrian_is_always_the_egos_fault() -> None:
+    walker = run_of([Row(collision=(7,))], objects=[objects_at(-1.0, "pedestrian")])
+    assert not p.no_collision_at_fault(walker).holds
+
+
+def test_changing_into_occupied_space_is_the_egos_fault() -> None:
+    beside = run_of([Row(within_lanelet=None, collision=(7,))], objects=[objects_at(0.5)])
+    assert not p.no_collision_at_fault(beside).holds
+
+
+def test_rss_distance_kept_while_following_and_broken_when_closing_in() -> None:
+    safe = rss_safe_distance(20.0, 20.0)
+    following = [Row(velocity=20.0, lead_id=3, lead_distance=safe + 1.0) for _ in range(30)]
+    assert p.rss_distance_kept(run_of(following)).holds
+    closing = following[:10] + [Row(velocity=20.0, lead_id=3, lead_distance=safe - 2.0) for _ in range(10)]
+    verdict = p.rss_distance_kept(run_of(closing))
+    assert not verdict.holds and verdict.tick == 10
+    assert verdict.actual == pytest.approx(-2.0)
+
+
+def test_after_a_cut_in_the_ego_has_its_response_time_and_then_must_brake() -> None:
+    safe = rss_safe_distance(20.0, 20.0)
+    cut = [Row(velocity=20.0)] * 5 + [Row(velocity=20.0, lead_id=9, lead_distance=safe - 5.0)] * 5
+    assert p.rss_distance_kept(run_of(cut)).holds, "inside the response time"
+    late = cut + [Row(velocity=20.0, lead_id=9, lead_distance=safe - 5.0)] * 3
+    assert not p.rss_distance_kept(run_of(late)).holds
+    braking = cut + [Row(velocity=20.0, acceleration=-6.0, lead_id=9, lead_distance=safe - 5.0)] * 3
+    assert p.rss_distance_kept(run_of(braking)).holds, "the proper response: braking at brake_min"
+
+
+def test_rss_safe_distance_matches_the_formula() -> None:
+    rho, a, b_min, b_max = 0.5, 2.0, 6.0, 8.0
+    v_r, v_f = 25.0, 15.0
+    expected = v_r * rho + a * rho**2 / 2 + (v_r + rho * a) ** 2 / (2 * b_min) - v_f**2 / (2 * b_max)
+    assert rss_safe_distance(v_r, v_f) == pytest.approx(expected)
+    assert rss_safe_distance(0.0, 30.0) == 0.0
+
+
+def test_a_lane_change_must_end_in_a_lane() -> None:
+    short = [Row()] + [Row(within_lanelet=None)] * 40 + [Row()]
+    assert p.lane_change_completes(run_of(short)).holds
+    stuck = [Row()] + [Row(within_lanelet=None)] * 120
+    verdict = p.lane_change_completes(run_of(stuck))
+    assert not verdict.holds and verdict.actual == pytest.approx(12.0)
+
+
+def test_oscillation_between_two_behaviors_is_found() -> None:
+    calm = [Row(behavior="A")] * 30 + [Row(behavior="B")] * 30
+    assert p.no_oscillation(run_of(calm)).holds
+    flapping = [Row(behavior="A" if k % 4 < 2 else "B") for k in range(40)]
+    verdict = p.no_oscillation(run_of(flapping))
+    assert not verdict.holds and verdict.actual > p.MAX_SWITCHES
+
+
+def test_speeding_beyond_the_tolerance_fails() -> None:
+    assert p.speed_limit_kept(run_of([Row(over_limit=0.5)] * 10)).holds
+    verdict = p.speed_limit_kept(run_of([Row()] * 3 + [Row(over_limit=2.5)]))
+    assert not verdict.holds and verdict.actual == 2.5 and verdict.tick == 3
+
+
+def test_standing_in_a_live_lane_is_a_deadlock_a_queue_is_not() -> None:
+    standing = [Row(velocity=0.0)] * 150
+    verdict = p.no_deadlock(run_of(standing))
+    assert not verdict.holds and verdict.actual == pytest.approx(15.0)
+    queued = [Row(velocity=0.0, lead_id=2, lead_distance=3.0)] * 150
+    assert p.no_deadlock(run_of(queued)).holds
+
+
+@pytest.mark.parametrize(("outcome", "holds"), [("goal", True), ("standstill", True), ("collision", False)])
+def test_goal_or_safe_stop(outcome: str, holds: bool) -> None:
+    assert p.goal_or_safe_stop(run_of([Row()], outcome=outcome)).holds is holds  # type: ignore[arg-type]
+
+
+def test_a_command_failure_counts_unless_outside_its_stated_precondition() -> None:
+    from arbitration import Behavior, PriorityArbitrator
+
+    speed = real("v", low=0.0, high=50.0)
+
+    def fails(_: object) -> str:
+        raise RuntimeError("no corridor")
+
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("Fragile", invocation=speed > 1.0, command=fails))
+    root.add(Behavior("Stop", invocation=speed >= 0.0, command=lambda _: "stop"), fallback=True)
+    decision = root.tick({"v": 5.0})
+    run = run_of([Row()])
+    tick = run.ticks[0]
+    from dataclasses import replace
+
+    failed = replace(run, ticks=(replace(tick, decision=decision, situation={"v": 5.0}),))
+    assert not p.no_command_failure(failed).holds
+    assert p.no_command_failure(failed, {"Fragile": speed > 10.0}).holds
+    assert not p.no_command_failure(failed, {"Fragile": speed > 1.0}).holds

@@ -1,0 +1,94 @@
+"""Generated scenarios are real CommonRoad: they round-trip through XML, validate, stay in the ODD
+and shrink toward simple roads with few, slow objects."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, Phase, find, given, settings
+from lxml import etree
+
+from property_tests import (
+    DEFAULT_ODD,
+    GeneratedScenario,
+    OperationalDesignDomain,
+    Range,
+    generated_scenarios,
+    roads,
+)
+from scenario_library.commonroad import read_bytes, to_bytes
+from scenario_library.network import RoadNetwork
+from tests.scenario_library.commonroad.support import schema_2020a
+
+FAST = settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
+
+
+@FAST
+@given(generated_scenarios())
+def test_a_generated_scenario_reads_back_equal_and_validates(generated: GeneratedScenario) -> None:
+    data = to_bytes(generated.scenario)
+    assert read_bytes(data) == generated.scenario
+    schema = schema_2020a()
+    assert schema.validate(etree.fromstring(data)), schema.error_log.last_error
+
+
+@FAST
+@given(generated_scenarios())
+def test_generated_parameters_lie_in_the_odd(generated: GeneratedScenario) -> None:
+    assert DEFAULT_ODD.violations(generated.parameters) == []
+    assert generated.scenario.planning_problems
+    net = RoadNetwork.from_scenario(generated.scenario)
+    start = next(iter(generated.scenario.planning_problems.values())).initial_state.point
+    assert start is not None
+    assert net.locate(float(start[0]), float(start[1])).inside
+
+
+def test_a_narrow_odd_is_kept() -> None:
+    narrow = OperationalDesignDomain(
+        lanes=Range(2, 2, "lanes"), speed_limit=Range(50.0, 50.0, "km/h"), curves=False
+    )
+
+    @settings(max_examples=10, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(roads(narrow))
+    def check(road: object) -> None:
+        assert road.lanes == 2 and road.speed_limit == 50.0 and road.radius is None  # type: ignore[attr-defined]
+
+    check()
+
+
+def test_shrinking_goes_toward_one_straight_slow_lane_and_few_objects() -> None:
+    smallest = find(
+        generated_scenarios(),
+        lambda g: len(g.traffic.actors) >= 1,
+        settings=settings(
+            max_examples=300, deadline=None, phases=[Phase.generate, Phase.shrink], database=None
+        ),
+    )
+    assert len(smallest.traffic.actors) == 1
+    assert smallest.road.lanes == 1 and smallest.road.radius is None
+    assert smallest.road.speed_limit == DEFAULT_ODD.speed_limit.low
+    assert smallest.road.length == DEFAULT_ODD.road_length.low
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"lanes": Range(0, 2, "lanes")},
+        {"speed_limit": Range(0.0, 50.0, "km/h")},
+        {"duration": float("nan")},
+        {"cut_ins": -1},
+    ],
+)
+def test_an_odd_out_of_its_own_bounds_is_refused(bad: dict[str, object]) -> None:
+    from property_tests import OddError
+
+    with pytest.raises(OddError):
+        OperationalDesignDomain(**bad)  # type: ignore[arg-type]
+
+
+def test_a_reversed_range_is_refused() -> None:
+    from property_tests import OddError
+
+    with pytest.raises(OddError, match="empty"):
+        Range(5.0, 1.0, "m")
+    with pytest.raises(OddError, match="not finite"):
+        Range(0.0, float("inf"), "m")
