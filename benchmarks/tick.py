@@ -1,31 +1,72 @@
 """Median microseconds per tick of the arbitration core, beside the PyPI package ``arbitration-graphs``.
 
-Two graphs, each built with both libraries and ticked in the same run:
+Each graph is built with both libraries and ticked in the same run, the loops interleaved:
 
-(a) a priority root over a cost arbitrator of 10 behaviors, plus a SafeStop fallback;
-(b) a flat priority arbitrator of 100 invocable, uncommitted behaviors.
+(a) a priority root over a cost arbitrator of 10 invocable behaviors, plus a SafeStop fallback. Both
+    sides check all 10 invocations, ask all 10 commands and cost them: the same checks.
+(b) a flat priority arbitrator of 100 uncommitted behaviors of which only the last is invocable.
+    arbitration-graphs checks every option's invocation every tick (its ``applicableOptions``); ours
+    stops at the first invocable option, which here is the last, so ours also evaluates all 100
+    invocations before it asks the one command: the same checks.
+(b) early exit: the same flat arbitrator with all 100 behaviors invocable. Ours stops after the
+    first; arbitration-graphs still checks all 100. Not like for like: it shows what the early exit
+    saves, and is labelled so.
 
 Commands are trivial and every behavior's invocation reads the situation, so the figures measure the
 arbitration itself. Ours builds a fresh ``Situation`` each tick and keeps the exact trace of every tick
 available (it is evaluated lazily from the immutable situation); the column "with trace" also renders
-that trace to a dict every tick.
+that trace to a dict every tick. The ratio is ours over arbitration-graphs' time (goal: at most 0.5
+on the like-for-like rows). Figures go to ``benchmarks/results/tick.json``.
 
-Run: ``python benchmarks/tick.py [--ticks N] [--repeats R]``.
+Run: ``python benchmarks/tick.py [--ticks N] [--repeats R]``. A benchmark: it asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import statistics
+import sys
 import time
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
-from arbitration import Behavior, Candidate, CostArbitrator, PriorityArbitrator, Situation, boolean, real
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
 
-x_var = real("x", low=0.0, high=100.0)
+from arbitration import (  # noqa: E402
+    Behavior,
+    Candidate,
+    CostArbitrator,
+    PriorityArbitrator,
+    Situation,
+    boolean,
+    real,
+)
+from benchmarks._results import write_results  # noqa: E402
+
+x_var = real("x", low=0.0, high=200.0)
 COMMITTED = boolean("committed")
 SITUATION = {"x": 50.0, "committed": False}
+FLAT = 100
+GOAL_RATIO = 0.5
+"""Ours at most this fraction of arbitration-graphs' time per tick, on the like-for-like rows."""
+
+
+def cost_thresholds() -> list[float]:
+    """Graph (a): all 10 behaviors of the cost arbitrator invocable at ``x = 50``."""
+    return [float(index) for index in range(10)]
+
+
+def last_only_thresholds() -> list[float]:
+    """Graph (b): at ``x = 50`` only the last of the 100 behaviors is invocable (``x > threshold``)."""
+    return [float(FLAT + 48 - index) for index in range(FLAT)]
+
+
+def all_invocable_thresholds() -> list[float]:
+    """Graph (b) early exit: every behavior invocable at ``x = 50``."""
+    return [float(index % 50) for index in range(FLAT)]
 
 
 def ours_cost_graph() -> PriorityArbitrator:
@@ -33,11 +74,11 @@ def ours_cost_graph() -> PriorityArbitrator:
         return [float(candidate.command) for candidate in candidates]
 
     urban = CostArbitrator("URBAN_DRIVING", costs, hysteresis=1.0)
-    for index in range(10):
+    for index, threshold in enumerate(cost_thresholds()):
         urban.add(
             Behavior(
                 f"B{index}",
-                invocation=x_var > float(index),
+                invocation=x_var > threshold,
                 commitment=COMMITTED,
                 command=lambda c, i=index: i,
             ),
@@ -49,13 +90,13 @@ def ours_cost_graph() -> PriorityArbitrator:
     return root
 
 
-def ours_flat_graph() -> PriorityArbitrator:
+def ours_flat_graph(thresholds: list[float]) -> PriorityArbitrator:
     root = PriorityArbitrator("ROOT")
-    for index in range(100):
+    for index, threshold in enumerate(thresholds):
         root.add(
             Behavior(
                 f"B{index}",
-                invocation=x_var > float(index % 50),
+                invocation=x_var > threshold,
                 commitment=COMMITTED,
                 command=lambda c, i=index: i,
             )
@@ -75,7 +116,8 @@ def ours_loop(root: PriorityArbitrator, ticks: int, trace: bool) -> float:
 _KEEP_ALIVE: list[Any] = []  # Python behaviors must outlive the C++ graph that refers to them
 
 
-def theirs_graphs() -> tuple[Any, Any] | None:
+def theirs_builders() -> tuple[Callable[[], Any], Callable[[list[float]], Any]] | None:
+    """Builders of graphs (a) and (b) in arbitration-graphs; ``None`` when it is not installed."""
     try:
         import arbitration_graphs as ag
     except ImportError:
@@ -104,26 +146,30 @@ def theirs_graphs() -> tuple[Any, Any] | None:
         def estimate_cost(self, time: Any, environment_model: Any, command: Any, is_active: bool) -> float:
             return float(command)
 
-    keep: list[Any] = []
-    estimator = CommandCost()
-    urban = ag.CostArbitrator("URBAN_DRIVING", estimator)
-    for index in range(10):
-        behavior = Threshold(f"B{index}", float(index), index)
-        keep.append(behavior)
-        urban.add_option(behavior, ag.CostArbitrator.Option.Flags.INTERRUPTABLE)
-    root_a = ag.PriorityArbitrator("ROOT")
-    root_a.add_option(urban, ag.PriorityArbitrator.Option.Flags.NO_FLAGS)
-    stop = Always("SafeStop", 0.0, -1)
-    keep.extend([urban, stop, estimator])
-    root_a.add_option(stop, ag.PriorityArbitrator.Option.Flags.FALLBACK)
+    def cost_graph() -> Any:
+        estimator = CommandCost()
+        urban = ag.CostArbitrator("URBAN_DRIVING", estimator)
+        for index, threshold in enumerate(cost_thresholds()):
+            behavior = Threshold(f"B{index}", threshold, index)
+            _KEEP_ALIVE.append(behavior)
+            urban.add_option(behavior, ag.CostArbitrator.Option.Flags.INTERRUPTABLE)
+        root = ag.PriorityArbitrator("ROOT")
+        root.add_option(urban, ag.PriorityArbitrator.Option.Flags.NO_FLAGS)
+        stop = Always("SafeStop", 0.0, -1)
+        _KEEP_ALIVE.extend([urban, stop, estimator, root])
+        root.add_option(stop, ag.PriorityArbitrator.Option.Flags.FALLBACK)
+        return root
 
-    root_b = ag.PriorityArbitrator("ROOT")
-    for index in range(100):
-        behavior = Threshold(f"B{index}", float(index % 50), index)
-        keep.append(behavior)
-        root_b.add_option(behavior, ag.PriorityArbitrator.Option.Flags.NO_FLAGS)
-    _KEEP_ALIVE.extend(keep)
-    return root_a, root_b
+    def flat_graph(thresholds: list[float]) -> Any:
+        root = ag.PriorityArbitrator("ROOT")
+        for index, threshold in enumerate(thresholds):
+            behavior = Threshold(f"B{index}", threshold, index)
+            _KEEP_ALIVE.append(behavior)
+            root.add_option(behavior, ag.PriorityArbitrator.Option.Flags.NO_FLAGS)
+        _KEEP_ALIVE.append(root)
+        return root
+
+    return cost_graph, flat_graph
 
 
 def theirs_loop(root: Any, ticks: int) -> float:
@@ -144,31 +190,92 @@ def medians_us(loops: dict[str, Callable[[int], float]], ticks: int, repeats: in
     return {name: statistics.median(values) for name, values in samples.items()}
 
 
+def _agree(ours: PriorityArbitrator, theirs: Any) -> None:
+    """Both sides choose the same command on the benchmark's situation (so they do the same job)."""
+    mine = ours.tick(Situation(SITUATION), 0).command
+    other = theirs.get_command(0.0, dict(SITUATION))
+    if mine != other:
+        raise RuntimeError(f"the two graphs disagree: ours {mine!r}, arbitration-graphs {other!r}")
+    ours.reset()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ticks", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
-    theirs = theirs_graphs()
-    print(f"{'graph':40} {'ours us':>9} {'with trace':>11} {'arbitration-graphs us':>22} {'speed-up':>9}")
-    for label, build, index in (
-        ("(a) priority over cost(10) + fallback", ours_cost_graph, 0),
-        ("(b) flat priority of 100", ours_flat_graph, 1),
-    ):
-        root = build()
+    theirs = theirs_builders()
+    cases: list[tuple[str, str, bool, Callable[[], PriorityArbitrator], Callable[[], Any] | None]] = [
+        (
+            "a",
+            "(a) priority over cost(10) + fallback, same checks",
+            True,
+            ours_cost_graph,
+            None if theirs is None else theirs[0],
+        ),
+        (
+            "b",
+            "(b) flat priority of 100, only the last invocable, same checks",
+            True,
+            lambda: ours_flat_graph(last_only_thresholds()),
+            None if theirs is None else lambda: theirs[1](last_only_thresholds()),
+        ),
+        (
+            "b_early_exit",
+            "(b) early exit: flat priority of 100, all invocable (ours checks 1, theirs 100)",
+            False,
+            lambda: ours_flat_graph(all_invocable_thresholds()),
+            None if theirs is None else lambda: theirs[1](all_invocable_thresholds()),
+        ),
+    ]
+    print(f"{'graph':80} {'ours us':>9} {'with trace':>11} {'arb.-graphs us':>15} {'ours/theirs':>12}")
+    rows: list[dict[str, Any]] = []
+    for key, label, like_for_like, build_ours, build_theirs in cases:
+        root = build_ours()
         loops: dict[str, Callable[[int], float]] = {
             "lean": lambda n, r=root: ours_loop(r, n, False),
             "traced": lambda n, r=root: ours_loop(r, n, True),
         }
-        if theirs is not None:
-            loops["theirs"] = lambda n, r=theirs[index]: theirs_loop(r, n)
+        if build_theirs is not None:
+            other_root = build_theirs()
+            _agree(root, other_root)
+            loops["theirs"] = lambda n, r=other_root: theirs_loop(r, n)
         result = medians_us(loops, args.ticks, args.repeats)
         lean, traced = result["lean"], result["traced"]
-        if "theirs" in result:
-            other = result["theirs"]
-            print(f"{label:40} {lean:9.2f} {traced:11.2f} {other:22.2f} {other / lean:8.1f}x")
+        other = result.get("theirs")
+        row: dict[str, Any] = {
+            "key": key,
+            "label": label,
+            "like_for_like": like_for_like,
+            "ours_us": lean,
+            "ours_with_trace_us": traced,
+            "theirs_us": other,
+            "ratio": None if other is None else lean / other,
+        }
+        rows.append(row)
+        if other is None:
+            print(f"{label:80} {lean:9.2f} {traced:11.2f} {'not installed':>15} {'-':>12}")
         else:
-            print(f"{label:40} {lean:9.2f} {traced:11.2f} {'not installed':>22} {'-':>9}")
+            print(f"{label:80} {lean:9.2f} {traced:11.2f} {other:15.2f} {lean / other:11.2f}x")
+    try:
+        version = importlib.metadata.version("arbitration-graphs")
+    except importlib.metadata.PackageNotFoundError:
+        version = None
+    held = [row["ratio"] <= GOAL_RATIO for row in rows if row["like_for_like"] and row["ratio"] is not None]
+    if held:
+        verdict = "holds" if all(held) else "does not hold"
+        print(f"goal: ours at most {GOAL_RATIO}x arbitration-graphs' time on (a) and (b) same checks: {verdict}")
+    path = write_results(
+        "tick",
+        {
+            "ticks": args.ticks,
+            "repeats": args.repeats,
+            "arbitration_graphs_version": version,
+            "goal_ratio": GOAL_RATIO,
+            "rows": rows,
+        },
+    )
+    print(f"figures written to {path.relative_to(REPO)}")
 
 
 if __name__ == "__main__":
