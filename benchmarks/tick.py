@@ -264,7 +264,7 @@ def main() -> None:
     held = [row["ratio"] <= GOAL_RATIO for row in rows if row["like_for_like"] and row["ratio"] is not None]
     if held:
         verdict = "holds" if all(held) else "does not hold"
-        print(f"goal: ours at most {GOAL_RATIO}x arbitration-graphs' time on (a) and (b) same checks: {verdict}")
+        print(f"goal (ours at most {GOAL_RATIO}x their time on (a) and (b), same checks): {verdict}")
     path = write_results(
         "tick",
         {
