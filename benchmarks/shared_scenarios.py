@@ -1,7 +1,9 @@
 """``automated_driving()`` on every shared CommonRoad file with a planning problem, traffic replayed.
 
 Prints a Markdown table: outcome, whether the goal was reached, collision, minimum TTC to the object
-ahead, the behaviors used and the wall time. Run: ``python benchmarks/shared_scenarios.py [DIR]``.
+ahead, the behaviors used and the wall time; the same rows go to
+``benchmarks/results/shared_scenarios.json``, from which ``benchmarks/readme.py`` renders the README's
+table. Run: ``python benchmarks/shared_scenarios.py [DIR]``.
 """
 
 from __future__ import annotations
@@ -10,37 +12,73 @@ import math
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
-from behaviors.graphs import automated_driving, situation
-from scenario_library.commonroad import ScenarioFormatError, read
-from simulation.closed_loop import simulate
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
 
-DEFAULT_DIR = Path(__file__).resolve().parents[1] / "tests" / "data" / "commonroad"
+from behaviors.graphs import automated_driving, situation  # noqa: E402
+from benchmarks._results import write_results  # noqa: E402
+from scenario_library.commonroad import ScenarioFormatError, read  # noqa: E402
+from simulation.closed_loop import simulate  # noqa: E402
+
+DEFAULT_DIR = REPO / "tests" / "data" / "commonroad"
+
+
+def run_file(path: Path) -> dict[str, Any] | None:
+    """One row: the run's outcome and metrics; ``None`` for a file without a planning problem."""
+    try:
+        scenario = read(path)
+    except ScenarioFormatError as error:
+        return {"file": path.name, "unreadable": str(error)}
+    if not scenario.planning_problems:
+        return None
+    started = time.perf_counter()
+    result = simulate(scenario, automated_driving(), situation)
+    wall = time.perf_counter() - started
+    ttc = min((tick.metrics.ttc for tick in result.ticks), default=math.inf)
+    collision = next((tick.t for tick in result.ticks if tick.metrics.collision), None)
+    return {
+        "file": path.name,
+        "outcome": result.outcome,
+        "goal_reached": result.outcome == "goal",
+        "collision_at": collision,
+        "min_ttc": ttc if math.isfinite(ttc) else None,
+        "behaviors": sorted(set(result.behaviors()) - {""}),
+        "wall": wall,
+    }
+
+
+def markdown(rows: list[dict[str, Any]]) -> str:
+    """The rows as the README's Markdown table."""
+    lines = [
+        "| file | outcome | goal reached | collision | min TTC (s) | behaviors | wall (s) |",
+        "| --- | --- | --- | --- | ---: | --- | ---: |",
+    ]
+    for row in rows:
+        if "unreadable" in row:
+            lines.append(f"| {row['file']} | unreadable: {row['unreadable']} | | | | | |")
+            continue
+        collision = row["collision_at"]
+        ttc = row["min_ttc"]
+        lines.append(
+            f"| {row['file']} | {row['outcome']} | {'yes' if row['goal_reached'] else 'no'} | "
+            f"{'no' if collision is None else f'at {collision:.1f} s'} | "
+            f"{'-' if ttc is None else f'{ttc:.2f}'} | {', '.join(row['behaviors'])} | {row['wall']:.1f} |"
+        )
+    return "\n".join(lines)
 
 
 def main() -> None:
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_DIR
-    print("| file | outcome | goal reached | collision | min TTC (s) | behaviors | wall (s) |")
-    print("| --- | --- | --- | --- | ---: | --- | ---: |")
-    for path in sorted(folder.glob("*.xml")):
-        try:
-            scenario = read(path)
-        except ScenarioFormatError as error:
-            print(f"| {path.name} | unreadable: {error} | | | | | |")
-            continue
-        if not scenario.planning_problems:
-            continue
-        started = time.perf_counter()
-        result = simulate(scenario, automated_driving(), situation)
-        wall = time.perf_counter() - started
-        ttc = min((tick.metrics.ttc for tick in result.ticks), default=math.inf)
-        collision = next((tick.t for tick in result.ticks if tick.metrics.collision), None)
-        used = ", ".join(sorted(set(result.behaviors())))
-        print(
-            f"| {path.name} | {result.outcome} | {'yes' if result.outcome == 'goal' else 'no'} | "
-            f"{'no' if collision is None else f'at {collision:.1f} s'} | "
-            f"{'-' if not math.isfinite(ttc) else f'{ttc:.2f}'} | {used} | {wall:.1f} |"
-        )
+    rows = [row for path in sorted(folder.glob("*.xml")) if (row := run_file(path)) is not None]
+    print(markdown(rows))
+    try:
+        where = str(folder.resolve().relative_to(REPO))
+    except ValueError:
+        where = str(folder)
+    path = write_results("shared_scenarios", {"folder": where, "rows": rows})
+    print(f"figures written to {path.relative_to(REPO)}")
 
 
 if __name__ == "__main__":
