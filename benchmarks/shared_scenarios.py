@@ -19,6 +19,7 @@ sys.path.insert(0, str(REPO))
 
 from behaviors.graphs import automated_driving, situation  # noqa: E402
 from benchmarks._results import write_results  # noqa: E402
+from benchmarks.readme import shared_scenarios_table  # noqa: E402
 from scenario_library.commonroad import ScenarioFormatError, read  # noqa: E402
 from simulation.closed_loop import simulate  # noqa: E402
 
@@ -49,30 +50,10 @@ def run_file(path: Path) -> dict[str, Any] | None:
     }
 
 
-def markdown(rows: list[dict[str, Any]]) -> str:
-    """The rows as the README's Markdown table."""
-    lines = [
-        "| file | outcome | goal reached | collision | min TTC (s) | behaviors | wall (s) |",
-        "| --- | --- | --- | --- | ---: | --- | ---: |",
-    ]
-    for row in rows:
-        if "unreadable" in row:
-            lines.append(f"| {row['file']} | unreadable: {row['unreadable']} | | | | | |")
-            continue
-        collision = row["collision_at"]
-        ttc = row["min_ttc"]
-        lines.append(
-            f"| {row['file']} | {row['outcome']} | {'yes' if row['goal_reached'] else 'no'} | "
-            f"{'no' if collision is None else f'at {collision:.1f} s'} | "
-            f"{'-' if ttc is None else f'{ttc:.2f}'} | {', '.join(row['behaviors'])} | {row['wall']:.1f} |"
-        )
-    return "\n".join(lines)
-
-
 def main() -> None:
     folder = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_DIR
     rows = [row for path in sorted(folder.glob("*.xml")) if (row := run_file(path)) is not None]
-    print(markdown(rows))
+    print(shared_scenarios_table(rows))
     try:
         where = str(folder.resolve().relative_to(REPO))
     except ValueError:

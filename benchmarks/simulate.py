@@ -137,7 +137,7 @@ def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
 
     graph = automated_driving()
     timed(extraction, "situation", "situation extraction")
-    timed(collision, "assess_collision", "of which collision assessment")
+    timed(collision, "assess_collision", "situation extraction: of which collision assessment")
     timed(graph, "tick", "arbitration tick (with commands)")
     timed(Simulator, "execute", "control, traffic, ego motion")
     timed(run, "_world", "environment model")
@@ -228,7 +228,7 @@ def main() -> None:
         print("  ms per full-graph step (timing wrappers around the parts):")
         for label, ms in breakdown.items():
             print(f"    {label:34} {ms:6.3f}")
-        figures["parts_ms"] = breakdown
+        figures["parts"] = [{"part": label, "ms": ms} for label, ms in breakdown.items()]
     path = write_results("simulate", figures)
     print(f"figures written to {path.relative_to(REPO)}")
 

@@ -29,6 +29,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,11 @@ SITUATION = {"x": 50.0, "committed": False}
 FLAT = 100
 GOAL_RATIO = 0.5
 """Ours at most this fraction of arbitration-graphs' time per tick, on the like-for-like rows."""
+
+
+def constant(value: int) -> Callable[[Any], int]:
+    """A trivial command: the arbitration, not the command, is what is measured."""
+    return lambda context: value
 
 
 def cost_thresholds() -> list[float]:
@@ -80,7 +86,7 @@ def ours_cost_graph() -> PriorityArbitrator:
                 f"B{index}",
                 invocation=x_var > threshold,
                 commitment=COMMITTED,
-                command=lambda c, i=index: i,
+                command=constant(index),
             ),
             interruptable=True,
         )
@@ -98,7 +104,7 @@ def ours_flat_graph(thresholds: list[float]) -> PriorityArbitrator:
                 f"B{index}",
                 invocation=x_var > threshold,
                 commitment=COMMITTED,
-                command=lambda c, i=index: i,
+                command=constant(index),
             )
         )
     return root
@@ -123,7 +129,7 @@ def theirs_builders() -> tuple[Callable[[], Any], Callable[[list[float]], Any]] 
     except ImportError:
         return None
 
-    class Threshold(ag.Behavior):  # type: ignore[misc]
+    class Threshold(ag.Behavior):
         def __init__(self, name: str, threshold: float, command: int) -> None:
             super().__init__(name)
             self.threshold = threshold
@@ -142,7 +148,7 @@ def theirs_builders() -> tuple[Callable[[], Any], Callable[[list[float]], Any]] 
         def check_invocation_condition(self, time: Any, environment_model: Any) -> bool:
             return True
 
-    class CommandCost(ag.CostEstimator):  # type: ignore[misc]
+    class CommandCost(ag.CostEstimator):
         def estimate_cost(self, time: Any, environment_model: Any, command: Any, is_active: bool) -> float:
             return float(command)
 
@@ -205,47 +211,51 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
     theirs = theirs_builders()
-    cases: list[tuple[str, str, bool, Callable[[], PriorityArbitrator], Callable[[], Any] | None]] = [
+    cases: list[tuple[str, str, str, bool, Callable[[], PriorityArbitrator], Callable[[], Any] | None]] = [
         (
             "a",
-            "(a) priority over cost(10) + fallback, same checks",
+            "(a) priority over cost(10) + fallback",
+            "same: both check 10 invocations, ask and cost 10 commands",
             True,
             ours_cost_graph,
             None if theirs is None else theirs[0],
         ),
         (
             "b",
-            "(b) flat priority of 100, only the last invocable, same checks",
+            "(b) flat priority of 100, only the last invocable",
+            "same: both check 100 invocations, ask 1 command",
             True,
             lambda: ours_flat_graph(last_only_thresholds()),
             None if theirs is None else lambda: theirs[1](last_only_thresholds()),
         ),
         (
             "b_early_exit",
-            "(b) early exit: flat priority of 100, all invocable (ours checks 1, theirs 100)",
+            "(b) early exit: flat priority of 100, all invocable",
+            "not the same: ours checks 1 invocation, theirs 100",
             False,
             lambda: ours_flat_graph(all_invocable_thresholds()),
             None if theirs is None else lambda: theirs[1](all_invocable_thresholds()),
         ),
     ]
-    print(f"{'graph':80} {'ours us':>9} {'with trace':>11} {'arb.-graphs us':>15} {'ours/theirs':>12}")
+    print(f"{'graph':55} {'ours us':>9} {'with trace':>11} {'arb.-graphs us':>15} {'ours/theirs':>12}")
     rows: list[dict[str, Any]] = []
-    for key, label, like_for_like, build_ours, build_theirs in cases:
+    for key, label, checks, like_for_like, build_ours, build_theirs in cases:
         root = build_ours()
         loops: dict[str, Callable[[int], float]] = {
-            "lean": lambda n, r=root: ours_loop(r, n, False),
-            "traced": lambda n, r=root: ours_loop(r, n, True),
+            "lean": partial(ours_loop, root, trace=False),
+            "traced": partial(ours_loop, root, trace=True),
         }
         if build_theirs is not None:
             other_root = build_theirs()
             _agree(root, other_root)
-            loops["theirs"] = lambda n, r=other_root: theirs_loop(r, n)
+            loops["theirs"] = partial(theirs_loop, other_root)
         result = medians_us(loops, args.ticks, args.repeats)
         lean, traced = result["lean"], result["traced"]
         other = result.get("theirs")
         row: dict[str, Any] = {
             "key": key,
             "label": label,
+            "checks": checks,
             "like_for_like": like_for_like,
             "ours_us": lean,
             "ours_with_trace_us": traced,
@@ -254,9 +264,9 @@ def main() -> None:
         }
         rows.append(row)
         if other is None:
-            print(f"{label:80} {lean:9.2f} {traced:11.2f} {'not installed':>15} {'-':>12}")
+            print(f"{label:55} {lean:9.2f} {traced:11.2f} {'not installed':>15} {'-':>12}")
         else:
-            print(f"{label:80} {lean:9.2f} {traced:11.2f} {other:15.2f} {lean / other:11.2f}x")
+            print(f"{label:55} {lean:9.2f} {traced:11.2f} {other:15.2f} {lean / other:11.2f}x  ({checks})")
     try:
         version = importlib.metadata.version("arbitration-graphs")
     except importlib.metadata.PackageNotFoundError:
