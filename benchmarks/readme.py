@@ -96,6 +96,9 @@ def machine_line(figures: Figures) -> str:
         f"revision {machine.get('revision') or '?'}",
         str(machine.get("date", "?")),
     ]
+    load = figures.get("load_average")
+    if isinstance(load, list) and len(load) == 2:
+        parts.append(f"load average {load[0]:.1f} before and {load[1]:.1f} after the run")
     return f"*Measured on {', '.join(parts)}.*"
 
 
@@ -144,7 +147,8 @@ def render_tick(figures: Figures) -> str:
 def render_simulate(figures: Figures) -> str:
     """Simulated seconds per wall second on both sides, the speed-ups, the goal and the step breakdown."""
     vehicles = figures.get("vehicles", "?")
-    ours = f"{figures.get('step', 0.1):g} s step, decides every step"
+    step = float(figures.get("step", 0.1))
+    ours = f"{step:g} s step ({1 / step:g} Hz), decides every step"
     rows: list[list[Any]] = [
         ["arbitration-harness, lane-keeping graph", ours, number(figures["ours_lane_keeping"])],
         ["arbitration-harness, full `automated_driving()`", ours, number(figures["ours_full"])],
@@ -214,7 +218,7 @@ def render_simulate(figures: Figures) -> str:
         lines.append(
             table(
                 ["where a full-graph step goes (timing wrappers)", "ms per step"],
-                [[part["part"], number(part["ms"])] for part in breakdown],
+                [[part["part"].strip(), number(part["ms"])] for part in breakdown],
                 [False, True],
             )
         )

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
 import statistics
 import sys
 import time
@@ -44,12 +45,15 @@ SIMULATION_FREQUENCY = 10
 """highway-env's simulation frames per second like for like: our 0.1 s step."""
 POLICY_FREQUENCY = 10
 """highway-env's observations and decisions per second like for like: ours decide every step."""
+WARM_UP_S = 2.0
+"""Simulated seconds of the untimed warm-up run of each side."""
 GOAL_SPEED_UP = 10.0
 """The full graph at least this many times highway-env's simulated seconds per wall second."""
 
 
-def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> float:
-    """Simulated seconds per wall second of one run (the lane-keeping graph, or the paper's full one)."""
+def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> tuple[float, str]:
+    """Simulated seconds per wall second of one run (the lane-keeping graph, or the paper's full one)
+    and how the run ended (``duration`` when it ran the whole time)."""
     if full:
         from behaviors.graphs import automated_driving, situation
 
@@ -57,7 +61,7 @@ def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> float:
     else:
         graph, extract = lane_keeping.lane_keeping_graph(), lane_keeping.situation
     result = simulate(scenario, graph, extract, duration=seconds, stop_at_goal=False, record_objects=False)
-    return len(result.ticks) * result.dt / result.wall_time
+    return len(result.ticks) * result.dt / result.wall_time, result.outcome
 
 
 class HighwayEnv:
@@ -137,7 +141,7 @@ def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
 
     graph = automated_driving()
     timed(extraction, "situation", "situation extraction")
-    timed(collision, "assess_collision", "situation extraction: of which collision assessment")
+    timed(collision, "assess_collision", "  of which collision assessment")
     timed(graph, "tick", "arbitration tick (with commands)")
     timed(Simulator, "execute", "control, traffic, ego motion")
     timed(run, "_world", "environment model")
@@ -163,6 +167,13 @@ def main() -> None:
     agents = sum(1 for o in scenario.obstacles.values() if o.kind == "dynamic")
     like = HighwayEnv.make(SIMULATION_FREQUENCY, POLICY_FREQUENCY)
     default = HighwayEnv.make()
+    for full in (False, True):  # warm-up, untimed: imports and first-use compilation on both sides
+        ours_once(scenario, WARM_UP_S, full=full)
+    for env in (like, default):
+        if env is not None:
+            env.once(WARM_UP_S, seed=10_000)
+    load_before = os.getloadavg()[0]
+    outcomes: set[str] = set()
     samples: dict[str, list[float]] = {
         "lane_keeping": [],
         "full": [],
@@ -170,8 +181,10 @@ def main() -> None:
         "highway_env_default": [],
     }
     for trial in range(args.repeat):
-        samples["lane_keeping"].append(ours_once(scenario, args.seconds))
-        samples["full"].append(ours_once(scenario, args.seconds, full=True))
+        for name, full in (("lane_keeping", False), ("full", True)):
+            rate, outcome = ours_once(scenario, args.seconds, full=full)
+            samples[name].append(rate)
+            outcomes.add(outcome)
         if like is not None and default is not None:
             samples["highway_env"].append(like.once(args.seconds, seed=trial))
             samples["highway_env_default"].append(default.once(args.seconds, seed=trial))
@@ -180,6 +193,7 @@ def main() -> None:
     print(f"  arbitration-harness highway_dense ({agents} IDM/MOBIL vehicles, 0.1 s step, 10 Hz decisions)")
     print(f"    lane-keeping graph            {rates['lane_keeping']:8.1f}")
     print(f"    full graph automated_driving  {rates['full']:8.1f}")
+    print(f"    runs ended by: {', '.join(sorted(outcomes))}")
     figures: dict[str, Any] = {
         "scenario": "highway_dense",
         "vehicles": agents,
@@ -189,6 +203,8 @@ def main() -> None:
         "ours_lane_keeping": rates["lane_keeping"],
         "ours_full": rates["full"],
         "goal_speed_up": GOAL_SPEED_UP,
+        "ours_outcomes": sorted(outcomes),
+        "load_average": [load_before, os.getloadavg()[0]],
     }
     if like is not None and default is not None:
         like.close()

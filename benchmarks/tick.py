@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
 import statistics
 import sys
 import time
@@ -211,6 +212,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=15)
     args = parser.parse_args()
     theirs = theirs_builders()
+    load_before = os.getloadavg()[0]
     cases: list[tuple[str, str, str, bool, Callable[[], PriorityArbitrator], Callable[[], Any] | None]] = [
         (
             "a",
@@ -283,6 +285,7 @@ def main() -> None:
             "arbitration_graphs_version": version,
             "goal_ratio": GOAL_RATIO,
             "rows": rows,
+            "load_average": [load_before, os.getloadavg()[0]],
         },
     )
     print(f"figures written to {path.relative_to(REPO)}")
