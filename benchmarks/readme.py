@@ -377,12 +377,13 @@ def _replacement(body: str) -> Callable[[re.Match[str]], str]:
 
 
 def run(names: Sequence[str]) -> None:
-    """Re-run the benchmarks as subprocesses (output shown); a failing one keeps its previous figures."""
+    """Re-run the benchmarks as subprocesses, their output shown; a failing one keeps its earlier figures."""
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH", "")]))
     for name in names:
         command = [sys.executable, str(BENCHMARKS / f"{name}.py"), *RUNS.get(name, ())]
         print(f"== {' '.join(command[1:])}", flush=True)
+        written = _written(name)
         started = time.perf_counter()
         try:
             code = subprocess.run(command, cwd=REPO, env=env, timeout=RUN_TIMEOUT_S, check=False).returncode
@@ -390,8 +391,21 @@ def run(names: Sequence[str]) -> None:
             print(f"warning: {name} ran past {RUN_TIMEOUT_S:g} s and was stopped", file=sys.stderr)
             continue
         if code != 0:
-            print(f"warning: {name} exited with {code}; its previous figures stay", file=sys.stderr)
+            print(f"warning: {name} exited with {code}", file=sys.stderr)
+        if _written(name) == written:
+            print(
+                f"warning: {name} wrote no results/{name}.json: its section keeps earlier figures",
+                file=sys.stderr,
+            )
         print(f"== {name}: {time.perf_counter() - started:.0f} s", flush=True)
+
+
+def _written(name: str) -> int | None:
+    """When ``results/NAME.json`` was last written (``None``: never)."""
+    try:
+        return (RESULTS / f"{name}.json").stat().st_mtime_ns
+    except FileNotFoundError:
+        return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -125,3 +125,10 @@ def test_a_marker_quoted_in_prose_is_not_a_section(tmp_path: Path) -> None:
     assert rendered == ["tick"]
     assert all("NAME" not in warning for warning in warnings)
     assert text.startswith("Tables live between `<!-- benchmark:NAME -->` markers.\n")
+
+
+def test_the_readme_is_rendered_from_the_committed_results() -> None:
+    text = readme.README.read_text(encoding="utf-8")
+    assert {"tick", "verify", "load", "simulate", "shared_scenarios"} <= set(readme.section_names(text))
+    rendered, _ = readme.update(text, warn=lambda message: None)
+    assert rendered == text, "run `python benchmarks/readme.py` to render the README from benchmarks/results"
