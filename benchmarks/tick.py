@@ -3,7 +3,8 @@
 Each graph is built with both libraries and ticked in the same run, the loops interleaved:
 
 (a) a priority root over a cost arbitrator of 10 invocable behaviors, plus a SafeStop fallback. Both
-    sides check all 10 invocations, ask all 10 commands and cost them: the same checks.
+    sides check all 10 invocations, ask all 10 commands and cost them: the same checks (ours costs the
+    candidates in one estimator call, arbitration-graphs' estimator API takes one call per option).
 (b) a flat priority arbitrator of 100 uncommitted behaviors of which only the last is invocable.
     arbitration-graphs checks every option's invocation every tick (its ``applicableOptions``); ours
     stops at the first invocable option, which here is the last, so ours also evaluates all 100
