@@ -145,69 +145,70 @@ def render_tick(figures: Figures) -> str:
 
 
 def render_simulate(figures: Figures) -> str:
-    """Simulated seconds per wall second on both sides, the speed-ups, the goal and the step breakdown."""
+    """Simulated seconds per wall (and CPU) second on both sides, the speed-ups, the goal, the breakdown."""
     vehicles = figures.get("vehicles", "?")
+    wall, cpu = figures["wall"], figures["cpu"]
     step = float(figures.get("step", 0.1))
-    ours = f"{step:g} s step ({1 / step:g} Hz), decides every step"
-    rows: list[list[Any]] = [
-        ["arbitration-harness, lane-keeping graph", ours, number(figures["ours_lane_keeping"])],
-        ["arbitration-harness, full `automated_driving()`", ours, number(figures["ours_full"])],
+    ours = f"{step:g} s step, decides every step"
+    version = figures.get("highway_env_version", "?")
+    sides = [
+        ("lane_keeping", "arbitration-harness, lane-keeping graph", ours),
+        ("full", "arbitration-harness, full `automated_driving()`", ours),
+        (
+            "highway_env",
+            f"highway-env {version} `highway-fast-v0`, like for like",
+            figures.get("highway_env_rates"),
+        ),
+        (
+            "highway_env_default",
+            f"highway-env {version} `highway-fast-v0`, its default rates (not like for like)",
+            figures.get("highway_env_default_rates"),
+        ),
     ]
-    lines: list[str] = []
-    if figures.get("highway_env") is not None:
-        version = figures.get("highway_env_version", "?")
-        rows.append(
-            [
-                f"highway-env {version} `highway-fast-v0`, like for like",
-                figures.get("highway_env_rates", ""),
-                number(figures["highway_env"]),
-            ]
-        )
-        rows.append(
-            [
-                f"highway-env {version} `highway-fast-v0`, its default rates (not like for like)",
-                figures.get("highway_env_default_rates", ""),
-                number(figures["highway_env_default"]),
-            ]
-        )
-    lines.append(
+    rows = [[label, rates, number(wall[key]), number(cpu[key])] for key, label, rates in sides if key in wall]
+    lines = [
         table(
-            [f"`highway_dense`, {vehicles} vehicles", "rates", "simulated s per wall s"],
+            [f"`highway_dense`, {vehicles} vehicles", "rates", "simulated s per wall s", "per CPU s"],
             rows,
-            [False, False, True],
-        )
-    )
-    lines.append("")
-    if figures.get("highway_env") is not None:
+            [False, False, True, True],
+        ),
+        "",
+    ]
+    speed_up = figures.get("speed_up")
+    if speed_up:
         lines.append(
             table(
                 [
                     "speed-up over highway-env",
                     "like for like",
+                    "per CPU s",
                     "against its default rates (not like for like)",
+                    "per CPU s",
                 ],
                 [
                     [
-                        "full graph",
-                        f"**{times(figures['speed_up_full'])}**",
-                        times(figures["speed_up_full_default"]),
-                    ],
-                    [
-                        "lane-keeping graph",
-                        times(figures["speed_up_lane_keeping"]),
-                        times(figures["speed_up_lane_keeping_default"]),
-                    ],
+                        label,
+                        (
+                            f"**{times(speed_up[f'{key}/highway_env/wall'])}**"
+                            if key == "full"
+                            else times(speed_up[f"{key}/highway_env/wall"])
+                        ),
+                        times(speed_up[f"{key}/highway_env/cpu"]),
+                        times(speed_up[f"{key}/highway_env_default/wall"]),
+                        times(speed_up[f"{key}/highway_env_default/cpu"]),
+                    ]
+                    for key, label in (("full", "full graph"), ("lane_keeping", "lane-keeping graph"))
                 ],
-                [False, True, True],
+                [False, True, True, True, True],
             )
         )
         lines.append("")
         goal = float(figures.get("goal_speed_up", 10.0))
-        held = "holds" if figures["speed_up_full"] >= goal else "does not hold"
+        held = "holds" if speed_up["full/highway_env/wall"] >= goal else "does not hold"
         lines.append(
-            f"Goal, full graph at least {goal:g}x highway-env like for like: **{held}**. Median of "
-            f"{figures.get('repeat', '?')} interleaved trials of {figures.get('seconds', '?'):g} "
-            "simulated seconds."
+            f"Goal, full graph at least {goal:g}x highway-env like for like (per wall second): **{held}**. "
+            f"Median of {figures.get('repeat', '?')} interleaved trials of {figures.get('seconds', '?'):g} "
+            "simulated seconds each."
         )
         lines.append("")
     else:

@@ -15,8 +15,11 @@ rendering; the ego keeps lane and speed (``IDLE``). Beside it, labelled, highway
 rates for ``highway-fast-v0`` (simulation 5 Hz, decisions 1 Hz), also with 30 vehicles: that is the
 figure a user of highway-env would see, not a like-for-like one.
 
-Trials of all four are interleaved and the medians over ``--repeat`` trials reported; resets are not
-timed on either side. Figures go to ``benchmarks/results/simulate.json``. A benchmark: it asserts nothing.
+Trials of all four are interleaved and the medians over ``--repeat`` trials reported; resets and an
+untimed warm-up run are excluded on both sides. Beside the wall-clock figure, the same per CPU second of
+this process (``time.process_time``, both sides single-threaded) as a cross-check that is less moved by
+other processes on a shared machine. Figures go to ``benchmarks/results/simulate.json``. A benchmark:
+it asserts nothing.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -47,21 +50,45 @@ POLICY_FREQUENCY = 10
 """highway-env's observations and decisions per second like for like: ours decide every step."""
 WARM_UP_S = 2.0
 """Simulated seconds of the untimed warm-up run of each side."""
+SIDES = {
+    "lane_keeping": "lane-keeping graph",
+    "full": "full graph automated_driving()",
+    "highway_env": "highway-env, like for like",
+    "highway_env_default": "highway-env, its default rates",
+}
+"""What is measured, in the order shown."""
 GOAL_SPEED_UP = 10.0
 """The full graph at least this many times highway-env's simulated seconds per wall second."""
 
 
-def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> tuple[float, str]:
-    """Simulated seconds per wall second of one run (the lane-keeping graph, or the paper's full one)
-    and how the run ended (``duration`` when it ran the whole time)."""
+class Rate(NamedTuple):
+    """Simulated seconds per wall second, and per CPU second of this process (the cross-check)."""
+
+    wall: float
+    cpu: float
+
+
+def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> tuple[Rate, str]:
+    """The rates of one run (the lane-keeping graph, or the paper's full one) and how it ended
+    (``duration`` when it ran the whole time). CPU time is taken between the first and the last tick."""
     if full:
         from behaviors.graphs import automated_driving, situation
 
         graph, extract = automated_driving(), situation
     else:
         graph, extract = lane_keeping.lane_keeping_graph(), lane_keeping.situation
-    result = simulate(scenario, graph, extract, duration=seconds, stop_at_goal=False, record_objects=False)
-    return len(result.ticks) * result.dt / result.wall_time, result.outcome
+    cpu: list[float] = []
+    result = simulate(
+        scenario,
+        graph,
+        extract,
+        duration=seconds,
+        stop_at_goal=False,
+        record_objects=False,
+        on_tick=lambda record: cpu.append(time.process_time()),
+    )
+    wall = len(result.ticks) * result.dt / result.wall_time
+    return Rate(wall, (len(cpu) - 1) * result.dt / (cpu[-1] - cpu[0])), result.outcome
 
 
 class HighwayEnv:
@@ -94,18 +121,20 @@ class HighwayEnv:
     def label(self) -> str:
         return f"simulation {self.simulation_frequency} Hz, decisions {self.policy_frequency} Hz"
 
-    def once(self, seconds: float, seed: int) -> float:
-        """Simulated seconds per wall second of ``seconds`` simulated time (resets untimed)."""
+    def once(self, seconds: float, seed: int) -> Rate:
+        """The rates over ``seconds`` simulated time (resets untimed)."""
         self.env.reset(seed=seed)
         steps = max(1, round(seconds * self.policy_frequency))
-        elapsed = 0.0
+        wall = cpu = 0.0
         for _ in range(steps):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             _, _, terminated, truncated, _ = self.env.step(1)  # IDLE: keep lane and speed
-            elapsed += time.perf_counter() - start
+            wall += time.perf_counter() - start
+            cpu += time.process_time() - start_cpu
             if terminated or truncated:
                 self.env.reset(seed=seed + 1000)
-        return steps / self.policy_frequency / elapsed
+        simulated = steps / self.policy_frequency
+        return Rate(simulated / wall, simulated / cpu)
 
     def close(self) -> None:
         self.env.close()
@@ -174,12 +203,7 @@ def main() -> None:
             env.once(WARM_UP_S, seed=10_000)
     load_before = os.getloadavg()[0]
     outcomes: set[str] = set()
-    samples: dict[str, list[float]] = {
-        "lane_keeping": [],
-        "full": [],
-        "highway_env": [],
-        "highway_env_default": [],
-    }
+    samples: dict[str, list[Rate]] = {name: [] for name in SIDES}
     for trial in range(args.repeat):
         for name, full in (("lane_keeping", False), ("full", True)):
             rate, outcome = ours_once(scenario, args.seconds, full=full)
@@ -188,11 +212,15 @@ def main() -> None:
         if like is not None and default is not None:
             samples["highway_env"].append(like.once(args.seconds, seed=trial))
             samples["highway_env_default"].append(default.once(args.seconds, seed=trial))
-    rates = {name: statistics.median(values) if values else None for name, values in samples.items()}
-    print(f"simulated seconds per wall second, {args.seconds:g} s per trial, median of {args.repeat}:")
+    wall = {name: statistics.median(r.wall for r in values) for name, values in samples.items() if values}
+    cpu = {name: statistics.median(r.cpu for r in values) for name, values in samples.items() if values}
+    print(
+        f"simulated seconds per wall second (per CPU second), {args.seconds:g} s per trial, "
+        f"median of {args.repeat}:"
+    )
     print(f"  arbitration-harness highway_dense ({agents} IDM/MOBIL vehicles, 0.1 s step, 10 Hz decisions)")
-    print(f"    lane-keeping graph            {rates['lane_keeping']:8.1f}")
-    print(f"    full graph automated_driving  {rates['full']:8.1f}")
+    for name in ("lane_keeping", "full"):
+        print(f"    {SIDES[name]:40} {wall[name]:8.1f}  ({cpu[name]:.1f})")
     print(f"    runs ended by: {', '.join(sorted(outcomes))}")
     figures: dict[str, Any] = {
         "scenario": "highway_dense",
@@ -200,45 +228,51 @@ def main() -> None:
         "seconds": args.seconds,
         "repeat": args.repeat,
         "step": 0.1,
-        "ours_lane_keeping": rates["lane_keeping"],
-        "ours_full": rates["full"],
         "goal_speed_up": GOAL_SPEED_UP,
         "ours_outcomes": sorted(outcomes),
-        "load_average": [load_before, os.getloadavg()[0]],
+        "wall": wall,
+        "cpu": cpu,
     }
     if like is not None and default is not None:
         like.close()
         default.close()
-        theirs, theirs_default = rates["highway_env"], rates["highway_env_default"]
-        assert theirs is not None and theirs_default is not None
-        full, lane = rates["full"], rates["lane_keeping"]
-        assert full is not None and lane is not None
         print(f"  highway-env highway-fast-v0 ({VEHICLES} vehicles, no rendering, ego IDLE)")
-        print(f"    like for like ({like.label})  {theirs:8.1f}")
-        print(f"    its default ({default.label}, not like for like)  {theirs_default:8.1f}")
-        print("  speed-up, like for like:")
-        print(f"    full graph                    {full / theirs:8.1f}x")
-        print(f"    lane-keeping graph            {lane / theirs:8.1f}x")
-        print("  speed-up against highway-env's default rates (labelled, not like for like):")
-        print(f"    full graph                    {full / theirs_default:8.1f}x")
-        print(f"    lane-keeping graph            {lane / theirs_default:8.1f}x")
-        verdict = "holds" if full / theirs >= GOAL_SPEED_UP else "does not hold"
+        print(
+            f"    {SIDES['highway_env']:40} {wall['highway_env']:8.1f}  "
+            f"({cpu['highway_env']:.1f})  {like.label}"
+        )
+        print(
+            f"    {SIDES['highway_env_default']:40} {wall['highway_env_default']:8.1f}  "
+            f"({cpu['highway_env_default']:.1f})  {default.label}"
+        )
+        speed_up: dict[str, float] = {}
+        for ours in ("full", "lane_keeping"):
+            for theirs in ("highway_env", "highway_env_default"):
+                for clock, rates in (("wall", wall), ("cpu", cpu)):
+                    speed_up[f"{ours}/{theirs}/{clock}"] = rates[ours] / rates[theirs]
+        for theirs, title in (
+            ("highway_env", "like for like"),
+            ("highway_env_default", "against highway-env's default rates (labelled, not like for like)"),
+        ):
+            print(f"  speed-up, {title}:")
+            for ours in ("full", "lane_keeping"):
+                print(
+                    f"    {SIDES[ours]:40} {speed_up[f'{ours}/{theirs}/wall']:8.1f}x "
+                    f"({speed_up[f'{ours}/{theirs}/cpu']:.1f}x per CPU second)"
+                )
+        verdict = "holds" if speed_up["full/highway_env/wall"] >= GOAL_SPEED_UP else "does not hold"
         print(f"  goal (full graph at least {GOAL_SPEED_UP:g}x highway-env like for like): {verdict}")
         figures.update(
             {
                 "highway_env_version": importlib.metadata.version("highway-env"),
-                "highway_env": theirs,
                 "highway_env_rates": like.label,
-                "highway_env_default": theirs_default,
                 "highway_env_default_rates": default.label,
-                "speed_up_full": full / theirs,
-                "speed_up_lane_keeping": lane / theirs,
-                "speed_up_full_default": full / theirs_default,
-                "speed_up_lane_keeping_default": lane / theirs_default,
+                "speed_up": speed_up,
             }
         )
     else:
         print("highway-env is not installed (test extra): no comparison")
+    figures["load_average"] = [load_before, os.getloadavg()[0]]
     if args.parts:
         breakdown = parts(scenario, args.seconds)
         print("  ms per full-graph step (timing wrappers around the parts):")
