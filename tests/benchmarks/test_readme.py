@@ -132,3 +132,13 @@ def test_the_readme_is_rendered_from_the_committed_results() -> None:
     assert {"tick", "verify", "load", "simulate", "shared_scenarios"} <= set(readme.section_names(text))
     rendered, _ = readme.update(text, warn=lambda message: None)
     assert rendered == text, "run `python benchmarks/readme.py` to render the README from benchmarks/results"
+
+
+def test_a_benchmark_may_render_its_own_section(tmp_path: Path) -> None:
+    (tmp_path / "load.py").write_text(
+        "def readme_markdown(figures):\n    return f\"custom {figures['ratio']}x\"\n", encoding="utf-8"
+    )
+    (tmp_path / "load.json").write_text(json.dumps({"benchmark": "load", "ratio": 5.5}), encoding="utf-8")
+    text, rendered, _ = _render(tmp_path)
+    assert rendered == ["tick", "load"]
+    assert "<!-- benchmark:load -->\ncustom 5.5x\n<!-- /benchmark:load -->" in text
