@@ -1,77 +1,143 @@
 """Closed-loop simulation speed on ``highway_dense``: the lane-keeping and the full graph against highway-env.
 
-Run ``python benchmarks/simulate.py [--seconds S] [--repeat N]``. Ours: simulated steps per wall
-second of `simulate` on the built-in ``highway_dense`` (30 IDM/MOBIL vehicles), each step including
-situation extraction, arbitration, command, controller, traffic and metrics. highway-env (test
-extra): simulation frames per second of ``highway-fast-v0`` with the same vehicle count, no
-rendering, measured in the same run with the trials interleaved. A benchmark, not a test: it
-asserts nothing.
+Run ``python benchmarks/simulate.py [--seconds S] [--repeat N] [--parts]``. The figure is simulated
+seconds per wall second, so sides with different steps cannot be confused.
+
+Ours: `simulate` on the built-in ``highway_dense`` (30 IDM/MOBIL vehicles) at its 0.1 s step, deciding
+every step; each step includes the environment model, situation extraction, arbitration, the command,
+controller, traffic and metrics. Measured for (i) the lane-keeping graph and (ii) the full
+``behaviors.graphs.automated_driving()`` graph.
+
+highway-env (test extra), like for like: ``highway-fast-v0`` configured at the same simulated step
+(``simulation_frequency`` 10) and the same decision and observation rate (``policy_frequency`` 10, so
+its observation and its policy's action come every 0.1 s as ours do), the same 30 vehicles, no
+rendering; the ego keeps lane and speed (``IDLE``). Beside it, labelled, highway-env's own default
+rates for ``highway-fast-v0`` (simulation 5 Hz, decisions 1 Hz), also with 30 vehicles: that is the
+figure a user of highway-env would see, not a like-for-like one.
+
+Trials of all four are interleaved and the medians over ``--repeat`` trials reported; resets and an
+untimed warm-up run are excluded on both sides. Beside the wall-clock figure, the same per CPU second of
+this process (``time.process_time``, both sides single-threaded) as a cross-check that is less moved by
+other processes on a shared machine. Figures go to ``benchmarks/results/simulate.json``. A benchmark:
+it asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
+import os
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from behaviors.lane_keeping import lane_keeping_graph  # noqa: E402
+from behaviors import lane_keeping  # noqa: E402
+from benchmarks._results import write_results  # noqa: E402
 from scenario_library import library  # noqa: E402
 from scenario_library.commonroad.model import Scenario  # noqa: E402
 from simulation.closed_loop import simulate  # noqa: E402
 
 VEHICLES = 30
+SIMULATION_FREQUENCY = 10
+"""highway-env's simulation frames per second like for like: our 0.1 s step."""
+POLICY_FREQUENCY = 10
+"""highway-env's observations and decisions per second like for like: ours decide every step."""
+WARM_UP_S = 2.0
+"""Simulated seconds of the untimed warm-up run of each side."""
+SIDES = {
+    "lane_keeping": "lane-keeping graph",
+    "full": "full graph automated_driving()",
+    "highway_env": "highway-env, like for like",
+    "highway_env_default": "highway-env, its default rates",
+}
+"""What is measured, in the order shown."""
+GOAL_SPEED_UP = 10.0
+"""The full graph at least this many times highway-env's simulated seconds per wall second."""
 
 
-def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> float:
-    """Closed-loop steps per wall second of one run (the lane-keeping graph, or the paper's full one)."""
+class Rate(NamedTuple):
+    """Simulated seconds per wall second, and per CPU second of this process (the cross-check)."""
+
+    wall: float
+    cpu: float
+
+
+def ours_once(scenario: Scenario, seconds: float, full: bool = False) -> tuple[Rate, str]:
+    """The rates of one run (the lane-keeping graph, or the paper's full one) and how it ended
+    (``duration`` when it ran the whole time). CPU time is taken between the first and the last tick."""
     if full:
         from behaviors.graphs import automated_driving, situation
 
         graph, extract = automated_driving(), situation
     else:
-            graph, extract = lane_keeping_graph(), situation
-    result = simulate(scenario, graph, extract, duration=seconds, stop_at_goal=False, record_objects=False)
-    return len(result.ticks) / result.wall_time
+        graph, extract = lane_keeping.lane_keeping_graph(), lane_keeping.situation
+    cpu: list[float] = []
+    result = simulate(
+        scenario,
+        graph,
+        extract,
+        duration=seconds,
+        stop_at_goal=False,
+        record_objects=False,
+        on_tick=lambda record: cpu.append(time.process_time()),
+    )
+    wall = len(result.ticks) * result.dt / result.wall_time
+    return Rate(wall, (len(cpu) - 1) * result.dt / (cpu[-1] - cpu[0])), result.outcome
 
 
 class HighwayEnv:
-    """highway-fast-v0 with the same vehicle count; ``None`` from `make` without highway-env."""
+    """``highway-fast-v0`` with the same vehicle count at given rates; ``None`` from `make` without it."""
 
     def __init__(self, env: Any) -> None:
         self.env = env
         config = env.unwrapped.config
-        self.frames_per_step = config["simulation_frequency"] // config["policy_frequency"]
-        self.policy_frequency = config["policy_frequency"]
+        self.simulation_frequency = int(config["simulation_frequency"])
+        self.policy_frequency = int(config["policy_frequency"])
 
     @staticmethod
-    def make() -> HighwayEnv | None:
+    def make(
+        simulation_frequency: int | None = None, policy_frequency: int | None = None
+    ) -> HighwayEnv | None:
+        """The environment at the given rates (``None`` keeps highway-env's default for that rate)."""
         try:
             import gymnasium as gym
             import highway_env  # noqa: F401  (registers the environments)
         except ImportError:
             return None
-        return HighwayEnv(
-            gym.make("highway-fast-v0", config={"vehicles_count": VEHICLES, "duration": 10_000})
-        )
+        config: dict[str, Any] = {"vehicles_count": VEHICLES, "duration": 10_000}
+        if simulation_frequency is not None:
+            config["simulation_frequency"] = simulation_frequency
+        if policy_frequency is not None:
+            config["policy_frequency"] = policy_frequency
+        return HighwayEnv(gym.make("highway-fast-v0", config=config, render_mode=None))
 
-    def once(self, seconds: float, seed: int) -> float:
-        """Simulation frames per second of one episode of ``seconds`` simulated time."""
+    @property
+    def label(self) -> str:
+        return f"simulation {self.simulation_frequency} Hz, decisions {self.policy_frequency} Hz"
+
+    def once(self, seconds: float, seed: int) -> Rate:
+        """The rates over ``seconds`` simulated time (resets untimed)."""
         self.env.reset(seed=seed)
-        steps = max(1, int(seconds * self.policy_frequency))
-        elapsed = 0.0
+        steps = max(1, round(seconds * self.policy_frequency))
+        wall = cpu = 0.0
         for _ in range(steps):
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             _, _, terminated, truncated, _ = self.env.step(1)  # IDLE: keep lane and speed
-            elapsed += time.perf_counter() - start
+            wall += time.perf_counter() - start
+            cpu += time.process_time() - start_cpu
             if terminated or truncated:
                 self.env.reset(seed=seed + 1000)
-        return float(steps * self.frames_per_step / elapsed)
+        simulated = steps / self.policy_frequency
+        return Rate(simulated / wall, simulated / cpu)
+
+    def close(self) -> None:
+        self.env.close()
 
 
 def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
@@ -79,8 +145,6 @@ def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
 
     The wrappers cost a little themselves; the figures say where the time goes, not the speed.
     """
-    from collections.abc import Callable
-
     import behaviors.prediction.collision as collision
     import behaviors.situation as extraction
     import simulation.closed_loop as run
@@ -130,36 +194,93 @@ def main() -> None:
     args = parser.parse_args()
     scenario = library.load("highway_dense")
     agents = sum(1 for o in scenario.obstacles.values() if o.kind == "dynamic")
-    theirs_env = HighwayEnv.make()
-    rates: list[float] = []
-    full_rates: list[float] = []
-    theirs: list[float] = []
+    like = HighwayEnv.make(SIMULATION_FREQUENCY, POLICY_FREQUENCY)
+    default = HighwayEnv.make()
+    for full in (False, True):  # warm-up, untimed: imports and first-use compilation on both sides
+        ours_once(scenario, WARM_UP_S, full=full)
+    for env in (like, default):
+        if env is not None:
+            env.once(WARM_UP_S, seed=10_000)
+    load_before = os.getloadavg()[0]
+    outcomes: set[str] = set()
+    samples: dict[str, list[Rate]] = {name: [] for name in SIDES}
     for trial in range(args.repeat):
-        rates.append(ours_once(scenario, args.seconds))
-        full_rates.append(ours_once(scenario, args.seconds, full=True))
-        if theirs_env is not None:
-            theirs.append(theirs_env.once(min(args.seconds, 20.0), seed=trial))
-    rate = statistics.median(rates)
-    full_rate = statistics.median(full_rates)
-    print(f"arbitration-harness highway_dense ({agents} IDM/MOBIL vehicles, lane-keeping graph):")
+        for name, full in (("lane_keeping", False), ("full", True)):
+            rate, outcome = ours_once(scenario, args.seconds, full=full)
+            samples[name].append(rate)
+            outcomes.add(outcome)
+        if like is not None and default is not None:
+            samples["highway_env"].append(like.once(args.seconds, seed=trial))
+            samples["highway_env_default"].append(default.once(args.seconds, seed=trial))
+    wall = {name: statistics.median(r.wall for r in values) for name, values in samples.items() if values}
+    cpu = {name: statistics.median(r.cpu for r in values) for name, values in samples.items() if values}
     print(
-        f"  {rate:10.0f} simulated steps per wall second (situation, arbitration, control, traffic, metrics)"
+        f"simulated seconds per wall second (per CPU second), {args.seconds:g} s per trial, "
+        f"median of {args.repeat}:"
     )
-    print(f"arbitration-harness highway_dense ({agents} vehicles, full graph automated_driving):")
-    print(f"  {full_rate:10.0f} simulated steps per wall second")
-    if args.parts:
-        print("  ms per step (timing wrappers around the parts):")
-        for label, ms in parts(scenario, args.seconds).items():
-            print(f"    {label:34} {ms:6.3f}")
-    if theirs_env is None:
+    print(f"  arbitration-harness highway_dense ({agents} IDM/MOBIL vehicles, 0.1 s step, 10 Hz decisions)")
+    for name in ("lane_keeping", "full"):
+        print(f"    {SIDES[name]:40} {wall[name]:8.1f}  ({cpu[name]:.1f})")
+    print(f"    runs ended by: {', '.join(sorted(outcomes))}")
+    figures: dict[str, Any] = {
+        "scenario": "highway_dense",
+        "vehicles": agents,
+        "seconds": args.seconds,
+        "repeat": args.repeat,
+        "step": 0.1,
+        "goal_speed_up": GOAL_SPEED_UP,
+        "ours_outcomes": sorted(outcomes),
+        "wall": wall,
+        "cpu": cpu,
+    }
+    if like is not None and default is not None:
+        like.close()
+        default.close()
+        print(f"  highway-env highway-fast-v0 ({VEHICLES} vehicles, no rendering, ego IDLE)")
+        print(
+            f"    {SIDES['highway_env']:40} {wall['highway_env']:8.1f}  "
+            f"({cpu['highway_env']:.1f})  {like.label}"
+        )
+        print(
+            f"    {SIDES['highway_env_default']:40} {wall['highway_env_default']:8.1f}  "
+            f"({cpu['highway_env_default']:.1f})  {default.label}"
+        )
+        speed_up: dict[str, float] = {}
+        for ours in ("full", "lane_keeping"):
+            for theirs in ("highway_env", "highway_env_default"):
+                for clock, rates in (("wall", wall), ("cpu", cpu)):
+                    speed_up[f"{ours}/{theirs}/{clock}"] = rates[ours] / rates[theirs]
+        for theirs, title in (
+            ("highway_env", "like for like"),
+            ("highway_env_default", "against highway-env's default rates (labelled, not like for like)"),
+        ):
+            print(f"  speed-up, {title}:")
+            for ours in ("full", "lane_keeping"):
+                print(
+                    f"    {SIDES[ours]:40} {speed_up[f'{ours}/{theirs}/wall']:8.1f}x "
+                    f"({speed_up[f'{ours}/{theirs}/cpu']:.1f}x per CPU second)"
+                )
+        verdict = "holds" if speed_up["full/highway_env/wall"] >= GOAL_SPEED_UP else "does not hold"
+        print(f"  goal (full graph at least {GOAL_SPEED_UP:g}x highway-env like for like): {verdict}")
+        figures.update(
+            {
+                "highway_env_version": importlib.metadata.version("highway-env"),
+                "highway_env_rates": like.label,
+                "highway_env_default_rates": default.label,
+                "speed_up": speed_up,
+            }
+        )
+    else:
         print("highway-env is not installed (test extra): no comparison")
-        return
-    theirs_env.env.close()
-    frames = statistics.median(theirs)
-    print(f"highway-env highway-fast-v0 ({VEHICLES} vehicles, no rendering):")
-    print(f"  {frames:10.0f} simulation frames per second")
-    print(f"full graph speed-up over highway-env: {full_rate / frames:.1f}x")
-    print(f"speed-up over highway-env: {rate / frames:.1f}x")
+    figures["load_average"] = [load_before, os.getloadavg()[0]]
+    if args.parts:
+        breakdown = parts(scenario, args.seconds)
+        print("  ms per full-graph step (timing wrappers around the parts):")
+        for label, ms in breakdown.items():
+            print(f"    {label:34} {ms:6.3f}")
+        figures["parts"] = [{"part": label, "ms": ms} for label, ms in breakdown.items()]
+    path = write_results("simulate", figures)
+    print(f"figures written to {path.relative_to(REPO)}")
 
 
 if __name__ == "__main__":
