@@ -5,6 +5,24 @@ and compiled to Z3 by :mod:`verification`, so what is proven is exactly what run
 immutable trees with structural equality and hashing; ``==`` compares structure, so comparisons of values
 are written ``x.eq(y)`` and ``x.ne(y)``.
 
+One arithmetic
+--------------
+A condition means the same at run time as in the Z3 model, on every input the runtime can receive:
+
+- A real variable's value is a double (an ``int`` is accepted too), an integer's an ``int``, a boolean's a
+  ``bool``, an enum's one of its names; numpy scalars are converted to these at the situation boundary.
+- Every number stands for its *exact* rational value: a double's exact binary value, an ``int`` itself,
+  a float literal such as ``0.1`` the exact value of the double ``0.1`` (0.1000000000000000055...), not
+  the decimal 1/10. Arithmetic (``+ - *``) and comparisons are exact on these values, as in Z3's reals:
+  ``x + y >= 0.30000000000000004`` is false for ``x = 0.1, y = 0.2`` although the doubles' rounded sum
+  equals the right-hand side.
+- Atoms without arithmetic are Python comparisons of doubles and ints, which are exact already. An
+  arithmetic atom is first decided in doubles with a forward error bound (:mod:`arbitration._filter`),
+  and only when its value lies within the bound of the boundary with exact ``Fraction`` arithmetic.
+- A NaN or infinite input lies outside every domain (the domain bounds exclude it, so the monitor
+  reports it); an atom reading one is evaluated in IEEE 754 doubles, where every ordering with NaN is
+  false.
+
 Examples
 --------
 >>> v = real("ego.velocity", unit="m/s", low=0.0, high=60.0)
@@ -20,12 +38,14 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
 from typing import Literal, NoReturn, TypeAlias
 
+from arbitration import _filter
 from arbitration.errors import ExpressionError, MissingVariableError, VariableTypeError
 
 Value: TypeAlias = bool | int | float | str
@@ -100,7 +120,7 @@ class Term:
         return _format(self)
 
     def __repr__(self) -> str:
-        return f"<Term {self}>"
+        return _code(self)
 
 
 class Condition:
@@ -137,7 +157,7 @@ class Condition:
         return _format(self)
 
     def __repr__(self) -> str:
-        return f"<Condition {self}>"
+        return _code(self)
 
     def variables(self) -> tuple[Variable, ...]:
         """Every variable the condition reads, once each, in order of appearance."""
@@ -147,25 +167,25 @@ class Condition:
         """The comparisons and boolean variables the condition is made of, once each, in order."""
         return _atoms_of(self)
 
-    def evaluate(self, situation: Mapping[str, Value], *, exact: bool = False) -> bool:
-        """The condition's truth on ``situation``.
+    def evaluate(self, situation: Mapping[str, Value], *, exact: bool = True) -> bool:
+        """The condition's truth on ``situation``, exactly as a tick and the Z3 model read it.
 
         Every variable read is checked first: a missing one raises :class:`MissingVariableError`, a value
-        of the wrong type :class:`VariableTypeError`. With ``exact=True`` arithmetic uses exact rationals,
-        as Z3 does, so a replayed counterexample cannot flip at a boundary through rounding.
+        of the wrong type :class:`VariableTypeError`. ``exact=False`` gives the plain IEEE 754 double
+        reading instead, which is not what the runtime does (kept to show where the two differ).
         """
         values = _raw_values(situation)
         check_values(self.variables(), values)
-        if exact:
-            return _eval_condition(self, values, exact=True)
+        if not exact:
+            return _eval_condition(self, values, exact=False)
         return compile_condition(self)(values)
 
     def explain(self, situation: Mapping[str, Value]) -> Explanation:
         """Which atoms held on ``situation`` and the overall truth, for traces and reports."""
         values = _raw_values(situation)
         check_values(self.variables(), values)
-        held = tuple((atom, _eval_condition(atom, values, exact=False)) for atom in self.atoms())
-        return Explanation(self, _eval_condition(self, values, exact=False), held)
+        held = tuple((atom, _eval_condition(atom, values, exact=True)) for atom in self.atoms())
+        return Explanation(self, _eval_condition(self, values, exact=True), held)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -185,7 +205,8 @@ class NumericVariable(Term):
 
     def __repr__(self) -> str:
         maker = "real" if self.kind == "real" else "integer"
-        return f"{maker}({self.name!r}{_kwargs(unit=self.unit, low=self.low, high=self.high)})"
+        extra = _kwargs(unit=self.unit, low=self.low, high=self.high, description=self.description)
+        return f"{maker}({self.name!r}{extra})"
 
     @property
     def values(self) -> tuple[str, ...]:
@@ -221,7 +242,7 @@ class EnumVariable(_Unbounded, Term):
     kind: Literal["enum"] = "enum"
 
     def __repr__(self) -> str:
-        return f"enum({self.name!r}, {self.values!r})"
+        return f"enum({self.name!r}, {self.values!r}{_kwargs(description=self.description)})"
 
 
 @dataclass(frozen=True, slots=True)
@@ -234,7 +255,7 @@ class BooleanVariable(_Unbounded, Condition):
     kind: Literal["bool"] = "bool"
 
     def __repr__(self) -> str:
-        return f"boolean({self.name!r})"
+        return f"boolean({self.name!r}{_kwargs(description=self.description)})"
 
     @property
     def values(self) -> tuple[str, ...]:
@@ -578,33 +599,105 @@ def _format(node: Term | Condition) -> str:
     raise ExpressionError(f"unknown expression node {node!r}")
 
 
+def _code(node: Term | Condition) -> str:
+    """Python source that rebuilds ``node`` from the public constructors of :mod:`arbitration`.
+
+    Every composite is parenthesised (Python's ``&`` binds tighter than ``<``), and a literal that
+    Python could not place on the left of an operator is written ``Constant(...)``, so that
+    ``eval(repr(c), vars(arbitration)) == c``.
+    """
+    if isinstance(node, NumericVariable | EnumVariable | BooleanVariable | BoolConstant):
+        return repr(node)
+    if isinstance(node, Constant):
+        return f"Constant({node.value!r})"
+    if isinstance(node, Arithmetic):
+        left = _operand(node.left, literal=not isinstance(node.right, Constant))
+        return f"{left} {node.op} {_operand(node.right, literal=True)}"
+    if isinstance(node, Comparison):
+        left = _operand(node.left, literal=False)
+        right = _operand(node.right, literal=True)
+        if node.op == "==":
+            return f"{left}.eq({right})"
+        if node.op == "!=":
+            return f"{left}.ne({right})"
+        return f"({left} {node.op} {right})"
+    if isinstance(node, And):
+        return "(" + " & ".join(_code(item) for item in node.items) + ")"
+    if isinstance(node, Or):
+        return "(" + " | ".join(_code(item) for item in node.items) + ")"
+    if isinstance(node, Not):
+        return f"~({_code(node.item)})"
+    if isinstance(node, Implies):
+        return f"({_code(node.antecedent)}).implies({_code(node.consequent)})"
+    raise ExpressionError(f"unknown expression node {node!r}")
+
+
+def _operand(node: Term, *, literal: bool) -> str:
+    """An operand of an operator: a bare literal where Python accepts one, a composite in parentheses."""
+    if isinstance(node, Constant):
+        return repr(node.value) if literal else f"Constant({node.value!r})"
+    if isinstance(node, Arithmetic):
+        return f"({_code(node)})"
+    return _code(node)
+
+
 def _kwargs(**items: object) -> str:
     shown = [f", {key}={value!r}" for key, value in items.items() if value not in (None, "")]
     return "".join(shown)
 
 
 # --------------------------------------------------------------------------------------------------
-# Evaluation
+# Values at the boundary
+
+
+def plain(value: object) -> object:
+    """``value`` as the Python value the runtime evaluates: numpy scalars become bool, int or float.
+
+    numpy's booleans, integers and floats (any width) convert exactly (``item()``), so evaluation
+    reads the same number; everything else passes through unchanged.
+    """
+    kind = type(value)
+    if kind is float or kind is int or kind is bool or kind is str:
+        return value
+    if kind.__module__ == "numpy" and hasattr(value, "item"):
+        return value.item()
+    return value
+
+
+def plain_values(values: Mapping[str, object]) -> dict[str, Value]:
+    """A copy of ``values`` with every numpy scalar converted by :func:`plain`."""
+    converted = dict(values)
+    for name, value in converted.items():
+        kind = type(value)
+        if not (kind is float or kind is bool or kind is int or kind is str):
+            converted[name] = plain(value)
+    return converted  # type: ignore[return-value]
 
 
 def _raw_values(situation: Mapping[str, Value]) -> Mapping[str, Value]:
     raw = getattr(situation, "_values", None)
-    return raw if isinstance(raw, dict) else situation
+    return raw if isinstance(raw, dict) else plain_values(situation)
+
+
+def _is_numpy_bool(value: object) -> bool:
+    # numpy 2 names its boolean scalar type ``bool``, numpy 1 ``bool_``; neither subclasses Python's bool.
+    kind = type(value)
+    return kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_")
 
 
 def check_value(variable: Variable, value: object) -> None:
     """Raise :class:`VariableTypeError` unless ``value`` fits ``variable``'s declared type."""
     kind = variable.kind
     if kind == "real":
-        if not isinstance(value, bool) and isinstance(value, numbers.Real):
+        if not isinstance(value, bool) and isinstance(value, numbers.Real) and not _is_numpy_bool(value):
             return
         expected = "a real number"
     elif kind == "int":
-        if not isinstance(value, bool) and isinstance(value, numbers.Integral):
+        if not isinstance(value, bool) and isinstance(value, numbers.Integral) and not _is_numpy_bool(value):
             return
         expected = "an integer"
     elif kind == "bool":
-        if isinstance(value, bool) or type(value).__name__ == "bool_":
+        if isinstance(value, bool) or _is_numpy_bool(value):
             return
         expected = "a boolean"
     else:
@@ -664,14 +757,43 @@ def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
     return function
 
 
+# --------------------------------------------------------------------------------------------------
+# The reference semantics: exact rationals, IEEE doubles only for out-of-domain NaN and infinity
+
+
+def exact_value(value: object) -> Value | Fraction:
+    """The exact rational a number stands for (a non-finite float stays a float, other values as is)."""
+    if isinstance(value, bool | str):
+        return value
+    if isinstance(value, float) and not math.isfinite(value):
+        return value
+    if isinstance(value, int | Fraction):
+        return Fraction(value)
+    if isinstance(value, numbers.Rational):
+        return Fraction(int(value.numerator), int(value.denominator))
+    if isinstance(value, numbers.Real):
+        return Fraction(float(value))
+    return value  # type: ignore[return-value]
+
+
+def double_value(value: object) -> Value:
+    """A number as the nearest double (beyond the largest double, infinity): the IEEE 754 reading."""
+    if isinstance(value, bool | str | float):
+        return value
+    try:
+        return float(value)  # type: ignore[arg-type]
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf  # type: ignore[operator]
+
+
 def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | Fraction:
     if isinstance(term, NumericVariable):
         value = values[term.name]
-        return _exact(value) if exact else value
+        return exact_value(value) if exact else double_value(value)
     if isinstance(term, EnumVariable):
         return values[term.name]
     if isinstance(term, Constant):
-        return _exact(term.value) if exact else term.value
+        return exact_value(term.value) if exact else double_value(term.value)
     if isinstance(term, Arithmetic):
         left = _eval_term(term.left, values, exact)
         right = _eval_term(term.right, values, exact)
@@ -685,17 +807,6 @@ def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | 
     raise ExpressionError(f"unknown term {term!r}")
 
 
-def _exact(value: object) -> Value | Fraction:
-    # Non-finite floats stay floats: they compare with fractions as IEEE 754 says.
-    if isinstance(value, bool | str):
-        return value
-    if isinstance(value, float) and not math.isfinite(value):
-        return value
-    if isinstance(value, int):
-        return Fraction(value)
-    return Fraction(float(value))  # type: ignore[arg-type]
-
-
 def _compare(op: ComparisonOp, left: object, right: object) -> bool:
     if op == "==":
         return left == right
@@ -705,7 +816,7 @@ def _compare(op: ComparisonOp, left: object, right: object) -> bool:
         raise ExpressionError(f"ordering comparison {op} of enumerated values")
     lhs: float | Fraction = left  # type: ignore[assignment]
     rhs: float | Fraction = right  # type: ignore[assignment]
-    # A NaN makes every ordering comparison false, with floats and fractions alike (IEEE 754).
+    # A NaN makes every ordering comparison false (IEEE 754).
     if op == "<":
         return lhs < rhs
     if op == "<=":
@@ -715,15 +826,35 @@ def _compare(op: ComparisonOp, left: object, right: object) -> bool:
     return lhs >= rhs
 
 
+def _non_finite(term: Term, values: Mapping[str, Value]) -> bool:
+    """Whether ``term`` reads a NaN or an infinity (outside every domain)."""
+    for variable in _variables_of(term):
+        value = values[variable.name]
+        if isinstance(value, float) and not math.isfinite(value):
+            return True
+    return False
+
+
+def exact_term(term: Term, values: Mapping[str, Value]) -> Value | Fraction:
+    """The exact value of ``term`` on ``values`` (IEEE doubles when it reads a NaN or infinity)."""
+    return _eval_term(term, values, exact=not _non_finite(term, values))
+
+
+def exact_comparison(node: Comparison, values: Mapping[str, Value]) -> bool:
+    """The reference truth of one atom: exact on finite inputs, IEEE 754 when one is NaN or infinite."""
+    exact = not (_non_finite(node.left, values) or _non_finite(node.right, values))
+    return _compare(node.op, _eval_term(node.left, values, exact), _eval_term(node.right, values, exact))
+
+
 def _eval_condition(node: Condition, values: Mapping[str, Value], exact: bool) -> bool:
     if isinstance(node, BooleanVariable):
         return bool(values[node.name])
     if isinstance(node, BoolConstant):
         return node.value
     if isinstance(node, Comparison):
-        left = _eval_term(node.left, values, exact)
-        right = _eval_term(node.right, values, exact)
-        return _compare(node.op, left, right)
+        if exact:
+            return exact_comparison(node, values)
+        return _compare(node.op, _eval_term(node.left, values, False), _eval_term(node.right, values, False))
     if isinstance(node, And):
         return all(_eval_condition(item, values, exact) for item in node.items)
     if isinstance(node, Or):
@@ -737,16 +868,83 @@ def _eval_condition(node: Condition, values: Mapping[str, Value], exact: bool) -
     raise ExpressionError(f"unknown condition {node!r}")
 
 
-def evaluate_unchecked(condition: Condition, values: Mapping[str, Value], *, exact: bool = False) -> bool:
-    """Interpret ``condition`` on ``values`` without type checks (the reference semantics)."""
+def evaluate_unchecked(condition: Condition, values: Mapping[str, Value], *, exact: bool = True) -> bool:
+    """Interpret ``condition`` on ``values`` without type checks: the reference semantics.
+
+    ``exact=False`` gives the plain IEEE 754 double reading instead (every number rounded to a double,
+    every operation rounded): not what the runtime does, kept to show where the two differ.
+    """
     return _eval_condition(condition, values, exact)
 
+
+def evaluate_term(term: Term, values: Mapping[str, Value], *, exact: bool = True) -> Value | Fraction:
+    """Interpret ``term`` on ``values`` without type checks (``exact=False``: the IEEE double reading)."""
+    return exact_term(term, values) if exact else _eval_term(term, values, False)
+
+
+# --------------------------------------------------------------------------------------------------
+# The fast path: generated code, float-filtered arithmetic atoms (agreement test: test_conditions.py)
 
 CompiledCondition: TypeAlias = Callable[[Mapping[str, Value]], bool]
 
 
+def _has_arithmetic(node: Comparison) -> bool:
+    return isinstance(node.left, Arithmetic) or isinstance(node.right, Arithmetic)
+
+
+def _filtered_atom(node: Comparison) -> CompiledCondition:
+    """The atom ``node`` as a function deciding in doubles when the error bound allows, else exactly."""
+    variables = [v for v in _variables_of(node) if isinstance(v, NumericVariable)]
+    reads = {variable.name: f"x{index}" for index, variable in enumerate(variables)}
+    namespace: dict[str, object] = {**_filter.NAMESPACE, "_exact": _exact_reader(node)}
+    builder = _filter.FilterBuilder()
+    filterable = True
+
+    def emit(term: Term) -> _filter.Node:
+        nonlocal filterable
+        if isinstance(term, NumericVariable):
+            return builder.exact(reads[term.name])
+        if isinstance(term, Constant):
+            value = term.value
+            if isinstance(value, int):
+                if abs(value) > _filter.MAX_EXACT_INT:
+                    filterable = False  # not a double: only the exact path can read it
+                    value = 0.0
+                value = float(value)
+            name = f"_k{len(namespace)}"
+            namespace[name] = value
+            return builder.exact(name)
+        if isinstance(term, Arithmetic):
+            left, right = emit(term.left), emit(term.right)
+            return builder.arithmetic(term.op, left, right)
+        raise ExpressionError(f"unknown term {term!r}")
+
+    builder.decide(node.op, emit(node.left), emit(node.right))
+    lines = ["def atom(v):"]
+    lines += [f"    {local} = v[{name!r}]" for name, local in reads.items()]
+    if filterable:
+        guard = " and ".join(f"type({local}) is float" for local in reads.values()) or "True"
+        lines.append(f"    if {guard}:")
+        lines += builder.lines
+    lines.append("    return _exact(v)")
+    exec("\n".join(lines), namespace)
+    function: CompiledCondition = namespace["atom"]  # type: ignore[assignment]
+    return function
+
+
+def _exact_reader(node: Comparison) -> CompiledCondition:
+    def exact(values: Mapping[str, Value]) -> bool:
+        return exact_comparison(node, values)
+
+    return exact
+
+
 class _Codegen:
-    """Turns an expression tree into the source of one Python lambda: the fast path of a tick."""
+    """Turns an expression tree into the source of one Python lambda: the fast path of a tick.
+
+    Atoms without arithmetic are inlined (a comparison of doubles and ints is exact in Python);
+    each arithmetic atom calls its float-filtered function.
+    """
 
     def __init__(self) -> None:
         self.constants: dict[str, object] = {}
@@ -761,8 +959,6 @@ class _Codegen:
             return f"v[{term.name!r}]"
         if isinstance(term, Constant):
             return self.constant(term.value)
-        if isinstance(term, Arithmetic):
-            return f"({self.term(term.left)} {term.op} {self.term(term.right)})"
         raise ExpressionError(f"unknown term {term!r}")
 
     def condition(self, node: Condition) -> str:
@@ -771,6 +967,8 @@ class _Codegen:
         if isinstance(node, BoolConstant):
             return repr(node.value)
         if isinstance(node, Comparison):
+            if _has_arithmetic(node):
+                return f"{self.constant(_filtered_atom(node))}(v)"
             return f"({self.term(node.left)} {node.op} {self.term(node.right)})"
         if isinstance(node, And):
             return "(" + " and ".join(self.condition(item) for item in node.items) + ")"
@@ -803,22 +1001,35 @@ def compile_scan(conditions: tuple[Condition, ...]) -> CompiledScan:
     return function
 
 
-CompiledTerm: TypeAlias = Callable[[Mapping[str, Value]], Value]
+CompiledTerm: TypeAlias = Callable[[Mapping[str, Value]], Value | Fraction]
 
 
 @lru_cache(maxsize=4096)
 def compile_term(term: Term) -> CompiledTerm:
-    """A Python function ``values -> value`` for a term, e.g. a symbolic cost."""
-    generator = _Codegen()
-    body = generator.term(term)
-    namespace: dict[str, object] = dict(generator.constants)
-    function: CompiledTerm = eval(f"lambda v: {body}", namespace)
-    return function
+    """A function ``values -> exact value`` for a term, e.g. a symbolic cost.
+
+    A variable or a literal is read as is (a double is its own exact value); arithmetic is evaluated
+    exactly, and the result is a float when that float is the exact value, else a Fraction.
+    """
+    if isinstance(term, NumericVariable):
+        name = term.name
+        return lambda values: values[name]
+    if isinstance(term, Constant):
+        value = term.value
+        return lambda values: value
+
+    def evaluate(values: Mapping[str, Value]) -> Value | Fraction:
+        result = exact_term(term, values)
+        if isinstance(result, Fraction):
+            nearest = float(result) if abs(result) <= _LARGEST_DOUBLE else None
+            if nearest is not None and Fraction(nearest) == result:
+                return nearest
+        return result
+
+    return evaluate
 
 
-def evaluate_term(term: Term, values: Mapping[str, Value], *, exact: bool = False) -> Value | Fraction:
-    """Interpret ``term`` on ``values`` (exact rationals on request), without type checks."""
-    return _eval_term(term, values, exact)
+_LARGEST_DOUBLE = Fraction(sys.float_info.max)
 
 
 @lru_cache(maxsize=16384)

@@ -2,6 +2,12 @@
 
 A hysteresis keeps the active option unless a rival is cheaper by more than it, so choices do not
 oscillate. A NaN or infinite cost rejects that option (and is recorded) instead of corrupting the order.
+
+Costs are compared on their exact values, as the Z3 model compares them: a double or an int as itself,
+any other real number (numpy, Decimal) as the double ``float(cost)``, a symbolic ``cost=`` term
+evaluated exactly (see :mod:`arbitration.conditions`); and the hysteresis test
+``best < active - hysteresis`` is decided on the exact difference, not the rounded one
+(``0.7 < 1.0 - 0.3`` holds: the double 0.3 is a little below 3/10).
 """
 
 from __future__ import annotations
@@ -10,6 +16,7 @@ import math
 import numbers
 from bisect import insort
 from collections.abc import Callable, Sequence
+from fractions import Fraction
 from typing import Any, NamedTuple
 
 from arbitration.arbitrator import (
@@ -149,9 +156,11 @@ class CostArbitrator(Arbitrator):
             ).error = f"cost estimator returned {len(costs)} costs for {len(candidates)} candidates"
             return None
         tick.costs[id(self)] = (indices, costs)
-        best, best_cost, active_position, active_cost = -1, math.inf, -1, math.inf
+        best, active_position = -1, -1
+        best_cost: float | Fraction = math.inf
+        active_cost: float | Fraction = math.inf
         for position, cost in enumerate(costs):
-            value = cost if type(cost) is float else valid_cost(cost)
+            value = cost if type(cost) is float else ordered_cost(cost)
             if value is None or value - value != 0.0:  # not a number, NaN or infinite: rejected
                 continue
             if value < best_cost:
@@ -160,13 +169,13 @@ class CostArbitrator(Arbitrator):
                 active_position, active_cost = position, value
         if best < 0:
             return None
-        if active_position >= 0 and not best_cost < active_cost - self.hysteresis:
+        if active_position >= 0 and not beats(best_cost, active_cost, self.hysteresis):
             best = active_position
         if self.verifier is None:
             return new_selection(Selection, (self, indices[best], candidates[best][1], belows.get(best)))
         ranked = sorted(
             (position for position in range(len(costs)) if _finite(costs[position])),
-            key=lambda position: (position != best, valid_cost(costs[position]), position),
+            key=lambda position: (position != best, ordered_cost(costs[position]), position),
         )
         for position in ranked:
             command = candidates[position].command
@@ -175,24 +184,54 @@ class CostArbitrator(Arbitrator):
         return None
 
 
+def beats(best: float | Fraction, active: float | Fraction, hysteresis: float) -> bool:
+    """``best < active - hysteresis`` on the exact values.
+
+    For doubles, ``active - hysteresis`` is rounded once to the nearest double ``s``, and a double
+    other than ``s`` lies on the same side of ``s`` as of the exact difference (else it would be nearer
+    to the difference than ``s``); only ``best == s`` needs the exact difference.
+    """
+    if type(best) is float and type(active) is float:
+        rounded = active - hysteresis
+        if best != rounded:
+            return best < rounded
+    return Fraction(best) < Fraction(active) - Fraction(hysteresis)
+
+
+def ordered_cost(cost: object) -> float | Fraction | None:
+    """A cost as the exact number the selection compares (None when it is not a real number).
+
+    Fractions (the value of a symbolic cost term that no double represents) and ints beyond 2**53 stay
+    exact; every other real number is taken as a double.
+    """
+    if isinstance(cost, Fraction):
+        return cost
+    if type(cost) is int and abs(cost) > 2**53:
+        return Fraction(cost)
+    return valid_cost(cost)
+
+
 def valid_cost(cost: object) -> float | None:
     """A cost as float, or None when it is not a real number (booleans are not costs)."""
     if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
         return None
-    return float(cost)
+    try:
+        return float(cost)
+    except OverflowError:  # an int or Fraction beyond the largest double
+        return math.inf if cost > 0 else -math.inf  # type: ignore[operator]
 
 
 def _finite(cost: object) -> bool:
-    value = valid_cost(cost)
-    return value is not None and math.isfinite(value)
+    value = ordered_cost(cost)
+    return value is not None and (isinstance(value, Fraction) or math.isfinite(value))
 
 
 def cost_rejection(cost: object) -> str | None:
     """Why a cost rejects its option (None when it is a finite number)."""
-    value = valid_cost(cost)
+    value = ordered_cost(cost)
     if value is None:
         return f"cost {cost!r} is not a number"
-    if not math.isfinite(value):
+    if isinstance(value, float) and not math.isfinite(value):
         return f"cost {value!r} is not finite"
     return None
 

@@ -1,10 +1,15 @@
-"""The tick's situation: an immutable mapping of variable name to value, computed once per tick."""
+"""The tick's situation: an immutable mapping of variable name to value, computed once per tick.
+
+It is the boundary where values enter the runtime: numpy scalars (booleans of numpy 1 and 2, integers,
+floats of any width) become Python bool, int and float, converted exactly, so conditions read the
+exact numbers the Z3 model reasons about.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
 
-from arbitration.conditions import Value
+from arbitration.conditions import Value, plain_values
 
 
 class Situation(Mapping[str, Value]):
@@ -19,12 +24,15 @@ class Situation(Mapping[str, Value]):
     3.0
     >>> s.replace({"ego.velocity": 0.0})["ego.velocity"]
     0.0
+    >>> import numpy as np
+    >>> type(Situation({"collision.imminent": np.float64(1.0) > 0.5})["collision.imminent"])
+    <class 'bool'>
     """
 
     __slots__ = ("_checked", "_values")
 
-    def __init__(self, values: Mapping[str, Value] | None = None) -> None:
-        self._values: dict[str, Value] = dict(values) if values is not None else {}
+    def __init__(self, values: Mapping[str, object] | None = None) -> None:
+        self._values: dict[str, Value] = plain_values(values) if values is not None else {}
         self._checked: object = None
 
     def __getitem__(self, name: str) -> Value:

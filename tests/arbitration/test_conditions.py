@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import doctest
+import math
 from fractions import Fraction
 
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 import arbitration.conditions
@@ -22,7 +23,14 @@ from arbitration import (
     integer,
     real,
 )
-from arbitration.conditions import compile_condition, evaluate_unchecked
+from arbitration.conditions import (
+    Arithmetic,
+    Comparison,
+    Value,
+    compile_condition,
+    evaluate_term,
+    evaluate_unchecked,
+)
 
 V = real("ego.velocity", unit="m/s", low=0.0, high=60.0)
 D = real("parking.distance", unit="m", low=0.0)
@@ -53,6 +61,41 @@ def test_repr_prints_the_constructor_call() -> None:
     assert repr(V) == "real('ego.velocity', unit='m/s', low=0.0, high=60.0)"
     assert repr(N) == "integer('route.lane_changes_needed', low=0, high=5)"
     assert repr(AREA) == "enum('ego.area', ('urban', 'highway', 'parking'))"
+    assert repr(boolean("b", description="why")) == "boolean('b', description='why')"
+    assert repr(V < 1.0) == "(real('ego.velocity', unit='m/s', low=0.0, high=60.0) < 1.0)"
+
+
+def _pasted(node: object) -> object:
+    return eval(repr(node), vars(arbitration))
+
+
+@pytest.mark.parametrize(
+    "condition",
+    [
+        (V < 1.0) & (D < 30.0),
+        IMMINENT | (N > 0),
+        ~(V < 1.0),
+        IMMINENT.implies(V <= 2 * D - 3),
+        V - (D - 1.0) > 0,
+        (V - D) - 1.0 > 0,
+        AREA.eq("parking") | AREA.ne("urban"),
+        arbitration.conditions.Constant(1.0) < V,
+        arbitration.conditions.Constant(2) * 3 > V,
+        -V >= -1.5,
+        TRUE & FALSE,
+        real("x", description="a 'quoted' \"name\"") > 0.1,
+        (V * -1.0 < -0.0) & (D + 1e-300 > 5e-324),
+    ],
+)
+def test_repr_pastes_back_as_an_equal_condition(condition: arbitration.conditions.Condition) -> None:
+    assert _pasted(condition) == condition
+    assert _pasted(condition.variables()[0] if condition.variables() else TRUE) is not None
+
+
+@given(st.deferred(lambda: conditions()))
+def test_repr_of_random_conditions_pastes_back(condition: arbitration.conditions.Condition) -> None:
+    assert _pasted(condition) == condition
+    assert repr(_pasted(condition)) == repr(condition)
 
 
 def test_structural_equality_and_hashing() -> None:
@@ -70,7 +113,12 @@ def test_conjunctions_flatten() -> None:
 
 
 def test_evaluation() -> None:
-    values = {"ego.velocity": 0.5, "parking.distance": 12.0, "collision.imminent": False, "ego.area": "urban"}
+    values: dict[str, Value] = {
+        "ego.velocity": 0.5,
+        "parking.distance": 12.0,
+        "collision.imminent": False,
+        "ego.area": "urban",
+    }
     assert ((V < 1.0) & (D < 30.0)).evaluate(values)
     assert not IMMINENT.evaluate(values)
     assert AREA.eq("urban").evaluate(values)
@@ -129,24 +177,66 @@ def test_atoms_and_explanation() -> None:
     assert "parking.distance < 30.0 [failed]" in str(explanation)
 
 
-def test_exact_evaluation_follows_rational_arithmetic() -> None:
+def test_evaluation_is_exact_on_the_doubles() -> None:
     x, y = real("x"), real("y")
     condition = x + y >= 0.30000000000000004
     values = {"x": 0.1, "y": 0.2}
-    # Floating point rounds 0.1 + 0.2 up to 0.30000000000000004; the exact sum of the two doubles is less.
-    assert condition.evaluate(values)
-    assert not condition.evaluate(values, exact=True)
+    # Doubles round 0.1 + 0.2 up to 0.30000000000000004; the exact sum of the two doubles is less.
+    assert not condition.evaluate(values)
+    assert condition.evaluate(values, exact=False)
     assert (Fraction(0.1) + Fraction(0.2) >= Fraction(0.30000000000000004)) is False
     third = float(Fraction(1, 3))
-    assert (x <= third).evaluate({"x": third}, exact=True)
-    assert not (x < third).evaluate({"x": third}, exact=True)
+    assert (x <= third).evaluate({"x": third})
+    assert not (x < third).evaluate({"x": third})
 
 
-def test_nan_makes_comparisons_false_in_both_paths() -> None:
-    values = {"ego.velocity": float("nan")}
-    for condition in (V < 1.0, V >= 1.0, ~(V < 1.0)):
-        assert condition.evaluate(values) == evaluate_unchecked(condition, values)
-        assert condition.evaluate(values, exact=True) == condition.evaluate(values)
+def test_float_literals_mean_the_double_not_the_decimal() -> None:
+    x = real("x")
+    # 3 * x == 0.3 with x the double 0.1: exact 3 * 0.1000000000000000055... is not the double 0.3.
+    assert not (x * 3).eq(0.3).evaluate({"x": 0.1})
+    assert (x * 3).ne(0.3).evaluate({"x": 0.1})
+    assert (x * 3 > 0.3).evaluate({"x": 0.1})
+    assert (x * 8).eq(1).evaluate({"x": 0.125})
+
+
+def test_reproducer_one_atoms_are_complementary_on_the_reported_doubles() -> None:
+    gap, v = real("lead.distance"), real("ego.velocity")
+    values = {"lead.distance": 256.6973747998765, "ego.velocity": 50.665311091502886}
+    cruise, brake = gap >= 0.1 * v * v, gap < v * v * 0.1
+    # In doubles both are false (0.1 * v * v and v * v * 0.1 round differently); exactly, one holds.
+    assert not cruise.evaluate(values, exact=False) and not brake.evaluate(values, exact=False)
+    assert cruise.evaluate(values) != brake.evaluate(values)
+
+
+def test_nan_and_infinity_are_read_in_ieee_doubles() -> None:
+    x, y = real("x"), real("y")
+    nan, inf = float("nan"), float("inf")
+    for condition in (V < 1.0, V >= 1.0, ~(V < 1.0), V * 2 < 1.0, (V * 2).ne(1.0)):
+        values = {"ego.velocity": nan}
+        assert condition.evaluate(values) == condition.evaluate(values, exact=False)
+        assert compile_condition(condition)(values) == evaluate_unchecked(condition, values)
+    assert not (x - y < 0).evaluate({"x": inf, "y": inf})
+    assert (x * 2 > 1e308).evaluate({"x": inf, "y": 0.0})
+    assert not (x * y > 0).evaluate({"x": inf, "y": 0.0})  # inf * 0 is NaN
+
+
+def test_overflow_of_finite_inputs_is_decided_exactly() -> None:
+    x = real("x")
+    big = 1.5e308
+    # In doubles x * 2 overflows to inf and x * 2 - x is inf; exactly it is x.
+    assert (x * 2 - x).eq(big).evaluate({"x": big})
+    assert not (x * 2 - x).eq(big).evaluate({"x": big}, exact=False)
+    assert (x * x > 1e308).evaluate({"x": big})
+
+
+def test_integers_beyond_two_to_the_53_are_exact() -> None:
+    k = integer("k")
+    x = real("x")
+    assert (k + 1 > 2**60).evaluate({"k": 2**60})
+    assert not (k * 1.0 > 2**60).evaluate({"k": 2**60})
+    assert (x + 1).eq(2**60 + 1).evaluate({"x": float(2**60)})
+    assert (x + 0).ne(2**60 + 1).evaluate({"x": float(2**60)})
+    assert (k * 0.5 > 10**400).evaluate({"k": 10**401})
 
 
 def test_situation_is_an_immutable_mapping() -> None:
@@ -211,3 +301,86 @@ def conditions() -> st.SearchStrategy[arbitration.conditions.Condition]:
 def test_compiled_evaluation_agrees_with_the_reference(condition: object, values: dict[str, object]) -> None:
     assert isinstance(condition, arbitration.conditions.Condition)
     assert compile_condition(condition)(values) == evaluate_unchecked(condition, values)  # type: ignore[arg-type]
+
+
+wide = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.floats(min_value=-1e-300, max_value=1e-300),
+    st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 1.7976931348623157e308, 0.1, 0.2, 0.3, 1 / 3]),
+    st.floats(),
+)
+# Products and sums whose double evaluation cancels or rounds twice.
+ROUNDING = [
+    (X + Y) - X,
+    X * Y + Y,
+    X * X - Y * Y,
+    (X + Y) * (X - Y) - X * X,
+    0.1 * X * X,
+    X * 0.1 * Y - Y * X * 0.1,
+    X + Y + 0.1,
+]
+OPS = ["<", "<=", ">", ">=", "==", "!="]
+
+
+def _compare(left: object, op: str, right: object) -> Comparison:
+    made = {
+        "<": lambda a, b: a < b,
+        "<=": lambda a, b: a <= b,
+        ">": lambda a, b: a > b,
+        ">=": lambda a, b: a >= b,
+        "==": lambda a, b: a.eq(b),
+        "!=": lambda a, b: a.ne(b),
+    }[op](left, right)
+    assert isinstance(made, Comparison)
+    return made
+
+
+@given(
+    st.one_of(terms(), st.sampled_from(ROUNDING)),
+    st.fixed_dictionaries({"x": wide, "y": wide, "b": st.booleans(), "k": st.integers(-3, 3)}),
+    st.integers(-3, 3),
+    st.sampled_from(OPS),
+    st.booleans(),
+)
+def test_fast_path_agrees_with_the_exact_reference_at_the_boundary(
+    term: object, values: dict[str, object], steps: int, op: str, at_exact: bool
+) -> None:
+    """The float filter next to the boundary: the constant is the term's value rounded once (or as the
+    doubles compute it) and its nextafter neighbours, where a double evaluation is wrong most often."""
+    if not isinstance(term, Arithmetic):
+        term = term * 1.0  # type: ignore[operator]
+    assert isinstance(term, Arithmetic)
+    rounded = evaluate_term(term, values, exact=False)  # type: ignore[arg-type]
+    if at_exact:
+        exact = evaluate_term(term, values)  # type: ignore[arg-type]
+        if isinstance(exact, Fraction) and abs(exact) < Fraction(1.7976931348623157e308):
+            rounded = float(exact)
+    assert isinstance(rounded, float)
+    if not math.isfinite(rounded):
+        rounded = 1.0
+    for _ in range(abs(steps)):
+        rounded = math.nextafter(rounded, math.inf if steps > 0 else -math.inf)
+    assume(math.isfinite(rounded))
+    condition = _compare(term, op, rounded)
+    assert compile_condition(condition)(values) == evaluate_unchecked(condition, values)  # type: ignore[arg-type]
+    assert condition.evaluate(values) == evaluate_unchecked(condition, values)  # type: ignore[arg-type]
+
+
+def test_far_from_the_boundary_the_filter_decides_alone(monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[object] = []
+    reference = arbitration.conditions.exact_comparison
+
+    def counted(node: Comparison, values: object) -> bool:
+        calls.append(node)
+        return reference(node, values)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(arbitration.conditions, "exact_comparison", counted)
+    condition = X * Y + 0.1 * X >= 2.5
+    fast = compile_condition(condition)
+    assert fast({"x": 3.0, "y": 1.0}) and not fast({"x": 1.0, "y": 1.0})
+    assert calls == []
+    exact_sum = real("p") + real("q") >= 0.30000000000000004
+    # Doubles round 1e16 + 1 to 1e16 and say 0 > 0.5; exactly the difference is 1.
+    assert compile_condition((X + Y) - X > 0.5)({"x": 1e16, "y": 1.0})
+    assert not compile_condition(exact_sum)({"p": 0.1, "q": 0.2})
+    assert calls[-1] == exact_sum

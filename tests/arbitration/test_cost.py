@@ -5,13 +5,16 @@ from __future__ import annotations
 import doctest
 import math
 from collections.abc import Sequence
+from fractions import Fraction
 from typing import Any
 
 import pytest
 
 import arbitration.cost
-from arbitration import Candidate, CostArbitrator, GraphError, PriorityArbitrator, real
+from arbitration import Candidate, CostArbitrator, GraphError, PriorityArbitrator, integer, real
 from arbitration.behavior import Behavior
+from arbitration.conditions import Term
+from arbitration.cost import beats
 from tests.arbitration.dummies import Dummy, situation
 
 
@@ -187,3 +190,70 @@ def test_paper_point_e() -> None:
     assert decision.path == ("URBAN_DRIVING", "ChangeLaneRight")
     assert decision.trace.node("FollowEgoLane").cost == pytest.approx(kmh(-15.0))
     assert decision.trace.node("ChangeLaneRight").cost == pytest.approx(kmh(-28.4))
+
+
+# --- exact costs and hysteresis ------------------------------------------------------------------
+
+CA, CB = real("cost.a"), real("cost.b")
+
+
+def symbolic_pair(hysteresis: float, cost_a: Term = CA, cost_b: Term = CB) -> CostArbitrator:
+    arbitrator = CostArbitrator("ARB", hysteresis=hysteresis)
+    arbitrator.add(Behavior("A", invocation=True, command=lambda c: "a"), cost=cost_a, interruptable=True)
+    arbitrator.add(Behavior("B", invocation=True, command=lambda c: "b"), cost=cost_b, interruptable=True)
+    return arbitrator
+
+
+def path_from_a(arbitrator: CostArbitrator, values: dict[str, float]) -> tuple[str, ...]:
+    arbitrator.reset()
+    arbitrator.active_index = 0
+    return arbitrator.tick(values).path
+
+
+def test_hysteresis_is_decided_on_the_exact_difference() -> None:
+    # In doubles 1.0 - 0.3 rounds to 0.7, so 0.7 < 1.0 - 0.3 is false; exactly, the double 0.7 is
+    # below 1.0 minus the double 0.3 (which is below 3/10), so B takes over, as the Z3 model says.
+    assert not 0.7 < 1.0 - 0.3
+    assert path_from_a(symbolic_pair(0.3), {"cost.a": 1.0, "cost.b": 0.7}) == ("ARB", "B")
+    # The same with estimated costs.
+    arbitrator = CostArbitrator("ARB", estimator_from({"A": 1.0, "B": 0.7}), hysteresis=0.3)
+    arbitrator.add(Dummy("A"), interruptable=True).add(Dummy("B"), interruptable=True)
+    arbitrator.active_index = 0
+    values = situation(*arbitrator_dummies(arbitrator), invocable=("A", "B"))
+    assert arbitrator.tick(values).path == ("ARB", "B")
+
+
+def arbitrator_dummies(arbitrator: CostArbitrator) -> list[Dummy]:
+    return [placement.option for placement in arbitrator.options]  # type: ignore[misc]
+
+
+@pytest.mark.parametrize("steps", [-2, -1, 0, 1, 2])
+@pytest.mark.parametrize(("active", "hysteresis"), [(1.0, 0.3), (0.3, 0.1), (1e16, 1.0), (5e-324, 5e-324)])
+def test_hysteresis_at_the_boundary_agrees_with_fractions(
+    steps: int, active: float, hysteresis: float
+) -> None:
+    rival = active - hysteresis
+    for _ in range(abs(steps)):
+        rival = math.nextafter(rival, math.inf if steps > 0 else -math.inf)
+    expected = Fraction(rival) < Fraction(active) - Fraction(hysteresis)
+    assert beats(rival, active, hysteresis) is expected
+    winner = "B" if expected else "A"
+    assert path_from_a(symbolic_pair(hysteresis), {"cost.a": active, "cost.b": rival}) == ("ARB", winner)
+
+
+def test_symbolic_cost_terms_are_compared_exactly() -> None:
+    # 0.1 + 0.2 (doubles) is 0.30000000000000004 rounded, a little more exactly; cost B is that double.
+    arbitrator = symbolic_pair(0.0, cost_a=CA + 0.2, cost_b=CB)
+    arbitrator.reset()
+    decision = arbitrator.tick({"cost.a": 0.1, "cost.b": 0.30000000000000004})
+    assert decision.path == ("ARB", "A")  # exactly 0.1 + 0.2 < 0.30000000000000004
+    assert decision.trace.node("A").cost == 0.30000000000000004  # shown as the nearest double
+
+
+def test_huge_integer_costs_are_exact_and_beyond_doubles_not_infinite() -> None:
+    n, m = integer("n"), integer("m")
+    arbitrator = symbolic_pair(0.0, cost_a=n, cost_b=m)
+    arbitrator.reset()
+    assert arbitrator.tick({"n": 2**60 + 1, "m": 2**60}).path == ("ARB", "B")
+    assert arbitrator.tick({"n": 10**400, "m": 10**400 + 1}).path == ("ARB", "A")
+    assert arbitrator.tick({"n": 10**400, "m": 10**400 + 1}).trace.node("A").cost_rejected is None
