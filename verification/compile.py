@@ -2,7 +2,10 @@
 
 Reals become Z3 reals (exact rationals, never floating point), integers Z3 integers, booleans Z3
 booleans and an enum the Z3 integer index of its value. Float constants enter as the exact rational the
-float denotes, so the solver reasons about precisely the numbers the runtime compares.
+double denotes (``0.1`` is 3602879701896397/36028797018963968, not 1/10), and the runtime evaluates
+every atom exactly on those same values (:mod:`arbitration.conditions`), so both sides agree on every
+double-valued situation. The reals are a superset of the doubles: ``unsat`` is a proof about doubles,
+and a ``sat`` model is refined into doubles by :mod:`verification.doubles` before it is a witness.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from arbitration.conditions import (
 )
 from arbitration.domain import Domain
 from verification.claims import SelectionAtom
+from verification.doubles import is_double
 from verification.errors import UnsupportedExpressionError
 from verification.fast import FALSE, TRUE, conj, disj, neg
 
@@ -204,7 +208,11 @@ class Compiler:
 
 
 def python_value(variable: Variable, value: Any) -> Value | Fraction:
-    """A Z3 model value as the Python value the runtime sees (reals stay exact Fractions)."""
+    """A Z3 model value as the Python value the runtime sees.
+
+    A real is the float it equals; a real no double equals (a model not refined into doubles) stays
+    an exact Fraction, which :func:`verification.counterexample.runtime_typed` flags.
+    """
     if isinstance(variable, BooleanVariable):
         return bool(z3.is_true(value))
     if isinstance(variable, EnumVariable):
@@ -212,7 +220,8 @@ def python_value(variable: Variable, value: Any) -> Value | Fraction:
         return variable.values[index] if 0 <= index < len(variable.values) else variable.values[0]
     if variable.kind == "int":
         return int(value.as_long())
-    return z3_fraction(value)
+    exact = z3_fraction(value)
+    return float(exact) if is_double(exact) else exact
 
 
 def z3_fraction(value: Any) -> Fraction:

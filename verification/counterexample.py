@@ -1,21 +1,25 @@
 """Concrete counterexamples: every variable a value, the active state, and what each tick should do.
 
-Z3 answers in exact rationals. A value a float represents exactly is handed to the runtime as that
-float; the solver is asked to move the others onto floats, and what cannot move stays an exact
-Fraction (Python compares Fractions with floats exactly), so ``x <= 1/3`` cannot flip in the replay.
+Z3 answers in exact rationals; :mod:`verification.doubles` refines a model until every real is a
+double, so a counterexample's situation holds values of the variables' runtime types (float, int,
+bool, enum name) and the replay feeds exactly those to the real ``tick``. A situation with a value no
+double equals (a Fraction: the model could not be refined) is not one the runtime can receive: it is
+flagged (:attr:`Counterexample.runtime_situation` is False) and never counts as reproduced.
+
+A replay confirms the *selection*: commands, verifiers, cost estimators and random generators are
+stood in for by what the model chose (``commands_stubbed``), so "reproduced" says the arbitration
+logic does what the model predicts in that situation, not that the real commands behave so.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any
 
-import z3
-
 from arbitration.conditions import Value
-from verification.compile import Compiler, rational
+from verification.doubles import is_double
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,7 +39,7 @@ class Tick:
     failing: tuple[str, ...] = ()
     rejected: tuple[str, ...] = ()
     invalid_costs: tuple[str, ...] = ()
-    costs: Mapping[str, Fraction] = field(default_factory=dict)
+    costs: Mapping[str, float | Fraction] = field(default_factory=dict)
     draws: Mapping[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -66,6 +70,23 @@ class Counterexample:
     reproduced: bool
     summary: str
     trace: str = ""
+    commands_stubbed: bool = True
+
+    @property
+    def runtime_situation(self) -> bool:
+        """Whether every tick's situation holds only values the runtime can receive (no Fraction)."""
+        return all(runtime_typed(tick.situation) for tick in self.ticks)
+
+    @property
+    def confirms(self) -> str:
+        """What the replay confirmed, in words (for reports, so nobody mistakes it for more)."""
+        if not self.runtime_situation:
+            return "nothing: the situation holds a value no double equals, which the runtime cannot receive"
+        if not self.reproduced:
+            return "nothing: the runtime did not do what the model predicts"
+        if self.commands_stubbed:
+            return "selection reproduced, commands stubbed (commands, verifiers, estimators, draws modelled)"
+        return "selection and commands reproduced"
 
     @property
     def situation(self) -> dict[str, Value | Fraction]:
@@ -101,9 +122,11 @@ class Counterexample:
             lines.append(
                 f"  {prefix}model: {outcome_text(tick.expected)}; runtime: {outcome_text(tick.observed)}"
             )
-        lines.append(
-            f"  reproduced by the runtime: {'yes' if self.reproduced else 'NO (model and runtime disagree)'}"
-        )
+        if not self.runtime_situation:
+            verdict = "NO (not a situation the runtime can receive)"
+        else:
+            verdict = "yes" if self.reproduced else "NO (model and runtime disagree)"
+        lines.append(f"  reproduced by the runtime: {verdict}; confirms: {self.confirms}")
         return "\n".join(lines)
 
     def to_dict(self) -> dict[str, Any]:
@@ -113,6 +136,9 @@ class Counterexample:
             "situation": {name: json_value(v) for name, v in self.situation.items()},
             "active": self.active,
             "reproduced": self.reproduced,
+            "runtime_situation": self.runtime_situation,
+            "commands_stubbed": self.commands_stubbed,
+            "confirms": self.confirms,
             "ticks": [tick.to_dict() for tick in self.ticks],
             "trace": self.trace,
         }
@@ -140,67 +166,12 @@ def json_value(value: object) -> Any:
 
 
 def as_runtime(value: Value | Fraction) -> Value | Fraction:
-    """A float when the float is the same number, else the exact Fraction."""
-    if isinstance(value, Fraction):
-        if value.denominator == 1:
-            return float(value)
-        candidate = float(value)
-        if Fraction(candidate) == value:
-            return candidate
+    """A float when a double is the same number, else the exact Fraction (which no runtime receives)."""
+    if isinstance(value, Fraction) and is_double(value):
+        return float(value)
     return value
 
 
-def floats_first(
-    solver: Any,
-    model: Any,
-    compilers: Sequence[Compiler],
-    extra: Sequence[Any] = (),
-) -> Any:
-    """A model of the same query whose reals are floats where the solver allows it.
-
-    Pins every non-float real (situation variables of each compiler and the ``extra`` real constants) to
-    its nearest float and re-checks; if that fails, pins one at a time, keeping those that fit.
-    """
-    candidates: list[tuple[Any, Fraction]] = []
-    constants = [c for compiler in compilers for c in _reals(compiler)] + list(extra)
-    for constant in constants:
-        value = model.eval(constant, model_completion=True)
-        if not (z3.is_rational_value(value) or z3.is_int_value(value)):
-            continue
-        exact = (
-            Fraction(value.numerator_as_long(), value.denominator_as_long())
-            if z3.is_rational_value(value)
-            else Fraction(value.as_long())
-        )
-        if Fraction(float(exact)) != exact:
-            candidates.append((constant, Fraction(float(exact))))
-    if not candidates:
-        return model
-    solver.push()
-    try:
-        solver.add([constant == rational(target) for constant, target in candidates])
-        if solver.check() == z3.sat:
-            return solver.model()
-    finally:
-        solver.pop()
-    best = model
-    solver.push()
-    try:
-        for constant, target in candidates:
-            solver.push()
-            solver.add(constant == rational(target))
-            if solver.check() == z3.sat:
-                best = solver.model()
-                solver.pop()
-                solver.add(constant == rational(target))
-            else:
-                solver.pop()
-    finally:
-        solver.pop()
-    return best
-
-
-def _reals(compiler: Compiler) -> list[Any]:
-    return [
-        compiler.constants[name] for name, variable in compiler.declared.items() if variable.kind == "real"
-    ]
+def runtime_typed(situation: Mapping[str, object]) -> bool:
+    """Whether every value is of a runtime type: float, int, bool or str (an enum member's name)."""
+    return all(type(value) in (float, int, bool, str) for value in situation.values())

@@ -5,6 +5,11 @@ lets them fail, be rejected, cost or draw freely; so for the replay every behavi
 in for by one that returns a token or raises as the counterexample says, verifiers, estimators and
 random generators answer as the model chose, and everything is put back afterwards. The selection
 logic under test (``select``, ``commit``, conditions) is the runtime's, untouched.
+
+So a replay confirms the selection only ("selection reproduced, commands stubbed", recorded as
+:attr:`~verification.counterexample.Counterexample.commands_stubbed`), never that the real commands
+succeed or fail as the model let them. The situation is fed to ``tick`` as it is: doubles, ints,
+booleans and enum names, the values the runtime receives (a refined model has no other).
 """
 
 from __future__ import annotations
@@ -50,7 +55,11 @@ class _Stage:
 
 
 def runtime_values(situation: Mapping[str, Any]) -> dict[str, Any]:
-    """The situation as the runtime receives it (floats where exact, else Fractions)."""
+    """The situation as the runtime receives it: a Fraction a double equals becomes that float.
+
+    A Fraction no double equals is left as it is (the runtime evaluates it exactly too), and the
+    counterexample that holds it is flagged as not a runtime situation.
+    """
     return {name: as_runtime(value) for name, value in situation.items()}
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from fractions import Fraction
 from typing import Any
 
 import z3
@@ -10,7 +11,8 @@ import z3
 from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
 from verification.compile import Compiler
-from verification.counterexample import Counterexample, Tick, as_runtime, floats_first
+from verification.counterexample import Counterexample, Tick, as_runtime, runtime_typed
+from verification.doubles import refine, runtime_reals, solver_check
 from verification.model import TickModel
 from verification.replay import Observed, replay
 
@@ -21,9 +23,17 @@ def truth(model: Any, expression: Any) -> bool:
 
 
 def concrete_model(solver: Any, model: Any, compilers: Sequence[Compiler], ticks: Sequence[TickModel]) -> Any:
-    """``model`` with its reals moved onto floats where the query allows it."""
-    extra = [c for tick in ticks for c in tick.free_cost.values()]
-    return floats_first(solver, model, compilers, extra)
+    """A model of the same query whose reals (situation and estimated costs) are all doubles.
+
+    When no double-valued model exists (or none is found within the refinement's rounds), ``model``
+    itself is returned; its situation then holds a Fraction, and the counterexample built from it is
+    flagged as not a runtime situation and never counts as reproduced. (Asking
+    :func:`verification.doubles.refine` right after every ``sat`` answer, as the session's check
+    should, turns such an answer into ``unsat`` or ``unknown`` instead.)
+    """
+    if refine(solver, runtime_reals(compilers, ticks), solver_check(solver)) == "sat":
+        return solver.model()
+    return model
 
 
 def tick_of(tick: TickModel, compiler: Compiler, model: Any, scope: Arbitrator | None = None) -> Tick:
@@ -34,7 +44,11 @@ def tick_of(tick: TickModel, compiler: Compiler, model: Any, scope: Arbitrator |
     """
     situation = {name: as_runtime(value) for name, value in compiler.values(model).items()}
     priced = [name for name in (*tick.free_cost, *tick.invalid) if truth(model, tick.applicable[name])]
-    costs = {name: value for name, value in tick.costs(model).items() if name in priced}
+    costs: dict[str, float | Fraction] = {
+        name: as_runtime(value)  # type: ignore[misc]
+        for name, value in tick.costs(model).items()
+        if name in priced
+    }
     path = tick.path(model, scope)
     draws: dict[str, str] = {}
     for upper, lower in zip(path or (), (path or ())[1:], strict=False):
@@ -88,7 +102,10 @@ def replayed(
         )
         for t, o in zip(ticks, observations, strict=True)
     )
-    reproduced = all(t.expected == t.observed for t in filled)
+    # A situation the runtime cannot receive (a Fraction) confirms nothing about the runtime.
+    reproduced = all(
+        t.expected == t.observed and runtime_typed(t.situation) and runtime_typed(t.costs) for t in filled
+    )
     trace = observations[-1].trace if observations else ""
     return Counterexample(filled, reproduced, summary, trace)
 

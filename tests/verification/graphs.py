@@ -21,13 +21,13 @@ from arbitration import (
     integer,
     real,
 )
-from arbitration.conditions import Condition, Not, all_of, any_of
+from arbitration.conditions import Condition, Not, Variable, all_of, any_of
 
 XS = [real(f"x{i}", low=-4.0, high=4.0) for i in range(3)]
 N = integer("n", low=0, high=3)
 B = boolean("b")
 E = enum("mode", ("urban", "highway", "parking"))
-DOMAIN_VARIABLES = [*XS, N, B, E]
+DOMAIN_VARIABLES: list[Variable] = [*XS, N, B, E]
 GRID = [v / 2 for v in range(-8, 9)]
 
 
@@ -52,7 +52,8 @@ def atoms(draw: Any) -> Condition:
         if kind == "sum":
             term = term + draw(st.sampled_from(XS))
         bound = draw(st.sampled_from(GRID))
-    return {"<": term < bound, "<=": term <= bound, ">": term > bound, ">=": term >= bound}[op]
+    made: Condition = {"<": term < bound, "<=": term <= bound, ">": term > bound, ">=": term >= bound}[op]
+    return made
 
 
 @st.composite
