@@ -25,17 +25,18 @@ from scenario_library.corridor import Corridor, follow_lane_corridor, lane_chang
 from scenario_library.world import World
 
 
-def safe_gap(lane: SideLane) -> Condition:
+def safe_gap(lane: SideLane, *, headway_ahead: float = p.T_GAP_AHEAD) -> Condition:
     """The target lane has a gap the ego can change into (paper: d_min and TTC_min, ahead and behind).
 
     Besides the constant minimum gaps and TTCs, each gap must exceed a braking distance of the rear car
-    minus that of the front car: ``d + T v_rear + v_rear^2 / (2 b) - v_front^2 / (2 b_front)``.
+    minus that of the front car: ``d + T v_rear + v_rear^2 / (2 b) - v_front^2 / (2 b_front)``. Each
+    side binds only when its object is there, and a TTC only when the rear car closes in (`situation`).
     """
     v = EGO_VELOCITY
     v_ahead, v_behind = lane.velocity_ahead, lane.velocity_behind
     braking_ahead = (
         p.D_MIN_AHEAD
-        + p.T_GAP_AHEAD * v
+        + headway_ahead * v
         + v * v * (1.0 / (2.0 * p.B_GAP))
         - v_ahead * v_ahead * (1.0 / (2.0 * p.B_FRONT))
     )
@@ -45,15 +46,17 @@ def safe_gap(lane: SideLane) -> Condition:
         + v_behind * v_behind * (1.0 / (2.0 * p.B_GAP))
         - v * v * (1.0 / (2.0 * p.B_FRONT))
     )
-    return (
-        lane.available
-        & (lane.gap_ahead >= p.D_MIN_AHEAD)
-        & (lane.gap_behind >= p.D_MIN_BEHIND)
-        & (lane.ttc_ahead >= p.TTC_MIN_AHEAD)
-        & (lane.ttc_behind >= p.TTC_MIN_BEHIND)
+    ahead = (
+        (lane.gap_ahead >= p.D_MIN_AHEAD)
+        & lane.ahead_closing.implies(lane.ttc_ahead >= p.TTC_MIN_AHEAD)
         & (lane.gap_ahead >= braking_ahead)
+    )
+    behind = (
+        (lane.gap_behind >= p.D_MIN_BEHIND)
+        & lane.behind_closing.implies(lane.ttc_behind >= p.TTC_MIN_BEHIND)
         & (lane.gap_behind >= braking_behind)
     )
+    return lane.available & lane.ahead_present.implies(ahead) & lane.behind_present.implies(behind)
 
 
 class ChangeLane(CorridorBehavior):

@@ -13,6 +13,7 @@ from behaviors.maneuvers import (
 )
 from behaviors.situation import (
     DISTANCE_LEFT,
+    INTERSECTION_AHEAD,
     INTERSECTION_CONFLICT,
     INTERSECTION_DISTANCE,
     INTERSECTION_INSIDE,
@@ -35,8 +36,10 @@ class CrossIntersection(CorridorBehavior):
     intersection's entry. It has clear priority over URBAN_DRIVING so no lane is changed inside."""
 
     def __init__(self, name: str = "CrossIntersection") -> None:
-        approaching = (INTERSECTION_DISTANCE < p.D_INTERSECTION) & (
-            DISTANCE_LEFT > INTERSECTION_DISTANCE + 20.0
+        approaching = (
+            INTERSECTION_AHEAD
+            & (INTERSECTION_DISTANCE < p.D_INTERSECTION)
+            & (DISTANCE_LEFT > INTERSECTION_DISTANCE + 20.0)
         )
         super().__init__(
             name,

@@ -5,8 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from arbitration import Behavior
-from behaviors import parameters as p
-from behaviors.situation import COLLISION_EVADABLE, COLLISION_TTC, collision_assessment
+from behaviors.situation import COLLISION_EVADABLE, COLLISION_PREDICTED, collision_assessment
 from scenario_library.world import World
 
 
@@ -18,7 +17,7 @@ class EvadeObject(Behavior):
     """
 
     def __init__(self, name: str = "EvadeObject") -> None:
-        super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_TTC < p.TTC_CAP)
+        super().__init__(name, invocation=COLLISION_EVADABLE, commitment=COLLISION_PREDICTED)
 
     def command(self, context: World) -> Any:
         from behaviors.last_resort import evade_command

@@ -4,6 +4,13 @@ Both return a fresh root arbitrator. The root is a priority arbitrator whose opt
 interruptable, so a higher-ranked branch, above all the emergency branch, can always take over, even
 from a committed parking or lane-change maneuver. Use them with :func:`situation` (this module's, so
 ``arbiter simulate ... --graph behaviors.graphs:paper_experiment`` finds it).
+
+Reaction to a domain violation: the root monitors :data:`~behaviors.situation.DOMAIN`, and the
+extraction reports its verdict as ``domain.violated``. The first option of both roots is
+:class:`~behaviors.out_of_domain_stop.OutOfDomainStop`: on a violation it takes over from every branch
+(the emergency branch too, whose argument also rests on the domain) and brings the car to a standstill
+in its lane; should its command fail, SafeStop, the fallback, stops the car. The violation stays in
+``Decision.domain_violations`` of every such tick.
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from behaviors.leave_garage import LeaveGarage
 from behaviors.maneuvers import Side
 from behaviors.merge_into_gap import MergeIntoGap
 from behaviors.merge_onto_highway import MergeOntoHighway
+from behaviors.out_of_domain_stop import OutOfDomainStop
 from behaviors.park_near_goal import ParkNearGoal
 from behaviors.safe_stop import SafeStop
 from behaviors.situation import DOMAIN
@@ -88,8 +96,10 @@ def avoid_collision_in_last_resort() -> CostArbitrator:
 
 
 def automated_driving() -> PriorityArbitrator:
-    """AUTOMATED_DRIVING (Fig. 2): last resort, parking, intersections, urban, highway, SafeStop."""
+    """AUTOMATED_DRIVING (Fig. 2): last resort, parking, intersections, urban, highway, SafeStop; first of
+    all the reaction to a domain violation."""
     root = PriorityArbitrator("AUTOMATED_DRIVING", domain=DOMAIN)
+    root.add(OutOfDomainStop(), interruptable=True)
     root.add(avoid_collision_in_last_resort(), interruptable=True)
     root.add(parking(), interruptable=True)
     root.add(CrossIntersection(), interruptable=True)
@@ -100,8 +110,10 @@ def automated_driving() -> PriorityArbitrator:
 
 
 def paper_experiment() -> PriorityArbitrator:
-    """The experiment's graph (Fig. 5): ParkNearGoal, URBAN_DRIVING of three behaviors, SafeStop."""
+    """The experiment's graph (Fig. 5): ParkNearGoal, URBAN_DRIVING of three behaviors, SafeStop; first
+    of all the reaction to a domain violation."""
     root = PriorityArbitrator("AUTOMATED_DRIVING", domain=DOMAIN)
+    root.add(OutOfDomainStop(), interruptable=True)
     root.add(ParkNearGoal(), interruptable=True)
     root.add(urban_driving(merges=False), interruptable=True)
     root.add(SafeStop(), interruptable=True, fallback=True)

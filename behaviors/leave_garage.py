@@ -6,7 +6,7 @@ from typing import Any
 
 from arbitration import Behavior
 from behaviors import parameters as p
-from behaviors.situation import EGO_IN_PARKING_AREA, ON_ROUTE, PARKING_DISTANCE
+from behaviors.situation import EGO_IN_PARKING_AREA, ON_ROUTE, PARKING_DISTANCE, PARKING_GOAL
 from scenario_library.world import World
 
 
@@ -16,7 +16,9 @@ class LeaveGarage(Behavior):
     def __init__(self, name: str = "LeaveGarage") -> None:
         super().__init__(
             name,
-            invocation=EGO_IN_PARKING_AREA & ~ON_ROUTE & (PARKING_DISTANCE >= p.R_MAX_PARKING),
+            invocation=EGO_IN_PARKING_AREA
+            & ~ON_ROUTE
+            & PARKING_GOAL.implies(PARKING_DISTANCE >= p.R_MAX_PARKING),
             commitment=~ON_ROUTE,
         )
 

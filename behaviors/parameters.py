@@ -75,10 +75,17 @@ D_EXIT = 400.0
 
 # --- emergency ---------------------------------------------------------------------------------------
 TTC_CAP = 1000.0
-"""Times to collision and gaps are capped at this value (s, m) when nothing is there."""
+"""The placeholder (s) a TTC carries when it is not finite (nothing there, or not closing in)."""
 GAP_CAP = 1000.0
+"""The placeholder (m) a gap or distance carries when nothing is there."""
+GAP_LOW = -30.0
+"""Lower bound (m) of bumper gaps: negative while an object overlaps the ego along the lane."""
+GAP_HIGH = 1e5
+"""Upper bound (m) of bumper gaps and distances ahead."""
 SAFE_STOP_DECELERATION = 3.0
 """SafeStop's comfortable deceleration (m/s^2)."""
+STANDSTILL_SPEED = 0.1
+"""Below this speed (m/s) a stop is complete (the out-of-domain reaction ends there)."""
 
 # --- Responsibility-Sensitive Safety (RSS) defaults, for the lane-change lemma ----------------------
 RSS_RESPONSE_EGO = 1.0

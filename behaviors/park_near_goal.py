@@ -6,7 +6,13 @@ from typing import Any
 
 from arbitration import Behavior
 from behaviors import parameters as p
-from behaviors.situation import EGO_VELOCITY, PARKING_DISTANCE, PARKING_FREE_SPACE, PARKING_REACHED
+from behaviors.situation import (
+    EGO_VELOCITY,
+    PARKING_DISTANCE,
+    PARKING_FREE_SPACE,
+    PARKING_GOAL,
+    PARKING_REACHED,
+)
 from scenario_library.world import World
 
 
@@ -20,6 +26,7 @@ class ParkNearGoal(Behavior):
         super().__init__(
             name,
             invocation=(EGO_VELOCITY < p.V_MAX_PARKING)
+            & PARKING_GOAL
             & (PARKING_DISTANCE < p.R_MAX_PARKING)
             & PARKING_FREE_SPACE
             & ~PARKING_REACHED,

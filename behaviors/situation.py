@@ -3,8 +3,17 @@
 The conditions of all behaviors are expressions over these variables, so the same objects run in the
 simulator and are proven by :mod:`verification` under :data:`DOMAIN`. :func:`situation` computes one
 tick's :class:`~arbitration.Situation` from the environment model (a
-:class:`~scenario_library.world.World`), once per tick; distances and times are capped at
-``GAP_CAP``/``TTC_CAP`` when nothing is there, so every value stays inside the domain.
+:class:`~scenario_library.world.World`), once per tick.
+
+The extraction reports, it never hides: no value is clamped into its bounds and no NaN or infinity is
+replaced, so an out-of-domain value reaches the domain monitor of the tick (``Decision.domain_violations``)
+and :data:`DOMAIN_VIOLATED`, which the graphs react to (see :mod:`behaviors.graphs`). "Nothing there" is
+explicit: ``lead.present``, ``<side>.ahead_present``/``behind_present``, ``intersection.ahead``,
+``parking.goal_exists`` and ``collision.predicted`` say whether the object exists, and
+``lead.closing``/``<side>.ahead_closing``/``behind_closing`` whether its TTC is finite. A distance,
+speed or TTC is meaningful only when its flag holds; otherwise it carries a fixed placeholder inside
+its bounds (``ABSENT_GAP``, ``ABSENT_TTC``, ``ABSENT_VELOCITY``) that conditions must not read
+unguarded. The domain relates nothing to a placeholder, so proofs hold whatever its value.
 """
 
 from __future__ import annotations
@@ -16,18 +25,25 @@ from typing import Literal
 
 import numpy as np
 
-from arbitration import Domain, Situation, Variable, boolean, integer, real
-from arbitration.conditions import BooleanVariable, NumericVariable
+from arbitration import Condition, Domain, Situation, Variable, boolean, integer, real
+from arbitration.conditions import BooleanVariable, NumericVariable, Value
 from behaviors import parameters as p
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
-from scenario_library.world import World
+from scenario_library.world import Lead, World
 
 Side = Literal["left", "right"]
 SIDES: tuple[Side, Side] = ("left", "right")
 
 # --- the vocabulary ----------------------------------------------------------------------------------
+
+ABSENT_GAP = p.GAP_CAP
+"""Placeholder (m) of a gap or distance whose object is not there (meaningful only when present)."""
+ABSENT_TTC = p.TTC_CAP
+"""Placeholder (s) of a TTC that is not finite: nothing there, or not closing in."""
+ABSENT_VELOCITY = 0.0
+"""Placeholder (m/s) of the speed of an object that is not there."""
 
 EGO_VELOCITY = real("ego.velocity", unit="m/s", low=-10.0, high=60.0, description="signed ego speed")
 EGO_ON_ROAD = boolean("ego.on_road", description="the ego's centre lies in a drivable lanelet")
@@ -50,20 +66,36 @@ DISTANCE_LEFT = real(
 )
 DISTANCE_TO_END = real("route.distance_to_end", unit="m", low=0.0, high=1e5, description="to the route's end")
 
+LEAD_PRESENT = boolean(
+    "lead.present", description="an object is ahead in the ego's lane (the other lead.* need it)"
+)
 LEAD_DISTANCE = real(
-    "lead.distance", unit="m", low=0.0, high=p.GAP_CAP, description="bumper gap to the closest object ahead"
+    "lead.distance",
+    unit="m",
+    low=p.GAP_LOW,
+    high=p.GAP_HIGH,
+    description="bumper gap to the closest object ahead (negative: overlapping)",
 )
 LEAD_VELOCITY = real("lead.velocity", unit="m/s", low=-10.0, high=60.0, description="its speed")
-LEAD_TTC = real("lead.ttc", unit="s", low=0.0, high=p.TTC_CAP, description="time to collision with it")
+LEAD_CLOSING = boolean("lead.closing", description="the ego closes in on it (lead.ttc needs it)")
+LEAD_TTC = real("lead.ttc", unit="s", low=0.0, description="time to collision with it")
 
 
 @dataclass(frozen=True, slots=True)
 class SideLane:
-    """The variables describing the adjacent lane on one side and the gap in it."""
+    """The variables describing the adjacent lane on one side and the gap in it.
+
+    ``gap_*`` and ``velocity_*`` are meaningful only when ``*_present`` holds, ``ttc_*`` only when
+    ``*_closing`` holds.
+    """
 
     available: BooleanVariable
+    ahead_present: BooleanVariable
+    behind_present: BooleanVariable
     gap_ahead: NumericVariable
     gap_behind: NumericVariable
+    ahead_closing: BooleanVariable
+    behind_closing: BooleanVariable
     ttc_ahead: NumericVariable
     ttc_behind: NumericVariable
     velocity_ahead: NumericVariable
@@ -73,8 +105,12 @@ class SideLane:
     def variables(self) -> tuple[Variable, ...]:
         return (
             self.available,
+            self.ahead_present,
+            self.behind_present,
             self.gap_ahead,
             self.gap_behind,
+            self.ahead_closing,
+            self.behind_closing,
             self.ttc_ahead,
             self.ttc_behind,
             self.velocity_ahead,
@@ -82,22 +118,37 @@ class SideLane:
             self.helps_route,
         )
 
+    def assumptions(self) -> tuple[Condition, ...]:
+        """What holds by construction: a closing object is present, a present one is in an existing lane."""
+        return (
+            self.helps_route.implies(self.available),
+            self.ahead_present.implies(self.available),
+            self.behind_present.implies(self.available),
+            self.ahead_closing.implies(self.ahead_present),
+            self.behind_closing.implies(self.behind_present),
+        )
+
 
 def _side(side: Side) -> SideLane:
+    def gap(where: str, whom: str) -> NumericVariable:
+        return real(
+            f"{side}.gap_{where}",
+            unit="m",
+            low=p.GAP_LOW,
+            high=p.GAP_HIGH,
+            description=f"bumper gap to its {whom} (negative: alongside)",
+        )
+
     return SideLane(
         available=boolean(f"{side}.available", description=f"a same-direction drivable lane on the {side}"),
-        gap_ahead=real(
-            f"{side}.gap_ahead", unit="m", low=0.0, high=p.GAP_CAP, description="bumper gap to its leader"
-        ),
-        gap_behind=real(
-            f"{side}.gap_behind", unit="m", low=0.0, high=p.GAP_CAP, description="bumper gap to its follower"
-        ),
-        ttc_ahead=real(
-            f"{side}.ttc_ahead", unit="s", low=0.0, high=p.TTC_CAP, description="TTC with its leader"
-        ),
-        ttc_behind=real(
-            f"{side}.ttc_behind", unit="s", low=0.0, high=p.TTC_CAP, description="TTC with its follower"
-        ),
+        ahead_present=boolean(f"{side}.ahead_present", description="it has a leader (gap, speed need it)"),
+        behind_present=boolean(f"{side}.behind_present", description="it has a follower (as ahead_present)"),
+        gap_ahead=gap("ahead", "leader"),
+        gap_behind=gap("behind", "follower"),
+        ahead_closing=boolean(f"{side}.ahead_closing", description="the ego closes in on its leader"),
+        behind_closing=boolean(f"{side}.behind_closing", description="its follower closes in on the ego"),
+        ttc_ahead=real(f"{side}.ttc_ahead", unit="s", low=0.0, description="TTC with its leader"),
+        ttc_behind=real(f"{side}.ttc_behind", unit="s", low=0.0, description="TTC with its follower"),
         velocity_ahead=real(
             f"{side}.velocity_ahead", unit="m/s", low=0.0, high=60.0, description="its leader's speed"
         ),
@@ -111,8 +162,11 @@ def _side(side: Side) -> SideLane:
 LEFT, RIGHT = _side("left"), _side("right")
 LANES: Mapping[Side, SideLane] = {"left": LEFT, "right": RIGHT}
 
+INTERSECTION_AHEAD = boolean(
+    "intersection.ahead", description="an intersection lies ahead in the ego's lane (distance needs it)"
+)
 INTERSECTION_DISTANCE = real(
-    "intersection.distance", unit="m", low=0.0, high=p.GAP_CAP, description="to the next intersection ahead"
+    "intersection.distance", unit="m", low=0.0, high=p.GAP_HIGH, description="to the next intersection ahead"
 )
 INTERSECTION_INSIDE = boolean("intersection.inside", description="the ego is inside an intersection")
 INTERSECTION_YIELD = boolean(
@@ -122,6 +176,9 @@ INTERSECTION_CONFLICT = boolean(
     "intersection.conflict", description="another vehicle is about to enter the next intersection"
 )
 
+PARKING_GOAL = boolean(
+    "parking.goal_exists", description="the goal has a parking spot (parking.distance needs it)"
+)
 PARKING_DISTANCE = real(
     "parking.distance", unit="m", low=0.0, high=1e5, description="to the goal's parking spot"
 )
@@ -130,20 +187,26 @@ PARKING_FREE_SPACE = boolean(
 )
 PARKING_REACHED = boolean("parking.reached", description=f"parking pose reached within {p.R_MIN_PARKING:g} m")
 
+COLLISION_PREDICTED = boolean(
+    "collision.predicted", description="a contact is predicted within the horizon (collision.ttc needs it)"
+)
 COLLISION_IMMINENT = boolean(
     "collision.imminent", description="a collision is predicted that comfortable braking cannot avoid"
 )
 COLLISION_EVADABLE = boolean(
     "collision.evadable", description="a lateral evasive maneuver avoids the predicted collision"
 )
-COLLISION_TTC = real(
-    "collision.ttc", unit="s", low=0.0, high=p.TTC_CAP, description="time to the first predicted collision"
-)
+COLLISION_TTC = real("collision.ttc", unit="s", low=0.0, description="time to the first predicted collision")
 
 MERGE_GAP_EXISTS = boolean(
     "merge.gap_exists", description="a gap long enough to merge into exists in the lane the route needs"
 )
 MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with that gap")
+
+DOMAIN_VIOLATED = boolean(
+    "domain.violated",
+    description="the other values break an assumption of the domain (the monitor's verdict)",
+)
 
 VARIABLES: tuple[Variable, ...] = (
     EGO_VELOCITY,
@@ -157,23 +220,29 @@ VARIABLES: tuple[Variable, ...] = (
     LANE_CHANGES_NEEDED,
     DISTANCE_LEFT,
     DISTANCE_TO_END,
+    LEAD_PRESENT,
     LEAD_DISTANCE,
     LEAD_VELOCITY,
+    LEAD_CLOSING,
     LEAD_TTC,
     *LEFT.variables(),
     *RIGHT.variables(),
+    INTERSECTION_AHEAD,
     INTERSECTION_DISTANCE,
     INTERSECTION_INSIDE,
     INTERSECTION_YIELD,
     INTERSECTION_CONFLICT,
+    PARKING_GOAL,
     PARKING_DISTANCE,
     PARKING_FREE_SPACE,
     PARKING_REACHED,
+    COLLISION_PREDICTED,
     COLLISION_IMMINENT,
     COLLISION_EVADABLE,
     COLLISION_TTC,
     MERGE_GAP_EXISTS,
     MERGE_ALIGNED,
+    DOMAIN_VIOLATED,
 )
 
 DOMAIN = Domain(
@@ -183,12 +252,18 @@ DOMAIN = Domain(
         ON_HIGHWAY.implies(EGO_ON_ROAD),
         ON_RAMP.implies(EGO_ON_ROAD),
         EGO_IN_PARKING_AREA.implies(~EGO_ON_ROAD),
+        LEAD_CLOSING.implies(LEAD_PRESENT),
+        COLLISION_IMMINENT.implies(COLLISION_PREDICTED),
         COLLISION_EVADABLE.implies(COLLISION_IMMINENT),
         MERGE_ALIGNED.implies(MERGE_GAP_EXISTS),
-        *(lane.helps_route.implies(lane.available) for lane in LANES.values()),
+        *(assumption for lane in LANES.values() for assumption in lane.assumptions()),
     ),
 )
-"""The operational design domain: bounds of every variable plus the assumptions relating them."""
+"""The operational design domain: bounds of every variable plus the assumptions relating them.
+
+``domain.violated`` is related to nothing: the proofs cover both of its values, and the extraction
+sets it from the other values' check against this domain.
+"""
 
 
 # --- extraction --------------------------------------------------------------------------------------
@@ -267,25 +342,42 @@ def lanes_ahead(world: World, horizon: float = p.CORRIDOR_HORIZON) -> list[tuple
     return result
 
 
-def _side_gap(world: World, side: Side) -> tuple[float, float, float, float, float, float]:
-    """Gap, TTC and speed of the leader and follower in the adjacent lane, capped when absent."""
-    gap = world.gap(side)
-    v_ego = min(max(world.ego.velocity, 0.0), 60.0)
-    ahead, behind = gap.ahead, gap.behind
-    return (
-        _cap(ahead.distance, p.GAP_CAP) if ahead else p.GAP_CAP,
-        _cap(behind.distance, p.GAP_CAP) if behind else p.GAP_CAP,
-        _cap(ahead.ttc, p.TTC_CAP) if ahead else p.TTC_CAP,
-        _cap(behind.ttc, p.TTC_CAP) if behind else p.TTC_CAP,
-        _cap(ahead.velocity, 60.0) if ahead else v_ego,
-        _cap(behind.velocity, 60.0) if behind else 0.0,
-    )
+def _object_values(prefix: str, found: Lead | None, present: str, closing: str) -> dict[str, Value]:
+    """The presence and closing flags of one tracked object with its gap, speed and TTC, as measured.
+
+    An absent object gets the placeholders; a present one its raw numbers, NaN and all. Only a TTC of
+    exactly ``+inf`` means "not closing in"; a NaN TTC counts as closing, so it reaches the monitor.
+    """
+    if found is None:
+        return {
+            present: False,
+            closing: False,
+            f"{prefix}gap": ABSENT_GAP,
+            f"{prefix}velocity": ABSENT_VELOCITY,
+            f"{prefix}ttc": ABSENT_TTC,
+        }
+    is_closing = found.ttc != math.inf
+    return {
+        present: True,
+        closing: is_closing,
+        f"{prefix}gap": float(found.distance),
+        f"{prefix}velocity": float(found.velocity),
+        f"{prefix}ttc": float(found.ttc) if is_closing else ABSENT_TTC,
+    }
 
 
-def _cap(value: float, high: float) -> float:
-    if not math.isfinite(value):
-        return high
-    return float(min(max(value, 0.0), high))
+def _side_values(world: World, side: Side, available: bool) -> dict[str, Value]:
+    """The variables of the adjacent lane on ``side``: its leader and follower, when there is a lane."""
+    gap = world.gap(side) if available else None
+    values: dict[str, Value] = {}
+    for where, found in (("ahead", gap.ahead if gap else None), ("behind", gap.behind if gap else None)):
+        raw = _object_values("", found, "present", "closing")
+        values[f"{side}.{where}_present"] = raw["present"]
+        values[f"{side}.{where}_closing"] = raw["closing"]
+        values[f"{side}.gap_{where}"] = raw["gap"]
+        values[f"{side}.ttc_{where}"] = raw["ttc"]
+        values[f"{side}.velocity_{where}"] = raw["velocity"]
+    return values
 
 
 def _lane_changes(world: World, lanelet_id: int | None) -> int:
@@ -320,18 +412,21 @@ def _exit_ahead(world: World, ahead: list[tuple[int, float]]) -> bool:
     return False
 
 
-def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[float, bool, bool, bool]:
+def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[bool, float, bool, bool, bool]:
+    """Whether an intersection lies ahead and how far, whether the ego is inside one, must yield, and
+    whether another vehicle is about to enter it."""
     facts = _intersections(world)
     lanelet_id = world.ego_lanelet
     inside = lanelet_id is not None and lanelet_id in facts.inside
-    distance = p.GAP_CAP
+    found = False
+    distance = ABSENT_GAP
     must_yield = False
     next_members: frozenset[int] | None = None
     if ahead:
         previous: int | None = None
         for lid, start in ahead:
             if lid in facts.inside and start >= 0.0:
-                distance = min(start, p.GAP_CAP)
+                found, distance = True, float(start)
                 must_yield = previous is not None and previous in facts.must_yield
                 next_members = next((m for m, _, _ in facts.centres if lid in m), None)
                 break
@@ -348,28 +443,34 @@ def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[f
             time_to = distance_to / np.maximum(objects.velocity, 0.1)
             ego_to = distance / max(world.ego.velocity, 1.0)
             conflict = bool(np.any(approaching & moving & (time_to < ego_to + 4.0) & (distance_to < 80.0)))
-    return distance, inside, must_yield, conflict
+    return found, distance, inside, must_yield, conflict
 
 
-def _parking_facts(world: World) -> tuple[float, bool, bool, bool]:
+def _parking_facts(world: World) -> tuple[bool, float, bool, bool, bool]:
+    """Whether the goal has a parking spot and how far it is, free space, reached, in a parking area."""
     from behaviors.planning import lot
 
     distance = lot.parking_distance(world)
+    exists = distance != math.inf  # the planner's "no spot"; a NaN distance reaches the monitor
     return (
-        float(min(distance, 1e5)) if math.isfinite(distance) else 1e5,
+        exists,
+        float(distance) if exists else ABSENT_GAP,
         lot.free_space(world, p.R_MIN_FREESPACE),
         lot.parking_reached(world, p.R_MIN_PARKING, p.HEADING_TOLERANCE_PARKING),
         lot.in_parking_area(world),
     )
 
 
-def _collision_facts(world: World) -> tuple[bool, bool, float]:
+def _collision_facts(world: World) -> tuple[bool, bool, bool, float]:
+    """Predicted, imminent, evadable, and the time to the predicted contact (``inf``: none)."""
     assessment = assess_collision(world)
     ttc = assessment.time_to_collision
+    predicted = ttc != math.inf
     return (
+        predicted,
         bool(assessment.imminent),
         bool(assessment.imminent and assessment.evadable),
-        float(min(ttc, p.TTC_CAP)) if math.isfinite(ttc) else p.TTC_CAP,
+        float(ttc) if predicted else ABSENT_TTC,
     )
 
 
@@ -386,14 +487,16 @@ def collision_assessment(world: World) -> CollisionAssessment | None:
 
 
 def situation(world: World) -> Situation:
-    """The tick's situation: every variable of :data:`VARIABLES`, computed from the environment model."""
+    """The tick's situation: every variable of :data:`VARIABLES`, computed from the environment model.
+
+    Every number is as measured (see the module docstring); ``domain.violated`` is the verdict of
+    :data:`DOMAIN` on the others, so a tick outside the domain is visible to the graph itself.
+    """
     network = world.network
     ego = world.ego
     route = world.route
     lanelet_id = world.ego_lanelet
-    values: dict[str, bool | int | float | str] = {
-        "ego.velocity": float(min(max(ego.velocity, -10.0), 60.0)),
-    }
+    values: dict[str, Value] = {"ego.velocity": float(ego.velocity)}
     on_road = lanelet_id is not None and network.is_drivable(lanelet_id)
     values["ego.on_road"] = on_road
     values["ego.between_lanes"] = on_road and _between_lanes(world)
@@ -409,7 +512,7 @@ def situation(world: World) -> Situation:
     )
     values["route.on_ramp"] = ramp
     needed = _lane_changes(world, lanelet_id) if on_route else 0
-    values["route.lane_changes_needed"] = int(min(needed, 20))
+    values["route.lane_changes_needed"] = int(needed)
     position = world.lane_position
     s = position.s if position is not None else 0.0
     distance_left = 0.0
@@ -420,25 +523,19 @@ def situation(world: World) -> Situation:
             distance_to_end = _distance_to_end(world, lanelet_id, s)
         except RoutingError:
             pass
-    values["route.distance_left"] = float(min(distance_left, 1e5))
-    values["route.distance_to_end"] = float(min(distance_to_end, 1e5))
+    values["route.distance_left"] = float(distance_left)
+    values["route.distance_to_end"] = float(distance_to_end)
 
-    lead = world.lead
-    values["lead.distance"] = float(min(max(lead.distance, 0.0), p.GAP_CAP)) if lead else p.GAP_CAP
-    values["lead.velocity"] = float(min(max(lead.velocity, -10.0), 60.0)) if lead else 60.0
-    values["lead.ttc"] = (
-        float(min(max(lead.ttc, 0.0), p.TTC_CAP)) if lead and math.isfinite(lead.ttc) else p.TTC_CAP
-    )
+    lead = _object_values("lead.", world.lead, "lead.present", "lead.closing")
+    values.update(lead)
+    values["lead.distance"] = values.pop("lead.gap")
 
     ahead = lanes_ahead(world) if on_road else []
-    names = ("gap_ahead", "gap_behind", "ttc_ahead", "ttc_behind", "velocity_ahead", "velocity_behind")
     for side in SIDES:
         target = network.neighbour(lanelet_id, side) if on_road and lanelet_id is not None else None
         available = target is not None and network.is_drivable(target)
-        gaps = _side_gap(world, side) if available else (p.GAP_CAP, p.GAP_CAP, p.TTC_CAP, p.TTC_CAP, 0.0, 0.0)
         values[f"{side}.available"] = available
-        for name, value in zip(names, gaps, strict=True):
-            values[f"{side}.{name}"] = value
+        values.update(_side_values(world, side, available))
         values[f"{side}.helps_route"] = bool(
             available
             and on_route
@@ -449,19 +546,22 @@ def situation(world: World) -> Situation:
         )
     values["route.exit_ahead"] = bool(values["route.on_highway"]) and _exit_ahead(world, ahead)
 
-    distance, inside, must_yield, conflict = _intersection_facts(world, ahead)
+    found, distance, inside, must_yield, conflict = _intersection_facts(world, ahead)
+    values["intersection.ahead"] = found
     values["intersection.distance"] = distance
     values["intersection.inside"] = inside
     values["intersection.must_yield"] = must_yield
     values["intersection.conflict"] = conflict
 
-    parking_distance, free, reached, in_area = _parking_facts(world)
+    goal_exists, parking_distance, free, reached, in_area = _parking_facts(world)
+    values["parking.goal_exists"] = goal_exists
     values["parking.distance"] = parking_distance
     values["parking.free_space"] = free
     values["parking.reached"] = reached
     values["ego.in_parking_area"] = in_area and not on_road
 
-    imminent, evadable, ttc = _collision_facts(world)
+    predicted, imminent, evadable, ttc = _collision_facts(world)
+    values["collision.predicted"] = predicted
     values["collision.imminent"] = imminent
     values["collision.evadable"] = evadable
     values["collision.ttc"] = ttc
@@ -469,6 +569,7 @@ def situation(world: World) -> Situation:
     gap_exists, aligned = _merge_facts(values)
     values["merge.gap_exists"] = gap_exists
     values["merge.aligned"] = aligned and gap_exists
+    values["domain.violated"] = bool(DOMAIN.violated(values))
     result = Situation(values)
     world.slot(SituationSlot).situation = result  # the commands of this tick read it (to abort, say)
     return result
@@ -488,18 +589,19 @@ def _distance_to_end(world: World, lanelet_id: int, s: float) -> float:
     return route.distance_left(lanelet_id, s)
 
 
-def _merge_facts(values: Mapping[str, bool | int | float | str]) -> tuple[bool, bool]:
+def _merge_facts(values: Mapping[str, Value]) -> tuple[bool, bool]:
     """Whether a gap exists in the lane the route needs, and whether the ego is level with it.
 
     The gap exists when the needed side's lane has room for the ego plus both minimum gaps somewhere
     near; the ego is level with it when the leader and the follower in that lane are at least the
-    minimum gaps away (only the TTCs keep a plain lane change from being invocable then).
+    minimum gaps away (only the TTCs keep a plain lane change from being invocable then). A missing
+    leader or follower leaves that side open; a NaN gap gives no gap (and reaches the monitor).
     """
     for side in SIDES:
         if not values[f"{side}.helps_route"]:
             continue
-        ahead = float(values[f"{side}.gap_ahead"])
-        behind = float(values[f"{side}.gap_behind"])
+        ahead = float(values[f"{side}.gap_ahead"]) if values[f"{side}.ahead_present"] else math.inf
+        behind = float(values[f"{side}.gap_behind"]) if values[f"{side}.behind_present"] else math.inf
         room = ahead + behind
         exists = room >= p.D_MIN_AHEAD + p.D_MIN_BEHIND + 5.0
         aligned = ahead >= p.D_MIN_AHEAD and behind >= p.D_MIN_BEHIND

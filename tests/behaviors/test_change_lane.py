@@ -73,10 +73,11 @@ def rss_distance(rear: Term, front: Term, response: float) -> Term:
 
 
 def rss_safe(lane: SideLane) -> Condition:
-    """RSS-safe gaps to the leader (the ego is the rear car) and the follower (it is the rear car)."""
+    """RSS-safe gaps to the leader (the ego is the rear car) and the follower (it is the rear car), each
+    where it is there."""
     ahead = lane.gap_ahead >= rss_distance(EGO_VELOCITY, lane.velocity_ahead, p.RSS_RESPONSE_EGO)
     behind = lane.gap_behind >= rss_distance(lane.velocity_behind, EGO_VELOCITY, p.RSS_RESPONSE_OTHER)
-    return ahead & behind
+    return lane.ahead_present.implies(ahead) & lane.behind_present.implies(behind)
 
 
 def speeds_up_to(limit: float, lane: SideLane) -> Condition:
@@ -100,17 +101,7 @@ def test_lemma_invocation_implies_rss_safe_distance(side: str) -> None:
 
 
 def test_lemma_fails_for_a_looser_threshold() -> None:
-    looser = safe_gap(RIGHT).items  # type: ignore[attr-defined]
-    # Replace the speed-dependent gap ahead by a headway of 1.5 s instead of 2 s.
-    v, va = EGO_VELOCITY, RIGHT.velocity_ahead
-    weak = RIGHT.gap_ahead >= p.D_MIN_AHEAD + 1.5 * v + v * v * (1.0 / (2.0 * p.B_GAP)) - va * va * (
-        1.0 / (2.0 * p.B_FRONT)
-    )
-    invocation = weak
-    for item in looser:
-        if "gap_ahead >=" in str(item) and "ego.velocity" in str(item):
-            continue
-        invocation = invocation & item
+    invocation = safe_gap(RIGHT, headway_ahead=1.5)  # a headway of 1.5 s instead of 2 s
     claim = speeds_up_to(p.RSS_MAX_SPEED, RIGHT).implies(invocation.implies(rss_safe(RIGHT)))
     result = invariant("a 1.5 s headway is RSS-safe", claim).check(paper_experiment(), DOMAIN, timeout_s=120)
     assert result.status == "counterexample", result.explanation
@@ -120,7 +111,7 @@ def test_lemma_fails_for_a_looser_threshold() -> None:
     required = evaluate_term(
         rss_distance(EGO_VELOCITY, RIGHT.velocity_ahead, p.RSS_RESPONSE_EGO), values, exact=True
     )
-    assert invocation.evaluate(values, exact=True)
+    assert invocation.evaluate(values, exact=True) and values["right.ahead_present"]
     assert values["right.gap_ahead"] < required  # the looser condition admits a gap RSS calls unsafe
 
 

@@ -11,7 +11,7 @@ from arbitration.graph import leaves
 from behaviors import parameters as p
 from behaviors.costs import CostInputs, ManeuverCost, maneuver_cost
 from behaviors.graphs import automated_driving, paper_experiment
-from behaviors.situation import COLLISION_IMMINENT, DOMAIN
+from behaviors.situation import COLLISION_IMMINENT, DOMAIN, DOMAIN_VIOLATED
 from tests.behaviors.support import situation
 from verification import fallback_reachable, invariant, no_dead_behavior, no_undefined_state, selected
 
@@ -36,12 +36,14 @@ PAPER_BEHAVIORS = {
     "EmergencyStop",
     "EvadeObject",
     "SafeStop",
+    "OutOfDomainStop",
 }
 
 
 def test_automated_driving_composes_section_iii_d() -> None:
     root = automated_driving()
     assert [placement.option.name for placement in root.options] == [
+        "OutOfDomainStop",
         "AVOID_COLLISION_IN_LAST_RESORT",
         "PARKING",
         "CrossIntersection",
@@ -62,11 +64,12 @@ def test_automated_driving_composes_section_iii_d() -> None:
 def test_paper_experiment_is_fig_5() -> None:
     root = paper_experiment()
     assert [placement.option.name for placement in root.options] == [
+        "OutOfDomainStop",
         "ParkNearGoal",
         "URBAN_DRIVING",
         "SafeStop",
     ]
-    urban = root.options[1].option
+    urban = root.options[2].option
     assert isinstance(urban, CostArbitrator)
     assert [placement.option.name for placement in urban.options] == [
         "FollowEgoLane",
@@ -88,7 +91,8 @@ def test_proved_under_the_driving_domain(make: Any) -> None:
 
 
 def test_imminent_collision_selects_the_last_resort_branch() -> None:
-    claim = COLLISION_IMMINENT.implies(selected("AVOID_COLLISION_IN_LAST_RESORT"))
+    """Inside the domain; outside it the out-of-domain reaction decides (test_out_of_domain_stop)."""
+    claim = (COLLISION_IMMINENT & ~DOMAIN_VIOLATED).implies(selected("AVOID_COLLISION_IN_LAST_RESORT"))
     result = invariant("collision.imminent selects the last resort", claim).check(
         automated_driving(), DOMAIN, timeout_s=120
     )
@@ -105,7 +109,7 @@ def test_point_e() -> None:
         "ChangeLaneRight": CostInputs(33.4 * kmh, 0, True),
     }
     root = paper_experiment()
-    urban = root.options[1].option
+    urban = root.options[2].option
     assert isinstance(urban, CostArbitrator)
     urban.estimator = ManeuverCost(lambda command, world: at_e[command])
     for placement in urban.options:

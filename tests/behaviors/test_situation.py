@@ -25,4 +25,4 @@ def test_domain_relations() -> None:
 def test_variable_table_lists_every_variable() -> None:
     table = variable_table()
     assert table.count("\n") == len(VARIABLES) + 1
-    assert "| `left.gap_ahead` | real | m | [0, 1000] |" in table
+    assert "| `left.gap_ahead` | real | m | [-30, 100000] |" in table

@@ -1,0 +1,34 @@
+"""OutOfDomainStop: the graphs' reaction to a tick outside the operational design domain.
+
+Outside :data:`~behaviors.situation.DOMAIN` no proof about the graph holds, so no option whose
+argument rests on the domain should decide. This behavior is the first option of the paper's graphs
+(:mod:`behaviors.graphs`): invocable whenever the extraction reports ``domain.violated``, it brings the
+car to a standstill in its lane with SafeStop's command (a minimal-risk maneuver) and stays committed
+until the car stands, even if the values return into the domain meanwhile; then the graph resumes.
+Back in the domain, an imminent collision ends the commitment, so the last-resort branch acts.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from arbitration import Behavior
+from behaviors import parameters as p
+from behaviors.situation import COLLISION_IMMINENT, DOMAIN_VIOLATED, EGO_VELOCITY
+from scenario_library.world import World
+
+
+class OutOfDomainStop(Behavior):
+    """Invocable on a domain violation; committed while violated, or while still moving (either
+    direction) and no collision is imminent."""
+
+    def __init__(self, name: str = "OutOfDomainStop") -> None:
+        moving = (EGO_VELOCITY > p.STANDSTILL_SPEED) | (EGO_VELOCITY < -p.STANDSTILL_SPEED)
+        super().__init__(
+            name, invocation=DOMAIN_VIOLATED, commitment=DOMAIN_VIOLATED | (moving & ~COLLISION_IMMINENT)
+        )
+
+    def command(self, context: World) -> Any:
+        from behaviors.last_resort import safe_stop_command
+
+        return safe_stop_command(context)
