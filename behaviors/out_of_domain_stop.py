@@ -10,6 +10,8 @@ Back in the domain, an imminent collision ends the commitment, so the last-resor
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from typing import Any
 
 from arbitration import Behavior
@@ -29,6 +31,13 @@ class OutOfDomainStop(Behavior):
         )
 
     def command(self, context: World) -> Any:
+        """SafeStop's command; a speed that is not a number is taken as the domain's highest, so the
+        stop is laid long enough for whatever the car really does."""
         from behaviors.last_resort import safe_stop_command
 
+        speed = context.ego.velocity
+        if not math.isfinite(speed):
+            worst = EGO_VELOCITY.high if not speed < 0 else EGO_VELOCITY.low
+            assert worst is not None
+            context = replace(context, ego=replace(context.ego, velocity=float(worst)))
         return safe_stop_command(context)
