@@ -462,7 +462,14 @@ def _parking_facts(world: World) -> tuple[bool, float, bool, bool, bool]:
 
 
 def _collision_facts(world: World) -> tuple[bool, bool, bool, float]:
-    """Predicted, imminent, evadable, and the time to the predicted contact (``inf``: none)."""
+    """Predicted, imminent, evadable, and the time to the predicted contact (``inf``: none).
+
+    An ego state that is not finite admits no prediction: the contact is then unknown, reported as
+    predicted and imminent, not evadable, at a NaN time (which the monitor reports).
+    """
+    ego = world.ego
+    if not all(math.isfinite(value) for value in (ego.x, ego.y, ego.heading, ego.velocity)):
+        return True, True, False, math.nan
     assessment = assess_collision(world)
     ttc = assessment.time_to_collision
     predicted = ttc != math.inf
