@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+import shapely
+from shapely import STRtree
 
 from scenario_library.commonroad.model import Lanelet
 
@@ -27,6 +29,8 @@ LANE_GAP = 1.0e5
 _GRID_CELL = 20.0
 #: Reach (m) beyond the lane width that the grid covers; wider queries scan every segment.
 _GRID_MARGIN = 3.0
+#: Segments whose widened box spans more grid cells than this are kept in an R-tree instead.
+_GRID_MAX_CELLS = 64.0
 #: Up to this many point-segment pairs, locating runs in plain floats rather than numpy.
 _SMALL = 48
 #: Margin (m) added to the segment boxes `_locate_few` rejects points by: far above rounding.
@@ -52,6 +56,13 @@ class LanePoints:
     station: FloatArray
     offset: FloatArray
     heading: FloatArray
+
+
+def _check_finite(lanelet: Lanelet) -> None:
+    """`LaneFrameError` naming the lanelet when one of its vertices is not a finite number."""
+    for name in ("left_vertices", "right_vertices", "center_vertices"):
+        if not np.isfinite(np.asarray(getattr(lanelet, name), dtype=float)).all():
+            raise LaneFrameError(f"lanelet {lanelet.lanelet_id}: {name} contains non-finite values")
 
 
 def _chains(lanelets: Mapping[int, Lanelet]) -> list[list[int]]:
@@ -114,6 +125,7 @@ class LaneFrame:
             for lid in chain:
                 lanelet = lanelets[lid]
                 center = np.asarray(lanelet.center_vertices, dtype=float)
+                _check_finite(lanelet)
                 width = 0.5 * np.hypot(
                     *(np.asarray(lanelet.left_vertices) - np.asarray(lanelet.right_vertices)).T
                 )
@@ -150,6 +162,8 @@ class LaneFrame:
                 self.lane_successor[lane] = index[successors[0]]
         self.points = np.concatenate(xs)
         self.stations = np.concatenate(ss)
+        if not np.isfinite(self.stations).all():
+            raise LaneFrameError("lanelets too long to lay out on one axis: a length overflows")
         self.half_widths = np.concatenate(half_widths)
         delta = np.diff(self.points, axis=0)
         self.segment_heading = np.arctan2(delta[:, 1], delta[:, 0])
@@ -176,7 +190,7 @@ class LaneFrame:
                 limits[k] = limit
         self.lanelet_speed_limit = limits
         self.index = index
-        self._grid = self._build_grid()
+        self._grid, self._long, self._long_tree = self._build_grid()
         self._grid_lists: dict[tuple[int, int], list[int]] = {
             key: value.tolist() for key, value in self._grid.items()
         }
@@ -399,11 +413,18 @@ class LaneFrame:
             return pp, np.tile(np.arange(n_seg), len(px))
         points: list[IntArray] = []
         cols: list[IntArray] = []
-        for i, (cx, cy) in enumerate(zip(np.floor(px / _GRID_CELL), np.floor(py / _GRID_CELL), strict=True)):
+        cells = zip(np.floor(px / _GRID_CELL).tolist(), np.floor(py / _GRID_CELL).tolist(), strict=True)
+        for i, (cx, cy) in enumerate(cells):
+            if not (math.isfinite(cx) and math.isfinite(cy)):
+                continue  # a point at infinity or NaN lies on no lane
             found = self._grid.get((int(cx), int(cy)))
             if found is not None:
                 cols.append(found)
                 points.append(np.full(len(found), i, dtype=np.int64))
+        long_points, long_cols = self._long_candidates(px, py)
+        if len(long_cols):
+            points.append(long_points)
+            cols.append(long_cols)
         if not cols:
             empty = np.zeros(0, dtype=np.int64)
             return empty, empty
@@ -418,26 +439,55 @@ class LaneFrame:
         pairs: list[int] = []
         cols: list[int] = []
         for i, (x, y) in enumerate(zip(xs, ys, strict=True)):
+            if not (math.isfinite(x) and math.isfinite(y)):
+                continue  # a point at infinity or NaN lies on no lane
             found = self._grid_lists.get((math.floor(x / _GRID_CELL), math.floor(y / _GRID_CELL)))
             if found is not None:
                 cols.extend(found)
                 pairs.extend([i] * len(found))
+        if self._long_tree is not None:
+            long_points, long_cols = self._long_candidates(np.array(xs), np.array(ys))
+            pairs.extend(long_points.tolist())
+            cols.extend(long_cols.tolist())
         return pairs, cols
 
-    def _build_grid(self) -> dict[tuple[int, int], IntArray]:
-        """Segments by the grid cells their (widened) bounding boxes touch."""
+    def _build_grid(self) -> tuple[dict[tuple[int, int], IntArray], IntArray, STRtree | None]:
+        """Segments by the grid cells their (widened) bounding boxes touch; long ones in a tree.
+
+        A segment whose box spans more than `_GRID_MAX_CELLS` cells (a long straight, or a typo of
+        40 km) goes into an R-tree of boxes instead, so that building costs time and memory linear
+        in the number of segments, whatever the coordinates.
+        """
         cells: dict[tuple[int, int], list[int]] = {}
         start = self._seg_start
         end = start + self._seg_delta
         seg = self._seg_index
-        widen = np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _GRID_MARGIN
-        low = np.floor((np.minimum(start, end) - widen[:, None]) / _GRID_CELL).astype(np.int64)
-        high = np.floor((np.maximum(start, end) + widen[:, None]) / _GRID_CELL).astype(np.int64)
-        for j in range(len(seg)):
-            for gx in range(int(low[j, 0]), int(high[j, 0]) + 1):
-                for gy in range(int(low[j, 1]), int(high[j, 1]) + 1):
+        widen = (np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _GRID_MARGIN)[:, None]
+        box_low = np.minimum(start, end) - widen
+        box_high = np.maximum(start, end) + widen
+        low = np.floor(box_low / _GRID_CELL)
+        high = np.floor(box_high / _GRID_CELL)
+        span = (high - low + 1.0).prod(axis=1) if len(seg) else np.zeros(0)
+        short = span <= _GRID_MAX_CELLS
+        for j in np.nonzero(short)[0].tolist():
+            (x0, y0), (x1, y1) = low[j].astype(np.int64).tolist(), high[j].astype(np.int64).tolist()
+            for gx in range(x0, x1 + 1):
+                for gy in range(y0, y1 + 1):
                     cells.setdefault((gx, gy), []).append(j)
-        return {key: np.array(value, dtype=np.int64) for key, value in cells.items()}
+        grid = {key: np.array(value, dtype=np.int64) for key, value in cells.items()}
+        long = np.nonzero(~short)[0].astype(np.int64)
+        if not len(long):
+            return grid, long, None
+        boxes = shapely.box(box_low[long, 0], box_low[long, 1], box_high[long, 0], box_high[long, 1])
+        return grid, long, STRtree(boxes)
+
+    def _long_candidates(self, px: FloatArray, py: FloatArray) -> tuple[IntArray, IntArray]:
+        """Point-segment pairs from the tree of long segments (point index, real segment)."""
+        if self._long_tree is None:
+            empty = np.zeros(0, dtype=np.int64)
+            return empty, empty
+        pairs = self._long_tree.query(shapely.points(px, py), predicate="intersects")
+        return pairs[0].astype(np.int64), self._long[pairs[1]]
 
     def _neighbour_table(self, side: int) -> _Neighbours:
         """Per lanelet: the neighbour's lane (-1 if none), its start and length (lanelet 0's if none)."""

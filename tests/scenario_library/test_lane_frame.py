@@ -75,3 +75,76 @@ def test_neighbour_of_one_station_as_of_many(station: float, side: int) -> None:
 def test_no_lanelets_is_an_error() -> None:
     with pytest.raises(LaneFrameError, match="no lanelets"):
         LaneFrame({})
+
+
+def _brute_force(frame: LaneFrame, x: np.ndarray, y: np.ndarray, reach: float) -> object:
+    """The reference: every point against every segment, no index."""
+    n_seg = len(frame._seg_index)
+    pp = np.repeat(np.arange(len(x)), n_seg)
+    col = np.tile(np.arange(n_seg), len(x))
+    return frame._locate_pairs(x, y, np.full(len(x), reach), pp, col)
+
+
+def _typo_lanes() -> dict[int, Lanelet]:
+    """Three lanes of which one vertex of the middle lane's left bound is 40 km off (a typo)."""
+    road = lanes(count=3, length=400.0)
+    middle = road[2]
+    left = np.array(middle.left_vertices, dtype=float)
+    left[5, 1] = 40000.0
+    road[2] = Lanelet(
+        2,
+        left,
+        middle.right_vertices,
+        adjacent_left=3,
+        adjacent_left_same_direction=True,
+        adjacent_right=1,
+        adjacent_right_same_direction=True,
+        speed_limit=30.0,
+    )
+    return road
+
+
+@given(
+    st.lists(st.tuples(st.floats(-30.0, 430.0), st.floats(-5.0, 40010.0)), min_size=1, max_size=12),
+    st.sampled_from([0.0, 0.9, 2.5]),
+)
+def test_locating_agrees_with_testing_every_segment(points: list[tuple[float, float]], reach: float) -> None:
+    for frame in (LaneFrame(lanes(count=3, length=400.0)), LaneFrame(_typo_lanes())):
+        x, y = (np.array(column, dtype=float) for column in zip(*points, strict=True))
+        expected = _brute_force(frame, x, y, reach)
+        for found in (
+            frame.locate(x, y, reach),
+            frame.locate_floats(x.tolist(), y.tolist(), [reach] * len(x)),
+        ):
+            for name in ("point", "lane", "station", "offset", "heading"):
+                assert getattr(found, name).tolist() == pytest.approx(getattr(expected, name).tolist())
+
+
+@pytest.mark.parametrize("far", [4.0e4, 1.0e15, 1.0e300])
+def test_one_absurd_vertex_costs_no_grid_walk(far: float) -> None:
+    road = _typo_lanes()
+    left = np.array(road[2].left_vertices, dtype=float)
+    left[5, 1] = far
+    road[2] = Lanelet(2, left, road[2].right_vertices)
+    frame = LaneFrame(road)
+    # The index holds a bounded number of cells per segment; the long ones sit in the tree.
+    assert sum(len(v) for v in frame._grid.values()) <= 64 * len(frame._seg_index)
+    assert len(frame._long) >= 1
+    found = frame.locate([100.0], [1.75])
+    assert found.lane.tolist() == [0]
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_vertex_is_refused_by_name(bad: float) -> None:
+    road = lanes(count=1, length=100.0)
+    left = np.array(road[1].left_vertices, dtype=float)
+    left[2, 0] = bad
+    with pytest.raises(LaneFrameError, match="lanelet 1: left_vertices contains non-finite"):
+        LaneFrame({1: Lanelet(1, left, road[1].right_vertices)})
+
+
+def test_points_at_infinity_lie_on_no_lane() -> None:
+    frame = LaneFrame(lanes(count=3, length=1000.0))
+    for x, y in ((np.inf, 1.0), (np.nan, 1.0), (1.0, -np.inf)):
+        assert len(frame.locate_floats([x], [y], [0.0]).point) == 0
+        assert len(frame.locate(np.full(10, x), np.full(10, y)).point) == 0
