@@ -3,9 +3,11 @@
 Per tick the environment model is built from the scenario and the simulator state, the situation
 is extracted from it, the graph decides, the decision path and the step's metrics are recorded and
 the chosen command is executed by the tracking controller. A run ends at the goal, at a collision,
-after a standstill timeout or at the duration. An undefined state, or any exception escaping the
-graph, the situation extraction or the command, ends the run with that outcome: a run never
-crashes the harness.
+after a standstill timeout or at the duration, or when the caller's ``should_stop`` says so
+(Ctrl-C in the command line: outcome ``interrupted``, every tick so far kept). An undefined state,
+or any exception escaping the set-up, the observation, the graph, the situation extraction, the
+metrics or the command, ends the run with that outcome and its message: a run never crashes the
+harness. A world outside the plausible ranges of `simulation.plausibility` is refused at set-up.
 """
 
 from __future__ import annotations
@@ -47,7 +49,7 @@ __all__ = [
     "simulate",
 ]
 
-Outcome = Literal["goal", "collision", "standstill", "duration", "undefined_state", "error"]
+Outcome = Literal["goal", "collision", "standstill", "duration", "undefined_state", "error", "interrupted"]
 
 DEFAULT_DURATION = 60.0
 """Simulated seconds of a run whose goal sets no time interval."""
@@ -128,7 +130,8 @@ class RunResult:
     """A finished run: why it ended, every tick, and the objects seen (for plots).
 
     ``wall_time`` is the closed loop's wall-clock time, ``setup_time`` that of building the
-    simulator, road network and route before it.
+    simulator, road network and route before it. ``warnings`` are what set-up noticed without
+    refusing the world (an ego starting off the road).
     """
 
     scenario_id: str
@@ -140,6 +143,7 @@ class RunResult:
     setup_time: float = 0.0
     objects: tuple[Objects, ...] = ()
     failure: dict[str, Any] | None = field(default=None)
+    warnings: tuple[str, ...] = ()
 
     @property
     def duration(self) -> float:
@@ -171,6 +175,7 @@ class RunResult:
                 f"scenario {self.scenario_id}: {self.outcome} after {self.duration:.1f} s "
                 f"({len(self.ticks)} ticks, {self.steps_per_second:.0f} steps/s)",
                 f"  {self.message}",
+                *(f"  warning: {warning}" for warning in self.warnings),
                 f"  distance driven {distance:.1f} m; ticks in collision {collisions}",
                 f"  behaviors: {used}",
             ]
@@ -350,20 +355,36 @@ def simulate(
     stop_at_goal: bool = True,
     record_objects: bool = True,
     on_tick: Callable[[TickRecord], None] | None = None,
+    should_stop: Callable[[], bool] | None = None,
     network: RoadNetwork | None = None,
     route: Route | None = None,
 ) -> RunResult:
     """Run ``graph`` in closed loop on ``scenario``; see the module docstring for the stop rules.
 
     ``duration`` defaults to the end of the goal's time interval (or `DEFAULT_DURATION`);
-    ``route`` to the planning problem's route (``None`` when it has none).
+    ``route`` to the planning problem's route (``None`` when it has none). ``on_tick`` sees every
+    tick as soon as it is recorded (a trace streams from it); ``should_stop`` is asked after every
+    tick and ends the run as ``interrupted`` when it returns true. Exceptions of these two
+    callbacks are the caller's and propagate.
     """
+    if duration is not None and not (math.isfinite(duration) and duration >= 0):
+        raise ValueError(f"simulate: duration must be finite and >= 0 (0: one tick), got {duration!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"simulate: seed must be a non-negative integer, got {seed!r}")
     started = wallclock.perf_counter()
     base = config if config is not None else SimulationConfig()
     settings = replace(base, dt=dt if dt is not None else base.dt, seed=seed)
     try:
         network = network if network is not None else RoadNetwork.from_scenario(scenario)
         sim = Simulator(scenario, problem=problem, config=settings, network=network)
+        if route is None and sim.problem is not None:
+            try:
+                route = route_for_problem(network, sim.problem)
+            except (RoutingError, ValueError):
+                route = None
+        limit = duration if duration is not None else default_duration(scenario, sim.problem)
+        if not limit > 0:  # a goal interval ending at step 0 still gets its one tick
+            limit = 0.0
     except Exception as error:  # a scenario that cannot be driven ends the run, never the harness
         return RunResult(
             scenario_id=scenario.benchmark_id or "scenario",
@@ -375,25 +396,29 @@ def simulate(
             setup_time=wallclock.perf_counter() - started,
             failure={"stage": "setup", "error": type(error).__name__, "message": str(error)},
         )
-    if route is None and sim.problem is not None:
-        try:
-            route = route_for_problem(network, sim.problem)
-        except (RoutingError, ValueError):
-            route = None
-    limit = duration if duration is not None else default_duration(scenario, sim.problem)
     looping = wallclock.perf_counter()
     ticks: list[TickRecord] = []
     seen: list[Objects] = []
     standing = 0.0
+    ending: _Ending | None = None
     while True:
-        world = _world(sim, scenario, network, route)
-        collision = sim.observe().collision
+        try:
+            world = _world(sim, scenario, network, route)
+            collision = sim.observe().collision
+        except Exception as error:
+            ending = _failed("observing the world", sim.time, error)
+            break
         decision, situation, ending = _decide(graph, situation_fn, world)
+        try:
+            metrics = measure(network, world.ego, collision, world.lead)
+        except Exception as error:
+            ending = ending or _failed("measuring the metrics", sim.time, error)
+            break
         record = TickRecord(
             t=sim.time,
             step=sim.steps,
             path=decision.path if decision is not None else (),
-            metrics=measure(network, world.ego, collision, world.lead),
+            metrics=metrics,
             ego=world.ego,
             command=_describe(decision.command) if decision is not None else "",
             domain_violations=decision.domain_violations if decision is not None else (),
@@ -407,18 +432,21 @@ def simulate(
             on_tick(record)
         standing = standing + sim.dt if abs(world.ego.velocity) < 0.05 else 0.0
         if ending is None:
-            ending = _stop_reason(world, collision, stop_at_goal, standing, standstill_timeout, limit)
+            try:
+                ending = _stop_reason(world, collision, stop_at_goal, standing, standstill_timeout, limit)
+            except Exception as error:
+                ending = _failed("checking the goal", sim.time, error)
+        if ending is None and should_stop is not None and should_stop():
+            ending = _Ending("interrupted", f"interrupted at t={sim.time:.2f} s")
         if ending is not None:
             break
         assert decision is not None
         try:
             sim.execute(decision.command)
         except Exception as error:
-            message = (
-                f"executing {record.command} raised {type(error).__name__} at t={sim.time:.2f} s: {error}"
-            )
-            ending = _Ending("error", message, {"traceback": traceback.format_exc()})
+            ending = _failed(f"executing {record.command}", sim.time, error)
             break
+    assert ending is not None
     return RunResult(
         scenario_id=scenario.benchmark_id or "scenario",
         outcome=ending.outcome,
@@ -429,4 +457,11 @@ def simulate(
         setup_time=looping - started,
         objects=tuple(seen),
         failure=ending.failure,
+        warnings=sim.warnings,
     )
+
+
+def _failed(stage: str, time: float, error: Exception) -> _Ending:
+    """The ``error`` ending of an exception raised while ``stage`` ran at ``time``."""
+    message = f"{stage} raised {type(error).__name__} at t={time:.2f} s: {error}"
+    return _Ending("error", message, {"stage": stage, "traceback": traceback.format_exc()})

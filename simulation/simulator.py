@@ -32,6 +32,7 @@ from simulation.agents import Occupants, Traffic
 from simulation.controller import Control, TrackingController
 from simulation.idm import IDMParameters, MOBILParameters
 from simulation.pedestrians import Pedestrians
+from simulation.plausibility import check_world
 from simulation.replay import Replay, footprint
 
 FloatArray = npt.NDArray[np.float64]
@@ -161,13 +162,14 @@ class Simulator:
         self.dt = float(config.dt if config.dt is not None else scenario.time_step or DEFAULT_DT)
         if not (self.dt > 0 and math.isfinite(self.dt)):
             raise SimulationError(f"time step must be positive, got {self.dt}")
+        if problem is None and scenario.planning_problems:
+            problem = next(iter(scenario.planning_problems.values()))
+        self.problem = problem
+        check_world(scenario, problem, self.dt)
         self.network = network if network is not None else RoadNetwork.from_scenario(scenario)
         self.frame = LaneFrame(_drivable(scenario, self.network), speed_limits(self.network))
         self.controller = controller or TrackingController(self.vehicle)
         self.rng = np.random.default_rng(config.seed)
-        if problem is None and scenario.planning_problems:
-            problem = next(iter(scenario.planning_problems.values()))
-        self.problem = problem
         if ego is None:
             if problem is None:
                 raise SimulationError("the scenario has no planning problem to place the ego")
@@ -181,13 +183,21 @@ class Simulator:
         self.steps = 0
         self.last_control = Control(0.0, 0.0)
         self._observation: Observation | None = None
-        self._types_cache: tuple[int, tuple[str, ...], tuple[str, ...]] | None = None
+        self._types_cache: tuple[IntArray, tuple[str, ...], tuple[str, ...]] | None = None
         self._split_obstacles()
         # Replayed, static and walking road users (fixed in number): objects beyond the agents.
         self._non_agents = bool(len(self.replay) or len(self.statics) or len(self.walkers))
         self._circle_radius = {
             int(i): float(r) for i, r in zip(self.replay.ids, self.replay.radius, strict=True) if r > 0
         }
+        self.warnings: tuple[str, ...] = self._start_warnings()
+
+    def _start_warnings(self) -> tuple[str, ...]:
+        """What a run should be told about its start: an ego off every drivable lane."""
+        x, y = self.ego.center(self.vehicle)
+        if len(self.frame.locate_floats([x], [y], [0.0]).point):
+            return ()
+        return (f"the ego starts off the road at ({x:.1f}, {y:.1f}): no drivable lanelet contains it",)
 
     # --- set-up -----------------------------------------------------------------------------
 
@@ -452,14 +462,26 @@ class Simulator:
         return position, lane, station, headings[k]
 
     def _traffic_kinds_and_types(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
-        """Kinds and obstacle types of the agents, recomputed only when agents leave the road."""
+        """Kinds and obstacle types of the agents, recomputed only when the agents change.
+
+        `Traffic` replaces its arrays instead of writing into them, so the same ids array means
+        the same agents; a new array with other ids (agents left, or were spawned) is looked up.
+        """
         ids = self.traffic.ids
         cached = self._types_cache
-        if cached is None or cached[0] != len(ids):
-            types = tuple(self._agent_types.get(int(i), "car") for i in ids)
-            cached = (len(ids), ("agent",) * len(ids), types)
+        if cached is None or (cached[0] is not ids and not np.array_equal(cached[0], ids)):
+            types = tuple(self._obstacle_type(int(i)) for i in ids)
+            cached = (ids, ("agent",) * len(ids), types)
             self._types_cache = cached
         return cached[1], cached[2]
+
+    def _obstacle_type(self, obstacle_id: int) -> str:
+        """An agent's obstacle type: from set-up, else from the scenario, else ``car``."""
+        known = self._agent_types.get(obstacle_id)
+        if known is not None:
+            return known
+        obstacle = self.scenario.obstacles.get(obstacle_id)
+        return obstacle.obstacle_type if obstacle is not None else "car"
 
     def collisions(self, ego: EgoState, objects: Objects) -> tuple[int, ...]:
         """Ids of the objects whose box overlaps the ego's."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from scenario_library.commonroad.model import (
     Lanelet,
     LaneletSet,
     Obstacle,
+    ObstacleKind,
     PlanningProblem,
     Rectangle,
     Scenario,
@@ -56,7 +58,7 @@ def scenario(
     for oid, kind, obstacle_type, x, y, heading, v in obstacles:
         shape = Circle(0.4) if obstacle_type == "pedestrian" else Rectangle(4.5, 1.8)
         initial = State(0, position=np.array([x, y]), orientation=heading, velocity=v)
-        table[oid] = Obstacle(oid, kind, obstacle_type, shape, initial)
+        table[oid] = Obstacle(oid, cast(ObstacleKind, kind), obstacle_type, shape, initial)
     if goal is None:
         # Reachable (so there is a route) but only long after any test run ends.
         goal = State(Interval(99999, 100000), position=LaneletSet(tuple(range(1, count + 1))))

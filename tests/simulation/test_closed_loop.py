@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -120,9 +121,12 @@ def test_goal_needs_position_time_and_velocity() -> None:
 def test_goal_reached_is_false_off_the_goal_lanelets() -> None:
     goal = State(Interval(0, 20), position=LaneletSet((3,)))
     worlds: list[World] = []
-    simulate(
-        scenario(goal=goal), lane_keeping_graph(), lambda w: worlds.append(w) or situation(w), duration=0.2
-    )
+
+    def remember(world: World) -> Situation:
+        worlds.append(world)
+        return situation(world)
+
+    simulate(scenario(goal=goal), lane_keeping_graph(), remember, duration=0.2)
     problem = worlds[0].problem
     assert problem is not None and not goal_reached(problem, worlds[0])
 
@@ -168,3 +172,64 @@ def test_safe_stop_without_a_route_brings_the_ego_to_rest(ego: tuple[float, floa
     assert abs(result.ticks[-1].ego.velocity) < 0.05
     expected = "corridor:stop" if ego[1] > 0 else "trajectory:stop"
     assert result.ticks[-1].command == expected
+
+
+def test_an_absurd_world_ends_as_an_error_at_set_up() -> None:
+    for result in (
+        simulate(scenario(), lane_keeping_graph(), situation, duration=1.0, dt=1e300),
+        simulate(scenario(ego=(1e308, 1.75, 10.0)), lane_keeping_graph(), situation, duration=1.0),
+    ):
+        assert result.outcome == "error" and result.ticks == ()
+        assert "not a plausible world" in result.message
+        assert result.failure is not None and result.failure["error"] == "ImplausibleWorldError"
+
+
+@pytest.mark.parametrize("stage", ["observe", "measure", "goal"])
+def test_failures_of_observation_metrics_and_goal_are_contained(
+    stage: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import simulation.closed_loop as closed_loop
+    from simulation.simulator import Simulator
+
+    def broken(*_: Any, **__: Any) -> Any:
+        raise FloatingPointError(f"{stage} broke")
+
+    target = {"observe": (Simulator, "observe"), "measure": (closed_loop, "measure")}.get(
+        stage, (closed_loop, "goal_reached")
+    )
+    monkeypatch.setattr(*target, broken)
+    result = simulate(scenario(), lane_keeping_graph(), situation, duration=1.0)
+    assert result.outcome == "error"
+    assert f"FloatingPointError at t=0.00 s: {stage} broke" in result.message
+
+
+def test_should_stop_ends_the_run_as_interrupted_with_every_tick_kept() -> None:
+    seen: list[float] = []
+    result = simulate(
+        scenario(),
+        lane_keeping_graph(),
+        situation,
+        duration=5.0,
+        on_tick=lambda record: seen.append(record.t),
+        should_stop=lambda: len(seen) >= 7,
+    )
+    assert result.outcome == "interrupted" and "interrupted at t=0.60 s" in result.message
+    assert [t.t for t in result.ticks] == seen and len(seen) == 7
+
+
+@pytest.mark.parametrize("duration", [-1.0, math.nan, math.inf, -math.inf])
+def test_a_duration_that_never_ends_is_refused(duration: float) -> None:
+    with pytest.raises(ValueError, match="duration must be finite"):
+        simulate(scenario(), lane_keeping_graph(), situation, duration=duration)
+
+
+@pytest.mark.parametrize("seed", [-1, True, 1.5])
+def test_a_seed_is_a_non_negative_integer(seed: Any) -> None:
+    with pytest.raises(ValueError, match="seed must be a non-negative integer"):
+        simulate(scenario(), lane_keeping_graph(), situation, duration=1.0, seed=seed)
+
+
+def test_an_ego_off_the_road_is_warned_about_in_the_result() -> None:
+    result = simulate(scenario(ego=(20.0, 40.0, 0.0)), lane_keeping_graph(), situation, duration=0.5)
+    assert len(result.warnings) == 1 and "off the road" in result.summary()
+    assert simulate(scenario(), lane_keeping_graph(), situation, duration=0.5).warnings == ()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,7 @@ from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
 from scenario_library.vehicle import BMW_320I
 from simulation.controller import Control
+from simulation.plausibility import ImplausibleWorldError
 from simulation.simulator import SimulationConfig, SimulationError, Simulator
 from tests.data import commonroad_file
 
@@ -139,3 +141,31 @@ def test_replayed_circles_collide_as_circles() -> None:
     )
     # The corner pedestrian's bounding box overlaps the ego's, the circle does not.
     assert sim.observe().collision == (51,)
+
+
+def test_agent_types_follow_traffic_that_changes_at_equal_count() -> None:
+    rows = [(100, "dynamic", "car", 80.0, 1.75, 0.0, 20.0), (101, "dynamic", "truck", 140.0, 5.25, 0.0, 20.0)]
+    world = scenario(rows, length=2000.0)
+    world = dataclasses.replace(
+        world,
+        obstacles={**world.obstacles, 300: Obstacle(300, "dynamic", "bus", world.obstacles[100].shape)},
+    )
+    sim = Simulator(world)
+    assert sim.objects().obstacle_types == ("car", "truck")
+    # Spawn a bus in place of the car: as many agents as before, other ids.
+    traffic = sim.traffic
+    traffic.ids = np.array([300, 101], dtype=np.int64)
+    assert sim.objects().obstacle_types == ("bus", "truck")
+    traffic.ids = np.array([101, 555], dtype=np.int64)  # not in the scenario: a car
+    assert sim.objects().obstacle_types == ("truck", "car")
+
+
+def test_an_absurd_world_is_refused_at_set_up() -> None:
+    with pytest.raises(ImplausibleWorldError, match="simulation time step 1e\\+300"):
+        Simulator(scenario(), config=SimulationConfig(dt=1e300))
+
+
+def test_an_ego_off_the_road_is_a_warning() -> None:
+    assert Simulator(scenario()).warnings == ()
+    warnings = Simulator(scenario(ego=(20.0, 40.0, 0.0))).warnings
+    assert len(warnings) == 1 and "off the road at (20.0, 40.0)" in warnings[0]
