@@ -1,7 +1,9 @@
 """Entry point of ``arbiter``: one sub-command per module of this package.
 
 Each sub-command module defines ``register(subparsers)`` that adds its parser and sets
-``func(args) -> int`` as the default; the exit code is what ``func`` returns.
+``func(args) -> int`` as the default; the exit code is what ``func`` returns. Whatever the
+sub-command, Ctrl-C ends it without a traceback (exit 130) and a closed output pipe
+(``arbiter verify | head``) ends it quietly (exit 141, as a shell reports SIGPIPE).
 """
 
 from __future__ import annotations
@@ -11,7 +13,12 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from arbiter.output import silence_stdout
+
 COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate")
+
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -39,9 +46,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    code: int = args.func(args)
+    try:
+        code: int = args.func(args)
+        sys.stdout.flush()
+    except KeyboardInterrupt:
+        print("\narbiter: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        silence_stdout()
+        return EXIT_BROKEN_PIPE
     return code
-
-
-if __name__ == "__main__":
-    sys.exit(main())

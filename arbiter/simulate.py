@@ -1,8 +1,16 @@
 """``arbiter simulate``: run an arbitration graph in closed loop on a scenario.
 
-``SCENARIO`` is a CommonRoad file or the name of a built-in scenario. ``--graph module:attr`` names
-an `Experiment` (graph plus situation function), a factory returning one (or a ``(graph,
-situation)`` pair), or a graph whose module defines ``situation(world)``.
+``SCENARIO`` is a path when it contains a path separator or ends in ``.xml``, and the name of a
+built-in scenario otherwise; ``--builtin NAME`` names a built-in explicitly. So a file called
+``cut_in`` in the working directory never shadows the built-in (read it as ``./cut_in``). The
+summary says which one was used. ``--graph module:attr`` names an `Experiment` (graph plus
+situation function), a factory returning one (or a ``(graph, situation)`` pair), or a graph whose
+module defines ``situation(world)``.
+
+Nothing is lost: every output path is checked before the run starts (exit 2 and one line), the
+trace streams to its target tick by tick, Ctrl-C ends the run after the current tick with the
+summary so far (exit 130; a second Ctrl-C aborts at once), and a closed output pipe ends the
+command quietly (exit 141).
 """
 
 from __future__ import annotations
@@ -12,33 +20,74 @@ import importlib
 import json
 import math
 import os
+import signal
 import sys
-import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, contextmanager
 from pathlib import Path
-from typing import Any, TextIO
+from types import FrameType
+from typing import IO, Any, TextIO
 
 from arbiter.errors import UsageError
+from arbiter.output import (
+    OutputTarget,
+    atomic_output,
+    check_output,
+    check_outputs,
+    silence_stdout,
+    streaming_output,
+)
 from arbiter.resolve import call_factory, resolve
 
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.
 
-SCENARIO is a CommonRoad file or the name of a built-in scenario. --graph MODULE:ATTR names an
-Experiment (graph plus situation function), a factory returning one or a (graph, situation) pair,
-or a graph whose module defines situation(world). Exit code 0 when the run ends at the goal, the
-duration or a standstill, 1 at a collision, an undefined state or an error, 2 for a scenario or
-graph that does not exist."""
+SCENARIO is a CommonRoad file when it contains a path separator or ends in .xml, and a built-in
+scenario name otherwise (--builtin NAME says so explicitly; read a file named like a built-in as
+./NAME). --graph MODULE:ATTR names an Experiment (graph plus situation function), a factory
+returning one or a (graph, situation) pair, or a graph whose module defines situation(world).
+--trace streams JSON lines tick by tick ('-' for stdout); Ctrl-C ends the run with the summary so
+far. Exit code 0 when the run ends at the goal, the duration or a standstill, 1 at a collision,
+an undefined state or an error, 2 for a scenario, graph, option or output path that is not usable,
+130 when interrupted."""
 
-#: The graph a run uses unless ``--graph`` says otherwise.
-DEFAULT_GRAPH = "behaviors.graphs:paper_experiment"
+#: The graph a run uses unless ``--graph`` says otherwise: it drives every built-in scenario.
+DEFAULT_GRAPH = "behaviors.graphs:automated_driving"
 
 #: Graphs offered in error messages (those whose module imports are listed).
 KNOWN_GRAPHS: tuple[str, ...] = (
-    "behaviors.lane_keeping:lane_keeping_graph",
+    "behaviors.graphs:automated_driving",
     "behaviors.graphs:paper_experiment",
+    "behaviors.lane_keeping:lane_keeping_graph",
 )
 
+#: Extensions ``--trace`` accepts for a file (streams and stdout take any name).
+TRACE_SUFFIXES = frozenset({".jsonl", ".ndjson", ".json"})
+
 EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141
+
+
+def _duration(text: str) -> float:
+    """``--duration``: a finite number of seconds above zero."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    """``--seed``: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return value
 
 
 def register(subparsers: Any) -> None:
@@ -49,16 +98,23 @@ def register(subparsers: Any) -> None:
         description=DESCRIPTION,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("scenario", metavar="SCENARIO", help="CommonRoad XML file or built-in name")
+    parser.add_argument(
+        "scenario", metavar="SCENARIO", nargs="?", default=None, help="CommonRoad XML file or built-in name"
+    )
+    parser.add_argument("--builtin", metavar="NAME", default=None, help="a built-in scenario by name")
     parser.add_argument(
         "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
     )
-    parser.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds")
-    parser.add_argument("--trace", type=Path, default=None, metavar="OUT.jsonl", help="per-tick JSON lines")
     parser.add_argument(
-        "--plot", type=Path, default=None, metavar="OUT.png", help="behavior and top-down plot"
+        "--duration", type=_duration, default=None, metavar="S", help="simulated seconds (finite, > 0)"
     )
-    parser.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the traffic (default 0)")
+    parser.add_argument(
+        "--trace", default=None, metavar="OUT.jsonl", help="per-tick JSON lines, '-' for stdout"
+    )
+    parser.add_argument("--plot", default=None, metavar="OUT.png", help="behavior and top-down plot")
+    parser.add_argument(
+        "--seed", type=_seed, default=0, metavar="N", help="seed of the traffic (>= 0, default 0)"
+    )
     parser.add_argument("--ignore-goal", action="store_true", help="keep running after the goal is reached")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -70,19 +126,49 @@ def _available_scenarios() -> str:
     return ", ".join(library.names())
 
 
-def load_scenario(spec: str) -> Any:
-    """A scenario from a file path or a built-in name; `UsageError` listing the names otherwise."""
+def is_path(spec: str) -> bool:
+    """Whether ``SCENARIO`` names a file: it contains a path separator or ends in ``.xml``."""
+    separators = {"/", os.sep, os.altsep or "/"}
+    return any(sep in spec for sep in separators) or spec.lower().endswith(".xml")
+
+
+def scenario_source(spec: str | None, builtin: str | None) -> tuple[str, Path]:
+    """``("file" | "built-in", path)`` of the scenario to read; `UsageError` if it names nothing.
+
+    Examples
+    --------
+    >>> scenario_source("cut_in", None)[0]
+    'built-in'
+    >>> scenario_source("./cut_in", None)[0]
+    'file'
+    """
     from scenario_library import library
+
+    if (spec is None) == (builtin is None):
+        raise UsageError("give either SCENARIO or --builtin NAME (one of them)")
+    name = builtin if builtin is not None else spec
+    assert name is not None
+    if builtin is None and is_path(name):
+        path = Path(name)
+        if not path.is_file():
+            what = "is a directory" if path.is_dir() else "does not exist"
+            raise UsageError(f"scenario file {name!r} {what}")
+        return "file", path
+    if name in library.names():
+        return "built-in", library.path(name)
+    option = "--builtin" if builtin is not None else "SCENARIO"
+    hint = f"; to read the file {name!r}, write ./{name}" if builtin is None and Path(name).exists() else ""
+    raise UsageError(
+        f"{option}: no built-in scenario {name!r}{hint}; built-in scenarios: {_available_scenarios()}"
+    )
+
+
+def load_scenario(spec: str) -> Any:
+    """A scenario from a path or a built-in name (the rule of `scenario_source`)."""
     from scenario_library.commonroad import read
 
-    path = Path(spec)
-    if path.suffix.lower() == ".xml" or path.exists():
-        if not path.is_file():
-            raise UsageError(f"no scenario file {spec!r}; built-in scenarios: {_available_scenarios()}")
-        return read(path)
-    if spec not in library.names():
-        raise UsageError(f"unknown scenario {spec!r}; built-in scenarios: {_available_scenarios()}")
-    return library.load(spec)
+    _, path = scenario_source(spec, None)
+    return read(path)
 
 
 def _importable_graphs() -> str:
@@ -144,28 +230,68 @@ def _progress(total: float, stream: TextIO) -> Callable[[Any], None]:
     return show
 
 
-def write_trace(result: Any, path: Path) -> None:
-    """Per-tick JSON lines (``t``, ``path``, metrics, ego), written to a temp file then replaced."""
-    target = path.resolve()
-    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=target.name, suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            for record in result.ticks:
-                stream.write(json.dumps(record.to_dict(), allow_nan=False, default=float) + "\n")
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+def trace_line(record: Any) -> str:
+    """One tick as a line of JSON (non-finite numbers become strings, never invalid JSON)."""
+    return json.dumps(_finite(record.to_dict()), allow_nan=False, default=float) + "\n"
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    return value
+
+
+class _Interrupt:
+    """SIGINT ends the run after the current tick; a second one raises `KeyboardInterrupt` at once."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    def __call__(self, signum: int, frame: FrameType | None) -> None:
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    @contextmanager
+    def installed(self) -> Iterator[_Interrupt]:
+        """While the block runs (main thread only; elsewhere SIGINT keeps its handler)."""
+        try:
+            previous = signal.signal(signal.SIGINT, self)
+        except ValueError:  # not the main thread
+            yield self
+            return
+        try:
+            yield self
+        finally:
+            signal.signal(signal.SIGINT, previous)
+
+
+def _outputs(args: argparse.Namespace, inputs: list[Path]) -> tuple[OutputTarget | None, OutputTarget | None]:
+    """``--trace`` and ``--plot`` checked before the run."""
+    from simulation.plot import plot_formats
+
+    trace = plot = None
+    if args.trace is not None:
+        trace = check_output(args.trace, "--trace", suffixes=TRACE_SUFFIXES, inputs=inputs)
+    if args.plot is not None:
+        plot = check_output(args.plot, "--plot", suffixes=plot_formats(), inputs=inputs, allow_stdout=False)
+    check_outputs([t for t in (trace, plot) if t is not None])
+    return trace, plot
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the sub-command; 0 when the run ends at goal, duration or standstill, 1 otherwise."""
-    from scenario_library.commonroad import ScenarioFormatError
+    """Run the sub-command; see `DESCRIPTION` for the exit codes."""
+    from scenario_library.commonroad import ScenarioFormatError, read
     from simulation.closed_loop import default_duration, simulate
-    from simulation.simulator import SimulationError
 
     try:
-        scenario = load_scenario(args.scenario)
+        kind, path = scenario_source(args.scenario, args.builtin)
+        trace_target, plot_target = _outputs(args, [path])
+        scenario = read(path)
         experiment = load_experiment(args.graph)
     except UsageError as error:
         print(f"arbiter simulate: {error}", file=sys.stderr)
@@ -174,9 +300,36 @@ def run(args: argparse.Namespace) -> int:
         print(f"arbiter simulate: {error}", file=sys.stderr)
         return EXIT_USAGE
     problem = next(iter(scenario.planning_problems.values()), None)
-    total = args.duration if args.duration is not None else default_duration(scenario, problem)
-    on_tick = None if args.quiet else _progress(total, sys.stderr)
     try:
+        total = args.duration if args.duration is not None else default_duration(scenario, problem)
+    except Exception:  # a goal the run will refuse at set-up: the bar shows no share
+        total = math.nan
+    progress = None if args.quiet else _progress(total, sys.stderr)
+    report: TextIO = sys.stderr if trace_target is not None and trace_target.kind == "stdout" else sys.stdout
+    interrupt = _Interrupt()
+    trace_failure: list[OSError] = []
+    written = [0]
+    with ExitStack() as stack:
+        try:
+            trace: IO[str] | None = (
+                stack.enter_context(streaming_output(trace_target)) if trace_target is not None else None
+            )
+        except UsageError as error:
+            print(f"arbiter simulate: {error}", file=sys.stderr)
+            return EXIT_USAGE
+        stack.enter_context(interrupt.installed())
+
+        def on_tick(record: Any) -> None:
+            if trace is not None and not trace_failure:
+                try:
+                    trace.write(trace_line(record))
+                    trace.flush()
+                    written[0] += 1
+                except OSError as error:  # a reader that went away, a full disk: stop, keep the rest
+                    trace_failure.append(error)
+            if progress is not None:
+                progress(record)
+
         result = simulate(
             scenario,
             experiment.graph,
@@ -184,21 +337,34 @@ def run(args: argparse.Namespace) -> int:
             duration=args.duration,
             seed=args.seed,
             stop_at_goal=not args.ignore_goal,
-            record_objects=args.plot is not None,
+            record_objects=plot_target is not None,
             on_tick=on_tick,
+            should_stop=lambda: interrupt.requested or bool(trace_failure),
         )
-    except SimulationError as error:
-        print(f"\narbiter simulate: cannot simulate {args.scenario!r}: {error}", file=sys.stderr)
-        return EXIT_USAGE
-    if on_tick is not None:
+    if progress is not None:
         sys.stderr.write("\n")
-    print(result.summary())
-    if args.trace is not None:
-        write_trace(result, args.trace)
-        print(f"  trace: {args.trace} ({len(result.ticks)} ticks)")
-    if args.plot is not None:
+    for warning in result.warnings:
+        print(f"arbiter simulate: warning: {warning}", file=sys.stderr)
+    print(result.summary(), file=report)
+    print(f"  scenario: {kind} {path}", file=report)
+    code = 0 if result.outcome in ("goal", "duration", "standstill") else 1
+    if trace_target is not None:
+        print(f"  trace: {trace_target.given} ({written[0]} ticks)", file=report)
+        if trace_failure and isinstance(trace_failure[0], BrokenPipeError):
+            if trace_target.kind == "stdout":
+                silence_stdout()
+            return EXIT_BROKEN_PIPE  # the reader of the trace had enough: end quietly
+        if trace_failure:
+            reason = trace_failure[0].strerror or trace_failure[0]
+            print(f"arbiter simulate: --trace {trace_target.given!r}: {reason}", file=sys.stderr)
+            code = 1
+    if plot_target is not None:
         from simulation.plot import save_run_plot
 
-        save_run_plot(result, scenario, args.plot)
-        print(f"  plot: {args.plot}")
-    return 0 if result.outcome in ("goal", "duration", "standstill") else 1
+        fmt = plot_target.suffix[1:] or "png"
+        with atomic_output(plot_target, binary=True) as handle:
+            save_run_plot(result, scenario, handle, format=fmt)  # type: ignore[arg-type]
+        print(f"  plot: {plot_target.given}", file=report)
+    if result.outcome == "interrupted":
+        return EXIT_INTERRUPTED
+    return code

@@ -6,10 +6,9 @@ pyplot's global state.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -21,7 +20,14 @@ from scenario_library.boxes import box_corners
 from scenario_library.commonroad.model import Scenario
 from simulation.closed_loop import RunResult
 
-__all__ = ["behavior_timeline", "plot_behaviors", "plot_run", "plot_top_down", "save_run_plot"]
+__all__ = [
+    "behavior_timeline",
+    "plot_behaviors",
+    "plot_formats",
+    "plot_run",
+    "plot_top_down",
+    "save_run_plot",
+]
 
 
 def behavior_timeline(result: RunResult) -> list[tuple[str, float, float]]:
@@ -128,18 +134,23 @@ def plot_run(result: RunResult, scenario: Scenario) -> Figure:
     return figure
 
 
-def save_run_plot(result: RunResult, scenario: Scenario, path: str | Path) -> Path:
-    """Write `plot_run` to ``path`` (PNG, SVG or PDF by suffix), atomically."""
-    target = Path(path)
+def save_run_plot(
+    result: RunResult, scenario: Scenario, target: str | Path | BinaryIO, *, format: str | None = None
+) -> str | Path | BinaryIO:
+    """Write `plot_run` to ``target``, a path or a binary stream; returns ``target``.
+
+    The format is ``format``, else the path's suffix (PNG, SVG, PDF, ...), else PNG. A path is
+    written in place, as the shell's ``>`` would (a FIFO stays a FIFO, a symlink is followed, a
+    file keeps its mode); the command line writes atomically through `arbiter.output` instead.
+    """
     figure = plot_run(result, scenario)
-    handle, temporary = tempfile.mkstemp(
-        dir=target.parent if str(target.parent) else ".", suffix=target.suffix or ".png"
-    )
-    os.close(handle)
-    try:
-        figure.savefig(temporary, dpi=110)
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+    if format is None:
+        suffix = Path(target).suffix.lower() if isinstance(target, str | Path) else ""
+        format = suffix[1:] if suffix else "png"
+    figure.savefig(target, dpi=110, format=format)
     return target
+
+
+def plot_formats() -> frozenset[str]:
+    """The file suffixes (``.png``, ``.svg``, ...) `save_run_plot` can write."""
+    return frozenset(f".{name}" for name in FigureCanvasAgg(Figure()).get_supported_filetypes())
