@@ -32,10 +32,10 @@ import stat
 import sys
 import time
 from collections.abc import Collection, Iterator, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import AbstractContextManager, contextmanager, suppress
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Literal, cast
+from typing import IO, Any, Literal, cast, overload
 
 from arbiter.errors import UsageError
 
@@ -218,9 +218,19 @@ def _temporary(path: Path) -> tuple[int, Path]:
     return fd, temporary
 
 
-@contextmanager
-def atomic_output(target: OutputTarget, *, binary: bool = False) -> Iterator[IO[str] | IO[bytes]]:
+@overload
+def atomic_output(
+    target: OutputTarget, *, binary: Literal[False] = False
+) -> AbstractContextManager[IO[str]]: ...
+@overload
+def atomic_output(target: OutputTarget, *, binary: Literal[True]) -> AbstractContextManager[IO[bytes]]: ...
+def atomic_output(target: OutputTarget, *, binary: bool = False) -> AbstractContextManager[IO[Any]]:
     """A handle on ``target``; a regular file is replaced only when the block ends without error."""
+    return _atomic_output(target, binary)
+
+
+@contextmanager
+def _atomic_output(target: OutputTarget, binary: bool) -> Iterator[IO[Any]]:
     if target.kind == "stdout":
         handle = _stdout(binary)
         yield handle

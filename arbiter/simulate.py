@@ -363,7 +363,7 @@ def run(args: argparse.Namespace) -> int:
 
         fmt = plot_target.suffix[1:] or "png"
         with atomic_output(plot_target, binary=True) as handle:
-            save_run_plot(result, scenario, handle, format=fmt)  # type: ignore[arg-type]
+            save_run_plot(result, scenario, handle, format=fmt)
         print(f"  plot: {plot_target.given}", file=report)
     if result.outcome == "interrupted":
         return EXIT_INTERRUPTED

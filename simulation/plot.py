@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import BinaryIO
+from typing import IO
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -135,8 +135,8 @@ def plot_run(result: RunResult, scenario: Scenario) -> Figure:
 
 
 def save_run_plot(
-    result: RunResult, scenario: Scenario, target: str | Path | BinaryIO, *, format: str | None = None
-) -> str | Path | BinaryIO:
+    result: RunResult, scenario: Scenario, target: str | Path | IO[bytes], *, format: str | None = None
+) -> str | Path | IO[bytes]:
     """Write `plot_run` to ``target``, a path or a binary stream; returns ``target``.
 
     The format is ``format``, else the path's suffix (PNG, SVG, PDF, ...), else PNG. A path is

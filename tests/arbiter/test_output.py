@@ -19,9 +19,9 @@ from arbiter.errors import UsageError
 from arbiter.output import OutputError, atomic_output, check_output, check_outputs, streaming_output
 
 
-def _write(target: Path, text: str, **options: object) -> None:
-    with atomic_output(check_output(str(target), "--out", **options)) as handle:  # type: ignore[arg-type]
-        handle.write(text)  # type: ignore[arg-type]
+def _write(target: Path, text: str) -> None:
+    with atomic_output(check_output(str(target), "--out")) as handle:
+        handle.write(text)
 
 
 def _reader(fifo: Path, into: list[bytes]) -> threading.Thread:
@@ -74,7 +74,7 @@ def test_a_fifo_is_written_directly_and_stays_a_fifo(tmp_path: Path) -> None:
     target = check_output(str(fifo), "--out")
     assert target.kind == "stream"
     with atomic_output(target) as handle:
-        handle.write("line\n")  # type: ignore[arg-type]
+        handle.write("line\n")
     thread.join(10)
     assert got == [b"line\n"] and stat.S_ISFIFO(fifo.stat().st_mode)
 
@@ -96,7 +96,7 @@ def test_an_exception_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> No
     target = tmp_path / "report.json"
     target.write_text("old")
     with pytest.raises(RuntimeError), atomic_output(check_output(str(target), "--out")) as handle:
-        handle.write("half")  # type: ignore[arg-type]
+        handle.write("half")
         raise RuntimeError("broken")
     assert target.read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report.json"]
