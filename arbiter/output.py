@@ -110,27 +110,26 @@ def check_output(
         return OutputTarget(option, given, "stdout", Path("-"))
     if not given:
         raise OutputError(f"{option}: empty path")
-    real = Path(os.path.realpath(given))
-    if real.exists() and _is_stdout(real):
-        if not allow_stdout:
-            raise OutputError(f"{where}: this output cannot go to standard output")
-        return OutputTarget(option, given, "stdout", real)
-    mine = _identity(real)
-    for source in inputs:
-        if mine is not None and mine == _identity(source):
-            raise OutputError(f"{where} is the input {str(source)!r}: refusing to overwrite it")
     try:
-        info = os.stat(real)
+        info: os.stat_result | None = os.stat(given)  # follows links, /proc's magic ones too
     except FileNotFoundError:
         info = None
     except OSError as error:
         raise OutputError(f"{where}: {error.strerror}") from None
+    if info is not None and _is_stdout(Path(given)):
+        if not allow_stdout:
+            raise OutputError(f"{where}: this output cannot go to standard output")
+        return OutputTarget(option, given, "stdout", Path(given))
+    for source in inputs:
+        if info is not None and (info.st_dev, info.st_ino) == _identity(source):
+            raise OutputError(f"{where} is the input {str(source)!r}: refusing to overwrite it")
     if info is not None and stat.S_ISDIR(info.st_mode):
         raise OutputError(f"{where} is a directory")
     if info is not None and not stat.S_ISREG(info.st_mode):
-        if not os.access(real, os.W_OK):
+        if not os.access(given, os.W_OK):
             raise OutputError(f"{where}: not writable")
-        return OutputTarget(option, given, "stream", real)
+        return OutputTarget(option, given, "stream", Path(given))
+    real = Path(os.path.realpath(given))
     suffix = Path(given).suffix.lower()
     if suffixes and suffix not in suffixes:
         known = ", ".join(sorted(suffixes))

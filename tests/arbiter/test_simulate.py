@@ -1,16 +1,41 @@
-"""``arbiter simulate``: runs, traces, plots and the exit code 2 for what does not exist."""
+"""``arbiter simulate``: runs, traces, plots, and nothing lost to bad paths, signals or pipes.
+
+Outputs go to files, FIFOs and links in ``tmp_path`` only, never to a real device node.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import os
+import shutil
+import signal
+import stat
+import subprocess
+import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
 
 from arbiter.cli import main
 from arbiter.simulate import DEFAULT_GRAPH, load_experiment
+from scenario_library import library
+from scenario_library.commonroad import write
 from simulation.closed_loop import Experiment
 from tests.data import commonroad_file
+from tests.simulation.roads import scenario as road_scenario
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def arbiter(*args: str, **options: object) -> subprocess.Popen[str]:
+    """``python -m arbiter ARGS`` in a child process, this checkout first on the path."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen(  # type: ignore[call-overload, no-any-return]
+        [sys.executable, "-m", "arbiter", *args], env=env, text=True, **options
+    )
 
 
 def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -43,7 +68,7 @@ def test_run_writes_trace_and_plot(tmp_path: Path, capsys: pytest.CaptureFixture
     assert not list(tmp_path.glob("*.tmp"))
 
 
-def test_paper_route_runs_under_the_default_graph(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_paper_route_runs_under_the_paper_graph(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     trace = tmp_path / "paper.jsonl"
     assert (
         main(
@@ -96,3 +121,243 @@ def test_graph_specs_resolve_to_experiments() -> None:
     assert isinstance(load_experiment(DEFAULT_GRAPH), Experiment)
     direct = load_experiment("behaviors.lane_keeping:lane_keeping_graph")
     assert direct.graph.name == "LANE_KEEPING"
+
+
+def _trace_lines(path: Path) -> list[dict[str, object]]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
+    trace = tmp_path / "t.jsonl"
+    child = arbiter(
+        "simulate",
+        "highway_dense",
+        "--duration",
+        "600",
+        "--ignore-goal",
+        "--trace",
+        str(trace),
+        "--quiet",
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + 120
+        while (not trace.exists() or trace.read_text().count("\n") < 3) and time.monotonic() < deadline:
+            assert child.poll() is None, child.communicate()
+            time.sleep(0.05)
+        # Every line on disk is whole while the run goes on.
+        assert all(isinstance(line, dict) for line in _trace_lines(trace))
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=120)
+    finally:
+        child.kill()
+    assert child.returncode == 130, err
+    assert "Traceback" not in err
+    assert "interrupted after" in out
+    lines = _trace_lines(trace)
+    assert f"trace: {trace} ({len(lines)} ticks)" in out
+    assert [line["step"] for line in lines] == list(range(len(lines)))
+
+
+def test_a_reader_that_closes_the_trace_pipe_ends_the_run_quietly() -> None:
+    child = arbiter(
+        "simulate",
+        "highway_dense",
+        "--duration",
+        "600",
+        "--ignore-goal",
+        "--trace",
+        "-",
+        "--quiet",
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        assert child.stdout is not None
+        first = json.loads(child.stdout.readline())
+        child.stdout.close()
+        _, err = child.communicate(timeout=120)
+    finally:
+        child.kill()
+    assert first["step"] == 0
+    assert child.returncode == 141 and "Traceback" not in err and "Broken pipe" not in err
+
+
+@pytest.mark.parametrize("command", [["simulate", "cut_in", "--duration", "1", "--quiet"], ["verify"]])
+def test_a_closed_stdout_ends_any_command_quietly(command: list[str]) -> None:
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # nobody will ever read what the command prints
+    child = arbiter(*command, stdout=write_end, stderr=subprocess.PIPE)
+    os.close(write_end)
+    _, err = child.communicate(timeout=120)
+    assert child.returncode == 141, err
+    assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
+def test_trace_to_dev_stdout_keeps_the_summary_when_stdout_is_a_file(tmp_path: Path) -> None:
+    captured = tmp_path / "out.txt"
+    with captured.open("w") as stdout:
+        child = arbiter(
+            "simulate",
+            "cut_in",
+            "--duration",
+            "1",
+            "--quiet",
+            "--trace",
+            "/dev/stdout",
+            stdout=stdout,
+            stderr=subprocess.PIPE,
+        )
+        _, err = child.communicate(timeout=120)
+    assert child.returncode == 0, err
+    lines = [json.loads(line) for line in captured.read_text().splitlines()]
+    assert len(lines) == 11 and "duration after 1.0 s" in err
+
+
+def test_trace_to_dev_stdout_when_stdout_is_a_pipe() -> None:
+    child = arbiter(
+        "simulate",
+        "cut_in",
+        "--duration",
+        "1",
+        "--quiet",
+        "--trace",
+        "/dev/stdout",
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    out, err = child.communicate(timeout=120)
+    assert child.returncode == 0, err
+    assert len([json.loads(line) for line in out.splitlines()]) == 11
+
+
+def test_trace_into_a_fifo_streams_whole_lines(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fifo = tmp_path / "trace"
+    os.mkfifo(fifo)
+    got: list[str] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()), daemon=True)
+    reader.start()
+    assert main(["simulate", "cut_in", "--duration", "1", "--quiet", "--trace", str(fifo)]) == 0
+    reader.join(30)
+    assert len([json.loads(line) for line in got[0].splitlines()]) == 11
+    assert stat.S_ISFIFO(fifo.stat().st_mode)
+
+
+def test_an_existing_trace_keeps_its_mode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    trace = tmp_path / "t.jsonl"
+    trace.write_text("old\n")
+    trace.chmod(0o664)
+    assert main(["simulate", "cut_in", "--duration", "0.5", "--quiet", "--trace", str(trace)]) == 0
+    assert stat.S_IMODE(trace.stat().st_mode) == 0o664 and len(_trace_lines(trace)) == 6
+
+
+@pytest.mark.parametrize(
+    ("option", "name", "message"),
+    [
+        ("--trace", "missing/t.jsonl", "does not exist"),
+        ("--trace", "folder", "is a directory"),
+        ("--trace", "t.txt", "unknown extension '.txt'"),
+        ("--plot", "missing/p.png", "does not exist"),
+        ("--plot", "folder", "is a directory"),
+        ("--plot", "p.docx", "unknown extension '.docx'"),
+        ("--plot", "-", "cannot go to standard output"),
+    ],
+)
+def test_bad_output_paths_exit_2_before_the_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], option: str, name: str, message: str
+) -> None:
+    (tmp_path / "folder").mkdir()
+    given = name if name == "-" else str(tmp_path / name)
+    assert main(["simulate", "cut_in", "--quiet", option, given]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and message in err and option in err and err.count("\n") == 1
+
+
+def test_an_output_that_is_the_input_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    source = tmp_path / "x.xml"
+    shutil.copyfile(library.path("cut_in"), source)
+    hard = tmp_path / "hard.jsonl"
+    os.link(source, hard)
+    link = tmp_path / "link.png"
+    link.symlink_to(source)
+    before = source.read_bytes()
+    for option, given in (("--trace", source), ("--trace", hard), ("--plot", link), ("--plot", source)):
+        assert main(["simulate", str(source), "--quiet", option, str(given)]) == 2
+        out, err = capsys.readouterr()
+        assert out == "" and "is the input" in err
+    assert main(["simulate", "cut_in", "--quiet", "--trace", str(library.path("cut_in"))]) == 2
+    assert source.read_bytes() == before and stat.S_ISLNK(link.lstat().st_mode)
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--duration", v) for v in ("-5", "0", "nan", "inf", "-inf", "x")]
+    + [("--seed", "-1"), ("--seed", "1.5")],
+)
+def test_durations_and_seeds_are_validated(
+    option: str, value: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as exited:
+        main(["simulate", "cut_in", option, value])
+    assert exited.value.code == 2
+    assert option in capsys.readouterr().err
+
+
+def test_built_in_names_are_never_shadowed_by_the_working_directory(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "cut_in").mkdir()
+    (tmp_path / "highway_dense").write_text("not a scenario")
+    for name in ("cut_in", "highway_dense"):
+        assert main(["simulate", name, "--duration", "0.2", "--quiet"]) == 0
+        assert f"scenario: built-in {library.path(name)}" in capsys.readouterr().out
+    assert main(["simulate", "--builtin", "cut_in", "--duration", "0.2", "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["simulate", "./cut_in", "--quiet"]) == 2
+    assert "scenario file './cut_in' is a directory" in capsys.readouterr().err
+    (tmp_path / "mine").write_text("x")
+    assert main(["simulate", "mine", "--quiet"]) == 2
+    assert "no built-in scenario 'mine'; to read the file 'mine', write ./mine" in capsys.readouterr().err
+    assert main(["simulate", "cut_in", "--builtin", "cut_in"]) == 2
+    assert main(["simulate"]) == 2
+    assert main(["simulate", "--builtin", "./cut_in"]) == 2
+    assert "--builtin: no built-in scenario './cut_in'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", library.names())
+def test_the_default_graph_drives_every_built_in(
+    name: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    trace = tmp_path / "t.jsonl"
+    assert main(["simulate", name, "--duration", "4", "--quiet", "--trace", str(trace)]) == 0
+    assert DEFAULT_GRAPH == "behaviors.graphs:automated_driving"
+    assert [line for line in _trace_lines(trace) if line["behavior"] == "SafeStop"] == []
+
+
+def test_an_ego_off_the_road_is_warned_about_on_stderr(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "off.xml"
+    write(road_scenario(ego=(20.0, 40.0, 0.0)), path)
+    main(["simulate", str(path), "--duration", "0.5", "--quiet"])
+    assert "warning: the ego starts off the road at (20.0, 40.0)" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("absurd", ["coordinate", "time_step"])
+def test_absurd_worlds_end_as_a_clear_error(
+    absurd: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    world = (
+        road_scenario(ego=(1e308, 1.75, 10.0))
+        if absurd == "coordinate"
+        else dataclasses.replace(road_scenario(), time_step=1e300)
+    )
+    path = tmp_path / "absurd.xml"
+    write(world, path)
+    code = main(["simulate", str(path), "--duration", "1", "--quiet"])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in out + err
+    # Refused by the reader (exit 2) or by the simulator's set-up (exit 1), always with a reason.
+    assert (code == 1 and "not a plausible world" in out) or (code == 2 and "absurd.xml" in err)
