@@ -10,8 +10,8 @@ reordered, ids swapped between two elements. The promise checked:
 - each example stays within a time bound (Hypothesis deadline, plus an alarm that interrupts a
   hang) and a memory bound (tracemalloc peak).
 
-15 examples by default (about 10 s); the ``thorough`` Hypothesis profile (``HYPOTHESIS_PROFILE=thorough``) runs
-as many as that profile sets.
+15 examples by default (about 10 s); the ``thorough`` Hypothesis profile
+(``HYPOTHESIS_PROFILE=thorough``) runs as many as that profile sets.
 """
 
 from __future__ import annotations
