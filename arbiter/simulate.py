@@ -362,8 +362,13 @@ def run(args: argparse.Namespace) -> int:
         from simulation.plot import save_run_plot
 
         fmt = plot_target.suffix[1:] or "png"
-        with atomic_output(plot_target, binary=True) as handle:
-            save_run_plot(result, scenario, handle, format=fmt)
+        try:
+            with atomic_output(plot_target, binary=True) as handle:
+                save_run_plot(result, scenario, handle, format=fmt)
+        except (OSError, UsageError) as error:  # the disk filled up, the FIFO's reader left
+            why = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+            print(f"arbiter simulate: --plot {plot_target.given!r}: {why}", file=sys.stderr)
+            return EXIT_INTERRUPTED if result.outcome == "interrupted" else 1
         print(f"  plot: {plot_target.given}", file=report)
     if result.outcome == "interrupted":
         return EXIT_INTERRUPTED
