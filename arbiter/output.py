@@ -46,6 +46,7 @@ __all__ = [
     "check_output",
     "check_outputs",
     "streaming_output",
+    "write_text",
 ]
 
 Kind = Literal["stdout", "stream", "file"]
@@ -280,3 +281,11 @@ def silence_stdout() -> None:
         os.close(null)
     except (OSError, ValueError, AttributeError):
         pass
+
+
+def write_text(given: str, option: str, text: str, *, suffixes: Collection[str] = ()) -> OutputTarget:
+    """Check ``given`` and write ``text`` to it with `atomic_output`; `OutputError` if unusable."""
+    target = check_output(given, option, suffixes=suffixes)
+    with atomic_output(target) as handle:
+        handle.write(text)
+    return target

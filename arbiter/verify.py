@@ -100,9 +100,11 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(report.table())
     if args.json:
+        from arbiter.output import OutputError, write_text
+
         try:
-            write_atomically(Path(args.json), report.to_json())
-        except OSError as error:
+            write_text(args.json, "--json", report.to_json() + "\n")
+        except (OSError, OutputError) as error:
             print(f"arbiter verify: cannot write {args.json}: {error}", file=sys.stderr)
             return 2
     return report.exit_code

@@ -16,7 +16,14 @@ import pytest
 
 from arbiter import output
 from arbiter.errors import UsageError
-from arbiter.output import OutputError, atomic_output, check_output, check_outputs, streaming_output
+from arbiter.output import (
+    OutputError,
+    atomic_output,
+    check_output,
+    check_outputs,
+    streaming_output,
+    write_text,
+)
 
 
 def _write(target: Path, text: str) -> None:
@@ -170,3 +177,11 @@ def test_dash_is_stdout_unless_refused() -> None:
     assert check_output("-", "--trace").kind == "stdout"
     with pytest.raises(OutputError, match="--plot '-': this output cannot go to standard output"):
         check_output("-", "--plot", allow_stdout=False)
+
+
+def test_write_text_checks_then_writes(tmp_path: Path) -> None:
+    target = tmp_path / "report.json"
+    assert write_text(str(target), "--json", "{}\n").kind == "file"
+    assert target.read_text() == "{}\n"
+    with pytest.raises(OutputError, match="--json .*is a directory"):
+        write_text(str(tmp_path), "--json", "{}\n")
