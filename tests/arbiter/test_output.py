@@ -183,5 +183,5 @@ def test_write_text_checks_then_writes(tmp_path: Path) -> None:
     target = tmp_path / "report.json"
     assert write_text(str(target), "--json", "{}\n").kind == "file"
     assert target.read_text() == "{}\n"
-    with pytest.raises(OutputError, match="--json .*is a directory"):
+    with pytest.raises(OutputError, match=r"--json .*is a directory"):
         write_text(str(tmp_path), "--json", "{}\n")
