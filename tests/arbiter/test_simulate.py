@@ -123,24 +123,22 @@ def test_graph_specs_resolve_to_experiments() -> None:
     assert direct.graph.name == "LANE_KEEPING"
 
 
+def long_run(trace: str) -> subprocess.Popen[str]:
+    """A ten-minute run of ``highway_dense`` tracing to ``trace``, its output piped back."""
+    return arbiter(
+        *("simulate", "highway_dense", "--duration", "600", "--ignore-goal", "--trace", trace, "--quiet"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+
+
 def _trace_lines(path: Path) -> list[dict[str, object]]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
 def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
     trace = tmp_path / "t.jsonl"
-    child = arbiter(
-        "simulate",
-        "highway_dense",
-        "--duration",
-        "600",
-        "--ignore-goal",
-        "--trace",
-        str(trace),
-        "--quiet",
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
+    child = long_run(str(trace))
     try:
         deadline = time.monotonic() + 120
         while (not trace.exists() or trace.read_text().count("\n") < 3) and time.monotonic() < deadline:
@@ -161,18 +159,7 @@ def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
 
 
 def test_a_reader_that_closes_the_trace_pipe_ends_the_run_quietly() -> None:
-    child = arbiter(
-        "simulate",
-        "highway_dense",
-        "--duration",
-        "600",
-        "--ignore-goal",
-        "--trace",
-        "-",
-        "--quiet",
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
+    child = long_run("-")
     try:
         assert child.stdout is not None
         first = json.loads(child.stdout.readline())
@@ -195,41 +182,20 @@ def test_a_closed_stdout_ends_any_command_quietly(command: list[str]) -> None:
     assert "Traceback" not in err and "BrokenPipeError" not in err
 
 
-def test_trace_to_dev_stdout_keeps_the_summary_when_stdout_is_a_file(tmp_path: Path) -> None:
+@pytest.mark.parametrize("stdout_kind", ["file", "pipe"])
+def test_trace_to_dev_stdout_keeps_the_summary(stdout_kind: str, tmp_path: Path) -> None:
     captured = tmp_path / "out.txt"
-    with captured.open("w") as stdout:
+    with captured.open("w") as into_file:
         child = arbiter(
-            "simulate",
-            "cut_in",
-            "--duration",
-            "1",
-            "--quiet",
-            "--trace",
-            "/dev/stdout",
-            stdout=stdout,
+            *("simulate", "cut_in", "--duration", "1", "--quiet", "--trace", "/dev/stdout"),
+            stdout=into_file if stdout_kind == "file" else subprocess.PIPE,
             stderr=subprocess.PIPE,
         )
-        _, err = child.communicate(timeout=120)
+        out, err = child.communicate(timeout=120)
     assert child.returncode == 0, err
-    lines = [json.loads(line) for line in captured.read_text().splitlines()]
-    assert len(lines) == 11 and "duration after 1.0 s" in err
-
-
-def test_trace_to_dev_stdout_when_stdout_is_a_pipe() -> None:
-    child = arbiter(
-        "simulate",
-        "cut_in",
-        "--duration",
-        "1",
-        "--quiet",
-        "--trace",
-        "/dev/stdout",
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-    )
-    out, err = child.communicate(timeout=120)
-    assert child.returncode == 0, err
-    assert len([json.loads(line) for line in out.splitlines()]) == 11
+    text = captured.read_text() if stdout_kind == "file" else out
+    assert len([json.loads(line) for line in text.splitlines()]) == 11
+    assert "duration after 1.0 s" in err  # the summary, on stderr beside a trace on stdout
 
 
 def test_trace_into_a_fifo_streams_whole_lines(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
