@@ -57,10 +57,7 @@ __all__ = [
     "TrafficSignElement",
     "Vertices",
     "as_vertices",
-    "trusted",
-    "trusted_lanelet",
-    "trusted_many",
-    "trusted_state",
+    "unchecked",
 ]
 
 Vertices: TypeAlias = npt.NDArray[np.float64]
@@ -197,6 +194,13 @@ class _Value:
         )
 
 
+def _complete(value: object, **fields: object) -> None:
+    """Set fields of a frozen value while it is being built (normalised arrays, a derived centre
+    line, the cached polygon): the one place where a frozen value's field is written."""
+    for name, given in fields.items():
+        object.__setattr__(value, name, given)
+
+
 class FrozenMap(Mapping[K, V]):
     """A read-only, hashable, picklable mapping (id tables of a scenario).
 
@@ -211,7 +215,7 @@ class FrozenMap(Mapping[K, V]):
     _data: dict[K, V]
 
     def __init__(self, data: Mapping[K, V] | Iterable[tuple[K, V]] = ()) -> None:
-        object.__setattr__(self, "_data", dict(data))
+        _complete(self, _data=dict(data))
 
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError("FrozenMap is read-only")
@@ -242,6 +246,7 @@ class FrozenMap(Mapping[K, V]):
 
 def _freeze_map(value: Mapping[K, V]) -> FrozenMap[K, V]:
     return value if isinstance(value, FrozenMap) else FrozenMap(value)
+
 
 
 # --- values ---------------------------------------------------------------------------------
@@ -297,7 +302,7 @@ class Rectangle(_Value):
     orientation: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _frozen_array(self.center, point=True))
+        _complete(self, center=_frozen_array(self.center, point=True))
 
     @property
     def vertices(self) -> Vertices:
@@ -321,7 +326,7 @@ class Circle(_Value):
     center: Vertices = field(default_factory=lambda: _frozen_array((0.0, 0.0), point=True))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _frozen_array(self.center, point=True))
+        _complete(self, center=_frozen_array(self.center, point=True))
 
     def geometry(self) -> BaseGeometry:
         """The circle as a shapely polygon (buffered point)."""
@@ -335,7 +340,7 @@ class Polygon(_Value):
     vertices: Vertices
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "vertices", _frozen_array(self.vertices))
+        _complete(self, vertices=_frozen_array(self.vertices))
 
     def geometry(self) -> BaseGeometry:
         """The polygon as a shapely polygon."""
@@ -381,7 +386,7 @@ STATE_QUANTITIES: tuple[tuple[str, str], ...] = (
     ("jerk", "jerk"),
 )
 """The quantities ``State`` has fields for: ``(field name, CommonRoad element name)``, in the order
-of ``State``'s fields and of ``trusted_state``'s parameters."""
+of ``State``'s fields."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -406,7 +411,7 @@ class State(_Value):
 
     def __post_init__(self) -> None:
         if isinstance(self.position, np.ndarray | list | tuple):
-            object.__setattr__(self, "position", _frozen_array(self.position, point=True))
+            _complete(self, position=_frozen_array(self.position, point=True))
 
     @property
     def point(self) -> Vertices | None:
@@ -414,106 +419,34 @@ class State(_Value):
         return self.position if isinstance(self.position, np.ndarray) else None
 
 
-_new_object = object.__new__
+_SETTERS: dict[type, tuple[Callable[[Any, Any], None], ...]] = {}
 _T = TypeVar("_T")
-_SETTERS: dict[type, tuple[Any, ...]] = {}
+_consume: Callable[[Iterable[object]], None] = deque[object](maxlen=0).extend
+"""Runs an iterator to its end (the ``consume`` recipe of ``itertools``)."""
 
 
-def _setters(cls: type) -> tuple[Any, ...]:
-    """The slot setters of the value type ``cls`` in field order."""
+def unchecked(cls: type[_T], n: int, *columns: Iterable[object]) -> list[_T]:
+    """``n`` instances of the value type ``cls`` built from one column of values per field, in
+    field order, without ``__init__`` or ``__post_init__``: the one way to build a value unchecked.
+
+    For readers that have validated whole columns at once (finite numbers, read-only ``(2,)``
+    float arrays as points, ordered intervals, positive sizes); each column holds at least ``n``
+    values (``itertools.repeat`` for a constant). Each field is set on all instances in one pass.
+
+    Examples
+    --------
+    >>> unchecked(Interval, 2, [0.0, 1.0], [1.0, 3.0])
+    [Interval(start=0.0, end=1.0), Interval(start=1.0, end=3.0)]
+    """
     setters = _SETTERS.get(cls)
     if setters is None:
-        setters = _SETTERS[cls] = tuple(getattr(cls, f.name).__set__ for f in fields(cls))
-    return setters
-
-
-def trusted(cls: type[_T], *values: object) -> _T:
-    """An instance of the value type ``cls`` from all its field values in order, without
-    ``__init__`` checks: for readers that validated the values in bulk (read-only arrays, ordered
-    intervals, positive sizes) and build thousands of them."""
-    setters = _setters(cls)
-    if len(values) != len(setters):
-        raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(values)} values")
-    instance: _T = _new_object(cls)
-    if len(setters) == 2:
-        first, second = setters
-        first(instance, values[0])
-        second(instance, values[1])
-        return instance
-    for setter, value in zip(setters, values, strict=True):
-        setter(instance, value)
-    return instance
-
-
-_consume: Callable[[Iterable[object]], None] = deque[object](maxlen=0).extend
-"""Runs an iterator to its end in C (the ``consume`` recipe of ``itertools``)."""
-
-
-def trusted_many(cls: type[_T], n: int, *columns: Iterable[object]) -> list[_T]:
-    """``n`` instances of the value type ``cls`` from one column of values per field, in field
-    order, each column holding at least ``n`` values (``itertools.repeat`` for a constant one).
-
-    Like ``trusted``, without ``__init__`` checks; each field's setter is mapped over all new
-    instances, a loop in C, where ``trusted`` per instance costs a Python call and a loop over the
-    fields: trajectories have thousands of states.
-    """
-    setters = _setters(cls)
+        setters = _SETTERS[cls] = tuple(getattr(cls, f.name).__set__ for f in fields(cls))  # type: ignore[arg-type]
     if len(columns) != len(setters):
         raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(columns)} columns")
-    instances: list[_T] = list(map(_new_object, repeat(cls, n)))
+    instances: list[_T] = list(map(object.__new__, repeat(cls, n)))
     for setter, column in zip(setters, columns, strict=True):
         _consume(map(setter, instances, column))
     return instances
-
-
-_STATE_SETTERS = tuple(
-    getattr(State, name).__set__
-    for name in (
-        "time_step",
-        "position",
-        "orientation",
-        "velocity",
-        "acceleration",
-        "yaw_rate",
-        "slip_angle",
-        "steering_angle",
-        "velocity_y",
-        "jerk",
-        "extra",
-    )
-)
-
-
-def trusted_state(
-    time_step: TimeStep,
-    position: Position | None,
-    orientation: ExactOrInterval | None,
-    velocity: ExactOrInterval | None,
-    acceleration: ExactOrInterval | None,
-    yaw_rate: ExactOrInterval | None,
-    slip_angle: ExactOrInterval | None,
-    steering_angle: ExactOrInterval | None,
-    velocity_y: ExactOrInterval | None,
-    jerk: ExactOrInterval | None,
-    extra: tuple[tuple[str, ExactOrInterval], ...] = (),
-) -> State:
-    """A ``State`` built without ``__init__`` checks, for readers that validated the values and
-    pass a point position as a read-only ``(2,)`` float array; trajectories have thousands of
-    states, and this is the cost that dominates reading them."""
-    state: State = _new_object(State)
-    (s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, s10) = _STATE_SETTERS
-    s0(state, time_step)
-    s1(state, position)
-    s2(state, orientation)
-    s3(state, velocity)
-    s4(state, acceleration)
-    s5(state, yaw_rate)
-    s6(state, slip_angle)
-    s7(state, steering_angle)
-    s8(state, velocity_y)
-    s9(state, jerk)
-    s10(state, extra)
-    return state
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -552,9 +485,9 @@ class StopLine(_Value):
 
     def __post_init__(self) -> None:
         if self.start is not None:
-            object.__setattr__(self, "start", _frozen_array(self.start, point=True))
+            _complete(self, start=_frozen_array(self.start, point=True))
         if self.end is not None:
-            object.__setattr__(self, "end", _frozen_array(self.end, point=True))
+            _complete(self, end=_frozen_array(self.end, point=True))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -595,15 +528,13 @@ class Lanelet(_Value):
             )
         if len(left) < 2:
             raise ValueError(f"lanelet {self.lanelet_id}: a bound needs at least two points")
-        object.__setattr__(self, "left_vertices", left)
-        object.__setattr__(self, "right_vertices", right)
         given: object = self.center_vertices
         if given is None:
             center = (left + right) * 0.5
             center.flags.writeable = False
-            object.__setattr__(self, "center_vertices", center)
         else:
-            object.__setattr__(self, "center_vertices", _frozen_array(given))
+            center = _frozen_array(given)
+        _complete(self, left_vertices=left, right_vertices=right, center_vertices=center)
 
     @property
     def polygon(self) -> BaseGeometry:
@@ -614,27 +545,8 @@ class Lanelet(_Value):
             cached = shapely.Polygon(outline)
             if not cached.is_valid:
                 cached = shapely.make_valid(cached)
-            object.__setattr__(self, "_polygon", cached)
+            _complete(self, _polygon=cached)
         return cached
-
-
-_LANELET_SETTERS = tuple((f.name, f.default, getattr(Lanelet, f.name).__set__) for f in fields(Lanelet))
-_LANELET_CENTER_SETTER = next(setter for name, _, setter in _LANELET_SETTERS if name == "center_vertices")
-
-
-def trusted_lanelet(values: Mapping[str, object]) -> Lanelet:
-    """A ``Lanelet`` built without ``__init__`` checks, for readers that pass read-only float
-    bounds of equal, sufficient length; unnamed fields take their defaults, other keys are
-    ignored."""
-    lanelet: Lanelet = _new_object(Lanelet)
-    get = values.get
-    for name, default, setter in _LANELET_SETTERS:
-        setter(lanelet, get(name, default))
-    if get("center_vertices") is None:
-        center = (lanelet.left_vertices + lanelet.right_vertices) * 0.5
-        center.setflags(write=False)
-        _LANELET_CENTER_SETTER(lanelet, center)
-    return lanelet
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -656,7 +568,7 @@ class TrafficSign(_Value):
 
     def __post_init__(self) -> None:
         if self.position is not None:
-            object.__setattr__(self, "position", _frozen_array(self.position, point=True))
+            _complete(self, position=_frozen_array(self.position, point=True))
 
     @property
     def max_speed(self) -> float | None:
@@ -693,7 +605,7 @@ class TrafficLight(_Value):
 
     def __post_init__(self) -> None:
         if self.position is not None:
-            object.__setattr__(self, "position", _frozen_array(self.position, point=True))
+            _complete(self, position=_frozen_array(self.position, point=True))
 
     def state_at(self, time_step: int) -> str:
         """The colour shown at ``time_step`` (``"inactive"`` for an inactive light)."""
@@ -862,17 +774,16 @@ class Scenario(_Value):
     warnings: tuple[ScenarioWarning, ...] = field(default=(), compare=False)
 
     def __post_init__(self) -> None:
-        if self.location is None:
-            object.__setattr__(self, "location", Location())
-        for name in (
-            "lanelets",
-            "traffic_signs",
-            "traffic_lights",
-            "intersections",
-            "obstacles",
-            "planning_problems",
-        ):
-            object.__setattr__(self, name, _freeze_map(getattr(self, name)))
+        _complete(
+            self,
+            location=self.location if self.location is not None else Location(),
+            lanelets=_freeze_map(self.lanelets),
+            traffic_signs=_freeze_map(self.traffic_signs),
+            traffic_lights=_freeze_map(self.traffic_lights),
+            intersections=_freeze_map(self.intersections),
+            obstacles=_freeze_map(self.obstacles),
+            planning_problems=_freeze_map(self.planning_problems),
+        )
 
     @property
     def dt(self) -> float:

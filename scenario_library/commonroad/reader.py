@@ -6,25 +6,33 @@ make the model wrong: every malformed input raises ``ScenarioFormatError``, and 
 it. Parsing goes through ``safe_xml`` (no entities, no DTD, no network), and files above a size
 limit are refused unread.
 
-The bulk of a file is read in bulk: the coordinates of all regular lanelet bounds are converted by
-one numpy call, uniform trajectories column-wise (``columns``). Whatever is irregular is read element
-by element, which is also what reports the exact place of an error.
+This module is the reference: it reads element by element and checks every value where it is
+read, numbers against the schema's lexical forms (``lexical``) and the world against physical
+plausibility (``plausibility``). Bounds, polygons and trajectories are first offered to the fast
+paths of ``_bulk``, which read a whole regular element at once or return ``None``, and the element
+is then read here; the agreement of the two is tested.
+
+A file path may name a regular file or a pipe (a FIFO, ``/dev/stdin``): it is opened without
+blocking, so a FIFO nobody writes to is refused at once instead of hanging, and a pipe is read in
+chunks up to the size limit (linear in its length). Other kinds of files (directories, devices,
+sockets) are refused with the kind named.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import stat
 from collections.abc import Callable
 from dataclasses import replace
-from itertools import repeat
-from typing import Any, NamedTuple, NoReturn, cast
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 from lxml import etree
 
-from scenario_library.commonroad.columns import read_uniform_trajectory
+from scenario_library.commonroad import _bulk
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
+from scenario_library.commonroad.lexical import is_decimal, is_integer
 from scenario_library.commonroad.model import (
     PLACEHOLDER_DATE,
     SCENARIO_TAGS,
@@ -58,10 +66,14 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     Vertices,
-    trusted,
-    trusted_lanelet,
-    trusted_many,
-    trusted_state,
+)
+from scenario_library.commonroad.plausibility import (
+    MAX_COORDINATE,
+    MAX_TIME_STEP,
+    MIN_TIME_STEP,
+    crossing_segments,
+    time_step_break,
+    zero_lengths,
 )
 from scenario_library.commonroad.safe_xml import parse_safely
 
@@ -180,26 +192,6 @@ _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
-# Coordinates are taken by name, the x and the y texts of a list of points apart: a renamed or
-# lost coordinate then changes a count, and swapped ones are still read right. A coordinate moved
-# into another point gives that point a third child, which the "crowded" tests see (for all bounds
-# of a document at once: one query instead of one per bound). What is left unseen: two errors that
-# cancel out, one point's y renamed x and another's x renamed y.
-_POINT_X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
-_POINT_Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
-_POINTS_CROWDED = etree.XPath("boolean(point/*[3])")
-# All bounds' coordinates of a document in two queries (document order), handed out bound by bound;
-# a document where the counts then do not add up is read again bound by bound (`_Reader.bulk`).
-# (A predicate, not a union of two paths: a union sorts its nodes into document order, at 4x the cost.)
-_BOUNDS = "lanelet/*[self::leftBound or self::rightBound]"
-_DOCUMENT_BOUND_X_TEXTS = etree.XPath(f"{_BOUNDS}/point/x/text()", smart_strings=False)
-_DOCUMENT_BOUND_Y_TEXTS = etree.XPath(f"{_BOUNDS}/point/y/text()", smart_strings=False)
-_BOUND_POINTS_CROWDED = etree.XPath("boolean(lanelet/*/point/*[3])")
-_STATE_CHILDREN = etree.XPath("state/*")
-_STATE_EXACT_TEXTS = etree.XPath("state/*/exact/text()", smart_strings=False)
-_STATE_POINT_X_TEXTS = etree.XPath("state/position/point/x/text()", smart_strings=False)
-_STATE_POINT_Y_TEXTS = etree.XPath("state/position/point/y/text()", smart_strings=False)
-_STATE_POINTS_CROWDED = etree.XPath("boolean(state/position/point/*[3])")
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -244,31 +236,66 @@ def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = 
     return read_bytes(data, source=name, strict=strict, max_size=max_size)
 
 
-_READ_CHUNK = 64 * 1024
+_READ_CHUNK = 1024 * 1024
 
 
 def _read_file(name: str, max_size: int) -> bytes:
-    """The file's bytes, refused unread when ``fstat`` finds it larger than ``max_size``.
+    """The bytes of a regular file or a pipe, at most ``max_size`` plus one (``read_bytes`` refuses
+    more).
 
-    Plain ``os`` calls: a buffered file object costs more than reading a small file. The first
-    read asks for the size ``fstat`` gave plus one byte (``read(n)`` allocates n bytes up front, so
-    not the limit); what follows, if the file grew or a read came back short, is read in chunks
-    up to one byte over the limit, which ``read_bytes`` refuses.
+    Opened with ``O_NONBLOCK``, so that opening a FIFO never waits for a writer; a FIFO nobody has
+    opened for writing reads as end of file at once and is refused as such. Then the descriptor
+    blocks again and is read in chunks gathered in a list (linear; a regular file larger than the
+    limit is refused before any read).
     """
-    fd = os.open(name, os.O_RDONLY | getattr(os, "O_BINARY", 0))
+    fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_BINARY", 0))
     try:
-        size = os.fstat(fd).st_size
-        if size > max_size:
-            raise ScenarioFormatError(f"file has {size} bytes, more than the limit of {max_size}", path=name)
-        data = os.read(fd, size + 1)
-        while len(data) <= max_size:
-            more = os.read(fd, min(max_size + 1 - len(data), _READ_CHUNK))
-            if not more:
-                break
-            data += more
-        return data
+        info = os.fstat(fd)
+        if stat.S_ISREG(info.st_mode):
+            if info.st_size > max_size:
+                raise ScenarioFormatError(
+                    f"file has {info.st_size} bytes, more than the limit of {max_size}", path=name
+                )
+            first = info.st_size + 1
+        elif stat.S_ISFIFO(info.st_mode):
+            try:
+                first_chunk = os.read(fd, _READ_CHUNK)
+            except BlockingIOError:  # a writer is there and has not written yet
+                first_chunk = None
+            if first_chunk == b"":
+                raise ScenarioFormatError("a pipe with no writer (or nothing written to it)", path=name)
+            os.set_blocking(fd, True)
+            return _read_chunks(fd, [first_chunk] if first_chunk else [], max_size)
+        else:
+            raise ScenarioFormatError(f"not a regular file or a pipe but a {_kind(info.st_mode)}", path=name)
+        os.set_blocking(fd, True)
+        return _read_chunks(fd, [os.read(fd, min(first, max_size + 1))], max_size)
     finally:
         os.close(fd)
+
+
+def _read_chunks(fd: int, chunks: list[bytes], max_size: int) -> bytes:
+    """Read on until end of file or one byte past ``max_size``, joining the chunks once."""
+    total = sum(map(len, chunks))
+    while total <= max_size:
+        chunk = os.read(fd, min(max_size + 1 - total, _READ_CHUNK))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        total += len(chunk)
+    return b"".join(chunks)
+
+
+def _kind(mode: int) -> str:
+    for test, kind in (
+        (stat.S_ISDIR, "directory"),
+        (stat.S_ISCHR, "character device"),
+        (stat.S_ISBLK, "block device"),
+        (stat.S_ISSOCK, "socket"),
+    ):
+        if test(mode):
+            return kind
+    return "special file"
 
 
 def read_bytes(
@@ -291,21 +318,8 @@ def read_bytes(
         raise ScenarioFormatError(f"unexpected {type(error).__name__}: {error}", path=source) from error
 
 
-class _BoundByBound(Exception):
-    """The document's bound coordinates did not add up bound by bound: read it again that way."""
-
-
 def _scenario(root: _Element, source: str, strict: bool) -> Scenario:
-    """The scenario, with all bound coordinates fetched per document; a document whose bounds are
-    not all regular (or whose reading fails anyway: the error may come from misplaced coordinates)
-    is read again with every bound asked for its own, which then gives the exact result or error."""
-    reader = _Reader(source, strict)
-    try:
-        return reader.scenario(root)
-    except (_BoundByBound, ScenarioFormatError):
-        if reader.bound_xs is None:
-            raise
-    return _Reader(source, strict, bulk=False).scenario(root)
+    return _Reader(source, strict).scenario(root)
 
 
 def _find(element: _Element, tag: str) -> _Element | None:
@@ -324,6 +338,10 @@ def _children(element: _Element) -> dict[str, _Element]:
     return parts
 
 
+def _states(trajectory: _Element) -> list[_Element]:
+    return [child for child in trajectory if child.tag == "state"]
+
+
 def _line(element: _Element | None) -> int | None:
     line: object = None if element is None else element.sourceline
     return line if isinstance(line, int) else None
@@ -336,63 +354,41 @@ def _tag(element: _Element | None) -> str | None:
     return tag if isinstance(tag, str) else None
 
 
-class _PendingBound(NamedTuple):
-    """A regular bound whose coordinate texts are converted with all others at the end (a named
-    tuple: there is one per bound, and it is built on the hot path)."""
+class _PendingLanelet(NamedTuple):
+    """A lanelet read but not yet built: its speed limit may come from signs read after it."""
 
     element: _Element
-    xs: list[str]
-    ys: list[str]
-
-
-class _Coordinates(NamedTuple):
-    """The converted coordinates of all regular bounds: left bounds in one table, right bounds in
-    another, row-aligned, so that every centre line is a slice of one sum."""
-
-    left: Vertices
-    right: Vertices
-    center: Vertices
-
-
-def _point_count(bound: _PendingBound | Vertices) -> int:
-    return len(bound.xs) if isinstance(bound, _PendingBound) else len(bound)
+    fields: dict[str, Any]
+    speed_limit_text: str | None
 
 
 class _Reader:
     """One reading: the file's name, strictness, the warnings so far and the references to check."""
 
-    def __init__(self, path: str, strict: bool, bulk: bool = True) -> None:
+    def __init__(self, path: str, strict: bool, *, fast: bool = True) -> None:
         self.path = path
         self.strict = strict
-        self.bulk = bulk
+        self.fast = fast  # offer bounds, polygons and trajectories to ``_bulk`` first
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
         self.repeats: dict[int, int] = {}
         self.ids: dict[int, tuple[str, _Element]] = {}
         self.refs: list[tuple[_Element, str, int]] = []
-        self.left_x: list[str] = []
-        self.left_y: list[str] = []
-        self.right_x: list[str] = []
-        self.right_y: list[str] = []
-        self.crowded_bounds = True  # until the document is known to have no bound point of 3 children
-        # The document's bound coordinates, consumed in document order (``None``: bound by bound).
-        self.bound_xs: list[str] | None = None
-        self.bound_ys: list[str] = []
-        self.bound_cursor = 0
 
     # --- reporting --------------------------------------------------------------------------
 
     def error(self, element: _Element | None, reason: str) -> NoReturn:
         raise ScenarioFormatError(reason, path=self.path, line=_line(element), element=_tag(element))
 
-    def warn(self, element: _Element, reason: str, *, once: str | None = None) -> None:
-        """Record a breach; with ``once``, only the first breach of that kind per file is kept and
-        the others are counted (``reported_warnings`` adds the count)."""
+    def warn(self, element: _Element, reason: str, *, once: str | None = None, alike: bool = False) -> None:
+        """Record a breach; with ``once``, only the first breach of that kind and reason per file
+        is kept and the others are counted (``reported_warnings`` adds the count); with ``alike``
+        too, reasons that differ (in the value they quote) count as one."""
         if self.strict:
             self.error(element, f"{reason} (refused by strict reading)")
         if once is not None:
-            key = (once, reason)
+            key = (once, "" if alike else reason)
             index = self.warned.get(key)
             if index is not None:
                 self.repeats[index] = self.repeats.get(index, 1) + 1
@@ -427,12 +423,33 @@ class _Reader:
             self.error(element, f"not a number: {text.strip()[:40]!r}")
         if not math.isfinite(value):
             self.error(element, f"non-finite number {text.strip()[:40]!r}")
+        if not is_decimal(text):
+            self.lexical(element, text, "decimal")
+        return value
+
+    def lexical(self, element: _Element, text: str, kind: str) -> None:
+        self.warn(
+            element,
+            f"{text.strip()[:40]!r} is not written as an xs:{kind} (read as the number it converts to)",
+            once=f"lexical {kind}",
+            alike=True,
+        )
+
+    def coordinate(self, element: _Element) -> float:
+        value = self.number(element)
+        if abs(value) > MAX_COORDINATE:
+            reason = f"coordinate {value} beyond the plausible {MAX_COORDINATE:g} m"
+            self.warn(element, reason, once="far", alike=True)
         return value
 
     def positive(self, element: _Element) -> float:
+        """A size (length, width, radius, speed limit): positive, within ``MAX_COORDINATE``."""
         value = self.number(element)
         if value <= 0:
             self.error(element, f"must be positive, got {value}")
+        if value > MAX_COORDINATE:
+            reason = f"size {value} beyond the plausible {MAX_COORDINATE:g}"
+            self.warn(element, reason, once="size", alike=True)
         return value
 
     def integer(self, element: _Element) -> int:
@@ -440,9 +457,12 @@ class _Reader:
         if text is None:
             self.error(element, "missing integer")
         try:
-            return int(text.strip())
+            value = int(text.strip())
         except ValueError:
             self.error(element, f"not an integer: {text.strip()[:40]!r}")
+        if not is_integer(text):
+            self.lexical(element, text, "integer")
+        return value
 
     def boolean(self, element: _Element) -> bool:
         text = (element.text or "").strip()
@@ -456,9 +476,12 @@ class _Reader:
         if text is None:
             self.error(element, f"missing attribute {name!r}")
         try:
-            return int(text)
+            value = int(text)
         except ValueError:
             self.error(element, f"attribute {name!r} is not an integer: {text[:40]!r}")
+        if not is_integer(text):
+            self.lexical(element, text, "integer")
+        return value
 
     def child(self, element: _Element, tag: str) -> _Element:
         found = _find(element, tag)
@@ -502,10 +525,7 @@ class _Reader:
         return Interval(low, high)
 
     def reference(self, element: _Element, kind: str) -> int:
-        try:
-            ref = int(element.get("ref"))  # type: ignore[arg-type]
-        except (TypeError, ValueError):
-            ref = self.attribute_int(element, "ref")
+        ref = self.attribute_int(element, "ref")
         self.refs.append((element, kind, ref))
         return ref
 
@@ -541,27 +561,13 @@ class _Reader:
             x, y = _find(element, "x"), _find(element, "y")
         if x is None or y is None:
             self.error(element, "a point needs <x> and <y>")
-        array = np.array((self.number(x), self.number(y)))
+        array = np.array((self.coordinate(x), self.coordinate(y)))
         array.setflags(write=False)
         return array
 
     def polygon(self, element: _Element) -> Polygon:
-        """A polygon's points in one conversion when every child is a plain point (Python floats
-        first: for a handful of numbers, float and isfinite cost less than numpy's conversion and
-        check of an array)."""
-        n = len(element)
-        xs = cast(list[str], _POINT_X_TEXTS(element))
-        ys = cast(list[str], _POINT_Y_TEXTS(element))
-        if n >= 3 and len(xs) == n and len(ys) == n and not _POINTS_CROWDED(element):
-            try:
-                numbers = list(map(float, xs + ys))
-            except ValueError:
-                numbers = []
-            if numbers and all(map(math.isfinite, numbers)):
-                vertices = np.array(numbers).reshape(2, n).T.copy()
-                vertices.setflags(write=False)
-                return trusted(Polygon, vertices)
-        return Polygon(self.points(element, 3))
+        vertices = _bulk.polygon(element) if self.fast else None
+        return Polygon(vertices if vertices is not None else self.points(element, 3))
 
     def points(self, element: _Element, minimum: int) -> Vertices:
         rows = [self.point(p) for p in element.iterchildren("point")]
@@ -657,20 +663,7 @@ class _Reader:
                 self.warn(child, f"unknown state element <{tag}> ignored", once="state")
         if time is None:
             self.error(element, "missing <time>")
-        get = values.get
-        return trusted_state(
-            time,
-            position,
-            get("orientation"),
-            get("velocity"),
-            get("acceleration"),
-            get("yaw_rate"),
-            get("slip_angle"),
-            get("steering_angle"),
-            get("velocity_y"),
-            get("jerk"),
-            tuple(extra),
-        )
+        return State(time, position, **values, extra=tuple(extra))
 
     def signal_state(self, element: _Element) -> SignalState:
         time: TimeStep | None = None
@@ -705,71 +698,17 @@ class _Reader:
 
     # --- road network -----------------------------------------------------------------------
 
-    def bound(self, element: _Element) -> tuple[_PendingBound | Vertices, str | None]:
-        """A bound's points; a regular bound's are converted later together with all other bounds
-        (one numpy call).
-
-        Only a regular bound (points of exactly ``x`` and ``y``, then an optional line marking)
-        takes the fast way; anything else is read point by point for an exact error place.
-        """
-        n = len(element)
-        marking = element[n - 1] if n else None
-        if marking is not None and marking.tag == "lineMarking":
-            n -= 1
-        else:
-            marking = None
-        if self.bound_xs is not None:
-            # Taken on trust from the document's lists; the end of `scenario` sees whether they add up.
-            start = self.bound_cursor
-            self.bound_cursor += n
-            if n >= 2:
-                xs, ys = self.bound_xs[start : start + n], self.bound_ys[start : start + n]
-                if len(xs) == n and len(ys) == n:
-                    return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
-            raise _BoundByBound
-        xs = cast(list[str], _POINT_X_TEXTS(element))
-        ys = cast(list[str], _POINT_Y_TEXTS(element))
-        crowded = self.crowded_bounds and bool(_POINTS_CROWDED(element))
-        if len(xs) == n and len(ys) == n and n >= 2 and not crowded:
-            return _PendingBound(element, xs, ys), self.text(marking) if marking is not None else None
+    def bound(self, element: _Element) -> tuple[Vertices, str | None]:
+        """A bound's points and its line marking, if any."""
         marking = _find(element, "lineMarking")
         line_marking = self.text(marking) if marking is not None else None
-        return self.slow_bound(element), line_marking
-
-    def slow_bound(self, element: _Element) -> Vertices:
+        vertices = _bulk.bound(element) if self.fast else None
+        if vertices is not None:
+            return vertices, line_marking
         for child in element:
             if child.tag not in ("point", "lineMarking"):
                 self.warn(child, f"unknown element <{child.tag}> in a bound ignored")
-        return self.points(element, 2)
-
-    def table_rows(self, left: _PendingBound | Vertices, right: _PendingBound | Vertices) -> slice:
-        """Give a lanelet with a regular bound its rows in the coordinate tables; a partner read
-        point by point gets rows of zeros, which keep the two tables aligned and are never used."""
-        n = _point_count(left)
-        start = len(self.left_x)
-        zeros = ["0"] * n
-        self.left_x += left.xs if isinstance(left, _PendingBound) else zeros
-        self.left_y += left.ys if isinstance(left, _PendingBound) else zeros
-        self.right_x += right.xs if isinstance(right, _PendingBound) else zeros
-        self.right_y += right.ys if isinstance(right, _PendingBound) else zeros
-        return slice(start, start + n)
-
-    def coordinates(self) -> _Coordinates | None:
-        """Convert the texts of all regular bounds at once; ``None`` if some text is no number."""
-        rows = len(self.left_x)
-        left, right = np.empty((rows, 2)), np.empty((rows, 2))
-        try:
-            for table, xs, ys in ((left, self.left_x, self.left_y), (right, self.right_x, self.right_y)):
-                table[:, 0] = np.array(xs, dtype=np.float64)
-                table[:, 1] = np.array(ys, dtype=np.float64)
-        except ValueError:
-            return None
-        if not (np.isfinite(left).all() and np.isfinite(right).all()):
-            return None
-        center = (left + right) * 0.5
-        for table in (left, right, center):
-            table.flags.writeable = False
-        return _Coordinates(left, right, center)
+        return self.points(element, 2), line_marking
 
     def stop_line(self, element: _Element) -> StopLine:
         points = [self.point(p) for p in element.iterchildren("point")]
@@ -791,13 +730,14 @@ class _Reader:
             self.error(element, f"drivingDir must be 'same' or 'opposite', not {direction!r}")
         return ref, direction == "same"
 
-    def lanelet(self, element: _Element) -> dict[str, Any]:
-        """The lanelet's fields, its bounds still pending if regular (``finish_lanelets`` builds it).
+    def lanelet(self, element: _Element) -> _PendingLanelet:
+        """The lanelet's fields (``finish_lanelets`` builds it once the signs are known).
 
         The children are dispatched by their rank in the schema's order (the same number also finds
-        elements out of order), most frequent first."""
-        fields: dict[str, Any] = {"lanelet_id": self.identifier(element, "lanelet")}
-        fields["source_element"] = element
+        elements out of order)."""
+        identifier = self.identifier(element, "lanelet")
+        fields: dict[str, Any] = {"lanelet_id": identifier}
+        speed_limit_text: str | None = None
         predecessors: list[int] = []
         successors: list[int] = []
         types: list[str] = []
@@ -842,7 +782,7 @@ class _Reader:
                 if not declared_2018b:
                     self.warn(child, "2018b <speedLimit> in a 2020a lanelet", once="speedLimit")
                 fields["speed_limit"] = self.positive(child)
-                fields["speed_limit_text"] = self.text(child)
+                speed_limit_text = self.text(child)
             elif order == _USER_ONE_WAY:
                 one_way.append(self.text(child))
             elif order == _USER_BIDIRECTIONAL:
@@ -853,14 +793,18 @@ class _Reader:
         right = fields.get("right_vertices")
         if right is None:
             self.error(element, "missing <rightBound>")
-        left_points, right_points = _point_count(left), _point_count(right)
-        if left_points != right_points:
+        if len(left) != len(right):
             self.error(
                 element,
-                f"left bound has {left_points} points, right bound {right_points}; they must match",
+                f"left bound has {len(left)} points, right bound {len(right)}; they must match",
             )
-        if isinstance(left, _PendingBound) or isinstance(right, _PendingBound):
-            fields["rows"] = self.table_rows(left, right)
+        for name, refs in (("successor", successors), ("predecessor", predecessors)):
+            if identifier in refs:
+                self.warn(element, f"lanelet {identifier} is its own {name}", once="self-reference")
+        for side in ("left", "right"):
+            if fields.get(f"adjacent_{side}") == identifier:
+                reason = f"lanelet {identifier} is adjacent to itself ({side})"
+                self.warn(element, reason, once="self-reference")
         if not types:
             if not declared_2018b:
                 self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
@@ -872,7 +816,7 @@ class _Reader:
         fields["user_bidirectional"] = tuple(bidirectional)
         fields["traffic_signs"] = tuple(signs)
         fields["traffic_lights"] = tuple(lights)
-        return fields
+        return _PendingLanelet(element, fields, speed_limit_text)
 
     def traffic_sign(self, element: _Element) -> TrafficSign:
         identifier = self.identifier(element, "trafficSign")
@@ -885,7 +829,7 @@ class _Reader:
             if tag == "trafficSignElement":
                 sign_id = self.text(self.child(child, "trafficSignID"))
                 values = tuple((v.text or "").strip() for v in child.iterchildren("additionalValue"))
-                elements.append(trusted(TrafficSignElement, sign_id, values))
+                elements.append(TrafficSignElement(sign_id, values))
             elif tag == "position":
                 position = self.point(self.child(child, "point"))
             elif tag == "virtual":
@@ -896,7 +840,7 @@ class _Reader:
                 self.warn(child, f"unknown traffic sign element <{tag}> ignored", once="sign")
         if not elements:
             self.error(element, "missing <trafficSignElement>")
-        return trusted(TrafficSign, identifier, tuple(elements), position, virtual)
+        return TrafficSign(identifier, tuple(elements), position, virtual)
 
     def traffic_light(self, element: _Element) -> TrafficLight:
         identifier = self.identifier(element, "trafficLight")
@@ -1014,7 +958,7 @@ class _Reader:
                 self.error(parts["initialState"], "missing <position>")
         trajectory: tuple[State, ...] = ()
         if "trajectory" in parts:
-            trajectory = self.trajectory(parts["trajectory"], initial_state)
+            trajectory = self.trajectory(parts["trajectory"], identifier, initial_state)
         occupancy_set: tuple[Occupancy, ...] = ()
         if "occupancySet" in parts:
             occupancy_set = self.occupancies(parts["occupancySet"])
@@ -1048,78 +992,40 @@ class _Reader:
             series,
         )
 
-    def trajectory(self, element: _Element, initial: State | None) -> tuple[State, ...]:
-        states = self.regular_trajectory(element)
+    def trajectory(self, element: _Element, identifier: int, initial: State | None) -> tuple[State, ...]:
+        states = _bulk.trajectory(element) if self.fast else None
         if states is None:
-            states = read_uniform_trajectory(element)
-        if states is None:
-            states = self.irregular_trajectory(element)
-        first = states[0].time_step
-        start = initial.time_step if initial is not None else None
-        if isinstance(first, int) and isinstance(start, int) and first <= start:
+            states = self.states(element)
+        steps = [state.time_step for state in states]
+        exact = [step for step in steps if isinstance(step, int)]
+        if len(exact) != len(steps):
+            index = next(i for i, step in enumerate(steps) if not isinstance(step, int))
             self.warn(
-                element[0],
-                f"trajectory starts at time step {first}, not after the initial state ({start})",
+                _states(element)[index],
+                f"obstacle {identifier}: a trajectory state with an interval time step",
+                once="trajectory-interval",
+            )
+            return tuple(states)
+        start = initial.time_step if initial is not None else None
+        if isinstance(start, int) and exact[0] != start + 1:
+            self.warn(
+                _states(element)[0],
+                f"trajectory starts at time step {exact[0]}, not right after the initial state ({start})",
                 once="trajectory-start",
+            )
+        broken = time_step_break(exact)
+        if broken is not None:
+            step, previous = exact[broken], exact[broken - 1]
+            how = "repeats" if step == previous else "comes after" if step < previous else "skips ahead from"
+            self.warn(
+                _states(element)[broken],
+                f"obstacle {identifier}: trajectory time step {step} {how} {previous} "
+                "(time steps must be sorted, unique and contiguous)",
+                once="trajectory-steps",
             )
         return tuple(states)
 
-    def regular_trajectory(self, element: _Element) -> list[State] | None:
-        """Read a trajectory whose states all have the same exact quantities in the same order
-        with one numpy conversion; ``None`` if it is not that regular (then read state by state).
-
-        Regular means: every child is a ``state`` with as many children as the first (else a child
-        moved from one state to the one before would leave the sequence below unchanged), the tags
-        of all their children in sequence are the first state's repeated, each of these has one
-        child, and the texts are one per ``exact`` (so each quantity's one child is an ``exact``)
-        and one ``x`` and one ``y`` per point, none of which has a third child. A first state whose
-        position is not a point gives up at once.
-        """
-        n = len(element)
-        if n == 0:
-            return None
-        first = element[0]
-        layout = [child.tag for child in first]
-        k = len(layout)
-        if (
-            "position" not in layout
-            or "time" not in layout
-            or len(set(layout)) != k
-            or not all(tag in _STATE_FIELDS or tag in ("position", "time") for tag in layout)
-        ):
-            return None
-        position = first[layout.index("position")]
-        if len(position) != 1 or position[0].tag != "point":
-            return None
-        if set(map(len, element)) != {k}:
-            return None
-        children = cast(list[_Element], _STATE_CHILDREN(element))  # fewer than n * k unless all are states
-        if [child.tag for child in children] != layout * n or set(map(len, children)) != {1}:
-            return None
-        values = [tag for tag in layout if tag != "position"]
-        m = len(values)
-        texts = cast(list[str], _STATE_EXACT_TEXTS(element))
-        xs = cast(list[str], _STATE_POINT_X_TEXTS(element))
-        ys = cast(list[str], _STATE_POINT_Y_TEXTS(element))
-        if len(texts) != n * m or len(xs) != n or len(ys) != n or _STATE_POINTS_CROWDED(element):
-            return None
-        try:
-            numbers = np.array(xs + ys + texts, dtype=np.float64)  # one conversion and check
-            times = list(map(int, texts[values.index("time") :: m]))
-        except ValueError:
-            return None
-        if not np.isfinite(numbers).all() or min(times) < 0:
-            return None
-        points = numbers[: 2 * n].reshape(2, n).T.copy()  # rows of (x, y)
-        points.setflags(write=False)
-        table = numbers[2 * n :].reshape(n, m).T.tolist()
-        columns = {_STATE_FIELDS[tag]: table[index] for index, tag in enumerate(values) if tag != "time"}
-        absent = repeat(None)
-        return trusted_many(
-            State, n, times, points, *(columns.get(name, absent) for name, _ in STATE_QUANTITIES), repeat(())
-        )
-
-    def irregular_trajectory(self, element: _Element) -> list[State]:
+    def states(self, element: _Element) -> list[State]:
         states = []
         for child in element:
             if child.tag != "state":
@@ -1209,10 +1115,6 @@ class _Reader:
             self.warn(root, f"unsupported commonRoadVersion {version!r}; read as 2020a")
             version = "2020a"
         self.version = version
-        self.crowded_bounds = bool(_BOUND_POINTS_CROWDED(root))
-        if self.bulk and not self.crowded_bounds:
-            self.bound_xs = cast(list[str], _DOCUMENT_BOUND_X_TEXTS(root))
-            self.bound_ys = cast(list[str], _DOCUMENT_BOUND_Y_TEXTS(root))
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")
@@ -1222,8 +1124,16 @@ class _Reader:
             self.error(root, f"timeStepSize is not a number: {time_step_text[:40]!r}")
         if not math.isfinite(time_step) or time_step <= 0:
             self.error(root, f"timeStepSize must be a positive number, got {time_step_text!r}")
+        if not is_decimal(time_step_text):
+            self.lexical(root, time_step_text, "decimal")
+        if not MIN_TIME_STEP <= time_step <= MAX_TIME_STEP:
+            self.warn(
+                root,
+                f"timeStepSize {time_step_text.strip()[:40]} s outside the plausible range "
+                f"[{MIN_TIME_STEP:g}, {MAX_TIME_STEP:g}] s",
+            )
 
-        lanelet_fields: list[dict[str, Any]] = []
+        lanelet_fields: list[_PendingLanelet] = []
         signs: dict[int, TrafficSign] = {}
         lights: dict[int, TrafficLight] = {}
         intersections: dict[int, Intersection] = {}
@@ -1294,8 +1204,6 @@ class _Reader:
 
         if root.get("date") is None:
             self.warn(root, f"missing attribute 'date' (the schema requires one); read as {PLACEHOLDER_DATE}")
-        if self.bound_xs is not None and not (self.bound_cursor == len(self.bound_xs) == len(self.bound_ys)):
-            raise _BoundByBound
         dangling = self.check_references(lanelet_fields, signs, lights)
         lanelets = self.finish_lanelets(lanelet_fields, signs, dangling)
         return Scenario(
@@ -1325,26 +1233,23 @@ class _Reader:
 
     def finish_lanelets(
         self,
-        lanelet_fields: list[dict[str, Any]],
+        pending: list[_PendingLanelet],
         signs: dict[int, TrafficSign],
         dangling: set[tuple[str, int]],
     ) -> dict[int, Lanelet]:
         """Build the lanelets once the signs are known: speed limits come from the signs.
 
         A 2018b ``speedLimit`` becomes a virtual maximum-speed sign (one per distinct value) that
-        the lanelet references, so the limit survives writing as 2020a.
+        the lanelet references, so the limit survives writing as 2020a. Then the geometry of all
+        lanelets is checked at once (``plausibility``).
         """
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
-        coordinates = self.coordinates() if self.left_x else None
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
-        for fields in lanelet_fields:
+        lanelets: dict[int, Lanelet] = {}
+        for _, fields, text in pending:
             if dangling:
                 _drop_dangling(fields, dangling)
-            rows = fields.get("rows")
-            if rows is not None:
-                self.convert_bounds(fields, rows, coordinates)
-            text = fields.get("speed_limit_text")
             if text is not None:
                 sign_id = limit_signs.get(text)
                 if sign_id is None:
@@ -1358,40 +1263,32 @@ class _Reader:
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
-            if "center_vertices" not in fields:
-                left, right = fields["left_vertices"], fields["right_vertices"]
-                if left.shape != right.shape or left.ndim != 2 or len(left) < 2:
-                    self.error(fields["source_element"], "bounds must have equally many points, at least 2")
-        lanelets = map(trusted_lanelet, lanelet_fields)
-        return {lanelet.lanelet_id: lanelet for lanelet in lanelets}
-
-    def convert_bounds(self, fields: dict[str, Any], rows: slice, coordinates: _Coordinates | None) -> None:
-        """Put a lanelet's converted bounds in place of the pending ones: slices of the tables (and,
-        when both bounds were regular, the centre line too), or without tables the bounds read point
-        by point, which reports the text that is no number."""
-        left, right = fields["left_vertices"], fields["right_vertices"]
-        if coordinates is None:
-            for side, bound in (("left_vertices", left), ("right_vertices", right)):
-                if isinstance(bound, _PendingBound):
-                    fields[side] = self.slow_bound(bound.element)
-            return
-        if isinstance(left, _PendingBound):
-            fields["left_vertices"] = coordinates.left[rows]
-        if isinstance(right, _PendingBound):
-            fields["right_vertices"] = coordinates.right[rows]
-            if isinstance(left, _PendingBound):
-                fields["center_vertices"] = coordinates.center[rows]
+            lanelets[fields["lanelet_id"]] = Lanelet(**fields)
+        built = list(lanelets.values())
+        crossings = crossing_segments([b.left_vertices for b in built], [b.right_vertices for b in built])
+        flat = zero_lengths([b.center_vertices for b in built])
+        for (element, _, _), lanelet, crossing, zero in zip(pending, built, crossings, flat, strict=True):
+            if crossing is not None:
+                self.warn(
+                    element,
+                    f"lanelet {lanelet.lanelet_id}: left and right bounds cross between points "
+                    f"{crossing + 1} and {crossing + 2}",
+                    once="crossing",
+                )
+            if zero:
+                self.warn(element, f"lanelet {lanelet.lanelet_id} has zero length", once="zero-length")
+        return lanelets
 
     def check_references(
         self,
-        lanelet_fields: list[dict[str, Any]],
+        lanelet_fields: list[_PendingLanelet],
         signs: dict[int, TrafficSign],
         lights: dict[int, TrafficLight],
     ) -> set[tuple[str, int]]:
         """Refuse references to undefined elements; those to undefined signs and lights (seen in
         real files) are a breach: warned about and dropped, so that what is written is valid."""
         tables: dict[str, Any] = {
-            "lanelet": {f["lanelet_id"] for f in lanelet_fields},
+            "lanelet": {pending.fields["lanelet_id"] for pending in lanelet_fields},
             "trafficSign": signs,
             "trafficLight": lights,
             "incoming": {i for i, (kind, _) in self.ids.items() if kind == "incoming"},

@@ -7,7 +7,6 @@ import copy
 import functools
 import time
 
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree

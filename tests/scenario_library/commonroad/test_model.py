@@ -24,7 +24,7 @@ from scenario_library.commonroad import (
     TrafficSign,
     TrafficSignElement,
 )
-from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, trusted_many, trusted_state
+from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, unchecked
 
 
 def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
@@ -94,23 +94,20 @@ def test_scenario_pickles_and_ignores_warnings_in_equality() -> None:
     assert Scenario(0.1, version="2018b") == Scenario(0.1)
 
 
-def test_trusted_state_equals_checked_state() -> None:
-    position = np.array([1.0, 2.0])
-    position.flags.writeable = False
-    fast = trusted_state(3, position, 0.5, 10.0, None, None, None, None, None, None)
-    assert fast == State(3, position, orientation=0.5, velocity=10.0)
-
-
-def test_trusted_many_equals_checked_constructors() -> None:
+def test_unchecked_equals_checked_constructors() -> None:
     points = np.array([[1.0, 2.0], [3.0, 4.0]])
     points.flags.writeable = False
-    states = trusted_many(
+    states = unchecked(
         State, 2, [3, 4], points, [0.5, 0.25], *([repeat(None)] * (len(STATE_QUANTITIES) - 1)), repeat(())
     )
     assert states == [State(3, points[0], orientation=0.5), State(4, points[1], orientation=0.25)]
-    assert trusted_many(Interval, 2, [0.0, 1.0], [1.0, 2.0]) == [Interval(0.0, 1.0), Interval(1.0, 2.0)]
-    with pytest.raises(TypeError):
-        trusted_many(Interval, 1, [0.0])
+    assert unchecked(Interval, 2, [0.0, 1.0], [1.0, 2.0]) == [Interval(0.0, 1.0), Interval(1.0, 2.0)]
+    assert unchecked(Interval, 0, [], []) == []
+
+
+def test_unchecked_needs_one_column_per_field() -> None:
+    with pytest.raises(TypeError, match="Interval has 2 fields, got 1 columns"):
+        unchecked(Interval, 1, [0.0])
 
 
 def test_obstacle_state_lookup() -> None:

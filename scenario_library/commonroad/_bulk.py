@@ -1,10 +1,16 @@
-"""Column-wise reading of uniform trajectories, the bulk of most CommonRoad files.
+"""The reader's fast paths: the bulk of a CommonRoad file (bounds, polygons, trajectories) at once.
 
-When every state of a trajectory has the same element structure as the first one, the states'
-numbers form a table: one XPath collects all texts, numpy converts them at once, and each quantity
-becomes a column from which the value objects are built in one comprehension. Anything that is not
-uniform, or any value that fails validation, returns ``None``; the reader then reads the trajectory
-state by state, which reports the exact place of the problem.
+Each function reads one element the way the reference reader (``reader``) would, or returns
+``None``: for anything irregular, any text outside the schema's lexical forms, any value the
+reference would refuse or warn about (non-finite, beyond ``MAX_COORDINATE``, a non-positive size).
+The reader then reads that element with the reference, which reports the exact place; the
+agreement test (``tests/scenario_library/commonroad/test_bulk.py``) compares the two on every real
+file and on mutated documents.
+
+How: XPath collects the texts of a whole element at once, one check covers their characters
+(``lexical.only_characters``) and one numpy call converts them. A trajectory whose states all have
+the first state's element structure is a table (row = state, column = leaf element), from which
+the value objects are built column by column (``model.unchecked``).
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from typing import Any, cast
 import numpy as np
 from lxml import etree
 
+from scenario_library.commonroad.lexical import DECIMAL_CHARACTERS, INTEGER_CHARACTERS, only_characters
 from scenario_library.commonroad.model import (
     STATE_QUANTITIES,
     Circle,
@@ -24,11 +31,12 @@ from scenario_library.commonroad.model import (
     Rectangle,
     ShapeGroup,
     State,
-    trusted,
-    trusted_many,
+    Vertices,
+    unchecked,
 )
+from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["read_uniform_trajectory"]
+__all__ = ["bound", "decimals", "polygon", "trajectory"]
 
 _Element = etree._Element
 Column = list[Any]
@@ -38,8 +46,52 @@ Builder = Callable[["_Table"], Column | None]
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
 _TEXTS = etree.XPath("state//text()", smart_strings=False)
+_X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
+_Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
+_CROWDED = etree.XPath("boolean(point/*[3])")
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
+
+
+def decimals(texts: list[str]) -> np.ndarray | None:
+    """The texts as floats if every one is a finite ``xs:decimal`` within ``MAX_COORDINATE``."""
+    if not only_characters(texts, DECIMAL_CHARACTERS):
+        return None
+    try:
+        numbers = np.array(texts, dtype=np.float64)
+    except ValueError:
+        return None
+    if len(numbers) and not np.abs(numbers).max() <= MAX_COORDINATE:
+        return None
+    return numbers
+
+
+def _points(element: _Element, n: int) -> Vertices | None:
+    """The ``n`` points that are ``element``'s first children, each of exactly ``x`` and ``y``."""
+    xs = cast(list[str], _X_TEXTS(element))
+    ys = cast(list[str], _Y_TEXTS(element))
+    if len(xs) != n or len(ys) != n or _CROWDED(element):
+        return None
+    numbers = decimals(xs + ys)
+    if numbers is None:
+        return None
+    vertices = numbers.reshape(2, n).T.copy()
+    vertices.setflags(write=False)
+    return vertices
+
+
+def bound(element: _Element) -> Vertices | None:
+    """A ``leftBound``/``rightBound`` of two or more points and an optional last ``lineMarking``."""
+    n = len(element)
+    if n and element[n - 1].tag == "lineMarking":
+        n -= 1
+    return _points(element, n) if n >= 2 else None
+
+
+def polygon(element: _Element) -> Vertices | None:
+    """A ``polygon`` of three or more points and nothing else."""
+    n = len(element)
+    return _points(element, n) if n >= 3 else None
 
 
 class _Table:
@@ -56,8 +108,11 @@ class _Table:
         return values
 
     def integers(self, column: int) -> list[int] | None:
+        texts = self.texts[column :: self.k]
+        if not only_characters(texts, INTEGER_CHARACTERS):
+            return None
         try:
-            values = [int(text) for text in self.texts[column :: self.k]]
+            values = list(map(int, texts))
         except ValueError:
             return None
         return values if min(values) >= 0 else None
@@ -137,7 +192,7 @@ class _Compiler:
             if not ((lengths > 0).all() and (widths > 0).all()):
                 return None
             orientations = table.floats(orientation).tolist() if orientation is not None else repeat(0.0)
-            return trusted_many(
+            return unchecked(
                 Rectangle, table.n, lengths.tolist(), widths.tolist(), _centers(table, center), orientations
             )
 
@@ -160,7 +215,7 @@ class _Compiler:
             radii = table.floats(radius)
             if not (radii > 0).all():
                 return None
-            return trusted_many(Circle, table.n, radii.tolist(), _centers(table, center))
+            return unchecked(Circle, table.n, radii.tolist(), _centers(table, center))
 
         return build
 
@@ -180,7 +235,7 @@ class _Compiler:
         def build(table: _Table) -> Column:
             vertices = np.ascontiguousarray(table.numbers[:, columns]).reshape(table.n, -1, 2)
             vertices.setflags(write=False)
-            return trusted_many(Polygon, table.n, vertices)
+            return unchecked(Polygon, table.n, vertices)
 
         return build
 
@@ -203,9 +258,8 @@ class _Compiler:
             columns = [builder(table) for builder in builders]
             if any(column is None for column in columns):
                 return None
-            return [
-                trusted(ShapeGroup, tuple(parts)) for parts in zip(*cast(list[Column], columns), strict=True)
-            ]
+            groups = [tuple(parts) for parts in zip(*cast(list[Column], columns), strict=True)]
+            return unchecked(ShapeGroup, table.n, groups)
 
         return build
 
@@ -219,7 +273,7 @@ def _intervals(table: _Table, start: int, end: int, *, integer: bool) -> Column 
         starts, ends = table.floats(start).tolist(), table.floats(end).tolist()
     if any(a > b for a, b in zip(starts, ends, strict=True)):
         return None
-    return trusted_many(Interval, table.n, starts, ends)
+    return unchecked(Interval, table.n, starts, ends)
 
 
 def _centers(table: _Table, center: tuple[int, int] | None) -> Iterable[np.ndarray]:
@@ -235,7 +289,7 @@ def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:
     return [(element.tag, len(element)) for element in elements]
 
 
-def read_uniform_trajectory(element: _Element) -> list[State] | None:
+def trajectory(element: _Element) -> list[State] | None:
     """The states of a ``<trajectory>`` whose states all share one structure, else ``None``.
 
     Parameters
@@ -248,7 +302,7 @@ def read_uniform_trajectory(element: _Element) -> list[State] | None:
     list of State or None
         ``None`` when the states differ in structure, hold anything but exact or interval
         quantities, a point or shapes as position, or any value that the state-by-state reader
-        would refuse or warn about.
+        would refuse or warn about (the time steps' order is the reader's to check).
     """
     n = len(element)
     if n == 0:
@@ -282,18 +336,15 @@ def read_uniform_trajectory(element: _Element) -> list[State] | None:
     texts = cast(list[str], _TEXTS(element))
     if len(texts) != n * k:
         return None
-    try:
-        numbers = np.array(texts, dtype=np.float64).reshape(n, k)
-    except ValueError:
+    numbers = decimals(texts)
+    if numbers is None:
         return None
-    if not np.isfinite(numbers).all():
-        return None
-    table = _Table(texts, numbers, n, k)
+    table = _Table(texts, numbers.reshape(n, k), n, k)
     columns = {name: builder(table) for name, builder in builders.items()}
     if any(column is None for column in columns.values()):
         return None
     absent = repeat(None)
-    return trusted_many(
+    return unchecked(
         State,
         n,
         cast(Column, columns["time"]),

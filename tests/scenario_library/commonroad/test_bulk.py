@@ -1,0 +1,152 @@
+"""The fast paths (``_bulk``) agree with the reference reader on every real file and on mutated
+documents, they are the ones taken on regular files, and they step aside for anything irregular."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from lxml import etree
+
+from scenario_library.commonroad import Scenario, ScenarioFormatError, _bulk, read_bytes
+from scenario_library.commonroad import reader as reader_module
+from scenario_library.commonroad.plausibility import MAX_COORDINATE
+from scenario_library.commonroad.safe_xml import parse_safely
+
+from .documents import document as doc
+from .documents import dynamic_obstacle, lanelet, planning_problem, point, state
+from .support import SCENARIO_DIR, shared_file_params
+from .test_fuzz import mutated_documents
+
+
+def _reference(data: bytes, source: str = "test.xml") -> Scenario:
+    """The document read element by element, without the fast paths."""
+    return reader_module._Reader(source, False, fast=False).scenario(parse_safely(data, source))
+
+
+def _outcome(read: object) -> object:
+    """A reading's result as comparable values: the scenario and its warnings, or the error."""
+    try:
+        scenario = read()  # type: ignore[operator]
+    except ScenarioFormatError as error:
+        return ("error", str(error))
+    return ("scenario", scenario, [str(w) for w in scenario.warnings])
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_fast_and_reference_reading_agree_on_real_files(path: Path) -> None:
+    data = path.read_bytes()
+    fast = _outcome(lambda: read_bytes(data, source="test.xml"))
+    reference = _outcome(lambda: _reference(data))
+    assert fast == reference
+    assert fast[0] == "scenario"
+
+
+@settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(mutated_documents())
+def test_fast_and_reference_reading_agree_on_mutated_documents(data: bytes) -> None:
+    try:
+        parse_safely(data, "test.xml")
+    except ScenarioFormatError:
+        return
+    assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
+
+
+@pytest.mark.parametrize(
+    "name",
+    ["USA_US101-3_3_T-1.xml", "DEU_A9-3_1_T-1.xml", "ZAM_Tjunction-1_18_T-1.xml", "ZAM_Zip-2_1_T-1.xml"],
+)
+def test_regular_files_take_the_fast_paths(name: str) -> None:
+    root = parse_safely((SCENARIO_DIR / name).read_bytes(), name)
+    bounds = root.xpath("lanelet/leftBound | lanelet/rightBound")
+    trajectories = list(root.iter("trajectory"))
+    assert bounds and trajectories
+    assert all(_bulk.bound(bound) is not None for bound in bounds)
+    assert all(_bulk.trajectory(trajectory) is not None for trajectory in trajectories)
+
+
+@pytest.mark.parametrize(
+    "text", ["1_000", "\uff11", "1e5", "nan", "inf", "", "0x10", "1.2.3", "\u00a01", "1" + "0" * 400]
+)
+def test_decimals_step_aside_for_texts_outside_the_lexical_form(text: str) -> None:
+    assert _bulk.decimals(["1.5", text]) is None
+
+
+def test_decimals_step_aside_beyond_the_plausible_coordinate() -> None:
+    assert _bulk.decimals(["1", str(MAX_COORDINATE)]) is not None
+    assert _bulk.decimals(["1", str(MAX_COORDINATE * 1.01)]) is None
+    assert _bulk.decimals(["1", f"-{MAX_COORDINATE * 1.01}"]) is None
+
+
+def _bound(points: str) -> etree._Element:
+    return etree.fromstring(f"<leftBound>{points}</leftBound>")
+
+
+def test_bound_reads_a_regular_bound_and_steps_aside_otherwise() -> None:
+    regular = _bulk.bound(_bound(point(0, 1) + point(2, 3) + "<lineMarking>solid</lineMarking>"))
+    assert regular is not None and regular.tolist() == [[0.0, 1.0], [2.0, 3.0]]
+    assert not regular.flags.writeable
+    for irregular in (
+        point(0, 1),
+        point(0, 1) + "<junk/>" + point(2, 3),
+        point(0, 1) + "<point><x>2</x><y>3</y><z>0</z></point>",
+        point(0, 1) + "<point><x>2</x></point>",
+        point(0, 1) + point(2, "1_0"),
+    ):
+        assert _bulk.bound(_bound(irregular)) is None, irregular
+
+
+def test_polygon_needs_three_plain_points() -> None:
+    square = etree.fromstring(f"<polygon>{point(0, 0)}{point(1, 0)}{point(1, 1)}</polygon>")
+    vertices = _bulk.polygon(square)
+    assert vertices is not None and vertices.shape == (3, 2)
+    assert _bulk.polygon(etree.fromstring(f"<polygon>{point(0, 0)}{point(1, 0)}</polygon>")) is None
+
+
+def _trajectory(*states: str) -> etree._Element:
+    return etree.fromstring(f"<trajectory>{''.join(states)}</trajectory>")
+
+
+def test_trajectory_steps_aside_for_what_the_reference_must_judge() -> None:
+    assert _bulk.trajectory(_trajectory(state(1, 2.0), state(2, 3.0))) is not None
+    for irregular in (
+        (state(1, 2.0), state("\uff12", 3.0)),
+        (state(1, 2.0), state(2, "1_0")),
+        (state(1, 2.0), state(2, 3e7)),
+        (state(1, 2.0), state(-2, 3.0)),
+        (state(1, 2.0), state(2, 3.0).replace("<velocity>", "<junk/><velocity>")),
+    ):
+        assert _bulk.trajectory(_trajectory(*irregular)) is None, irregular
+
+
+@pytest.mark.parametrize(
+    ("name", "shape"),
+    [("ZAM_Zip-2_1_T-1.xml", "point"), ("DEU_A9-3_1_T-1.xml", "rectangle")],
+    ids=["point", "rectangle"],
+)
+def test_a_state_child_moved_to_the_state_before_is_refused_as_by_reference(name: str, shape: str) -> None:
+    """Moving the position of one state to the end of the state before leaves the sequence of all
+    state children unchanged; the fast path must still see that a state lacks its position."""
+    root = etree.fromstring((SCENARIO_DIR / name).read_bytes())
+    trajectory = next(
+        t for t in root.iter("trajectory") if t.find(f"state/position/{shape}") is not None and len(t) > 4
+    )
+    position = trajectory[4].find("position")
+    assert position is not None
+    trajectory[3].append(position)
+    data = etree.tostring(root)
+    fast = _outcome(lambda: read_bytes(data, source="test.xml"))
+    assert fast[0] == "error" and "missing <position>" in str(fast[1])
+    assert fast == _outcome(lambda: _reference(data))
+
+
+def test_a_far_point_in_one_bound_warns_in_that_bound_only() -> None:
+    far = lanelet(2, left=((10, 3), (4e7, 3)), right=((10, 0), (20, 0)))
+    data = doc(lanelet(1), far, planning_problem(), dynamic_obstacle())
+    scenario = read_bytes(data, source="test.xml")
+    (warning,) = [w for w in scenario.warnings if "beyond the plausible" in w.message]
+    assert warning.element == "x" and "40000000.0" in warning.message
+    assert np.asarray(scenario.lanelets[2].left_vertices)[1, 0] == 4e7
+    assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
