@@ -8,6 +8,7 @@ step of 1e-300 s, a trajectory that skips a step, bounds that cross. The reader 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import pairwise
 
 import numpy as np
 import numpy.typing as npt
@@ -89,15 +90,23 @@ def zero_lengths(centers: Sequence[_Array]) -> list[bool]:
     return [not count for count in counts.tolist()]
 
 
-def time_step_break(steps: Sequence[int]) -> int | None:
-    """The first index ``i > 0`` where ``steps[i]`` is not ``steps[i - 1] + 1`` (a trajectory's
-    time steps must be sorted, unique and contiguous), or ``None``.
+def time_step_break(steps: Sequence[int]) -> tuple[int, str] | None:
+    """Where a trajectory's time steps stop being sorted, unique and contiguous: the first index
+    ``i`` where ``steps[i]`` goes back (``"unsorted"``), else where it repeats (``"repeated"``), else
+    where it skips ahead (``"gap"``); ``None`` if every step follows its predecessor by one.
 
     Examples
     --------
-    >>> time_step_break([1, 2, 3]) is None, time_step_break([1, 3]), time_step_break([2, 2])
-    (True, 1, 1)
+    >>> time_step_break([1, 2, 3]) is None, time_step_break([1, 3, 2]), time_step_break([1, 3, 3])
+    (True, (2, 'unsorted'), (2, 'repeated'))
     """
     if not steps or list(steps) == list(range(steps[0], steps[0] + len(steps))):
         return None
-    return next(i for i in range(1, len(steps)) if steps[i] != steps[i - 1] + 1)
+    differences = [b - a for a, b in pairwise(steps)]
+    unsorted = [i for i, d in enumerate(differences) if d < 0]
+    repeated = [i for i, d in enumerate(differences) if d == 0]
+    gaps = [i for i, d in enumerate(differences) if d > 1]
+    kind, indices = next(
+        (k, found) for k, found in (("unsorted", unsorted), ("repeated", repeated), ("gap", gaps)) if found
+    )
+    return indices[0] + 1, kind

@@ -1015,10 +1015,11 @@ class _Reader:
             )
         broken = time_step_break(exact)
         if broken is not None:
-            step, previous = exact[broken], exact[broken - 1]
-            how = "repeats" if step == previous else "comes after" if step < previous else "skips ahead from"
+            index, kind = broken
+            step, previous = exact[index], exact[index - 1]
+            how = {"unsorted": "comes after", "repeated": "repeats", "gap": "skips ahead from"}[kind]
             self.warn(
-                _states(element)[broken],
+                _states(element)[index],
                 f"obstacle {identifier}: trajectory time step {step} {how} {previous} "
                 "(time steps must be sorted, unique and contiguous)",
                 once="trajectory-steps",

@@ -2,6 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -124,6 +131,13 @@ def test_read_takes_a_path(tmp_path: Path) -> None:
 
 # --- breaches: warnings, or errors when strict ---------------------------------------------
 
+
+def _obstacle_with_steps(*steps: int | str) -> str:
+    """A dynamic obstacle (initial state at 0) whose trajectory has the given time steps."""
+    states = "".join(state(step, 2.0 + index) for index, step in enumerate(steps))
+    return dynamic_obstacle(trajectory=f"<trajectory>{states}</trajectory>")
+
+
 BREACHES = {
     "trajectory at time 0": (
         doc(
@@ -200,6 +214,87 @@ BREACHES = {
         "unknown scenario tag 'nonsense'",
         "commonRoad",
     ),
+    # Plausibility: well-formed, schema-shaped and absurd.
+    "unsorted trajectory time steps": (
+        doc(lanelet(), _obstacle_with_steps(1, 3, 2), planning_problem()),
+        "obstacle 10: trajectory time step 2 comes after 3",
+        "state",
+    ),
+    "duplicated trajectory time step": (
+        doc(lanelet(), _obstacle_with_steps(1, 2, 2, 3), planning_problem()),
+        "obstacle 10: trajectory time step 2 repeats 2",
+        "state",
+    ),
+    "gap in the trajectory time steps": (
+        doc(lanelet(), _obstacle_with_steps(1, 3), planning_problem()),
+        "obstacle 10: trajectory time step 3 skips ahead from 1",
+        "state",
+    ),
+    "trajectory starting after a gap": (
+        doc(lanelet(), _obstacle_with_steps(3, 4), planning_problem()),
+        "trajectory starts at time step 3, not right after the initial state (0)",
+        "state",
+    ),
+    "number written with an underscore": (
+        doc(lanelet(left=((0, 3), ("1_0", 3))), planning_problem()),
+        "'1_0' is not written as an xs:decimal",
+        "x",
+    ),
+    "number written with full-width digits": (
+        doc(lanelet(right=((0, "\uff10"), (10, 0))), planning_problem()),
+        "is not written as an xs:decimal",
+        "y",
+    ),
+    "number written with an exponent": (
+        doc(lanelet(right=((0, 0), ("1e1", 0))), planning_problem()),
+        "'1e1' is not written as an xs:decimal",
+        "x",
+    ),
+    "integer written with full-width digits": (
+        doc(lanelet(), _obstacle_with_steps(1, "\uff12"), planning_problem()),
+        "is not written as an xs:integer",
+        "exact",
+    ),
+    "self-successor": (
+        doc(lanelet(1, extra='<successor ref="1"/>'), planning_problem()),
+        "lanelet 1 is its own successor",
+        "lanelet",
+    ),
+    "lanelet adjacent to itself": (
+        doc(lanelet(1, extra='<adjacentLeft ref="1" drivingDir="same"/>'), planning_problem()),
+        "lanelet 1 is adjacent to itself (left)",
+        "lanelet",
+    ),
+    "crossing bounds": (
+        doc(lanelet(1, left=((0, 3), (10, 3)), right=((0, 0), (10, 6))), planning_problem()),
+        "lanelet 1: left and right bounds cross between points 1 and 2",
+        "lanelet",
+    ),
+    "zero-length lanelet": (
+        doc(lanelet(1, left=((5, 3), (5, 3)), right=((5, 3), (5, 3))), planning_problem()),
+        "lanelet 1 has zero length",
+        "lanelet",
+    ),
+    "coordinate typed 1e15": (
+        doc(lanelet(1, left=((0, 3), ("1000000000000000", 3))), planning_problem()),
+        "coordinate 1000000000000000.0 beyond the plausible 1e+07 m",
+        "x",
+    ),
+    "huge obstacle": (
+        doc(lanelet(), dynamic_obstacle().replace("<length>4.5</length>", "<length>40000000.5</length>")),
+        "size 40000000.5 beyond the plausible 1e+07",
+        "length",
+    ),
+    "time step of 1e-300 s": (
+        doc(lanelet(), planning_problem(), header=HEADER_2020A.replace('"0.1"', '"0.' + "0" * 299 + '1"')),
+        "outside the plausible range [0.001, 10] s",
+        "commonRoad",
+    ),
+    "time step of 1e300 s": (
+        doc(lanelet(), planning_problem(), header=HEADER_2020A.replace('"0.1"', '"1' + "0" * 300 + '"')),
+        "outside the plausible range [0.001, 10] s",
+        "commonRoad",
+    ),
 }
 
 
@@ -231,6 +326,32 @@ def test_valid_document_reads_strictly() -> None:
 def test_missing_date_reads_as_the_writers_placeholder() -> None:
     data, _, _ = BREACHES["missing date"]
     assert read_bytes(data).date == "1970-01-01"
+
+
+def test_a_gap_in_a_trajectory_is_kept_as_read_with_the_warning() -> None:
+    data, _, _ = BREACHES["gap in the trajectory time steps"]
+    obstacle = read_bytes(data).obstacles[10]
+    assert [s.time_step for s in obstacle.trajectory] == [1, 3]
+    assert obstacle.state_at_time(2) is None
+
+
+@pytest.mark.parametrize("text", ["1_000", "\uff11\uff10\uff10\uff10", "1e3", "\u00a01000", "+1000.", "1000"])
+def test_numbers_outside_the_lexical_form_read_as_their_value(text: str) -> None:
+    scenario = read_bytes(doc(lanelet(left=((0, 3), (text, 3))), planning_problem()))
+    assert scenario.lanelets[1].left_vertices[1, 0] == 1000.0
+    breach = [w for w in scenario.warnings if "is not written as an xs:decimal" in w.message]
+    assert len(breach) == (0 if text in ("+1000.", "1000") else 1)
+
+
+def test_many_numbers_outside_the_lexical_form_are_one_counted_warning() -> None:
+    data = doc(lanelet(left=(("1_0", 3), ("2_0", 3)), right=(("1_0", 0), ("2_0", 0))), planning_problem())
+    (warning,) = read_bytes(data).warnings
+    assert "'1_0' is not written" in warning.message and "4 times in the file" in warning.message
+
+
+def test_bounds_that_touch_do_not_cross() -> None:
+    merging = lanelet(1, left=((0, 0), (10, 3)), right=((0, 0), (10, 0)))
+    assert read_bytes(doc(merging, planning_problem()), strict=True).warnings == ()
 
 
 def test_dangling_sign_reference_is_dropped() -> None:
@@ -482,3 +603,111 @@ def test_strict_reading_of_shared_files_refuses_exactly_the_warned_breaches(path
     first = lenient.warnings[0]
     assert first.message.split(" (")[0] in info.value.reason
     assert (info.value.line, info.value.element) == (first.line, first.element)
+
+
+# --- where the bytes come from: regular files, pipes, FIFOs, anything else -----------------
+
+
+def _in_thread(function: Callable[[], object]) -> list[object]:
+    """Run ``function`` in a daemon thread; its result or exception, or nothing if it hangs."""
+    outcome: list[object] = []
+
+    def run() -> None:
+        try:
+            outcome.append(function())
+        except BaseException as error:  # the test inspects whatever came out
+            outcome.append(error)
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(timeout=30)
+    return outcome
+
+
+def test_a_fifo_nobody_writes_to_is_refused_instead_of_hanging(tmp_path: Path) -> None:
+    fifo = tmp_path / "scenario.xml"
+    os.mkfifo(fifo)
+    (outcome,) = _in_thread(lambda: read(fifo))
+    assert isinstance(outcome, ScenarioFormatError)
+    assert "a pipe with no writer" in outcome.reason and outcome.path == str(fifo)
+
+
+def test_a_fifo_with_a_writer_is_read(tmp_path: Path) -> None:
+    fifo = tmp_path / "scenario.xml"
+    os.mkfifo(fifo)
+
+    def write() -> None:
+        with open(fifo, "wb") as handle:  # blocks until the reader has opened the FIFO
+            handle.write(valid_2020a())
+
+    writer = threading.Thread(target=write, daemon=True)
+    writer.start()
+    time.sleep(0.2)  # let the writer reach its open, so the reader finds it there (no timing asserted)
+    (outcome,) = _in_thread(lambda: read(fifo))
+    writer.join(timeout=30)
+    assert outcome == read_bytes(valid_2020a())
+
+
+def _pipe_reading(data: bytes, max_size: int, monkeypatch: pytest.MonkeyPatch) -> tuple[object, int]:
+    """Read ``data`` through an anonymous pipe (as ``/dev/fd/N``); the outcome and the bytes read."""
+    reads = 0
+    original = os.read
+
+    def counting(fd: int, n: int) -> bytes:
+        nonlocal reads
+        chunk = original(fd, n)
+        reads += len(chunk)
+        return chunk
+
+    monkeypatch.setattr(reader_module.os, "read", counting)
+    out, into = os.pipe()
+
+    def feed() -> None:
+        with contextlib.suppress(BrokenPipeError), os.fdopen(into, "wb") as handle:
+            handle.write(data)
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    try:
+        (outcome,) = _in_thread(lambda: read(f"/dev/fd/{out}", max_size=max_size))
+    finally:
+        os.close(out)
+        writer.join(timeout=30)
+    return outcome, reads
+
+
+def test_a_large_pipe_is_read_whole(monkeypatch: pytest.MonkeyPatch) -> None:
+    padding = b"<!-- padding of a large document -->\n" * (20 * 1024 * 1024 // 38)
+    data = valid_2020a().replace(b"</commonRoad>", padding + b"</commonRoad>")
+    outcome, reads = _pipe_reading(data, 64 * 1024 * 1024, monkeypatch)
+    assert outcome == read_bytes(valid_2020a())
+    assert reads == len(data)
+
+
+def test_a_pipe_longer_than_the_limit_is_refused_after_the_limit(monkeypatch: pytest.MonkeyPatch) -> None:
+    data = valid_2020a() + b" " * (8 * 1024 * 1024)
+    outcome, reads = _pipe_reading(data, 1024 * 1024, monkeypatch)
+    assert isinstance(outcome, ScenarioFormatError) and "limit of 1048576" in outcome.reason
+    assert reads == 1024 * 1024 + 1
+
+
+def test_a_pipe_given_as_stdin_is_read(tmp_path: Path) -> None:
+    program = (
+        "from scenario_library.commonroad import read; "
+        "print(read('/dev/stdin').benchmark_id)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", program],
+        input=valid_2020a(),
+        capture_output=True,
+        timeout=60,
+        check=False,
+        cwd=Path(__file__).resolve().parents[3],
+    )
+    assert result.returncode == 0, result.stderr.decode()
+    assert result.stdout.decode().strip() == "ZAM_Test-1_1_T-1"
+
+
+def test_a_directory_is_refused_by_kind(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioFormatError, match="not a regular file or a pipe but a directory"):
+        read(tmp_path)
