@@ -3,23 +3,40 @@
 What is written reads back to an equal model and validates against the official 2020a schema
 whenever the model itself satisfies the schema (a dynamic obstacle without trajectory, say, cannot).
 Numbers are written in the shortest positional form that reads back to the same float, because
-``xs:decimal`` has no exponent notation. A file is replaced atomically: the document goes to a
-temporary file in the same directory, which then takes the target's name, so an interrupted write
-leaves the old file intact.
+``xs:decimal`` has no exponent notation. Nothing the reader would refuse is written: the document is
+read back before it is returned or written, and what cannot be expressed (a control character, a
+non-finite number, a time step that is not positive) is a ``ScenarioWriteError`` naming the element.
+
+How ``write`` treats its target:
+
+- a regular file (or none yet) is replaced atomically: the document goes to a temporary file in the
+  same directory, which then takes the target's name, so an interrupted write leaves the old file
+  intact; the new file keeps the old one's permissions (a new one gets the default of the umask);
+- a symlink is followed: the file it points to is replaced, the link stays;
+- a regular file with several hard links is rewritten in place, so that every name sees the new
+  content (not atomically);
+- anything else (a FIFO, a character device, ``/dev/stdout``) is opened and written directly.
+
+The temporary file has no name while it is written (``O_TMPFILE`` where the system has it), so even
+a killed process leaves none behind; elsewhere a named one is removed whatever the exception.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
-import tempfile
+import re
+import secrets
+import stat
+from collections.abc import Iterator
 from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
 from lxml import etree
 
-from scenario_library.commonroad.errors import ScenarioWriteError
+from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWriteError
 from scenario_library.commonroad.model import (
     PLACEHOLDER_DATE,
     STATE_QUANTITIES,
@@ -47,6 +64,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     Vertices,
 )
+from scenario_library.commonroad.reader import read_bytes
 
 __all__ = ["PLACEHOLDER_DATE", "to_bytes", "to_element", "write"]
 
@@ -90,72 +108,227 @@ def decimal_text(value: float) -> str:
 
 
 def write(scenario: Scenario, path: str | os.PathLike[str], *, pretty: bool = True) -> None:
-    """Write ``scenario`` as a CommonRoad 2020a file, replacing ``path`` atomically.
+    """Write ``scenario`` as a CommonRoad 2020a file at ``path`` (see the module for how each kind
+    of target is treated).
 
     Parameters
     ----------
     scenario:
         The scenario to write.
     path:
-        The target file; its directory must exist.
+        The target; the directory of a new file must exist.
     pretty:
         Indent the XML (as the CommonRoad tools do).
 
     Raises
     ------
     ScenarioWriteError
-        If the model holds something CommonRoad cannot express (a non-finite number, say).
+        If the model holds something CommonRoad cannot express or the reader would refuse; nothing
+        is written then.
     OSError
-        If the file cannot be written; the old file, if any, is then left as it was.
+        If the file cannot be written; a regular file replaced atomically is then left as it was.
     """
     data = to_bytes(scenario, pretty=pretty)
-    target = Path(path)
-    descriptor, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    name = os.fspath(path)
+    descriptor = _open_descriptor(name)
+    if descriptor is not None:
+        _write_all(descriptor, data)
+        return
+    target = Path(os.path.realpath(name))
     try:
-        with os.fdopen(descriptor, "wb") as handle:
+        info: os.stat_result | None = target.stat()
+    except FileNotFoundError:
+        info = None
+    if info is not None and stat.S_ISDIR(info.st_mode):
+        raise IsADirectoryError(f"cannot write a scenario to the directory {name!r}")
+    if info is not None and not stat.S_ISREG(info.st_mode):
+        with open(target, "wb") as handle:  # a FIFO or a device: written as it is
+            handle.write(data)
+        return
+    if info is not None and info.st_nlink > 1:
+        with open(target, "r+b") as handle:  # every hard link sees the new content
+            handle.truncate(0)
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
+        return
+    _replace_atomically(target, data, info)
+
+
+_DESCRIPTOR_PATH = re.compile(r"/(?:dev/fd|proc/self/fd)/(\d+)|/dev/(stdout|stderr)")
+
+
+def _open_descriptor(name: str) -> int | None:
+    """The descriptor a path like ``/dev/stdout`` or ``/dev/fd/3`` names, if it is open: written
+    through directly, so that output to a redirected stdout lands where the shell put it."""
+    match = _DESCRIPTOR_PATH.fullmatch(name)
+    if match is None:
+        return None
+    number = int(match.group(1)) if match.group(1) else {"stdout": 1, "stderr": 2}[match.group(2)]
+    try:
+        os.fstat(number)
+    except OSError:
+        return None
+    return number
+
+
+def _write_all(descriptor: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(descriptor, view) :]
+
+
+def _replace_atomically(target: Path, data: bytes, info: os.stat_result | None) -> None:
+    """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``."""
+    temporary = target.parent / f".{target.name}.{secrets.token_hex(6)}.tmp"
+    try:
+        if not _link_anonymous(temporary, data, info):
+            flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+            _fill(os.open(temporary, flags, 0o666), data, info)
         os.replace(temporary, target)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def _fill(descriptor: int, data: bytes, info: os.stat_result | None, *, keep_open: bool = False) -> None:
+    """Write ``data`` to the new file, give it the permissions (and, if allowed, the owner) of the
+    file it replaces, sync it and close it (unless ``keep_open``)."""
+    try:
+        if info is not None:
+            os.fchmod(descriptor, stat.S_IMODE(info.st_mode))
+            with contextlib.suppress(PermissionError):
+                os.fchown(descriptor, info.st_uid, info.st_gid)
+        _write_all(descriptor, data)
+        os.fsync(descriptor)
+    finally:
+        if not keep_open:
+            os.close(descriptor)
+
+
+_ANONYMOUS = {"works": hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd")}
+"""Whether nameless files can be given a name here; set to false by the first failure (some
+sandboxes refuse the link through ``/proc``), so that no later write is made twice."""
+
+
+def _link_anonymous(temporary: Path, data: bytes, info: os.stat_result | None) -> bool:
+    """Write ``data`` to a nameless file (Linux ``O_TMPFILE``) and only then give it the name
+    ``temporary``; ``False`` where the system or the file system cannot, and nothing is left."""
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None or not _ANONYMOUS["works"]:
+        return False
+    try:
+        descriptor = os.open(temporary.parent, flag | os.O_WRONLY, 0o666)
+    except OSError:
+        return False
+    try:
+        _fill(descriptor, data, info, keep_open=True)
+        try:
+            os.link(f"/proc/self/fd/{descriptor}", temporary, follow_symlinks=True)
+        except OSError:  # e.g. EXDEV where /proc's link leads to another mount
+            _ANONYMOUS["works"] = False
+            return False
+    finally:
+        os.close(descriptor)
+    return True
 
 
 def to_bytes(scenario: Scenario, *, pretty: bool = True) -> bytes:
-    """The scenario as a CommonRoad 2020a document (UTF-8 bytes with XML declaration)."""
-    return etree.tostring(to_element(scenario), xml_declaration=True, encoding="UTF-8", pretty_print=pretty)
+    """The scenario as a CommonRoad 2020a document (UTF-8 bytes with XML declaration).
+
+    Raises
+    ------
+    ScenarioWriteError
+        If the model holds something CommonRoad cannot express, or the document would be refused
+        by the reader (``read_bytes``, lenient), which reads it back to make sure.
+    """
+    try:
+        data: bytes = etree.tostring(
+            to_element(scenario), xml_declaration=True, encoding="UTF-8", pretty_print=pretty
+        )
+    except (ValueError, UnicodeError) as error:
+        if isinstance(error, ScenarioWriteError):
+            raise
+        raise ScenarioWriteError(f"cannot serialise the scenario: {error}") from error
+    try:
+        read_bytes(data, source="<the document being written>")
+    except ScenarioFormatError as error:
+        raise ScenarioWriteError(f"the reader would refuse what would be written: {error}") from error
+    return data
 
 
 def to_element(scenario: Scenario) -> _Element:
-    """The scenario as an lxml ``<commonRoad>`` element tree."""
+    """The scenario as an lxml ``<commonRoad>`` element tree.
+
+    Raises
+    ------
+    ScenarioWriteError
+        For what CommonRoad cannot express, naming the element: a string with a character XML
+        cannot hold, a non-finite number, a time step size or state time step out of range.
+    """
+    if not scenario.time_step > 0:
+        raise ScenarioWriteError(f"the time step size must be positive, not {scenario.time_step!r}")
     root = etree.Element("commonRoad")
     root.set("timeStepSize", decimal_text(scenario.time_step))
     root.set("commonRoadVersion", "2020a")
-    root.set("author", scenario.author)
-    root.set("affiliation", scenario.affiliation)
-    root.set("source", scenario.source)
-    root.set("benchmarkID", scenario.benchmark_id)
-    root.set("date", scenario.date or PLACEHOLDER_DATE)
+    for attribute, value in (
+        ("author", scenario.author),
+        ("affiliation", scenario.affiliation),
+        ("source", scenario.source),
+        ("benchmarkID", scenario.benchmark_id),
+        ("date", scenario.date or PLACEHOLDER_DATE),
+    ):
+        root.set(attribute, _xml_string(value, f"scenario {attribute}"))
     _location(_sub(root, "location"), scenario.location or Location())
     tags = _sub(root, "scenarioTags")
     for tag in scenario.tags:
-        _sub(tags, tag)
+        try:
+            _sub(tags, tag)
+        except ValueError as error:
+            raise ScenarioWriteError(f"scenario tag {tag!r} is not an XML element name") from error
     for lanelet in scenario.lanelets.values():
-        _lanelet(_sub(root, "lanelet"), lanelet)
+        with _naming(f"lanelet {lanelet.lanelet_id}"):
+            _lanelet(_sub(root, "lanelet"), lanelet)
     for sign in scenario.traffic_signs.values():
-        _traffic_sign(_sub(root, "trafficSign"), sign)
+        with _naming(f"traffic sign {sign.traffic_sign_id}"):
+            _traffic_sign(_sub(root, "trafficSign"), sign)
     for light in scenario.traffic_lights.values():
-        _traffic_light(_sub(root, "trafficLight"), light)
+        with _naming(f"traffic light {light.traffic_light_id}"):
+            _traffic_light(_sub(root, "trafficLight"), light)
     for intersection in scenario.intersections.values():
-        _intersection(_sub(root, "intersection"), intersection)
+        with _naming(f"intersection {intersection.intersection_id}"):
+            _intersection(_sub(root, "intersection"), intersection)
     for kind in ("static", "dynamic", "phantom", "environment"):
         for obstacle in scenario.obstacles.values():
             if obstacle.kind == kind:
-                _obstacle(_sub(root, _OBSTACLE_ELEMENTS[kind]), obstacle)
+                with _naming(f"obstacle {obstacle.obstacle_id}"):
+                    _obstacle(_sub(root, _OBSTACLE_ELEMENTS[kind]), obstacle)
     for problem in scenario.planning_problems.values():
-        _planning_problem(_sub(root, "planningProblem"), problem)
+        with _naming(f"planning problem {problem.planning_problem_id}"):
+            _planning_problem(_sub(root, "planningProblem"), problem)
     return root
+
+
+@contextlib.contextmanager
+def _naming(place: str) -> Iterator[None]:
+    """Prefix a ``ScenarioWriteError`` raised inside with the element being written."""
+    try:
+        yield
+    except ScenarioWriteError as error:
+        raise ScenarioWriteError(f"{place}: {error}") from error
+
+
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml_string(text: str, what: str) -> str:
+    """``text`` if XML 1.0 can hold it (no control character, no lone surrogate, no U+FFFE)."""
+    found = _NOT_XML.search(text)
+    if found is not None:
+        raise ScenarioWriteError(
+            f"{what} holds the character U+{ord(found.group()):04X} at index {found.start()}, "
+            "which XML cannot hold"
+        )
+    return text
 
 
 # --- scalars and geometry -----------------------------------------------------------------
@@ -163,12 +336,16 @@ def to_element(scenario: Scenario) -> _Element:
 
 def _text(parent: _Element, tag: str, text: str) -> _Element:
     element = _sub(parent, tag)
-    element.text = text
+    element.text = _xml_string(text, f"<{tag}>")
     return element
 
 
 def _number(parent: _Element, tag: str, value: float) -> None:
-    _text(parent, tag, decimal_text(value))
+    try:
+        text = decimal_text(value)
+    except ScenarioWriteError as error:
+        raise ScenarioWriteError(f"<{tag}>: {error}") from error
+    _text(parent, tag, text)
 
 
 def _boolean(parent: _Element, tag: str, value: bool) -> None:
@@ -198,8 +375,8 @@ def _time(parent: _Element, value: TimeStep) -> None:
 
 
 def _integer(value: float) -> int:
-    if not float(value).is_integer():
-        raise ScenarioWriteError(f"a time step must be an integer, not {value!r}")
+    if not float(value).is_integer() or value < 0:
+        raise ScenarioWriteError(f"a time step must be a non-negative integer, not {value!r}")
     return int(value)
 
 

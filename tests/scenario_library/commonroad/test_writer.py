@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+import threading
 from dataclasses import replace
 from pathlib import Path
 
@@ -108,3 +110,223 @@ def test_written_numbers_are_plain_decimals() -> None:
     data = to_bytes(Scenario(0.1, lanelets={1: lanelet}))
     assert b"<x>0.0000001</x>" in data and b"<y>100000000000000000000.0</y>" in data
     assert np.asarray(lanelet.left_vertices).tolist() == [[1e-7, 1e20], [2.0, 3.0]]
+
+
+# --- what cannot be written is a ScenarioWriteError naming the element ----------------------
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda s: replace(s, author="a\x01b"), "scenario author holds the character U+0001"),
+        (lambda s: replace(s, benchmark_id="X\ud800"), "scenario benchmarkID holds the character U+D800"),
+        (lambda s: replace(s, source="\ufffe"), "scenario source holds the character U+FFFE"),
+        (
+            lambda s: replace(s, lanelets={1: replace(s.lanelets[1], lanelet_types=("urban\x0b",))}),
+            "lanelet 1: <laneletType> holds the character U+000B",
+        ),
+        (lambda s: replace(s, time_step=0.0), "the time step size must be positive, not 0.0"),
+        (lambda s: replace(s, time_step=-0.1), "the time step size must be positive, not -0.1"),
+        (lambda s: replace(s, time_step=math.nan), "the time step size must be positive, not nan"),
+        (
+            lambda s: replace(
+                s, lanelets={1: Lanelet(1, [[0.0, math.inf], [1.0, 3.0]], [[0.0, 0.0], [1.0, 0.0]])}
+            ),
+            "lanelet 1: <y>: cannot write the non-finite number inf",
+        ),
+        (
+            lambda s: replace(
+                s, obstacles={2: replace(s.obstacles[2], trajectory=(State(-1, (0.0, 0.0), 0.0, 1.0),))}
+            ),
+            "obstacle 2: a time step must be a non-negative integer, not -1",
+        ),
+        (lambda s: replace(s, tags=("not a name",)), "scenario tag 'not a name' is not an XML element name"),
+    ],
+    ids=[
+        "control character",
+        "lone surrogate",
+        "non-character",
+        "control character in a lanelet",
+        "zero time step",
+        "negative time step",
+        "NaN time step",
+        "infinite coordinate",
+        "negative state time step",
+        "bad tag",
+    ],
+)
+def test_what_xml_or_commonroad_cannot_hold_is_a_write_error(
+    change: object, message: str, tmp_path: Path
+) -> None:
+    bad = change(_scenario())  # type: ignore[operator]
+    path = tmp_path / "scenario.xml"
+    path.write_bytes(b"old content")
+    with pytest.raises(ScenarioWriteError) as info:
+        write(bad, path)
+    assert message in str(info.value)
+    assert path.read_bytes() == b"old content"
+    assert os.listdir(tmp_path) == ["scenario.xml"]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            lambda s: replace(s, obstacles={2: replace(s.obstacles[2], shape=Rectangle(-4.5, 1.8))}),
+            "<length>: must be positive",
+        ),
+        (
+            lambda s: replace(s, lanelets={1: replace(s.lanelets[1], successors=(42,))}),
+            "reference to undefined lanelet 42",
+        ),
+        (
+            lambda s: replace(s, lanelets={1: replace(s.lanelets[1], lanelet_id=7)}),
+            "reference to undefined lanelet 1",
+        ),
+    ],
+    ids=["negative size", "dangling successor", "key and id differ"],
+)
+def test_the_writer_never_writes_what_the_reader_refuses(change: object, message: str) -> None:
+    bad = change(_scenario())  # type: ignore[operator]
+    with pytest.raises(ScenarioWriteError, match="the reader would refuse what would be written") as info:
+        to_bytes(bad)
+    assert message in str(info.value)
+
+
+@given(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-3, 3),
+)
+def test_whatever_is_written_reads_back(coordinate: float, size: float, step: int) -> None:
+    scenario = _scenario()
+    car = scenario.obstacles[2]
+    try:
+        changed = replace(
+            scenario,
+            lanelets={1: Lanelet(1, [[0.0, 3.5], [coordinate, 3.5]], [[0.0, 0.0], [50.0, 0.0]])},
+            obstacles={2: replace(car, shape=Rectangle(size, 1.8), trajectory=(State(step, (1.0, 2.0)),))},
+        )
+    except ValueError:
+        return  # the model itself refuses the value
+    try:
+        data = to_bytes(changed)
+    except ScenarioWriteError:
+        return
+    read_bytes(data)
+
+
+# --- targets: regular files keep their mode, links are followed, the rest written directly ----
+
+
+def test_a_new_file_gets_the_default_mode_of_the_umask(tmp_path: Path) -> None:
+    previous = os.umask(0o022)
+    try:
+        write(_scenario(), tmp_path / "new.xml")
+    finally:
+        os.umask(previous)
+    assert stat.S_IMODE((tmp_path / "new.xml").stat().st_mode) == 0o644
+
+
+def test_replacing_a_file_keeps_its_mode(tmp_path: Path) -> None:
+    path = tmp_path / "scenario.xml"
+    path.write_bytes(b"old")
+    path.chmod(0o664)
+    write(_scenario(), path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o664
+    assert read(path) == _scenario()
+
+
+def test_a_symlink_is_followed_and_stays(tmp_path: Path) -> None:
+    real = tmp_path / "real.xml"
+    real.write_bytes(b"old")
+    link = tmp_path / "link.xml"
+    link.symlink_to(real)
+    write(_scenario(), link)
+    assert link.is_symlink() and link.resolve() == real.resolve()
+    assert read(real) == _scenario()
+
+
+def test_a_file_with_hard_links_is_rewritten_in_place(tmp_path: Path) -> None:
+    first = tmp_path / "first.xml"
+    first.write_bytes(b"old content that is longer than nothing")
+    second = tmp_path / "second.xml"
+    os.link(first, second)
+    inode = first.stat().st_ino
+    write(_scenario(), second)
+    assert first.stat().st_ino == second.stat().st_ino == inode
+    assert read(first) == read(second) == _scenario()
+
+
+def test_a_fifo_is_written_directly_and_stays_a_fifo(tmp_path: Path) -> None:
+    fifo = tmp_path / "out.xml"
+    os.mkfifo(fifo)
+    received: list[bytes] = []
+
+    def drain() -> None:
+        with open(fifo, "rb") as handle:
+            received.append(handle.read())
+
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    write(_scenario(), fifo)
+    reader.join(timeout=30)
+    assert stat.S_ISFIFO(fifo.stat().st_mode)
+    assert received and read_bytes(received[0]) == _scenario()
+    assert os.listdir(tmp_path) == ["out.xml"]
+
+
+def test_a_descriptor_path_is_written_through_the_descriptor() -> None:
+    out, into = os.pipe()
+    received: list[bytes] = []
+
+    def drain() -> None:
+        with os.fdopen(out, "rb") as handle:
+            received.append(handle.read())
+
+    reader = threading.Thread(target=drain, daemon=True)
+    reader.start()
+    try:
+        write(_scenario(), f"/dev/fd/{into}")
+    finally:
+        os.close(into)
+    reader.join(timeout=30)
+    assert received and read_bytes(received[0]) == _scenario()
+
+
+def test_a_directory_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(IsADirectoryError, match="directory"):
+        write(_scenario(), tmp_path)
+    assert os.listdir(tmp_path) == []
+
+
+def test_no_temporary_file_is_left_when_writing_fails(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "scenario.xml"
+    path.write_bytes(b"old content")
+
+    def full(descriptor: int, data: object) -> int:
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(writer_module.os, "write", full)
+    with pytest.raises(OSError, match="No space left"):
+        write(_scenario(), path)
+    monkeypatch.undo()
+    assert path.read_bytes() == b"old content"
+    assert os.listdir(tmp_path) == ["scenario.xml"]
+
+
+def test_an_interrupt_while_writing_leaves_no_temporary_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = tmp_path / "scenario.xml"
+
+    def interrupted(descriptor: int) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(writer_module.os, "fsync", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write(_scenario(), path)
+    monkeypatch.undo()
+    assert os.listdir(tmp_path) == []
