@@ -1,48 +1,76 @@
-"""Load time of CommonRoad files: this project's reader against ``commonroad-io``, side by side.
+"""Load time of CommonRoad files: this project's reader against ``commonroad-io``, like for like.
 
-Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the shared
-scenarios kept in ``tests/data/commonroad``. Prints the median per file for both readers, the
-ratio per file and the ratio of the summed medians; for reference also the median of a bare
-``lxml.etree.parse`` of the file (no model built). The two readers take turns, so that a change in
-the machine's load affects both alike; the bare parse is timed in a pass of its own, because inside
-the rotation it slowed whichever reader came right after it (by about 9% on the shared files: the
-tree it frees leaves the allocator cold for the next parse). A benchmark, not a test: it asserts
-nothing.
+Run ``python benchmarks/load.py [--repeat N] [FILES...]``; without files it measures the real
+CommonRoad files kept in ``tests/data/commonroad``. A benchmark, not a test: it asserts nothing.
+
+What each side builds inside the timed region:
+
+- ``commonroad-io``: ``CommonRoadFileReader(path).open()``, which builds the scenario and, at load
+  time, a shapely polygon per lanelet, the lanelet network's STRtree over them, and the shapely
+  geometry of every occupancy of a set-based prediction and of every polygon obstacle shape.
+- ours: ``read(path)`` (with every plausibility and lexical check), then the same geometry: each
+  lanelet's ``polygon``, a ``shapely.STRtree`` over them, the ``geometry()`` of every occupancy shape
+  and of every polygon obstacle shape (ours builds these lazily, so here they are forced).
+
+Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
+version), ``set-based`` (a 2020a file with occupancy sets), ``trajectories`` (more elements in
+obstacles than in lanelets) and ``lanelet maps`` (the rest). The ratio is commonroad-io's time over
+ours, per file, per kind and overall (sums of the medians). The two sides take turns in every round,
+so that a change in the machine's load affects both alike; a bare ``lxml.etree.parse`` of each file
+is timed in a pass of its own, for reference. Figures go to ``benchmarks/results/load.json``.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import logging
 import statistics
 import sys
 import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO / "tests" / "data" / "commonroad"
+DATA = REPO / "tests" / "data" / "commonroad"
 sys.path.insert(0, str(REPO))
 
+import shapely  # noqa: E402
 from lxml import etree  # noqa: E402
 
-from scenario_library.commonroad import ScenarioFormatError, read  # noqa: E402
+from benchmarks._results import write_results  # noqa: E402
+from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, read  # noqa: E402
+
+KINDS = ("lanelet maps", "trajectories", "set-based", "2018b")
 
 
-def _medians(loads: list[Callable[[], object]], repeat: int) -> list[float]:
-    """Median seconds of each load; the loads take turns in every round, so that a change in the
-    machine's load affects all of them alike."""
-    for load in loads:
-        load()
-    times: list[list[float]] = [[] for _ in loads]
-    for _ in range(repeat):
-        for load, samples in zip(loads, times, strict=True):
-            gc.collect()
-            start = time.perf_counter()
-            load()
-            samples.append(time.perf_counter() - start)
-    return [statistics.median(samples) for samples in times]
+def kind_of(path: Path) -> str:
+    """The kind of content of a CommonRoad file (see the module docstring)."""
+    root = etree.parse(str(path)).getroot()
+    if root.get("commonRoadVersion") == "2018b":
+        return "2018b"
+    if root.find(".//occupancySet") is not None:
+        return "set-based"
+    in_lanelets = sum(1 for lanelet in root.iterchildren("lanelet") for _ in lanelet.iter())
+    in_obstacles = sum(1 for child in root if str(child.tag).endswith("bstacle") for _ in child.iter())
+    return "trajectories" if in_obstacles > in_lanelets else "lanelet maps"
+
+
+def build_geometry(scenario: Scenario) -> shapely.STRtree:
+    """What commonroad-io builds at load time and ours lazily: lanelet polygons and their STRtree,
+    the geometry of every occupancy and of every polygon obstacle shape."""
+    for obstacle in scenario.obstacles.values():
+        for occupancy in obstacle.occupancy_set:
+            occupancy.shape.geometry()
+        if isinstance(obstacle.shape, Polygon):
+            obstacle.shape.geometry()
+    return shapely.STRtree([lanelet.polygon for lanelet in scenario.lanelets.values()])
+
+
+def load_ours(path: Path) -> object:
+    return build_geometry(read(path))
 
 
 def _commonroad_io_loader(path: Path) -> Callable[[], object] | None:
@@ -59,60 +87,94 @@ def _commonroad_io_loader(path: Path) -> Callable[[], object] | None:
     return load
 
 
+def _medians(loads: list[Callable[[], object]], repeat: int) -> list[float]:
+    """Median seconds of each load; the loads take turns in every round."""
+    for load in loads:
+        load()
+    times: list[list[float]] = [[] for _ in loads]
+    for _ in range(repeat):
+        for load, samples in zip(loads, times, strict=True):
+            gc.collect()
+            start = time.perf_counter()
+            load()
+            samples.append(time.perf_counter() - start)
+    return [statistics.median(samples) for samples in times]
+
+
+def _row(label: str, bare: float, ours: float, theirs: float) -> str:
+    return f"{label:57} {bare * 1e3:8.2f} {ours * 1e3:8.2f} {theirs * 1e3:9.2f} {theirs / ours:5.1f}x"
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("files", nargs="*", type=Path)
     parser.add_argument("--repeat", type=int, default=15, help="timed loads per file and reader")
     args = parser.parse_args(argv)
-    files = args.files or sorted(SHARED.glob("*.xml"))
-    if not files:
-        print(f"no files given and none found in {SHARED}")
-        return 1
+    files = args.files or sorted(DATA.glob("*.xml"))
     missing = [path for path in files if not path.is_file()]
-    if missing:
-        print("not found: " + ", ".join(map(str, missing)))
+    if not files or missing:
+        print("no files found" if not files else "not found: " + ", ".join(map(str, missing)))
         return 1
-
-    import logging
 
     logging.disable(logging.CRITICAL)
-    print(f"{'file':46} {'size':>8} {'lxml ms':>8} {'ours ms':>8} {'cr-io ms':>9} {'ratio':>7}")
-    bare_total = ours_total = theirs_total = 0.0
+    print(f"{'file':44} {'kind':12} {'size':>8} {'lxml ms':>8} {'ours ms':>8} {'cr-io ms':>9} {'ratio':>6}")
+    per_file: dict[str, Any] = {}
+    totals: dict[str, list[float]] = {kind: [0.0, 0.0, 0.0] for kind in KINDS}
     for path in files:
-        bare_load: Callable[[], object] = lambda p=path: etree.parse(str(p))  # noqa: E731
-        ours_load: Callable[[], object] = lambda p=path: read(p)  # noqa: E731
         try:
-            read(path)
+            load_ours(path)
         except ScenarioFormatError as error:
-            print(f"{path.name:46} not readable: {error}")
+            print(f"{path.name:44} not readable: {error}")
             continue
         loader = _commonroad_io_loader(path)
         if loader is not None:
             try:
                 loader()
             except Exception as error:  # commonroad-io failing on a file is a finding, not a crash
-                print(f"{path.name:46} commonroad-io fails: {type(error).__name__}: {error}")
+                print(f"{path.name:44} commonroad-io fails: {type(error).__name__}: {error}")
                 loader = None
-        theirs: float | None = None
-        (bare,) = _medians([bare_load], args.repeat)
         if loader is None:
-            (ours,) = _medians([ours_load], args.repeat)
-        else:
-            ours, theirs = _medians([ours_load, loader], args.repeat)
-        row = f"{path.name:46} {path.stat().st_size:8d} {bare * 1e3:8.2f} {ours * 1e3:8.2f}"
-        if theirs is None:
-            print(f"{row} {'-':>9} {'-':>7}")
             continue
-        bare_total += bare
-        ours_total += ours
-        theirs_total += theirs
-        print(f"{row} {theirs * 1e3:9.2f} {theirs / ours:6.1f}x")
-    if ours_total:
+        kind = kind_of(path)
+        (bare,) = _medians([lambda p=path: etree.parse(str(p))], args.repeat)  # type: ignore[misc]
+        ours, theirs = _medians([lambda p=path: load_ours(p), loader], args.repeat)  # type: ignore[misc]
+        for index, value in enumerate((bare, ours, theirs)):
+            totals[kind][index] += value
+        per_file[path.name] = {
+            "kind": kind,
+            "lxml_ms": bare * 1e3,
+            "ours_ms": ours * 1e3,
+            "cr_io_ms": theirs * 1e3,
+        }
         print(
-            f"{'overall (sum of medians)':46} {'':8} {bare_total * 1e3:8.2f} {ours_total * 1e3:8.2f} "
-            f"{theirs_total * 1e3:9.2f} {theirs_total / ours_total:6.1f}x"
+            f"{path.name:44} {kind:12} {path.stat().st_size:8d} {bare * 1e3:8.2f} {ours * 1e3:8.2f} "
+            f"{theirs * 1e3:9.2f} {theirs / ours:5.1f}x"
         )
-        print(f"for reference, commonroad-io against a bare lxml parse: {theirs_total / bare_total:.1f}x")
+    per_kind: dict[str, Any] = {}
+    print()
+    for kind in KINDS:
+        bare, ours, theirs = totals[kind]
+        if ours:
+            per_kind[kind] = {"ours_ms": ours * 1e3, "cr_io_ms": theirs * 1e3, "ratio": theirs / ours}
+            print(_row(f"kind: {kind}", bare, ours, theirs))
+    bare, ours, theirs = (sum(totals[kind][index] for kind in KINDS) for index in range(3))
+    if not ours:
+        return 1
+    print(_row("overall (sum of medians)", bare, ours, theirs))
+    slowest = min(per_kind, key=lambda kind: per_kind[kind]["ratio"])
+    print(
+        f"slowest kind: {slowest} at {per_kind[slowest]['ratio']:.1f}x; goal: 5x overall and for every kind"
+    )
+    write_results(
+        "load",
+        {
+            "repeat": args.repeat,
+            "builds": "scenario, lanelet polygons, STRtree, occupancy and polygon-shape geometry",
+            "overall": {"ours_ms": ours * 1e3, "cr_io_ms": theirs * 1e3, "ratio": theirs / ours},
+            "kinds": per_kind,
+            "files": per_file,
+        },
+    )
     return 0
 
 

@@ -36,7 +36,7 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["bound", "decimals", "polygon", "trajectory"]
+__all__ = ["bound", "bounds", "decimals", "polygon", "trajectory"]
 
 _Element = etree._Element
 Column = list[Any]
@@ -86,6 +86,56 @@ def bound(element: _Element) -> Vertices | None:
     if n and element[n - 1].tag == "lineMarking":
         n -= 1
     return _points(element, n) if n >= 2 else None
+
+
+_BOUNDS = "lanelet/*[self::leftBound or self::rightBound]"
+_DOCUMENT_BOUNDS = etree.XPath(_BOUNDS)
+_DOCUMENT_XS = etree.XPath(f"{_BOUNDS}/point/x/text()", smart_strings=False)
+_DOCUMENT_YS = etree.XPath(f"{_BOUNDS}/point/y/text()", smart_strings=False)
+_DOCUMENT_POINTS_CROWDED = etree.XPath(f"boolean({_BOUNDS}/point/*[3]) or boolean({_BOUNDS}/point/*/*)")
+
+
+def bounds(root: _Element) -> dict[_Element, Vertices] | None:
+    """The points of every lanelet bound of the document ``root``, by bound element, if every bound
+    is regular (two or more points, then at most a ``lineMarking``), no point has a third child or
+    a coordinate with children, and all numbers are plain; else ``None``.
+
+    Three queries over the whole document instead of some per bound. The coordinates are taken by
+    name, the x and the y texts apart, in document order, and each bound's share is its number of
+    children (less a last line marking): an unknown child, a lost, renamed or moved coordinate then
+    changes a count; swapped ones are still read right; a coordinate moved into another point gives
+    that one a third child. Left unseen: errors that cancel out, one point's ``y`` renamed ``x`` and
+    another's ``x`` renamed ``y``.
+    """
+    if _DOCUMENT_POINTS_CROWDED(root):
+        return None
+    xs = cast(list[str], _DOCUMENT_XS(root))
+    ys = cast(list[str], _DOCUMENT_YS(root))
+    if len(xs) != len(ys):
+        return None
+    found: dict[_Element, Vertices] = {}
+    counts: list[tuple[_Element, int]] = []
+    total = 0
+    for element in cast(list[_Element], _DOCUMENT_BOUNDS(root)):
+        n = len(element)
+        if n and element[n - 1].tag == "lineMarking":
+            n -= 1
+        if n < 2:
+            return None
+        counts.append((element, n))
+        total += n
+    if total != len(xs):
+        return None
+    numbers = decimals(xs + ys)
+    if numbers is None:
+        return None
+    table = numbers.reshape(2, -1).T.copy()
+    table.setflags(write=False)
+    start = 0
+    for element, n in counts:
+        found[element] = table[start : start + n]
+        start += n
+    return found
 
 
 def polygon(element: _Element) -> Vertices | None:
@@ -308,7 +358,10 @@ def trajectory(element: _Element) -> list[State] | None:
     if n == 0:
         return None
     first = element[0]
-    if first.tag != "state" or _structure(element.iterdescendants()) != _structure(first.iter()) * n:
+    if first.tag != "state":
+        return None
+    shape = _structure(first.iter())
+    if _structure(element.iterdescendants()) != shape * n:
         return None
 
     compiler = _Compiler()

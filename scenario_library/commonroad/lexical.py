@@ -40,7 +40,7 @@ def is_integer(text: str) -> bool:
     >>> is_integer("+7"), is_integer("1.0"), is_integer("\\uff17")
     (True, False, False)
     """
-    return _INTEGER.fullmatch(text) is not None
+    return (text.isascii() and text.isdigit()) or _INTEGER.fullmatch(text) is not None
 
 
 def only_characters(texts: list[str], allowed: bytes) -> bool:

@@ -369,6 +369,7 @@ class _Reader:
         self.path = path
         self.strict = strict
         self.fast = fast  # offer bounds, polygons and trajectories to ``_bulk`` first
+        self.bounds: dict[_Element, Vertices] = {}  # all of the document's, if ``_bulk`` could
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -702,7 +703,9 @@ class _Reader:
         """A bound's points and its line marking, if any."""
         marking = _find(element, "lineMarking")
         line_marking = self.text(marking) if marking is not None else None
-        vertices = _bulk.bound(element) if self.fast else None
+        vertices = self.bounds.get(element)
+        if vertices is None and self.fast:
+            vertices = _bulk.bound(element)
         if vertices is not None:
             return vertices, line_marking
         for child in element:
@@ -1116,6 +1119,8 @@ class _Reader:
             self.warn(root, f"unsupported commonRoadVersion {version!r}; read as 2020a")
             version = "2020a"
         self.version = version
+        if self.fast:
+            self.bounds = _bulk.bounds(root) or {}
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")

@@ -64,6 +64,8 @@ def test_regular_files_take_the_fast_paths(name: str) -> None:
     trajectories = list(root.iter("trajectory"))
     assert bounds and trajectories
     assert all(_bulk.bound(bound) is not None for bound in bounds)
+    document = _bulk.bounds(root)
+    assert document is not None and set(document) == set(bounds)
     assert all(_bulk.trajectory(trajectory) is not None for trajectory in trajectories)
 
 
@@ -96,6 +98,28 @@ def test_bound_reads_a_regular_bound_and_steps_aside_otherwise() -> None:
         point(0, 1) + point(2, "1_0"),
     ):
         assert _bulk.bound(_bound(irregular)) is None, irregular
+
+
+def test_document_bounds_step_aside_when_one_bound_is_irregular() -> None:
+    regular = doc(lanelet(1), lanelet(2, left=((10, 3), (20, 3)), right=((10, 0), (20, 0))))
+    root = parse_safely(regular, "test.xml")
+    found = _bulk.bounds(root)
+    assert found is not None and len(found) == 4
+    assert [v.tolist() for v in found.values()][2] == [[10.0, 3.0], [20.0, 3.0]]
+    for irregular in (
+        regular.replace(b"<leftBound>", b"<leftBound><junk/>", 1),
+        regular.replace(b"<x>10</x><y>3</y>", b"<x>10</x><y>3</y><y>3</y>", 1),
+        regular.replace(b"<x>10</x><y>3</y>", b"<x><b/>10</x><y>3</y>", 1),
+        regular.replace(b"<x>10</x>", b"<x>1_0</x>", 1),
+        regular.replace(
+            b"</leftBound>", b"<lineMarking>solid</lineMarking><point><x>1</x><y>2</y></point></leftBound>", 1
+        ),
+    ):
+        assert _bulk.bounds(parse_safely(irregular, "test.xml")) is None, irregular
+    swapped = _bulk.bounds(parse_safely(regular.replace(b"<x>10</x><y>3</y>", b"<y>3</y><x>10</x>", 1), "t"))
+    assert swapped is not None and [v.tolist() for v in swapped.values()] == [
+        v.tolist() for v in found.values()
+    ]
 
 
 def test_polygon_needs_three_plain_points() -> None:
