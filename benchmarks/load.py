@@ -9,8 +9,9 @@ What each side builds inside the timed region:
   time, a shapely polygon per lanelet, the lanelet network's STRtree over them, and the shapely
   geometry of every occupancy of a set-based prediction and of every polygon obstacle shape.
 - ours: ``read(path)`` (with every plausibility and lexical check), then the same geometry: each
-  lanelet's ``polygon``, a ``shapely.STRtree`` over them, the ``geometry()`` of every occupancy shape
-  and of every polygon obstacle shape (ours builds these lazily, so here they are forced).
+  lanelet's ``polygon`` (``lanelet_polygons``, all at once, invalid ones made valid), a
+  ``shapely.STRtree`` over them, the ``geometry()`` of every occupancy shape and of every polygon
+  obstacle shape (ours builds these lazily, so here they are forced).
 
 Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
 version), ``set-based`` (a 2020a file with occupancy sets), ``trajectories`` (more elements in
@@ -42,6 +43,7 @@ from lxml import etree  # noqa: E402
 
 from benchmarks._results import write_results  # noqa: E402
 from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, read  # noqa: E402
+from scenario_library.commonroad.model import lanelet_polygons  # noqa: E402
 
 KINDS = ("lanelet maps", "trajectories", "set-based", "2018b")
 
@@ -66,7 +68,7 @@ def build_geometry(scenario: Scenario) -> shapely.STRtree:
             occupancy.shape.geometry()
         if isinstance(obstacle.shape, Polygon):
             obstacle.shape.geometry()
-    return shapely.STRtree([lanelet.polygon for lanelet in scenario.lanelets.values()])
+    return shapely.STRtree(lanelet_polygons(scenario.lanelets.values()))
 
 
 def load_ours(path: Path) -> object:

@@ -57,6 +57,7 @@ __all__ = [
     "TrafficSignElement",
     "Vertices",
     "as_vertices",
+    "lanelet_polygons",
     "unchecked",
 ]
 
@@ -547,6 +548,30 @@ class Lanelet(_Value):
                 cached = shapely.make_valid(cached)
             _complete(self, _polygon=cached)
         return cached
+
+
+def lanelet_polygons(lanelets: Iterable[Lanelet]) -> list[BaseGeometry]:
+    """Each lanelet's ``polygon``, built for all lanelets in one pass (the same polygons, valid
+    ones as they are, invalid ones made valid) and cached in each, as a network's spatial index
+    needs them all at once.
+
+    Examples
+    --------
+    >>> lanelet = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 0]])
+    >>> lanelet_polygons([lanelet])[0].area, lanelet.polygon is lanelet_polygons([lanelet])[0]
+    (30.0, True)
+    """
+    lanelets = list(lanelets)
+    missing = [lanelet for lanelet in lanelets if lanelet._polygon is None]
+    if missing:
+        outlines = [np.concatenate([each.left_vertices, each.right_vertices[::-1]]) for each in missing]
+        sizes = [len(outline) for outline in outlines]
+        rings = shapely.linearrings(np.concatenate(outlines), indices=np.repeat(np.arange(len(sizes)), sizes))
+        polygons: npt.NDArray[np.object_] = np.asarray(shapely.polygons(rings), dtype=object)
+        validity: npt.NDArray[np.bool_] = np.asarray(shapely.is_valid(polygons))
+        for lanelet, polygon, valid in zip(missing, polygons.tolist(), validity.tolist(), strict=True):
+            _complete(lanelet, _polygon=polygon if valid else shapely.make_valid(polygon))
+    return [lanelet.polygon for lanelet in lanelets]
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pickle
 from dataclasses import fields
 from itertools import repeat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,8 +24,11 @@ from scenario_library.commonroad import (
     TrafficLightCycleElement,
     TrafficSign,
     TrafficSignElement,
+    read,
 )
-from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, unchecked
+from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, lanelet_polygons, unchecked
+
+from .support import shared_file_params
 
 
 def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
@@ -136,3 +140,24 @@ def test_state_quantities_follow_the_state_fields() -> None:
     names = [f.name for f in fields(State)]
     assert names[2 : 2 + len(STATE_QUANTITIES)] == [name for name, _ in STATE_QUANTITIES]
     assert names[2 + len(STATE_QUANTITIES) :] == ["extra"]
+
+
+@pytest.mark.parametrize("path", shared_file_params(lanelets=True))
+def test_lanelet_polygons_at_once_equal_each_lanelets_polygon(path: Path) -> None:
+    bulk, each = read(path), read(path)
+    built = lanelet_polygons(bulk.lanelets.values())
+    reference = [lanelet.polygon for lanelet in each.lanelets.values()]
+    assert len(built) == len(reference)
+    for fast, slow in zip(built, reference, strict=True):
+        assert fast.geom_type == slow.geom_type and fast.equals_exact(slow, 0.0)
+    assert all(
+        lanelet.polygon is polygon for lanelet, polygon in zip(bulk.lanelets.values(), built, strict=True)
+    )
+
+
+def test_lanelet_polygons_make_invalid_outlines_valid_as_polygon_does() -> None:
+    crossing = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 6]])
+    (built,) = lanelet_polygons([crossing])
+    reference = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 6]]).polygon
+    assert built.is_valid and built.equals_exact(reference, 0.0)
+    assert lanelet_polygons([]) == []
