@@ -323,7 +323,7 @@ def _scenario(root: _Element, source: str, strict: bool) -> Scenario:
 
 
 def _find(element: _Element, tag: str) -> _Element | None:
-    """The first child with ``tag``: a plain loop, far cheaper than ``find`` for a few children."""
+    """The first child with ``tag``, ``None`` if there is none."""
     for child in element:
         if child.tag == tag:
             return child
@@ -474,6 +474,8 @@ class _Reader:
 
     def attribute_int(self, element: _Element, name: str) -> int:
         text = element.get(name)
+        if text is not None and text.isdigit() and text.isascii():  # the common case, plainly valid
+            return int(text)
         if text is None:
             self.error(element, f"missing attribute {name!r}")
         try:
