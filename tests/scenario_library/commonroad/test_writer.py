@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import stat
+import subprocess
+import sys
 import threading
 from dataclasses import replace
 from pathlib import Path
@@ -329,4 +332,44 @@ def test_an_interrupt_while_writing_leaves_no_temporary_file(
     with pytest.raises(KeyboardInterrupt):
         write(_scenario(), path)
     monkeypatch.undo()
+    assert os.listdir(tmp_path) == []
+
+
+def _nameless_files_can_be_linked(directory: Path) -> bool:
+    """Whether this system lets a nameless (``O_TMPFILE``) file be given a name via ``/proc``."""
+    flag = getattr(os, "O_TMPFILE", None)
+    if flag is None:
+        return False
+    descriptor = os.open(directory, flag | os.O_WRONLY, 0o600)
+    try:
+        os.link(f"/proc/self/fd/{descriptor}", directory / "probe", follow_symlinks=True)
+    except OSError:
+        return False
+    finally:
+        os.close(descriptor)
+    (directory / "probe").unlink()
+    return True
+
+
+def test_a_write_killed_with_sigkill_leaves_no_temporary_file(tmp_path: Path) -> None:
+    if not _nameless_files_can_be_linked(tmp_path):
+        pytest.skip("this system refuses to link a nameless O_TMPFILE file (the named fallback is used)")
+    program = (
+        "import os, sys, time\n"
+        "from scenario_library.commonroad import Scenario, write\n"
+        "from scenario_library.commonroad import writer\n"
+        "def stall(descriptor):\n"
+        "    print('writing', flush=True)\n"
+        "    time.sleep(60)\n"
+        "writer.os.fsync = stall\n"
+        "write(Scenario(0.1, 'ZAM_Killed-1_1_T-1'), sys.argv[1])\n"
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", program, str(tmp_path / "scenario.xml")],
+        stdout=subprocess.PIPE,
+        cwd=Path(__file__).resolve().parents[3],
+    )
+    assert child.stdout is not None and child.stdout.readline() == b"writing\n"
+    child.send_signal(signal.SIGKILL)
+    child.wait(timeout=30)
     assert os.listdir(tmp_path) == []
