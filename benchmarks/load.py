@@ -6,12 +6,14 @@ CommonRoad files kept in ``tests/data/commonroad``. A benchmark, not a test: it 
 What each side builds inside the timed region:
 
 - ``commonroad-io``: ``CommonRoadFileReader(path).open()``, which builds the scenario and, at load
-  time, a shapely polygon per lanelet, the lanelet network's STRtree over them, and the shapely
-  geometry of every occupancy of a set-based prediction and of every polygon obstacle shape.
+  time, a shapely polygon per lanelet, the lanelet network's STRtree over them, a shapely polygon
+  per polygon obstacle shape and per polygon occupancy of a set-based prediction, and a shapely
+  point as the centre of each rectangle and circle occupancy.
 - ours: ``read(path)`` (with every plausibility and lexical check), then the same geometry: each
   lanelet's ``polygon`` (``lanelet_polygons``, all at once, invalid ones made valid), a
-  ``shapely.STRtree`` over them, the ``geometry()`` of every occupancy shape and of every polygon
-  obstacle shape (ours builds these lazily, so here they are forced).
+  ``shapely.STRtree`` over them, the ``geometry()`` of every polygon obstacle shape and polygon
+  occupancy, a ``shapely.Point`` per rectangle and circle occupancy centre (ours builds geometry
+  lazily, so here it is forced).
 
 Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
 version), ``set-based`` (a 2020a file with occupancy sets), ``trajectories`` (more elements in
@@ -42,7 +44,7 @@ import shapely  # noqa: E402
 from lxml import etree  # noqa: E402
 
 from benchmarks._results import write_results  # noqa: E402
-from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, read  # noqa: E402
+from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, ShapeGroup, read  # noqa: E402
 from scenario_library.commonroad.model import lanelet_polygons  # noqa: E402
 
 KINDS = ("lanelet maps", "trajectories", "set-based", "2018b")
@@ -61,11 +63,15 @@ def kind_of(path: Path) -> str:
 
 
 def build_geometry(scenario: Scenario) -> shapely.STRtree:
-    """What commonroad-io builds at load time and ours lazily: lanelet polygons and their STRtree,
-    the geometry of every occupancy and of every polygon obstacle shape."""
+    """What commonroad-io builds at load time and ours lazily (see the module docstring)."""
     for obstacle in scenario.obstacles.values():
         for occupancy in obstacle.occupancy_set:
-            occupancy.shape.geometry()
+            shape = occupancy.shape
+            for part in shape.shapes if isinstance(shape, ShapeGroup) else (shape,):
+                if isinstance(part, Polygon):
+                    part.geometry()
+                else:
+                    shapely.Point(part.center)
         if isinstance(obstacle.shape, Polygon):
             obstacle.shape.geometry()
     return shapely.STRtree(lanelet_polygons(scenario.lanelets.values()))
@@ -171,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         "load",
         {
             "repeat": args.repeat,
-            "builds": "scenario, lanelet polygons, STRtree, occupancy and polygon-shape geometry",
+            "builds": "scenario, lanelet polygons, STRtree, polygon shapes, occupancy polygons and centres",
             "overall": {"ours_ms": ours * 1e3, "cr_io_ms": theirs * 1e3, "ratio": theirs / ours},
             "kinds": per_kind,
             "files": per_file,
