@@ -5,6 +5,7 @@ from __future__ import annotations
 import pickle
 from dataclasses import fields
 from itertools import repeat
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,8 +24,11 @@ from scenario_library.commonroad import (
     TrafficLightCycleElement,
     TrafficSign,
     TrafficSignElement,
+    read,
 )
-from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, trusted_many, trusted_state
+from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, lanelet_polygons, unchecked
+
+from .support import shared_file_params
 
 
 def _lanelet(lanelet_id: int = 1, shift: float = 0.0) -> Lanelet:
@@ -94,23 +98,20 @@ def test_scenario_pickles_and_ignores_warnings_in_equality() -> None:
     assert Scenario(0.1, version="2018b") == Scenario(0.1)
 
 
-def test_trusted_state_equals_checked_state() -> None:
-    position = np.array([1.0, 2.0])
-    position.flags.writeable = False
-    fast = trusted_state(3, position, 0.5, 10.0, None, None, None, None, None, None)
-    assert fast == State(3, position, orientation=0.5, velocity=10.0)
-
-
-def test_trusted_many_equals_checked_constructors() -> None:
+def test_unchecked_equals_checked_constructors() -> None:
     points = np.array([[1.0, 2.0], [3.0, 4.0]])
     points.flags.writeable = False
-    states = trusted_many(
+    states = unchecked(
         State, 2, [3, 4], points, [0.5, 0.25], *([repeat(None)] * (len(STATE_QUANTITIES) - 1)), repeat(())
     )
     assert states == [State(3, points[0], orientation=0.5), State(4, points[1], orientation=0.25)]
-    assert trusted_many(Interval, 2, [0.0, 1.0], [1.0, 2.0]) == [Interval(0.0, 1.0), Interval(1.0, 2.0)]
-    with pytest.raises(TypeError):
-        trusted_many(Interval, 1, [0.0])
+    assert unchecked(Interval, 2, [0.0, 1.0], [1.0, 2.0]) == [Interval(0.0, 1.0), Interval(1.0, 2.0)]
+    assert unchecked(Interval, 0, [], []) == []
+
+
+def test_unchecked_needs_one_column_per_field() -> None:
+    with pytest.raises(TypeError, match="Interval has 2 fields, got 1 columns"):
+        unchecked(Interval, 1, [0.0])
 
 
 def test_obstacle_state_lookup() -> None:
@@ -139,3 +140,24 @@ def test_state_quantities_follow_the_state_fields() -> None:
     names = [f.name for f in fields(State)]
     assert names[2 : 2 + len(STATE_QUANTITIES)] == [name for name, _ in STATE_QUANTITIES]
     assert names[2 + len(STATE_QUANTITIES) :] == ["extra"]
+
+
+@pytest.mark.parametrize("path", shared_file_params(lanelets=True))
+def test_lanelet_polygons_at_once_equal_each_lanelets_polygon(path: Path) -> None:
+    bulk, each = read(path), read(path)
+    built = lanelet_polygons(bulk.lanelets.values())
+    reference = [lanelet.polygon for lanelet in each.lanelets.values()]
+    assert len(built) == len(reference)
+    for fast, slow in zip(built, reference, strict=True):
+        assert fast.geom_type == slow.geom_type and fast.equals_exact(slow, 0.0)
+    assert all(
+        lanelet.polygon is polygon for lanelet, polygon in zip(bulk.lanelets.values(), built, strict=True)
+    )
+
+
+def test_lanelet_polygons_make_invalid_outlines_valid_as_polygon_does() -> None:
+    crossing = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 6]])
+    (built,) = lanelet_polygons([crossing])
+    reference = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 6]]).polygon
+    assert built.is_valid and built.equals_exact(reference, 0.0)
+    assert lanelet_polygons([]) == []
