@@ -13,6 +13,7 @@ from typing import Any, NamedTuple
 
 from arbitration.behavior import Behavior
 from arbitration.conditions import (
+    TRUE,
     CompiledCheck,
     CompiledScan,
     Condition,
@@ -450,11 +451,15 @@ def iter_options(root: Option) -> Iterator[Option]:
 
 
 def option_conditions(option: Option) -> tuple[Condition, ...]:
-    """The conditions written by the user on ``option`` (a behavior's invocation and commitment)."""
+    """The conditions written by the user on ``option`` (a behavior's invocation, commitment and
+    precondition, each once)."""
     if isinstance(option, Behavior):
-        if option.commitment is option.invocation:
-            return (option.invocation,)
-        return (option.invocation, option.commitment)
+        found = [option.invocation]
+        if option.commitment is not option.invocation:
+            found.append(option.commitment)
+        if option.precondition is not TRUE:
+            found.append(option.precondition)
+        return tuple(found)
     return ()
 
 

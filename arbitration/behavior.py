@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from arbitration.conditions import Condition, Value, as_condition, compile_condition
+from arbitration.conditions import TRUE, Condition, Value, as_condition, compile_condition
 from arbitration.errors import GraphError
 from arbitration.option import Option
 
@@ -18,13 +18,36 @@ class CommandBudgetExceeded(Exception):
     """A command took longer than its behavior's time budget; the option loses this tick."""
 
 
+class CommandReturnedNothing(Exception):
+    """A command returned ``None``: it yielded nothing, so the option loses this tick (DESIGN section 3)."""
+
+
+def _yielding(name: str, command: CommandFunction) -> CommandFunction:
+    """``command`` with ``None`` turned into :class:`CommandReturnedNothing`, as every caller needs."""
+
+    def run(context: Any) -> Any:
+        result = command(context)
+        if result is None:
+            raise CommandReturnedNothing(f"command of {name!r} returned None")
+        return result
+
+    return run
+
+
 class Behavior(Option):
     """A behavior block: *how* to do one thing and *when* it can be done.
 
     ``invocation`` and ``commitment`` are conditions (data), so the same objects run here and are proven by
     :mod:`verification`. ``commitment`` defaults to the invocation. The command is ``command(context)``,
     given as a function or by overriding :meth:`command`. ``gain_control``/``lose_control`` are called
-    once per change of control. A command taking longer than ``time_budget`` seconds loses its tick.
+    once per change of control. A command that raises, returns ``None`` or takes longer than
+    ``time_budget`` seconds loses its tick (recorded in the trace).
+
+    ``precondition`` (a condition, data) states where the command must succeed. Proofs assume the
+    command succeeds wherever the precondition holds and let it fail elsewhere, and every verdict names
+    the behaviors whose command success it rests on. The default ``TRUE`` is an assumption, not a fact:
+    the command is *assumed total*; state a narrower precondition where the command can fail (a planner
+    that finds no path, an evasion with no room), so the proofs see that failure.
 
     Examples
     --------
@@ -49,9 +72,11 @@ class Behavior(Option):
         lose_control: Hook | None = None,
         time_budget: float | None = None,
         description: str = "",
+        precondition: Condition | bool = TRUE,
     ) -> None:
         super().__init__(name)
         self._invocation = as_condition(invocation)
+        self._precondition = as_condition(precondition)
         self._commitment = self._invocation if commitment is None else as_condition(commitment)
         self._invoke = compile_condition(self._invocation)
         self._commit = compile_condition(self._commitment)
@@ -71,7 +96,8 @@ class Behavior(Option):
         self.invocable = self._invoke  # type: ignore[method-assign, assignment]
         self.committed = self._commit  # type: ignore[method-assign, assignment]
         if time_budget is None:
-            self.run_command = command if command is not None else self.command  # type: ignore[method-assign, assignment]
+            direct = command if command is not None else self.command
+            self.run_command = _yielding(name, direct)  # type: ignore[method-assign]
 
     @property
     def invocation(self) -> Condition:
@@ -81,6 +107,11 @@ class Behavior(Option):
     def commitment(self) -> Condition:
         """The commitment condition as data."""
         return self._commitment
+
+    @property
+    def precondition(self) -> Condition:
+        """Where the command must succeed (data); ``TRUE``: assumed to succeed in every situation."""
+        return self._precondition
 
     def invocable(self, values: Mapping[str, Value]) -> bool:
         return self._invoke(values)
@@ -94,16 +125,16 @@ class Behavior(Option):
         return self._command_function(context)
 
     def run_command(self, context: Any) -> Any:
-        """The command, with the time budget enforced (a late command is a failed one)."""
-        if self.time_budget is None:
-            return self.command(context)
+        """The command as a tick runs it: a late command or one that returns ``None`` is a failed one."""
         start = time.perf_counter()
         result = self.command(context)
         elapsed = time.perf_counter() - start
-        if elapsed > self.time_budget:
+        if self.time_budget is not None and elapsed > self.time_budget:
             raise CommandBudgetExceeded(
                 f"command of {self.name!r} took {elapsed:.4f} s, over its budget of {self.time_budget} s"
             )
+        if result is None:
+            raise CommandReturnedNothing(f"command of {self.name!r} returned None")
         return result
 
     def gain_control(self, context: Any) -> None:

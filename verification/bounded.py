@@ -64,6 +64,7 @@ def _unroll(
         tick = tick_model(root, compiler, tag=f"@{t}", robust=robust, active=active)
         solver.add(compiler.type_constraints())
         solver.add(tick.constraints)
+        solver.add(list(tick.trust.values()))
         if t == 0 and initial:
             solver.add(tick.initial())
         if compilers:

@@ -36,3 +36,15 @@ class UndeclaredGraphVariableError(VerificationError):
 
 class BadPropertyError(VerificationError, ValueError):
     """A property was asked with arguments that cannot be checked (e.g. ``k < 1``)."""
+
+
+class DomainMismatchError(VerificationError):
+    """A proof was asked under a domain other than the root's own, which is the one the runtime monitors."""
+
+    def __init__(self, root: str, given: str, own: str) -> None:
+        super().__init__(
+            f"root {root!r} monitors its own domain {own}; a proof under another domain ({given}) would "
+            "not be true of the running graph: pass no domain, or build the root with that domain"
+        )
+        self.root = root
+

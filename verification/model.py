@@ -38,8 +38,12 @@ class Slot:
 class TickModel:
     """The formulas of one tick; build with :func:`tick_model`.
 
-    ``robust`` adds failure constants: any non-fallback behavior's command may fail, any non-fallback
-    placement under a verifier may be rejected, any estimated cost may be NaN. ``suppressible`` adds one
+    Every behavior has a failure constant ``fail``. Where its command is assumed to succeed, a ``trust``
+    literal (an assumption of every check, so unsat cores name the commands a proof rests on) forbids the
+    failure wherever the behavior's precondition holds; outside it the command may fail, as at run time a
+    command may raise or return ``None``. ``robust`` trusts only the fallbacks: any non-fallback
+    behavior's command may fail, any non-fallback placement under a verifier may be rejected, any
+    estimated cost may be NaN. ``suppressible`` adds one
     ``enabled`` constant per option; assumed true it changes nothing, left out it lets the option fail:
     the handle unsat cores use to name the options that shadow a dead behavior.
     """
@@ -59,6 +63,7 @@ class TickModel:
     yields: dict[str, Any] = field(default_factory=dict)
     selected: dict[str, Any] = field(default_factory=dict)
     fail: dict[str, Any] = field(default_factory=dict)
+    trust: dict[str, Any] = field(default_factory=dict)
     reject: dict[str, Any] = field(default_factory=dict)
     invalid: dict[str, Any] = field(default_factory=dict)
     cost: dict[str, Any] = field(default_factory=dict)
@@ -287,9 +292,14 @@ class _Row:
         parts = []
         if isinstance(option, Arbitrator):
             parts.append(model.yields[name])
-        elif model.robust and not placement.fallback:
-            model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
-            parts.append(neg(model.fail[name]))
+        else:
+            fail = model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
+            parts.append(neg(fail))
+            if placement.fallback or not model.robust:
+                assert isinstance(option, Behavior)
+                trust = model.trust[name] = z3.Bool(f"trusts[{name}]{model.tag}")
+                precondition = model.compiler.condition(option.precondition)
+                model.constraints.append(disj([neg(trust), neg(precondition), neg(fail)]))
         if name in model.enabled:
             parts.append(model.enabled[name])
         succeeds = conj(parts) if parts else TRUE

@@ -17,18 +17,29 @@ from arbitration.arbitrator import Arbitrator, check_declared
 from arbitration.domain import Domain
 from arbitration.errors import UndeclaredVariableError
 from verification.compile import Compiler
-from verification.errors import BadPropertyError, UndeclaredGraphVariableError
+from verification.errors import BadPropertyError, DomainMismatchError, UndeclaredGraphVariableError
 from verification.model import TickModel, tick_model
 
 Answer: TypeAlias = Literal["sat", "unsat", "unknown"]
 
 
 def graph_domain(root: Arbitrator, domain: Domain | None) -> Domain:
-    """``domain``, checked to declare what the graph reads; without one, the graph's variables and bounds."""
+    """The domain proofs of ``root`` hold under: the root's own, the one its ticks monitor.
+
+    Another domain is refused with :class:`DomainMismatchError` (a proof under assumptions the runtime
+    does not check would not be true of the running graph). A root without a domain monitors nothing, so
+    ``domain`` (or, without one, the graph's variables and their bounds) is used and every result says it
+    is not monitored.
+    """
     if not isinstance(root, Arbitrator):
         raise BadPropertyError(f"verification needs a root arbitrator, got {root!r}")
+    own = root.domain
+    if own is not None:
+        if domain is not None and domain is not own and repr(domain) != repr(own):
+            raise DomainMismatchError(root.name, summary(domain), summary(own))
+        domain = own
     if domain is None:
-        return root.domain if root.domain is not None else Domain(root.variables())
+        return Domain(root.variables())
     try:
         check_declared(root, domain)
     except UndeclaredVariableError as error:
@@ -36,12 +47,34 @@ def graph_domain(root: Arbitrator, domain: Domain | None) -> Domain:
     return domain
 
 
+def summary(domain: Domain) -> str:
+    """A short description of ``domain``: its variable and assumption counts, and the first assumptions."""
+    assumptions = domain.assumptions
+    shown = "; ".join(str(a) for a in assumptions[:3]) + ("; ..." if len(assumptions) > 3 else "")
+    text = f"{len(domain.variables)} variables with their bounds"
+    if assumptions:
+        text += f" and {len(assumptions)} assumptions ({shown})"
+    return text
+
+
+def domain_name(root: Arbitrator, domain: Domain) -> str:
+    """How a result names the domain it holds under, and whether the runtime monitors it."""
+    if root.domain is not None:
+        return f"the domain of {root.name!r}, monitored every tick: {summary(domain)}"
+    return f"a domain {root.name!r} does not monitor (the root has none): {summary(domain)}"
+
+
+#: Z3 takes its timeout in milliseconds as an unsigned 32-bit number: a budget above it is "no limit".
+_MAX_MS = 2**32 - 2
+
+
 class Budget:
-    """A deadline in seconds from creation (``timeout_s``); each solver call gets what is left."""
+    """A deadline in seconds from creation (``timeout_s``, may be ``inf``); each solver call gets what
+    is left, and loops between solver calls stop when it is spent."""
 
     def __init__(self, timeout_s: float) -> None:
-        if not timeout_s > 0:
-            raise BadPropertyError(f"timeout_s must be positive, got {timeout_s!r}")
+        if not (isinstance(timeout_s, int | float) and timeout_s > 0):
+            raise BadPropertyError(f"timeout_s must be a positive number of seconds, got {timeout_s!r}")
         self.timeout_s = float(timeout_s)
         self.start = time.perf_counter()
 
@@ -49,10 +82,14 @@ class Budget:
         return time.perf_counter() - self.start
 
     def remaining_ms(self) -> int:
-        return int((self.timeout_s - self.elapsed()) * 1000)
+        left = (self.timeout_s - self.elapsed()) * 1000
+        return _MAX_MS if left >= _MAX_MS else int(left)
 
     def expired(self) -> bool:
         return self.remaining_ms() <= 0
+
+    def timeout_text(self) -> str:
+        return f"timeout after {self.timeout_s:g} s"
 
 
 @dataclass
@@ -67,12 +104,23 @@ class Session:
     budget: Budget
     tracked: dict[str, str]
     reason: str = ""
+    #: "unsat" when no situation satisfies the domain: every property is then vacuous.
+    domain_answer: Answer = "sat"
+
+    @property
+    def domain_name(self) -> str:
+        """How results name the domain they hold under."""
+        return domain_name(self.root, self.domain)
+
+    @property
+    def empty_domain(self) -> bool:
+        return self.domain_answer == "unsat"
 
     def check(self, *assumptions: Any) -> Answer:
         """Check the loaded assertions (plus ``assumptions``) within the budget."""
         remaining = self.budget.remaining_ms()
         if remaining <= 0:
-            self.reason = f"timeout after {self.budget.timeout_s:g} s"
+            self.reason = self.budget.timeout_text()
             return "unknown"
         self.solver.set("timeout", max(1, remaining))
         answer = self.solver.check(*assumptions)
@@ -81,9 +129,7 @@ class Session:
         if answer == z3.unsat:
             return "unsat"
         why = self.solver.reason_unknown()
-        self.reason = (
-            f"timeout after {self.budget.timeout_s:g} s" if "timeout" in why or "canceled" in why else why
-        )
+        self.reason = self.budget.timeout_text() if "timeout" in why or "canceled" in why else why
         return "unknown"
 
     def ask(self, goal: Any) -> Answer:
@@ -98,6 +144,37 @@ class Session:
     def core_labels(self) -> list[str]:
         """The tracked domain assumptions in the last unsat core, in their printed form."""
         return [self.tracked[str(item)] for item in self.solver.unsat_core() if str(item) in self.tracked]
+
+    def prove(self, goal: Any) -> tuple[Answer, tuple[str, ...], list[str]]:
+        """Is ``goal`` unsatisfiable? With the answer, the core in the graph's terms: the behaviors whose
+        command success it needs (graph order) and the domain assumptions it needs.
+
+        The command-success assumptions, loaded as facts in their own scope, are lifted for this one
+        question and passed as assumption literals instead, so the core can name them; the solver is left
+        as it was found.
+        """
+        self.solver.pop()
+        try:
+            self.solver.push()
+            try:
+                self.solver.add(goal)
+                answer = self.check(*self.tick.trust.values())
+                if answer != "unsat":
+                    return answer, (), []
+                core = self.solver.unsat_core()
+            finally:
+                self.solver.pop()
+        finally:
+            self.solver.push()
+            self.solver.add(list(self.tick.trust.values()))
+        ids = {item.get_id() for item in core}
+        commands = tuple(name for name, literal in self.tick.trust.items() if literal.get_id() in ids)
+        domain = [self.tracked[str(item)] for item in core if str(item) in self.tracked]
+        return "unsat", commands, domain
+
+    def trusted(self) -> tuple[str, ...]:
+        """Every behavior whose command this session assumes to succeed (where its precondition holds)."""
+        return tuple(self.tick.trust)
 
 
 def open_session(
@@ -127,7 +204,24 @@ def open_session(
     solver.add(compiler.type_constraints())
     solver.add(model.constraints)
     solver.add(list(extra))
-    return Session(root, checked, compiler, model, solver, budget, tracked)
+    solver.push()  # the command-success assumptions, in a scope of their own (see Session.prove)
+    solver.add(list(model.trust.values()))
+    session = Session(root, checked, compiler, model, solver, budget, tracked)
+    session.domain_answer = _domain_answer(compiler, assumptions, budget)
+    return session
+
+
+def _domain_answer(compiler: Compiler, assumptions: list[tuple[str, Any]], budget: Budget) -> Answer:
+    """Whether some situation satisfies the domain at all (an empty domain makes every claim vacuous)."""
+    solver = z3.Solver()
+    solver.add([expression for _, expression in assumptions])
+    solver.add(compiler.type_constraints())
+    remaining = budget.remaining_ms()
+    if remaining <= 0:
+        return "unknown"
+    solver.set("timeout", max(1, remaining))
+    answer = solver.check()
+    return "sat" if answer == z3.sat else "unsat" if answer == z3.unsat else "unknown"
 
 
 class SessionPool:
