@@ -97,7 +97,7 @@ class Behavior(Option):
         self.committed = self._commit  # type: ignore[method-assign, assignment]
         if time_budget is None:
             direct = command if command is not None else self.command
-            self.run_command = _yielding(name, direct)  # type: ignore[method-assign]
+            self.run_command = _yielding(name, direct)  # type: ignore[method-assign, assignment]
 
     @property
     def invocation(self) -> Condition:

@@ -51,9 +51,11 @@ class _Unrolling:
     ticks: list[TickModel]
 
 
-def _unroll(
+def unroll(
     root: Arbitrator, domain: Domain, count: int, steps: Mapping[str, float], robust: bool, initial: bool
 ) -> _Unrolling:
+    """``count`` ticks of ``root`` chained by their active states (from the initial state if ``initial``),
+    each situation in ``domain`` and changing at most ``steps`` per tick; commands trusted as facts."""
     solver = z3.Solver()
     compilers: list[Compiler] = []
     ticks: list[TickModel] = []
@@ -211,7 +213,7 @@ def bounded(
             )
             continue
         if base is None:
-            base = _unroll(root, checked, k, changes, robust, initial=True)
+            base = unroll(root, checked, k, changes, robust, initial=True)
         windows = [v for t in range(k - check.width + 1) for v in check.violations(base.ticks, t)]
         if not windows:
             results.append(
@@ -246,7 +248,7 @@ def bounded(
         note = ""
         if induction:
             if step is None:
-                step = _unroll(root, checked, k + 1, changes, robust, initial=False)
+                step = unroll(root, checked, k + 1, changes, robust, initial=False)
             last = k + 1 - check.width
             earlier = [_any(check.violations(step.ticks, t)) for t in range(last)]
             goal = z3.And(*[z3.Not(e) for e in earlier], _any(check.violations(step.ticks, last)))

@@ -47,4 +47,3 @@ class DomainMismatchError(VerificationError):
             "not be true of the running graph: pass no domain, or build the root with that domain"
         )
         self.root = root
-

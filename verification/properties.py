@@ -7,6 +7,7 @@ counterexample is concrete and replayed through the runtime before it is reporte
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -14,25 +15,44 @@ import z3
 
 from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
+from arbitration.conditions import TRUE as TRUE_CONDITION
 from arbitration.conditions import And, Condition
 from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
+from arbitration.errors import UndefinedStateError
 from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
+from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick, as_runtime
+from verification.errors import BadPropertyError
 from verification.fast import TRUE, conj, disj, neg
-from verification.replay import paths_from, runtime_values
+from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
 DEFAULT_TIMEOUT_S = 60.0
+#: Ticks from the initial state a bounded search for a run reaching a leaf explores (no_dead_behavior).
+DEFAULT_DEPTH = 4
 
 
 def _unknown(name: str, started: float, session: Session | None, what: str) -> Result:
     reason = session.reason if session is not None and session.reason else "solver gave up"
-    return Result(name, "unknown", time.perf_counter() - started, f"{what}: {reason}")
+    domain = session.domain_name if session is not None else ""
+    return Result(name, "unknown", time.perf_counter() - started, f"{what}: {reason}", domain=domain)
+
+
+def _vacuous(name: str, started: float, session: Session) -> Result:
+    """The result of every property under a domain no situation satisfies."""
+    return Result(
+        name,
+        "vacuous",
+        time.perf_counter() - started,
+        "the domain is unsatisfiable: no situation satisfies its bounds and assumptions, so nothing was "
+        "checked",
+        domain=session.domain_name,
+    )
 
 
 def _witness(session: Session, summary: str, scope: Arbitrator | None = None) -> Counterexample:
@@ -46,6 +66,32 @@ def _ask_witness(session: Session, goal: Any) -> Any:
     session.solver.push()
     session.solver.add(goal)
     return session.check()
+
+
+def because(session: Session, commands: Sequence[str], domain_core: Sequence[str]) -> str:
+    """Why a proof holds, from its unsat core: the behaviors whose success it needs and the domain facts.
+
+    A behavior whose invocation is valid under the domain is said to be always invocable, the shape of
+    most proofs of no undefined state (a fallback that always applies and is assumed to succeed).
+    """
+    parts = []
+    if len(commands) > 5:
+        parts.append(f"the commands of {', '.join(commands)} are assumed to succeed")
+        commands = ()
+    for name in commands:
+        option = session.tick.options[name]
+        assert isinstance(option, Behavior)
+        success = "its command is assumed to succeed"
+        if option.precondition is not TRUE_CONDITION:
+            success += f" wherever its precondition {option.precondition} holds"
+        always = session.ask(neg(session.tick.invocation[name])) == "unsat"
+        invocable = "is always invocable" if always else f"is invocable where {option.invocation}"
+        parts.append(f"{name!r} {invocable} and {success}")
+    if domain_core:
+        parts.append("the domain gives " + "; ".join(domain_core))
+    if not parts:
+        return "holds by the graph's structure alone (no command success or domain fact needed)"
+    return "holds because " + ", and ".join(parts)
 
 
 # -------------------------------------------------------------------------------------------------
@@ -62,30 +108,43 @@ def no_undefined_state(
 ) -> Result:
     """Under the domain, for every consistent active state, the root yields a command.
 
-    ``robust`` also lets every non-fallback command fail and every non-fallback placement under a
-    verifier be rejected (and estimated costs be NaN): the graph must still yield, through its fallbacks.
+    Commands are assumed to succeed where their preconditions hold (``robust``: only the fallbacks'), and
+    may fail elsewhere. ``robust`` also lets every non-fallback placement under a verifier be rejected
+    (and estimated costs be NaN): the graph must still yield, through its fallbacks. A proof names, from
+    its unsat core, the behaviors whose command success it rests on.
     """
     name = "no_undefined_state" + (" (robust)" if robust else "")
     started = time.perf_counter()
     session = session_for(root, domain, Budget(timeout_s), robust, pool)
-    answer = _ask_witness(session, z3.Not(session.tick.yields[root.name]))
+    if session.empty_domain:
+        return _vacuous(name, started, session)
+    goal = z3.Not(session.tick.yields[root.name])
+    answer, commands, domain_core = session.prove(goal)
+    if answer == "unknown":
+        return _unknown(name, started, session, "undecided")
+    if answer == "unsat":
+        scope = " even when any non-fallback command fails or is rejected" if robust else ""
+        return Result(
+            name,
+            "proved",
+            time.perf_counter() - started,
+            f"{root.name!r} yields a command in every situation of the domain and every consistent "
+            f"active state{scope}: {because(session, commands, domain_core)}",
+            domain=session.domain_name,
+            commands=commands,
+            assumptions=tuple(domain_core),
+        )
+    answer = _ask_witness(session, goal)
     try:
-        if answer == "unknown":
+        if answer != "sat":
             return _unknown(name, started, session, "undecided")
-        if answer == "unsat":
-            scope = " even when any non-fallback command fails or is rejected" if robust else ""
-            return Result(
-                name,
-                "proved",
-                time.perf_counter() - started,
-                f"{root.name!r} yields a command in every situation of the domain and every consistent "
-                f"active state{scope}",
-            )
         summary = undefined_summary(session.tick, session.solver.model(), root)
         witness = _witness(session, summary)
     finally:
         session.solver.pop()
-    return Result(name, "counterexample", time.perf_counter() - started, summary, (witness,))
+    return Result(
+        name, "counterexample", time.perf_counter() - started, summary, (witness,), domain=session.domain_name
+    )
 
 
 # -------------------------------------------------------------------------------------------------
@@ -107,6 +166,8 @@ def fallback_reachable(
     name = "fallback_reachable"
     started = time.perf_counter()
     session = session_for(root, domain, Budget(timeout_s), False, pool)
+    if session.empty_domain:
+        return _vacuous(name, started, session)
     tick = session.tick
     fallbacks: list[tuple[Arbitrator, Placement]] = [
         (arbitrator, placement)
@@ -144,6 +205,8 @@ def fallback_reachable(
         "; ".join(findings) if findings else "no fallback to check",
         tuple(witnesses),
         {"fallbacks": [p.option.name for _, p in fallbacks]},
+        domain=session.domain_name,
+        commands=tuple(p.option.name for _, p in fallbacks if isinstance(p.option, Behavior)),
     )
 
 
@@ -225,106 +288,327 @@ def no_dead_behavior(
     timeout_s: float = DEFAULT_TIMEOUT_S,
     *,
     pool: SessionPool | None = None,
+    depth: int = DEFAULT_DEPTH,
 ) -> Result:
-    """Each leaf can gain control: some situation selects it from a state in which it is not active.
+    """Each leaf can gain control in some run of ticks from the initial state (nothing active).
 
-    A dead leaf is explained by an unsat core in the graph's words: the domain assumptions and invocation
-    parts that cannot hold together, or the higher-ranked options that win whenever it could.
+    Liveness is asked from the initial state, never from an arbitrary active state, with the situation
+    free to change between ticks. Three arguments, cheapest first:
 
-    Most leaves are shown alive cheaply: a small domain-only query proposes a situation where the path to
-    the leaf is clear, and the runtime itself confirms that it selects the leaf. Only the leaves left
-    over are asked of the full model of the tick.
+    1. *runs*: a domain-only solver proposes a situation clearing the path to a leaf (after a run that
+       reaches the option a sequence must finish first); the runtime itself, from the initial state,
+       confirms that it selects the leaf. Every leaf a confirmed run selects is alive.
+    2. *induction*: a leaf that no consistent state selects while it is inactive, given that the leaves
+       already shown dead stay inactive, is dead for all ticks (the set of dead leaves is an inductive
+       invariant), e.g. the second option of a sequence whose first never runs.
+    3. *bounded search*: the rest are searched for a run of up to ``depth`` ticks with the full model; a
+       leaf not found is reported ``bounded`` (unreachable within ``depth`` ticks, not proven dead).
+
+    A run through a cost arbitrator with an estimator, where a rival was applicable too, holds only if the
+    estimator ranks the leaf lowest there: such leaves are listed apart (``details["if_ranked_lowest"]``)
+    and in the result's assumptions. A dead leaf is explained by an unsat core in the graph's words.
     """
     name = "no_dead_behavior"
     started = time.perf_counter()
+    if not isinstance(depth, int) or depth < 1:
+        raise BadPropertyError(f"no_dead_behavior needs depth >= 1 ticks, got {depth!r}")
     budget = Budget(timeout_s)
     session = session_for(root, domain, budget, False, pool)
+    if session.empty_domain:
+        return _vacuous(name, started, session)
     tick = session.tick
     leaves = tick.leaves()
-    local = _Local(session)
-    dead: list[Behavior] = []
+    search = _Liveness(session)
+    for leaf in leaves:
+        if budget.expired():
+            break
+        search.run_to(leaf)
     contradictory: dict[str, tuple[str, list[str]]] = {}
-    undecided: list[str] = []
-    alive: set[str] = set()
-    probes: list[Tick] = []
     for leaf in leaves:
-        probe = local.clear_path(tick, leaf)
-        if probe is not None:
-            probes.append(probe)
-            continue
-        answer, found = local.invocation(leaf)
-        if answer == "unsat":
-            dead.append(leaf)
-            contradictory[leaf.name] = found  # type: ignore[assignment]
-    _confirm_alive(root, probes, alive)
-    explained: dict[str, tuple[str, list[str]]] = dict(contradictory)
-    for leaf in leaves:
-        if leaf.name in alive or leaf.name in explained:
-            continue
-        answer = session.ask(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
-        if answer == "unsat":
-            dead.append(leaf)
-        elif answer == "unknown":
-            undecided.append(leaf.name)
-    dead.sort(key=leaves.index)
-    if not dead:
-        if undecided:
-            return Result(
-                name,
-                "unknown",
-                time.perf_counter() - started,
-                f"undecided for {', '.join(undecided)}: {session.reason}",
-                details={"undecided": undecided},
-            )
+        if budget.expired():
+            break
+        if leaf.name not in search.alive:
+            answer, found = search.local.invocation(leaf)
+            if answer == "unsat" and found is not None:
+                contradictory[leaf.name] = found
+    dead: dict[str, list[str]] = {leaf: [] for leaf in contradictory}
+    open_leaves = [leaf for leaf in leaves if leaf.name not in search.alive and leaf.name not in dead]
+    undecided = _induction(session, open_leaves, dead)
+    bounded_out: list[str] = []
+    if undecided and not budget.expired():
+        undecided, bounded_out = search.bounded_search(
+            [leaf for leaf in leaves if leaf.name in undecided], depth
+        )
+    if budget.expired():
+        session.reason = session.reason or budget.timeout_text()
+    decided = set(search.alive) | set(dead) | set(bounded_out)
+    undecided = [leaf.name for leaf in leaves if leaf.name not in decided]
+    ranked = sorted(
+        (n for n in search.alive if n not in search.unconditional), key=[x.name for x in leaves].index
+    )
+    assumptions = tuple(
+        f"the estimator of {search.alive[n]!r} ranks {n!r} lowest in some situation" for n in ranked
+    )
+    alive_commands = tuple(leaf.name for leaf in leaves if leaf.name in search.alive)
+    details: dict[str, Any] = {
+        "dead": [leaf.name for leaf in leaves if leaf.name in dead],
+        "unreached": bounded_out,
+        "depth": depth,
+        "undecided": undecided,
+        "if_ranked_lowest": ranked,
+        "runs": {n: len(run) for n, run in search.runs.items()},
+    }
+    common = {"domain": session.domain_name, "commands": alive_commands, "assumptions": assumptions}
+    if dead:
+        return _dead_result(session, leaves, dead, contradictory, details, started, common)
+    seconds = time.perf_counter() - started
+    if undecided:
         return Result(
             name,
-            "proved",
-            time.perf_counter() - started,
-            f"every one of the {len(leaves)} behaviors of {root.name!r} can gain control",
+            "unknown",
+            seconds,
+            f"undecided for {', '.join(undecided)}: {session.reason or 'solver gave up'}",
+            details=details,
+            **common,  # type: ignore[arg-type]
         )
+    if bounded_out:
+        return Result(
+            name,
+            "bounded",
+            seconds,
+            f"{', '.join(bounded_out)} gain control in no run of up to {depth} ticks from the initial state "
+            "(bounded search; neither a longer run nor an inductive argument that they are dead was found)",
+            details=details,
+            **common,  # type: ignore[arg-type]
+        )
+    text = f"every one of the {len(leaves)} behaviors of {root.name!r} gains control in some run from the "
+    text += "initial state, assuming the commands along the run succeed"
+    if ranked:
+        text += (
+            f"; {', '.join(ranked)} only if {'its' if len(ranked) == 1 else 'their'} cost estimator ranks "
+            f"{'it' if len(ranked) == 1 else 'them'} lowest"
+        )
+    return Result(name, "proved", seconds, text, details=details, **common)  # type: ignore[arg-type]
+
+
+def _dead_result(
+    session: Session,
+    leaves: list[Behavior],
+    dead: dict[str, list[str]],
+    contradictory: dict[str, tuple[str, list[str]]],
+    details: dict[str, Any],
+    started: float,
+    common: dict[str, Any],
+) -> Result:
+    """A counterexample naming the dead leaves, each explained in the graph's words."""
     explainer: Session | None = None
     reasons: list[str] = []
     witnesses: list[Counterexample] = []
     cores: dict[str, list[str]] = {}
-    for leaf in dead:
-        if leaf.name in explained:
-            text, core = explained[leaf.name]
+    for leaf in leaves:
+        if leaf.name not in dead:
+            continue
+        if leaf.name in contradictory:
+            text, core = contradictory[leaf.name]
+        elif dead[leaf.name]:
+            after = ", ".join(repr(n) for n in dead[leaf.name])
+            text = f"{leaf.name!r} never gains control from the initial state: it can only follow {after}, "
+            text += "which never run."
+            core = list(dead[leaf.name])
         else:
             if explainer is None:
                 explainer = open_session(
-                    root,
+                    session.root,
                     session.domain,
-                    budget,
+                    session.budget,
                     suppressible=True,
                     minimize_cores=True,
                     compiler=session.compiler,
                 )
             text, core = _explain_shadowed(explainer, leaf)
-        if leaf.name not in contradictory:
+        if leaf.name not in contradictory and not session.budget.expired():
             witness = _shadowing_witness(session, leaf)
             if witness is not None:
                 witnesses.append(witness)
         reasons.append(text)
         cores[leaf.name] = core
-    names = ", ".join(leaf.name for leaf in dead)
-    explanation = f"dead behaviors: {names}. " + " ".join(reasons)
-    if undecided:
-        explanation += f" Undecided: {', '.join(undecided)}."
+    explanation = f"dead behaviors: {', '.join(details['dead'])}. " + " ".join(reasons)
+    if details["unreached"]:
+        explanation += f" Not reached within {details['depth']} ticks: {', '.join(details['unreached'])}."
+    if details["undecided"]:
+        explanation += f" Undecided: {', '.join(details['undecided'])}."
     return Result(
-        name,
+        "no_dead_behavior",
         "counterexample",
         time.perf_counter() - started,
         explanation,
         tuple(witnesses),
-        {"dead": [leaf.name for leaf in dead], "cores": cores, "undecided": undecided},
+        {**details, "cores": cores},
+        **common,
     )
 
 
-def _confirm_alive(root: Arbitrator, probes: list[Tick], alive: set[str]) -> None:
-    """Run the probes through the runtime; a leaf it selects from a state where it was not active lives."""
-    for path, probe in zip(paths_from(root, probes), probes, strict=True):
-        if path is not None and path[-1] not in probe.active.values():
-            alive.add(path[-1])
+def _induction(session: Session, candidates: list[Behavior], dead: dict[str, list[str]]) -> list[str]:
+    """Grow ``dead`` (leaf to the dead leaves its argument needs) to a fixpoint; the leaves left open.
+
+    A leaf no consistent state selects while it is inactive, given every leaf in ``dead`` inactive, is
+    dead: "all of them inactive" holds initially and is kept by every tick, so it holds in every reachable
+    state. Assumption literals name which dead leaves an argument needed.
+    """
+    tick = session.tick
+    remaining = list(candidates)
+    changed = True
+    while changed and remaining:
+        changed = False
+        still: list[Behavior] = []
+        for leaf in remaining:
+            if session.budget.expired():
+                still.append(leaf)
+                continue
+            quiet = {neg(tick.active[n]).get_id(): n for n in dead}
+            literals = [neg(tick.active[n]) for n in dead]
+            session.solver.push()
+            try:
+                session.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
+                answer = session.check(*literals)
+                core = (
+                    [quiet[i] for i in _ids(session.solver.unsat_core()) if i in quiet]
+                    if answer == "unsat"
+                    else []
+                )
+            finally:
+                session.solver.pop()
+            if answer == "unsat":
+                dead[leaf.name] = [n for n in dead if n in core]
+                changed = True
+            else:
+                still.append(leaf)
+        remaining = still
+    return [leaf.name for leaf in remaining]
+
+
+def _ids(items: Any) -> list[int]:
+    return [item.get_id() for item in items]
+
+
+class _Liveness:
+    """Runs from the initial state that the runtime confirms, found leaf by leaf with a cheap solver."""
+
+    def __init__(self, session: Session) -> None:
+        self.session = session
+        self.root = session.root
+        self.local = _Local(session)
+        self.runs: dict[str, list[Tick]] = {}
+        #: Alive leaves, each with the estimator arbitrator its run needs to rank it lowest ("" if none).
+        self.alive: dict[str, str] = {}
+        self.unconditional: set[str] = set()
+        self._tried: set[str] = set()
+        self._estimators = [
+            option
+            for option in session.tick.options.values()
+            if isinstance(option, CostArbitrator) and option.estimator is not None
+        ]
+
+    def run_to(self, leaf: Behavior) -> list[Tick] | None:
+        """A confirmed run from the initial state that selects ``leaf``, found or built (None: none)."""
+        if leaf.name in self.runs:
+            return self.runs[leaf.name]
+        if leaf.name in self._tried or self.session.budget.expired():
+            return None
+        self._tried.add(leaf.name)
+        # First a run no estimator ranking decides (rivals under estimators not invocable), then any.
+        for unranked in (True, False) if self._estimators else (False,):
+            found = self.local.clear_path(self.session.tick, leaf, unranked=unranked)
+            if found is None:
+                continue
+            probe, before = found
+            run = [probe]
+            if before is not None:
+                prefix = self.run_to(before)
+                if prefix is None:
+                    continue
+                run = [*prefix, probe]
+            self.confirm(run)
+            if leaf.name in self.unconditional:
+                break
+        return self.runs.get(leaf.name)
+
+    def confirm(self, run: list[Tick]) -> None:
+        """Tick ``run`` from the initial state through the runtime; record every leaf it selects."""
+        ranked = ""
+        for index, (path, here) in enumerate(run_paths(self.root, run, self._estimators)):
+            if path is None:
+                return
+            ranked = ranked or here
+            leaf = path[-1]
+            if leaf not in self.runs or (ranked == "" and leaf not in self.unconditional):
+                self.runs[leaf] = run[: index + 1]
+                self.alive[leaf] = ranked
+                if ranked == "":
+                    self.unconditional.add(leaf)
+
+    def bounded_search(self, leaves: list[Behavior], depth: int) -> tuple[list[str], list[str]]:
+        """Search runs of up to ``depth`` ticks for ``leaves`` with the full model; (undecided, unreached)."""
+        from verification.bounded import unroll
+
+        session = self.session
+        unrolling = unroll(session.root, session.domain, depth, {}, False, initial=True)
+        undecided: list[str] = []
+        unreached: list[str] = []
+        for leaf in leaves:
+            if leaf.name in self.alive:
+                continue
+            remaining = session.budget.remaining_ms()
+            if remaining <= 0:
+                undecided.append(leaf.name)
+                continue
+            unrolling.solver.push()
+            try:
+                unrolling.solver.add(disj([t.selected[leaf.name] for t in unrolling.ticks]))
+                unrolling.solver.set("timeout", max(1, remaining))
+                answer = unrolling.solver.check()
+                if answer == z3.sat:
+                    model = concrete_model(
+                        unrolling.solver, unrolling.solver.model(), unrolling.compilers, unrolling.ticks
+                    )
+                    pairs = zip(unrolling.ticks, unrolling.compilers, strict=True)
+                    run = [tick_of(t, c, model) for t, c in pairs]
+            finally:
+                unrolling.solver.pop()
+            if answer == z3.sat:
+                self.confirm(run)
+                if leaf.name not in self.alive:
+                    undecided.append(leaf.name)
+                    session.reason = f"the run the model found for {leaf.name!r} is not what the runtime does"
+            elif answer == z3.unsat:
+                unreached.append(leaf.name)
+            else:
+                undecided.append(leaf.name)
+                session.reason = session.reason or unrolling.solver.reason_unknown()
+        return undecided, unreached
+
+
+def run_paths(
+    root: Arbitrator, run: Sequence[Tick], estimators: Sequence[CostArbitrator] = ()
+) -> list[tuple[tuple[str, ...] | None, str]]:
+    """The path the runtime chooses in each tick of ``run`` from the initial state, with commands, draws
+    and estimated costs as the ticks give them; beside each path, the estimator arbitrator on it whose
+    ranking decided among several applicable options ("" when none did)."""
+    found: list[tuple[tuple[str, ...] | None, str]] = []
+    with staged(root) as stage:
+        set_active(root, {})
+        for step in run:
+            values = runtime_values(step.situation)
+            stage.tick, stage.values = step, values
+            contested = {e.name for e in estimators if len(e.applicable_indices(values)) > 1}
+            try:
+                path = root.tick(Situation(values)).path
+            except UndefinedStateError:
+                found.append((None, ""))
+                break
+            ranked = next((n for n in path if n in contested), "")
+            found.append((path, ranked))
+    return found
 
 
 def _conjuncts(condition: Condition) -> tuple[Condition, ...]:
@@ -383,8 +667,11 @@ class _Local:
         listed = "; ".join(core) if core else str(leaf.invocation)
         return "unsat", (f"{leaf.name!r} can never be invoked: {listed} cannot hold together.", core)
 
-    def clear_path(self, tick: Any, leaf: Behavior) -> Tick | None:
-        """A situation and active state in which ``leaf`` should gain control: a cheap witness to try.
+    def clear_path(
+        self, tick: Any, leaf: Behavior, *, unranked: bool = False
+    ) -> tuple[Tick, Behavior | None] | None:
+        """A situation and active state in which ``leaf`` should gain control, and the leaf a run must
+        select first to reach that state (None: the initial state will do).
 
         Below the lowest sequence that must advance to reach ``leaf`` nothing is active; from that
         sequence up, the path is active (the sequence on the option before, whose commitment has
@@ -398,6 +685,7 @@ class _Local:
         costs: dict[str, Fraction] = {}
         name = leaf.name
         pivot = False
+        first: Behavior | None = None
         while name in tick.slots:
             slot = tick.slots[name]
             arbitrator = slot.arbitrator
@@ -407,7 +695,7 @@ class _Local:
                     before = arbitrator.options[slot.index - 1].option
                     pivot = True
                     state[arbitrator.name] = before.name
-                    bottom = _descend(before, state)
+                    bottom = first = _descend(before, state)
                     constraints.append(
                         self.literal(("ended", bottom.name), neg(tick.commitment[bottom.name]))
                     )
@@ -422,6 +710,12 @@ class _Local:
                 elif isinstance(arbitrator, CostArbitrator):
                     if arbitrator.estimator is not None:
                         costs.update({s: Fraction(0 if s == name else 1) for s in siblings})
+                        if unranked and contested:
+                            constraints.extend(
+                                self.literal(("idle", s), neg(tick.invocation[s]))
+                                for s in siblings
+                                if s != name
+                            )
                     elif contested:
                         mine = tick.cost[name]
                         for index, rival in enumerate(siblings):
@@ -443,7 +737,7 @@ class _Local:
             return None
         values = self.compiler.values(self.solver.model())
         situation = {key: as_runtime(value) for key, value in values.items()}
-        return Tick(situation, state, expected=None, costs=costs, draws=draws)
+        return Tick(situation, state, expected=None, costs=costs, draws=draws), first
 
 
 def _descend(option: Any, state: dict[str, str]) -> Behavior:
