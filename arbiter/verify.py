@@ -1,13 +1,23 @@
 """``arbiter verify``: prove the standard properties of an arbitration graph, or show counterexamples.
 
-Exit code 0 when every property is proved, 1 when any has a counterexample, 2 when any is unknown or
-the input is bad (unimportable module, wrong object, undeclared variable).
+Per property it prints the verdict, why it holds and what it rests on (the commands assumed to succeed,
+the domain facts). Exit codes, the worst verdict deciding:
+
+- 0 every property proved;
+- 1 a counterexample;
+- 2 bad input: a module that does not import (or has a syntax error), a factory that raises, an object
+  that is not a graph or domain, a domain other than the root's own, an undeclared variable;
+- 3 unknown: a property's budget (``--timeout``) ran out;
+- 4 bounded: a property held only for the ticks searched (no inductive proof);
+- 5 vacuous: nothing was checked at all (every property had nothing to check, or no situation satisfies
+  the domain); a single property with nothing to check is listed as vacuous and does not lower the rest.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
 import os
 import sys
 import tempfile
@@ -20,7 +30,7 @@ from arbitration.arbitrator import Arbitrator
 from arbitration.domain import Domain
 from verification.errors import VerificationError
 from verification.invariants import Invariant
-from verification.report import check
+from verification.summary import BAD_INPUT, check
 
 DEFAULT_GRAPH = "verification.examples:safe_driving"
 DEFAULT_TIMEOUT_S = 60.0
@@ -48,7 +58,15 @@ def register(subparsers: Any) -> None:
         help="prove properties of an arbitration graph with Z3",
         description=(
             "Prove no undefined state (plain and robust), fallback reachability, no dead behavior, the "
-            "graph's invariants and bounded properties; print a table and counterexamples."
+            "graph's invariants and bounded properties; print per property the verdict, what it rests "
+            "on, and replayed counterexamples. Proofs hold under the root's own domain, the one its "
+            "ticks monitor."
+        ),
+        epilog=(
+            "exit codes: 0 all proved; 1 a counterexample; 2 bad input (module that does not import, "
+            "factory that raises, not a graph, domain other than the root's own); 3 unknown (timeout); "
+            "4 bounded (held only for the ticks searched); 5 vacuous (nothing checked at all, e.g. an "
+            "unsatisfiable domain; a single property with nothing to check does not lower the rest)"
         ),
     )
     parser.add_argument(
@@ -60,11 +78,17 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--domain",
         default=None,
-        help="module:attr naming a Domain (default: the graph's variables and bounds)",
+        help="module:attr naming a Domain; must be the root's own (the one its ticks monitor), else exit 2 "
+        "(default: the root's domain, or for a root without one the graph's variables and bounds, "
+        "reported as not monitored)",
     )
     parser.add_argument("--json", default=None, metavar="OUT", help="also write the report as JSON to OUT")
     parser.add_argument(
-        "--timeout", type=float, default=DEFAULT_TIMEOUT_S, metavar="S", help="budget per property in seconds"
+        "--timeout",
+        type=float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="S",
+        help="wall-time budget of each property in seconds (inf: none); a property out of time is unknown",
     )
     parser.add_argument(
         "--k", type=int, default=DEFAULT_K, help="ticks for the bounded properties (0 leaves them out)"
@@ -86,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         steps = dict(target.steps)
         steps.update(parse_steps(args.step))
         if not args.timeout > 0:
-            raise GraphSpecError(f"--timeout must be positive, got {args.timeout}")
+            raise GraphSpecError(f"--timeout must be a positive number of seconds, got {args.timeout}")
         report = check(
             target.root,
             target.domain,
@@ -96,15 +120,15 @@ def run(args: argparse.Namespace) -> int:
             steps=steps,
         )
     except (GraphSpecError, VerificationError) as error:
-        print(f"arbiter verify: {error}", file=sys.stderr)
-        return 2
+        print(f"arbiter verify: {_one_line(error)}", file=sys.stderr)
+        return BAD_INPUT
     print(report.table())
     if args.json:
         try:
             write_atomically(Path(args.json), report.to_json())
         except OSError as error:
             print(f"arbiter verify: cannot write {args.json}: {error}", file=sys.stderr)
-            return 2
+            return BAD_INPUT
     return report.exit_code
 
 
@@ -117,6 +141,12 @@ def resolve(spec: str) -> Any:
         module = importlib.import_module(module_name)
     except ImportError as error:
         raise GraphSpecError(f"cannot import module {module_name!r}: {error}") from None
+    except SyntaxError as error:
+        raise GraphSpecError(
+            f"module {module_name!r} has a syntax error: {error.filename}, line {error.lineno}: {error.msg}"
+        ) from None
+    except Exception as error:  # the module's own code raised while importing
+        raise GraphSpecError(f"importing module {module_name!r} raised {_described(error)}") from None
     value: Any = module
     for part in attribute.split("."):
         try:
@@ -130,10 +160,7 @@ def load_target(graph: str, domain: str | None = None) -> Target:
     """Resolve ``--graph`` (and ``--domain``) into what to verify."""
     value = resolve(graph)
     if callable(value) and not isinstance(value, Arbitrator):
-        try:
-            value = value()
-        except TypeError as error:
-            raise GraphSpecError(f"{graph} must take no arguments: {error}") from None
+        value = _called(graph, value)
     root: Any
     found_domain: Any = None
     steps: Mapping[str, float] = {}
@@ -153,12 +180,38 @@ def load_target(graph: str, domain: str | None = None) -> Target:
     if domain is not None:
         found_domain = resolve(domain)
         if callable(found_domain) and not isinstance(found_domain, Domain):
-            found_domain = found_domain()
+            found_domain = _called(domain, found_domain)
     if found_domain is not None and not isinstance(found_domain, Domain):
         raise GraphSpecError(f"the domain is {type(found_domain).__name__}, not a Domain")
     if found_domain is None:
         found_domain = root.domain  # a root built with its domain proves under it
     return Target(root, found_domain, steps, invariants)
+
+
+def _called(spec: str, factory: Any) -> Any:
+    """``factory()``, its failure turned into a :class:`GraphSpecError` naming ``spec``."""
+    try:
+        signature = inspect.signature(factory)
+    except (TypeError, ValueError):
+        signature = None
+    if signature is not None:
+        try:
+            signature.bind()
+        except TypeError as error:
+            raise GraphSpecError(f"{spec} must take no arguments: {error}") from None
+    try:
+        return factory()
+    except Exception as error:
+        raise GraphSpecError(f"{spec} raised {_described(error)}") from None
+
+
+def _described(error: BaseException) -> str:
+    text = str(error).strip()
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split())
 
 
 def parse_steps(items: Sequence[str]) -> dict[str, float]:

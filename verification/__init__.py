@@ -19,6 +19,7 @@ from verification.claims import SelectionAtom, active, applicable, selected
 from verification.counterexample import Counterexample, Tick
 from verification.errors import (
     BadPropertyError,
+    DomainMismatchError,
     UndeclaredGraphVariableError,
     UnknownOptionError,
     UnsupportedExpressionError,
@@ -26,15 +27,16 @@ from verification.errors import (
 )
 from verification.invariants import Invariant, invariant
 from verification.properties import fallback_reachable, no_dead_behavior, no_undefined_state
-from verification.report import Report, check
 from verification.result import Result, Status
+from verification.summary import CheckSummary, check
 
 __all__ = [
     "BOUNDED_PROPERTIES",
     "BadPropertyError",
+    "CheckSummary",
     "Counterexample",
+    "DomainMismatchError",
     "Invariant",
-    "Report",
     "Result",
     "SelectionAtom",
     "Status",

@@ -8,6 +8,7 @@ fine at the last) so the bounded result becomes a proof for all ticks. Situation
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ from typing import Any
 
 import z3
 
-from arbitration.arbitrator import Arbitrator
+from arbitration.arbitrator import Arbitrator, iter_options
 from arbitration.behavior import Behavior
 from arbitration.conditions import NumericVariable
 from arbitration.cost import CostArbitrator
@@ -26,7 +27,7 @@ from verification.errors import BadPropertyError
 from verification.fast import conj, neg
 from verification.model import TickModel, tick_model
 from verification.result import Result
-from verification.session import Budget, graph_domain
+from verification.session import Budget, domain_name, graph_domain
 from verification.witness import concrete_model, replayed, tick_of, truth
 
 BOUNDED_PROPERTIES: tuple[str, ...] = ("no_oscillation", "commitment_honoured", "sequence_in_order")
@@ -187,8 +188,11 @@ def bounded(
 ) -> tuple[Result, ...]:
     """Check the temporal ``properties`` over ``k`` ticks from the initial state, then try k-induction.
 
-    ``details["unbounded"]`` says whether a proved result holds for all ticks (k-induction succeeded) or
-    only up to ``k`` ticks; a counterexample has one situation per tick, replayed tick by tick.
+    ``proved`` only when k-induction closes (the property holds for all ticks); ``bounded`` when it held
+    for the ``k`` ticks searched but induction failed, timed out or was not asked; ``vacuous`` when the
+    graph has nothing the property speaks of, or the domain is unsatisfiable. A counterexample has one
+    situation per tick, replayed tick by tick. Commands are trusted as facts, so a result rests on the
+    commands of every behavior (``robust``: of the fallbacks).
     """
     if not isinstance(k, int) or k < 1:
         raise BadPropertyError(f"bounded needs k >= 1 ticks, got {k!r}")
@@ -196,7 +200,16 @@ def bounded(
     if unknown_names:
         raise BadPropertyError(f"unknown bounded properties {unknown_names}; known: {list(_CHECKS)}")
     checked = graph_domain(root, domain)
+    named = domain_name(root, checked)
     changes = _steps(checked, steps or {})
+    empty = _empty(checked, timeout_s)
+    trusted = tuple(o.name for o in iter_options(root) if isinstance(o, Behavior) and not robust) or tuple(
+        p.option.name
+        for a in iter_options(root)
+        if isinstance(a, Arbitrator)
+        for p in a.options
+        if p.fallback and isinstance(p.option, Behavior)
+    )
     results: list[Result] = []
     base: _Unrolling | None = None
     step: _Unrolling | None = None
@@ -219,10 +232,23 @@ def bounded(
             results.append(
                 Result(
                     label,
-                    "proved",
+                    "vacuous",
                     time.perf_counter() - started,
                     f"nothing to check ({check.subject} in the graph)",
-                    details={"k": k, "unbounded": True},
+                    details={"k": k, "unbounded": False},
+                    domain=named,
+                )
+            )
+            continue
+        if empty:
+            results.append(
+                Result(
+                    label,
+                    "vacuous",
+                    time.perf_counter() - started,
+                    "the domain is unsatisfiable: no situation satisfies its bounds and assumptions",
+                    details={"k": k, "unbounded": False},
+                    domain=named,
                 )
             )
             continue
@@ -230,7 +256,8 @@ def bounded(
         if answer == z3.sat:
             model = concrete_model(base.solver, base.solver.model(), base.compilers, base.ticks)
             base.solver.pop()
-            results.append(_counterexample(root, label, started, base, model, windows, check, k))
+            found = _counterexample(root, label, started, base, model, windows, check, k)
+            results.append(dataclasses.replace(found, domain=named))
             continue
         base.solver.pop()
         if answer != z3.unsat:
@@ -241,6 +268,7 @@ def bounded(
                     time.perf_counter() - started,
                     f"undecided within {timeout_s:g} s at k = {k}",
                     details={"k": k},
+                    domain=named,
                 )
             )
             continue
@@ -267,10 +295,12 @@ def bounded(
         results.append(
             Result(
                 label,
-                "proved",
+                "proved" if unbounded else "bounded",
                 time.perf_counter() - started,
                 f"{check.holds}, {scope}{note}",
                 details={"k": k, "unbounded": unbounded},
+                domain=named,
+                commands=trusted,
             )
         )
     return tuple(results)
@@ -315,6 +345,16 @@ def _counterexample(
         (witness,),
         {"k": k, "unbounded": False},
     )
+
+
+def _empty(domain: Domain, timeout_s: float) -> bool:
+    """Whether no situation satisfies ``domain`` (then every bounded property is vacuous)."""
+    compiler = Compiler()
+    solver = z3.Solver()
+    solver.add([expression for _, expression in compiler.domain(domain)])
+    solver.add(compiler.type_constraints())
+    solver.set("timeout", Budget(timeout_s).remaining_ms())
+    return bool(solver.check() == z3.unsat)
 
 
 def _steps(domain: Domain, steps: Mapping[str, float]) -> dict[str, float]:

@@ -18,6 +18,7 @@ from arbitration.conditions import Condition, as_condition, evaluate_unchecked
 from arbitration.domain import Domain
 from verification.claims import SelectionAtom, selection_atoms
 from verification.counterexample import Counterexample
+from verification.explain import because
 from verification.replay import applicable_now, runtime_values
 from verification.result import Result
 from verification.session import Budget, SessionPool, session_for
@@ -46,23 +47,47 @@ class Invariant:
         started = time.perf_counter()
         label = f"invariant {self.name}"
         session = session_for(root, domain, Budget(timeout_s), robust, pool)
+        named = session.domain_name
         tick = session.tick
         for atom in selection_atoms(self.claim):
             tick.option(atom.option)
         negated = z3.Not(session.compiler.condition(self.claim, tick.atom))
-        session.solver.add(session.compiler.type_constraints())
+        goal = z3.And(negated, *session.compiler.type_constraints())
+        if session.empty_domain:
+            return Result(
+                label,
+                "vacuous",
+                time.perf_counter() - started,
+                "the domain is unsatisfiable: no situation satisfies its bounds and assumptions",
+                domain=named,
+            )
+        answer, commands, domain_core = session.prove(goal)
+        if answer == "unknown":
+            return Result(
+                label, "unknown", time.perf_counter() - started, f"undecided: {session.reason}", domain=named
+            )
+        if answer == "unsat":
+            return Result(
+                label,
+                "proved",
+                time.perf_counter() - started,
+                f"{self.claim} holds in every situation of the domain and every consistent active state: "
+                + because(session, commands, domain_core),
+                domain=named,
+                commands=commands,
+                assumptions=tuple(domain_core),
+            )
         session.solver.push()
-        session.solver.add(negated)
+        session.solver.add(goal)
         try:
             answer = session.check()
-            if answer == "unknown":
-                return Result(label, "unknown", time.perf_counter() - started, f"undecided: {session.reason}")
-            if answer == "unsat":
+            if answer != "sat":
                 return Result(
                     label,
-                    "proved",
+                    "unknown",
                     time.perf_counter() - started,
-                    f"{self.claim} holds in every situation of the domain and every consistent active state",
+                    f"undecided: {session.reason}",
+                    domain=named,
                 )
             model = concrete_model(session.solver, session.solver.model(), [session.compiler], [tick])
             facts = tick_of(tick, session.compiler, model)
@@ -72,7 +97,9 @@ class Invariant:
             witness = _confirm(root, witness, self.claim)
         finally:
             session.solver.pop()
-        return Result(label, "counterexample", time.perf_counter() - started, summary, (witness,))
+        return Result(
+            label, "counterexample", time.perf_counter() - started, summary, (witness,), domain=named
+        )
 
     def __call__(self, root: Arbitrator, domain: Domain | None = None, **options: Any) -> Result:
         return self.check(root, domain, **options)

@@ -15,7 +15,6 @@ import z3
 
 from arbitration.arbitrator import Arbitrator
 from arbitration.behavior import Behavior
-from arbitration.conditions import TRUE as TRUE_CONDITION
 from arbitration.conditions import And, Condition
 from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
@@ -26,6 +25,7 @@ from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick, as_runtime
 from verification.errors import BadPropertyError
+from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
@@ -66,32 +66,6 @@ def _ask_witness(session: Session, goal: Any) -> Any:
     session.solver.push()
     session.solver.add(goal)
     return session.check()
-
-
-def because(session: Session, commands: Sequence[str], domain_core: Sequence[str]) -> str:
-    """Why a proof holds, from its unsat core: the behaviors whose success it needs and the domain facts.
-
-    A behavior whose invocation is valid under the domain is said to be always invocable, the shape of
-    most proofs of no undefined state (a fallback that always applies and is assumed to succeed).
-    """
-    parts = []
-    if len(commands) > 5:
-        parts.append(f"the commands of {', '.join(commands)} are assumed to succeed")
-        commands = ()
-    for name in commands:
-        option = session.tick.options[name]
-        assert isinstance(option, Behavior)
-        success = "its command is assumed to succeed"
-        if option.precondition is not TRUE_CONDITION:
-            success += f" wherever its precondition {option.precondition} holds"
-        always = session.ask(neg(session.tick.invocation[name])) == "unsat"
-        invocable = "is always invocable" if always else f"is invocable where {option.invocation}"
-        parts.append(f"{name!r} {invocable} and {success}")
-    if domain_core:
-        parts.append("the domain gives " + "; ".join(domain_core))
-    if not parts:
-        return "holds by the graph's structure alone (no command success or domain fact needed)"
-    return "holds because " + ", and ".join(parts)
 
 
 # -------------------------------------------------------------------------------------------------

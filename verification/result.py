@@ -27,8 +27,9 @@ from verification.counterexample import Counterexample
 
 Status: TypeAlias = Literal["proved", "counterexample", "bounded", "vacuous", "unknown"]
 
-#: Worst first: how statuses combine (a counterexample outweighs everything, a proof nothing).
-SEVERITY: tuple[Status, ...] = ("counterexample", "unknown", "bounded", "vacuous", "proved")
+#: Worst first: how statuses combine. A vacuous part claims nothing and hides nothing, so it does not
+#: lower a proof beside it; only when nothing at all was checked is the whole vacuous.
+SEVERITY: tuple[Status, ...] = ("counterexample", "unknown", "bounded", "proved", "vacuous")
 
 
 @dataclass(frozen=True, slots=True)

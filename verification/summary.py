@@ -1,4 +1,11 @@
-"""The standard check of a graph and its report: one result per property, serialisable to JSON."""
+"""The standard check of a graph and its summary: one result per property, serialisable to JSON.
+
+Exit codes (what ``arbiter verify`` returns): 0 every property proved, 1 a counterexample, 2 bad input
+(set by the command line, never here), 3 unknown (a budget ran out), 4 bounded (held only for the ticks
+searched), 5 vacuous (nothing was checked at all: every property had nothing to check, or the domain is
+unsatisfiable). The worst status decides, in the order counterexample, unknown, bounded, proved; a
+property with nothing to check is listed as vacuous and does not lower the others.
+"""
 
 from __future__ import annotations
 
@@ -15,13 +22,18 @@ from verification.counterexample import Counterexample
 from verification.invariants import Invariant
 from verification.properties import fallback_reachable, no_dead_behavior, no_undefined_state
 from verification.result import Result, Status, combine
-from verification.session import SessionPool
+from verification.session import SessionPool, domain_name
 
 DEFAULT_TIMEOUT_S = 60.0
 
 
+EXIT_CODES: dict[Status, int] = {"proved": 0, "counterexample": 1, "unknown": 3, "bounded": 4, "vacuous": 5}
+#: Exit code of bad input (unimportable module, wrong object, a domain other than the root's own).
+BAD_INPUT = 2
+
+
 @dataclass(frozen=True, slots=True)
-class Report:
+class CheckSummary:
     """Every property checked for one graph under one domain."""
 
     graph: str
@@ -31,20 +43,20 @@ class Report:
 
     @property
     def status(self) -> Status:
-        """``counterexample`` if any property fails, else ``unknown`` if any is undecided, else ``proved``."""
+        """The worst status of the results (see :data:`~verification.result.SEVERITY`)."""
         return combine([r.status for r in self.results])
 
     @property
     def exit_code(self) -> int:
-        """0 all proved, 1 any counterexample, 2 any unknown."""
-        return {"proved": 0, "counterexample": 1, "unknown": 2}[self.status]
+        """The exit code of :data:`EXIT_CODES` for :attr:`status`."""
+        return EXIT_CODES[self.status]
 
     def result(self, name: str) -> Result:
         """The result of the property called ``name``."""
         for item in self.results:
             if item.name == name:
                 return item
-        raise KeyError(f"no property {name!r} in this report; have {[r.name for r in self.results]}")
+        raise KeyError(f"no property {name!r} in this summary; have {[r.name for r in self.results]}")
 
     def counterexamples(self) -> tuple[Counterexample, ...]:
         """All counterexamples of all properties."""
@@ -61,7 +73,7 @@ class Report:
         }
 
     def to_json(self, indent: int | None = 2) -> str:
-        """The report as a JSON document."""
+        """The summary as a JSON document."""
         return json.dumps(self.to_dict(), indent=indent)
 
     def table(self) -> str:
@@ -71,8 +83,12 @@ class Report:
         for item in self.results:
             lines.append(f"{item.name:<{width}}  {item.status:<14}  {item.seconds:>7.3f}s")
         lines.append("")
+        lines.append(f"domain: {self.domain}")
         for item in self.results:
             lines.append(f"{item.name}: {item.status}: {item.explanation}")
+            rests = item.rests_on()
+            if rests:
+                lines.append(f"  rests on: {rests}")
             for witness in item.counterexamples:
                 lines.append(witness.text())
         lines.append(f"overall: {self.status} ({self.seconds:.3f} s)")
@@ -87,7 +103,7 @@ def check(
     invariants: Sequence[Invariant] = (),
     k: int | None = 3,
     steps: Mapping[str, float] | None = None,
-) -> Report:
+) -> CheckSummary:
     """Run the standard set: no undefined state (plain and robust), fallback reachability, no dead
     behavior, the given invariants and (unless ``k`` is None) the bounded properties at ``k`` ticks.
 
@@ -105,4 +121,4 @@ def check(
     results.extend(item.check(root, checked, timeout_s=timeout_s, pool=pool) for item in invariants)
     if k is not None:
         results.extend(bounded(root, checked, k, steps=steps, timeout_s=timeout_s))
-    return Report(root.name, repr(checked), tuple(results), time.perf_counter() - started)
+    return CheckSummary(root.name, domain_name(root, checked), tuple(results), time.perf_counter() - started)
