@@ -8,6 +8,7 @@ fine at the last) so the bounded result becomes a proof for all ticks. Situation
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -15,7 +16,7 @@ from typing import Any
 
 import z3
 
-from arbitration.arbitrator import Arbitrator
+from arbitration.arbitrator import Arbitrator, iter_options
 from arbitration.behavior import Behavior
 from arbitration.conditions import NumericVariable
 from arbitration.cost import CostArbitrator
@@ -26,7 +27,7 @@ from verification.errors import BadPropertyError
 from verification.fast import conj, neg
 from verification.model import TickModel, tick_model
 from verification.result import Result
-from verification.session import Budget, graph_domain
+from verification.session import Budget, domain_name, graph_domain
 from verification.witness import concrete_model, replayed, tick_of, truth
 
 BOUNDED_PROPERTIES: tuple[str, ...] = ("no_oscillation", "commitment_honoured", "sequence_in_order")
@@ -51,9 +52,11 @@ class _Unrolling:
     ticks: list[TickModel]
 
 
-def _unroll(
+def unroll(
     root: Arbitrator, domain: Domain, count: int, steps: Mapping[str, float], robust: bool, initial: bool
 ) -> _Unrolling:
+    """``count`` ticks of ``root`` chained by their active states (from the initial state if ``initial``),
+    each situation in ``domain`` and changing at most ``steps`` per tick; commands trusted as facts."""
     solver = z3.Solver()
     compilers: list[Compiler] = []
     ticks: list[TickModel] = []
@@ -64,6 +67,7 @@ def _unroll(
         tick = tick_model(root, compiler, tag=f"@{t}", robust=robust, active=active)
         solver.add(compiler.type_constraints())
         solver.add(tick.constraints)
+        solver.add(list(tick.trust.values()))
         if t == 0 and initial:
             solver.add(tick.initial())
         if compilers:
@@ -184,8 +188,11 @@ def bounded(
 ) -> tuple[Result, ...]:
     """Check the temporal ``properties`` over ``k`` ticks from the initial state, then try k-induction.
 
-    ``details["unbounded"]`` says whether a proved result holds for all ticks (k-induction succeeded) or
-    only up to ``k`` ticks; a counterexample has one situation per tick, replayed tick by tick.
+    ``proved`` only when k-induction closes (the property holds for all ticks); ``bounded`` when it held
+    for the ``k`` ticks searched but induction failed, timed out or was not asked; ``vacuous`` when the
+    graph has nothing the property speaks of, or the domain is unsatisfiable. A counterexample has one
+    situation per tick, replayed tick by tick. Commands are trusted as facts, so a result rests on the
+    commands of every behavior (``robust``: of the fallbacks).
     """
     if not isinstance(k, int) or k < 1:
         raise BadPropertyError(f"bounded needs k >= 1 ticks, got {k!r}")
@@ -193,7 +200,16 @@ def bounded(
     if unknown_names:
         raise BadPropertyError(f"unknown bounded properties {unknown_names}; known: {list(_CHECKS)}")
     checked = graph_domain(root, domain)
+    named = domain_name(root, checked)
     changes = _steps(checked, steps or {})
+    empty = _empty(checked, timeout_s)
+    trusted = tuple(o.name for o in iter_options(root) if isinstance(o, Behavior) and not robust) or tuple(
+        p.option.name
+        for a in iter_options(root)
+        if isinstance(a, Arbitrator)
+        for p in a.options
+        if p.fallback and isinstance(p.option, Behavior)
+    )
     results: list[Result] = []
     base: _Unrolling | None = None
     step: _Unrolling | None = None
@@ -210,16 +226,29 @@ def bounded(
             )
             continue
         if base is None:
-            base = _unroll(root, checked, k, changes, robust, initial=True)
+            base = unroll(root, checked, k, changes, robust, initial=True)
         windows = [v for t in range(k - check.width + 1) for v in check.violations(base.ticks, t)]
         if not windows:
             results.append(
                 Result(
                     label,
-                    "proved",
+                    "vacuous",
                     time.perf_counter() - started,
                     f"nothing to check ({check.subject} in the graph)",
-                    details={"k": k, "unbounded": True},
+                    details={"k": k, "unbounded": False},
+                    domain=named,
+                )
+            )
+            continue
+        if empty:
+            results.append(
+                Result(
+                    label,
+                    "vacuous",
+                    time.perf_counter() - started,
+                    "the domain is unsatisfiable: no situation satisfies its bounds and assumptions",
+                    details={"k": k, "unbounded": False},
+                    domain=named,
                 )
             )
             continue
@@ -227,7 +256,8 @@ def bounded(
         if answer == z3.sat:
             model = concrete_model(base.solver, base.solver.model(), base.compilers, base.ticks)
             base.solver.pop()
-            results.append(_counterexample(root, label, started, base, model, windows, check, k))
+            found = _counterexample(root, label, started, base, model, windows, check, k)
+            results.append(dataclasses.replace(found, domain=named))
             continue
         base.solver.pop()
         if answer != z3.unsat:
@@ -238,6 +268,7 @@ def bounded(
                     time.perf_counter() - started,
                     f"undecided within {timeout_s:g} s at k = {k}",
                     details={"k": k},
+                    domain=named,
                 )
             )
             continue
@@ -245,7 +276,7 @@ def bounded(
         note = ""
         if induction:
             if step is None:
-                step = _unroll(root, checked, k + 1, changes, robust, initial=False)
+                step = unroll(root, checked, k + 1, changes, robust, initial=False)
             last = k + 1 - check.width
             earlier = [_any(check.violations(step.ticks, t)) for t in range(last)]
             goal = z3.And(*[z3.Not(e) for e in earlier], _any(check.violations(step.ticks, last)))
@@ -264,10 +295,12 @@ def bounded(
         results.append(
             Result(
                 label,
-                "proved",
+                "proved" if unbounded else "bounded",
                 time.perf_counter() - started,
                 f"{check.holds}, {scope}{note}",
                 details={"k": k, "unbounded": unbounded},
+                domain=named,
+                commands=trusted,
             )
         )
     return tuple(results)
@@ -312,6 +345,16 @@ def _counterexample(
         (witness,),
         {"k": k, "unbounded": False},
     )
+
+
+def _empty(domain: Domain, timeout_s: float) -> bool:
+    """Whether no situation satisfies ``domain`` (then every bounded property is vacuous)."""
+    compiler = Compiler()
+    solver = z3.Solver()
+    solver.add([expression for _, expression in compiler.domain(domain)])
+    solver.add(compiler.type_constraints())
+    solver.set("timeout", Budget(timeout_s).remaining_ms())
+    return bool(solver.check() == z3.unsat)
 
 
 def _steps(domain: Domain, steps: Mapping[str, float]) -> dict[str, float]:
