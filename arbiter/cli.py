@@ -11,6 +11,12 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+__all__ = [
+    "COMMANDS",
+    "build_parser",
+    "main",
+]
+
 COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate")
 
 

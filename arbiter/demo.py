@@ -23,6 +23,27 @@ from arbitration import (
     to_dot,
 )
 
+__all__ = [
+    "DOMAIN",
+    "GAP_OK",
+    "J_LC_MANEUVER",
+    "J_LC_NEEDED",
+    "KMH",
+    "LANES",
+    "NEEDED",
+    "ON_ROUTE",
+    "PARKED",
+    "PARKING_DISTANCE",
+    "R_MAX_PARKING",
+    "SCRIPT",
+    "VELOCITY",
+    "V_HAT",
+    "V_MAX_PARKING",
+    "experiment_graph",
+    "register",
+    "run",
+]
+
 KMH = 1.0 / 3.6
 J_LC_NEEDED = 10.0 * KMH
 J_LC_MANEUVER = 5.0 * KMH

@@ -21,6 +21,18 @@ from typing import Any, TextIO
 from arbiter.errors import UsageError
 from arbiter.resolve import call_factory, resolve
 
+__all__ = [
+    "DEFAULT_GRAPH",
+    "DESCRIPTION",
+    "EXIT_USAGE",
+    "KNOWN_GRAPHS",
+    "load_experiment",
+    "load_scenario",
+    "register",
+    "run",
+    "write_trace",
+]
+
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.
 
 SCENARIO is a CommonRoad file or the name of a built-in scenario. --graph MODULE:ATTR names an
@@ -161,8 +173,8 @@ def write_trace(result: Any, path: Path) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the sub-command; 0 when the run ends at goal, duration or standstill, 1 otherwise."""
     from scenario_library.commonroad import ScenarioFormatError
+    from simulation import SimulationError
     from simulation.closed_loop import default_duration, simulate
-    from simulation.simulator import SimulationError
 
     try:
         scenario = load_scenario(args.scenario)

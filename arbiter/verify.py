@@ -16,18 +16,33 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from arbiter.errors import ArbiterError
 from arbitration.arbitrator import Arbitrator
 from arbitration.domain import Domain
 from verification.errors import VerificationError
 from verification.invariants import Invariant
 from verification.report import check
 
+__all__ = [
+    "DEFAULT_GRAPH",
+    "DEFAULT_K",
+    "DEFAULT_TIMEOUT_S",
+    "GraphSpecError",
+    "Target",
+    "load_target",
+    "parse_steps",
+    "register",
+    "resolve",
+    "run",
+    "write_atomically",
+]
+
 DEFAULT_GRAPH = "verification.examples:safe_driving"
 DEFAULT_TIMEOUT_S = 60.0
 DEFAULT_K = 3
 
 
-class GraphSpecError(ValueError):
+class GraphSpecError(ArbiterError, ValueError):
     """A ``module:attr`` argument that does not name an importable graph or domain."""
 
 

@@ -38,6 +38,22 @@ from arbitration.option import STRUCTURE, Option, Placement, structure_changed
 from arbitration.situation import Situation
 from arbitration.trace import Attempt, Decision, Trace
 
+__all__ = [
+    "ActiveIndex",
+    "Arbitrator",
+    "HotOption",
+    "Selection",
+    "TickState",
+    "Verifier",
+    "check_declared",
+    "describe_exception",
+    "iter_options",
+    "live_index",
+    "new_decision",
+    "new_selection",
+    "option_conditions",
+]
+
 Verifier = Callable[[Any, Any], bool]
 ActiveIndex = Callable[["Arbitrator"], "int | None"]
 

@@ -7,14 +7,21 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from arbitration.conditions import Condition, Value, as_condition, compile_condition
-from arbitration.errors import GraphError
+from arbitration.errors import ArbitrationError, GraphError
 from arbitration.option import Option
+
+__all__ = [
+    "Behavior",
+    "CommandBudgetExceeded",
+    "CommandFunction",
+    "Hook",
+]
 
 CommandFunction = Callable[[Any], Any]
 Hook = Callable[[Any], None]
 
 
-class CommandBudgetExceeded(Exception):
+class CommandBudgetExceeded(ArbitrationError):
     """A command took longer than its behavior's time budget; the option loses this tick."""
 
 

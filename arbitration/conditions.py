@@ -28,6 +28,53 @@ from typing import Literal, NoReturn, TypeAlias
 
 from arbitration.errors import ExpressionError, MissingVariableError, VariableTypeError
 
+__all__ = [
+    "FALSE",
+    "TRUE",
+    "And",
+    "Arithmetic",
+    "ArithmeticOp",
+    "Atom",
+    "BoolConstant",
+    "BooleanVariable",
+    "Comparison",
+    "ComparisonOp",
+    "CompiledCheck",
+    "CompiledCondition",
+    "CompiledScan",
+    "CompiledTerm",
+    "Condition",
+    "Constant",
+    "EnumVariable",
+    "Explanation",
+    "Implies",
+    "Kind",
+    "Not",
+    "Number",
+    "NumericVariable",
+    "Or",
+    "Term",
+    "Value",
+    "Variable",
+    "all_of",
+    "any_of",
+    "as_condition",
+    "as_term",
+    "boolean",
+    "check_value",
+    "check_values",
+    "compile_check",
+    "compile_condition",
+    "compile_scan",
+    "compile_term",
+    "enum",
+    "evaluate_term",
+    "evaluate_unchecked",
+    "integer",
+    "real",
+    "variables_of",
+]
+
 Value: TypeAlias = bool | int | float | str
 Number: TypeAlias = int | float
 Kind: TypeAlias = Literal["real", "int", "bool", "enum"]

@@ -24,6 +24,15 @@ from arbitration.conditions import Term, compile_term
 from arbitration.errors import GraphError
 from arbitration.option import STRUCTURE, Option
 
+__all__ = [
+    "Candidate",
+    "CostArbitrator",
+    "Estimator",
+    "cost_rejection",
+    "per_option",
+    "valid_cost",
+]
+
 
 class Candidate(NamedTuple):
     """An applicable option whose command succeeded, as shown to a cost estimator."""

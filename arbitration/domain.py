@@ -23,6 +23,10 @@ from arbitration.conditions import (
 )
 from arbitration.errors import ExpressionError, UndeclaredVariableError
 
+__all__ = [
+    "Domain",
+]
+
 
 class Domain:
     """Declared situation variables plus assumption conditions (a variable's bounds count as assumptions).

@@ -7,6 +7,20 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from arbitration.trace import Trace
 
+__all__ = [
+    "ArbitrationError",
+    "CycleError",
+    "DuplicateNameError",
+    "ExpressionError",
+    "GraphError",
+    "MissingVariableError",
+    "PlacedTwiceError",
+    "SituationError",
+    "UndeclaredVariableError",
+    "UndefinedStateError",
+    "VariableTypeError",
+]
+
 
 class ArbitrationError(Exception):
     """Base of every error raised by the arbitration core."""

@@ -12,6 +12,11 @@ from arbitration.arbitrator import Arbitrator, iter_options
 from arbitration.option import Option
 from arbitration.trace import Trace, TraceNode
 
+__all__ = [
+    "to_dot",
+    "to_mermaid",
+]
+
 _GREY, _DARK_GREEN, _LIGHT_GREEN, _WHITE = "#d0d0d0", "#2e7d32", "#a5d6a7", "#ffffff"
 
 

@@ -8,6 +8,13 @@ from arbitration.domain import Domain
 from arbitration.errors import GraphError
 from arbitration.option import Option
 
+__all__ = [
+    "find",
+    "leaves",
+    "path_to",
+    "validate",
+]
+
 
 def validate(root: Arbitrator, domain: Domain | None = None) -> None:
     """Check a built graph: a root without parent, no empty arbitrator, every variable declared.

@@ -13,6 +13,13 @@ if TYPE_CHECKING:
 
     from arbitration.arbitrator import Arbitrator
 
+__all__ = [
+    "STRUCTURE",
+    "Option",
+    "Placement",
+    "structure_changed",
+]
+
 # Bumped on every structural change anywhere, so cached per-graph facts know when to refresh.
 _structure_version = itertools.count()
 STRUCTURE = {"version": next(_structure_version)}

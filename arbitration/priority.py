@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from arbitration.arbitrator import Arbitrator, Selection, TickState
 
+__all__ = [
+    "PriorityArbitrator",
+]
+
 
 class PriorityArbitrator(Arbitrator):
     """Options in priority order; the first applicable one whose command succeeds wins.

@@ -6,6 +6,10 @@ import random
 
 from arbitration.arbitrator import Arbitrator, Selection, TickState, Verifier
 
+__all__ = [
+    "RandomArbitrator",
+]
+
 
 class RandomArbitrator(Arbitrator):
     """Chooses among applicable options at random with probability proportional to their weights.

@@ -7,6 +7,10 @@ from collections.abc import Mapping
 from arbitration.arbitrator import ActiveIndex, Arbitrator, Selection, TickState, live_index
 from arbitration.conditions import FALSE, Condition, Value
 
+__all__ = [
+    "SequenceArbitrator",
+]
+
 
 class SequenceArbitrator(Arbitrator):
     """Runs its options in order.

@@ -6,6 +6,10 @@ from collections.abc import Iterator, Mapping
 
 from arbitration.conditions import Value
 
+__all__ = [
+    "Situation",
+]
+
 
 class Situation(Mapping[str, Value]):
     """Immutable mapping of situation-variable names to values.

@@ -19,6 +19,13 @@ if TYPE_CHECKING:
     from arbitration.option import Option, Placement
     from arbitration.situation import Situation
 
+__all__ = [
+    "Attempt",
+    "Decision",
+    "Trace",
+    "TraceNode",
+]
+
 
 _NO_COST = object()  # marks "no cost was estimated", as distinct from any value an estimator returned
 

@@ -12,6 +12,10 @@ from scenario_library.commands import CorridorCommand
 from scenario_library.corridor import Corridor, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "ApproachGap",
+]
+
 
 class ApproachGap(CorridorBehavior):
     """First phase of MERGE_INTO_LANE: a gap exists in the lane the route needs but the ego is not level

@@ -9,6 +9,10 @@ from behaviors.situation import LANES, ON_HIGHWAY, ON_ROUTE
 from scenario_library.corridor import Corridor, lane_change_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "ChangeHighwayLane",
+]
+
 
 class ChangeHighwayLane(ChangeLane):
     """Invocable on the highway with a safe gap in the adjacent lane (not only where the route needs it);

@@ -24,6 +24,11 @@ from behaviors.situation import (
 from scenario_library.corridor import Corridor, follow_lane_corridor, lane_change_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "ChangeLane",
+    "safe_gap",
+]
+
 
 def safe_gap(lane: SideLane) -> Condition:
     """The target lane has a gap the ego can change into (paper: d_min and TTC_min, ahead and behind).

@@ -22,6 +22,20 @@ from behaviors.situation import collision_assessment
 from scenario_library.commands import CorridorCommand
 from scenario_library.world import World
 
+__all__ = [
+    "LEADER_HORIZON",
+    "CostInputs",
+    "ManeuverCost",
+    "expected_damage",
+    "expected_velocity",
+    "highway_cost",
+    "highway_inputs",
+    "lane_changes_needed_after",
+    "maneuver_cost",
+    "urban_cost",
+    "urban_inputs",
+]
+
 LEADER_HORIZON = 120.0
 """A slower vehicle this close (m) ahead in the maneuver's lane caps the highway ``v_hat``."""
 

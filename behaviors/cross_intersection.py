@@ -24,6 +24,11 @@ from scenario_library.commands import CorridorCommand, VirtualStop
 from scenario_library.corridor import Corridor, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "STOP_MARGIN",
+    "CrossIntersection",
+]
+
 STOP_MARGIN = 1.0
 """The virtual stop lies this far (m) before the intersection's first lanelet."""
 

@@ -8,6 +8,11 @@ from arbitration import Behavior
 from behaviors.situation import COLLISION_IMMINENT, EGO_VELOCITY, collision_assessment
 from scenario_library.world import World
 
+__all__ = [
+    "STANDSTILL",
+    "EmergencyStop",
+]
+
 STANDSTILL = 0.1
 """Below this speed (m/s) the emergency stop is complete."""
 

@@ -9,6 +9,10 @@ from behaviors import parameters as p
 from behaviors.situation import COLLISION_EVADABLE, COLLISION_TTC, collision_assessment
 from scenario_library.world import World
 
+__all__ = [
+    "EvadeObject",
+]
+
 
 class EvadeObject(Behavior):
     """Invocable when the imminent collision is evadable; committed while any collision is predicted.

@@ -6,6 +6,10 @@ from behaviors import parameters as p
 from behaviors.change_lane import ChangeLane, safe_gap
 from behaviors.situation import EXIT_AHEAD, ON_HIGHWAY, ON_ROUTE, RIGHT
 
+__all__ = [
+    "ExitFromHighway",
+]
+
 
 class ExitFromHighway(ChangeLane):
     """Invocable on the highway when the route's exit is near and a lane change to the right brings the

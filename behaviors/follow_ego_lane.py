@@ -8,6 +8,10 @@ from behaviors.situation import ON_HIGHWAY, ON_RAMP, ON_ROUTE
 from scenario_library.corridor import Corridor, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "FollowEgoLane",
+]
+
 
 class FollowEgoLane(CorridorBehavior):
     """Invocable while the ego pose matches an urban lanelet of the route; committed likewise.

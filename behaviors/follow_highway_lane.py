@@ -8,6 +8,10 @@ from behaviors.situation import ON_HIGHWAY, ON_RAMP, ON_ROUTE
 from scenario_library.corridor import Corridor, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "FollowHighwayLane",
+]
+
 
 class FollowHighwayLane(CorridorBehavior):
     """Invocable on the route on a highway lanelet or an on-ramp; follows the lane in ACC."""

@@ -31,6 +31,17 @@ from behaviors.situation import DOMAIN
 from behaviors.situation import situation as extract
 from scenario_library.world import World
 
+__all__ = [
+    "automated_driving",
+    "avoid_collision_in_last_resort",
+    "highway_driving",
+    "merge_into_lane",
+    "paper_experiment",
+    "parking",
+    "situation",
+    "urban_driving",
+]
+
 
 def situation(world: World) -> Situation:
     """The driving situation of this tick (see :mod:`behaviors.situation`)."""

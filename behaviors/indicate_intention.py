@@ -9,6 +9,10 @@ from behaviors.situation import LANES, MERGE_ALIGNED, ON_ROUTE
 from scenario_library.corridor import Corridor, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "IndicateIntention",
+]
+
 
 class IndicateIntention(CorridorBehavior):
     """Second phase of MERGE_INTO_LANE: invocable level with the gap; committed until the gap is safe to

@@ -26,6 +26,17 @@ from scenario_library.commands import (
 from scenario_library.corridor import CorridorError, follow_lane_corridor
 from scenario_library.world import World
 
+__all__ = [
+    "DOMAIN",
+    "EGO_VELOCITY",
+    "ON_LANE",
+    "ON_ROUTE",
+    "FollowLane",
+    "SafeStop",
+    "lane_keeping_graph",
+    "situation",
+]
+
 EGO_VELOCITY = real("ego.velocity", unit="m/s", low=-20.0, high=60.0)
 ON_ROUTE = boolean("route.on_route", description="the ego's lanelet belongs to the route")
 ON_LANE = boolean("ego.on_lane", description="the ego's centre lies in some lanelet")

@@ -23,6 +23,7 @@ import math
 import numpy as np
 import shapely
 
+from behaviors.errors import BehaviorError
 from behaviors.prediction.collision import (
     EVADE_DECELERATION,
     EVASION_SURFACE_EXCLUDED,
@@ -48,11 +49,15 @@ from scenario_library.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import World
 
 __all__ = [
+    "ALIGN_TOLERANCE",
     "CORRIDOR_MARGIN",
+    "EVADE_TAIL",
+    "MIN_TRAJECTORY",
     "SAFE_STOP_DECELERATION",
-    "CollisionAssessment",
+    "SAFE_STOP_TAIL",
+    "SAMPLE_SPACING",
+    "STOP_TAIL",
     "EvasionError",
-    "assess_collision",
     "emergency_stop_command",
     "evade_command",
     "safe_stop_command",
@@ -84,7 +89,7 @@ ALIGN_TOLERANCE = math.pi / 3
 road's axis within it."""
 
 
-class EvasionError(ValueError):
+class EvasionError(BehaviorError, ValueError):
     """No drivable evasive path: the assessment found none (or no collision to evade)."""
 
 

@@ -9,6 +9,10 @@ from behaviors import parameters as p
 from behaviors.situation import EGO_IN_PARKING_AREA, ON_ROUTE, PARKING_DISTANCE
 from scenario_library.world import World
 
+__all__ = [
+    "LeaveGarage",
+]
+
 
 class LeaveGarage(Behavior):
     """Invocable in a parking area when the goal lies elsewhere; committed until the car is on its route."""

@@ -17,12 +17,29 @@ from shapely.geometry.base import BaseGeometry
 
 from arbitration import Behavior, Condition, Situation
 from behaviors import parameters as p
+from behaviors.errors import BehaviorError
 from behaviors.situation import SituationSlot
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
 from scenario_library.commonroad.model import Interval
 from scenario_library.corridor import Corridor, CorridorError
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
+
+__all__ = [
+    "REBUILD_DISTANCE",
+    "RELEVANT_OBJECTS",
+    "STANDSTILL_GOAL_SPEED",
+    "Built",
+    "CorridorBehavior",
+    "NoCorridorError",
+    "Side",
+    "holds",
+    "lane_changes_after",
+    "lane_follow_open_end",
+    "objects_in",
+    "situation_of",
+    "stops_at_route_end",
+]
 
 Side = Literal["left", "right"]
 
@@ -191,5 +208,5 @@ def lane_follow_open_end(world: World, corridor: Corridor) -> bool:
     return route.lane_changes_needed(lanelet_id) == 0 and not stops_at_route_end(world)
 
 
-class NoCorridorError(CorridorError):
+class NoCorridorError(CorridorError, BehaviorError):
     """The behavior cannot lay its corridor here (e.g. the ego is off the map)."""

@@ -5,6 +5,10 @@ from __future__ import annotations
 from behaviors.change_lane import ChangeLane
 from behaviors.maneuvers import Side
 
+__all__ = [
+    "MergeIntoGap",
+]
+
 
 class MergeIntoGap(ChangeLane):
     """Last phase of MERGE_INTO_LANE: ChangeLane's gap conditions and commitment, as its own block."""

@@ -6,6 +6,10 @@ from behaviors import parameters as p
 from behaviors.change_lane import ChangeLane, safe_gap
 from behaviors.situation import LEFT, ON_RAMP, ON_ROUTE
 
+__all__ = [
+    "MergeOntoHighway",
+]
+
 
 class MergeOntoHighway(ChangeLane):
     """Invocable on an on-ramp with a safe gap on the left; committed until the ego is fully on the

@@ -5,6 +5,45 @@ The paper's cost constants are given in km/h; they are converted here, once.
 
 from __future__ import annotations
 
+__all__ = [
+    "B_FRONT",
+    "B_GAP",
+    "CORRIDOR_HORIZON",
+    "DAMAGE_HYSTERESIS",
+    "D_EXIT",
+    "D_INTERSECTION",
+    "D_MAX_LANE_CHANGE",
+    "D_MIN_AHEAD",
+    "D_MIN_BEHIND",
+    "GAP_CAP",
+    "HEADING_TOLERANCE_PARKING",
+    "HIGHWAY_DEFAULT_SPEED",
+    "HIGHWAY_HYSTERESIS",
+    "J_LC_MANEUVER",
+    "J_LC_NEEDED",
+    "KMH",
+    "ROUTE_END_DISTANCE",
+    "RSS_ACCEL_MAX",
+    "RSS_BRAKE_MAX",
+    "RSS_BRAKE_MIN",
+    "RSS_MAX_SPEED",
+    "RSS_RESPONSE_EGO",
+    "RSS_RESPONSE_OTHER",
+    "R_MAX_PARKING",
+    "R_MIN_FREESPACE",
+    "R_MIN_PARKING",
+    "SAFE_STOP_DECELERATION",
+    "STOP_DECELERATION",
+    "TTC_CAP",
+    "TTC_MIN_AHEAD",
+    "TTC_MIN_BEHIND",
+    "T_GAP_AHEAD",
+    "T_GAP_BEHIND",
+    "URBAN_DEFAULT_SPEED",
+    "URBAN_HYSTERESIS",
+    "V_MAX_PARKING",
+]
+
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
 

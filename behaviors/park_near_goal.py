@@ -9,6 +9,10 @@ from behaviors import parameters as p
 from behaviors.situation import EGO_VELOCITY, PARKING_DISTANCE, PARKING_FREE_SPACE, PARKING_REACHED
 from scenario_library.world import World
 
+__all__ = [
+    "ParkNearGoal",
+]
+
 
 class ParkNearGoal(Behavior):
     """Invocable near standstill (v < v_max), the spot closer than r_max and no dynamic object within

@@ -7,6 +7,10 @@ from typing import Any
 from arbitration import TRUE, Behavior
 from scenario_library.world import World
 
+__all__ = [
+    "SafeStop",
+]
+
 
 class SafeStop(Behavior):
     """Always invocable: brakes comfortably to a standstill in the current lane and keeps it there."""

@@ -12,6 +12,14 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "box_circle_overlap",
+    "box_corners",
+    "box_overlap",
+    "boxes_overlap",
+    "pairwise_overlaps",
+]
+
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 

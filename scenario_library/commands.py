@@ -19,6 +19,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from scenario_library.corridor import Corridor
+from scenario_library.errors import ScenarioLibraryError
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -38,7 +39,7 @@ __all__ = [
 ]
 
 
-class CommandError(ValueError):
+class CommandError(ScenarioLibraryError, ValueError):
     """A driving command whose geometry or profile is unusable; the message names the field."""
 
 

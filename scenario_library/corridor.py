@@ -20,6 +20,7 @@ import numpy.typing as npt
 import shapely
 from shapely.geometry.base import BaseGeometry
 
+from scenario_library.errors import ScenarioLibraryError
 from scenario_library.geometry import (
     FloatArray,
     arc_lengths,
@@ -59,7 +60,7 @@ DEFAULT_HORIZON = 250.0
 _MIN_LENGTH = 0.05
 
 
-class CorridorError(ValueError):
+class CorridorError(ScenarioLibraryError, ValueError):
     """A corridor that cannot be built: no lane in that direction, or nothing left to drive."""
 
 

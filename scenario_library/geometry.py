@@ -12,10 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from scenario_library.errors import ScenarioLibraryError
+
 FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
-    "FloatArray",
     "GeometryError",
     "Projection",
     "arc",
@@ -34,7 +35,7 @@ __all__ = [
 _EPS = 1e-12
 
 
-class GeometryError(ValueError):
+class GeometryError(ScenarioLibraryError, ValueError):
     """A polyline is unusable: fewer than two points, wrong shape or non-finite values."""
 
 

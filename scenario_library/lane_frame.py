@@ -17,6 +17,14 @@ import numpy as np
 import numpy.typing as npt
 
 from scenario_library.commonroad.model import Lanelet
+from scenario_library.errors import ScenarioLibraryError
+
+__all__ = [
+    "LANE_GAP",
+    "LaneFrame",
+    "LaneFrameError",
+    "LanePoints",
+]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -39,7 +47,7 @@ _FEW_POINTS = 8
 _SegmentRow = tuple[float, float, float, float, float, float, float, float, float, int, int]
 
 
-class LaneFrameError(ValueError):
+class LaneFrameError(ScenarioLibraryError, ValueError):
     """A road network that cannot be laid out as lanes (e.g. no lanelets)."""
 
 

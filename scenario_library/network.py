@@ -17,6 +17,7 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from scenario_library.commonroad.model import Lanelet, Scenario, TrafficSign
+from scenario_library.errors import ScenarioLibraryError
 from scenario_library.geometry import FloatArray, arc_lengths
 
 __all__ = [
@@ -37,7 +38,7 @@ _COVER_TOLERANCE = 1e-6
 """Area (m^2) of a shape that may stick out of lanelets and still count as covered (slivers)."""
 
 
-class UnknownLaneletError(KeyError):
+class UnknownLaneletError(ScenarioLibraryError, KeyError):
     """A lanelet id that the network does not have."""
 
     def __init__(self, lanelet_id: int) -> None:
@@ -45,7 +46,7 @@ class UnknownLaneletError(KeyError):
         super().__init__(f"no lanelet with id {lanelet_id} in the road network")
 
 
-class EmptyNetworkError(LookupError):
+class EmptyNetworkError(ScenarioLibraryError, LookupError):
     """A question (locating a point) that a road network without lanelets cannot answer."""
 
 

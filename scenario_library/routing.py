@@ -32,11 +32,13 @@ from scenario_library.commonroad.model import (
     ShapeGroup,
     State,
 )
+from scenario_library.errors import ScenarioLibraryError
 from scenario_library.geometry import headings_at
 from scenario_library.network import RoadNetwork
 
 __all__ = [
     "DEFAULT_LANE_CHANGE_COST",
+    "GOAL_ACCESS_DISTANCE",
     "OPEN_GOAL_HORIZON",
     "LaneGraph",
     "LaneStatus",
@@ -82,7 +84,7 @@ class LaneGraph(Protocol):
     def is_drivable(self, lanelet_id: int) -> bool: ...
 
 
-class RoutingError(ValueError):
+class RoutingError(ScenarioLibraryError, ValueError):
     """A route request that cannot be answered (bad start or goal)."""
 
 

@@ -11,8 +11,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from scenario_library.errors import ScenarioLibraryError
 
-class VehicleLimitError(ValueError):
+__all__ = [
+    "BMW_320I",
+    "VehicleLimitError",
+    "VehicleParameters",
+    "VehicleState",
+    "state_from_center",
+    "step",
+]
+
+
+class VehicleLimitError(ScenarioLibraryError, ValueError):
     """A vehicle parameter set or state that violates the model's own limits."""
 
 

@@ -21,6 +21,12 @@ from simulation.idm import (
     idm_acceleration,
 )
 
+__all__ = [
+    "LateralParameters",
+    "Occupants",
+    "Traffic",
+]
+
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]

@@ -41,9 +41,11 @@ __all__ = [
     "Graph",
     "Outcome",
     "RunResult",
+    "SituationFunction",
     "TickRecord",
     "default_duration",
     "goal_reached",
+    "route_position",
     "simulate",
 ]
 

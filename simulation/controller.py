@@ -20,6 +20,14 @@ from scenario_library.geometry import FloatArray
 from scenario_library.vehicle import BMW_320I, VehicleParameters, VehicleState
 from simulation.idm import IDMParameters, idm_scalar
 
+__all__ = [
+    "ACC_IDM",
+    "STOP_IDM",
+    "Control",
+    "ControllerParameters",
+    "TrackingController",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class Control:

@@ -13,10 +13,21 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from simulation.errors import SimulationError
+
+__all__ = [
+    "IDMParameters",
+    "MOBILParameters",
+    "ModelParameterError",
+    "equilibrium_gap",
+    "idm_acceleration",
+    "idm_scalar",
+]
+
 FloatArray = npt.NDArray[np.float64]
 
 
-class ModelParameterError(ValueError):
+class ModelParameterError(SimulationError):
     """A driver model parameter outside its meaningful range."""
 
 

@@ -13,6 +13,11 @@ from typing import Any
 from scenario_library.network import RoadNetwork
 from scenario_library.world import EgoState, Lead
 
+__all__ = [
+    "StepMetrics",
+    "measure",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class StepMetrics:

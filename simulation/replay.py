@@ -23,12 +23,20 @@ from scenario_library.commonroad.model import (
     Shape,
     State,
 )
+from simulation.errors import SimulationError
+
+__all__ = [
+    "Footprint",
+    "Replay",
+    "ReplayError",
+    "footprint",
+]
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 
 
-class ReplayError(ValueError):
+class ReplayError(SimulationError):
     """An obstacle that cannot be replayed (no exact positions to follow)."""
 
 

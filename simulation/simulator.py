@@ -30,9 +30,21 @@ from scenario_library.vehicle import (
 from scenario_library.world import EgoState, Lead, Objects
 from simulation.agents import Occupants, Traffic
 from simulation.controller import Control, TrackingController
+from simulation.errors import SimulationError
 from simulation.idm import IDMParameters, MOBILParameters
 from simulation.pedestrians import Pedestrians
 from simulation.replay import Replay, footprint
+
+__all__ = [
+    "DEFAULT_DT",
+    "VEHICLE_TYPES",
+    "WALKER_TYPES",
+    "Observation",
+    "SimulationConfig",
+    "Simulator",
+    "TrafficMode",
+    "speed_limits",
+]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -47,10 +59,6 @@ WALKER_TYPES: frozenset[str] = frozenset({"pedestrian", "bicycle"})
 DEFAULT_DT = 0.1
 
 TrafficMode = Literal["auto", "replay", "agents"]
-
-
-class SimulationError(ValueError):
-    """A scenario the simulator cannot start: no ego initial state, unusable time step."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -29,6 +29,12 @@ from verification.result import Result
 from verification.session import Budget, graph_domain
 from verification.witness import concrete_model, replayed, tick_of, truth
 
+__all__ = [
+    "BOUNDED_PROPERTIES",
+    "DEFAULT_TIMEOUT_S",
+    "bounded",
+]
+
 BOUNDED_PROPERTIES: tuple[str, ...] = ("no_oscillation", "commitment_honoured", "sequence_in_order")
 DEFAULT_TIMEOUT_S = 60.0
 

@@ -18,6 +18,15 @@ from typing import Literal, TypeAlias
 
 from arbitration.conditions import BooleanVariable, Condition, variables_of
 
+__all__ = [
+    "Aspect",
+    "SelectionAtom",
+    "active",
+    "applicable",
+    "selected",
+    "selection_atoms",
+]
+
 Aspect: TypeAlias = Literal["selected", "applicable", "active"]
 
 

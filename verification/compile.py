@@ -35,6 +35,16 @@ from verification.claims import SelectionAtom
 from verification.errors import UnsupportedExpressionError
 from verification.fast import FALSE, TRUE, conj, disj, neg
 
+__all__ = [
+    "AtomHook",
+    "Compiler",
+    "exact",
+    "python_value",
+    "rational",
+    "substitution",
+    "z3_fraction",
+]
+
 AtomHook = Callable[[SelectionAtom], Any]
 
 

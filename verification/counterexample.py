@@ -17,6 +17,16 @@ import z3
 from arbitration.conditions import Value
 from verification.compile import Compiler, rational
 
+__all__ = [
+    "Counterexample",
+    "Tick",
+    "as_runtime",
+    "floats_first",
+    "json_value",
+    "outcome_text",
+    "value_text",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class Tick:

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+__all__ = [
+    "BadPropertyError",
+    "UndeclaredGraphVariableError",
+    "UnknownOptionError",
+    "UnsupportedExpressionError",
+    "VerificationError",
+]
+
 
 class VerificationError(Exception):
     """Base of every error raised by :mod:`verification` for bad input."""

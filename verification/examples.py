@@ -28,6 +28,26 @@ from verification.claims import selected
 from verification.invariants import Invariant, invariant
 from verification.result import Status
 
+__all__ = [
+    "EXAMPLES",
+    "Example",
+    "blocking_parking",
+    "damped_cost",
+    "evadable",
+    "gap",
+    "imminent",
+    "lane_cost",
+    "left_cost",
+    "missing_fallback",
+    "oscillating_cost",
+    "parking_distance",
+    "partial_fallback",
+    "safe_driving",
+    "shadowed_behavior",
+    "synthetic",
+    "velocity",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class Example:

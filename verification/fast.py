@@ -11,6 +11,14 @@ from typing import Any
 
 import z3
 
+__all__ = [
+    "FALSE",
+    "TRUE",
+    "conj",
+    "disj",
+    "neg",
+]
+
 TRUE: Any = z3.BoolVal(True)
 FALSE: Any = z3.BoolVal(False)
 

@@ -23,6 +23,13 @@ from verification.result import Result
 from verification.session import Budget, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of
 
+__all__ = [
+    "DEFAULT_TIMEOUT_S",
+    "Invariant",
+    "claim_holds",
+    "invariant",
+]
+
 DEFAULT_TIMEOUT_S = 60.0
 
 

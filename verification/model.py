@@ -24,6 +24,12 @@ from verification.compile import Compiler, rational, z3_fraction
 from verification.errors import UnknownOptionError
 from verification.fast import FALSE, TRUE, conj, disj, neg
 
+__all__ = [
+    "Slot",
+    "TickModel",
+    "tick_model",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class Slot:

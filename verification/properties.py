@@ -27,6 +27,13 @@ from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
+__all__ = [
+    "DEFAULT_TIMEOUT_S",
+    "fallback_reachable",
+    "no_dead_behavior",
+    "no_undefined_state",
+]
+
 DEFAULT_TIMEOUT_S = 60.0
 
 

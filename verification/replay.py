@@ -23,9 +23,21 @@ from arbitration.errors import UndefinedStateError
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Tick, as_runtime
+from verification.errors import VerificationError
+
+__all__ = [
+    "Observed",
+    "ReplayedFailure",
+    "applicable_now",
+    "paths_from",
+    "replay",
+    "runtime_values",
+    "set_active",
+    "staged",
+]
 
 
-class ReplayedFailure(Exception):
+class ReplayedFailure(VerificationError):
     """Raised by a stood-in command the counterexample says fails."""
 
 

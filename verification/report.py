@@ -17,6 +17,12 @@ from verification.properties import fallback_reachable, no_dead_behavior, no_und
 from verification.result import Result, Status, combine
 from verification.session import SessionPool
 
+__all__ = [
+    "DEFAULT_TIMEOUT_S",
+    "Report",
+    "check",
+]
+
 DEFAULT_TIMEOUT_S = 60.0
 
 

@@ -8,6 +8,12 @@ from typing import Any, Literal, TypeAlias
 
 from verification.counterexample import Counterexample
 
+__all__ = [
+    "Result",
+    "Status",
+    "combine",
+]
+
 Status: TypeAlias = Literal["proved", "counterexample", "unknown"]
 
 

@@ -20,6 +20,16 @@ from verification.compile import Compiler
 from verification.errors import BadPropertyError, UndeclaredGraphVariableError
 from verification.model import TickModel, tick_model
 
+__all__ = [
+    "Answer",
+    "Budget",
+    "Session",
+    "SessionPool",
+    "graph_domain",
+    "open_session",
+    "session_for",
+]
+
 Answer: TypeAlias = Literal["sat", "unsat", "unknown"]
 
 

@@ -14,6 +14,15 @@ from verification.counterexample import Counterexample, Tick, as_runtime, floats
 from verification.model import TickModel
 from verification.replay import Observed, replay
 
+__all__ = [
+    "concrete_model",
+    "replayed",
+    "tick_of",
+    "truth",
+    "undefined_summary",
+    "why_not",
+]
+
 
 def truth(model: Any, expression: Any) -> bool:
     """Whether ``expression`` is true in ``model``."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from behaviors.errors import BehaviorError
 from behaviors.planning.pose import Pose
 
 __all__ = ["NoGoalError", "NoPathError", "PlanningError"]
@@ -11,7 +12,7 @@ def _pose(p: Pose) -> str:
     return f"({p.x:.2f}, {p.y:.2f}, {p.heading:.3f} rad)"
 
 
-class PlanningError(RuntimeError):
+class PlanningError(BehaviorError, RuntimeError):
     """A path could not be planned; the behavior's command fails this tick."""
 
 

@@ -27,12 +27,7 @@ from behaviors.planning.lot import (
     STATIC_KIND,
     drivable_area,
     exit_goal,
-    free_space,
-    in_parking_area,
-    parking_distance,
     parking_goal,
-    parking_lot,
-    parking_reached,
     static_obstacles,
 )
 from behaviors.planning.occupancy import Footprint, OccupancyGrid, box_polygons
@@ -44,16 +39,12 @@ from scenario_library.world import World
 
 __all__ = [
     "DEFAULT_PARAMETERS",
+    "EXIT_VARIANT",
+    "PARK_VARIANT",
     "PlannerParameters",
     "clear_plans",
-    "free_space",
     "garage_exit_plan",
-    "in_parking_area",
-    "parking_distance",
-    "parking_goal",
-    "parking_lot",
     "parking_plan",
-    "parking_reached",
     "plan_garage_exit",
     "plan_parking",
     "plan_path",

@@ -6,7 +6,10 @@ from scenario_library.commonroad.errors import (
     ScenarioWriteError,
 )
 from scenario_library.commonroad.model import (
+    PLACEHOLDER_DATE,
+    STATE_QUANTITIES,
     Circle,
+    FrozenMap,
     Intersection,
     IntersectionIncoming,
     Interval,
@@ -19,6 +22,7 @@ from scenario_library.commonroad.model import (
     Polygon,
     Rectangle,
     Scenario,
+    Shape,
     ShapeGroup,
     SignalState,
     State,
@@ -33,7 +37,10 @@ from scenario_library.commonroad.writer import to_bytes, write
 
 __all__ = [
     "MAX_FILE_SIZE",
+    "PLACEHOLDER_DATE",
+    "STATE_QUANTITIES",
     "Circle",
+    "FrozenMap",
     "Intersection",
     "IntersectionIncoming",
     "Interval",
@@ -49,6 +56,7 @@ __all__ = [
     "ScenarioFormatError",
     "ScenarioWarning",
     "ScenarioWriteError",
+    "Shape",
     "ShapeGroup",
     "SignalState",
     "State",

@@ -28,7 +28,11 @@ from scenario_library.commonroad.model import (
     trusted_many,
 )
 
-__all__ = ["read_uniform_trajectory"]
+__all__ = [
+    "Builder",
+    "Column",
+    "read_uniform_trajectory",
+]
 
 _Element = etree._Element
 Column = list[Any]

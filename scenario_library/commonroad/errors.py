@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from scenario_library.errors import ScenarioLibraryError
+
 __all__ = ["ScenarioFormatError", "ScenarioWarning", "ScenarioWriteError"]
 
 
@@ -33,7 +35,7 @@ class ScenarioWarning:
         return f"{_place(self.path, self.line, self.element)}: {self.message}"
 
 
-class ScenarioFormatError(ValueError):
+class ScenarioFormatError(ScenarioLibraryError, ValueError):
     """A CommonRoad file that cannot be read (or a breach that strict reading refuses).
 
     Attributes
@@ -69,5 +71,5 @@ def _rebuild_format_error(
     return ScenarioFormatError(reason, path=path, line=line, element=element)
 
 
-class ScenarioWriteError(ValueError):
+class ScenarioWriteError(ScenarioLibraryError, ValueError):
     """A model that cannot be written as CommonRoad 2020a (for example a missing lanelet)."""

@@ -48,7 +48,12 @@ from scenario_library.commonroad.model import (
     Vertices,
 )
 
-__all__ = ["PLACEHOLDER_DATE", "to_bytes", "to_element", "write"]
+__all__ = [
+    "decimal_text",
+    "to_bytes",
+    "to_element",
+    "write",
+]
 
 
 _Element = etree._Element

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from scenario_library.commonroad.model import Scenario
+from scenario_library.errors import ScenarioLibraryError
 
 __all__ = [
     "CATALOGUE",
@@ -107,7 +108,7 @@ CATALOGUE: dict[str, Entry] = {
 """Every built-in scenario, by name."""
 
 
-class UnknownScenarioError(KeyError):
+class UnknownScenarioError(ScenarioLibraryError, KeyError):
     """A scenario name the built-in library does not have; the message lists those it has."""
 
     def __init__(self, name: str) -> None:

@@ -28,6 +28,7 @@ from scenario_library.geometry import FloatArray, arc, arc_lengths, interpolate,
 
 __all__ = [
     "LANE_WIDTH",
+    "MAX_SPEED_SIGN",
     "MapBuilder",
     "Path",
     "Pose",

@@ -35,7 +35,24 @@ from scenario_library.library.authoring import (
     vehicle,
 )
 
-__all__ = ["BUILDERS", "build", "main"]
+__all__ = [
+    "BUILDERS",
+    "HIGHWAY",
+    "SPOT_PITCH",
+    "TIME_STEP",
+    "TURN_RADIUS",
+    "build",
+    "cut_in",
+    "emergency_in_parking",
+    "highway_dense",
+    "highway_exit",
+    "highway_merge",
+    "main",
+    "paper_route",
+    "pedestrian_crossing",
+    "unavoidable_obstacle",
+    "urban_intersection",
+]
 
 TIME_STEP = 0.1
 """Time step (s) of every built-in scenario."""

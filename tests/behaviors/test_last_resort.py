@@ -16,13 +16,12 @@ from hypothesis import strategies as st
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean, real
 from behaviors import lane_keeping
 from behaviors.last_resort import (
-    CollisionAssessment,
     EvasionError,
-    assess_collision,
     emergency_stop_command,
     evade_command,
     safe_stop_command,
 )
+from behaviors.prediction import CollisionAssessment, assess_collision
 from behaviors.prediction import collision as c
 from scenario_library.commands import CorridorCommand, DrivingCommand, TrajectoryCommand, corridor_command
 from scenario_library.corridor import follow_lane_corridor

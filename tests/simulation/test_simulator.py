@@ -10,8 +10,8 @@ import pytest
 from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
 from scenario_library.vehicle import BMW_320I
+from simulation import SimulationConfig, SimulationError, Simulator
 from simulation.controller import Control
-from simulation.simulator import SimulationConfig, SimulationError, Simulator
 from tests.data import commonroad_file
 
 from .roads import scenario

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from scenario_library.commonroad import read, read_bytes, to_bytes
-from scenario_library.commonroad.writer import PLACEHOLDER_DATE
+from scenario_library.commonroad.model import PLACEHOLDER_DATE
 
 from .documents import valid_2020a
 from .support import assert_round_trip, shared_file_params

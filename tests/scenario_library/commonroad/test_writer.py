@@ -28,7 +28,8 @@ from scenario_library.commonroad import (
     write,
 )
 from scenario_library.commonroad import writer as writer_module
-from scenario_library.commonroad.writer import PLACEHOLDER_DATE, decimal_text
+from scenario_library.commonroad.model import PLACEHOLDER_DATE
+from scenario_library.commonroad.writer import decimal_text
 
 from .support import assert_round_trip, assert_valid_2020a
 
