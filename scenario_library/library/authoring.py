@@ -30,8 +30,8 @@ __all__ = [
     "LANE_WIDTH",
     "MAX_SPEED_SIGN",
     "MapBuilder",
-    "Path",
     "Pose",
+    "RoadPath",
     "Section",
     "kmh",
     "vehicle",
@@ -89,7 +89,7 @@ class _Piece:
         return arc(shifted.point, shifted.heading, radius, self.angle, count=count)
 
 
-class Path:
+class RoadPath:
     """A reference line drawn piece by piece (straights and circular arcs) from a start pose.
 
     Its parallels (`points` with an offset) are exact, so lane bounds derived from one path and
@@ -97,7 +97,7 @@ class Path:
 
     Examples
     --------
-    >>> p = Path(Pose(0.0, 0.0, 0.0)).straight(10.0).turn(20.0, -90.0)
+    >>> p = RoadPath(Pose(0.0, 0.0, 0.0)).straight(10.0).turn(20.0, -90.0)
     >>> end = p.end
     >>> round(end.x, 6), round(end.y, 6), round(math.degrees(end.heading), 6)
     (30.0, -20.0, -90.0)
@@ -123,13 +123,13 @@ class Path:
         """Length of the path (m)."""
         return sum(p.length for p in self._pieces)
 
-    def straight(self, length: float, step: float = 5.0) -> Path:
+    def straight(self, length: float, step: float = 5.0) -> RoadPath:
         """Append a straight piece of ``length`` metres."""
         self._pieces.append(_Piece(self._end, length, None, 0.0, step))
         self._end = self._end.ahead(length)
         return self
 
-    def turn(self, radius: float, degrees: float, step: float = 1.0) -> Path:
+    def turn(self, radius: float, degrees: float, step: float = 1.0) -> RoadPath:
         """Append a circular arc of ``radius`` metres; ``degrees`` > 0 turns left."""
         angle = math.radians(degrees)
         sign = 1.0 if angle > 0 else -1.0
@@ -173,7 +173,7 @@ class Section:
     """The lanelets of one road section, keyed by lane index (0 = rightmost lane of the road)."""
 
     lanes: dict[int, int]
-    path: Path
+    path: RoadPath
 
     def __getitem__(self, lane: int) -> int:
         return self.lanes[lane]
@@ -243,7 +243,7 @@ class MapBuilder:
 
     def section(
         self,
-        path: Path,
+        path: RoadPath,
         lanes: range | list[int],
         types: tuple[str, ...] = ("urban",),
         speed: float | None = None,
@@ -279,7 +279,7 @@ class MapBuilder:
         self._drafts[left].right_neighbour = right
         self._drafts[right].left_neighbour = left
 
-    def oncoming(self, path: Path, lane: int, sign: int | None = None) -> int:
+    def oncoming(self, path: RoadPath, lane: int, sign: int | None = None) -> int:
         """A lane of opposite direction left of lane ``lane - 1`` of ``path`` (a two-way road).
 
         Its bounds are those of lane ``lane`` reversed; it and its neighbour on the other side of

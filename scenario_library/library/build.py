@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Sequence
-from pathlib import Path as FilePath
+from pathlib import Path
 
 import numpy as np
 
@@ -28,8 +28,8 @@ from scenario_library.library import CATALOGUE, LIBRARY_DIR
 from scenario_library.library.authoring import (
     LANE_WIDTH,
     MapBuilder,
-    Path,
     Pose,
+    RoadPath,
     Section,
     kmh,
     vehicle,
@@ -136,7 +136,7 @@ def _turn(
 ) -> Section:
     """A one-lane turning connector from the end of ``lane`` of ``section``."""
     start = section.end.ahead(0.0, lane * LANE_WIDTH)
-    turn = b.section(Path(start).turn(TURN_RADIUS, degrees), [0], types, sign=sign)
+    turn = b.section(RoadPath(start).turn(TURN_RADIUS, degrees), [0], types, sign=sign)
     b.connect(section[lane], turn[0])
     return turn
 
@@ -150,7 +150,7 @@ def _through(
     types: tuple[str, ...] = ("urban", "intersection"),
 ) -> Section:
     """Straight connectors through an intersection for ``lanes`` of ``section``."""
-    through = b.section(Path(section.end).straight(length), lanes, types, sign=sign)
+    through = b.section(RoadPath(section.end).straight(length), lanes, types, sign=sign)
     b.link(section, through, {k: k for k in lanes})
     return through
 
@@ -163,43 +163,43 @@ def paper_route() -> Scenario:
     b = MapBuilder()
     width = TURN_RADIUS + 2 * LANE_WIDTH  # the span a turning lane needs across a junction
     # Campus exit: one lane, 30 km/h, heading east; it becomes the left lane of a 50 km/h road.
-    campus = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(60.0), [1], speed=kmh(30))
-    s2 = b.section(Path(campus.end).straight(160.0), [0, 1], speed=kmh(50))
+    campus = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(60.0), [1], speed=kmh(30))
+    s2 = b.section(RoadPath(campus.end).straight(160.0), [0, 1], speed=kmh(50))
     b.link(campus, s2, {1: 1})
     # Junction A: the route turns right (lane change right needed); the left lane goes straight on.
     a_right = _turn(b, s2, 0, -90.0, b.sign_of(s2[0]))
     a_straight = _through(b, s2, [1], width, b.sign_of(s2[1]))
-    a_out = b.section(Path(a_straight.end).straight(60.0), [1], sign=b.sign_of(s2[1]))
+    a_out = b.section(RoadPath(a_straight.end).straight(60.0), [1], sign=b.sign_of(s2[1]))
     b.link(a_straight, a_out, {1: 1})
     b.intersection([{"incoming": [s2[0], s2[1]], "right": [a_right[0]], "straight": [a_straight[1]]}])
     # Southwards, 50 km/h: two lanes; the route turns left at junction B (lane change left).
-    s3 = b.section(Path(a_right.end).straight(140.0), [0, 1], speed=kmh(50))
+    s3 = b.section(RoadPath(a_right.end).straight(140.0), [0, 1], speed=kmh(50))
     b.connect(a_right[0], s3[0])
     b_left = _turn(b, s3, 1, 90.0, b.sign_of(s3[1]))
     b_straight = _through(b, s3, [0], width, b.sign_of(s3[0]))
-    b_out = b.section(Path(b_straight.end).straight(60.0), [0], sign=b.sign_of(s3[0]))
+    b_out = b.section(RoadPath(b_straight.end).straight(60.0), [0], sign=b.sign_of(s3[0]))
     b.link(b_straight, b_out, {0: 0})
     b.intersection([{"incoming": [s3[0], s3[1]], "left": [b_left[0]], "straight": [b_straight[0]]}])
     # Eastwards, 60 km/h, two lanes entered on the left lane; a crossroads C in the middle with a
     # northbound one-way road yielding; the route turns right at its end (point E of the paper).
     s4_start = b_left.end.ahead(0.0, -LANE_WIDTH)
-    s4a = b.section(Path(s4_start).straight(110.0), [0, 1], speed=kmh(60))
+    s4a = b.section(RoadPath(s4_start).straight(110.0), [0, 1], speed=kmh(60))
     b.connect(b_left[0], s4a[1])
     cross_w = 2 * LANE_WIDTH
     s4x = b.section(
-        Path(s4a.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(s4a[0])
+        RoadPath(s4a.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(s4a[0])
     )
     b.link(s4a, s4x, {0: 0, 1: 1})
-    s4b = b.section(Path(s4x.end).straight(130.0), [0, 1], sign=b.sign_of(s4a[0]))
+    s4b = b.section(RoadPath(s4x.end).straight(130.0), [0, 1], sign=b.sign_of(s4a[0]))
     b.link(s4x, s4b, {0: 0, 1: 1})
     cross_start = s4a.end.ahead(0.0, 0.0)
     c_in_start = Pose(cross_start.x + cross_w, cross_start.y - 80.0, math.pi / 2)
-    c_in = b.section(Path(c_in_start).straight(80.0), [0, 1], speed=kmh(50))
+    c_in = b.section(RoadPath(c_in_start).straight(80.0), [0, 1], speed=kmh(50))
     c_x = b.section(
-        Path(c_in.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(c_in[0])
+        RoadPath(c_in.end).straight(cross_w), [0, 1], ("urban", "intersection"), sign=b.sign_of(c_in[0])
     )
     b.link(c_in, c_x, {0: 0, 1: 1})
-    c_out = b.section(Path(c_x.end).straight(80.0), [0, 1], sign=b.sign_of(c_in[0]))
+    c_out = b.section(RoadPath(c_x.end).straight(80.0), [0, 1], sign=b.sign_of(c_in[0]))
     b.link(c_x, c_out, {0: 0, 1: 1})
     b.sign("306", s4a.path.start.ahead(5.0, -1.5).point, [s4a[0], s4a[1]])
     b.sign("205", c_in.end.ahead(-3.0, -1.5).point, [c_in[0], c_in[1]])
@@ -212,18 +212,18 @@ def paper_route() -> Scenario:
     # Junction D: right turn from the right lane; the left lane goes straight on.
     d_right = _turn(b, s4b, 0, -90.0, b.sign_of(s4b[0]))
     d_straight = _through(b, s4b, [1], width, b.sign_of(s4b[1]))
-    d_out = b.section(Path(d_straight.end).straight(60.0), [1], sign=b.sign_of(s4b[1]))
+    d_out = b.section(RoadPath(d_straight.end).straight(60.0), [1], sign=b.sign_of(s4b[1]))
     b.link(d_straight, d_out, {1: 1})
     b.intersection([{"incoming": [s4b[0], s4b[1]], "right": [d_right[0]], "straight": [d_straight[1]]}])
     # Southwards, 50 km/h: from the rightmost lane two lane changes reach a left-turn exit lane
     # that opens on the left for the last 80 m (the paper's double lane change after point E).
-    s5a = b.section(Path(d_right.end).straight(110.0), [0, 1], speed=kmh(50))
+    s5a = b.section(RoadPath(d_right.end).straight(110.0), [0, 1], speed=kmh(50))
     b.connect(d_right[0], s5a[0])
-    s5b = b.section(Path(s5a.end).straight(80.0), [0, 1, 2], sign=b.sign_of(s5a[0]))
+    s5b = b.section(RoadPath(s5a.end).straight(80.0), [0, 1, 2], sign=b.sign_of(s5a[0]))
     b.link(s5a, s5b, {0: 0, 1: 1})
     e_left = _turn(b, s5b, 2, 90.0, b.sign_of(s5b[2]))
     e_straight = _through(b, s5b, [0, 1], width, b.sign_of(s5b[0]))
-    e_out = b.section(Path(e_straight.end).straight(60.0), [0, 1], sign=b.sign_of(s5b[0]))
+    e_out = b.section(RoadPath(e_straight.end).straight(60.0), [0, 1], sign=b.sign_of(s5b[0]))
     b.link(e_straight, e_out, {0: 0, 1: 1})
     b.intersection(
         [
@@ -235,7 +235,7 @@ def paper_route() -> Scenario:
         ]
     )
     # Back to the campus, 30 km/h, ending at the parking lot.
-    s6 = b.section(Path(e_left.end).straight(90.0), [0], speed=kmh(30))
+    s6 = b.section(RoadPath(e_left.end).straight(90.0), [0], speed=kmh(30))
     b.connect(e_left[0], s6[0])
     spots = _parking_lot(b, s6.end)
     goal_spot = spots[7]
@@ -277,7 +277,7 @@ def _parking_lot(b: MapBuilder, entrance: Pose) -> list[Pose]:
     depth, half = 30.0, 18.0
     lane_mid = entrance.ahead(0.0, LANE_WIDTH / 2)
     right_edge = lane_mid.ahead(0.0, -half)
-    path = Path(right_edge).straight(depth, step=depth)
+    path = RoadPath(right_edge).straight(depth, step=depth)
     b.lanelet(path.points(2 * half), path.points(0.0), ("parking",))
     spots = []
     for row, lateral in ((0, -(4.0 + 2.5)), (1, 4.0 + 2.5)):
@@ -364,12 +364,12 @@ HIGHWAY = ("highway", "mainCarriageWay")
 def highway_merge() -> Scenario:
     """On-ramp onto a two-lane highway through an acceleration lane."""
     b = MapBuilder()
-    ramp = Path(Pose(0.0, -40.0, math.radians(12.0))).straight(120.0).turn(400.0, -12.0, step=5.0)
+    ramp = RoadPath(Pose(0.0, -40.0, math.radians(12.0))).straight(120.0).turn(400.0, -12.0, step=5.0)
     ramp_lane = b.section(ramp, [0], ("highway", "accessRamp"), speed=kmh(80))
-    merge = b.section(Path(ramp.end).straight(220.0), [0, 1, 2], HIGHWAY, speed=kmh(120),
+    merge = b.section(RoadPath(ramp.end).straight(220.0), [0, 1, 2], HIGHWAY, speed=kmh(120),
                       lane_types={0: ("highway", "accessRamp")})
-    before = b.section(Path(ramp.end.ahead(-300.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
-    after = b.section(Path(merge.end).straight(400.0), [1, 2], HIGHWAY, sign=b.sign_of(merge[1]))
+    before = b.section(RoadPath(ramp.end.ahead(-300.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
+    after = b.section(RoadPath(merge.end).straight(400.0), [1, 2], HIGHWAY, sign=b.sign_of(merge[1]))
     b.connect(ramp_lane[0], merge[0])
     b.link(before, merge, {1: 1, 2: 2})
     b.link(merge, after, {1: 1, 2: 2})
@@ -391,13 +391,13 @@ def highway_merge() -> Scenario:
 def highway_exit() -> Scenario:
     """Three-lane highway left by an exit lane opening on the right."""
     b = MapBuilder()
-    main = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(450.0), [1, 2, 3], HIGHWAY, speed=kmh(120))
-    taper = b.section(Path(main.end).straight(180.0), [0, 1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]),
+    main = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(450.0), [1, 2, 3], HIGHWAY, speed=kmh(120))
+    taper = b.section(RoadPath(main.end).straight(180.0), [0, 1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]),
                       lane_types={0: ("highway", "exitRamp")})
     b.link(main, taper, {1: 1, 2: 2, 3: 3})
-    on = b.section(Path(taper.end).straight(300.0), [1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]))
+    on = b.section(RoadPath(taper.end).straight(300.0), [1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]))
     b.link(taper, on, {1: 1, 2: 2, 3: 3})
-    ramp_path = Path(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0)
+    ramp_path = RoadPath(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0)
     ramp = b.section(ramp_path, [0], ("highway", "exitRamp"), speed=kmh(80))
     b.connect(taper[0], ramp[0])
     steps = 250
@@ -421,14 +421,14 @@ def highway_dense() -> Scenario:
     sections: list[Section] = []
     start_pose = Pose(0.0, 0.0, 0.0)
     for k in range(6):
-        path = Path(sections[-1].end if sections else start_pose).straight(500.0, step=25.0)
+        path = RoadPath(sections[-1].end if sections else start_pose).straight(500.0, step=25.0)
         speed = kmh(130) if k == 0 else None
         sign = None if k == 0 else b.sign_of(sections[0][0])
         section = b.section(path, [0, 1, 2], HIGHWAY, speed=speed, sign=sign)
         if sections:
             b.link(sections[-1], section, {0: 0, 1: 1, 2: 2})
         sections.append(section)
-    first = Section({}, Path(start_pose).straight(3000.0, step=25.0))  # positions along the road
+    first = Section({}, RoadPath(start_pose).straight(3000.0, step=25.0))  # positions along the road
     ego_s = 200.0
     traffic = []
     slot = 0
@@ -453,7 +453,7 @@ def highway_dense() -> Scenario:
 def cut_in() -> Scenario:
     """A faster car from the left lane cuts in 15 m ahead of ego and then brakes."""
     b = MapBuilder()
-    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(600.0, step=20.0), [0, 1], HIGHWAY,
+    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(600.0, step=20.0), [0, 1], HIGHWAY,
                      speed=kmh(100))
     start = road.pose(0, 20.0)
     cutter_start = road.pose(1, 32.0)
@@ -481,14 +481,14 @@ def cut_in() -> Scenario:
 def pedestrian_crossing() -> Scenario:
     """A pedestrian steps onto a crosswalk of a two-way urban road ahead of ego."""
     b = MapBuilder()
-    path = Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0)
+    path = RoadPath(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0)
     road = b.section(path, [0], speed=kmh(50))
     back = b.oncoming(path, 1, b.sign_of(road[0]))
     b.opposite(road[0], back)
     for lateral in (-2.5, 2 * LANE_WIDTH):
         b.lanelet(path.points(lateral + 2.5), path.points(lateral), ("sidewalk",))
     crossing_x = 150.0
-    across = Path(Pose(crossing_x + 2.0, -2.5, math.pi / 2)).straight(2 * LANE_WIDTH + 5.0, step=20.0)
+    across = RoadPath(Pose(crossing_x + 2.0, -2.5, math.pi / 2)).straight(2 * LANE_WIDTH + 5.0, step=20.0)
     b.lanelet(across.points(4.0), across.points(0.0), ("crosswalk",))
     b.sign("350", np.array([crossing_x - 3.0, -1.5]), [road[0]])
     start_x, speed, t_go = 70.0, 1.0, 2.0
@@ -511,7 +511,7 @@ def pedestrian_crossing() -> Scenario:
 def unavoidable_obstacle() -> Scenario:
     """A car pulls out of a driveway 20 m ahead of ego: only emergency braking or evading helps."""
     b = MapBuilder()
-    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(50))
+    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(50))
     start = road.pose(0, 10.0)
     t_go, duration, x_car = 2.5, 1.2, 65.0
     y0, y1 = -3.0, 1.75
@@ -532,7 +532,7 @@ def unavoidable_obstacle() -> Scenario:
 def emergency_in_parking() -> Scenario:
     """Ego about to park in a lot while a pedestrian walks across the aisle into its path."""
     b = MapBuilder()
-    access = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(60.0), [0], speed=kmh(30))
+    access = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(60.0), [0], speed=kmh(30))
     spots = _parking_lot(b, access.end)
     goal_spot = spots[7]
     parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 1, 4, 6, 9)]
@@ -568,10 +568,12 @@ def urban_intersection() -> Scenario:
         ("south", Pose(approach, approach + box, -math.pi / 2)),
     ):
         priority = name in ("north", "south")
-        incoming = b.section(Path(start).straight(approach, step=10.0), [0], speed=kmh(50))
-        inside = b.section(Path(incoming.end).straight(box), [0], ("urban", "intersection"),
+        incoming = b.section(RoadPath(start).straight(approach, step=10.0), [0], speed=kmh(50))
+        inside = b.section(RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"),
                            sign=b.sign_of(incoming[0]))
-        outgoing = b.section(Path(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0]))
+        outgoing = b.section(
+            RoadPath(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0])
+        )
         b.link(incoming, inside, {0: 0})
         b.link(inside, outgoing, {0: 0})
         b.sign("306" if priority else "205", incoming.end.ahead(-3.0, -1.5).point, [incoming[0]])
@@ -614,7 +616,7 @@ def main(argv: list[str] | None = None) -> int:
 
     names = (argv if argv is not None else sys.argv[1:]) or list(BUILDERS)
     for name in names:
-        target = FilePath(LIBRARY_DIR) / CATALOGUE[name].file_name
+        target = Path(LIBRARY_DIR) / CATALOGUE[name].file_name
         write(build(name), target)
         target.chmod(0o644)  # package data must be readable by every user of an installation
         print(f"wrote {target}")
