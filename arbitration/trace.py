@@ -10,8 +10,9 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
+from arbitration.behavior import Behavior
 from arbitration.conditions import Value
 
 if TYPE_CHECKING:
@@ -172,17 +173,19 @@ class Trace:
     def _build(
         self, option: Option, *, active: bool, placement: Placement | None, raw_cost: object
     ) -> TraceNode:
-        from arbitration.arbitrator import Arbitrator
         from arbitration.cost import cost_rejection, valid_cost
 
-        values: Mapping[str, Value] = self._situation._values
+        values: Mapping[str, Value] = self._situation
         invocation = option.invocable(values)
         children: tuple[TraceNode, ...] = ()
-        if isinstance(option, Arbitrator):
-            commitment = option.committed_in(values, self._active_index)
-            state = self._prestate.get(id(option))
+        if isinstance(option, Behavior):
+            commitment = option.committed(values)
+        else:  # every other option is an arbitrator (DESIGN section 3)
+            arbitrator = cast("Arbitrator", option)
+            commitment = arbitrator.committed_in(values, self._active_index)
+            state = self._prestate.get(id(arbitrator))
             costs: dict[int, object] = {}
-            entry = self._tick.costs.get(id(option))
+            entry = self._tick.costs.get(id(arbitrator))
             if entry is not None:
                 costs = dict(zip(entry[0], entry[1], strict=True))
             children = tuple(
@@ -192,10 +195,8 @@ class Trace:
                     placement=child,
                     raw_cost=costs.get(index, _NO_COST),
                 )
-                for index, child in enumerate(option.options)
+                for index, child in enumerate(arbitrator.options)
             )
-        else:
-            commitment = option.committed(values)
         attempt = self._tick.attempts.get(id(option))
         cost: float | None = None
         rejected: str | None = None
