@@ -206,7 +206,9 @@ class MapBuilder:
         self._intersections: list[Intersection] = []
 
     def new_id(self) -> int:
-        """A fresh id, unique across every element of the scenario."""
+        """A fresh id, unique across every element of the scenario (ids given explicitly are skipped)."""
+        while self._next in self._drafts:
+            self._next += 1
         value = self._next
         self._next += 1
         return value
@@ -235,9 +237,15 @@ class MapBuilder:
         right: FloatArray,
         types: tuple[str, ...] = ("urban",),
         sign: int | None = None,
+        lanelet_id: int | None = None,
     ) -> int:
-        """Add one lanelet from its bounds (equal point counts); ``sign`` is its max-speed sign."""
-        lid = self.new_id()
+        """Add one lanelet from its bounds (equal point counts); ``sign`` is its max-speed sign.
+
+        ``lanelet_id`` fixes the id (it must be unused) instead of drawing the next one.
+        """
+        if lanelet_id is not None and lanelet_id in self._drafts:
+            raise ValueError(f"lanelet id {lanelet_id} is already used")
+        lid = self.new_id() if lanelet_id is None else lanelet_id
         self._drafts[lid] = _Draft(lid, np.asarray(left), np.asarray(right), types, sign)
         return lid
 
@@ -269,6 +277,16 @@ class MapBuilder:
             if k + 1 in ids:
                 self.adjacent(ids[k + 1], ids[k])
         return Section(ids, path)
+
+    def limit(self, lanelet_ids: list[int], speed: float) -> int:
+        """Give lanelets that have no max-speed sign a virtual one for ``speed`` (m/s)."""
+        sign_id = self.speed_sign(speed)
+        for lid in lanelet_ids:
+            draft = self._drafts[lid]
+            if draft.speed_sign is not None:
+                raise ValueError(f"lanelet {lid} already has the max-speed sign {draft.speed_sign}")
+            draft.speed_sign = sign_id
+        return sign_id
 
     def sign_of(self, lanelet_id: int) -> int | None:
         """The max-speed sign of a draft lanelet."""
