@@ -15,11 +15,9 @@ from behaviors.planning.occupancy import box_polygons
 from behaviors.planning.path import ParkingPath
 from scenario_library.commands import DrivingCommand
 from scenario_library.commonroad.model import (
-    FrozenMap,
     Interval,
     Lanelet,
     Obstacle,
-    PlanningProblem,
     Rectangle,
     Scenario,
     State,
@@ -30,6 +28,7 @@ from scenario_library.routing import Route, plan_route, route_for_problem
 from scenario_library.vehicle import BMW_320I, state_from_center
 from scenario_library.world import World
 from simulation.simulator import Simulator
+from tests import worlds
 
 EGO_LENGTH, EGO_WIDTH = BMW_320I.length, BMW_320I.width
 OFFSET = 0.5 * BMW_320I.wheelbase
@@ -39,23 +38,19 @@ PARKED_LENGTH, PARKED_WIDTH = 4.5, 1.8
 
 def lanelet(lanelet_id: int, x0: float, y0: float, x1: float, y1: float, types: tuple[str, ...]) -> Lanelet:
     """A rectangular lanelet running along +x from ``x0`` to ``x1`` between ``y0`` (right) and ``y1``."""
-    return Lanelet(
-        lanelet_id,
-        np.array([[x0, y1], [x1, y1]]),
-        np.array([[x0, y0], [x1, y0]]),
-        lanelet_types=types,
-    )
+    return worlds.rectangle_lanelet(lanelet_id, x0, y0, x1, y1, types).lanelets[lanelet_id]
 
 
 def parked(obstacle_id: int, pose: Pose) -> Obstacle:
-    return Obstacle(
-        obstacle_id=obstacle_id,
-        kind="static",
-        obstacle_type="parkedVehicle",
-        shape=Rectangle(length=PARKED_LENGTH, width=PARKED_WIDTH),
-        initial_state=State(
-            time_step=0, position=np.array([pose.x, pose.y]), orientation=pose.heading, velocity=0.0
-        ),
+    return worlds.obstacle(
+        obstacle_id,
+        "static",
+        "parkedVehicle",
+        pose.x,
+        pose.y,
+        pose.heading,
+        0.0,
+        Rectangle(length=PARKED_LENGTH, width=PARKED_WIDTH),
     )
 
 
@@ -63,23 +58,17 @@ def scenario(
     lanelets: list[Lanelet], cars: list[Pose], start: Pose, goal: Pose, tolerance: float = math.radians(10)
 ) -> Scenario:
     """A scenario with the given map, parked cars, and a planning problem from ``start`` to a spot."""
-    problem = PlanningProblem(
-        1,
-        State(time_step=0, position=np.array([start.x, start.y]), orientation=start.heading, velocity=0.0),
-        (
-            State(
-                time_step=Interval(0, 2000),
-                position=Rectangle(5.0, 3.0, np.array([goal.x, goal.y]), goal.heading),
-                orientation=Interval(goal.heading - tolerance, goal.heading + tolerance),
-            ),
-        ),
+    target = State(
+        time_step=Interval(0, 2000),
+        position=Rectangle(5.0, 3.0, np.array([goal.x, goal.y]), goal.heading),
+        orientation=Interval(goal.heading - tolerance, goal.heading + tolerance),
     )
-    return Scenario(
-        time_step=0.1,
+    return worlds.scenario(
+        worlds.Map({ll.lanelet_id: ll for ll in lanelets}),
+        [parked(900 + i, c) for i, c in enumerate(cars)],
+        ego=(start.x, start.y, 0.0, start.heading),
+        goal=target,
         benchmark_id="ZAM_PlannerTest-1_1_T-1",
-        lanelets=FrozenMap({ll.lanelet_id: ll for ll in lanelets}),
-        obstacles=FrozenMap({900 + i: parked(900 + i, c) for i, c in enumerate(cars)}),
-        planning_problems=FrozenMap({1: problem}),
     )
 
 
@@ -133,45 +122,17 @@ def garage_lot() -> tuple[Lot, Route]:
     return Lot(sc, start, goal), plan_route(network_of(sc), [2], [2])
 
 
-_networks: dict[int, tuple[Scenario, RoadNetwork]] = {}
-
-
-def network_of(sc: Scenario) -> RoadNetwork:
-    """One road network per scenario, as a simulation run keeps it (plans are kept per network)."""
-    known = _networks.get(id(sc))
-    if known is None or known[0] is not sc:
-        known = (sc, RoadNetwork.from_scenario(sc))
-        _networks[id(sc)] = known
-    return known[1]
+network_of = worlds.network_of
 
 
 def world(sc: Scenario, ego: Pose, velocity: float = 0.0, route: Route | None = None) -> World:
-    """The environment model with the ego at ``ego`` (box centre), as the simulator builds it."""
-    network = network_of(sc)
-    sim = Simulator(sc, ego=state_from_center(ego.x, ego.y, ego.heading, velocity, BMW_320I), network=network)
-    return observed(sim, route)
+    """The environment model with the ego at ``ego`` (box centre), as the closed loop builds it."""
+    return worlds.world(sc, (ego.x, ego.y, ego.heading, velocity), route=route)
 
 
 def observed(sim: Simulator, route: Route | None) -> World:
-    obs = sim.observe()
-    problem = sim.problem
-    if route is None and problem is not None:
-        try:
-            route = route_for_problem(sim.network, problem)
-        except ValueError:
-            route = None
-    return World(
-        scenario=sim.scenario,
-        network=sim.network,
-        route=route,
-        problem=problem,
-        time=sim.time,
-        step=sim.steps,
-        dt=sim.dt,
-        ego=obs.ego,
-        objects=obs.objects,
-        lane_position=obs.lane_position,
-    )
+    """The environment model of the simulator's current step, as the closed loop builds it."""
+    return worlds.world(sim.scenario, simulator=sim, route=route)
 
 
 def entrance(name: str) -> tuple[Scenario, Pose]:
