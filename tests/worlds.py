@@ -219,14 +219,33 @@ def obstacle(
     heading: float,
     velocity: float,
     shape: Shape | None = None,
+    *,
+    recorded: int = 0,
+    dt: float = 0.1,
 ) -> Obstacle:
-    """An obstacle with one state at time step 0: boxes 4.5 x 1.8 m, pedestrians circles of 0.4 m."""
+    """An obstacle at time step 0: boxes 4.5 x 1.8 m, pedestrians circles of 0.4 m.
+
+    ``recorded`` adds that many trajectory states at constant velocity along ``heading`` (every
+    ``dt`` seconds), so the simulator replays the object as given instead of driving it by IDM.
+    """
     if shape is None:
         shape = Circle(0.4) if obstacle_type == "pedestrian" else Rectangle(4.5, 1.8)
     if kind not in ("static", "dynamic"):
         raise ValueError(f"obstacle {obstacle_id}: kind must be static or dynamic, got {kind!r}")
     initial = State(0, position=np.array([x, y]), orientation=heading, velocity=velocity)
-    return Obstacle(obstacle_id, cast(ObstacleKind, kind), obstacle_type, shape, initial)
+    direction = np.array([math.cos(heading), math.sin(heading)])
+    trajectory = tuple(
+        State(
+            step,
+            position=np.array([x, y]) + direction * velocity * dt * step,
+            orientation=heading,
+            velocity=velocity,
+        )
+        for step in range(1, recorded + 1)
+    )
+    return Obstacle(
+        obstacle_id, cast(ObstacleKind, kind), obstacle_type, shape, initial, trajectory=trajectory
+    )
 
 
 def scenario(
