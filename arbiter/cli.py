@@ -15,6 +15,12 @@ from collections.abc import Sequence
 
 from arbiter.output import silence_stdout
 
+__all__ = [
+    "COMMANDS",
+    "build_parser",
+    "main",
+]
+
 COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate")
 
 EXIT_INTERRUPTED = 130

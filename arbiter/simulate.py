@@ -39,6 +39,18 @@ from arbiter.output import (
 )
 from arbiter.resolve import call_factory, resolve
 
+__all__ = [
+    "DEFAULT_GRAPH",
+    "DESCRIPTION",
+    "EXIT_USAGE",
+    "KNOWN_GRAPHS",
+    "load_experiment",
+    "load_scenario",
+    "register",
+    "run",
+    "write_trace",
+]
+
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.
 
 SCENARIO is a CommonRoad file when it contains a path separator or ends in .xml, and a built-in

@@ -8,6 +8,10 @@ from arbitration import Behavior
 from behaviors.situation import COLLISION_EVADABLE, COLLISION_PREDICTED, collision_assessment
 from scenario_library.world import World
 
+__all__ = [
+    "EvadeObject",
+]
+
 
 class EvadeObject(Behavior):
     """Invocable when the imminent collision is evadable; committed while any collision is predicted.

@@ -15,6 +15,10 @@ from behaviors.situation import (
 )
 from scenario_library.world import World
 
+__all__ = [
+    "ParkNearGoal",
+]
+
 
 class ParkNearGoal(Behavior):
     """Invocable near standstill (v < v_max), the spot closer than r_max and no dynamic object within

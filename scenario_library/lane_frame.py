@@ -19,6 +19,14 @@ import shapely
 from shapely import STRtree
 
 from scenario_library.commonroad.model import Lanelet
+from scenario_library.errors import ScenarioLibraryError
+
+__all__ = [
+    "LANE_GAP",
+    "LaneFrame",
+    "LaneFrameError",
+    "LanePoints",
+]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -43,7 +51,7 @@ _FEW_POINTS = 8
 _SegmentRow = tuple[float, float, float, float, float, float, float, float, float, int, int]
 
 
-class LaneFrameError(ValueError):
+class LaneFrameError(ScenarioLibraryError, ValueError):
     """A road network that cannot be laid out as lanes (e.g. no lanelets)."""
 
 

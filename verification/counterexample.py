@@ -21,6 +21,16 @@ from typing import Any
 from arbitration.conditions import Value
 from verification.doubles import is_double
 
+__all__ = [
+    "Counterexample",
+    "Tick",
+    "as_runtime",
+    "floats_first",
+    "json_value",
+    "outcome_text",
+    "value_text",
+]
+
 
 @dataclass(frozen=True, slots=True)
 class Tick:

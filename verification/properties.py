@@ -32,6 +32,13 @@ from verification.result import Result, Status, combine
 from verification.session import Budget, Session, SessionPool, open_session, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
+__all__ = [
+    "DEFAULT_TIMEOUT_S",
+    "fallback_reachable",
+    "no_dead_behavior",
+    "no_undefined_state",
+]
+
 DEFAULT_TIMEOUT_S = 60.0
 #: Ticks from the initial state a bounded search for a run reaching a leaf explores (no_dead_behavior).
 DEFAULT_DEPTH = 4

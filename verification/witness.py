@@ -16,6 +16,15 @@ from verification.doubles import refine, runtime_reals, solver_check
 from verification.model import TickModel
 from verification.replay import Observed, replay
 
+__all__ = [
+    "concrete_model",
+    "replayed",
+    "tick_of",
+    "truth",
+    "undefined_summary",
+    "why_not",
+]
+
 
 def truth(model: Any, expression: Any) -> bool:
     """Whether ``expression`` is true in ``model``."""

@@ -66,7 +66,12 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.commonroad.reader import read_bytes
 
-__all__ = ["PLACEHOLDER_DATE", "to_bytes", "to_element", "write"]
+__all__ = [
+    "decimal_text",
+    "to_bytes",
+    "to_element",
+    "write",
+]
 
 
 _Element = etree._Element

@@ -28,9 +28,10 @@ from scenario_library.geometry import FloatArray, arc, arc_lengths, interpolate,
 
 __all__ = [
     "LANE_WIDTH",
+    "MAX_SPEED_SIGN",
     "MapBuilder",
-    "Path",
     "Pose",
+    "RoadPath",
     "Section",
     "kmh",
     "vehicle",
@@ -88,7 +89,7 @@ class _Piece:
         return arc(shifted.point, shifted.heading, radius, self.angle, count=count)
 
 
-class Path:
+class RoadPath:
     """A reference line drawn piece by piece (straights and circular arcs) from a start pose.
 
     Its parallels (`points` with an offset) are exact, so lane bounds derived from one path and
@@ -96,7 +97,7 @@ class Path:
 
     Examples
     --------
-    >>> p = Path(Pose(0.0, 0.0, 0.0)).straight(10.0).turn(20.0, -90.0)
+    >>> p = RoadPath(Pose(0.0, 0.0, 0.0)).straight(10.0).turn(20.0, -90.0)
     >>> end = p.end
     >>> round(end.x, 6), round(end.y, 6), round(math.degrees(end.heading), 6)
     (30.0, -20.0, -90.0)
@@ -122,13 +123,13 @@ class Path:
         """Length of the path (m)."""
         return sum(p.length for p in self._pieces)
 
-    def straight(self, length: float, step: float = 5.0) -> Path:
+    def straight(self, length: float, step: float = 5.0) -> RoadPath:
         """Append a straight piece of ``length`` metres."""
         self._pieces.append(_Piece(self._end, length, None, 0.0, step))
         self._end = self._end.ahead(length)
         return self
 
-    def turn(self, radius: float, degrees: float, step: float = 1.0) -> Path:
+    def turn(self, radius: float, degrees: float, step: float = 1.0) -> RoadPath:
         """Append a circular arc of ``radius`` metres; ``degrees`` > 0 turns left."""
         angle = math.radians(degrees)
         sign = 1.0 if angle > 0 else -1.0
@@ -172,7 +173,7 @@ class Section:
     """The lanelets of one road section, keyed by lane index (0 = rightmost lane of the road)."""
 
     lanes: dict[int, int]
-    path: Path
+    path: RoadPath
 
     def __getitem__(self, lane: int) -> int:
         return self.lanes[lane]
@@ -205,7 +206,9 @@ class MapBuilder:
         self._intersections: list[Intersection] = []
 
     def new_id(self) -> int:
-        """A fresh id, unique across every element of the scenario."""
+        """A fresh id, unique across every element of the scenario (ids given explicitly are skipped)."""
+        while self._next in self._drafts:
+            self._next += 1
         value = self._next
         self._next += 1
         return value
@@ -234,15 +237,21 @@ class MapBuilder:
         right: FloatArray,
         types: tuple[str, ...] = ("urban",),
         sign: int | None = None,
+        lanelet_id: int | None = None,
     ) -> int:
-        """Add one lanelet from its bounds (equal point counts); ``sign`` is its max-speed sign."""
-        lid = self.new_id()
+        """Add one lanelet from its bounds (equal point counts); ``sign`` is its max-speed sign.
+
+        ``lanelet_id`` fixes the id (it must be unused) instead of drawing the next one.
+        """
+        if lanelet_id is not None and lanelet_id in self._drafts:
+            raise ValueError(f"lanelet id {lanelet_id} is already used")
+        lid = self.new_id() if lanelet_id is None else lanelet_id
         self._drafts[lid] = _Draft(lid, np.asarray(left), np.asarray(right), types, sign)
         return lid
 
     def section(
         self,
-        path: Path,
+        path: RoadPath,
         lanes: range | list[int],
         types: tuple[str, ...] = ("urban",),
         speed: float | None = None,
@@ -269,6 +278,16 @@ class MapBuilder:
                 self.adjacent(ids[k + 1], ids[k])
         return Section(ids, path)
 
+    def limit(self, lanelet_ids: list[int], speed: float) -> int:
+        """Give lanelets that have no max-speed sign a virtual one for ``speed`` (m/s)."""
+        sign_id = self.speed_sign(speed)
+        for lid in lanelet_ids:
+            draft = self._drafts[lid]
+            if draft.speed_sign is not None:
+                raise ValueError(f"lanelet {lid} already has the max-speed sign {draft.speed_sign}")
+            draft.speed_sign = sign_id
+        return sign_id
+
     def sign_of(self, lanelet_id: int) -> int | None:
         """The max-speed sign of a draft lanelet."""
         return self._drafts[lanelet_id].speed_sign
@@ -278,7 +297,7 @@ class MapBuilder:
         self._drafts[left].right_neighbour = right
         self._drafts[right].left_neighbour = left
 
-    def oncoming(self, path: Path, lane: int, sign: int | None = None) -> int:
+    def oncoming(self, path: RoadPath, lane: int, sign: int | None = None) -> int:
         """A lane of opposite direction left of lane ``lane - 1`` of ``path`` (a two-way road).
 
         Its bounds are those of lane ``lane`` reversed; it and its neighbour on the other side of
