@@ -13,13 +13,14 @@ STANDSTILL = 0.1
 
 
 class EmergencyStop(Behavior):
-    """Invocable when a collision is imminent; committed until the car stands still."""
+    """Invocable when a collision is imminent; committed until the car stands still (|v| <= 0.1 m/s,
+    so a car rolling backwards is still being stopped)."""
 
     def __init__(self, name: str = "EmergencyStop") -> None:
         super().__init__(
             name,
             invocation=COLLISION_IMMINENT,
-            commitment=COLLISION_IMMINENT | (EGO_VELOCITY > STANDSTILL),
+            commitment=COLLISION_IMMINENT | (EGO_VELOCITY > STANDSTILL) | (EGO_VELOCITY < -STANDSTILL),
         )
 
     def command(self, context: World) -> Any:

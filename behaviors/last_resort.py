@@ -1,6 +1,6 @@
 """The last-resort maneuvers and the fail-safe stop as driving commands (paper III-C).
 
-``EmergencyStop``: a full stop at the vehicle's maximum deceleration, straight on in the lane at the
+``EmergencyStop``: a full stop at the friction-limited deceleration, straight on in the lane at the
 ego's current lateral offset (steering away from the lane while braking hard helps nobody).
 ``EvadeObject``: the evasive path the collision assessment found, a smooth lateral offset braking
 moderately. ``SafeStop``: a comfortable stop in the current lane, or straight ahead off the road,
@@ -31,6 +31,7 @@ from behaviors.prediction.collision import (
     assess_collision,
     ego_path,
     evasive_lateral,
+    full_braking,
     stopping_distance,
 )
 from scenario_library.commands import (
@@ -162,13 +163,13 @@ def emergency_stop_command(
     *,
     vehicle: VehicleParameters = BMW_320I,
 ) -> DrivingCommand:
-    """EmergencyStop: brake at the vehicle's maximum deceleration to a standstill, straight on.
+    """EmergencyStop: brake at the friction limit (`full_braking`) to a standstill, straight on.
 
     In a lane: a corridor along it at the ego's lateral offset whose virtual stop lies exactly at the
     full-braking distance. Off the road or reversing: a straight trajectory of that length.
     """
     ego = world.ego
-    a_max = vehicle.acceleration_max
+    a_max = full_braking(vehicle)
     if assessment is None:
         assessment = assess_collision(world, vehicle=vehicle)
     braking = stopping_distance(abs(ego.velocity), a_max)

@@ -74,6 +74,14 @@ D_EXIT = 400.0
 """ExitFromHighway becomes invocable this far (m) before the exit lane ends."""
 
 # --- emergency ---------------------------------------------------------------------------------------
+FRICTION_DECELERATION = 8.0
+"""Friction-limited deceleration (m/s^2): what full braking achieves on a dry road (about 0.8 g).
+
+The one full-braking figure of the behaviors: EmergencyStop brakes at it, the collision assessment's
+"avoidable by braking" and SafeStop's "could stop for it" assume no more. It equals the RSS b_max
+(`RSS_BRAKE_MAX`) the lane-change lemma credits a front car with, so that the proof and the driving
+agree; the vehicle model's acceleration bound (11.5 m/s^2, above 1 g) is not a braking promise.
+"""
 TTC_CAP = 1000.0
 """Times to collision and gaps are capped at this value (s, m) when nothing is there."""
 GAP_CAP = 1000.0
@@ -89,7 +97,7 @@ RSS_ACCEL_MAX = 3.5
 """Maximum acceleration (m/s^2) of the rear car during its response time."""
 RSS_BRAKE_MIN = 4.0
 """Minimum braking (m/s^2) of the rear car after its response time."""
-RSS_BRAKE_MAX = 8.0
+RSS_BRAKE_MAX = FRICTION_DECELERATION
 """Maximum braking (m/s^2) of the front car."""
 RSS_MAX_SPEED = 36.0
 """Speeds (m/s) up to which the lane-change lemma is proven."""

@@ -11,7 +11,7 @@ from scenario_library.world import World
 
 
 class ParkNearGoal(Behavior):
-    """Invocable near standstill (v < v_max), the spot closer than r_max and no dynamic object within
+    """Invocable near standstill (|v| < v_max, forwards or backwards), the spot closer than r_max and no dynamic object within
     r_min_freespace; committed until the parking pose is reached within r_min, so that no other behavior
     takes over during the tight maneuver. The command is a collision-free path into the spot, driving
     forwards and backwards as needed, planned once and followed slowly."""
@@ -20,6 +20,7 @@ class ParkNearGoal(Behavior):
         super().__init__(
             name,
             invocation=(EGO_VELOCITY < p.V_MAX_PARKING)
+            & (EGO_VELOCITY > -p.V_MAX_PARKING)
             & (PARKING_DISTANCE < p.R_MAX_PARKING)
             & PARKING_FREE_SPACE
             & ~PARKING_REACHED,

@@ -159,6 +159,9 @@ class TrackingController:
     def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
         """Braking for a virtual stop ``gap`` metres ahead of the front (minus a margin)."""
         follow = idm_scalar(v, max(v, 0.1) + 50.0, max(gap, 1e-3), 0.0, self.parameters.stop)
+        # IDM shapes the approach within the command's deceleration; only the kinematic bound, which
+        # keeps the front from passing the stop, may brake harder.
+        follow = max(follow, -command.max_deceleration)
         return min(follow, self._braking_to(v, gap, 0.5, command))
 
     def _braking_to(self, speed: float, distance: float, share: float, command: DrivingCommand) -> float:

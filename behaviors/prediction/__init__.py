@@ -24,6 +24,7 @@ from behaviors.prediction.collision import (
     ego_path,
     evasive_lateral,
     evasive_length,
+    full_braking,
     stopping_distance,
 )
 
@@ -46,5 +47,6 @@ __all__ = [
     "ego_path",
     "evasive_lateral",
     "evasive_length",
+    "full_braking",
     "stopping_distance",
 ]

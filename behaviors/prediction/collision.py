@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from behaviors.parameters import FRICTION_DECELERATION
 from scenario_library.boxes import boxes_overlap
 from scenario_library.corridor import lane_band, lane_sequence
 from scenario_library.lane_frame import LaneFrame
@@ -61,6 +62,7 @@ __all__ = [
     "ego_path",
     "evasive_lateral",
     "evasive_length",
+    "full_braking",
     "stopping_distance",
 ]
 
@@ -89,7 +91,7 @@ IMMINENT_TTC = 1.0
 
 BRAKING_GRID = (0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0)
 """Decelerations (m/s^2) tried to find the least braking that avoids the collision; the vehicle's
-maximum is always tried last."""
+full braking (`full_braking`) is always tried last."""
 
 EVADE_DECELERATION = 3.0
 """Moderate braking (m/s^2) while evading: slows down without taking time from the lateral motion."""
@@ -311,6 +313,15 @@ def _samples(reach: float, count: int) -> FloatArray:
 
 
 # --- motion profiles -------------------------------------------------------------------------------
+
+
+def full_braking(vehicle: VehicleParameters = BMW_320I) -> float:
+    """Deceleration (m/s^2) of full braking: the friction limit, or the vehicle's bound if lower.
+
+    The vehicle model accepts more (its acceleration bound is not a tyre promise), so neither
+    "avoidable by braking" nor the emergency stop counts on more than `FRICTION_DECELERATION`.
+    """
+    return min(vehicle.acceleration_max, FRICTION_DECELERATION)
 
 
 def stopping_distance(speed: float, deceleration: float) -> float:
@@ -739,7 +750,7 @@ class CollisionAssessment:
     that avoids every predicted contact (0 without a collision, ``inf`` if not even full braking
     does). ``imminent``: comfortable braking cannot avoid it (``required_deceleration`` above
     `IMMINENT_DECELERATION`, or ``time_to_collision`` below `IMMINENT_TTC`). ``avoidable_by_braking``:
-    full braking at the vehicle's limit avoids it. ``evadable``: a lateral offset to ``evade_side``
+    full braking (`full_braking`, friction-limited) avoids it. ``evadable``: a lateral offset to ``evade_side``
     avoids it with `EVADE_CLEARANCE` to spare, within the lanelets, braking moderately;
     ``evadable_left`` / ``evadable_right`` per side. ``evade_side``, ``evade_offset`` (m, left > 0)
     and ``evade_length`` (m) describe the best drivable evasive path (even when it does not fully
@@ -841,7 +852,7 @@ def _no_collision(horizon: float) -> CollisionAssessment:
 def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> CollisionAssessment:
     ego = world.ego
     speed = abs(ego.velocity)
-    a_max = vehicle.acceleration_max
+    a_max = full_braking(vehicle)
     extent = max(horizon, min(speed / IMMINENT_DECELERATION, MAX_EXTENT))
     times = np.arange(0.0, extent + 1e-9, step)
     reach = speed * extent + ego.length + EVADE_MIN_LENGTH
@@ -869,7 +880,7 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     ttc = float(times[int(first[0])])
     who = int(near[partner[0]])  # its row in ``index``
     obj = _predicted(world, index, times, extent)
-    # 2. Braking at a grid of decelerations (the vehicle's maximum last), and 3. evading to either
+    # 2. Braking at a grid of decelerations (full braking last), and 3. evading to either
     # side at each offset braking moderately: one box check for all of them.
     grid = np.array([a for a in BRAKING_GRID if a < a_max] + [a_max])
     travel, velocity = _braking(speed, grid, times)

@@ -88,6 +88,9 @@ def test_park_near_goal() -> None:
     near = {"ego__velocity": 0.2, "parking__distance": 20.0}
     assert park.invocation.evaluate(situation(**near))
     assert not park.invocation.evaluate(situation(**{**near, "ego__velocity": 1.5}))
+    assert park.invocation.evaluate(situation(**{**near, "ego__velocity": -0.2}))  # |v| is what counts
+    assert not park.invocation.evaluate(situation(**{**near, "ego__velocity": -1.5}))  # reversing fast
+    assert not park.invocation.evaluate(situation(**{**near, "ego__velocity": -p.V_MAX_PARKING}))
     assert not park.invocation.evaluate(situation(**{**near, "parking__distance": p.R_MAX_PARKING + 1}))
     assert not park.invocation.evaluate(situation(**near, parking__free_space=False))
     assert not park.invocation.evaluate(situation(**near, parking__reached=True))
@@ -110,6 +113,8 @@ def test_emergency_behaviors_and_safe_stop() -> None:
     assert stop.invocation.evaluate(situation(collision__imminent=True, collision__ttc=1.0))
     assert stop.commitment.evaluate(situation(ego__velocity=3.0))  # brakes on to a standstill
     assert not stop.commitment.evaluate(situation(ego__velocity=0.0))
+    assert stop.commitment.evaluate(situation(ego__velocity=-3.0))  # rolling backwards is still moving
+    assert not stop.commitment.evaluate(situation(ego__velocity=-0.05))
     assert not evade.invocation.evaluate(situation(collision__imminent=True))
     assert evade.invocation.evaluate(situation(collision__imminent=True, collision__evadable=True))
     assert evade.commitment.evaluate(situation(collision__ttc=2.5))  # still on the predicted path

@@ -36,7 +36,7 @@ from tests.behaviors.planning import emergency_worlds as ew
 
 EGO_X = 20.0
 HALF = 0.5 * 4.508
-A_MAX = BMW_320I.acceleration_max
+A_MAX = c.full_braking(BMW_320I)
 
 
 def ahead(gap: float, lane_y: float = 1.75) -> ew.Row:
@@ -62,7 +62,7 @@ def inside_road(command: CorridorCommand, scenario: Any) -> bool:
 # --- EmergencyStop ---------------------------------------------------------------------------------
 
 
-def test_emergency_stop_brakes_at_the_vehicle_limit_straight_in_the_lane() -> None:
+def test_emergency_stop_brakes_at_the_friction_limit_straight_in_the_lane() -> None:
     road = ew.straight_road(2)
     w = ew.world(road, (EGO_X, 1.75, 0.0, 15.0), [ahead(12.0)])
     command = emergency_stop_command(w)
@@ -76,7 +76,8 @@ def test_emergency_stop_brakes_at_the_vehicle_limit_straight_in_the_lane() -> No
     assert [o.object_id for o in command.objects] == [7] and command.variant.passing == ((7, "behind"),)
     assert inside_road(command, road)
     states = drive(command, (EGO_X, 1.75, 0.0, 15.0), 30)
-    assert (15.0 - states[1].velocity) / 0.1 == pytest.approx(A_MAX, rel=0.02)
+    # The controller keeps a 0.3 m margin before the stop, so the first step brakes a little above it.
+    assert (15.0 - states[1].velocity) / 0.1 == pytest.approx(A_MAX, rel=0.03)
     assert states[-1].velocity == 0.0
     travelled = states[-1].x - states[0].x
     assert travelled == pytest.approx(braking, abs=0.5)

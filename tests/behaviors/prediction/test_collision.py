@@ -60,7 +60,7 @@ def test_a_near_standing_car_is_imminent_but_full_braking_stops_in_time() -> Non
 def test_too_close_for_full_braking_gives_the_impact_speed() -> None:
     a = assess([ahead(12.0)], 20.0)
     assert a.imminent and not a.avoidable_by_braking and a.required_deceleration == math.inf
-    expected = math.sqrt(20.0**2 - 2 * 11.5 * 12.0)  # full braking over the gap
+    expected = math.sqrt(20.0**2 - 2 * c.full_braking() * 12.0)  # full braking over the gap
     assert a.impact_speed_stop == pytest.approx(expected, abs=1.0)
     assert a.damage_stop == pytest.approx(a.impact_speed_stop**2)
 
