@@ -3,14 +3,15 @@
 ``EmergencyStop``: a full stop at the friction-limited deceleration, straight on in the lane at the
 ego's current lateral offset (steering away from the lane while braking hard helps nobody).
 ``EvadeObject``: the evasive path the collision assessment found, a smooth lateral offset braking
-moderately. ``SafeStop``: a comfortable stop in the current lane, or straight ahead off the road,
-that keeps a standing car standing.
+moderately. ``SafeStop``: a comfortable stop in the current lane (at the road's edge in the rightmost
+lane), or straight ahead off the road, before every object its path meets; it keeps a standing car
+standing.
 
 Each is built for the project's tracking controller: the full stop puts a virtual stop exactly at
 the full-braking distance (so the controller brakes at the limit throughout), the comfortable stop
-only lowers the velocity objectives to zero (a virtual stop would make its IDM brake harder than
-comfortable), the evasion lowers them at its moderate deceleration and adds a virtual stop only
-where the car comes to rest within the offset.
+lowers the velocity objectives to zero and puts virtual stops only before objects (where comfort
+would not do, the controller's kinematic bound brakes harder), the evasion lowers them at its
+moderate deceleration and adds a virtual stop only where the car comes to rest within the offset.
 
 The collision prediction itself lives in `behaviors.prediction.collision`; it is re-exported here so
 that the behaviors need one import.
@@ -23,6 +24,8 @@ import math
 import numpy as np
 import shapely
 
+from behaviors.parameters import FRICTION_DECELERATION
+from behaviors.path_objects import objects_on_path
 from behaviors.prediction.collision import (
     EVADE_DECELERATION,
     EVASION_SURFACE_EXCLUDED,
@@ -43,7 +46,7 @@ from scenario_library.commands import (
     TrajectoryCommand,
     VirtualStop,
 )
-from scenario_library.corridor import CorridorError, lane_corridor, lane_sequence
+from scenario_library.corridor import Corridor, CorridorError, lane_corridor, lane_sequence
 from scenario_library.geometry import FloatArray
 from scenario_library.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import World
@@ -73,6 +76,18 @@ SAFE_STOP_TAIL = 10.0
 
 EVADE_TAIL = 10.0
 """An evasive corridor runs this far (m) beyond the end of the offset or the stop, whichever is later."""
+
+SAFE_STOP_GAP = 2.0
+"""SafeStop comes to rest this far (m) behind an object in its path."""
+
+MAX_SAFE_STOP_HORIZON = 10.0
+"""SafeStop predicts the objects at most this far (s) ahead."""
+
+EDGE_MARGIN = 0.3
+"""At the road's edge, SafeStop keeps this far (m) inside the lane's right bound."""
+
+EDGE_RAMP_MIN = 20.0
+"""SafeStop moves to the road's edge over at least this distance (m)."""
 
 SAMPLE_SPACING = 0.5
 """Spacing (m) of the reference line points of the commands built here."""
@@ -266,12 +281,78 @@ def _lane_ids(world: World, reach: float) -> tuple[int, ...] | None:
     return ids
 
 
+def safe_stop_horizon(speed: float, deceleration: float) -> float:
+    """How far ahead (s) SafeStop looks for objects: until it stands, plus a second, at most 10 s."""
+    return min(abs(speed) / deceleration + 1.0, MAX_SAFE_STOP_HORIZON)
+
+
+def _stops_for(
+    world: World, reference: FloatArray, deceleration: float
+) -> tuple[tuple[VirtualStop, ...], tuple[PredictedObject, ...]]:
+    """A virtual stop before every object that meets the path while the ego stops, and the objects.
+
+    An object in the path now that drives away along it is credited with its own full-braking
+    distance (as RSS credits a front car with b_max): the ego stops behind where it would stand.
+    An object predicted to enter the path is stopped for where it enters. No stop lies behind the
+    ego's front: one that close asks for full braking at once.
+    """
+    ego = world.ego
+    half_width = 0.5 * ego.width + CORRIDOR_MARGIN
+    horizon = safe_stop_horizon(ego.velocity, deceleration)
+    found = objects_on_path(world, reference, half_width, horizon)
+    if not found:
+        return (), ()
+    front = 0.5 * ego.length
+    stops: list[VirtualStop] = []
+    for meets in found:
+        credit = 0.0
+        if meets.time == 0.0 and meets.along_speed > 0.0:
+            credit = stopping_distance(meets.along_speed, FRICTION_DECELERATION)
+        station = max(meets.station - SAFE_STOP_GAP + credit, front)
+        stops.append(VirtualStop(station, f"safe stop before object {meets.object_id}"))
+    objects = tuple(
+        world.objects.predicted(m.index, role=_role(world, m.index), horizon=horizon) for m in found
+    )
+    return tuple(stops), objects
+
+
+def _is_road_edge(world: World, lanelet_id: int) -> bool:
+    """Whether the lane is the road's rightmost: no same-direction drivable lane on its right."""
+    network = world.network
+    right = network.neighbour(lanelet_id, "right")
+    return right is None or not network.is_drivable(right)
+
+
+def _towards_edge(world: World, corridor: Corridor, braking: float) -> FloatArray:
+    """The corridor's reference line, shifted smoothly towards its right bound in the road's
+    rightmost lane (the car stops at the road's edge, out of the way), else unchanged."""
+    reference = corridor.reference
+    if not corridor.lanelet_ids or not _is_road_edge(world, corridor.lanelet_ids[0]):
+        return reference
+    room = shapely.distance(corridor.right_line, shapely.points(reference))
+    free = np.maximum(room - 0.5 * world.ego.width - EDGE_MARGIN, 0.0)
+    stations = corridor.stations
+    ramp = max(braking, EDGE_RAMP_MIN)
+    t = np.clip(stations / ramp, 0.0, 1.0)
+    where = world.lane_position
+    # From where the ego is now (the line is laid anew each tick), never beyond the edge's offset.
+    now = min(max(-where.d, 0.0), float(free[0])) if where is not None else 0.0
+    offset = now + (free - now) * (t * t * (3.0 - 2.0 * t))
+    tangent = np.gradient(reference, axis=0)
+    norm = np.maximum(np.hypot(tangent[:, 0], tangent[:, 1]), 1e-12)
+    right = np.column_stack([tangent[:, 1] / norm, -tangent[:, 0] / norm])
+    shifted: FloatArray = reference + right * offset[:, None]
+    return shifted
+
+
 def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERATION) -> DrivingCommand:
-    """SafeStop: brake comfortably to a standstill in the current lane, else straight on; hold it.
+    """SafeStop: brake to a standstill in the current lane (at the road's edge in the rightmost lane),
+    else straight on, stopping before every object the path meets; hold it.
 
     In the lane, zero velocity objectives make the controller brake at ``deceleration`` (the
     corridor runs well beyond the stopping point, so that its end does not demand harder braking);
-    a standing car's objective of zero keeps it standing.
+    virtual stops before the objects in the path (`_stops_for`) make it brake harder where comfort
+    would not do, up to the vehicle's limit. A standing car's objective of zero keeps it standing.
     """
     ego = world.ego
     braking = stopping_distance(abs(ego.velocity), deceleration)
@@ -284,13 +365,22 @@ def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERAT
         except CorridorError:
             corridor = None
         if corridor is not None and corridor.length >= braking + 0.5 * ego.length:
+            reference = _towards_edge(world, corridor, braking)
+            stops, objects = _stops_for(world, reference, deceleration)
             return CorridorCommand(
                 left_bound=corridor.left,
                 right_bound=corridor.right,
-                reference=corridor.reference,
-                velocities=np.zeros(len(corridor.reference)),
-                variant=ManeuverVariant("safe_stop"),
+                reference=reference,
+                velocities=np.zeros(len(reference)),
+                objects=objects,
+                stops=stops,
+                variant=ManeuverVariant("safe_stop", passing=tuple((o.object_id, "behind") for o in objects)),
                 lanelet_ids=corridor.lanelet_ids,
                 max_deceleration=deceleration,
             )
-    return _straight_stop(world, braking, deceleration, "safe_stop")
+    straight = _straight_stop(world, reach, deceleration, "safe_stop")
+    stops, objects = _stops_for(world, straight.positions, deceleration)
+    distance = braking
+    if stops:
+        distance = min(braking, max(stops[0].station - 0.5 * ego.length, 0.0))
+    return _straight_stop(world, distance, deceleration, "safe_stop")
