@@ -11,10 +11,11 @@ from scenario_library.world import World
 
 
 class ParkNearGoal(Behavior):
-    """Invocable near standstill (|v| < v_max, forwards or backwards), the spot closer than r_max and no dynamic object within
-    r_min_freespace; committed until the parking pose is reached within r_min, so that no other behavior
-    takes over during the tight maneuver. The command is a collision-free path into the spot, driving
-    forwards and backwards as needed, planned once and followed slowly."""
+    """Invocable near standstill (|v| < v_max, forwards or backwards), the spot closer than r_max and
+    no dynamic object within r_min_freespace; committed until the parking pose is reached within
+    r_min, so that no other behavior takes over during the tight maneuver. The command is a
+    collision-free path into the spot, driving forwards and backwards as needed, planned once and
+    followed slowly."""
 
     def __init__(self, name: str = "ParkNearGoal") -> None:
         super().__init__(

@@ -750,8 +750,8 @@ class CollisionAssessment:
     that avoids every predicted contact (0 without a collision, ``inf`` if not even full braking
     does). ``imminent``: comfortable braking cannot avoid it (``required_deceleration`` above
     `IMMINENT_DECELERATION`, or ``time_to_collision`` below `IMMINENT_TTC`). ``avoidable_by_braking``:
-    full braking (`full_braking`, friction-limited) avoids it. ``evadable``: a lateral offset to ``evade_side``
-    avoids it with `EVADE_CLEARANCE` to spare, within the lanelets, braking moderately;
+    full braking (`full_braking`, friction-limited) avoids it. ``evadable``: a lateral offset to
+    ``evade_side`` avoids it with `EVADE_CLEARANCE` to spare, within the lanelets, braking moderately;
     ``evadable_left`` / ``evadable_right`` per side. ``evade_side``, ``evade_offset`` (m, left > 0)
     and ``evade_length`` (m) describe the best drivable evasive path (even when it does not fully
     avoid the collision; ``None``/0 when there is none). ``damage_stop`` and ``damage_evade`` are the
