@@ -11,7 +11,14 @@ from typing import Any
 
 from arbitration import Condition
 from behaviors import parameters as p
-from behaviors.maneuvers import CorridorBehavior, NoCorridorError, Side, holds
+from behaviors.maneuvers import (
+    CorridorBehavior,
+    NoCorridorError,
+    Side,
+    holds,
+    lane_change_open_end,
+    lane_follow_open_end,
+)
 from behaviors.situation import (
     EGO_BETWEEN_LANES,
     EGO_ON_ROAD,
@@ -91,6 +98,11 @@ class ChangeLane(CorridorBehavior):
 
     def key(self, world: World) -> tuple[object, ...]:
         return (world.ego_lanelet, id(world.route), self.aborting(world), self.crossed(world))
+
+    def open_end(self, world: World, corridor: Corridor) -> bool:
+        if self.aborting(world) or self.crossed(world):
+            return lane_follow_open_end(world, corridor)
+        return lane_change_open_end(world, corridor)
 
     def corridor(self, world: World) -> Corridor:
         where = world.lane_position

@@ -191,5 +191,28 @@ def lane_follow_open_end(world: World, corridor: Corridor) -> bool:
     return route.lane_changes_needed(lanelet_id) == 0 and not stops_at_route_end(world)
 
 
+def lane_change_open_end(world: World, corridor: Corridor) -> bool:
+    """A lane-change corridor's end is no stop where the lane and the route go on past it.
+
+    Closed only where the target lane itself ends (no successor: an acceleration lane, a dead end)
+    or where the route ends and the goal asks for a stop. Where the corridor ends at the next
+    lane-change point the route goes on beside it: a stop there would be charged to ``v_hat`` and
+    would halt the car in a live lane (the highway deadlock), so it is open.
+    """
+    if corridor.length >= p.CORRIDOR_HORIZON - 1.0:
+        return True
+    if not corridor.lanelet_ids:
+        return False
+    last = corridor.lanelet_ids[-1]
+    if last not in world.network or not world.network.successors(last):
+        return False
+    route = world.route
+    if route is None or last not in route:
+        return True
+    if route.lane_changes_needed(last) > 0 or last != route.end:
+        return True
+    return not stops_at_route_end(world)
+
+
 class NoCorridorError(CorridorError):
     """The behavior cannot lay its corridor here (e.g. the ego is off the map)."""
