@@ -48,7 +48,6 @@ __all__ = [
     "load_scenario",
     "register",
     "run",
-    "write_trace",
 ]
 
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.

@@ -21,16 +21,18 @@ __all__ = [
 
 
 class ParkNearGoal(Behavior):
-    """Invocable near standstill (v < v_max), the spot closer than r_max and no dynamic object within
-    r_min_freespace; committed until the parking pose is reached within r_min, so that no other behavior
-    takes over during the tight maneuver. The command is a collision-free path into the spot, driving
-    forwards and backwards as needed, planned once and followed slowly."""
+    """Invocable near standstill (|v| < v_max, forwards or backwards), the spot closer than r_max and
+    no dynamic object within r_min_freespace; committed until the parking pose is reached within
+    r_min, so that no other behavior takes over during the tight maneuver. The command is a
+    collision-free path into the spot, driving forwards and backwards as needed, planned once and
+    followed slowly."""
 
     def __init__(self, name: str = "ParkNearGoal") -> None:
         super().__init__(
             name,
             invocation=(EGO_VELOCITY < p.V_MAX_PARKING)
             & PARKING_GOAL
+            & (EGO_VELOCITY > -p.V_MAX_PARKING)
             & (PARKING_DISTANCE < p.R_MAX_PARKING)
             & PARKING_FREE_SPACE
             & ~PARKING_REACHED,

@@ -25,7 +25,6 @@ __all__ = [
     "Counterexample",
     "Tick",
     "as_runtime",
-    "floats_first",
     "json_value",
     "outcome_text",
     "value_text",

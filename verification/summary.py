@@ -25,8 +25,10 @@ from verification.result import Result, Status, combine
 from verification.session import SessionPool, domain_name
 
 __all__ = [
+    "BAD_INPUT",
     "DEFAULT_TIMEOUT_S",
-    "Report",
+    "EXIT_CODES",
+    "CheckSummary",
     "check",
 ]
 
