@@ -34,7 +34,7 @@ from scenario_library.commonroad.model import (
     State,
 )
 from scenario_library.geometry import FloatArray, arc_lengths
-from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Path, Pose, kmh
+from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, kmh
 
 __all__ = [
     "TIME_STEP",
@@ -243,7 +243,7 @@ class _LaneLine:
     stations: FloatArray
 
     @staticmethod
-    def of(path: Path, lane: int, lateral: float = 0.0) -> _LaneLine:
+    def of(path: RoadPath, lane: int, lateral: float = 0.0) -> _LaneLine:
         points = path.points((lane + 0.5) * LANE_WIDTH + lateral)
         return _LaneLine(points, arc_lengths(points))
 
@@ -263,8 +263,8 @@ class _LaneLine:
         return x, y, np.arctan2(dy, dx)
 
 
-def _reference(road: RoadSpec) -> Path:
-    path = Path(Pose(0.0, 0.0, 0.0))
+def _reference(road: RoadSpec) -> RoadPath:
+    path = RoadPath(Pose(0.0, 0.0, 0.0))
     if road.radius is None or road.bend == 0.0:
         return path.straight(road.length, step=10.0)
     arc = math.radians(abs(road.bend)) * road.radius
@@ -316,7 +316,7 @@ def _profile(actor: Actor, steps: int) -> tuple[FloatArray, FloatArray]:
     return station, np.full(steps + 1, actor.speed, dtype=np.float64)
 
 
-def _obstacle(obstacle_id: int, actor: Actor, path: Path, lines: list[_LaneLine], steps: int) -> Obstacle:
+def _obstacle(obstacle_id: int, actor: Actor, path: RoadPath, lines: list[_LaneLine], steps: int) -> Obstacle:
     size = (_VEHICLE_LENGTH, _VEHICLE_WIDTH)
     if actor.kind in ("vehicle", "stopped"):
         x, y, h = lines[actor.lane].at(np.array([actor.station, actor.station + actor.speed * TIME_STEP]))
