@@ -21,7 +21,7 @@ from behaviors.graphs import automated_driving, paper_experiment
 from behaviors.out_of_domain_stop import OutOfDomainStop
 from behaviors.situation import DOMAIN, DOMAIN_VIOLATED, SituationSlot, situation
 from scenario_library.commonroad.model import Interval, LaneletSet, PlanningProblem, Scenario, State
-from scenario_library.library.authoring import MapBuilder, Path, Pose, vehicle
+from scenario_library.library.authoring import MapBuilder, Pose, RoadPath, vehicle
 from scenario_library.world import World
 from simulation.closed_loop import RunResult, simulate
 from tests.behaviors import support
@@ -35,7 +35,7 @@ def follower_road(ego_speed: float, gap: float, follower_speed: float, steps: in
     """Ego in the left lane at s = 700 m; the goal is the right lane, where a follower drives ``gap``
     (bumper to bumper) behind at ``follower_speed`` for ``steps`` steps (then it is gone)."""
     b = MapBuilder()
-    section = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(2000.0, step=50.0), [0, 1], speed=60.0)
+    section = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(2000.0, step=50.0), [0, 1], speed=60.0)
     lanelets, signs, _ = b.freeze()
     ego_s = 700.0
     start = section.pose(1, ego_s)

@@ -16,7 +16,7 @@ from behaviors.last_resort import safe_stop_command
 from behaviors.safe_stop import SafeStop
 from scenario_library.commands import CorridorCommand, TrajectoryCommand
 from scenario_library.commonroad.model import Interval, LaneletSet, PlanningProblem, Scenario, State
-from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Path, Pose, Section, vehicle
+from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, Section, vehicle
 from simulation.closed_loop import RunResult, simulate
 from tests.behaviors.planning import emergency_worlds as ew
 
@@ -33,7 +33,7 @@ def _world(
     """A road of ``lanes`` lanes (straight, or bending left on ``radius`` after 40 m), the ego in
     ``ego_lane`` at ``speed`` and a car ``gap`` metres (bumper to bumper) ahead in the same lane."""
     b = MapBuilder()
-    path = Path(Pose(0.0, 0.0, 0.0)).straight(40.0)
+    path = RoadPath(Pose(0.0, 0.0, 0.0)).straight(40.0)
     if radius is not None:
         path = path.turn(radius, math.degrees(200.0 / radius), step=2.0)
     path = path.straight(ROAD - path.length)
