@@ -21,7 +21,7 @@ __all__ = [
     "main",
 ]
 
-COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate")
+COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate", "fuzz", "replay")
 
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141

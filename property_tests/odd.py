@@ -118,8 +118,9 @@ class OperationalDesignDomain:
                 yield f.name, value
 
     def cell(self, parameters: Mapping[str, float]) -> tuple[int, ...]:
-        """The coverage cell of a generated scenario's parameters (one index per range it names)."""
-        return tuple(r.cell(parameters[name]) for name, r in self.ranges() if name in parameters)
+        """The coverage cell of a scenario's parameters: one index per range, in declaration order,
+        ``-1`` where the scenario has no such parameter (a straight road has no curve radius)."""
+        return tuple(r.cell(parameters[name]) if name in parameters else -1 for name, r in self.ranges())
 
     def violations(self, parameters: Mapping[str, float]) -> list[str]:
         """Parameters of a scenario that lie outside this ODD, each as ``name=value not in [lo, hi]``."""

@@ -14,9 +14,10 @@ trajectories, replayed as they are (a cut-in does not wait for the ego).
 from __future__ import annotations
 
 import math
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Protocol
 
 import numpy as np
 from hypothesis import strategies as st
@@ -37,15 +38,21 @@ from scenario_library.geometry import FloatArray, arc_lengths
 from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, kmh
 
 __all__ = [
+    "EGO_STATION",
     "TIME_STEP",
     "Actor",
+    "Draws",
     "GeneratedScenario",
     "RoadSpec",
+    "SeededDraws",
     "TrafficSpec",
     "build_scenario",
+    "draw_road",
+    "draw_traffic",
     "generated_scenarios",
     "roads",
     "scenarios",
+    "seeded_scenario",
     "traffic",
 ]
 
@@ -125,73 +132,137 @@ class GeneratedScenario:
         return f"build_scenario({self.road!r}, {self.traffic!r})"
 
 
-def roads(odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[RoadSpec]:
-    """Roads inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend."""
+class Draws(Protocol):
+    """Where generation takes its choices from: Hypothesis (which then shrinks them) or a seed."""
 
-    @st.composite
-    def draw(data: st.DrawFn) -> RoadSpec:
-        lanes = data(st.integers(int(odd.lanes.low), int(odd.lanes.high)))
-        length = data(st.integers(int(odd.road_length.low // 50), int(odd.road_length.high // 50))) * 50.0
-        limit = 5.0 * data(st.integers(math.ceil(odd.speed_limit.low / 5), int(odd.speed_limit.high // 5)))
-        radius: float | None = None
-        bend = 0.0
-        if odd.curves:
-            radius = data(
-                st.none() | st.integers(int(odd.curve_radius.low), int(odd.curve_radius.high)).map(float)
-            )
-        if radius is not None:
-            # The bend takes at most a third of the road; its sign picks the direction.
-            widest = math.degrees(length / 3.0 / (radius + odd.lanes.high * LANE_WIDTH))
-            bend = data(st.integers(-int(min(widest, 90.0)), int(min(widest, 90.0))).map(float))
-            if bend == 0.0:
-                radius = None
-        return RoadSpec(lanes, length, limit, radius, bend)
+    def integer(self, low: int, high: int) -> int:
+        """An integer in ``[low, high]`` (shrinks toward ``low``)."""
+        ...
 
-    return draw()
+    def real(self, low: float, high: float) -> float:
+        """A float in ``[low, high]`` (shrinks toward ``low``)."""
+        ...
+
+    def optional_integer(self, low: int, high: int) -> int | None:
+        """``None`` or an integer in ``[low, high]`` (shrinks toward ``None``)."""
+        ...
 
 
-def traffic(road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[TrafficSpec]:
+@dataclass(frozen=True, slots=True)
+class _HypothesisDraws:
+    data: st.DrawFn
+
+    def integer(self, low: int, high: int) -> int:
+        return self.data(st.integers(low, high))
+
+    def real(self, low: float, high: float) -> float:
+        return self.data(st.floats(low, high))
+
+    def optional_integer(self, low: int, high: int) -> int | None:
+        return self.data(st.none() | st.integers(low, high))
+
+
+@dataclass(frozen=True, slots=True)
+class SeededDraws:
+    """Choices from a seeded generator: campaigns name every run by its seed and can redo it."""
+
+    rng: random.Random
+
+    @staticmethod
+    def of(seed: int) -> SeededDraws:
+        """The draws of run ``seed``."""
+        return SeededDraws(random.Random(seed))
+
+    def integer(self, low: int, high: int) -> int:
+        return self.rng.randint(low, high)
+
+    def real(self, low: float, high: float) -> float:
+        return self.rng.uniform(low, high)
+
+    def optional_integer(self, low: int, high: int) -> int | None:
+        return None if self.rng.random() < 0.5 else self.rng.randint(low, high)
+
+
+def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadSpec:
+    """A road inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend."""
+    lanes = draws.integer(int(odd.lanes.low), int(odd.lanes.high))
+    length = draws.integer(int(odd.road_length.low // 50), int(odd.road_length.high // 50)) * 50.0
+    limit = 5.0 * draws.integer(math.ceil(odd.speed_limit.low / 5), int(odd.speed_limit.high // 5))
+    radius: float | None = None
+    bend = 0.0
+    if odd.curves:
+        drawn = draws.optional_integer(int(odd.curve_radius.low), int(odd.curve_radius.high))
+        radius = None if drawn is None else float(drawn)
+    if radius is not None:
+        # The bend takes at most a third of the road; its sign picks the direction.
+        widest = int(min(math.degrees(length / 3.0 / (radius + odd.lanes.high * LANE_WIDTH)), 90.0))
+        bend = float(draws.integer(-widest, widest))
+        if bend == 0.0:
+            radius = None
+    return RoadSpec(lanes, length, limit, radius, bend)
+
+
+def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> TrafficSpec:
     """The ego and the road users on ``road``, by the ODD's density, speeds and events."""
     limit = kmh(road.speed_limit)
     usable = road.length - 60.0
+    ego_lane = draws.integer(0, road.lanes - 1)
+    share = draws.real(odd.ego_speed.low, odd.ego_speed.high)
+    ego_speed = limit * share
+    density = draws.real(odd.density.low, odd.density.high)
+    count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
+    actors: list[Actor] = []
+    for _ in range(draws.integer(0, count)):
+        lane = draws.integer(0, road.lanes - 1)
+        station = float(draws.integer(0, int(usable)))
+        speed = _down(limit * draws.real(odd.traffic_speed.low, odd.traffic_speed.high))
+        actors.append(Actor("vehicle", lane, station, speed))
+    for _ in range(draws.integer(0, odd.stopped_vehicles)):
+        station = float(draws.integer(int(EGO_STATION) + 40, int(usable)))
+        actors.append(Actor("stopped", draws.integer(0, road.lanes - 1), station, 0.0))
+    for _ in range(draws.integer(0, odd.hard_braking_leaders)):
+        gap = float(draws.integer(0, 60))
+        speed = _down(limit * draws.real(odd.traffic_speed.low, odd.traffic_speed.high))
+        deceleration = round(draws.real(odd.hard_braking.low, odd.hard_braking.high), 2)
+        start = round(draws.real(0.5, odd.duration / 2), 1)
+        safe = _VEHICLE_LENGTH + rss_safe_distance(ego_speed, speed) + 1.0
+        actors.append(Actor("braking", ego_lane, EGO_STATION + safe + gap, speed, start, deceleration))
+    if road.lanes > 1:
+        for _ in range(draws.integer(0, odd.cut_ins)):
+            sides = [k for k in range(road.lanes) if abs(k - ego_lane) == 1]
+            lane = sides[draws.integer(0, len(sides) - 1)]
+            gap = float(draws.integer(5, 40))
+            speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
+            start = round(draws.real(0.5, odd.duration / 2), 1)
+            actors.append(Actor("cut_in", lane, EGO_STATION + gap, speed, start, target_lane=ego_lane))
+    for _ in range(draws.integer(0, odd.crossing_pedestrians)):
+        station = float(draws.integer(int(EGO_STATION) + 30, int(usable)))
+        start = round(draws.real(0.0, odd.duration / 2), 1)
+        actors.append(Actor("pedestrian", 0, station, _PEDESTRIAN_SPEED, start))
+    return TrafficSpec(ego_lane, ego_speed, tuple(_apart(actors, ego_lane, ego_speed)), share)
 
-    @st.composite
-    def draw(data: st.DrawFn) -> TrafficSpec:
-        ego_lane = data(st.integers(0, road.lanes - 1))
-        share = data(st.floats(odd.ego_speed.low, odd.ego_speed.high))
-        ego_speed = limit * share
-        density = data(st.floats(odd.density.low, odd.density.high))
-        count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
-        actors: list[Actor] = []
-        for _ in range(data(st.integers(0, count))):
-            lane = data(st.integers(0, road.lanes - 1))
-            station = float(data(st.integers(0, int(usable))))
-            speed = _down(limit * data(st.floats(odd.traffic_speed.low, odd.traffic_speed.high)))
-            actors.append(Actor("vehicle", lane, station, speed))
-        for _ in range(data(st.integers(0, odd.stopped_vehicles))):
-            station = float(data(st.integers(int(EGO_STATION) + 40, int(usable))))
-            actors.append(Actor("stopped", data(st.integers(0, road.lanes - 1)), station, 0.0))
-        for _ in range(data(st.integers(0, odd.hard_braking_leaders))):
-            gap = float(data(st.integers(0, 60)))
-            speed = _down(limit * data(st.floats(odd.traffic_speed.low, odd.traffic_speed.high)))
-            deceleration = round(data(st.floats(odd.hard_braking.low, odd.hard_braking.high)), 2)
-            start = round(data(st.floats(0.5, odd.duration / 2)), 1)
-            safe = _VEHICLE_LENGTH + rss_safe_distance(ego_speed, speed) + 1.0
-            actors.append(Actor("braking", ego_lane, EGO_STATION + safe + gap, speed, start, deceleration))
-        if road.lanes > 1:
-            for _ in range(data(st.integers(0, odd.cut_ins))):
-                lane = data(st.sampled_from([k for k in range(road.lanes) if abs(k - ego_lane) == 1]))
-                gap = float(data(st.integers(5, 40)))
-                speed = round(max(ego_speed, 1.0) * data(st.floats(1.0, 1.3)), 2)
-                start = round(data(st.floats(0.5, odd.duration / 2)), 1)
-                actors.append(Actor("cut_in", lane, EGO_STATION + gap, speed, start, target_lane=ego_lane))
-        for _ in range(data(st.integers(0, odd.crossing_pedestrians))):
-            station = float(data(st.integers(int(EGO_STATION) + 30, int(usable))))
-            start = round(data(st.floats(0.0, odd.duration / 2)), 1)
-            actors.append(Actor("pedestrian", 0, station, _PEDESTRIAN_SPEED, start))
-        return TrafficSpec(ego_lane, ego_speed, tuple(_apart(actors, ego_lane, ego_speed)), share)
 
-    return draw()
+def roads(odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[RoadSpec]:
+    """Roads inside ``odd`` (see `draw_road`), shrinking toward one straight lane at the lowest limit."""
+    return st.composite(lambda data: draw_road(_HypothesisDraws(data), odd))()
+
+
+def traffic(road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[TrafficSpec]:
+    """The ego and the road users on ``road`` (see `draw_traffic`), shrinking toward few, slow ones."""
+    return st.composite(lambda data: draw_traffic(_HypothesisDraws(data), road, odd))()
+
+
+def seeded_scenario(seed: int, odd: OperationalDesignDomain = DEFAULT_ODD) -> GeneratedScenario:
+    """The scenario of campaign run ``seed``: the same drawing rules, choices from a seeded generator.
+
+    Examples
+    --------
+    >>> seeded_scenario(7).scenario == seeded_scenario(7).scenario
+    True
+    """
+    draws = SeededDraws.of(seed)
+    road = draw_road(draws, odd)
+    return build_scenario(road, draw_traffic(draws, road, odd), odd)
 
 
 def _down(value: float) -> float:

@@ -1,0 +1,100 @@
+"""``arbiter fuzz``: a property campaign of generated traffic under a graph, stored in SQLite.
+
+Runs ``--examples N`` seeded scenarios of the default ODD under ``--graph`` on ``--workers K`` local
+processes, or on a Dask cluster with ``--scheduler tcp://HOST:PORT``; every finished run is committed
+to ``--db`` at once, so the same command resumes a killed campaign. Prints the summary: failures
+per property, failure rate per ODD cell with its Clopper-Pearson 95% interval, the worst runs with
+their replay commands. Exit code 0 when every property held in every run, 1 when any failed, 2 for
+bad options, 130 when interrupted (the runs finished so far stay in the database).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from arbiter.errors import UsageError
+
+__all__ = ["DEFAULT_DB", "register", "run"]
+
+DEFAULT_DB = Path("artifacts") / "campaign.sqlite"
+"""Where a campaign is stored unless ``--db`` says otherwise (git ignores ``artifacts/``)."""
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``fuzz`` sub-command."""
+    from arbiter.simulate import DEFAULT_GRAPH
+
+    parser = subparsers.add_parser(
+        "fuzz",
+        help="run a property campaign of generated traffic",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
+    )
+    parser.add_argument("--examples", type=int, default=50, metavar="N", help="runs (default 50)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
+    parser.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds per run")
+    parser.add_argument(
+        "--workers", type=int, default=1, metavar="K", help="local worker processes (default 1)"
+    )
+    parser.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT", help="a Dask scheduler")
+    parser.add_argument("--batch", type=int, default=4, metavar="B", help="runs per task (default 4)")
+    parser.add_argument(
+        "--db", type=Path, default=DEFAULT_DB, metavar="FILE.sqlite", help=f"default {DEFAULT_DB}"
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.examples < 0:
+        raise UsageError(f"--examples must be >= 0, got {args.examples}")
+    if args.workers < 1 or args.batch < 1:
+        raise UsageError(f"--workers and --batch must be >= 1, got {args.workers} and {args.batch}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f"--duration must be finite and > 0, got {args.duration}")
+    folder = args.db.parent
+    if not folder.is_dir():
+        raise UsageError(f"--db {args.db}: no directory {folder}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the campaign; see the module docstring for the exit codes."""
+    from arbiter.simulate import load_experiment
+    from property_tests import DEFAULT_ODD
+    from property_tests.campaign import CampaignError, run_campaign
+
+    try:
+        if args.db == DEFAULT_DB:
+            DEFAULT_DB.parent.mkdir(exist_ok=True)
+        _check(args)
+        load_experiment(args.graph)
+    except UsageError as error:
+        print(f"arbiter fuzz: {error}")
+        return 2
+    try:
+        summary = run_campaign(
+            args.graph,
+            load_experiment,
+            args.examples,
+            args.db,
+            seed=args.seed,
+            duration=args.duration,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            batch=args.batch,
+            progress=not args.quiet,
+        )
+    except CampaignError as error:
+        print(f"arbiter fuzz: {error}")
+        return 2
+    print(summary.table(args.graph, DEFAULT_ODD))
+    print(f"  database: {args.db}")
+    return 1 if summary.failed else 0

@@ -1,0 +1,406 @@
+"""Campaigns: many seeded scenarios run under one graph, every finished run stored at once.
+
+Run ``i`` of a campaign with base seed ``s`` draws its scenario from seed ``s * 1_000_003 + i``
+(`property_tests.strategies.seeded_scenario`), so any run can be redone from its index alone. Work
+goes out in batches (a batch takes well over a scheduler's per-task overhead) to local worker
+processes, or to a Dask distributed cluster when a scheduler address is given; each worker loads the
+graph once. Every finished run is written to SQLite and committed before the next is taken, so a
+campaign killed midway resumes without losing or repeating a run. A worker that dies is recorded as
+an infrastructure failure of the runs it held, never as a verdict.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, cast
+
+from arbitration import Option
+from property_tests.coverage import Coverage, coverage_of_run
+from property_tests.odd import DEFAULT_ODD, OperationalDesignDomain
+from property_tests.properties import check_all
+from property_tests.strategies import seeded_scenario
+from simulation import Experiment, RunResult, simulate
+
+__all__ = [
+    "SEED_STRIDE",
+    "CampaignError",
+    "CampaignStore",
+    "CampaignSummary",
+    "RunRecord",
+    "clopper_pearson",
+    "run_batch",
+    "run_campaign",
+    "run_seed",
+]
+
+SEED_STRIDE = 1_000_003
+"""Run ``i`` of base seed ``s`` uses seed ``s * SEED_STRIDE + i``."""
+
+Loader = Callable[[str], Experiment]
+"""Loads the experiment a ``module:attr`` spec names (picklable: a module-level function)."""
+
+
+class CampaignError(ValueError):
+    """A campaign database that belongs to another campaign, or bad campaign options."""
+
+
+@dataclass(frozen=True, slots=True)
+class RunRecord:
+    """One finished run: its index and seed, the ODD parameters and cell, the outcome, metrics,
+    every property's verdict and the coverage; ``infrastructure`` is set instead when the worker
+    running it died."""
+
+    index: int
+    seed: int
+    parameters: dict[str, float] = field(default_factory=dict)
+    cell: tuple[int, ...] = ()
+    outcome: str = ""
+    message: str = ""
+    metrics: dict[str, float | None] = field(default_factory=dict)
+    verdicts: tuple[dict[str, Any], ...] = ()
+    behaviors: tuple[str, ...] = ()
+    coverage: dict[str, Any] = field(default_factory=dict)
+    infrastructure: str | None = None
+
+    @property
+    def failed(self) -> tuple[str, ...]:
+        """Names of the properties this run broke."""
+        return tuple(v["property"] for v in self.verdicts if not v["holds"])
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _metrics(run: RunResult) -> dict[str, float | None]:
+    ticks = run.ticks
+    fallback = sum(1 for t in ticks if t.behavior == "SafeStop") * run.dt
+    return {
+        "ticks": float(len(ticks)),
+        "min_ttc": _finite(min((t.metrics.ttc for t in ticks), default=math.inf)),
+        "min_headway": _finite(min((t.metrics.headway for t in ticks), default=math.inf)),
+        "min_gap": _finite(min((t.metrics.lead_distance for t in ticks), default=math.inf)),
+        "max_over_limit": max((t.metrics.over_limit for t in ticks), default=0.0),
+        "fallback_time": fallback,
+        "domain_violations": float(sum(1 for t in ticks if t.domain_violations)),
+        "wall_time": run.wall_time,
+    }
+
+
+def run_seed(
+    experiment: Experiment, index: int, seed: int, odd: OperationalDesignDomain, duration: float
+) -> RunRecord:
+    """Generate run ``index``'s scenario from ``seed``, run it, judge it."""
+    generated = seeded_scenario(seed, odd)
+    run = simulate(
+        generated.scenario, experiment.graph, experiment.situation, duration=duration, seed=seed % 2**31
+    )
+    cell = odd.cell(generated.parameters)
+    coverage = coverage_of_run(
+        cast(Option, experiment.graph),
+        (t.path for t in run.ticks),
+        (t.situation for t in run.ticks),
+        cell,
+    )
+    return RunRecord(
+        index=index,
+        seed=seed,
+        parameters=generated.parameters,
+        cell=cell,
+        outcome=run.outcome,
+        message=run.message,
+        metrics=_metrics(run),
+        verdicts=tuple(v.to_dict() for v in check_all(run)),
+        behaviors=tuple(dict.fromkeys(run.behaviors())),
+        coverage=coverage.to_dict(),
+    )
+
+
+def run_batch(
+    loader: Loader, spec: str, jobs: Sequence[tuple[int, int]], odd: OperationalDesignDomain, duration: float
+) -> list[RunRecord]:
+    """Run ``(index, seed)`` jobs in this process.
+
+    A graph carries state between ticks, so each run gets a fresh one from the loader; the worker
+    processes live for the whole campaign, so imports are paid once per worker, not per run.
+    """
+    return [run_seed(loader(spec), index, seed, odd, duration) for index, seed in jobs]
+
+
+class CampaignStore:
+    """The campaign's SQLite database: one row per finished run, committed as it arrives."""
+
+    def __init__(self, path: Path, meta: dict[str, Any]) -> None:
+        self.path = path
+        self.connection = sqlite3.connect(path)
+        self.connection.execute("PRAGMA journal_mode=WAL")
+        self.connection.execute(
+            "CREATE TABLE IF NOT EXISTS campaign (key TEXT PRIMARY KEY, value TEXT NOT NULL)"
+        )
+        self.connection.execute(
+            "CREATE TABLE IF NOT EXISTS runs (run_index INTEGER PRIMARY KEY, seed INTEGER NOT NULL,"
+            " record TEXT NOT NULL, infrastructure TEXT)"
+        )
+        stored = dict(self.connection.execute("SELECT key, value FROM campaign").fetchall())
+        wanted = {key: json.dumps(value, sort_keys=True) for key, value in meta.items()}
+        if stored and stored != wanted:
+            differing = sorted(k for k in wanted if stored.get(k) != wanted[k])
+            raise CampaignError(f"{path} holds another campaign (differs in {', '.join(differing)})")
+        if not stored:
+            self.connection.executemany("INSERT INTO campaign VALUES (?, ?)", wanted.items())
+            self.connection.commit()
+
+    def done(self) -> set[int]:
+        """Indices of the runs finished with a verdict (infrastructure failures are retried)."""
+        rows = self.connection.execute("SELECT run_index FROM runs WHERE infrastructure IS NULL")
+        return {row[0] for row in rows}
+
+    def add(self, record: RunRecord) -> None:
+        """Store one run and commit at once."""
+        data = {
+            "index": record.index,
+            "seed": record.seed,
+            "parameters": record.parameters,
+            "cell": list(record.cell),
+            "outcome": record.outcome,
+            "message": record.message,
+            "metrics": record.metrics,
+            "verdicts": list(record.verdicts),
+            "behaviors": list(record.behaviors),
+            "coverage": record.coverage,
+        }
+        self.connection.execute(
+            "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?)",
+            (record.index, record.seed, json.dumps(data, sort_keys=True), record.infrastructure),
+        )
+        self.connection.commit()
+
+    def records(self) -> list[RunRecord]:
+        """Every stored run, by index."""
+        rows = self.connection.execute(
+            "SELECT record, infrastructure FROM runs ORDER BY run_index"
+        ).fetchall()
+        found = []
+        for text, infrastructure in rows:
+            data = json.loads(text)
+            found.append(
+                RunRecord(
+                    index=data["index"],
+                    seed=data["seed"],
+                    parameters=data["parameters"],
+                    cell=tuple(data["cell"]),
+                    outcome=data["outcome"],
+                    message=data["message"],
+                    metrics=data["metrics"],
+                    verdicts=tuple(data["verdicts"]),
+                    behaviors=tuple(data["behaviors"]),
+                    coverage=data["coverage"],
+                    infrastructure=infrastructure,
+                )
+            )
+        return found
+
+    def close(self) -> None:
+        """Close the database."""
+        self.connection.close()
+
+
+def clopper_pearson(failures: int, runs: int, confidence: float = 0.95) -> tuple[float, float]:
+    """The exact two-sided ``confidence`` interval of a failure rate (Clopper-Pearson).
+
+    Examples
+    --------
+    >>> low, high = clopper_pearson(0, 100)
+    >>> low, round(high, 4)
+    (0.0, 0.0362)
+    """
+    from scipy.stats import beta
+
+    if runs <= 0:
+        return 0.0, 1.0
+    alpha = 1.0 - confidence
+    low = 0.0 if failures == 0 else float(beta.ppf(alpha / 2, failures, runs - failures + 1))
+    high = 1.0 if failures == runs else float(beta.ppf(1 - alpha / 2, failures + 1, runs - failures))
+    return low, high
+
+
+@dataclass(frozen=True, slots=True)
+class CampaignSummary:
+    """What a campaign found: failures per property, rates per ODD cell, the worst runs."""
+
+    runs: int
+    infrastructure: int
+    failures: dict[str, int]
+    cells: dict[tuple[int, ...], tuple[int, int, float, float]]
+    worst: tuple[RunRecord, ...]
+    coverage: Coverage
+
+    @property
+    def failed(self) -> bool:
+        """Whether any property failed in any run."""
+        return any(self.failures.values())
+
+    def table(self, graph: str, odd: OperationalDesignDomain) -> str:
+        """The summary for people: per property, per cell, and replay commands of the worst runs."""
+        lines = [f"campaign of {graph}: {self.runs} runs, {self.infrastructure} infrastructure failures"]
+        lines.append(f"{'property':<26} {'failed runs':>11}")
+        for name, count in self.failures.items():
+            lines.append(f"{name:<26} {count:>11}")
+        names = [name for name, _ in odd.ranges()]
+        lines.append("failure rate per ODD cell (Clopper-Pearson 95%):")
+        for cell, (runs, failed, low, high) in sorted(self.cells.items()):
+            where = ", ".join(f"{n}#{c}" for n, c in zip(names, cell, strict=False) if c >= 0)
+            lines.append(f"  [{where}] {failed}/{runs} failed, rate in [{low:.3f}, {high:.3f}]")
+        lines.append("worst runs (lowest TTC):")
+        for record in self.worst:
+            ttc = record.metrics.get("min_ttc")
+            shown = "-" if ttc is None else f"{ttc:.2f} s"
+            lines.append(
+                f"  run {record.index} (seed {record.seed}): min TTC {shown},"
+                f" failed {', '.join(record.failed) or '-'};"
+                f" replay: arbiter replay --seed {record.seed} --graph {graph}"
+            )
+        return "\n".join(lines)
+
+
+def summarise(records: Iterable[RunRecord], worst: int = 5) -> CampaignSummary:
+    """The summary of stored runs."""
+    judged = [r for r in records if r.infrastructure is None]
+    broken = [r for r in records if r.infrastructure is not None]
+    names = [v["property"] for v in judged[0].verdicts] if judged else []
+    failures = {name: sum(name in r.failed for r in judged) for name in names}
+    per_cell: dict[tuple[int, ...], list[int]] = {}
+    for record in judged:
+        counts = per_cell.setdefault(record.cell, [0, 0])
+        counts[0] += 1
+        counts[1] += bool(record.failed)
+    cells = {cell: (n, k, *clopper_pearson(k, n)) for cell, (n, k) in per_cell.items()}
+    ranked = sorted(judged, key=lambda r: (r.metrics.get("min_ttc") is None, r.metrics.get("min_ttc") or 0.0))
+    coverage = Coverage()
+    for record in judged:
+        coverage = coverage.merge(Coverage.from_dict(record.coverage))
+    return CampaignSummary(len(judged), len(broken), failures, cells, tuple(ranked[:worst]), coverage)
+
+
+def _jobs(examples: int, seed: int, done: set[int]) -> list[tuple[int, int]]:
+    return [(i, seed * SEED_STRIDE + i) for i in range(examples) if i not in done]
+
+
+def _batches(jobs: list[tuple[int, int]], size: int) -> Iterator[list[tuple[int, int]]]:
+    for start in range(0, len(jobs), size):
+        yield jobs[start : start + size]
+
+
+def run_campaign(
+    spec: str,
+    loader: Loader,
+    examples: int,
+    db: Path,
+    *,
+    seed: int = 0,
+    odd: OperationalDesignDomain = DEFAULT_ODD,
+    duration: float | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
+    batch: int = 4,
+    progress: bool = True,
+) -> CampaignSummary:
+    """Run (or resume) a campaign and return its summary (see the module docstring)."""
+    if examples < 0 or workers < 1 or batch < 1:
+        raise CampaignError(
+            f"examples >= 0, workers >= 1 and batch >= 1 needed, got {examples}, {workers}, {batch}"
+        )
+    length = odd.duration if duration is None else duration
+    meta = {"graph": spec, "seed": seed, "odd": odd.to_dict(), "duration": length}
+    store = CampaignStore(db, meta)
+    try:
+        jobs = _jobs(examples, seed, store.done())
+        bar = _progress(len(jobs), progress)
+        try:
+            if scheduler is not None:
+                _on_dask(scheduler, loader, spec, jobs, odd, length, batch, store, bar)
+            else:
+                _locally(workers, loader, spec, jobs, odd, length, batch, store, bar)
+        finally:
+            bar.close()
+        return summarise(store.records())
+    finally:
+        store.close()
+
+
+def _progress(total: int, shown: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, disable=not shown, unit="run", desc="campaign", leave=False)
+
+
+def _locally(
+    workers: int,
+    loader: Loader,
+    spec: str,
+    jobs: list[tuple[int, int]],
+    odd: OperationalDesignDomain,
+    duration: float,
+    batch: int,
+    store: CampaignStore,
+    bar: Any,
+) -> None:
+    pending = list(_batches(jobs, batch))
+    while pending:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures: dict[Future[list[RunRecord]], list[tuple[int, int]]] = {
+                pool.submit(run_batch, loader, spec, part, odd, duration): part for part in pending
+            }
+            pending = []
+            for future, part in futures.items():
+                try:
+                    records = future.result()
+                except BrokenProcessPool as error:
+                    _infrastructure(store, part, f"worker died: {error}", bar)
+                    continue
+                for record in records:
+                    store.add(record)
+                    bar.update(1)
+
+
+def _infrastructure(store: CampaignStore, part: list[tuple[int, int]], reason: str, bar: Any) -> None:
+    for index, seed in part:
+        store.add(RunRecord(index=index, seed=seed, infrastructure=reason))
+        bar.update(1)
+
+
+def _on_dask(
+    scheduler: str,
+    loader: Loader,
+    spec: str,
+    jobs: list[tuple[int, int]],
+    odd: OperationalDesignDomain,
+    duration: float,
+    batch: int,
+    store: CampaignStore,
+    bar: Any,
+) -> None:
+    from distributed import Client, as_completed
+
+    with Client(scheduler, timeout=30) as client:  # type: ignore[no-untyped-call]
+        parts = list(_batches(jobs, batch))
+        futures = {
+            client.submit(run_batch, loader, spec, part, odd, duration, pure=False): part for part in parts
+        }
+        for future in as_completed(list(futures)):  # type: ignore[no-untyped-call]
+            part = futures[future]
+            try:
+                records = future.result()
+            except Exception as error:  # a lost worker: the runs it held are not verdicts
+                _infrastructure(store, part, f"{type(error).__name__}: {error}", bar)
+                continue
+            for record in records:
+                store.add(record)
+                bar.update(1)
