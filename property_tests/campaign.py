@@ -35,9 +35,11 @@ __all__ = [
     "CampaignSummary",
     "RunRecord",
     "clopper_pearson",
+    "read_records",
     "run_batch",
     "run_campaign",
     "run_seed",
+    "summarise",
 ]
 
 SEED_STRIDE = 1_000_003
@@ -210,6 +212,18 @@ class CampaignStore:
     def close(self) -> None:
         """Close the database."""
         self.connection.close()
+
+
+def read_records(db: Path) -> list[RunRecord]:
+    """The runs stored in a campaign database, without checking which campaign it holds."""
+    if not db.is_file():
+        raise CampaignError(f"no campaign database {db}")
+    store = CampaignStore.__new__(CampaignStore)
+    store.path, store.connection = db, sqlite3.connect(db)
+    try:
+        return store.records()
+    finally:
+        store.close()
 
 
 def clopper_pearson(failures: int, runs: int, confidence: float = 0.95) -> tuple[float, float]:

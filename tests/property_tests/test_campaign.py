@@ -1,0 +1,141 @@
+"""Campaigns: every run stored at once, resumed without loss or repetition after SIGKILL, the same
+verdicts on a Dask LocalCluster as locally, dead workers recorded as infrastructure failures."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from arbiter.simulate import load_experiment
+from property_tests.campaign import CampaignError, clopper_pearson, read_records, run_campaign, summarise
+from property_tests.strategies import seeded_scenario
+
+REPO = Path(__file__).resolve().parents[2]
+LANE_KEEPING = "behaviors.lane_keeping:lane_keeping_graph"
+
+
+def _verdicts(db: Path) -> dict[int, tuple[str, tuple[str, ...]]]:
+    return {r.index: (r.outcome, r.failed) for r in read_records(db)}
+
+
+def test_seeded_scenarios_are_reproducible_and_differ() -> None:
+    assert seeded_scenario(11).scenario == seeded_scenario(11).scenario
+    assert seeded_scenario(11).scenario != seeded_scenario(12).scenario
+
+
+def test_a_campaign_stores_every_run_and_resumes_without_repeating(tmp_path: Path) -> None:
+    db = tmp_path / "c.sqlite"
+    first = run_campaign(LANE_KEEPING, load_experiment, 3, db, duration=2.0, progress=False)
+    assert first.runs == 3
+    again = run_campaign(LANE_KEEPING, load_experiment, 5, db, duration=2.0, progress=False)
+    assert again.runs == 5
+    assert sorted(_verdicts(db)) == [0, 1, 2, 3, 4]
+
+
+def test_a_database_of_another_campaign_is_refused(tmp_path: Path) -> None:
+    db = tmp_path / "c.sqlite"
+    run_campaign(LANE_KEEPING, load_experiment, 1, db, duration=1.0, progress=False)
+    with pytest.raises(CampaignError, match=r"holds another campaign \(differs in duration"):
+        run_campaign(LANE_KEEPING, load_experiment, 1, db, duration=2.0, progress=False)
+
+
+def test_a_campaign_killed_midway_resumes_with_exactly_n_distinct_runs(tmp_path: Path) -> None:
+    db = tmp_path / "killed.sqlite"
+    command = [
+        sys.executable,
+        "-m",
+        "arbiter",
+        "fuzz",
+        "--graph",
+        LANE_KEEPING,
+        "--examples",
+        "8",
+        "--duration",
+        "3",
+        "--batch",
+        "1",
+        "--db",
+        str(db),
+        "--quiet",
+    ]
+    process = subprocess.Popen(
+        command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if db.exists() and len(_verdicts(db)) >= 2:
+            break
+        time.sleep(0.2)
+    import os
+
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    done = _verdicts(db)
+    assert 2 <= len(done) < 8, "killed midway"
+    finished = subprocess.run(command, cwd=REPO, capture_output=True, text=True, check=False, timeout=300)
+    assert finished.returncode in (0, 1), finished.stdout + finished.stderr
+    after = _verdicts(db)
+    assert sorted(after) == list(range(8))
+    assert all(after[i] == done[i] for i in done), "finished runs were kept, not redone differently"
+
+
+def test_a_dead_worker_is_an_infrastructure_failure_never_a_verdict(tmp_path: Path) -> None:
+    db = tmp_path / "crash.sqlite"
+    summary = run_campaign(
+        "tests.property_tests.crashing:graph",
+        load_experiment,
+        6,
+        db,
+        duration=1.0,
+        batch=1,
+        workers=1,
+        progress=False,
+    )
+    wide = [i for i in range(6) if seeded_scenario(i).road.lanes >= 3]
+    assert wide, "the seeds must include a wide road"
+    assert summary.infrastructure >= len(wide)
+    store_records = {r.index: r for r in read_records(db)}
+    for index in wide:
+        assert store_records[index].infrastructure is not None
+        assert store_records[index].verdicts == ()
+
+
+def test_the_same_campaign_on_a_dask_local_cluster_gives_the_same_verdicts(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    local_db, dask_db = tmp_path / "local.sqlite", tmp_path / "dask.sqlite"
+    run_campaign(LANE_KEEPING, load_experiment, 4, local_db, duration=2.0, progress=False)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        run_campaign(
+            LANE_KEEPING,
+            load_experiment,
+            4,
+            dask_db,
+            duration=2.0,
+            scheduler=cluster.scheduler_address,
+            batch=2,
+            progress=False,
+        )
+    assert _verdicts(dask_db) == _verdicts(local_db)
+
+
+def test_clopper_pearson_bounds() -> None:
+    assert clopper_pearson(0, 10)[0] == 0.0
+    low, high = clopper_pearson(5, 10)
+    assert low == pytest.approx(0.187086, abs=1e-5) and high == pytest.approx(0.812914, abs=1e-5)
+    assert clopper_pearson(10, 10)[1] == 1.0
+
+
+def test_the_summary_counts_failures_per_property_and_ranks_by_ttc(tmp_path: Path) -> None:
+    db = tmp_path / "s.sqlite"
+    summary = run_campaign(LANE_KEEPING, load_experiment, 3, db, duration=2.0, progress=False)
+    again = summarise(read_records(db))
+    assert again.failures == summary.failures
+    assert set(summary.failures) >= {"command_every_tick", "no_collision_at_fault"}
+    assert sum(n for n, *_ in summary.cells.values()) == 3
