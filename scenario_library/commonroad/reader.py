@@ -200,7 +200,7 @@ def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = 
     Parameters
     ----------
     path:
-        The file to read.
+        The file to read: a regular file or a pipe (see the module docstring).
     strict:
         Refuse the format breaches that are otherwise accepted with a warning.
     max_size:
