@@ -339,6 +339,10 @@ def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:
     return [(element.tag, len(element)) for element in elements]
 
 
+_MIN_STATES = 8
+"""Fewer states than this are left to the reference, which reads a handful as quickly."""
+
+
 def trajectory(element: _Element) -> list[State] | None:
     """The states of a ``<trajectory>`` whose states all share one structure, else ``None``.
 
@@ -350,12 +354,13 @@ def trajectory(element: _Element) -> list[State] | None:
     Returns
     -------
     list of State or None
-        ``None`` when the states differ in structure, hold anything but exact or interval
-        quantities, a point or shapes as position, or any value that the state-by-state reader
-        would refuse or warn about (the time steps' order is the reader's to check).
+        ``None`` for fewer than ``_MIN_STATES`` states, when the states differ in structure,
+        hold anything but exact or interval quantities, a point or shapes as position, or any
+        value that the state-by-state reader would refuse or warn about (the time steps' order is
+        the reader's to check).
     """
     n = len(element)
-    if n == 0:
+    if n < _MIN_STATES:
         return None
     first = element[0]
     if first.tag != "state":

@@ -531,7 +531,7 @@ class Lanelet(_Value):
             raise ValueError(f"lanelet {self.lanelet_id}: a bound needs at least two points")
         given: object = self.center_vertices
         if given is None:
-            center = (left + right) * 0.5
+            center = left * 0.5 + right * 0.5  # halved first: no overflow near the largest float
             center.flags.writeable = False
         else:
             center = _frozen_array(given)

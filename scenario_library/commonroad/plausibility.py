@@ -46,7 +46,8 @@ def crossing_segments(lefts: Sequence[_Array], rights: Sequence[_Array]) -> list
 
     Bounds of a lanelet run side by side, point ``i`` of one opposite point ``i`` of the other; bounds
     that swap sides between two such pairs cross there. Touching (zero width, as where lanes merge)
-    is no crossing. All lanelets are checked in one pass over their concatenated points.
+    is no crossing. All lanelets are checked in one pass over their concatenated points; where
+    coordinates so far out that the products overflow, no crossing is reported.
 
     Examples
     --------
@@ -59,9 +60,10 @@ def crossing_segments(lefts: Sequence[_Array], rights: Sequence[_Array]) -> list
         return []
     left, right = np.concatenate(lefts), np.concatenate(rights)
     a, b, c, d = left[:-1], left[1:], right[:-1], right[1:]
-    crossing = (_orientation(a, b, c) * _orientation(a, b, d) < 0) & (
-        _orientation(c, d, a) * _orientation(c, d, b) < 0
-    )
+    with np.errstate(over="ignore", invalid="ignore"):  # beyond MAX_COORDINATE: warned about already
+        crossing = (_orientation(a, b, c) * _orientation(a, b, d) < 0) & (
+            _orientation(c, d, a) * _orientation(c, d, b) < 0
+        )
     starts = np.cumsum([0] + [len(bound) for bound in lefts])
     crossing[starts[1:-1] - 1] = False  # the segment from one lanelet's last point to the next one's first
     result: list[int | None] = [None] * len(lefts)

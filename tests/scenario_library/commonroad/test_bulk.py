@@ -61,7 +61,7 @@ def test_fast_and_reference_reading_agree_on_mutated_documents(data: bytes) -> N
 def test_regular_files_take_the_fast_paths(name: str) -> None:
     root = parse_safely((SCENARIO_DIR / name).read_bytes(), name)
     bounds = root.xpath("lanelet/leftBound | lanelet/rightBound")
-    trajectories = list(root.iter("trajectory"))
+    trajectories = [t for t in root.iter("trajectory") if len(t) >= _bulk._MIN_STATES]
     assert bounds and trajectories
     assert all(_bulk.bound(bound) is not None for bound in bounds)
     document = _bulk.bounds(root)
@@ -129,20 +129,27 @@ def test_polygon_needs_three_plain_points() -> None:
     assert _bulk.polygon(etree.fromstring(f"<polygon>{point(0, 0)}{point(1, 0)}</polygon>")) is None
 
 
-def _trajectory(*states: str) -> etree._Element:
-    return etree.fromstring(f"<trajectory>{''.join(states)}</trajectory>")
+def _trajectory(*last: str) -> etree._Element:
+    """A trajectory of regular states at 1 ... 9, then ``last``."""
+    regular = "".join(state(step, float(step)) for step in range(1, 10))
+    return etree.fromstring(f"<trajectory>{regular}{''.join(last)}</trajectory>")
 
 
 def test_trajectory_steps_aside_for_what_the_reference_must_judge() -> None:
-    assert _bulk.trajectory(_trajectory(state(1, 2.0), state(2, 3.0))) is not None
+    assert _bulk.trajectory(_trajectory(state(10, 3.0))) is not None
     for irregular in (
-        (state(1, 2.0), state("\uff12", 3.0)),
-        (state(1, 2.0), state(2, "1_0")),
-        (state(1, 2.0), state(2, 3e7)),
-        (state(1, 2.0), state(-2, 3.0)),
-        (state(1, 2.0), state(2, 3.0).replace("<velocity>", "<junk/><velocity>")),
+        state("\uff12", 3.0),
+        state(10, "1_0"),
+        state(10, 3e7),
+        state(-2, 3.0),
+        state(10, 3.0).replace("<velocity>", "<junk/><velocity>"),
     ):
-        assert _bulk.trajectory(_trajectory(*irregular)) is None, irregular
+        assert _bulk.trajectory(_trajectory(irregular)) is None, irregular
+
+
+def test_a_handful_of_states_is_left_to_the_reference() -> None:
+    few = "".join(state(step, float(step)) for step in range(1, _bulk._MIN_STATES))
+    assert _bulk.trajectory(etree.fromstring(f"<trajectory>{few}</trajectory>")) is None
 
 
 @pytest.mark.parametrize(

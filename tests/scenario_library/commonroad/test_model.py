@@ -161,3 +161,9 @@ def test_lanelet_polygons_make_invalid_outlines_valid_as_polygon_does() -> None:
     reference = Lanelet(1, [[0, 3], [10, 3]], [[0, 0], [10, 6]]).polygon
     assert built.is_valid and built.equals_exact(reference, 0.0)
     assert lanelet_polygons([]) == []
+
+
+def test_centre_line_of_bounds_near_the_largest_float_is_finite() -> None:
+    lanelet = Lanelet(1, [[0, 1e308], [1, 1e308]], [[0, 1.5e308], [1, 1.5e308]])
+    assert np.isfinite(lanelet.center_vertices).all()
+    assert lanelet.center_vertices[0, 1] == 1.25e308
