@@ -107,6 +107,8 @@ def bounds(root: _Element) -> dict[_Element, Vertices] | None:
     that one a third child. Left unseen: errors that cancel out, one point's ``y`` renamed ``x`` and
     another's ``x`` renamed ``y``.
     """
+    if root.find("lanelet") is None:
+        return {}
     if _DOCUMENT_POINTS_CROWDED(root):
         return None
     xs = cast(list[str], _DOCUMENT_XS(root))

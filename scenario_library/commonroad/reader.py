@@ -703,13 +703,14 @@ class _Reader:
 
     def bound(self, element: _Element) -> tuple[Vertices, str | None]:
         """A bound's points and its line marking, if any."""
-        marking = _find(element, "lineMarking")
-        line_marking = self.text(marking) if marking is not None else None
         vertices = self.bounds.get(element)
         if vertices is None and self.fast:
             vertices = _bulk.bound(element)
-        if vertices is not None:
-            return vertices, line_marking
+        if vertices is not None:  # a regular bound: a line marking can only be its last child
+            last = element[len(element) - 1]
+            return vertices, self.text(last) if last.tag == "lineMarking" else None
+        marking = _find(element, "lineMarking")
+        line_marking = self.text(marking) if marking is not None else None
         for child in element:
             if child.tag not in ("point", "lineMarking"):
                 self.warn(child, f"unknown element <{child.tag}> in a bound ignored")
