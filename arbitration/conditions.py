@@ -676,7 +676,7 @@ def plain_values(values: Mapping[str, object]) -> dict[str, Value]:
 
 def _raw_values(situation: Mapping[str, Value]) -> Mapping[str, Value]:
     raw = getattr(situation, "_values", None)
-    return raw if isinstance(raw, dict) else plain_values(situation)
+    return plain_values(raw if isinstance(raw, dict) else situation)
 
 
 def _is_numpy_bool(value: object) -> bool:
@@ -685,24 +685,25 @@ def _is_numpy_bool(value: object) -> bool:
     return kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_")
 
 
-def check_value(variable: Variable, value: object) -> None:
-    """Raise :class:`VariableTypeError` unless ``value`` fits ``variable``'s declared type."""
+def check_value(variable: Variable, value: object) -> Value:
+    """``value`` as the runtime reads it (see :func:`plain`), or :class:`VariableTypeError` unless it
+    fits ``variable``'s declared type."""
     kind = variable.kind
     if kind == "real":
         if not isinstance(value, bool) and isinstance(value, numbers.Real) and not _is_numpy_bool(value):
-            return
+            return plain(value)  # type: ignore[return-value]
         expected = "a real number"
     elif kind == "int":
         if not isinstance(value, bool) and isinstance(value, numbers.Integral) and not _is_numpy_bool(value):
-            return
+            return plain(value)  # type: ignore[return-value]
         expected = "an integer"
     elif kind == "bool":
         if isinstance(value, bool) or _is_numpy_bool(value):
-            return
+            return plain(value)  # type: ignore[return-value]
         expected = "a boolean"
     else:
         if isinstance(value, str) and value in variable.values:
-            return
+            return value
         expected = f"one of {variable.values!r}"
     raise VariableTypeError(
         variable.name,
@@ -737,7 +738,9 @@ def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
     """One generated function with the semantics of :func:`check_values` for these ``variables``.
 
     A tick checks every variable of the graph; inlined, each costs a dictionary lookup and a type
-    test instead of a loop iteration with attribute lookups.
+    test instead of a loop iteration with attribute lookups. It is also where values enter the runtime:
+    a value of another type that fits (a numpy scalar) is replaced in ``v`` by its :func:`plain` value,
+    so the tick reads exact Python numbers at no cost to plain ones.
     """
     lines = ["def check(v):"]
     namespace: dict[str, object] = {"_missing": _missing, "_slow": check_value}
@@ -749,7 +752,7 @@ def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
             f"        x = v[{variable.name!r}]",
             "    except KeyError:",
             f"        _missing({variable.name!r})",
-            f"    if type(x) not in _t{index}: _slow(_v{index}, x)",
+            f"    if type(x) not in _t{index}: v[{variable.name!r}] = _slow(_v{index}, x)",
         ]
     lines.append("    return None")
     exec("\n".join(lines), namespace)

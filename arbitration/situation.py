@@ -1,8 +1,9 @@
 """The tick's situation: an immutable mapping of variable name to value, computed once per tick.
 
-It is the boundary where values enter the runtime: numpy scalars (booleans of numpy 1 and 2, integers,
-floats of any width) become Python bool, int and float, converted exactly, so conditions read the
-exact numbers the Z3 model reasons about.
+The tick's type check is the boundary where values enter the runtime: numpy scalars (booleans of
+numpy 1 and 2, integers, floats of any width) of the variables the graph reads become Python bool, int
+and float there, converted exactly, so conditions read the exact numbers the Z3 model reasons about
+(:meth:`Situation.plain` converts every value at once).
 """
 
 from __future__ import annotations
@@ -25,14 +26,14 @@ class Situation(Mapping[str, Value]):
     >>> s.replace({"ego.velocity": 0.0})["ego.velocity"]
     0.0
     >>> import numpy as np
-    >>> type(Situation({"collision.imminent": np.float64(1.0) > 0.5})["collision.imminent"])
+    >>> type(Situation.plain({"collision.imminent": np.float64(1.0) > 0.5})["collision.imminent"])
     <class 'bool'>
     """
 
     __slots__ = ("_checked", "_values")
 
     def __init__(self, values: Mapping[str, object] | None = None) -> None:
-        self._values: dict[str, Value] = plain_values(values) if values is not None else {}
+        self._values: dict[str, Value] = dict(values) if values is not None else {}  # type: ignore[arg-type]
         self._checked: object = None
 
     def __getitem__(self, name: str) -> Value:
@@ -59,6 +60,11 @@ class Situation(Mapping[str, Value]):
 
     def __repr__(self) -> str:
         return f"Situation({self._values!r})"
+
+    @classmethod
+    def plain(cls, values: Mapping[str, object]) -> Situation:
+        """A situation with every numpy scalar of ``values`` converted to the Python value it equals."""
+        return cls(plain_values(values))
 
     def replace(self, values: Mapping[str, Value]) -> Situation:
         """A new situation with ``values`` overriding this one's."""

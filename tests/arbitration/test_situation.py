@@ -26,7 +26,7 @@ def test_numpy_comparison_results_and_scalars_become_python_values() -> None:
         "speed": np.float32(0.1),
     }
     assert type(values["flag"]).__name__ in ("bool", "bool_") and not isinstance(values["flag"], bool)
-    situation = Situation(values)
+    situation = Situation.plain(values)
     assert [type(situation[name]) for name in ("flag", "count", "speed")] == [bool, int, float]
     assert situation["speed"] == float(np.float32(0.1))  # widened exactly, not re-rounded
     assert situation["count"] == 7 and situation["flag"] is True
@@ -37,9 +37,10 @@ def test_a_graph_ticks_on_numpy_values() -> None:
     root.add(Behavior("Fast", invocation=FLAG & (SPEED * 2 >= 0.2) & (COUNT > 3), command=lambda c: "f"))
     root.add(Behavior("SafeStop", invocation=True, command=lambda c: "s"), fallback=True)
     gaps = np.array([1.0, 2.0])
-    decision = root.tick(
-        Situation({"flag": gaps[1] > gaps[0], "speed": np.float64(0.1), "count": np.uint8(4)})
-    )
+    situation = Situation({"flag": gaps[1] > gaps[0], "speed": np.float64(0.1), "count": np.uint8(4)})
+    decision = root.tick(situation)
+    # The tick's check converted what the graph reads, in place: later reads see Python values.
+    assert [type(situation[name]) for name in ("flag", "speed", "count")] == [bool, float, int]
     assert decision.path == ("ROOT", "Fast")
     # float32 0.1 is 0.100000001490116..., above the double 0.1; float16 0.1 is 0.0999755859375, below.
     decision = root.tick(Situation({"flag": np.bool_(True), "speed": np.float32(0.1), "count": np.int16(4)}))
