@@ -8,9 +8,9 @@ situation function), a factory returning one (or a ``(graph, situation)`` pair),
 module defines ``situation(world)``.
 
 Nothing is lost: every output path is checked before the run starts (exit 2 and one line), the
-trace streams to its target tick by tick, Ctrl-C ends the run after the current tick with the
-summary so far (exit 130; a second Ctrl-C aborts at once), and a closed output pipe ends the
-command quietly (exit 141).
+trace streams to its target tick by tick, Ctrl-C or SIGTERM ends the run after the current tick
+with the summary so far (exit 130 or 143; a second signal aborts at once), and a closed output
+pipe ends the command quietly (exit 141).
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ returning one or a (graph, situation) pair, or a graph whose module defines situ
 --trace streams JSON lines tick by tick ('-' for stdout); Ctrl-C ends the run with the summary so
 far. Exit code 0 when the run ends at the goal, the duration or a standstill, 1 at a collision,
 an undefined state or an error, 2 for a scenario, graph, option or output path that is not usable,
-130 when interrupted."""
+130 when interrupted by Ctrl-C, 143 by SIGTERM."""
 
 #: The graph a run uses unless ``--graph`` says otherwise: it drives every built-in scenario.
 DEFAULT_GRAPH = "behaviors.graphs:automated_driving"
@@ -64,7 +64,6 @@ KNOWN_GRAPHS: tuple[str, ...] = (
 TRACE_SUFFIXES = frozenset({".jsonl", ".ndjson", ".json"})
 
 EXIT_USAGE = 2
-EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
 
 
@@ -246,28 +245,48 @@ def _finite(value: Any) -> Any:
 
 
 class _Interrupt:
-    """SIGINT ends the run after the current tick; a second one raises `KeyboardInterrupt` at once."""
+    """SIGINT or SIGTERM ends the run after the current tick; a second one ends it at once.
+
+    At once means `KeyboardInterrupt` (SIGINT) or `SystemExit` with ``128 + signal`` (SIGTERM),
+    so that every ``finally`` still runs and no temporary file is left behind.
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
     def __init__(self) -> None:
-        self.requested = False
+        self.signal: int | None = None
+
+    @property
+    def requested(self) -> bool:
+        """Whether a signal asked the run to end."""
+        return self.signal is not None
+
+    @property
+    def exit_code(self) -> int:
+        """The shell's code for the signal that ended the run (130 for SIGINT)."""
+        return 128 + (self.signal if self.signal is not None else signal.SIGINT)
 
     def __call__(self, signum: int, frame: FrameType | None) -> None:
-        if self.requested:
-            raise KeyboardInterrupt
-        self.requested = True
+        if self.signal is not None:
+            if signum == signal.SIGINT:
+                raise KeyboardInterrupt
+            raise SystemExit(128 + signum)
+        self.signal = signum
 
     @contextmanager
     def installed(self) -> Iterator[_Interrupt]:
-        """While the block runs (main thread only; elsewhere SIGINT keeps its handler)."""
+        """While the block runs (main thread only; elsewhere the signals keep their handlers)."""
+        previous: dict[int, Any] = {}
         try:
-            previous = signal.signal(signal.SIGINT, self)
+            for wanted in self.SIGNALS:
+                previous[wanted] = signal.signal(wanted, self)
         except ValueError:  # not the main thread
-            yield self
-            return
+            pass
         try:
             yield self
         finally:
-            signal.signal(signal.SIGINT, previous)
+            for number, handler in previous.items():
+                signal.signal(number, handler)
 
 
 def _outputs(args: argparse.Namespace, inputs: list[Path]) -> tuple[OutputTarget | None, OutputTarget | None]:
@@ -368,8 +387,8 @@ def run(args: argparse.Namespace) -> int:
         except (OSError, UsageError) as error:  # the disk filled up, the FIFO's reader left
             why = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
             print(f"arbiter simulate: --plot {plot_target.given!r}: {why}", file=sys.stderr)
-            return EXIT_INTERRUPTED if result.outcome == "interrupted" else 1
+            return interrupt.exit_code if result.outcome == "interrupted" else 1
         print(f"  plot: {plot_target.given}", file=report)
     if result.outcome == "interrupted":
-        return EXIT_INTERRUPTED
+        return interrupt.exit_code
     return code

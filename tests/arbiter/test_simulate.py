@@ -136,7 +136,8 @@ def _trace_lines(path: Path) -> list[dict[str, object]]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
-def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path, signum: int, code: int) -> None:
     trace = tmp_path / "t.jsonl"
     child = long_run(str(trace))
     try:
@@ -146,11 +147,11 @@ def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
             time.sleep(0.05)
         # Every line on disk is whole while the run goes on.
         assert all(isinstance(line, dict) for line in _trace_lines(trace))
-        child.send_signal(signal.SIGINT)
+        child.send_signal(signum)
         out, err = child.communicate(timeout=120)
     finally:
         child.kill()
-    assert child.returncode == 130, err
+    assert child.returncode == code, err
     assert "Traceback" not in err
     assert "interrupted after" in out
     lines = _trace_lines(trace)
