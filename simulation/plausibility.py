@@ -127,13 +127,31 @@ def _time_step(name: str, value: float) -> Iterator[str]:
         yield f"{name} {value:g} s outside [{low:g}, {high:g}] s"
 
 
+_BOUNDS = ("left_vertices", "right_vertices", "center_vertices")
+
+
+def _lanelets(scenario: Scenario) -> Iterator[str]:
+    """The lanelets' vertices: all checked at once, each lanelet named only when some fail."""
+    arrays = [
+        np.asarray(getattr(lanelet, name), dtype=float).reshape(-1)
+        for lanelet in scenario.lanelets.values()
+        for name in _BOUNDS
+    ]
+    if not arrays:
+        return
+    every = np.concatenate(arrays)
+    if np.isfinite(every).all() and (not every.size or float(np.abs(every).max()) <= COORDINATE_BOUND):
+        return
+    for lid, lanelet in scenario.lanelets.items():
+        for name in _BOUNDS:
+            yield from _coordinates(f"lanelet {lid} {name}", getattr(lanelet, name))
+
+
 def implausibilities(scenario: Scenario, problem: PlanningProblem | None, dt: float) -> Iterator[str]:
     """Every reason why the simulator must not drive ``scenario`` at step ``dt`` (none: plausible)."""
     yield from _time_step("simulation time step", dt)
     yield from _time_step("scenario time step", scenario.time_step)
-    for lid, lanelet in scenario.lanelets.items():
-        for name in ("left_vertices", "right_vertices", "center_vertices"):
-            yield from _coordinates(f"lanelet {lid} {name}", getattr(lanelet, name))
+    yield from _lanelets(scenario)
     for oid, obstacle in scenario.obstacles.items():
         yield from _shape(f"obstacle {oid} shape", obstacle.shape)
         if obstacle.initial_state is not None:
