@@ -387,8 +387,6 @@ def run(args: argparse.Namespace) -> int:
         except (OSError, UsageError) as error:  # the disk filled up, the FIFO's reader left
             why = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
             print(f"arbiter simulate: --plot {plot_target.given!r}: {why}", file=sys.stderr)
-            return interrupt.exit_code if result.outcome == "interrupted" else 1
+            return interrupt.exit_code if interrupt.requested else 1
         print(f"  plot: {plot_target.given}", file=report)
-    if result.outcome == "interrupted":
-        return interrupt.exit_code
-    return code
+    return interrupt.exit_code if interrupt.requested else code

@@ -6,6 +6,7 @@ Outputs go to files, FIFOs and links in ``tmp_path`` only, never to a real devic
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
 import os
 import shutil
@@ -328,3 +329,25 @@ def test_absurd_worlds_end_as_a_clear_error(
     assert "Traceback" not in out + err
     # Refused by the reader (exit 2) or by the simulator's set-up (exit 1), always with a reason.
     assert (code == 1 and "not a plausible world" in out) or (code == 2 and "absurd.xml" in err)
+
+
+def test_a_trace_that_cannot_be_written_stops_the_run_and_keeps_the_rest(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import arbiter.simulate as command
+
+    lines: list[str] = []
+    real = command.trace_line
+
+    def filling_up(record: object) -> str:
+        if len(lines) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        lines.append(real(record))
+        return lines[-1]
+
+    monkeypatch.setattr(command, "trace_line", filling_up)
+    trace = tmp_path / "t.jsonl"
+    assert main(["simulate", "cut_in", "--duration", "5", "--quiet", "--trace", str(trace)]) == 1
+    out, err = capsys.readouterr()
+    assert f"--trace {str(trace)!r}: No space left on device" in err
+    assert "(3 ticks)" in out and len(_trace_lines(trace)) == 3
