@@ -41,18 +41,27 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``arbiter`` with ``argv`` (default: the process arguments); return the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return 2
     try:
-        code: int = args.func(args)
-        sys.stdout.flush()
+        return _run(argv)
     except KeyboardInterrupt:
         print("\narbiter: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         silence_stdout()
         return EXIT_BROKEN_PIPE
+
+
+def _run(argv: Sequence[str] | None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        sys.stdout.flush()
+        return 2
+    code: int = args.func(args)
+    sys.stdout.flush()
     return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
