@@ -230,8 +230,17 @@ def _progress(total: float, stream: TextIO) -> Callable[[Any], None]:
 
 
 def trace_line(record: Any) -> str:
-    """One tick as a line of JSON (non-finite numbers become strings, never invalid JSON)."""
-    return json.dumps(_finite(record.to_dict()), allow_nan=False, default=float) + "\n"
+    """One tick as a line of JSON: non-finite numbers and unknown objects become strings."""
+    return json.dumps(_finite(record.to_dict()), allow_nan=False, default=_plain) + "\n"
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars as numbers (finite) or strings; anything else by its ``str``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    return number if math.isfinite(number) else str(number)
 
 
 def _finite(value: Any) -> Any:

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import errno
 import json
+import math
 import os
 import shutil
 import signal
@@ -351,3 +352,20 @@ def test_a_trace_that_cannot_be_written_stops_the_run_and_keeps_the_rest(
     out, err = capsys.readouterr()
     assert f"--trace {str(trace)!r}: No space left on device" in err
     assert "(3 ticks)" in out and len(_trace_lines(trace)) == 3
+
+
+def test_a_trace_line_is_json_whatever_the_values() -> None:
+    import enum
+
+    import numpy as np
+
+    from arbiter.simulate import trace_line
+
+    class Side(enum.Enum):
+        LEFT = 1
+
+    class Record:
+        def to_dict(self) -> dict[str, object]:
+            return {"a": math.inf, "b": [math.nan, np.float64(-np.inf)], "c": Side.LEFT, "d": np.int64(3)}
+
+    assert json.loads(trace_line(Record())) == {"a": "inf", "b": ["nan", "-inf"], "c": "Side.LEFT", "d": 3.0}
