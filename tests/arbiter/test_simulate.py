@@ -6,7 +6,9 @@ Outputs go to files, FIFOs and links in ``tmp_path`` only, never to a real devic
 from __future__ import annotations
 
 import dataclasses
+import errno
 import json
+import math
 import os
 import shutil
 import signal
@@ -136,7 +138,8 @@ def _trace_lines(path: Path) -> list[dict[str, object]]:
     return [json.loads(line) for line in path.read_text().splitlines()]
 
 
-def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path, signum: int, code: int) -> None:
     trace = tmp_path / "t.jsonl"
     child = long_run(str(trace))
     try:
@@ -146,11 +149,11 @@ def test_ctrl_c_keeps_the_summary_and_every_tick(tmp_path: Path) -> None:
             time.sleep(0.05)
         # Every line on disk is whole while the run goes on.
         assert all(isinstance(line, dict) for line in _trace_lines(trace))
-        child.send_signal(signal.SIGINT)
+        child.send_signal(signum)
         out, err = child.communicate(timeout=120)
     finally:
         child.kill()
-    assert child.returncode == 130, err
+    assert child.returncode == code, err
     assert "Traceback" not in err
     assert "interrupted after" in out
     lines = _trace_lines(trace)
@@ -327,3 +330,42 @@ def test_absurd_worlds_end_as_a_clear_error(
     assert "Traceback" not in out + err
     # Refused by the reader (exit 2) or by the simulator's set-up (exit 1), always with a reason.
     assert (code == 1 and "not a plausible world" in out) or (code == 2 and "absurd.xml" in err)
+
+
+def test_a_trace_that_cannot_be_written_stops_the_run_and_keeps_the_rest(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import arbiter.simulate as command
+
+    lines: list[str] = []
+    real = command.trace_line
+
+    def filling_up(record: object) -> str:
+        if len(lines) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        lines.append(real(record))
+        return lines[-1]
+
+    monkeypatch.setattr(command, "trace_line", filling_up)
+    trace = tmp_path / "t.jsonl"
+    assert main(["simulate", "cut_in", "--duration", "5", "--quiet", "--trace", str(trace)]) == 1
+    out, err = capsys.readouterr()
+    assert f"--trace {str(trace)!r}: No space left on device" in err
+    assert "(3 ticks)" in out and len(_trace_lines(trace)) == 3
+
+
+def test_a_trace_line_is_json_whatever_the_values() -> None:
+    import enum
+
+    import numpy as np
+
+    from arbiter.simulate import trace_line
+
+    class Side(enum.Enum):
+        LEFT = 1
+
+    class Record:
+        def to_dict(self) -> dict[str, object]:
+            return {"a": math.inf, "b": [math.nan, np.float64(-np.inf)], "c": Side.LEFT, "d": np.int64(3)}
+
+    assert json.loads(trace_line(Record())) == {"a": "inf", "b": ["nan", "-inf"], "c": "Side.LEFT", "d": 3.0}
