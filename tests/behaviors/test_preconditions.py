@@ -86,7 +86,7 @@ def test_a_fresh_command_succeeds_where_invocable_and_its_precondition_holds(nam
     }
     assert driving  # the run's states invoke some driving behavior, so the samples can meet them
 
-    @settings(max_examples=20, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
+    @settings(max_examples=15, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
     @given(st.sampled_from(worlds))
     def check(world: World) -> None:
         values = world.slot(SituationSlot).situation

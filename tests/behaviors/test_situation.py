@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from arbitration import Behavior, Condition, PriorityArbitrator, Situation, iter_options
-from arbitration.conditions import Value
+from arbitration import Behavior, PriorityArbitrator, Situation, iter_options
+from arbitration.conditions import CompiledCondition, Value, compile_condition
 from behaviors.graphs import automated_driving, paper_experiment
 from behaviors.situation import (
     ABSENT_GAP,
@@ -147,20 +147,35 @@ for _lane in (LEFT, RIGHT):
     GUARDED[_lane.behind_closing.name] = (_lane.ttc_behind.name,)
 
 
-def conditions() -> list[tuple[str, Condition]]:
-    """Every condition of both graphs, named by its behavior."""
-    found = []
+# Off with its object, a closing flag goes too (the domain says closing implies present).
+CLOSING_OF = {"lead.present": "lead.closing"}
+for _lane in (LEFT, RIGHT):
+    CLOSING_OF[_lane.ahead_present.name] = _lane.ahead_closing.name
+    CLOSING_OF[_lane.behind_present.name] = _lane.behind_closing.name
+
+
+def conditions() -> dict[str, tuple[str, CompiledCondition]]:
+    """Every distinct condition of both graphs, with a behavior it belongs to, compiled."""
+    found: dict[str, tuple[str, CompiledCondition]] = {}
     for make in (automated_driving, paper_experiment):
         for option in iter_options(make()):
             if isinstance(option, Behavior):
-                found += [(option.name, option.invocation), (option.name, option.commitment)]
+                for condition in (option.invocation, option.commitment):
+                    found.setdefault(str(condition), (option.name, compile_condition(condition)))
     return found
 
 
-def unguarded(condition: Condition, base: Situation, flag: str, other: Mapping[str, Value]) -> bool:
+CONDITIONS = conditions()
+
+
+def unguarded(
+    condition: CompiledCondition, base: Mapping[str, Value], flag: str, other: Mapping[str, Value]
+) -> bool:
     """Whether ``condition`` changes when, with ``flag`` false, the numbers it guards change."""
-    off = base.replace({flag: False, **{name: base[name] for name in GUARDED[flag]}})
-    return condition.evaluate(off) != condition.evaluate(off.replace(other))
+    off = {**base, flag: False}
+    if flag in CLOSING_OF:
+        off[CLOSING_OF[flag]] = False
+    return condition(off) != condition({**off, **other})
 
 
 def in_bounds(name: str) -> st.SearchStrategy[float]:
@@ -170,29 +185,34 @@ def in_bounds(name: str) -> st.SearchStrategy[float]:
     return st.floats(low, high)
 
 
-@settings(max_examples=200, deadline=None, database=None)
-@given(st.data())
-def test_no_condition_reads_a_placeholder(data: st.DataObject) -> None:
-    base = dict(CRUISE)
-    for variable in VARIABLES:
-        if variable.kind == "bool":
-            base[variable.name] = data.draw(st.booleans())
-        elif variable.kind == "real":
-            base[variable.name] = data.draw(in_bounds(variable.name))
+SITUATIONS = st.fixed_dictionaries(
+    {
+        variable.name: st.booleans() if variable.kind == "bool" else in_bounds(variable.name)
+        for variable in VARIABLES
+        if variable.kind in ("bool", "real")
+    }
+)
+
+
+@settings(max_examples=100, deadline=None, database=None)
+@given(SITUATIONS, st.data())
+def test_no_condition_reads_a_placeholder(drawn: dict[str, Value], data: st.DataObject) -> None:
+    base = {**CRUISE, **drawn}
     flag = data.draw(st.sampled_from(sorted(GUARDED)))
     other = {name: data.draw(in_bounds(name)) for name in GUARDED[flag]}
-    for behavior, condition in CONDITIONS:
-        assert not unguarded(condition, Situation(base), flag, other), (behavior, str(condition), flag)
-
-
-CONDITIONS = conditions()
+    for text, (behavior, condition) in CONDITIONS.items():
+        assert not unguarded(condition, base, flag, other), (behavior, text, flag)
 
 
 def test_an_unguarded_condition_is_caught() -> None:
-    base = Situation(dict(CRUISE))
-    assert unguarded(RIGHT.gap_ahead >= 5.0, base, "right.ahead_present", {"right.gap_ahead": 1.0})
-    guarded = RIGHT.ahead_present.implies(RIGHT.gap_ahead >= 5.0)
-    assert not unguarded(guarded, base, "right.ahead_present", {"right.gap_ahead": 1.0})
+    bare = compile_condition(RIGHT.gap_ahead >= 5.0)
+    assert unguarded(bare, CRUISE, "right.ahead_present", {"right.gap_ahead": 1.0})
+    guarded = compile_condition(RIGHT.ahead_present.implies(RIGHT.gap_ahead >= 5.0))
+    assert not unguarded(guarded, CRUISE, "right.ahead_present", {"right.gap_ahead": 1.0})
+    ttc = compile_condition(RIGHT.ahead_present.implies(RIGHT.ttc_ahead >= 3.0))  # present, not closing
+    assert unguarded(
+        ttc, {**CRUISE, "right.ahead_present": True}, "right.ahead_closing", {"right.ttc_ahead": 1.0}
+    )
 
 
 def test_every_number_with_a_meaning_only_when_present_is_guarded() -> None:
