@@ -142,7 +142,9 @@ def _side(side: Side) -> SideLane:
     return SideLane(
         available=boolean(f"{side}.available", description=f"a same-direction drivable lane on the {side}"),
         ahead_present=boolean(f"{side}.ahead_present", description="it has a leader (gap, speed need it)"),
-        behind_present=boolean(f"{side}.behind_present", description="it has a follower (as ahead_present)"),
+        behind_present=boolean(
+            f"{side}.behind_present", description="it has a follower (gap, speed need it)"
+        ),
         gap_ahead=gap("ahead", "leader"),
         gap_behind=gap("behind", "follower"),
         ahead_closing=boolean(f"{side}.ahead_closing", description="the ego closes in on its leader"),
@@ -622,8 +624,9 @@ def variable_table() -> str:
     for variable in VARIABLES:
         bounds = ""
         if variable.low is not None or variable.high is not None:
-            low = "" if variable.low is None else f"{variable.low:g}"
-            high = "" if variable.high is None else f"{variable.high:g}"
+            # A real without a bound on one side must still be finite there (the domain says so).
+            low = "finite" if variable.low is None else f"{variable.low:g}"
+            high = "finite" if variable.high is None else f"{variable.high:g}"
             bounds = f"[{low}, {high}]"
         rows.append(
             f"| `{variable.name}` | {variable.kind} | {variable.unit} | {bounds} | {variable.description} |"
