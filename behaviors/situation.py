@@ -344,28 +344,17 @@ def lanes_ahead(world: World, horizon: float = p.CORRIDOR_HORIZON) -> list[tuple
     return result
 
 
-def _object_values(prefix: str, found: Lead | None, present: str, closing: str) -> dict[str, Value]:
-    """The presence and closing flags of one tracked object with its gap, speed and TTC, as measured.
+def _tracked(found: Lead | None) -> tuple[bool, bool, float, float, float]:
+    """Present, closing in, gap, speed and TTC of one tracked object, as measured.
 
     An absent object gets the placeholders; a present one its raw numbers, NaN and all. Only a TTC of
     exactly ``+inf`` means "not closing in"; a NaN TTC counts as closing, so it reaches the monitor.
     """
     if found is None:
-        return {
-            present: False,
-            closing: False,
-            f"{prefix}gap": ABSENT_GAP,
-            f"{prefix}velocity": ABSENT_VELOCITY,
-            f"{prefix}ttc": ABSENT_TTC,
-        }
-    is_closing = found.ttc != math.inf
-    return {
-        present: True,
-        closing: is_closing,
-        f"{prefix}gap": float(found.distance),
-        f"{prefix}velocity": float(found.velocity),
-        f"{prefix}ttc": float(found.ttc) if is_closing else ABSENT_TTC,
-    }
+        return False, False, ABSENT_GAP, ABSENT_VELOCITY, ABSENT_TTC
+    closing = found.ttc != math.inf
+    ttc = float(found.ttc) if closing else ABSENT_TTC
+    return True, closing, float(found.distance), float(found.velocity), ttc
 
 
 def _side_values(world: World, side: Side, available: bool) -> dict[str, Value]:
@@ -373,12 +362,12 @@ def _side_values(world: World, side: Side, available: bool) -> dict[str, Value]:
     gap = world.gap(side) if available else None
     values: dict[str, Value] = {}
     for where, found in (("ahead", gap.ahead if gap else None), ("behind", gap.behind if gap else None)):
-        raw = _object_values("", found, "present", "closing")
-        values[f"{side}.{where}_present"] = raw["present"]
-        values[f"{side}.{where}_closing"] = raw["closing"]
-        values[f"{side}.gap_{where}"] = raw["gap"]
-        values[f"{side}.ttc_{where}"] = raw["ttc"]
-        values[f"{side}.velocity_{where}"] = raw["velocity"]
+        present, closing, distance, velocity, ttc = _tracked(found)
+        values[f"{side}.{where}_present"] = present
+        values[f"{side}.{where}_closing"] = closing
+        values[f"{side}.gap_{where}"] = distance
+        values[f"{side}.velocity_{where}"] = velocity
+        values[f"{side}.ttc_{where}"] = ttc
     return values
 
 
@@ -535,9 +524,12 @@ def situation(world: World) -> Situation:
     values["route.distance_left"] = float(distance_left)
     values["route.distance_to_end"] = float(distance_to_end)
 
-    lead = _object_values("lead.", world.lead, "lead.present", "lead.closing")
-    values.update(lead)
-    values["lead.distance"] = values.pop("lead.gap")
+    present, closing, distance, velocity, ttc = _tracked(world.lead)
+    values["lead.present"] = present
+    values["lead.distance"] = distance
+    values["lead.velocity"] = velocity
+    values["lead.closing"] = closing
+    values["lead.ttc"] = ttc
 
     ahead = lanes_ahead(world) if on_road else []
     for side in SIDES:
