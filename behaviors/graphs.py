@@ -9,8 +9,9 @@ Reaction to a domain violation: the root monitors :data:`~behaviors.situation.DO
 extraction reports its verdict as ``domain.violated``. The first option of both roots is
 :class:`~behaviors.out_of_domain_stop.OutOfDomainStop`: on a violation it takes over from every branch
 (the emergency branch too, whose argument also rests on the domain) and brings the car to a standstill
-in its lane; should its command fail, SafeStop, the fallback, stops the car. The violation stays in
-``Decision.domain_violations`` of every such tick.
+in its lane. Its command is SafeStop's, total on every world (``behaviors.preconditions``); were it to
+fail, the other options would be tried in order as on any tick, down to the SafeStop fallback. The
+violation stays in ``Decision.domain_violations`` of every such tick.
 """
 
 from __future__ import annotations
