@@ -2,8 +2,8 @@
 
 Each run is a seeded scenario of the default ODD, 20 s simulated under the full
 ``automated_driving()`` graph, judged by every property, its coverage recorded and stored in SQLite:
-exactly what ``arbiter fuzz`` does. The worker pool is started before the clock (import and set-up
-are paid once per worker), and both pool sizes run the same seeds. Run
+exactly what ``arbiter fuzz`` does, including starting the worker processes (each pays its imports
+once per campaign, not per run). Both pool sizes run the same seeds. Run
 ``python benchmarks/campaign.py [--runs N]``; the last line reads
 ``campaign: N runs per minute per core, speed-up S on 2 workers``. A benchmark: it asserts nothing.
 """
@@ -31,7 +31,6 @@ def runs_per_minute(runs: int, workers: int, seed: int) -> float:
     """Stored runs per wall minute of a fresh campaign of ``runs`` runs on ``workers`` processes."""
     with tempfile.TemporaryDirectory() as folder:
         db = Path(folder) / "bench.sqlite"
-        run_campaign(GRAPH, load_experiment, 0, db, seed=seed, workers=workers, progress=False)
         started = time.perf_counter()
         summary = run_campaign(
             GRAPH, load_experiment, runs, db, seed=seed, workers=workers, batch=2, progress=False
