@@ -16,8 +16,8 @@ What each side builds inside the timed region:
   lazily, so here it is forced).
 
 Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
-version), ``set-based`` (a 2020a file with occupancy sets), ``trajectories`` (more elements in
-obstacles than in lanelets) and ``lanelet maps`` (the rest). The ratio is commonroad-io's time over
+version), ``set-based`` (a 2020a file with occupancy sets), ``obstacles`` (more elements in
+obstacles, most of them trajectories, than in lanelets) and ``lanelet maps`` (the rest). The ratio is commonroad-io's time over
 ours, per file, per kind and overall (sums of the medians). The two sides take turns in every round,
 so that a change in the machine's load affects both alike; a bare ``lxml.etree.parse`` of each file
 is timed in a pass of its own, for reference. Figures go to ``benchmarks/results/load.json``.
@@ -47,7 +47,7 @@ from benchmarks._results import write_results  # noqa: E402
 from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, ShapeGroup, read  # noqa: E402
 from scenario_library.commonroad.model import lanelet_polygons  # noqa: E402
 
-KINDS = ("lanelet maps", "trajectories", "set-based", "2018b")
+KINDS = ("lanelet maps", "obstacles", "set-based", "2018b")
 
 
 def kind_of(path: Path) -> str:
@@ -59,7 +59,7 @@ def kind_of(path: Path) -> str:
         return "set-based"
     in_lanelets = sum(1 for lanelet in root.iterchildren("lanelet") for _ in lanelet.iter())
     in_obstacles = sum(1 for child in root if str(child.tag).endswith("bstacle") for _ in child.iter())
-    return "trajectories" if in_obstacles > in_lanelets else "lanelet maps"
+    return "obstacles" if in_obstacles > in_lanelets else "lanelet maps"
 
 
 def build_geometry(scenario: Scenario) -> shapely.STRtree:
