@@ -17,10 +17,11 @@ What each side builds inside the timed region:
 
 Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
 version), ``set-based`` (a 2020a file with occupancy sets), ``obstacles`` (more elements in
-obstacles, most of them trajectories, than in lanelets) and ``lanelet maps`` (the rest). The ratio is commonroad-io's time over
-ours, per file, per kind and overall (sums of the medians). The two sides take turns in every round,
-so that a change in the machine's load affects both alike; a bare ``lxml.etree.parse`` of each file
-is timed in a pass of its own, for reference. Figures go to ``benchmarks/results/load.json``.
+obstacles, most of them trajectories, than in lanelets) and ``lanelet maps`` (the rest). The ratio
+is commonroad-io's time over ours, per file, per kind and overall (sums of the medians). The two
+sides take turns in every round, so that a change in the machine's load affects both alike; a bare
+``lxml.etree.parse`` of each file is timed in a pass of its own, for reference. Figures go to
+``benchmarks/results/load.json``.
 """
 
 from __future__ import annotations
