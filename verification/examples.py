@@ -236,9 +236,16 @@ EXAMPLES: dict[str, Callable[[], Example]] = {
 
 
 def synthetic(
-    leaves: int, *, variables: int = 10, depth: int = 3, seed: int = 0, interruptable_top: bool = True
+    leaves: int,
+    *,
+    variables: int = 10,
+    depth: int = 3,
+    seed: int = 0,
+    interruptable_top: bool = True,
+    atoms: tuple[int, int] = (3, 5),
 ) -> tuple[Arbitrator, Domain]:
-    """A random graph of ``leaves`` behaviors with 3-5 linear atoms each over ``variables`` bounded reals.
+    """A random graph of ``leaves`` behaviors with ``atoms`` (fewest, most) linear atoms per invocation
+    over ``variables`` bounded reals (fewer atoms: broader invocations, more shadowing, harder liveness).
 
     Arbitrators nest ``depth`` levels below the root, mixing priority, cost (symbolic costs), random and
     sequence policies; the root ends with a ``SafeStop`` fallback so the standard properties are
@@ -259,7 +266,7 @@ def synthetic(
     def leaf() -> Behavior:
         counter["leaf"] += 1
         name = f"B{counter['leaf']}"
-        invocation = all_of(*(atom() for _ in range(rng.randint(3, 5))))
+        invocation = all_of(*(atom() for _ in range(rng.randint(*atoms))))
         commitment = all_of(*(atom() for _ in range(rng.randint(1, 2))))
         return _behavior(name, invocation, commitment)
 

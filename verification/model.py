@@ -15,6 +15,7 @@ import z3
 
 from arbitration.arbitrator import Arbitrator, iter_options
 from arbitration.behavior import Behavior
+from arbitration.conditions import TRUE as TRUE_CONDITION
 from arbitration.cost import CostArbitrator
 from arbitration.option import Option, Placement
 from arbitration.random_arbitrator import RandomArbitrator
@@ -38,12 +39,13 @@ class Slot:
 class TickModel:
     """The formulas of one tick; build with :func:`tick_model`.
 
-    Every behavior has a failure constant ``fail``. Where its command is assumed to succeed, a ``trust``
-    literal (an assumption of every check, so unsat cores name the commands a proof rests on) forbids the
-    failure wherever the behavior's precondition holds; outside it the command may fail, as at run time a
-    command may raise or return ``None``. ``robust`` trusts only the fallbacks: any non-fallback
-    behavior's command may fail, any non-fallback placement under a verifier may be rejected, any
-    estimated cost may be NaN. ``suppressible`` adds one
+    Where a behavior's command is assumed to succeed, a ``trust`` literal (a fact, lifted into an
+    assumption when a proof wants its unsat core to name the commands it rests on) forbids its failure
+    wherever its precondition holds; outside the precondition a ``fail`` constant lets the command fail,
+    as at run time a command may raise or return ``None``. An assumed-total command (precondition
+    ``TRUE``) succeeds exactly when trusted and needs no failure constant. ``robust`` trusts only the
+    fallbacks: any non-fallback behavior's command may fail, any non-fallback placement under a verifier
+    may be rejected, any estimated cost may be NaN. ``suppressible`` adds one
     ``enabled`` constant per option; assumed true it changes nothing, left out it lets the option fail:
     the handle unsat cores use to name the options that shadow a dead behavior.
     """
@@ -293,13 +295,18 @@ class _Row:
         if isinstance(option, Arbitrator):
             parts.append(model.yields[name])
         else:
-            fail = model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
-            parts.append(neg(fail))
-            if placement.fallback or not model.robust:
-                assert isinstance(option, Behavior)
+            assert isinstance(option, Behavior)
+            trusted = placement.fallback or not model.robust
+            if trusted:
                 trust = model.trust[name] = z3.Bool(f"trusts[{name}]{model.tag}")
-                precondition = model.compiler.condition(option.precondition)
-                model.constraints.append(disj([neg(trust), neg(precondition), neg(fail)]))
+            if trusted and option.precondition is TRUE_CONDITION:
+                parts.append(trust)  # assumed total: it succeeds exactly when trusted
+            else:
+                fail = model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
+                parts.append(neg(fail))
+                if trusted:
+                    precondition = model.compiler.condition(option.precondition)
+                    model.constraints.append(disj([neg(trust), neg(precondition), neg(fail)]))
         if name in model.enabled:
             parts.append(model.enabled[name])
         succeeds = conj(parts) if parts else TRUE

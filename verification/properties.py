@@ -6,8 +6,10 @@ counterexample is concrete and replayed through the runtime before it is reporte
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from fractions import Fraction
 from typing import Any
 
@@ -24,17 +26,17 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick, as_runtime
-from verification.errors import BadPropertyError
 from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
+from verification.model import TickModel
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
-from verification.session import Budget, Session, SessionPool, open_session, session_for
+from verification.session import Budget, Session, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
 DEFAULT_TIMEOUT_S = 60.0
-#: Ticks from the initial state a bounded search for a run reaching a leaf explores (no_dead_behavior).
-DEFAULT_DEPTH = 4
+#: Dead leaves that get a replayed witness situation (the explanation covers every one).
+DEFAULT_WITNESSES = 5
 
 
 def _unknown(name: str, started: float, session: Session | None, what: str) -> Result:
@@ -262,30 +264,31 @@ def no_dead_behavior(
     timeout_s: float = DEFAULT_TIMEOUT_S,
     *,
     pool: SessionPool | None = None,
-    depth: int = DEFAULT_DEPTH,
+    witnesses: int = DEFAULT_WITNESSES,
 ) -> Result:
-    """Each leaf can gain control in some run of ticks from the initial state (nothing active).
+    """Each leaf gains control in some run of ticks from the initial state (nothing active).
 
-    Liveness is asked from the initial state, never from an arbitrary active state, with the situation
-    free to change between ticks. Three arguments, cheapest first:
+    Liveness is asked from the initial state, never from an arbitrary active state; the situation may
+    change freely between ticks, and the commands along a run are assumed to succeed. The states a graph
+    reaches are the initial one and, for each leaf that gains control, the active path down to it (a
+    tick changes control only along its chosen path). So reachability is a fixpoint over leaves:
 
-    1. *runs*: a domain-only solver proposes a situation clearing the path to a leaf (after a run that
-       reaches the option a sequence must finish first); the runtime itself, from the initial state,
-       confirms that it selects the leaf. Every leaf a confirmed run selects is alive.
-    2. *induction*: a leaf that no consistent state selects while it is inactive, given that the leaves
-       already shown dead stay inactive, is dead for all ticks (the set of dead leaves is an inductive
-       invariant), e.g. the second option of a sequence whose first never runs.
-    3. *bounded search*: the rest are searched for a run of up to ``depth`` ticks with the full model; a
-       leaf not found is reported ``bounded`` (unreachable within ``depth`` ticks, not proven dead).
+    1. *cheap runs*: a domain-only solver proposes a situation that clears the path to a leaf (after a
+       run reaching the option a sequence must finish first); the runtime itself, ticked from the
+       initial state, confirms which leaf it selects.
+    2. *fixpoint*: one query of the full model asks for a situation in which some leaf not yet reached
+       is selected from a reached state; its model extends that state's run by one tick, confirmed by
+       the runtime. When no such situation exists, the reached states are closed under ticks: the leaves
+       left are dead, for every run (an inductive argument, not a bounded search).
 
-    A run through a cost arbitrator with an estimator, where a rival was applicable too, holds only if the
-    estimator ranks the leaf lowest there: such leaves are listed apart (``details["if_ranked_lowest"]``)
-    and in the result's assumptions. A dead leaf is explained by an unsat core in the graph's words.
+    A run through a cost arbitrator with an estimator, where a rival was applicable too, holds only if
+    the estimator ranks the leaf lowest there: such leaves are listed apart (``details["if_ranked_lowest"]``
+    and the result's assumptions). A dead leaf is explained in the graph's words (the higher-ranked
+    options that are invocable whenever it is, from an unsat core, or the option it can only follow);
+    up to ``witnesses`` of them get a replayed situation in which they are invocable yet not chosen.
     """
     name = "no_dead_behavior"
     started = time.perf_counter()
-    if not isinstance(depth, int) or depth < 1:
-        raise BadPropertyError(f"no_dead_behavior needs depth >= 1 ticks, got {depth!r}")
     budget = Budget(timeout_s)
     session = session_for(root, domain, budget, False, pool)
     if session.empty_domain:
@@ -293,67 +296,62 @@ def no_dead_behavior(
     tick = session.tick
     leaves = tick.leaves()
     search = _Liveness(session)
-    for leaf in leaves:
-        if budget.expired():
-            break
-        search.run_to(leaf)
     contradictory: dict[str, tuple[str, list[str]]] = {}
-    for leaf in leaves:
-        if budget.expired():
-            break
-        if leaf.name not in search.alive:
-            answer, found = search.local.invocation(leaf)
-            if answer == "unsat" and found is not None:
-                contradictory[leaf.name] = found
-    dead: dict[str, list[str]] = {leaf: [] for leaf in contradictory}
-    open_leaves = [leaf for leaf in leaves if leaf.name not in search.alive and leaf.name not in dead]
-    undecided = _induction(session, open_leaves, dead)
-    bounded_out: list[str] = []
-    if undecided and not budget.expired():
-        undecided, bounded_out = search.bounded_search(
-            [leaf for leaf in leaves if leaf.name in undecided], depth
-        )
+    dead_names: list[str] = []
+    disagreed: list[str] = []
+    with search.staging():
+        for leaf in leaves:
+            if budget.expired():
+                break
+            search.run_to(leaf)
+        for leaf in leaves:
+            if budget.expired():
+                break
+            if leaf.name not in search.alive:
+                answer, found = search.local.invocation(leaf)
+                if answer == "unsat" and found is not None:
+                    contradictory[leaf.name] = found
+        rest = [leaf for leaf in leaves if leaf.name not in search.alive and leaf.name not in contradictory]
+        if not budget.expired():
+            dead_names, disagreed = search.fixpoint(rest)
     if budget.expired():
         session.reason = session.reason or budget.timeout_text()
-    decided = set(search.alive) | set(dead) | set(bounded_out)
+    dead = {*contradictory, *dead_names}
+    decided = set(search.alive) | dead
     undecided = [leaf.name for leaf in leaves if leaf.name not in decided]
-    ranked = sorted(
-        (n for n in search.alive if n not in search.unconditional), key=[x.name for x in leaves].index
-    )
+    order = [leaf.name for leaf in leaves]
+    ranked = sorted((n for n in search.alive if n not in search.unconditional), key=order.index)
     assumptions = tuple(
         f"the estimator of {search.alive[n]!r} ranks {n!r} lowest in some situation" for n in ranked
     )
-    alive_commands = tuple(leaf.name for leaf in leaves if leaf.name in search.alive)
     details: dict[str, Any] = {
-        "dead": [leaf.name for leaf in leaves if leaf.name in dead],
-        "unreached": bounded_out,
-        "depth": depth,
+        "dead": [n for n in order if n in dead],
         "undecided": undecided,
+        "disagreements": disagreed,
         "if_ranked_lowest": ranked,
         "runs": {n: len(run) for n, run in search.runs.items()},
     }
-    common = {"domain": session.domain_name, "commands": alive_commands, "assumptions": assumptions}
+    common: dict[str, Any] = {
+        "domain": session.domain_name,
+        "commands": tuple(n for n in order if n in search.alive),
+        "assumptions": assumptions,
+    }
     if dead:
-        return _dead_result(session, leaves, dead, contradictory, details, started, common)
+        return _dead_result(session, search, leaves, dead, contradictory, details, started, common, witnesses)
     seconds = time.perf_counter() - started
     if undecided:
+        why = session.reason or (
+            f"the runtime did not do what the model predicts for {', '.join(disagreed)}"
+            if disagreed
+            else "solver gave up"
+        )
         return Result(
             name,
             "unknown",
             seconds,
-            f"undecided for {', '.join(undecided)}: {session.reason or 'solver gave up'}",
+            f"undecided for {', '.join(undecided)}: {why}",
             details=details,
-            **common,  # type: ignore[arg-type]
-        )
-    if bounded_out:
-        return Result(
-            name,
-            "bounded",
-            seconds,
-            f"{', '.join(bounded_out)} gain control in no run of up to {depth} ticks from the initial state "
-            "(bounded search; neither a longer run nor an inductive argument that they are dead was found)",
-            details=details,
-            **common,  # type: ignore[arg-type]
+            **common,
         )
     text = f"every one of the {len(leaves)} behaviors of {root.name!r} gains control in some run from the "
     text += "initial state, assuming the commands along the run succeed"
@@ -362,53 +360,38 @@ def no_dead_behavior(
             f"; {', '.join(ranked)} only if {'its' if len(ranked) == 1 else 'their'} cost estimator ranks "
             f"{'it' if len(ranked) == 1 else 'them'} lowest"
         )
-    return Result(name, "proved", seconds, text, details=details, **common)  # type: ignore[arg-type]
+    return Result(name, "proved", seconds, text, details=details, **common)
 
 
 def _dead_result(
     session: Session,
+    search: _Liveness,
     leaves: list[Behavior],
-    dead: dict[str, list[str]],
+    dead: set[str],
     contradictory: dict[str, tuple[str, list[str]]],
     details: dict[str, Any],
     started: float,
     common: dict[str, Any],
+    witnesses: int,
 ) -> Result:
     """A counterexample naming the dead leaves, each explained in the graph's words."""
-    explainer: Session | None = None
     reasons: list[str] = []
-    witnesses: list[Counterexample] = []
+    found: list[Counterexample] = []
     cores: dict[str, list[str]] = {}
     for leaf in leaves:
         if leaf.name not in dead:
             continue
         if leaf.name in contradictory:
             text, core = contradictory[leaf.name]
-        elif dead[leaf.name]:
-            after = ", ".join(repr(n) for n in dead[leaf.name])
-            text = f"{leaf.name!r} never gains control from the initial state: it can only follow {after}, "
-            text += "which never run."
-            core = list(dead[leaf.name])
         else:
-            if explainer is None:
-                explainer = open_session(
-                    session.root,
-                    session.domain,
-                    session.budget,
-                    suppressible=True,
-                    minimize_cores=True,
-                    compiler=session.compiler,
-                )
-            text, core = _explain_shadowed(explainer, leaf)
-        if leaf.name not in contradictory and not session.budget.expired():
-            witness = _shadowing_witness(session, leaf)
-            if witness is not None:
-                witnesses.append(witness)
+            text, core = search.why_dead(leaf, dead)
+            if len(found) < witnesses and not session.budget.expired():
+                witness = _shadowing_witness(session, leaf)
+                if witness is not None:
+                    found.append(witness)
         reasons.append(text)
         cores[leaf.name] = core
     explanation = f"dead behaviors: {', '.join(details['dead'])}. " + " ".join(reasons)
-    if details["unreached"]:
-        explanation += f" Not reached within {details['depth']} ticks: {', '.join(details['unreached'])}."
     if details["undecided"]:
         explanation += f" Undecided: {', '.join(details['undecided'])}."
     return Result(
@@ -416,49 +399,10 @@ def _dead_result(
         "counterexample",
         time.perf_counter() - started,
         explanation,
-        tuple(witnesses),
+        tuple(found),
         {**details, "cores": cores},
         **common,
     )
-
-
-def _induction(session: Session, candidates: list[Behavior], dead: dict[str, list[str]]) -> list[str]:
-    """Grow ``dead`` (leaf to the dead leaves its argument needs) to a fixpoint; the leaves left open.
-
-    A leaf no consistent state selects while it is inactive, given every leaf in ``dead`` inactive, is
-    dead: "all of them inactive" holds initially and is kept by every tick, so it holds in every reachable
-    state. Assumption literals name which dead leaves an argument needed.
-    """
-    tick = session.tick
-    remaining = list(candidates)
-    changed = True
-    while changed and remaining:
-        changed = False
-        still: list[Behavior] = []
-        for leaf in remaining:
-            if session.budget.expired():
-                still.append(leaf)
-                continue
-            quiet = {neg(tick.active[n]).get_id(): n for n in dead}
-            literals = [neg(tick.active[n]) for n in dead]
-            session.solver.push()
-            try:
-                session.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
-                answer = session.check(*literals)
-                core = (
-                    [quiet[i] for i in _ids(session.solver.unsat_core()) if i in quiet]
-                    if answer == "unsat"
-                    else []
-                )
-            finally:
-                session.solver.pop()
-            if answer == "unsat":
-                dead[leaf.name] = [n for n in dead if n in core]
-                changed = True
-            else:
-                still.append(leaf)
-        remaining = still
-    return [leaf.name for leaf in remaining]
 
 
 def _ids(items: Any) -> list[int]:
@@ -477,11 +421,25 @@ class _Liveness:
         self.alive: dict[str, str] = {}
         self.unconditional: set[str] = set()
         self._tried: set[str] = set()
+        #: Per leaf no cheap run reached: the core of its last clear-path question and the leaf to follow.
+        self.failed: dict[str, tuple[list[tuple[str, str]], Behavior | None]] = {}
+        self.stage: Any = None
         self._estimators = [
             option
             for option in session.tick.options.values()
             if isinstance(option, CostArbitrator) and option.estimator is not None
         ]
+
+    @contextmanager
+    def staging(self) -> Iterator[None]:
+        """Stand-ins for commands, draws and estimators installed once for every run confirmed inside."""
+        with staged(self.root) as stage:
+            set_active(self.root, {})
+            self.stage = stage
+            try:
+                yield
+            finally:
+                self.stage = None
 
     def run_to(self, leaf: Behavior) -> list[Tick] | None:
         """A confirmed run from the initial state that selects ``leaf``, found or built (None: none)."""
@@ -493,6 +451,7 @@ class _Liveness:
         # First a run no estimator ranking decides (rivals under estimators not invocable), then any.
         for unranked in (True, False) if self._estimators else (False,):
             found = self.local.clear_path(self.session.tick, leaf, unranked=unranked)
+            self.failed[leaf.name] = (list(self.local.core), None if found is None else found[1])
             if found is None:
                 continue
             probe, before = found
@@ -510,7 +469,8 @@ class _Liveness:
     def confirm(self, run: list[Tick]) -> None:
         """Tick ``run`` from the initial state through the runtime; record every leaf it selects."""
         ranked = ""
-        for index, (path, here) in enumerate(run_paths(self.root, run, self._estimators)):
+        assert self.stage is not None, "confirm runs inside Liveness.staging()"
+        for index, (path, here) in enumerate(run_paths(self.root, self.stage, run, self._estimators)):
             if path is None:
                 return
             ranked = ranked or here
@@ -521,67 +481,116 @@ class _Liveness:
                 if ranked == "":
                     self.unconditional.add(leaf)
 
-    def bounded_search(self, leaves: list[Behavior], depth: int) -> tuple[list[str], list[str]]:
-        """Search runs of up to ``depth`` ticks for ``leaves`` with the full model; (undecided, unreached)."""
-        from verification.bounded import unroll
+    def fixpoint(self, candidates: list[Behavior]) -> tuple[list[str], list[str]]:
+        """Extend the runs until no state reached selects a leaf of ``candidates``; (dead, disagreed).
 
+        Every sat answer names a leaf and the reached state it is selected from; that state's run plus
+        the model's situation (first rounded to doubles, else as the model refined onto doubles) is
+        confirmed by the runtime. An unsat answer closes the fixpoint.
+        """
         session = self.session
-        unrolling = unroll(session.root, session.domain, depth, {}, False, initial=True)
-        undecided: list[str] = []
-        unreached: list[str] = []
-        for leaf in leaves:
-            if leaf.name in self.alive:
-                continue
-            remaining = session.budget.remaining_ms()
-            if remaining <= 0:
-                undecided.append(leaf.name)
-                continue
-            unrolling.solver.push()
+        tick = session.tick
+        remaining = [leaf.name for leaf in candidates if leaf.name not in self.alive]
+        disagreed: list[str] = []
+        while remaining:
+            reached = [tick.initial(), *(tick.active[n] for n in self.runs)]
+            session.solver.push()
             try:
-                unrolling.solver.add(disj([t.selected[leaf.name] for t in unrolling.ticks]))
-                unrolling.solver.set("timeout", max(1, remaining))
-                answer = unrolling.solver.check()
-                if answer == z3.sat:
-                    model = concrete_model(
-                        unrolling.solver, unrolling.solver.model(), unrolling.compilers, unrolling.ticks
-                    )
-                    pairs = zip(unrolling.ticks, unrolling.compilers, strict=True)
-                    run = [tick_of(t, c, model) for t, c in pairs]
+                session.solver.add(disj(reached))
+                session.solver.add(disj([tick.selected[n] for n in remaining]))
+                answer = session.check()
+                if answer == "sat":
+                    target = self._extend(session.solver.model())
+                    if target not in self.alive:
+                        model = concrete_model(
+                            session.solver, session.solver.model(), [session.compiler], [tick]
+                        )
+                        target = self._extend(model)
             finally:
-                unrolling.solver.pop()
-            if answer == z3.sat:
-                self.confirm(run)
-                if leaf.name not in self.alive:
-                    undecided.append(leaf.name)
-                    session.reason = f"the run the model found for {leaf.name!r} is not what the runtime does"
-            elif answer == z3.unsat:
-                unreached.append(leaf.name)
-            else:
-                undecided.append(leaf.name)
-                session.reason = session.reason or unrolling.solver.reason_unknown()
-        return undecided, unreached
+                session.solver.pop()
+            if answer == "unsat":
+                return remaining, disagreed
+            if answer != "sat":
+                return [], disagreed
+            if target not in self.alive:
+                disagreed.append(target)
+            remaining = [n for n in remaining if n not in self.alive and n not in disagreed]
+        return [], disagreed
+
+    def _extend(self, model: Any) -> str:
+        """Confirm the run the model describes (a reached state's run plus one tick); the leaf it selects."""
+        tick = self.session.tick
+        step = tick_of(tick, self.session.compiler, model)
+        situation = {n: float(v) if isinstance(v, Fraction) else v for n, v in step.situation.items()}
+        step = dataclasses.replace(step, situation=situation)
+        start = _active_leaf(tick, step.active)
+        self.confirm([*([] if start is None else self.runs[start]), step])
+        return step.expected[-1] if step.expected else ""
+
+    def why_dead(self, leaf: Behavior, dead: set[str]) -> tuple[str, list[str]]:
+        """Why ``leaf`` never gains control, in the graph's words, with the core it rests on."""
+        if leaf.name not in self.failed:
+            found = self.local.clear_path(self.session.tick, leaf)
+            self.failed[leaf.name] = (list(self.local.core), None if found is None else found[1])
+        core, before = self.failed[leaf.name]
+        options = self.session.tick.options
+        rivals = [_described(options[n]) for kind, n in core if kind == "rival"]
+        rivals += [f"{_described(options[n])} at no higher cost" for kind, n in core if kind == "cheaper"]
+        ended = [
+            f"it is never invocable when the commitment of {n!r} ends" for kind, n in core if kind == "ended"
+        ]
+        facts = [text for kind, text in core if kind == "domain"]
+        words = []
+        if rivals:
+            are = "is" if len(rivals) == 1 else "are"
+            words.append(
+                f"whenever it is invocable, {' or '.join(rivals)} {are} invocable and ranked before it"
+            )
+        words.extend(ended)
+        if facts:
+            words.append("under " + "; ".join(facts))
+        if words:
+            return f"{leaf.name!r} never gains control: {', '.join(words)}.", [n for _, n in core]
+        if before is not None and before.name in dead:
+            return (
+                f"{leaf.name!r} never gains control from the initial state: it can only follow "
+                f"{before.name!r}, which never runs.",
+                [before.name],
+            )
+        return (
+            f"{leaf.name!r} never gains control from the initial state: no state the graph reaches (the "
+            "initial one, or the active path of a behavior that gains control) lets a situation select it.",
+            [],
+        )
+
+
+def _active_leaf(tick: TickModel, state: dict[str, str] | Any) -> str | None:
+    """The leaf at the end of an active path (None for the initial state)."""
+    name = state.get(tick.root.name)
+    while name is not None and name in state:
+        name = state[name]
+    return name
 
 
 def run_paths(
-    root: Arbitrator, run: Sequence[Tick], estimators: Sequence[CostArbitrator] = ()
+    root: Arbitrator, stage: Any, run: Sequence[Tick], estimators: Sequence[CostArbitrator] = ()
 ) -> list[tuple[tuple[str, ...] | None, str]]:
-    """The path the runtime chooses in each tick of ``run`` from the initial state, with commands, draws
-    and estimated costs as the ticks give them; beside each path, the estimator arbitrator on it whose
-    ranking decided among several applicable options ("" when none did)."""
+    """The path the runtime chooses in each tick of ``run`` from the initial state, inside ``staged(root)``
+    (commands, draws and estimated costs as the ticks give them); beside each path, the estimator
+    arbitrator on it whose ranking decided among several applicable options ("" when none did)."""
     found: list[tuple[tuple[str, ...] | None, str]] = []
-    with staged(root) as stage:
-        set_active(root, {})
-        for step in run:
-            values = runtime_values(step.situation)
-            stage.tick, stage.values = step, values
-            contested = {e.name for e in estimators if len(e.applicable_indices(values)) > 1}
-            try:
-                path = root.tick(Situation(values)).path
-            except UndefinedStateError:
-                found.append((None, ""))
-                break
-            ranked = next((n for n in path if n in contested), "")
-            found.append((path, ranked))
+    root.release(None)  # the initial state: only the active path holds indices, the stand-ins hook nothing
+    for step in run:
+        values = runtime_values(step.situation)
+        stage.tick, stage.values = step, values
+        contested = {e.name for e in estimators if len(e.applicable_indices(values)) > 1}
+        try:
+            path = root.tick(Situation(values)).path
+        except UndefinedStateError:
+            found.append((None, ""))
+            break
+        ranked = next((n for n in path if n in contested), "")
+        found.append((path, ranked))
     return found
 
 
@@ -602,14 +611,29 @@ class _Local:
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
-        self.literals: dict[object, Any] = {}
+        self.literals: dict[tuple[str, str], Any] = {}
+        self.words: dict[int, tuple[str, str]] = {}
+        #: The core of the last clear_path that found no situation, as (kind, text).
+        self.core: list[tuple[str, str]] = []
 
-    def literal(self, key: object, expression: Any) -> Any:
-        """A boolean that implies ``expression``, asserted once: later checks only name it."""
+    def literal(self, key: tuple[str, str], expression: Any, words: tuple[str, str] = ("", "")) -> Any:
+        """A boolean that implies ``expression`` in the current question, asserted once. ``words``
+        (kind, text) say what it stands for when it appears in an unsat core."""
         found = self.literals.get(key)
         if found is None:
             found = self.literals[key] = z3.Bool(f"local-literal#{len(self.literals)}")
             self.solver.add(disj([neg(found), expression]))
+            self.words[found.get_id()] = words
+        return found
+
+    def _core(self) -> list[tuple[str, str]]:
+        """The last unsat core as (kind, text): rivals, ended commitments and domain facts."""
+        found: list[tuple[str, str]] = []
+        for item in self.solver.unsat_core():
+            if str(item) in self.tracked:
+                found.append(("domain", self.tracked[str(item)]))
+            elif item.get_id() in self.words and self.words[item.get_id()][0]:
+                found.append(self.words[item.get_id()])
         return found
 
     def _check(self, *assumptions: Any) -> str:
@@ -653,6 +677,14 @@ class _Local:
         arbitrator are not invocable, rivals in a cost arbitrator are not invocable or dearer; random
         draws and estimated costs are chosen to favour the path. None when there is no such simple shape.
         """
+        self.solver.push()  # the constraints of this one question, dropped afterwards
+        self.literals.clear()
+        try:
+            return self._clear_path(tick, leaf, unranked)
+        finally:
+            self.solver.pop()
+
+    def _clear_path(self, tick: Any, leaf: Behavior, unranked: bool) -> tuple[Tick, Behavior | None] | None:
         constraints = [self.literal(("invoked", leaf.name), tick.invocation[leaf.name])]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
@@ -671,7 +703,11 @@ class _Local:
                     state[arbitrator.name] = before.name
                     bottom = first = _descend(before, state)
                     constraints.append(
-                        self.literal(("ended", bottom.name), neg(tick.commitment[bottom.name]))
+                        self.literal(
+                            ("ended", bottom.name),
+                            neg(tick.commitment[bottom.name]),
+                            ("ended", bottom.name),
+                        )
                     )
                 elif pivot:
                     state[arbitrator.name] = name
@@ -686,7 +722,7 @@ class _Local:
                         costs.update({s: Fraction(0 if s == name else 1) for s in siblings})
                         if unranked and contested:
                             constraints.extend(
-                                self.literal(("idle", s), neg(tick.invocation[s]))
+                                self.literal(("idle", s), neg(tick.invocation[s]), ("rival", s))
                                 for s in siblings
                                 if s != name
                             )
@@ -700,14 +736,21 @@ class _Local:
                                     else mine <= tick.cost[rival]
                                 )
                                 constraints.append(
-                                    self.literal((name, rival), disj([neg(tick.invocation[rival]), cheaper]))
+                                    self.literal(
+                                        (name, rival),
+                                        disj([neg(tick.invocation[rival]), cheaper]),
+                                        ("cheaper", rival),
+                                    )
                                 )
                 elif contested:
                     constraints.extend(
-                        self.literal(("idle", s), neg(tick.invocation[s])) for s in siblings[: slot.index]
+                        self.literal(("idle", s), neg(tick.invocation[s]), ("rival", s))
+                        for s in siblings[: slot.index]
                     )
             name = arbitrator.name
-        if self._check(*constraints) != "sat":
+        answer = self._check(*constraints)
+        self.core = self._core() if answer == "unsat" else []
+        if answer != "sat":
             return None
         values = self.compiler.values(self.solver.model())
         situation = {key: as_runtime(value) for key, value in values.items()}
@@ -724,41 +767,6 @@ def _descend(option: Any, state: dict[str, str]) -> Behavior:
         node = following
     assert isinstance(node, Behavior)
     return node
-
-
-def _explain_shadowed(explainer: Session, leaf: Behavior) -> tuple[str, list[str]]:
-    """Why an invocable ``leaf`` never gains control: the options that take precedence (unsat core)."""
-    tick = explainer.tick
-    keep = {leaf.name, *tick.ancestors(leaf.name)}
-    assumptions = [enabled for n, enabled in tick.enabled.items() if n not in keep]
-    explainer.solver.push()
-    try:
-        explainer.solver.add(conj([tick.selected[leaf.name], neg(tick.active[leaf.name])]))
-        answer = explainer.check(*assumptions)
-        if answer != "unsat":
-            return f"{leaf.name!r} never gains control (no core: {explainer.reason or answer}).", []
-        return _core_words(explainer, leaf, list(explainer.solver.unsat_core()))
-    finally:
-        explainer.solver.pop()
-
-
-def _core_words(session: Session, leaf: Behavior, core_items: list[Any]) -> tuple[str, list[str]]:
-    """An unsat core of a reachability question in the graph's words: rival options and domain facts."""
-    tick = session.tick
-    keep = {leaf.name, *tick.ancestors(leaf.name)}
-    literals = {enabled.get_id(): n for n, enabled in tick.enabled.items() if n not in keep}
-    ids = [item.get_id() for item in core_items]
-    shadows = [literals[i] for i in ids if i in literals]
-    domain_part = [session.tracked[str(item)] for item in core_items if str(item) in session.tracked]
-    words = []
-    if shadows:
-        described = ", ".join(_described(tick.options[n]) for n in shadows)
-        words.append(f"whenever it could, {described} take{'s' if len(shadows) == 1 else ''} precedence")
-    if domain_part:
-        words.append("under " + "; ".join(domain_part))
-    if not words:
-        words.append("its place in the graph never lets it be chosen")
-    return f"{leaf.name!r} never gains control: {', '.join(words)}.", shadows + domain_part
 
 
 def _described(option: Any) -> str:

@@ -64,7 +64,10 @@ def test_shadowed_behavior_is_named_with_its_shadow() -> None:
     assert result.status == "counterexample"
     assert result.details["dead"] == ["ChangeLane"]
     assert result.details["cores"]["ChangeLane"] == ["FollowEgoLane"]
-    assert "'FollowEgoLane' (invocation ego.velocity > 1.0) takes precedence" in result.explanation
+    assert (
+        "whenever it is invocable, 'FollowEgoLane' (invocation ego.velocity > 1.0) is invocable"
+        in result.explanation
+    )
     witness = result.counterexample
     assert witness is not None and witness.reproduced
     assert witness.ticks[0].observed == ("AUTOMATED_DRIVING", "FollowEgoLane")
