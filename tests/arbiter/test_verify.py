@@ -76,3 +76,98 @@ def lonely_root() -> object:
     root = PriorityArbitrator("LONELY")
     root.add(Behavior("Fast", v > 5.0, command=lambda c: "fast"))
     return root
+
+
+def test_the_driving_graph_prints_what_each_verdict_rests_on(capsys: pytest.CaptureFixture[str]) -> None:
+    assert _run(["--graph", "behaviors.graphs:automated_driving", "--k", "0", "--timeout", "inf"]) == 0
+    printed = capsys.readouterr().out
+    assert "domain: the domain of 'AUTOMATED_DRIVING', monitored every tick" in printed
+    assert "holds because 'SafeStop' is always invocable and its command is assumed to succeed" in printed
+    assert "  rests on: commands of SafeStop succeed" in printed
+    assert "only if their cost estimator ranks them lowest" in printed
+
+
+def test_a_domain_other_than_the_roots_own_exits_two(capsys: pytest.CaptureFixture[str]) -> None:
+    here = "tests.arbiter.test_verify"
+    code = _run(["--graph", f"{here}:guarded", "--domain", f"{here}:narrower"])
+    assert code == 2
+    error = capsys.readouterr().err
+    assert "monitors its own domain" in error and len(error.strip().splitlines()) == 1
+
+
+def test_each_status_has_its_own_exit_code(capsys: pytest.CaptureFixture[str]) -> None:
+    assert _run(["--graph", "tests.arbiter.test_verify:empty_domain"]) == 5
+    assert "overall: vacuous" in capsys.readouterr().out
+    assert _run(["--graph", "tests.arbiter.test_verify:cubes", "--k", "0", "--timeout", "0.001"]) == 3
+    assert "overall: unknown" in capsys.readouterr().out
+
+
+def test_the_help_documents_the_exit_codes(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        _run(["--help"])
+    printed = " ".join(capsys.readouterr().out.split())
+    for words in ("0 all proved", "1 a counterexample", "2 bad input", "3 unknown", "4 bounded", "5 vacuous"):
+        assert words in printed
+
+
+@pytest.mark.parametrize(
+    ("source", "message"),
+    [
+        ("def broken(:\n", "has a syntax error"),
+        ("raise RuntimeError('no world')\n", "raised RuntimeError: no world"),
+        ("def root():\n    raise ValueError('bad graph')\n", "raised ValueError: bad graph"),
+    ],
+)
+def test_a_module_or_factory_that_fails_exits_two_with_one_line(
+    source: str,
+    message: str,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    name = f"graph_under_test_{abs(hash(source))}"
+    (tmp_path / f"{name}.py").write_text(source)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    assert _run(["--graph", f"{name}:root"]) == 2
+    error = capsys.readouterr().err
+    assert message in error and len(error.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("timeout", ["0", "-1", "nan"])
+def test_a_timeout_must_be_positive(timeout: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert _run(["--timeout", timeout]) == 2
+
+
+def guarded() -> object:
+    from arbitration import TRUE, Behavior, Domain, PriorityArbitrator, real
+
+    v = real("v", low=0.0, high=10.0)
+    root = PriorityArbitrator("GUARDED", domain=Domain([v]))
+    root.add(Behavior("SafeStop", TRUE, command=lambda c: "stop"), fallback=True)
+    return root
+
+
+def narrower() -> object:
+    from arbitration import Domain, real
+
+    v = real("v", low=0.0, high=10.0)
+    return Domain([v], assumptions=[v < 5.0])
+
+
+def empty_domain() -> object:
+    from arbitration import TRUE, Behavior, Domain, PriorityArbitrator, real
+
+    v = real("v", low=0.0, high=10.0)
+    root = PriorityArbitrator("EMPTY", domain=Domain([v], assumptions=[v > 20.0]))
+    root.add(Behavior("SafeStop", TRUE, command=lambda c: "stop"), fallback=True)
+    return root
+
+
+def cubes() -> object:
+    from arbitration import TRUE, Behavior, Domain, PriorityArbitrator, integer
+
+    x, y, z = (integer(name, low=1, high=10**6) for name in ("x", "y", "z"))
+    root = PriorityArbitrator("CUBES")
+    root.add(Behavior("Cube", (x * x * x + y * y * y).eq(z * z * z), command=lambda c: "cube"))
+    root.add(Behavior("SafeStop", TRUE, command=lambda c: "stop"), fallback=True)
+    return root, Domain([x, y, z])

@@ -96,3 +96,44 @@ def test_command_over_its_time_budget_loses_the_tick() -> None:
     assert decision.path[-1] == "SafeStop"
     error = decision.trace.node("Slow").error
     assert error is not None and error.startswith("CommandBudgetExceeded") and "budget of 0.001 s" in error
+
+
+def test_a_command_that_returns_none_loses_its_tick() -> None:
+    """DESIGN section 3: returning nothing is a failure; the next option is tried and the trace says why."""
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("Nothing", invocation=True, command=lambda context: None))
+    root.add(Behavior("SafeStop", invocation=True, command=lambda context: "stop"))
+    decision = root.tick({})
+    assert decision.path == ("ROOT", "SafeStop")
+    assert "CommandReturnedNothing: command of 'Nothing' returned None" in decision.trace.text()
+
+
+def test_an_overridden_command_or_a_budgeted_one_that_returns_none_fails_too() -> None:
+    class Quiet(Behavior):
+        def command(self, context: Any) -> Any:
+            return None
+
+    for behavior in (
+        Quiet("Quiet", invocation=True),
+        Behavior("Slow", invocation=True, command=lambda context: None, time_budget=10.0),
+    ):
+        with pytest.raises(arbitration.behavior.CommandReturnedNothing, match=repr(behavior.name)):
+            behavior.run_command(None)
+
+
+def test_a_precondition_is_data_and_defaults_to_assumed_total() -> None:
+    from arbitration import TRUE
+
+    total = Behavior("SafeStop", invocation=True, command=lambda context: "stop")
+    assert total.precondition is TRUE
+    guarded = Behavior("Evade", invocation=V > 1.0, command=lambda context: "evade", precondition=V < 30.0)
+    assert str(guarded.precondition) == "ego.velocity < 30.0"
+
+
+def test_a_precondition_over_an_undeclared_variable_is_refused() -> None:
+    from arbitration import Domain, UndeclaredVariableError
+
+    root = PriorityArbitrator("ROOT", domain=Domain([V]))
+    gap = real("lead.gap", unit="m", low=0.0)
+    with pytest.raises(UndeclaredVariableError, match=r"lead\.gap"):
+        root.add(Behavior("Follow", invocation=V > 1.0, command=lambda context: "f", precondition=gap > 5.0))

@@ -80,3 +80,46 @@ def test_bad_arguments_are_refused() -> None:
         bounded(example.root, example.domain, 3, steps={"missing": 1.0})
     with pytest.raises(BadPropertyError):
         bounded(example.root, example.domain, 3, properties=["eventually"])
+
+
+def test_nothing_to_check_is_vacuous_not_proved() -> None:
+    """Reproducer 10: commitment_honoured with no non-interruptable placement has nothing to check."""
+    v = real("v", low=0.0, high=10.0)
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("Fast", v > 5.0, command=lambda c: "fast"), interruptable=True)
+    root.add(Behavior("SafeStop", TRUE, command=lambda c: "stop"), interruptable=True, fallback=True)
+    results = _by_name(bounded(root, Domain([v]), 3))
+    for name in ("bounded commitment_honoured", "bounded sequence_in_order", "bounded no_oscillation"):
+        assert results[name].status == "vacuous", results[name]  # type: ignore[attr-defined]
+        assert "nothing to check" in results[name].explanation  # type: ignore[attr-defined]
+
+
+def test_a_search_without_induction_is_bounded() -> None:
+    example = damped_cost()
+    (result,) = bounded(
+        example.root, example.domain, 3, steps=example.steps, properties=["no_oscillation"], induction=False
+    )
+    assert result.status == "bounded"
+    assert result.details == {"k": 3, "unbounded": False}
+    assert "for the first 3 ticks" in result.explanation
+
+
+def test_induction_that_does_not_close_leaves_the_result_bounded() -> None:
+    """Reproducer 10: a bounded result whose k-induction fails is not a proof."""
+    from verification.examples import synthetic
+
+    root, domain = synthetic(12, seed=3, interruptable_top=False)
+    steps = {name: 0.5 for name in domain.variables}
+    (result,) = bounded(root, domain, 2, steps=steps, properties=["commitment_honoured"])
+    assert result.status == "bounded", result.explanation
+    assert "k-induction at k = 2 did not close" in result.explanation
+    assert result.commands  # it rests on the commands it trusted
+
+
+def test_an_unsatisfiable_domain_makes_bounded_properties_vacuous() -> None:
+    example = damped_cost()
+    from verification.examples import lane_cost
+
+    empty = Domain(list(example.domain.variables.values()), assumptions=[lane_cost > 20.0])
+    results = bounded(example.root, empty, 3, steps=example.steps)
+    assert {r.status for r in results} == {"vacuous"}
