@@ -18,7 +18,8 @@ def test_oscillation_without_hysteresis_is_replayed_tick_by_tick() -> None:
     (result,) = bounded(example.root, example.domain, 3, steps=example.steps, properties=["no_oscillation"])
     assert result.status == "counterexample"
     witness = result.counterexample
-    assert witness is not None and witness.reproduced, witness.text()
+    assert witness is not None
+    assert witness.reproduced, witness.text()
     assert len(witness.ticks) == 3
     leaves = [tick.observed[-1] for tick in witness.ticks if tick.observed]
     assert leaves[0] == leaves[2] != leaves[1]
@@ -68,7 +69,8 @@ def test_waiting_sequence_breaks_commitment() -> None:
     (result,) = bounded(root, domain, 3, steps={"gap": 1.0}, properties=["commitment_honoured"])
     assert result.status == "counterexample"
     witness = result.counterexample
-    assert witness is not None and witness.reproduced, witness.text()
+    assert witness is not None
+    assert witness.reproduced, witness.text()
     assert witness.ticks[-1].observed == ("ROOT", "SafeStop")
 
 

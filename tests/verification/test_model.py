@@ -27,7 +27,8 @@ def test_rejection_without_fallback_is_a_replayed_counterexample() -> None:
     result = no_undefined_state(root, Domain([v]), robust=True)
     assert result.status == "counterexample"
     witness = result.counterexample
-    assert witness is not None and witness.reproduced, witness.text()
+    assert witness is not None
+    assert witness.reproduced, witness.text()
     tick = witness.ticks[0]
     assert set(tick.rejected) | set(tick.failing) >= {"Cruise"}
     assert "rejects its command" in result.explanation or "its command fails" in result.explanation
@@ -42,6 +43,7 @@ def test_nan_costs_of_an_estimator_leave_the_cost_arbitrator_without_command() -
     result = no_undefined_state(root, Domain([v]), robust=True)
     assert result.status == "counterexample"
     witness = result.counterexample
-    assert witness is not None and witness.reproduced, witness.text()
+    assert witness is not None
+    assert witness.reproduced, witness.text()
     assert set(witness.ticks[0].invalid_costs) == {"FollowEgoLane", "ChangeLane"}
     assert "estimated cost is NaN" in result.explanation
