@@ -64,23 +64,31 @@ def safe_gap(lane: SideLane) -> Condition:
 
 
 class ChangeLane(CorridorBehavior):
-    """Change lanes to ``direction`` where that reduces the lane changes the route needs.
+    """Change lanes to ``direction`` where the adjacent lane is available with safe gaps (paper III-C).
+
+    Whether the change pays is URBAN_DRIVING's cost, where the route enters (``n_LCNeeded``): a change
+    the route needs, or overtaking a slow leader, not a change away from the route.
 
     Committed until the full ego shape is within one lane again: the target lane (done) or, when the gap
     closes during the change, the starting lane (properly aborted: the command then steers back).
     """
 
     def __init__(
-        self, direction: Side, name: str | None = None, *, invocation: Condition | None = None
+        self,
+        direction: Side,
+        name: str | None = None,
+        *,
+        invocation: Condition | None = None,
+        commitment: Condition | None = None,
     ) -> None:
         self.direction: Side = direction
         lane = LANES[direction]
         if invocation is None:
-            invocation = ON_ROUTE & ~ON_HIGHWAY & lane.helps_route & safe_gap(lane)
+            invocation = ON_ROUTE & ~ON_HIGHWAY & safe_gap(lane)
         super().__init__(
             name or f"ChangeLane{direction.capitalize()}",
             invocation=invocation,
-            commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES,
+            commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES if commitment is None else commitment,
         )
         self.variant_name = f"change_{direction}"
         self._safe_gap = safe_gap(lane)
@@ -97,18 +105,39 @@ class ChangeLane(CorridorBehavior):
         return self._start is not None and world.ego_lanelet not in (None, self._start)
 
     def key(self, world: World) -> tuple[object, ...]:
-        return (world.ego_lanelet, id(world.route), self.aborting(world), self.crossed(world))
+        return (
+            world.ego_lanelet,
+            id(world.route),
+            self.aborting(world),
+            self.crossed(world),
+            self.continues(world),
+        )
 
     def open_end(self, world: World, corridor: Corridor) -> bool:
-        if self.aborting(world) or self.crossed(world):
+        # Back in the starting lane the car may stop where that lane's change point is; across the
+        # boundary it must not, or it would stand there straddling both lanes, committed for good.
+        if self.aborting(world):
             return lane_follow_open_end(world, corridor)
         return lane_change_open_end(world, corridor)
+
+    def continues(self, world: World) -> bool:
+        """Whether, across the boundary, the route needs the next change to the same side so soon
+        (within `D_MAX_LANE_CHANGE`) that the car must go on into the next lane without settling: handing
+        over to another behavior only once the full shape is within the lane would come too late."""
+        where, route = world.lane_position, world.route
+        if not self.crossed(world) or where is None or route is None or where.lanelet_id not in route:
+            return False
+        beside = world.network.neighbour(where.lanelet_id, self.direction)
+        if beside is None or beside not in route or not world.network.is_drivable(beside):
+            return False
+        helps = route.lane_changes_needed(beside) < route.lane_changes_needed(where.lanelet_id)
+        return helps and route.distance_left(where.lanelet_id, where.s) < p.D_MAX_LANE_CHANGE
 
     def corridor(self, world: World) -> Corridor:
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        if self.aborting(world) or self.crossed(world):
+        if self.aborting(world) or (self.crossed(world) and not self.continues(world)):
             # Back to the middle of the starting lane, or on into the middle of the target lane.
             route = world.route if world.route is not None and where.lanelet_id in world.route else None
             return follow_lane_corridor(

@@ -1,8 +1,8 @@
 """The cost estimators of the paper's cost arbitrators (III-D, IV-B).
 
-URBAN_DRIVING: ``J = -v_hat + n_LCNeeded * J_LCNeeded (+ J_LCManeuver for lane changes)`` with ``v_hat``
-estimated from the maneuver corridor's length and speed limits. HIGHWAY_DRIVING: the same, with
-``v_hat`` capped by a slower vehicle ahead in the maneuver's lane, so overtaking pays. The last-resort
+URBAN_DRIVING and HIGHWAY_DRIVING: ``J = -v_hat + n_LCNeeded * J_LCNeeded (+ J_LCManeuver for lane
+changes)`` with ``v_hat`` estimated from the maneuver corridor's length and speed limits, capped by a
+slower vehicle ahead in the maneuver's lane, so overtaking pays. The last-resort
 arbitrator costs its options by their expected damage.
 """
 
@@ -26,14 +26,28 @@ LEADER_HORIZON = 120.0
 """A slower vehicle this close (m) ahead in the maneuver's lane caps the highway ``v_hat``."""
 
 
-def expected_velocity(command: CorridorCommand) -> float:
-    """``v_hat`` (m/s): mean speed along the corridor at its velocity objectives, stopping at its end."""
+def expected_velocity(command: CorridorCommand, *, stop_at_end: bool | None = None) -> float:
+    """``v_hat`` (m/s): mean speed along the corridor at its velocity objectives, stopping at its end
+    unless it is open (or ``stop_at_end`` says otherwise)."""
     stations = command.stations
     velocities = np.maximum(command.velocities, 1e-3)
     time = float(np.sum(np.diff(stations) / velocities[:-1]))
-    if not command.open_end:
+    if (not command.open_end) if stop_at_end is None else stop_at_end:
         time += float(velocities[-1]) / (2.0 * p.STOP_DECELERATION)
     return command.length / time if time > 0 else 0.0
+
+
+def stops_for_route(command: CorridorCommand, lane_changes_due: int) -> bool:
+    """Whether ``v_hat`` charges a stop at the corridor's end: where the command stops there, and where
+    a lane change is due by its end (the car must stop there to keep to the route if it cannot change).
+
+    A lane-change corridor whose lane and route go on is open (the car never halts in a live lane
+    there) and is charged no stop; one that ends where the next change is due is charged the stop,
+    as FollowEgoLane's corridor at point E is.
+    """
+    if not command.open_end:
+        return True
+    return lane_changes_due > 0 and command.length < p.CORRIDOR_HORIZON - 1.0
 
 
 def lane_changes_needed_after(command: CorridorCommand, world: World) -> int:
@@ -81,18 +95,51 @@ def urban_inputs(command: object, world: World) -> CostInputs | None:
         and found[2] is world.route
     ):
         return found[3]
-    inputs = CostInputs(
-        expected_velocity(command),
-        lane_changes_needed_after(command, world),
-        command.variant.is_lane_change,
-    )
+    side = merge_preparation_side(command)
+    if side is not None:
+        inputs = _prepared_lane_change(command, world, side)
+    else:
+        needed = lane_changes_needed_after(command, world)
+        inputs = CostInputs(
+            expected_velocity(command, stop_at_end=stops_for_route(command, needed)),
+            needed,
+            command.variant.is_lane_change,
+        )
     if len(_INPUTS) > 512:
         _INPUTS.clear()
     _INPUTS[key] = (command.reference, command.velocities, world.route, inputs)
     return inputs
 
 
-def highway_inputs(command: object, world: World) -> CostInputs | None:
+MERGE_PREPARATION = ("approach_gap_", "indicate_")
+"""Variants of MERGE_INTO_LANE's first two phases: they prepare the lane change its last phase drives."""
+
+
+def merge_preparation_side(command: CorridorCommand) -> str | None:
+    """The side (``left``/``right``) of the lane change a merge-preparation command prepares, if it is one."""
+    name = command.variant.name
+    for prefix in MERGE_PREPARATION:
+        if name.startswith(prefix):
+            return name[len(prefix) :]
+    return None
+
+
+def _prepared_lane_change(command: CorridorCommand, world: World, side: str) -> CostInputs:
+    """A merge-preparation command is costed as the lane change it prepares: ``v_hat`` the target lane's
+    speed limit (its speed adaptation is a means, not the maneuver's outcome), ``n_LCNeeded`` after the
+    change, plus ``J_LCManeuver``. Costed as a lane follower instead, the sequence would never pay:
+    it follows the ego lane more slowly than FollowEgoLane does."""
+    network = world.network
+    targets = tuple(
+        t for lid in command.lanelet_ids if lid in network and (t := network.neighbour(lid, side)) is not None
+    )
+    limits = [network.speed_limit(t) for t in targets]
+    known = [v for v in limits if v is not None]
+    v_hat = min(known) if known else float(np.max(command.velocities))
+    return CostInputs(v_hat, lane_changes_after(world, command.reference, targets, command.length), True)
+
+
+def traffic_inputs(command: object, world: World) -> CostInputs | None:
     """As :func:`urban_inputs`, with ``v_hat`` capped by a slower leader in the maneuver's lane."""
     inputs = urban_inputs(command, world)
     if inputs is None or not isinstance(command, CorridorCommand):
@@ -119,13 +166,14 @@ class ManeuverCost:
         return costs
 
 
-urban_cost = ManeuverCost(urban_inputs)
-"""URBAN_DRIVING's estimator."""
+urban_cost = ManeuverCost(traffic_inputs)
+"""URBAN_DRIVING's estimator: a slower leader in a maneuver's lane caps its ``v_hat`` in town too, so
+that overtaking a slow leader on a multi-lane road pays when the cost says so."""
 
 
 def _leader_velocity(command: CorridorCommand, world: World) -> float:
     situation = situation_of(world)
-    if situation is None:
+    if situation is None or merge_preparation_side(command) is not None:
         return math.inf
     name = command.variant.name
     if name == "change_left":
@@ -137,7 +185,7 @@ def _leader_velocity(command: CorridorCommand, world: World) -> float:
     return float(velocity) if float(gap) < LEADER_HORIZON else math.inf
 
 
-highway_cost = ManeuverCost(highway_inputs)
+highway_cost = ManeuverCost(traffic_inputs)
 """HIGHWAY_DRIVING's estimator."""
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from behaviors import parameters as p
 from behaviors.maneuvers import (
     CorridorBehavior,
-    NoCorridorError,
     holds,
     lane_follow_open_end,
     objects_in,
@@ -21,7 +20,7 @@ from behaviors.situation import (
     ON_ROUTE,
 )
 from scenario_library.commands import CorridorCommand, VirtualStop
-from scenario_library.corridor import Corridor, follow_lane_corridor
+from scenario_library.corridor import Corridor
 from scenario_library.world import World
 
 STOP_MARGIN = 1.0
@@ -46,14 +45,6 @@ class CrossIntersection(CorridorBehavior):
 
     def open_end(self, world: World, corridor: Corridor) -> bool:
         return lane_follow_open_end(world, corridor)
-
-    def corridor(self, world: World) -> Corridor:
-        where = world.lane_position
-        if where is None:
-            raise NoCorridorError("the ego is not on the map")
-        return follow_lane_corridor(
-            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
-        )
 
     def command(self, context: World) -> CorridorCommand:
         built = self.build(context)

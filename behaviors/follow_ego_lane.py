@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from behaviors import parameters as p
-from behaviors.maneuvers import CorridorBehavior, NoCorridorError, lane_follow_open_end
+from behaviors.maneuvers import CorridorBehavior, lane_follow_open_end
 from behaviors.situation import ON_HIGHWAY, ON_RAMP, ON_ROUTE
-from scenario_library.corridor import Corridor, follow_lane_corridor
+from scenario_library.corridor import Corridor
 from scenario_library.world import World
 
 
@@ -23,11 +22,3 @@ class FollowEgoLane(CorridorBehavior):
 
     def open_end(self, world: World, corridor: Corridor) -> bool:
         return lane_follow_open_end(world, corridor)
-
-    def corridor(self, world: World) -> Corridor:
-        where = world.lane_position
-        if where is None:
-            raise NoCorridorError("the ego is not on the map")
-        return follow_lane_corridor(
-            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
-        )

@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-from behaviors import parameters as p
 from behaviors.change_lane import safe_gap
-from behaviors.maneuvers import CorridorBehavior, NoCorridorError, Side
+from behaviors.maneuvers import CorridorBehavior, Side
+from behaviors.merge_gaps import toward_gap
 from behaviors.situation import LANES, MERGE_ALIGNED, ON_ROUTE
-from scenario_library.corridor import Corridor, follow_lane_corridor
+from scenario_library.commands import CorridorCommand
 from scenario_library.world import World
 
 
 class IndicateIntention(CorridorBehavior):
     """Second phase of MERGE_INTO_LANE: invocable level with the gap; committed until the gap is safe to
-    merge into. The command keeps the lane with the turn signal on (maneuver variant ``indicate_*``)."""
+    merge into. The command keeps the lane and the gap's speed with the turn signal on (maneuver
+    variant ``indicate_*``, which the command carries and the trace shows)."""
 
     def __init__(self, direction: Side, name: str | None = None) -> None:
         lane = LANES[direction]
@@ -21,12 +22,8 @@ class IndicateIntention(CorridorBehavior):
             invocation=ON_ROUTE & lane.helps_route & MERGE_ALIGNED,
             commitment=ON_ROUTE & MERGE_ALIGNED & ~safe_gap(lane),
         )
+        self.direction: Side = direction
         self.variant_name = f"indicate_{direction}"
 
-    def corridor(self, world: World) -> Corridor:
-        where = world.lane_position
-        if where is None:
-            raise NoCorridorError("the ego is not on the map")
-        return follow_lane_corridor(
-            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
-        )
+    def command(self, context: World) -> CorridorCommand:
+        return toward_gap(context, super().command(context), self.direction)

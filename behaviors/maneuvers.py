@@ -20,7 +20,7 @@ from behaviors import parameters as p
 from behaviors.situation import SituationSlot
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
 from scenario_library.commonroad.model import Interval
-from scenario_library.corridor import Corridor, CorridorError
+from scenario_library.corridor import Corridor, CorridorError, follow_lane_corridor
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
 
@@ -91,7 +91,7 @@ def lane_changes_after(
     try:
         return route.lane_changes_due(best[1], best[2], length)
     except RoutingError:
-        return 0
+        return p.LANE_CHANGES_ROUTE_LOST  # the maneuver ends off the route's corridor
 
 
 STANDSTILL_GOAL_SPEED = 1.0
@@ -145,8 +145,15 @@ class CorridorBehavior(Behavior):
         self._where = (math.inf, math.inf)
 
     def corridor(self, world: World) -> Corridor:
-        """The maneuver corridor for this tick (subclasses say how it is laid)."""
-        raise NotImplementedError
+        """The maneuver corridor for this tick: by default the route's lane from the ego on, up to the
+        horizon, the route's end or the last point where a needed lane change is possible (Fig. 6);
+        maneuvers that leave the lane say how theirs is laid."""
+        where = world.lane_position
+        if where is None:
+            raise NoCorridorError("the ego is not on the map")
+        return follow_lane_corridor(
+            world.network, where, world.route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
+        )
 
     def key(self, world: World) -> tuple[object, ...]:
         """What the cached corridor depends on besides the ego's position."""

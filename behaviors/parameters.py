@@ -19,6 +19,8 @@ HIGHWAY_HYSTERESIS = 3.0 * KMH
 """HIGHWAY_DRIVING's hysteresis (m/s)."""
 DAMAGE_HYSTERESIS = 0.5
 """AVOID_COLLISION_IN_LAST_RESORT's hysteresis on expected damage (dimensionless)."""
+LANE_CHANGES_ROUTE_LOST = 20
+"""``n_LCNeeded`` charged to a maneuver that ends off the route's corridor: the route is lost there."""
 STOP_DECELERATION = 2.0
 """Deceleration (m/s^2) assumed at a corridor's end when estimating v_hat."""
 

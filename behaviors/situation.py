@@ -19,6 +19,7 @@ import numpy as np
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
+from behaviors.merge_gaps import merge_facts
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
@@ -141,9 +142,9 @@ COLLISION_TTC = real(
 )
 
 MERGE_GAP_EXISTS = boolean(
-    "merge.gap_exists", description="a gap long enough to merge into exists in the lane the route needs"
+    "merge.gap_exists", description="the lane the route needs has a gap to merge into (behaviors.merge_gaps)"
 )
-MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with that gap")
+MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with its most promising gap")
 
 VARIABLES: tuple[Variable, ...] = (
     EGO_VELOCITY,
@@ -466,7 +467,7 @@ def situation(world: World) -> Situation:
     values["collision.evadable"] = evadable
     values["collision.ttc"] = ttc
 
-    gap_exists, aligned = _merge_facts(values)
+    gap_exists, aligned = merge_facts(world, values)  # the gap search of behaviors.merge_gaps
     values["merge.gap_exists"] = gap_exists
     values["merge.aligned"] = aligned and gap_exists
     result = Situation(values)
@@ -486,25 +487,6 @@ def _distance_to_end(world: World, lanelet_id: int, s: float) -> float:
                 remaining += world.network.length(lid)
         return max(remaining, 0.0)
     return route.distance_left(lanelet_id, s)
-
-
-def _merge_facts(values: Mapping[str, bool | int | float | str]) -> tuple[bool, bool]:
-    """Whether a gap exists in the lane the route needs, and whether the ego is level with it.
-
-    The gap exists when the needed side's lane has room for the ego plus both minimum gaps somewhere
-    near; the ego is level with it when the leader and the follower in that lane are at least the
-    minimum gaps away (only the TTCs keep a plain lane change from being invocable then).
-    """
-    for side in SIDES:
-        if not values[f"{side}.helps_route"]:
-            continue
-        ahead = float(values[f"{side}.gap_ahead"])
-        behind = float(values[f"{side}.gap_behind"])
-        room = ahead + behind
-        exists = room >= p.D_MIN_AHEAD + p.D_MIN_BEHIND + 5.0
-        aligned = ahead >= p.D_MIN_AHEAD and behind >= p.D_MIN_BEHIND
-        return exists, aligned
-    return False, False
 
 
 def variable_table() -> str:

@@ -25,10 +25,12 @@ def ready(side: str = "right", **changes: object) -> dict[str, object]:
     return values
 
 
-def test_invocable_with_a_free_target_lane_that_helps_the_route() -> None:
+def test_invocable_with_an_available_adjacent_lane_and_safe_gaps_as_in_the_paper() -> None:
     right = ChangeLane("right")
     assert right.invocation.evaluate(situation(**ready()))
-    assert not right.invocation.evaluate(situation(**ready(right__helps_route=False)))
+    # The route enters through URBAN_DRIVING's cost, not the invocation: overtaking stays possible.
+    assert right.invocation.evaluate(situation(**ready(right__helps_route=False)))
+    assert not right.invocation.evaluate(situation(**ready(right__available=False)))
     assert not ChangeLane("left").invocation.evaluate(situation(**ready()))
 
 
