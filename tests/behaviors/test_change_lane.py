@@ -30,7 +30,7 @@ def test_invocable_with_an_available_adjacent_lane_and_safe_gaps_as_in_the_paper
     assert right.invocation.evaluate(situation(**ready()))
     # The route enters through URBAN_DRIVING's cost, not the invocation: overtaking stays possible.
     assert right.invocation.evaluate(situation(**ready(right__helps_route=False)))
-    assert not right.invocation.evaluate(situation(**ready(right__available=False)))
+    assert not right.invocation.evaluate(situation(**ready(right__available=False, right__helps_route=False)))
     assert not ChangeLane("left").invocation.evaluate(situation(**ready()))
 
 
