@@ -7,7 +7,10 @@ Z3 that they imply the RSS safe longitudinal distance to both the leader and the
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from arbitration import Condition
 from behaviors import parameters as p
@@ -61,6 +64,37 @@ def safe_gap(lane: SideLane) -> Condition:
         & (lane.gap_ahead >= braking_ahead)
         & (lane.gap_behind >= braking_behind)
     )
+
+
+LANE_CHANGE_TIME = 3.0
+"""A lane change's reference line moves across over this long (s) at the ego's speed..."""
+LANE_CHANGE_MIN_LENGTH = 25.0
+"""...and never over less than this (m): at low speed a jump to the target lane's centre line makes
+the pursuit steer so sharply that the car overshoots the lane."""
+
+
+def smooth_lane_change(world: World, corridor: Corridor) -> Corridor:
+    """The lane-change corridor with its reference line blended from the ego's position onto the
+    target lane's centre line (a smoothstep over `LANE_CHANGE_TIME` or `LANE_CHANGE_MIN_LENGTH`)."""
+    reference = corridor.reference
+    if len(reference) < 2:
+        return corridor
+    ego = world.ego
+    offset = np.array([ego.x, ego.y]) - reference[0]
+    length = max(LANE_CHANGE_TIME * max(ego.velocity, 0.0), LANE_CHANGE_MIN_LENGTH)
+    where, route = world.lane_position, world.route
+    if where is not None and route is not None and where.lanelet_id in route:
+        # Across before the last point where the change is possible, however little room is left.
+        left = route.distance_left(where.lanelet_id, where.s)
+        if route.lane_changes_needed(where.lanelet_id) > 0 and left > 0.0:
+            length = min(length, max(left - 2.0, 5.0))
+    t = np.clip(corridor.stations / length, 0.0, 1.0)
+    keep = 1.0 - t * t * (3.0 - 2.0 * t)
+    keep[0] = 0.0  # the line still starts on the target lane: the cost reads the lane it ends in there
+    blended = reference + keep[:, None] * offset[None, :]
+    if np.any(np.hypot(*np.diff(blended, axis=0).T) <= 1e-9):
+        return corridor
+    return replace(corridor, reference=blended)
 
 
 class ChangeLane(CorridorBehavior):
@@ -143,14 +177,17 @@ class ChangeLane(CorridorBehavior):
             return follow_lane_corridor(
                 world.network, where, route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
             )
-        return lane_change_corridor(
-            world.network,
-            where,
-            self.direction,
-            world.route,
-            d_max_lane_change=p.D_MAX_LANE_CHANGE,
-            horizon=p.CORRIDOR_HORIZON,
-            default_speed=self.default_speed,
+        return smooth_lane_change(
+            world,
+            lane_change_corridor(
+                world.network,
+                where,
+                self.direction,
+                world.route,
+                d_max_lane_change=p.D_MAX_LANE_CHANGE,
+                horizon=p.CORRIDOR_HORIZON,
+                default_speed=self.default_speed,
+            ),
         )
 
     def command(self, context: World) -> Any:

@@ -102,6 +102,40 @@ CATALOGUE: dict[str, Entry] = {
             "Four-way crossroads without lights: ego goes straight on a yield road while a car on "
             "the priority road crosses from the right.",
         ),
+        Entry(
+            "merge_dense_right",
+            "ZAM_MergeDenseRight-1_1_T-1",
+            "The ego's left lane ends beside a dense platoon with one long gap behind the ego: gap "
+            "search, approach, indicate, merge right.",
+        ),
+        Entry(
+            "merge_dense_left",
+            "ZAM_MergeDenseLeft-1_1_T-1",
+            "The ego's right lane ends beside a dense platoon with one long gap behind the ego: gap "
+            "search, approach, indicate, merge left.",
+        ),
+        Entry(
+            "highway_exit_lane",
+            "ZAM_HighwayExitLane-1_1_T-1",
+            "Two-lane highway, ego in the right lane, leaving by an exit lane that opens on the right.",
+        ),
+        Entry(
+            "leave_garage",
+            "ZAM_LeaveGarage-1_1_T-1",
+            "The ego stands in a parking lot at the end of a two-way access road; the goal is at the "
+            "road's far end.",
+        ),
+        Entry(
+            "evade_stopped_car",
+            "ZAM_EvadeStoppedCar-1_1_T-1",
+            "At 70 km/h a car comes into view 19 m ahead, standing 2 m into ego's lane (it waited "
+            "hidden in a driveway); the left lane is free: only evading avoids it.",
+        ),
+        Entry(
+            "lost_route",
+            "ZAM_LostRoute-1_1_T-1",
+            "The goal lies on a road the ego's one-way road never reaches: only the fallback applies.",
+        ),
     )
 }
 """Every built-in scenario, by name."""

@@ -572,6 +572,109 @@ def urban_intersection() -> Scenario:
                      ("urban", "intersection", "oncoming_traffic", "critical", "simulated"))
 
 
+# --- one situation per behavior ----------------------------------------------------------------------
+
+
+def _merge_dense(name: str, side: str) -> Scenario:
+    """Dense traffic in the lane the route needs: the ego's lane ends, and only one gap of the
+    platoon beside it is long enough to merge into, behind the ego (the gap search, then
+    ApproachGap, IndicateIntention and MergeIntoGap)."""
+    b = MapBuilder()
+    ego_lane, target = (1, 0) if side == "right" else (0, 1)
+    first = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(350.0, step=10.0), [0, 1], speed=kmh(50))
+    last = b.section(Path(first.end).straight(250.0, step=10.0), [target], sign=b.sign_of(first[target]))
+    b.link(first, last, {target: target})
+    speed, ego_s = 8.0, 100.0
+    # The long gap: 95 m of room (the ego plus the gaps safe_gap asks for at 8 m/s need 80.5 m), its
+    # middle 30 m behind the ego; the other gaps are 12 m.
+    rear = 7.25
+    centres = [rear, rear + 95.0 + 4.5] + [rear + 99.5 + 16.5 * k for k in range(1, 9)]
+    road = first.path.length + last.path.length
+    traffic = [
+        vehicle(800 + i, _track(first.pose(target, s), speed, 600, road - s - 5.0))
+        for i, s in enumerate(centres)
+    ]
+    start = first.pose(ego_lane, ego_s)
+    goal = _lanes_goal([last[target]])
+    problem = _problem(1, start, speed, goal, (1, 600))
+    tags = ("urban", "multi_lane", "lane_change", "traffic_jam", "simulated")
+    return _scenario(name, b, problem, traffic, tags)
+
+
+def merge_dense_right() -> Scenario:
+    """The ego's left lane ends; the platoon on the right has one long gap behind the ego."""
+    return _merge_dense("merge_dense_right", "right")
+
+
+def merge_dense_left() -> Scenario:
+    """The ego's right lane ends; the platoon on the left has one long gap behind the ego."""
+    return _merge_dense("merge_dense_left", "left")
+
+
+def highway_exit_lane() -> Scenario:
+    """Two-lane highway, ego in the right lane, an exit lane opening on its right: one change off."""
+    b = MapBuilder()
+    main = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
+    taper = b.section(Path(main.end).straight(200.0), [0, 1, 2], HIGHWAY, sign=b.sign_of(main[1]),
+                      lane_types={0: ("highway", "exitRamp")})
+    b.link(main, taper, {1: 1, 2: 2})
+    on = b.section(Path(taper.end).straight(300.0), [1, 2], HIGHWAY, sign=b.sign_of(main[1]))
+    b.link(taper, on, {1: 1, 2: 2})
+    ramp = b.section(Path(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0), [0],
+                     ("highway", "exitRamp"), speed=kmh(80))
+    b.connect(taper[0], ramp[0])
+    road = main.path.length + taper.path.length + on.path.length
+    traffic = [vehicle(800 + i, _track(main.pose(2, s), 33.0, 300, road - s - 5.0))
+               for i, s in enumerate((20.0, 140.0))]
+    problem = _problem(1, main.pose(1, 40.0), 28.0, _lanes_goal([ramp[0]]), (1, 400))
+    return _scenario("highway_exit_lane", b, problem, traffic,
+                     ("highway", "multi_lane", "lane_change", "slip_road", "simulated"))
+
+
+def leave_garage() -> Scenario:
+    """The ego stands in a parking lot at the end of a two-way access road; the goal lies at the
+    road's far end, reached by leaving the lot onto the outbound lane."""
+    b = MapBuilder()
+    path = Path(Pose(0.0, 0.0, 0.0)).straight(120.0, step=10.0)
+    inbound = b.section(path, [0], speed=kmh(30))
+    outbound = b.oncoming(path, 1, b.sign_of(inbound[0]))
+    b.opposite(inbound[0], outbound)
+    spots = _parking_lot(b, inbound.end)
+    parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 2, 4, 6, 8)]
+    start = inbound.end.ahead(15.0, 0.5 * LANE_WIDTH + 1.0)  # in the aisle, facing the way out
+    start = Pose(start.x, start.y, math.pi)
+    far_end = Pose(20.0, 1.5 * LANE_WIDTH, math.pi)
+    problem = _problem(1, start, 0.0, _rect_goal(far_end, 20.0, LANE_WIDTH - 1.0), (1, 900))
+    return _scenario("leave_garage", b, problem, parked, ("urban", "simulated"))
+
+
+def evade_stopped_car() -> Scenario:
+    """At 70 km/h a car comes into view 19 m ahead, standing with its front 2 m into the ego's lane
+    (it waited hidden in a driveway, out of sight until then); the left lane is free: full braking
+    (24 m) cannot avoid it, evading can."""
+    b = MapBuilder()
+    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(70))
+    start = road.pose(0, 10.0)
+    seen, x_car = 20, 71.0
+    hidden, shown = (x_car, -30.0), (x_car, -0.25)
+    points = [hidden if k < seen else shown for k in range(131)]
+    car = vehicle(800, _facing(points, [0.0] * len(points), math.pi / 2))
+    goal = _road_end_goal(road.pose(0, 270.0), road.pose(1, 270.0))
+    problem = _problem(1, start, kmh(70), goal, (1, 600))
+    return _scenario("evade_stopped_car", b, problem, [car],
+                     ("urban", "multi_lane", "critical", "evasive", "simulated"))
+
+
+def lost_route() -> Scenario:
+    """The goal lies on a road the ego's one-way road never reaches: no route, so nothing but the
+    fallback applies, and SafeStop brings the car to a stop at the road's edge."""
+    b = MapBuilder()
+    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(200.0, step=10.0), [0], speed=kmh(50))
+    elsewhere = b.section(Path(Pose(0.0, 40.0, math.pi)).straight(100.0, step=10.0), [0], speed=kmh(50))
+    problem = _problem(1, road.pose(0, 20.0), 12.0, _lanes_goal([elsewhere[0]]), (1, 300))
+    return _scenario("lost_route", b, problem, [], ("urban", "simulated"))
+
+
 BUILDERS: dict[str, Callable[[], Scenario]] = {
     "paper_route": paper_route,
     "highway_merge": highway_merge,
@@ -582,6 +685,12 @@ BUILDERS: dict[str, Callable[[], Scenario]] = {
     "unavoidable_obstacle": unavoidable_obstacle,
     "emergency_in_parking": emergency_in_parking,
     "urban_intersection": urban_intersection,
+    "merge_dense_right": merge_dense_right,
+    "merge_dense_left": merge_dense_left,
+    "highway_exit_lane": highway_exit_lane,
+    "leave_garage": leave_garage,
+    "evade_stopped_car": evade_stopped_car,
+    "lost_route": lost_route,
 }
 """Every built-in scenario's authoring function, by name."""
 

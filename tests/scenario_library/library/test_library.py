@@ -14,7 +14,7 @@ from scenario_library import library
 from scenario_library.commonroad.writer import to_bytes
 from scenario_library.library.build import BUILDERS, build
 from scenario_library.network import RoadNetwork
-from scenario_library.routing import route_for_problem
+from scenario_library.routing import RoutingError, route_for_problem
 from tests.scenario_library.commonroad.support import assert_round_trip, schema_2020a
 
 NAMES = library.names()
@@ -63,7 +63,22 @@ def test_loads_without_warnings_validates_and_round_trips(name: str, tmp_path: P
     assert_round_trip(scenario, tmp_path)
 
 
-@pytest.mark.parametrize("name", NAMES)
+NO_ROUTE = {
+    "lost_route": "by design: the goal's road is never reached, only the fallback applies",
+    "leave_garage": "the start lies in a parking lot, on no drivable lanelet: routed from the road",
+}
+"""Scenarios whose initial state does not route to the goal, and why."""
+
+
+@pytest.mark.parametrize("name", sorted(NO_ROUTE))
+def test_scenarios_without_a_route_from_the_start_say_why(name: str) -> None:
+    scenario = library.load(name)
+    net = RoadNetwork.from_scenario(scenario)
+    with pytest.raises(RoutingError):
+        route_for_problem(net, next(iter(scenario.planning_problems.values())))
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if n not in NO_ROUTE])
 def test_routes_from_the_initial_state_to_the_goal(name: str) -> None:
     scenario = library.load(name)
     net = RoadNetwork.from_scenario(scenario)
@@ -128,7 +143,8 @@ def test_obstacles_start_apart_and_on_the_map(name: str) -> None:
         assert not footprint.intersects(ego), f"obstacle {obstacle.obstacle_id} starts on the ego"
         shapes.append(footprint)
         on_road = obstacle.kind == "dynamic" and obstacle.obstacle_type != "pedestrian"
-        if on_road and name != "unavoidable_obstacle":  # that car waits in a driveway
+        # Those cars wait in a driveway (evade_stopped_car's out of sight, off the map, until it shows).
+        if on_road and name not in ("unavoidable_obstacle", "evade_stopped_car"):
             assert net.locate(float(x), float(y)).inside
     for a, b in itertools.combinations(shapes, 2):
         assert not a.intersects(b)
