@@ -7,7 +7,10 @@ Z3 that they imply the RSS safe longitudinal distance to both the leader and the
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
+
+import numpy as np
 
 from arbitration import Condition
 from behaviors import parameters as p
@@ -71,24 +74,63 @@ def safe_gap(lane: SideLane, *, headway_ahead: float = p.T_GAP_AHEAD) -> Conditi
     return lane.available & lane.ahead_present.implies(ahead) & lane.behind_present.implies(behind)
 
 
+LANE_CHANGE_TIME = 3.0
+"""A lane change's reference line moves across over this long (s) at the ego's speed..."""
+LANE_CHANGE_MIN_LENGTH = 25.0
+"""...and never over less than this (m): at low speed a jump to the target lane's centre line makes
+the pursuit steer so sharply that the car overshoots the lane."""
+
+
+def smooth_lane_change(world: World, corridor: Corridor) -> Corridor:
+    """The lane-change corridor with its reference line blended from the ego's position onto the
+    target lane's centre line (a smoothstep over `LANE_CHANGE_TIME` or `LANE_CHANGE_MIN_LENGTH`)."""
+    reference = corridor.reference
+    if len(reference) < 2:
+        return corridor
+    ego = world.ego
+    offset = np.array([ego.x, ego.y]) - reference[0]
+    length = max(LANE_CHANGE_TIME * max(ego.velocity, 0.0), LANE_CHANGE_MIN_LENGTH)
+    where, route = world.lane_position, world.route
+    if where is not None and route is not None and where.lanelet_id in route:
+        # Across before the last point where the change is possible, however little room is left.
+        left = route.distance_left(where.lanelet_id, where.s)
+        if route.lane_changes_needed(where.lanelet_id) > 0 and left > 0.0:
+            length = min(length, max(left - 2.0, 5.0))
+    t = np.clip(corridor.stations / length, 0.0, 1.0)
+    keep = 1.0 - t * t * (3.0 - 2.0 * t)
+    keep[0] = 0.0  # the line still starts on the target lane: the cost reads the lane it ends in there
+    blended = reference + keep[:, None] * offset[None, :]
+    if np.any(np.hypot(*np.diff(blended, axis=0).T) <= 1e-9):
+        return corridor
+    return replace(corridor, reference=blended)
+
+
 class ChangeLane(CorridorBehavior):
-    """Change lanes to ``direction`` where that reduces the lane changes the route needs.
+    """Change lanes to ``direction`` where the adjacent lane is available with safe gaps (paper III-C).
+
+    Whether the change pays is URBAN_DRIVING's cost, where the route enters (``n_LCNeeded``): a change
+    the route needs, or overtaking a slow leader, not a change away from the route.
 
     Committed until the full ego shape is within one lane again: the target lane (done) or, when the gap
     closes during the change, the starting lane (properly aborted: the command then steers back).
     """
 
     def __init__(
-        self, direction: Side, name: str | None = None, *, invocation: Condition | None = None
+        self,
+        direction: Side,
+        name: str | None = None,
+        *,
+        invocation: Condition | None = None,
+        commitment: Condition | None = None,
     ) -> None:
         self.direction: Side = direction
         lane = LANES[direction]
         if invocation is None:
-            invocation = ON_ROUTE & ~ON_HIGHWAY & lane.helps_route & safe_gap(lane)
+            invocation = ON_ROUTE & ~ON_HIGHWAY & safe_gap(lane)
         super().__init__(
             name or f"ChangeLane{direction.capitalize()}",
             invocation=invocation,
-            commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES,
+            commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES if commitment is None else commitment,
         )
         self.variant_name = f"change_{direction}"
         self._safe_gap = safe_gap(lane)
@@ -105,31 +147,55 @@ class ChangeLane(CorridorBehavior):
         return self._start is not None and world.ego_lanelet not in (None, self._start)
 
     def key(self, world: World) -> tuple[object, ...]:
-        return (world.ego_lanelet, id(world.route), self.aborting(world), self.crossed(world))
+        return (
+            world.ego_lanelet,
+            id(world.route),
+            self.aborting(world),
+            self.crossed(world),
+            self.continues(world),
+        )
 
     def open_end(self, world: World, corridor: Corridor) -> bool:
-        if self.aborting(world) or self.crossed(world):
+        # Back in the starting lane the car may stop where that lane's change point is; across the
+        # boundary it must not, or it would stand there straddling both lanes, committed for good.
+        if self.aborting(world):
             return lane_follow_open_end(world, corridor)
         return lane_change_open_end(world, corridor)
+
+    def continues(self, world: World) -> bool:
+        """Whether, across the boundary, the route needs the next change to the same side so soon
+        (within `D_MAX_LANE_CHANGE`) that the car must go on into the next lane without settling: handing
+        over to another behavior only once the full shape is within the lane would come too late."""
+        where, route = world.lane_position, world.route
+        if not self.crossed(world) or where is None or route is None or where.lanelet_id not in route:
+            return False
+        beside = world.network.neighbour(where.lanelet_id, self.direction)
+        if beside is None or beside not in route or not world.network.is_drivable(beside):
+            return False
+        helps = route.lane_changes_needed(beside) < route.lane_changes_needed(where.lanelet_id)
+        return helps and route.distance_left(where.lanelet_id, where.s) < p.D_MAX_LANE_CHANGE
 
     def corridor(self, world: World) -> Corridor:
         where = world.lane_position
         if where is None:
             raise NoCorridorError("the ego is not on the map")
-        if self.aborting(world) or self.crossed(world):
+        if self.aborting(world) or (self.crossed(world) and not self.continues(world)):
             # Back to the middle of the starting lane, or on into the middle of the target lane.
             route = world.route if world.route is not None and where.lanelet_id in world.route else None
             return follow_lane_corridor(
                 world.network, where, route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
             )
-        return lane_change_corridor(
-            world.network,
-            where,
-            self.direction,
-            world.route,
-            d_max_lane_change=p.D_MAX_LANE_CHANGE,
-            horizon=p.CORRIDOR_HORIZON,
-            default_speed=self.default_speed,
+        return smooth_lane_change(
+            world,
+            lane_change_corridor(
+                world.network,
+                where,
+                self.direction,
+                world.route,
+                d_max_lane_change=p.D_MAX_LANE_CHANGE,
+                horizon=p.CORRIDOR_HORIZON,
+                default_speed=self.default_speed,
+            ),
         )
 
     def command(self, context: World) -> Any:
