@@ -18,6 +18,7 @@ from typing import cast
 import numpy as np
 
 from scenario_library.commonroad.model import (
+    PLACEHOLDER_DATE,
     Circle,
     Intersection,
     Interval,
@@ -220,14 +221,17 @@ def obstacle(
     velocity: float,
     shape: Shape | None = None,
     *,
-    recorded: int = 0,
+    recorded: int | None = None,
     dt: float = 0.1,
 ) -> Obstacle:
     """An obstacle at time step 0: boxes 4.5 x 1.8 m, pedestrians circles of 0.4 m.
 
-    ``recorded`` adds that many trajectory states at constant velocity along ``heading`` (every
-    ``dt`` seconds), so the simulator replays the object as given instead of driving it by IDM.
+    ``recorded`` trajectory states follow at constant velocity along ``heading`` (every ``dt``
+    seconds); a dynamic obstacle has one by default, as the schema asks, which the simulator's
+    ``auto`` traffic drives by IDM; two or more make it replay the object as given.
     """
+    if recorded is None:
+        recorded = 0 if kind == "static" else 1
     if shape is None:
         shape = Circle(0.4) if obstacle_type == "pedestrian" else Rectangle(4.5, 1.8)
     if kind not in ("static", "dynamic"):
@@ -258,7 +262,8 @@ def scenario(
 ) -> Scenario:
     """The map with obstacles and a planning problem from ``ego = (x, y, velocity[, heading])``.
 
-    Without ``goal`` the goal is every lanelet of the map, at `FAR_GOAL`.
+    Without ``goal`` the goal is every lanelet of the map, at `FAR_GOAL`. The problem takes the next
+    free id, so the scenario is valid CommonRoad and reads back as written.
     """
     table: dict[int, Obstacle] = {}
     for row in obstacles:
@@ -267,7 +272,18 @@ def scenario(
     if goal is None:
         goal = State(FAR_GOAL, position=LaneletSet(tuple(road_map.lanelets)))
     heading = ego[3] if len(ego) == 4 else 0.0
-    start = State(0, position=np.array(ego[:2], dtype=float), orientation=heading, velocity=ego[2])
+    start = State(
+        0,
+        position=np.array(ego[:2], dtype=float),
+        orientation=heading,
+        velocity=ego[2],
+        yaw_rate=0.0,
+        slip_angle=0.0,
+    )
+    used = [*road_map.lanelets, *road_map.signs, *table]
+    for intersection in road_map.intersections.values():
+        used += [intersection.intersection_id, *(i.incoming_id for i in intersection.incomings)]
+    problem_id = max(used, default=0) + 1
     return Scenario(
         0.1,
         benchmark_id,
@@ -275,7 +291,8 @@ def scenario(
         traffic_signs=road_map.signs,
         intersections=road_map.intersections,
         obstacles=table,
-        planning_problems={1: PlanningProblem(1, start, (goal,))},
+        planning_problems={problem_id: PlanningProblem(problem_id, start, (goal,))},
+        date=PLACEHOLDER_DATE,
     )
 
 

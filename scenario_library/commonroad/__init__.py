@@ -6,6 +6,7 @@ from scenario_library.commonroad.errors import (
     ScenarioWriteError,
 )
 from scenario_library.commonroad.model import (
+    MAX_SPEED_SIGN_IDS,
     PLACEHOLDER_DATE,
     STATE_QUANTITIES,
     Circle,
@@ -17,6 +18,7 @@ from scenario_library.commonroad.model import (
     LaneletSet,
     Location,
     Obstacle,
+    ObstacleKind,
     Occupancy,
     PlanningProblem,
     Polygon,
@@ -37,6 +39,7 @@ from scenario_library.commonroad.writer import to_bytes, write
 
 __all__ = [
     "MAX_FILE_SIZE",
+    "MAX_SPEED_SIGN_IDS",
     "PLACEHOLDER_DATE",
     "STATE_QUANTITIES",
     "Circle",
@@ -48,6 +51,7 @@ __all__ = [
     "LaneletSet",
     "Location",
     "Obstacle",
+    "ObstacleKind",
     "Occupancy",
     "PlanningProblem",
     "Polygon",
