@@ -325,14 +325,19 @@ def world(
     route: Route | None = None,
     simulator: Simulator | None = None,
     config: SimulationConfig | None = None,
+    network: RoadNetwork | None = None,
 ) -> World:
     """The environment model of the scenario's first step, built by the simulator and the closed loop.
 
     ``ego`` is a vehicle state or the box centre ``(x, y, heading, velocity)``; without it the
     planning problem's initial state places the ego. ``route`` defaults to the problem's route.
-    A running ``simulator`` gives the world of its current step instead.
+    A running ``simulator`` gives the world of its current step instead; ``network`` reuses the
+    road network of a scenario with the same lanelets.
     """
-    network = network_of(sc) if simulator is None else simulator.network
+    if simulator is not None:
+        network = simulator.network
+    elif network is None:
+        network = network_of(sc)
     if simulator is None:
         state = state_from_center(*ego, BMW_320I) if isinstance(ego, tuple) else ego
         simulator = Simulator(sc, ego=state, network=network, config=config or SimulationConfig())

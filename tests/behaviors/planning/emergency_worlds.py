@@ -94,11 +94,18 @@ def objects(rows: Sequence[Row]) -> Objects:
     )
 
 
+_FRAMES: dict[int, tuple[Scenario, LaneFrame]] = {}
+
+
 def frame_of(scenario: Scenario) -> LaneFrame:
-    """The scenario's lanes on one station axis, as the simulator lays them out."""
-    frame = worlds.world(scenario).lanes
-    assert frame is not None
-    return frame
+    """The scenario's lanes on one station axis, as the simulator lays them out, built once."""
+    known = _FRAMES.get(id(scenario))
+    if known is None or known[0] is not scenario:
+        frame = worlds.world(scenario).lanes
+        assert frame is not None
+        known = (scenario, frame)
+        _FRAMES[id(scenario)] = known
+    return known[1]
 
 
 def world(
@@ -115,7 +122,7 @@ def world(
     map-based paths of the prediction run.
     """
     placed = _scenario(_map_of(scenario), rows)
-    w = worlds.world(placed, ego)
+    w = worlds.world(placed, ego, network=network_of(scenario))
     return w if framed else dataclasses.replace(w, lanes=None, object_lanes=None)
 
 
