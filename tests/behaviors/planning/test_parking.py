@@ -125,6 +125,7 @@ def test_leaving_the_garage_backs_out_onto_the_road() -> None:
     assert command.reverse and command.variant.name == "leave_garage"
 
 
+@pytest.mark.slow  # a long campaign: run with -m slow
 @settings(max_examples=8, deadline=None)
 @given(
     st.floats(-6.0, 4.0),

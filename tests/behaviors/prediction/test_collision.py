@@ -422,6 +422,7 @@ def _on_lanes(
     return states
 
 
+@pytest.mark.slow  # a long campaign: run with -m slow
 @settings(deadline=None, max_examples=300)
 @given(road=st.sampled_from(sorted(_FRAMED_ROADS)), placed=st.lists(_ON_A_LANE, max_size=6))
 def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
@@ -442,6 +443,7 @@ def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
     assert np.all(np.abs(turned) <= turn + 1e-9)
 
 
+@pytest.mark.slow  # a long campaign: run with -m slow
 @settings(deadline=None, max_examples=400)
 @given(
     road=st.sampled_from(sorted(_FRAMED_ROADS)),
