@@ -54,7 +54,7 @@ class ApproachGap(CorridorBehavior):
             float(situation[lane.velocity_ahead.name]) + float(situation[lane.velocity_behind.name])
         )
         velocities = np.minimum(command.velocities, max(v_gap, 0.0))
-        return CorridorCommand(
+        return CorridorCommand.of(
             command.left_bound,
             command.right_bound,
             command.reference,

@@ -127,7 +127,7 @@ class SafeStop(Behavior):
             try:
                 corridor = follow_lane_corridor(context.network, where, None, horizon=distance + 1.0)
                 base = corridor_command(corridor)
-                return CorridorCommand(
+                return CorridorCommand.of(
                     base.left_bound,
                     base.right_bound,
                     base.reference,
@@ -141,7 +141,7 @@ class SafeStop(Behavior):
         s = np.linspace(0.0, distance, 6)
         c, sn = math.cos(ego.heading), math.sin(ego.heading)
         positions = np.column_stack([ego.x + direction * c * s, ego.y + direction * sn * s])
-        return TrajectoryCommand(
+        return TrajectoryCommand.of(
             positions,
             np.full(len(s), ego.heading),
             np.zeros(len(s)),

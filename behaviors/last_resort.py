@@ -152,7 +152,7 @@ def _straight_stop(world: World, distance: float, deceleration: float, name: str
     heading = _stop_heading(world)
     c, sn = math.cos(heading), math.sin(heading)
     positions = np.column_stack([ego.x + direction * c * s, ego.y + direction * sn * s])
-    return TrajectoryCommand(
+    return TrajectoryCommand.of(
         positions,
         np.full(len(s), heading),
         np.zeros(len(s)),
@@ -184,7 +184,7 @@ def emergency_stop_command(
     s = _stations(stop + STOP_TAIL)
     reference, left, right = _band(path, s, np.full(len(s), path.d0), 0.5 * ego.width + CORRIDOR_MARGIN)
     objects = _partner(world, assessment)
-    return CorridorCommand(
+    return CorridorCommand.of(
         left_bound=left,
         right_bound=right,
         reference=reference,
@@ -233,7 +233,7 @@ def evade_command(world: World, assessment: CollisionAssessment | None = None) -
     rest = (
         (VirtualStop(half + braking, "evasion comes to rest"),) if braking < assessment.evade_length else ()
     )
-    return CorridorCommand(
+    return CorridorCommand.of(
         left_bound=left,
         right_bound=right,
         reference=reference,
@@ -288,7 +288,7 @@ def safe_stop_command(world: World, *, deceleration: float = SAFE_STOP_DECELERAT
         except CorridorError:
             corridor = None
         if corridor is not None and corridor.length >= braking + 0.5 * ego.length:
-            return CorridorCommand(
+            return CorridorCommand.of(
                 left_bound=corridor.left,
                 right_bound=corridor.right,
                 reference=corridor.reference,

@@ -10,7 +10,7 @@ tracking controller executes them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, replace
 from typing import Literal, TypeAlias
 
 import numpy as np
@@ -66,6 +66,29 @@ def _array(values: npt.ArrayLike, name: str, shape: tuple[int | None, ...]) -> F
     return array
 
 
+def _checked(values: object, name: str, shape: tuple[int | None, ...]) -> FloatArray:
+    """``values`` if it is a read-only float64 array of ``shape`` (as `_array` returns), else an error.
+
+    The constructors of the command types take checked arrays only; their ``of`` class methods build
+    them from anything array-like.
+    """
+    if not (
+        isinstance(values, np.ndarray)
+        and values.dtype == np.float64
+        and not values.flags.writeable
+        and values.ndim == len(shape)
+        and all(want is None or got == want for got, want in zip(values.shape, shape, strict=True))
+    ):
+        got: object = values.shape if isinstance(values, np.ndarray) else type(values).__name__
+        raise CommandError(f"{name}: needs a read-only float64 array of shape {shape}, got {got} (see .of)")
+    return values
+
+
+_NO_STATIONS: FloatArray = np.empty(0)
+_NO_STATIONS.flags.writeable = False
+"""The stations a constructor call without them gets: of the wrong length, so it is refused."""
+
+
 def _stations(line: FloatArray) -> FloatArray:
     steps = np.hypot(*np.diff(line, axis=0).T)
     stations = np.concatenate(([0.0], np.cumsum(steps)))
@@ -93,47 +116,52 @@ class PredictedObject:
     acc: bool = False
 
     def __post_init__(self) -> None:
-        times = _array(self.times, f"object {self.object_id} times", (None,))
-        n = len(times)
-        if n == 0:
-            raise CommandError(f"object {self.object_id}: the prediction has no states")
-        if n > 1 and not (times[1:] > times[:-1]).all():
-            raise CommandError(f"object {self.object_id}: prediction times must increase")
-        object.__setattr__(self, "times", times)
-        object.__setattr__(
-            self, "positions", _array(self.positions, f"object {self.object_id} positions", (n, 2))
-        )
-        object.__setattr__(self, "headings", _array(self.headings, f"object {self.object_id} headings", (n,)))
-        object.__setattr__(
-            self,
-            "velocities",
-            _array(self.velocities, f"object {self.object_id} velocities", (n,)),
-        )
-        if not (self.length > 0 and self.width > 0):
-            raise CommandError(f"object {self.object_id}: length and width must be positive")
+        n = len(_checked(self.times, f"object {self.object_id} times", (None,)))
+        _checked(self.positions, f"object {self.object_id} positions", (n, 2))
+        _checked(self.headings, f"object {self.object_id} headings", (n,))
+        _checked(self.velocities, f"object {self.object_id} velocities", (n,))
 
     @classmethod
-    def trusted(
+    def of(
         cls,
         object_id: int,
         obstacle_type: str,
         length: float,
         width: float,
-        times: FloatArray,
-        positions: FloatArray,
-        headings: FloatArray,
-        velocities: FloatArray,
+        times: npt.ArrayLike,
+        positions: npt.ArrayLike,
+        headings: npt.ArrayLike,
+        velocities: npt.ArrayLike,
         role: ObjectRole = "leading",
         acc: bool = False,
     ) -> PredictedObject:
-        """An object whose arrays the caller has built checked: read-only float arrays of matching
-        lengths, increasing times, finite values, positive size. Skips the checks of the constructor,
-        which cost more than the prediction itself when the environment model builds a few per tick."""
-        new = object.__new__(cls)
-        values = (object_id, obstacle_type, length, width, times, positions, headings, velocities, role, acc)
-        for setter, value in zip(_PREDICTED_SETTERS, values, strict=True):
-            setter(new, value)
-        return new
+        """An object from any array-like prediction, checked: matching lengths, increasing times,
+        finite values, positive size. The constructor itself takes arrays built so (read-only float
+        arrays of matching lengths) and checks only their shapes, as the environment model builds
+        a few per tick."""
+        checked_times = _array(times, f"object {object_id} times", (None,))
+        n = len(checked_times)
+        if n == 0:
+            raise CommandError(f"object {object_id}: the prediction has no states")
+        if n > 1 and not (checked_times[1:] > checked_times[:-1]).all():
+            raise CommandError(f"object {object_id}: prediction times must increase")
+        checked_positions = _array(positions, f"object {object_id} positions", (n, 2))
+        checked_headings = _array(headings, f"object {object_id} headings", (n,))
+        checked_velocities = _array(velocities, f"object {object_id} velocities", (n,))
+        if not (length > 0 and width > 0):
+            raise CommandError(f"object {object_id}: length and width must be positive")
+        return cls(
+            object_id,
+            obstacle_type,
+            length,
+            width,
+            checked_times,
+            checked_positions,
+            checked_headings,
+            checked_velocities,
+            role,
+            acc,
+        )
 
     @property
     def position(self) -> FloatArray:
@@ -145,10 +173,6 @@ class PredictedObject:
     def velocity(self) -> float:
         """Velocity now."""
         return float(self.velocities[0])
-
-
-# The slot descriptors in field order: `PredictedObject.trusted` fills a new object through them.
-_PREDICTED_SETTERS = tuple(getattr(PredictedObject, f.name).__set__ for f in fields(PredictedObject))
 
 
 @dataclass(frozen=True, slots=True)
@@ -206,28 +230,61 @@ class CorridorCommand:
     lanelet_ids: tuple[int, ...] = ()
     open_end: bool = False
     max_deceleration: float = 3.0
-    _stations: FloatArray = field(init=False, repr=False)
+    _stations: FloatArray = field(default_factory=lambda: _NO_STATIONS, repr=False)
 
     def __post_init__(self) -> None:
-        for name in ("left_bound", "right_bound"):
-            bound = _array(getattr(self, name), name, (None, 2))
-            if len(bound) < 2:
+        _checked(self.left_bound, "left_bound", (None, 2))
+        _checked(self.right_bound, "right_bound", (None, 2))
+        n = len(_checked(self.reference, "reference", (None, 2)))
+        _checked(self.velocities, "velocities", (n,))
+        _checked(self._stations, "stations", (n,))
+
+    @classmethod
+    def of(
+        cls,
+        left_bound: npt.ArrayLike,
+        right_bound: npt.ArrayLike,
+        reference: npt.ArrayLike,
+        velocities: npt.ArrayLike,
+        objects: tuple[PredictedObject, ...] = (),
+        stops: tuple[VirtualStop, ...] = (),
+        variant: ManeuverVariant | None = None,
+        lanelet_ids: tuple[int, ...] = (),
+        open_end: bool = False,
+        max_deceleration: float = 3.0,
+    ) -> CorridorCommand:
+        """A command from any array-like geometry, checked: at least two points per line, finite
+        values, non-negative velocity objectives, a reference line without repeated points."""
+        bounds = []
+        for name, bound in (("left_bound", left_bound), ("right_bound", right_bound)):
+            checked = _array(bound, name, (None, 2))
+            if len(checked) < 2:
                 raise CommandError(f"{name}: a bound needs at least two points")
-            object.__setattr__(self, name, bound)
-        reference = _array(self.reference, "reference", (None, 2))
-        if len(reference) < 2:
+            bounds.append(checked)
+        line = _array(reference, "reference", (None, 2))
+        if len(line) < 2:
             raise CommandError("reference: the reference line needs at least two points")
-        velocities = _array(self.velocities, "velocities", (len(reference),))
-        if np.any(velocities < 0):
+        objectives = _array(velocities, "velocities", (len(line),))
+        if np.any(objectives < 0):
             raise CommandError("velocities: velocity objectives must not be negative")
-        stations = _stations(reference)
+        stations = _stations(line)
         if np.any(np.diff(stations) <= 0):
             raise CommandError("reference: consecutive points must differ")
-        if not self.max_deceleration > 0:
+        if not max_deceleration > 0:
             raise CommandError("max_deceleration must be positive")
-        object.__setattr__(self, "reference", reference)
-        object.__setattr__(self, "velocities", velocities)
-        object.__setattr__(self, "_stations", stations)
+        return cls(
+            bounds[0],
+            bounds[1],
+            line,
+            objectives,
+            tuple(objects),
+            tuple(stops),
+            variant if variant is not None else ManeuverVariant(),
+            lanelet_ids,
+            open_end,
+            max_deceleration,
+            stations,
+        )
 
     @property
     def stations(self) -> FloatArray:
@@ -245,16 +302,12 @@ class CorridorCommand:
 
         Behaviors that keep a corridor over several ticks refresh only what changes each tick.
         """
-        new = object.__new__(CorridorCommand)
-        for name in CorridorCommand.__dataclass_fields__:
-            object.__setattr__(new, name, getattr(self, name))
-        if objects is not None:
-            object.__setattr__(new, "objects", tuple(objects))
-        if stops is not None:
-            object.__setattr__(new, "stops", tuple(stops))
-        if variant is not None:
-            object.__setattr__(new, "variant", variant)
-        return new
+        return replace(
+            self,
+            objects=self.objects if objects is None else tuple(objects),
+            stops=self.stops if stops is None else tuple(stops),
+            variant=self.variant if variant is None else variant,
+        )
 
     @property
     def length(self) -> float:
@@ -300,24 +353,46 @@ class TrajectoryCommand:
     variant: ManeuverVariant = field(default_factory=lambda: ManeuverVariant("trajectory"))
     objects: tuple[PredictedObject, ...] = ()
     max_deceleration: float = 2.0
-    _stations: FloatArray = field(init=False, repr=False)
+    _stations: FloatArray = field(default_factory=lambda: _NO_STATIONS, repr=False)
 
     def __post_init__(self) -> None:
-        positions = _array(self.positions, "positions", (None, 2))
-        if len(positions) < 2:
+        n = len(_checked(self.positions, "positions", (None, 2)))
+        _checked(self.headings, "headings", (n,))
+        _checked(self.velocities, "velocities", (n,))
+        _checked(self._stations, "stations", (n,))
+
+    @classmethod
+    def of(
+        cls,
+        positions: npt.ArrayLike,
+        headings: npt.ArrayLike,
+        velocities: npt.ArrayLike,
+        variant: ManeuverVariant | None = None,
+        objects: tuple[PredictedObject, ...] = (),
+        max_deceleration: float = 2.0,
+    ) -> TrajectoryCommand:
+        """A command from any array-like poses, checked: at least two distinct consecutive poses,
+        finite values, matching lengths, a positive deceleration bound."""
+        poses = _array(positions, "positions", (None, 2))
+        if len(poses) < 2:
             raise CommandError("positions: a trajectory needs at least two poses")
-        n = len(positions)
-        headings = _array(self.headings, "headings", (n,))
-        velocities = _array(self.velocities, "velocities", (n,))
-        stations = _stations(positions)
+        n = len(poses)
+        checked_headings = _array(headings, "headings", (n,))
+        checked_velocities = _array(velocities, "velocities", (n,))
+        stations = _stations(poses)
         if np.any(np.diff(stations) <= 0):
             raise CommandError("positions: consecutive poses must differ")
-        if not self.max_deceleration > 0:
+        if not max_deceleration > 0:
             raise CommandError("max_deceleration must be positive")
-        object.__setattr__(self, "positions", positions)
-        object.__setattr__(self, "headings", headings)
-        object.__setattr__(self, "velocities", velocities)
-        object.__setattr__(self, "_stations", stations)
+        return cls(
+            poses,
+            checked_headings,
+            checked_velocities,
+            variant if variant is not None else ManeuverVariant("trajectory"),
+            tuple(objects),
+            max_deceleration,
+            stations,
+        )
 
     @property
     def stations(self) -> FloatArray:
@@ -351,7 +426,7 @@ def corridor_command(
 
     The corridor's velocity objectives (speed limits, lowered in curves) become the command's.
     """
-    return CorridorCommand(
+    return CorridorCommand.of(
         left_bound=corridor.left,
         right_bound=corridor.right,
         reference=corridor.reference,

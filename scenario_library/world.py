@@ -231,9 +231,9 @@ class Objects:
         )
         positions = starts + velocities * times[:, None]  # (n, k, 2), in as few array operations as can be
         held = np.repeat(np.array([headings, speeds])[:, :, None], len(times), axis=2)
-        heading_rows, speed_rows = held[0], held[1]
         positions.flags.writeable = False  # each object's rows are read-only views
         held.flags.writeable = False
+        heading_rows, speed_rows = held[0], held[1]
         found: list[PredictedObject] = []
         for n, i in enumerate(rows):
             length, width = float(self.length[i]), float(self.width[i])
@@ -251,9 +251,9 @@ class Objects:
             )
             ok = math.isfinite(float(self.x[i]) + float(self.y[i]) + headings[n] + speeds[n])
             if ok and length > 0 and width > 0:
-                found.append(PredictedObject.trusted(*fields))
+                found.append(PredictedObject(*fields))
             else:
-                found.append(PredictedObject(*fields))  # the checked constructor names what is wrong
+                found.append(PredictedObject.of(*fields))  # the checked constructor names what is wrong
         return tuple(found)
 
     def inside(self, area: BaseGeometry) -> BoolArray:

@@ -185,7 +185,7 @@ class ParkingPath:
         current = self.legs[leg]
         k, _, _ = current.locate(x, y)
         first = max(0, min(k - keep_behind, len(current.positions) - 2))
-        return TrajectoryCommand(
+        return TrajectoryCommand.of(
             positions=current.positions[first:],
             headings=current.headings[first:],
             velocities=current.velocities[first:],

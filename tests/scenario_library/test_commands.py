@@ -21,7 +21,7 @@ from scenario_library.network import RoadNetwork
 
 def corridor(**kwargs: object) -> CorridorCommand:
     xs = np.array([0.0, 50.0, 100.0])
-    return CorridorCommand(
+    return CorridorCommand.of(
         left_bound=np.column_stack([xs, np.full(3, 1.75)]),
         right_bound=np.column_stack([xs, np.full(3, -1.75)]),
         reference=np.column_stack([xs, np.zeros(3)]),
@@ -46,10 +46,12 @@ def test_corridor_end_is_a_virtual_stop_unless_open() -> None:
 
 def test_acc_flags_select_objects() -> None:
     times = np.array([0.0, 1.0])
-    lead = PredictedObject(
+    lead = PredictedObject.of(
         3, "car", 4.5, 1.8, times, [[30.0, 0.0], [40.0, 0.0]], [0.0, 0.0], [10.0, 10.0], acc=True
     )
-    other = PredictedObject(4, "car", 4.5, 1.8, times, [[30.0, 3.5], [40.0, 3.5]], [0.0, 0.0], [10.0, 10.0])
+    other = PredictedObject.of(
+        4, "car", 4.5, 1.8, times, [[30.0, 3.5], [40.0, 3.5]], [0.0, 0.0], [10.0, 10.0]
+    )
     command = corridor(objects=(lead, other))
     assert command.acc_objects == (lead,)
     assert lead.velocity == 10.0 and lead.position.tolist() == [30.0, 0.0]
@@ -82,21 +84,21 @@ def test_invalid_corridors_name_the_field(change: dict[str, object], field: str)
     }
     values.update(change)
     with pytest.raises(CommandError, match=field):
-        CorridorCommand(**values)  # type: ignore[arg-type]
+        CorridorCommand.of(**values)  # type: ignore[arg-type]
 
 
 def test_trajectory_commands_know_their_direction() -> None:
-    forward = TrajectoryCommand([[0.0, 0.0], [5.0, 0.0]], [0.0, 0.0], [1.0, 0.0])
-    backward = TrajectoryCommand([[0.0, 0.0], [-5.0, 0.0]], [0.0, 0.0], [-1.0, 0.0])
+    forward = TrajectoryCommand.of([[0.0, 0.0], [5.0, 0.0]], [0.0, 0.0], [1.0, 0.0])
+    backward = TrajectoryCommand.of([[0.0, 0.0], [-5.0, 0.0]], [0.0, 0.0], [-1.0, 0.0])
     assert not forward.reverse and backward.reverse
     assert backward.length == 5.0
     with pytest.raises(CommandError, match="headings"):
-        TrajectoryCommand([[0.0, 0.0], [5.0, 0.0]], [0.0], [1.0, 0.0])
+        TrajectoryCommand.of([[0.0, 0.0], [5.0, 0.0]], [0.0], [1.0, 0.0])
 
 
 def test_predictions_must_move_forward_in_time() -> None:
     with pytest.raises(CommandError, match="object 3"):
-        PredictedObject(3, "car", 4.5, 1.8, [1.0, 0.5], [[0, 0], [1, 0]], [0, 0], [1, 1])
+        PredictedObject.of(3, "car", 4.5, 1.8, [1.0, 0.5], [[0, 0], [1, 0]], [0, 0], [1, 1])
 
 
 def test_a_map_corridor_becomes_a_command() -> None:
@@ -105,3 +107,38 @@ def test_a_map_corridor_becomes_a_command() -> None:
     assert command.length == pytest.approx(50.0)
     assert command.lanelet_ids == (1,)
     assert np.all(command.velocities == 13.9)
+
+
+def test_of_freezes_copies_and_the_constructor_takes_only_frozen_arrays() -> None:
+    reference = np.column_stack([np.array([0.0, 50.0, 100.0]), np.zeros(3)])
+    command = CorridorCommand.of(
+        reference + np.array([0.0, 1.75]), reference - np.array([0.0, 1.75]), reference, [10.0, 20.0, 20.0]
+    )
+    assert command.reference is not reference and not command.reference.flags.writeable
+    assert not command.velocities.flags.writeable and command.velocities.dtype == np.float64
+    rebuilt = CorridorCommand(
+        command.left_bound,
+        command.right_bound,
+        command.reference,
+        command.velocities,
+        _stations=command.stations,
+    )
+    assert rebuilt.length == command.length
+    with pytest.raises(CommandError, match="reference: needs a read-only float64 array"):
+        CorridorCommand(command.left_bound, command.right_bound, reference, command.velocities)
+    with pytest.raises(CommandError, match="stations"):
+        CorridorCommand(command.left_bound, command.right_bound, command.reference, command.velocities)
+    with pytest.raises(CommandError, match="positions: needs a read-only float64 array"):
+        TrajectoryCommand([[0.0, 0.0], [5.0, 0.0]], [0.0, 0.0], [1.0, 0.0])  # type: ignore[arg-type]
+    times = np.array([0.0, 0.5])
+    with pytest.raises(CommandError, match="object 3 times"):
+        PredictedObject(3, "car", 4.5, 1.8, times, times, times, times)
+
+
+def test_derive_changes_only_what_it_is_given() -> None:
+    stop = VirtualStop(40.0, "red light")
+    command = corridor(stops=(stop,), variant=ManeuverVariant("stop"))
+    derived = command.derive(objects=())
+    assert derived.stops == (stop,) and derived.variant == ManeuverVariant("stop")
+    assert derived.stations is command.stations and derived.left_bound is command.left_bound
+    assert command.derive(stops=()).stops == () and command.stops == (stop,)

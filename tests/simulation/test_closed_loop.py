@@ -22,7 +22,7 @@ FLAG = boolean("test.flag")
 def straight_command(world: World) -> CorridorCommand:
     """Full speed ahead along lane 1, blind to everything."""
     xs = np.linspace(0.0, 1000.0, 51)
-    return CorridorCommand(
+    return CorridorCommand.of(
         np.column_stack([xs, np.full_like(xs, 3.5)]),
         np.column_stack([xs, np.zeros_like(xs)]),
         np.column_stack([xs, np.full_like(xs, 1.75)]),

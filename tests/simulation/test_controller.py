@@ -38,7 +38,7 @@ DT = 0.1
 
 def straight(length: float = 2000.0, speed: float = 20.0, open_end: bool = True) -> CorridorCommand:
     xs = np.linspace(0.0, length, 41)
-    return CorridorCommand(
+    return CorridorCommand.of(
         left_bound=np.column_stack([xs, np.full_like(xs, 1.75)]),
         right_bound=np.column_stack([xs, np.full_like(xs, -1.75)]),
         reference=np.column_stack([xs, np.zeros_like(xs)]),
@@ -48,7 +48,7 @@ def straight(length: float = 2000.0, speed: float = 20.0, open_end: bool = True)
 
 
 def with_objects(command: CorridorCommand, *objects: PredictedObject) -> CorridorCommand:
-    return CorridorCommand(
+    return CorridorCommand.of(
         command.left_bound,
         command.right_bound,
         command.reference,
@@ -60,7 +60,7 @@ def with_objects(command: CorridorCommand, *objects: PredictedObject) -> Corrido
 
 def leader(x: float, v: float) -> PredictedObject:
     times = np.arange(0.0, 3.0, 0.5)
-    return PredictedObject(
+    return PredictedObject.of(
         7,
         "car",
         4.5,
@@ -105,7 +105,7 @@ def test_a_virtual_stop_is_not_passed(v0: float) -> None:
     controller = TrackingController()
     base = straight(speed=v0)
     stop_at = 120.0
-    command = CorridorCommand(
+    command = CorridorCommand.of(
         base.left_bound,
         base.right_bound,
         base.reference,
@@ -179,7 +179,7 @@ def test_trajectory_is_followed_backwards_into_a_spot() -> None:
     positions = np.column_stack([-s, 0.02 * s**2])
     headings = np.full_like(s, heading) - np.arctan(0.04 * s)
     velocities = np.full_like(s, -1.5)
-    command = TrajectoryCommand(positions, headings, velocities)
+    command = TrajectoryCommand.of(positions, headings, velocities)
     state = state_from_center(0.0, 0.0, 0.0, 0.0, BMW_320I)
     assert command.reverse
     for _ in range(300):
@@ -195,7 +195,7 @@ def test_trajectory_is_followed_backwards_into_a_spot() -> None:
 def test_trajectory_forward_then_stop() -> None:
     controller = TrackingController()
     s = np.linspace(0.0, 15.0, 16)
-    command = TrajectoryCommand(
+    command = TrajectoryCommand.of(
         np.column_stack([s, np.zeros_like(s)]), np.zeros_like(s), np.full_like(s, 2.0)
     )
     state = state_from_center(0.0, 0.3, 0.0, 0.0, BMW_320I)
@@ -217,7 +217,7 @@ def test_a_reachable_virtual_stop_is_never_passed(v0: float, margin: float) -> N
     distance = v0 * v0 / (2.0 * 8.0) + margin
     stop = front0 + distance
     base = straight(speed=max(v0, 1.0))
-    command = CorridorCommand(
+    command = CorridorCommand.of(
         base.left_bound,
         base.right_bound,
         base.reference,
@@ -239,7 +239,7 @@ def test_a_curve_is_tracked_closely() -> None:
     angle = np.linspace(0.0, math.pi, 181)
     centre = np.column_stack([radius * np.sin(angle), radius - radius * np.cos(angle)])
     normal = np.column_stack([-np.sin(angle), np.cos(angle)])
-    command = CorridorCommand(
+    command = CorridorCommand.of(
         centre + 1.75 * normal, centre - 1.75 * normal, centre, np.full(len(angle), speed), open_end=True
     )
     controller = TrackingController()
@@ -269,7 +269,7 @@ def test_interpolation_in_plain_floats_is_numpys(steps: list[float], values: lis
 def test_the_line_in_plain_floats_agrees_with_the_array_functions() -> None:
     reference = np.array([[0.0, 0.0], [10.0, 1.0], [25.0, 4.0], [40.0, 4.5]])
     shift = np.array([0.0, 2.0])
-    command = CorridorCommand(reference + shift, reference - shift, reference, np.full(4, 10.0))
+    command = CorridorCommand.of(reference + shift, reference - shift, reference, np.full(4, 10.0))
     line = _Line.of(command)
     for station in (-5.0, 0.0, 12.3, 25.0, 60.0):
         assert line.point_at(station) == tuple(_point_at(reference, command.stations, station).tolist())
