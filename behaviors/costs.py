@@ -29,7 +29,6 @@ __all__ = [
     "expected_damage",
     "expected_velocity",
     "highway_cost",
-    "highway_inputs",
     "lane_changes_needed_after",
     "maneuver_cost",
     "urban_cost",

@@ -166,7 +166,7 @@ def toward_gap(world: World, command: CorridorCommand, side: str) -> CorridorCom
         return command
     limit = float(np.max(command.velocities)) if len(command.velocities) else 0.0
     velocities = np.minimum(command.velocities, approach_speed(gap, limit))
-    return CorridorCommand(
+    return CorridorCommand.of(
         command.left_bound,
         command.right_bound,
         command.reference,
