@@ -17,6 +17,8 @@ from arbiter.output import silence_stdout
 
 __all__ = [
     "COMMANDS",
+    "EXIT_BROKEN_PIPE",
+    "EXIT_INTERRUPTED",
     "build_parser",
     "main",
 ]

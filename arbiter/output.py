@@ -40,11 +40,14 @@ from typing import IO, Any, Literal, cast, overload
 from arbiter.errors import UsageError
 
 __all__ = [
+    "FIFO_WAIT",
+    "Kind",
     "OutputError",
     "OutputTarget",
     "atomic_output",
     "check_output",
     "check_outputs",
+    "silence_stdout",
     "streaming_output",
     "write_text",
 ]

@@ -42,12 +42,17 @@ from arbiter.resolve import call_factory, resolve
 __all__ = [
     "DEFAULT_GRAPH",
     "DESCRIPTION",
+    "EXIT_BROKEN_PIPE",
     "EXIT_USAGE",
     "KNOWN_GRAPHS",
+    "TRACE_SUFFIXES",
+    "is_path",
     "load_experiment",
     "load_scenario",
     "register",
     "run",
+    "scenario_source",
+    "trace_line",
 ]
 
 DESCRIPTION = """Run an arbitration graph in closed loop on a scenario.

@@ -14,6 +14,7 @@ __all__ = [
     "Behavior",
     "CommandBudgetExceeded",
     "CommandFunction",
+    "CommandReturnedNothing",
     "Hook",
 ]
 
@@ -25,7 +26,7 @@ class CommandBudgetExceeded(ArbitrationError):
     """A command took longer than its behavior's time budget; the option loses this tick."""
 
 
-class CommandReturnedNothing(Exception):
+class CommandReturnedNothing(ArbitrationError):
     """A command returned ``None``: it yielded nothing, so the option loses this tick (DESIGN section 3)."""
 
 

@@ -35,7 +35,9 @@ __all__ = [
     "Candidate",
     "CostArbitrator",
     "Estimator",
+    "beats",
     "cost_rejection",
+    "ordered_cost",
     "per_option",
     "valid_cost",
 ]

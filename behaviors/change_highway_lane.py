@@ -20,6 +20,7 @@ from scenario_library.world import World
 
 __all__ = [
     "ChangeHighwayLane",
+    "route_change_due",
 ]
 
 

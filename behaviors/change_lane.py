@@ -35,8 +35,11 @@ from scenario_library.corridor import Corridor, follow_lane_corridor, lane_chang
 from scenario_library.world import World
 
 __all__ = [
+    "LANE_CHANGE_MIN_LENGTH",
+    "LANE_CHANGE_TIME",
     "ChangeLane",
     "safe_gap",
+    "smooth_lane_change",
 ]
 
 

@@ -24,6 +24,7 @@ from scenario_library.world import World
 
 __all__ = [
     "LEADER_HORIZON",
+    "MERGE_PREPARATION",
     "CostInputs",
     "ManeuverCost",
     "expected_damage",
@@ -31,6 +32,9 @@ __all__ = [
     "highway_cost",
     "lane_changes_needed_after",
     "maneuver_cost",
+    "merge_preparation_side",
+    "stops_for_route",
+    "traffic_inputs",
     "urban_cost",
     "urban_inputs",
 ]

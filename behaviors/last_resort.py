@@ -55,9 +55,13 @@ from scenario_library.world import World
 __all__ = [
     "ALIGN_TOLERANCE",
     "CORRIDOR_MARGIN",
+    "EDGE_MARGIN",
+    "EDGE_RAMP_MIN",
     "EVADE_TAIL",
+    "MAX_SAFE_STOP_HORIZON",
     "MIN_TRAJECTORY",
     "SAFE_STOP_DECELERATION",
+    "SAFE_STOP_GAP",
     "SAFE_STOP_TAIL",
     "SAMPLE_SPACING",
     "STOP_TAIL",
@@ -65,6 +69,7 @@ __all__ = [
     "emergency_stop_command",
     "evade_command",
     "safe_stop_command",
+    "safe_stop_horizon",
 ]
 
 SAFE_STOP_DECELERATION = 3.0

@@ -34,6 +34,7 @@ __all__ = [
     "NoCorridorError",
     "Side",
     "holds",
+    "lane_change_open_end",
     "lane_changes_after",
     "lane_follow_open_end",
     "objects_in",

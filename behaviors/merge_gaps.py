@@ -24,8 +24,10 @@ from scenario_library.world import World
 __all__ = [
     "ALIGN_SLACK",
     "APPROACH_GAIN",
+    "APPROACH_MAX_DELTA",
     "Gap",
     "approach_speed",
+    "gaps",
     "merge_facts",
     "most_promising_gap",
     "toward_gap",

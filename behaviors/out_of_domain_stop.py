@@ -19,6 +19,10 @@ from behaviors import parameters as p
 from behaviors.situation import COLLISION_IMMINENT, DOMAIN_VIOLATED, EGO_VELOCITY
 from scenario_library.world import World
 
+__all__ = [
+    "OutOfDomainStop",
+]
+
 
 class OutOfDomainStop(Behavior):
     """Invocable on a domain violation; committed while violated, or while still moving (either

@@ -18,7 +18,12 @@ import shapely
 from scenario_library.geometry import FloatArray
 from scenario_library.world import World
 
-__all__ = ["PREDICTION_STEP", "PathObject", "objects_on_path"]
+__all__ = [
+    "FOLLOWER_HEADING",
+    "PREDICTION_STEP",
+    "PathObject",
+    "objects_on_path",
+]
 
 PREDICTION_STEP = 0.25
 """Spacing (s) of the predicted boxes checked against the path."""

@@ -7,6 +7,7 @@
   closed-loop run is judged by.
 """
 
+from property_tests.errors import PropertyTestError
 from property_tests.odd import DEFAULT_ODD, OddError, OperationalDesignDomain, Range
 from property_tests.properties import (
     PROPERTIES,
@@ -38,6 +39,7 @@ __all__ = [
     "OddError",
     "OperationalDesignDomain",
     "Property",
+    "PropertyTestError",
     "RSSParameters",
     "Range",
     "RoadSpec",

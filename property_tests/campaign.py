@@ -23,6 +23,7 @@ from typing import Any, cast
 
 from arbitration import Option
 from property_tests.coverage import Coverage, coverage_of_run
+from property_tests.errors import PropertyTestError
 from property_tests.odd import DEFAULT_ODD, OperationalDesignDomain
 from property_tests.properties import check_all
 from property_tests.strategies import seeded_scenario
@@ -33,6 +34,7 @@ __all__ = [
     "CampaignError",
     "CampaignStore",
     "CampaignSummary",
+    "Loader",
     "RunRecord",
     "clopper_pearson",
     "read_records",
@@ -49,7 +51,7 @@ Loader = Callable[[str], Experiment]
 """Loads the experiment a ``module:attr`` spec names (picklable: a module-level function)."""
 
 
-class CampaignError(ValueError):
+class CampaignError(PropertyTestError):
     """A campaign database that belongs to another campaign, or bad campaign options."""
 
 

@@ -18,9 +18,17 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Literal
 
+from property_tests.errors import PropertyTestError
 from scenario_library.commonroad import Scenario, read, to_bytes
 
-__all__ = ["CORPUS_DIR", "CorpusEntry", "CorpusError", "entries", "save"]
+__all__ = [
+    "CORPUS_DIR",
+    "CorpusEntry",
+    "CorpusError",
+    "Status",
+    "entries",
+    "save",
+]
 
 CORPUS_DIR = Path(__file__).resolve().parent / "regressions"
 """The corpus shipped with the project (package data)."""
@@ -28,7 +36,7 @@ CORPUS_DIR = Path(__file__).resolve().parent / "regressions"
 Status = Literal["open", "fixed"]
 
 
-class CorpusError(ValueError):
+class CorpusError(PropertyTestError):
     """A corpus entry whose JSON is missing fields or names no scenario file; names the file."""
 
 

@@ -18,7 +18,12 @@ from typing import Any
 from arbitration import Condition, Option
 from arbitration.graph import leaves
 
-__all__ = ["Coverage", "condition_table", "coverage_of_run"]
+__all__ = [
+    "Coverage",
+    "Vector",
+    "condition_table",
+    "coverage_of_run",
+]
 
 Vector = tuple[bool, ...]
 

@@ -13,6 +13,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+from property_tests.errors import PropertyTestError
+
 __all__ = [
     "DEFAULT_ODD",
     "OddError",
@@ -21,7 +23,7 @@ __all__ = [
 ]
 
 
-class OddError(ValueError):
+class OddError(PropertyTestError):
     """An ODD whose ranges are empty, reversed or not finite; the message names the parameter."""
 
 

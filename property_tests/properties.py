@@ -22,14 +22,30 @@ from arbitration import Condition
 from simulation import RunResult, TickRecord
 
 __all__ = [
+    "DEADLOCK_TIME",
+    "LANE_CHANGE_TIME",
+    "MAX_SWITCHES",
     "PROPERTIES",
     "RSS",
+    "SPEED_TOLERANCE",
+    "STANDSTILL",
+    "SWITCH_WINDOW",
     "Property",
     "RSSParameters",
     "Verdict",
     "check_all",
     "collision_at_fault",
+    "command_every_tick",
+    "goal_or_safe_stop",
+    "lane_change_completes",
+    "no_collision_at_fault",
+    "no_command_failure",
+    "no_deadlock",
+    "no_domain_violation",
+    "no_oscillation",
+    "rss_distance_kept",
     "rss_safe_distance",
+    "speed_limit_kept",
 ]
 
 

@@ -41,6 +41,7 @@ __all__ = [
     "EGO_STATION",
     "TIME_STEP",
     "Actor",
+    "ActorKind",
     "Draws",
     "GeneratedScenario",
     "RoadSpec",

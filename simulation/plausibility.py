@@ -28,6 +28,7 @@ from scenario_library.commonroad.model import (
     ShapeGroup,
     State,
 )
+from simulation.errors import SimulationError
 
 __all__ = [
     "COORDINATE_BOUND",
@@ -51,7 +52,7 @@ TIME_STEP_RANGE = (1.0e-3, 1.0)
 _SHOWN = 3
 
 
-class ImplausibleWorldError(ValueError):
+class ImplausibleWorldError(SimulationError):
     """A scenario or time step outside the plausible ranges; the message lists the first reasons."""
 
 

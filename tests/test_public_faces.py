@@ -20,6 +20,7 @@ import pytest
 from arbiter.errors import ArbiterError
 from arbitration.errors import ArbitrationError
 from behaviors.errors import BehaviorError
+from property_tests.errors import PropertyTestError
 from scenario_library.errors import ScenarioLibraryError
 from simulation.errors import SimulationError
 from verification.errors import VerificationError
@@ -42,6 +43,7 @@ ROOT_ERRORS: dict[str, type[Exception]] = {
     "simulation": SimulationError,
     "behaviors": BehaviorError,
     "verification": VerificationError,
+    "property_tests": PropertyTestError,
     "arbiter": ArbiterError,
 }
 

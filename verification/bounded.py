@@ -34,6 +34,7 @@ __all__ = [
     "BOUNDED_PROPERTIES",
     "DEFAULT_TIMEOUT_S",
     "bounded",
+    "unroll",
 ]
 
 BOUNDED_PROPERTIES: tuple[str, ...] = ("no_oscillation", "commitment_honoured", "sequence_in_order")

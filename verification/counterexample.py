@@ -27,6 +27,7 @@ __all__ = [
     "as_runtime",
     "json_value",
     "outcome_text",
+    "runtime_typed",
     "value_text",
 ]
 

@@ -28,6 +28,24 @@ from typing import Any, Literal, TypeAlias
 
 import z3
 
+__all__ = [
+    "BEYOND",
+    "LARGEST",
+    "ROUNDS",
+    "SMALLEST_NORMAL",
+    "SUBNORMAL_STEP",
+    "Answer",
+    "Binade",
+    "binade",
+    "fraction",
+    "is_double",
+    "nearest_double",
+    "refine",
+    "refined_check",
+    "runtime_reals",
+    "solver_check",
+]
+
 Answer: TypeAlias = Literal["sat", "unsat", "unknown"]
 
 ROUNDS = 6

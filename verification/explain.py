@@ -9,6 +9,10 @@ from arbitration.conditions import TRUE
 from verification.fast import neg
 from verification.session import Session
 
+__all__ = [
+    "because",
+]
+
 
 def because(session: Session, commands: Sequence[str], domain_core: Sequence[str]) -> str:
     """Why a proof holds, from its unsat core: the behaviors whose success it needs and the domain facts.

@@ -36,9 +36,11 @@ from verification.witness import concrete_model, replayed, tick_of, undefined_su
 
 __all__ = [
     "DEFAULT_TIMEOUT_S",
+    "DEFAULT_WITNESSES",
     "fallback_reachable",
     "no_dead_behavior",
     "no_undefined_state",
+    "run_paths",
 ]
 
 DEFAULT_TIMEOUT_S = 60.0

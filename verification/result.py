@@ -25,6 +25,13 @@ from typing import Any, Literal, TypeAlias
 
 from verification.counterexample import Counterexample
 
+__all__ = [
+    "SEVERITY",
+    "Result",
+    "Status",
+    "combine",
+]
+
 Status: TypeAlias = Literal["proved", "counterexample", "bounded", "vacuous", "unknown"]
 
 #: Worst first: how statuses combine. A vacuous part claims nothing and hides nothing, so it does not

@@ -25,9 +25,11 @@ __all__ = [
     "Budget",
     "Session",
     "SessionPool",
+    "domain_name",
     "graph_domain",
     "open_session",
     "session_for",
+    "summary",
 ]
 
 Answer: TypeAlias = Literal["sat", "unsat", "unknown"]

@@ -44,10 +44,16 @@ __all__ = [
     "build",
     "cut_in",
     "emergency_in_parking",
+    "evade_stopped_car",
     "highway_dense",
     "highway_exit",
+    "highway_exit_lane",
     "highway_merge",
+    "leave_garage",
+    "lost_route",
     "main",
+    "merge_dense_left",
+    "merge_dense_right",
     "paper_route",
     "pedestrian_crossing",
     "unavoidable_obstacle",
@@ -600,8 +606,8 @@ def _merge_dense(name: str, side: str) -> Scenario:
     ApproachGap, IndicateIntention and MergeIntoGap)."""
     b = MapBuilder()
     ego_lane, target = (1, 0) if side == "right" else (0, 1)
-    first = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(350.0, step=10.0), [0, 1], speed=kmh(50))
-    last = b.section(Path(first.end).straight(250.0, step=10.0), [target], sign=b.sign_of(first[target]))
+    first = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(350.0, step=10.0), [0, 1], speed=kmh(50))
+    last = b.section(RoadPath(first.end).straight(250.0, step=10.0), [target], sign=b.sign_of(first[target]))
     b.link(first, last, {target: target})
     speed, ego_s = 8.0, 100.0
     # The long gap: 95 m of room (the ego plus the gaps safe_gap asks for at 8 m/s need 80.5 m), its
@@ -633,13 +639,13 @@ def merge_dense_left() -> Scenario:
 def highway_exit_lane() -> Scenario:
     """Two-lane highway, ego in the right lane, an exit lane opening on its right: one change off."""
     b = MapBuilder()
-    main = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
-    taper = b.section(Path(main.end).straight(200.0), [0, 1, 2], HIGHWAY, sign=b.sign_of(main[1]),
+    main = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
+    taper = b.section(RoadPath(main.end).straight(200.0), [0, 1, 2], HIGHWAY, sign=b.sign_of(main[1]),
                       lane_types={0: ("highway", "exitRamp")})
     b.link(main, taper, {1: 1, 2: 2})
-    on = b.section(Path(taper.end).straight(300.0), [1, 2], HIGHWAY, sign=b.sign_of(main[1]))
+    on = b.section(RoadPath(taper.end).straight(300.0), [1, 2], HIGHWAY, sign=b.sign_of(main[1]))
     b.link(taper, on, {1: 1, 2: 2})
-    ramp = b.section(Path(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0), [0],
+    ramp = b.section(RoadPath(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0), [0],
                      ("highway", "exitRamp"), speed=kmh(80))
     b.connect(taper[0], ramp[0])
     road = main.path.length + taper.path.length + on.path.length
@@ -654,7 +660,7 @@ def leave_garage() -> Scenario:
     """The ego stands in a parking lot at the end of a two-way access road; the goal lies at the
     road's far end, reached by leaving the lot onto the outbound lane."""
     b = MapBuilder()
-    path = Path(Pose(0.0, 0.0, 0.0)).straight(120.0, step=10.0)
+    path = RoadPath(Pose(0.0, 0.0, 0.0)).straight(120.0, step=10.0)
     inbound = b.section(path, [0], speed=kmh(30))
     outbound = b.oncoming(path, 1, b.sign_of(inbound[0]))
     b.opposite(inbound[0], outbound)
@@ -672,7 +678,7 @@ def evade_stopped_car() -> Scenario:
     (it waited hidden in a driveway, out of sight until then); the left lane is free: full braking
     (24 m) cannot avoid it, evading can."""
     b = MapBuilder()
-    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(70))
+    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(300.0, step=10.0), [0, 1], speed=kmh(70))
     start = road.pose(0, 10.0)
     seen, x_car = 20, 71.0
     hidden, shown = (x_car, -30.0), (x_car, -0.25)
@@ -688,8 +694,8 @@ def lost_route() -> Scenario:
     """The goal lies on a road the ego's one-way road never reaches: no route, so nothing but the
     fallback applies, and SafeStop brings the car to a stop at the road's edge."""
     b = MapBuilder()
-    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(200.0, step=10.0), [0], speed=kmh(50))
-    elsewhere = b.section(Path(Pose(0.0, 40.0, math.pi)).straight(100.0, step=10.0), [0], speed=kmh(50))
+    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(200.0, step=10.0), [0], speed=kmh(50))
+    elsewhere = b.section(RoadPath(Pose(0.0, 40.0, math.pi)).straight(100.0, step=10.0), [0], speed=kmh(50))
     problem = _problem(1, road.pose(0, 20.0), 12.0, _lanes_goal([elsewhere[0]]), (1, 300))
     return _scenario("lost_route", b, problem, [], ("urban", "simulated"))
 
