@@ -6,7 +6,7 @@ goes out in batches (a batch takes well over a scheduler's per-task overhead) to
 processes, or to a Dask distributed cluster when a scheduler address is given; each worker loads the
 graph once. Every finished run is written to SQLite and committed before the next is taken, so a
 campaign killed midway resumes without losing or repeating a run. A worker that dies is recorded as
-an infrastructure failure of the runs it held, never as a verdict.
+an infrastructure failure of the batch it held (retried on resume), never as a verdict.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import json
 import math
 import sqlite3
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -368,22 +368,32 @@ def _locally(
     store: CampaignStore,
     bar: Any,
 ) -> None:
+    """Run the batches on a process pool. When a worker dies the pool is lost: the first batch that
+    reports it is recorded as an infrastructure failure (retried on resume), the unfinished others go
+    to a fresh pool."""
     pending = list(_batches(jobs, batch))
     while pending:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures: dict[Future[list[RunRecord]], list[tuple[int, int]]] = {
-                pool.submit(run_batch, loader, spec, part, odd, duration): part for part in pending
-            }
+            futures = [(pool.submit(run_batch, loader, spec, part, odd, duration), part) for part in pending]
             pending = []
-            for future, part in futures.items():
+            broken = False
+            for future, part in futures:
                 try:
                     records = future.result()
                 except BrokenProcessPool as error:
-                    _infrastructure(store, part, f"worker died: {error}", bar)
+                    if broken:
+                        pending.append(part)
+                    else:
+                        broken = True
+                        _infrastructure(store, part, f"worker died: {error}", bar)
                     continue
-                for record in records:
-                    store.add(record)
-                    bar.update(1)
+                _store(store, records, bar)
+
+
+def _store(store: CampaignStore, records: list[RunRecord], bar: Any) -> None:
+    for record in records:
+        store.add(record)
+        bar.update(1)
 
 
 def _infrastructure(store: CampaignStore, part: list[tuple[int, int]], reason: str, bar: Any) -> None:
@@ -417,6 +427,4 @@ def _on_dask(
             except Exception as error:  # a lost worker: the runs it held are not verdicts
                 _infrastructure(store, part, f"{type(error).__name__}: {error}", bar)
                 continue
-            for record in records:
-                store.add(record)
-                bar.update(1)
+            _store(store, records, bar)

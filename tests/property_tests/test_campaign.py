@@ -98,7 +98,8 @@ def test_a_dead_worker_is_an_infrastructure_failure_never_a_verdict(tmp_path: Pa
     )
     wide = [i for i in range(6) if seeded_scenario(i).road.lanes >= 3]
     assert wide, "the seeds must include a wide road"
-    assert summary.infrastructure >= len(wide)
+    assert summary.infrastructure == len(wide), "only the runs on a dying worker, the others redone"
+    assert summary.runs == 6 - len(wide)
     store_records = {r.index: r for r in read_records(db)}
     for index in wide:
         assert store_records[index].infrastructure is not None
