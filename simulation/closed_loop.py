@@ -32,7 +32,7 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.geometry import interpolate
 from scenario_library.network import LanePosition, RoadNetwork
-from scenario_library.routing import Route, RoutingError, route_for_problem
+from scenario_library.routing import Route, RoutingError, goal_lanelets, plan_route, route_for_problem
 from scenario_library.world import EgoState, Objects, World
 from simulation.metrics import StepMetrics, measure
 from simulation.simulator import SimulationConfig, Simulator
@@ -343,6 +343,20 @@ def _stop_reason(
     return None
 
 
+def _route(network: RoadNetwork, problem: PlanningProblem) -> Route | None:
+    """The problem's route; from a start on no drivable lanelet (a garage, a parking lot) the route
+    on the goal's road, as a navigation system plans it, and the behaviors bring the car onto it."""
+    try:
+        return route_for_problem(network, problem)
+    except (RoutingError, ValueError):
+        pass
+    try:
+        goals = goal_lanelets(network, problem)
+        return plan_route(network, sorted(goals), sorted(goals)) if goals else None
+    except (RoutingError, ValueError):
+        return None
+
+
 def simulate(
     scenario: Scenario,
     graph: Graph,
@@ -380,10 +394,7 @@ def simulate(
         network = network if network is not None else RoadNetwork.from_scenario(scenario)
         sim = Simulator(scenario, problem=problem, config=settings, network=network)
         if route is None and sim.problem is not None:
-            try:
-                route = route_for_problem(network, sim.problem)
-            except (RoutingError, ValueError):
-                route = None
+            route = _route(network, sim.problem)
         limit = duration if duration is not None else default_duration(scenario, sim.problem)
         if not limit > 0:  # a goal interval ending at step 0 still gets its one tick
             limit = 0.0

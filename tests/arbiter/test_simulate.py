@@ -302,7 +302,11 @@ def test_the_default_graph_drives_every_built_in(
     trace = tmp_path / "t.jsonl"
     assert main(["simulate", name, "--duration", "4", "--quiet", "--trace", str(trace)]) == 0
     assert DEFAULT_GRAPH == "behaviors.graphs:automated_driving"
-    assert [line for line in _trace_lines(trace) if line["behavior"] == "SafeStop"] == []
+    stops = [line for line in _trace_lines(trace) if line["behavior"] == "SafeStop"]
+    if name == "lost_route":  # the scenario made for the fallback: the ego leaves its route at once
+        assert stops
+    else:
+        assert stops == []
 
 
 def test_an_ego_off_the_road_is_warned_about_on_stderr(
