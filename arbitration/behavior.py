@@ -121,6 +121,12 @@ class Behavior(Option):
         """Where the command must succeed (data); ``TRUE``: assumed to succeed in every situation."""
         return self._precondition
 
+    def state_precondition(self, precondition: Condition | bool) -> None:
+        """State where the command must succeed, for graphs that keep their behaviors' preconditions
+        in one table (a narrower one makes every proof that relies on this command weaker, never
+        wrong)."""
+        self._precondition = as_condition(precondition)
+
     def invocable(self, values: Mapping[str, Value]) -> bool:
         return self._invoke(values)
 

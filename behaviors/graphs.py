@@ -17,6 +17,7 @@ violation stays in ``Decision.domain_violations`` of every such tick.
 from __future__ import annotations
 
 from arbitration import CostArbitrator, PriorityArbitrator, SequenceArbitrator, Situation
+from arbitration.graph import leaves
 from behaviors import parameters as p
 from behaviors.approach_gap import ApproachGap
 from behaviors.change_highway_lane import ChangeHighwayLane
@@ -35,6 +36,7 @@ from behaviors.merge_into_gap import MergeIntoGap
 from behaviors.merge_onto_highway import MergeOntoHighway
 from behaviors.out_of_domain_stop import OutOfDomainStop
 from behaviors.park_near_goal import ParkNearGoal
+from behaviors.preconditions import PRECONDITIONS
 from behaviors.safe_stop import SafeStop
 from behaviors.situation import DOMAIN
 from behaviors.situation import situation as extract
@@ -107,6 +109,14 @@ def avoid_collision_in_last_resort() -> CostArbitrator:
     return last_resort
 
 
+def _stated(root: PriorityArbitrator) -> PriorityArbitrator:
+    """``root`` with every behavior's command-success assumption stated (`behaviors.preconditions`)."""
+    for behavior in leaves(root):
+        if behavior.name in PRECONDITIONS:
+            behavior.state_precondition(PRECONDITIONS[behavior.name])
+    return root
+
+
 def automated_driving() -> PriorityArbitrator:
     """AUTOMATED_DRIVING (Fig. 2): last resort, parking, intersections, urban, highway, SafeStop; first of
     all the reaction to a domain violation."""
@@ -118,7 +128,7 @@ def automated_driving() -> PriorityArbitrator:
     root.add(urban_driving(), interruptable=True)
     root.add(highway_driving(), interruptable=True)
     root.add(SafeStop(), interruptable=True, fallback=True)
-    return root
+    return _stated(root)
 
 
 def paper_experiment() -> PriorityArbitrator:
@@ -129,4 +139,4 @@ def paper_experiment() -> PriorityArbitrator:
     root.add(ParkNearGoal(), interruptable=True)
     root.add(urban_driving(merges=False), interruptable=True)
     root.add(SafeStop(), interruptable=True, fallback=True)
-    return root
+    return _stated(root)
