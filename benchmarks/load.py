@@ -45,8 +45,14 @@ import shapely  # noqa: E402
 from lxml import etree  # noqa: E402
 
 from benchmarks._results import write_results  # noqa: E402
-from scenario_library.commonroad import Polygon, Scenario, ScenarioFormatError, ShapeGroup, read  # noqa: E402
-from scenario_library.commonroad.model import lanelet_polygons  # noqa: E402
+from scenario_library.commonroad import (  # noqa: E402
+    Polygon,
+    Scenario,
+    ScenarioFormatError,
+    ShapeGroup,
+    lanelet_polygons,
+    read,
+)
 
 KINDS = ("lanelet maps", "obstacles", "set-based", "2018b")
 

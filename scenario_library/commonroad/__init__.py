@@ -27,6 +27,7 @@ from scenario_library.commonroad.model import (
     TrafficLightCycleElement,
     TrafficSign,
     TrafficSignElement,
+    lanelet_polygons,
 )
 from scenario_library.commonroad.reader import MAX_FILE_SIZE, read, read_bytes
 from scenario_library.commonroad.writer import to_bytes, write
@@ -57,6 +58,7 @@ __all__ = [
     "TrafficLightCycleElement",
     "TrafficSign",
     "TrafficSignElement",
+    "lanelet_polygons",
     "read",
     "read_bytes",
     "to_bytes",
