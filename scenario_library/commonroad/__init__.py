@@ -33,6 +33,7 @@ from scenario_library.commonroad.model import (
     TrafficLightCycleElement,
     TrafficSign,
     TrafficSignElement,
+    lanelet_polygons,
 )
 from scenario_library.commonroad.reader import MAX_FILE_SIZE, read, read_bytes
 from scenario_library.commonroad.writer import to_bytes, write
@@ -69,6 +70,7 @@ __all__ = [
     "TrafficLightCycleElement",
     "TrafficSign",
     "TrafficSignElement",
+    "lanelet_polygons",
     "read",
     "read_bytes",
     "to_bytes",
