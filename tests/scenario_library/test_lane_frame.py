@@ -13,8 +13,10 @@ from tests.simulation.roads import lanes
 
 
 def chained() -> dict[int, Lanelet]:
-    a = Lanelet(1, [[0, 3.5], [100, 3.5]], [[0, 0], [100, 0]], successors=(2,))
-    b = Lanelet(2, [[100, 3.5], [150, 53.5]], [[100, 0], [152.47, 51.03]], predecessors=(1,))
+    a = Lanelet(1, np.array([[0, 3.5], [100, 3.5]]), np.array([[0.0, 0], [100, 0]]), successors=(2,))
+    b = Lanelet(
+        2, np.array([[100, 3.5], [150, 53.5]]), np.array([[100, 0], [152.47, 51.03]]), predecessors=(1,)
+    )
     return {1: a, 2: b}
 
 
