@@ -74,13 +74,17 @@ def test_the_exit_lane_needs_two_lane_changes_from_the_right_lane() -> None:
     assert route.lane_changes_needed(1) == 2
 
 
-def test_the_on_ramp_lies_right_of_the_carriageway() -> None:
+def test_the_on_ramp_becomes_an_acceleration_lane_right_of_the_carriageway() -> None:
     road = worlds.on_ramp_road(speed=25.0)
     network = RoadNetwork(road.lanelets)
-    assert "accessRamp" in network.types(3)
-    assert network.locate(150.0, -0.5 * W).lanelet_id == 3
-    assert network.locate(150.0, 0.5 * W).lanelet_id == 1
-    assert network.locate(250.0, -0.5 * W).lanelet_id != 3
+    assert "accessRamp" in network.types(3) and "accessRamp" in network.types(4)
+    assert network.successors(3) == (4,) and network.successors(1) == (5,) and network.successors(5) == (7,)
+    assert network.left(4) == 5 and network.left(3) is None
+    assert network.locate(150.0, -0.5 * W).lanelet_id == 4
+    assert network.locate(50.0, 0.5 * W).lanelet_id == 1
+    route = plan_route(network, [3], [8])
+    assert route.lane_changes_needed(3) == 2
+    assert all(lanelet.speed_limit == 25.0 for lanelet in road.lanelets.values())
 
 
 def test_the_crossroads_lets_every_arm_drive_straight_across() -> None:

@@ -150,18 +150,32 @@ def exit_lane_road(step: float | None = None) -> Map:
 
 
 def on_ramp_road(length: float = 300.0, speed: float | None = None) -> Map:
-    """A two-lane highway (ids 1, 2) with an acceleration lane (3) right of it from ``x = 100`` to 200.
+    """A two-lane highway with an on-ramp that joins it as an acceleration lane from ``x = 100`` to 200.
 
-    The ramp lane is an ``accessRamp`` lanelet beside the carriageway that ends without successor.
+    The carriageway's lanes are ids 1, 2 before the ramp joins, 5, 6 beside the acceleration lane
+    (4, an ``accessRamp`` lanelet right of lane 5) and 7, 8 after it, each pair linked on; the ramp
+    (3, ``accessRamp``) runs parallel right of lane 1 without being its neighbour and leads into 4.
     """
+    if length <= 200.0:
+        raise ValueError(f"length: the on-ramp needs more than 200 m of highway, got {length}")
     builder = MapBuilder(first_id=1)
-    types = ("highway", "mainCarriageWay")
-    main = builder.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(length, step=10.0), [0, 1], types)
-    ramp_path = RoadPath(Pose(100.0, -LANE_WIDTH, 0.0)).straight(100.0, step=10.0)
-    ramp = builder.section(ramp_path, [0], ("highway", "accessRamp"))
-    ids = [main[0], main[1], ramp[0]]
+    main = ("highway", "mainCarriageWay")
+    ramp_types = ("highway", "accessRamp")
+    origin = Pose(0.0, -LANE_WIDTH, 0.0)
+    before = builder.section(RoadPath(origin).straight(100.0, step=10.0), [1, 2], main)
+    ramp = builder.section(RoadPath(origin).straight(100.0, step=10.0), [0], ramp_types)
+    merge = builder.section(
+        RoadPath(before.end).straight(100.0, step=10.0), [0, 1, 2], main, lane_types={0: ramp_types}
+    )
+    after = builder.section(RoadPath(merge.end).straight(length - 200.0, step=10.0), [1, 2], main)
+    builder.link(before, merge, {1: 1, 2: 2})
+    builder.link(ramp, merge, {0: 0})
+    builder.link(merge, after, {1: 1, 2: 2})
     if speed is not None:
-        builder.limit(ids, speed)
+        builder.limit(
+            [*before.lanes.values(), *ramp.lanes.values(), *merge.lanes.values(), *after.lanes.values()],
+            speed,
+        )
     return _freeze(builder)
 
 
