@@ -7,7 +7,6 @@ oscillate. A NaN or infinite cost rejects that option (and is recorded) instead 
 from __future__ import annotations
 
 import math
-import numbers
 from bisect import insort
 from collections.abc import Callable, Sequence
 from typing import Any, NamedTuple
@@ -21,6 +20,8 @@ from arbitration.arbitrator import (
     new_selection,
 )
 from arbitration.conditions import Term, compile_term
+from arbitration.cost_value import is_finite_cost as _finite
+from arbitration.cost_value import valid_cost
 from arbitration.errors import GraphError
 from arbitration.option import STRUCTURE, Option
 
@@ -28,9 +29,7 @@ __all__ = [
     "Candidate",
     "CostArbitrator",
     "Estimator",
-    "cost_rejection",
     "per_option",
-    "valid_cost",
 ]
 
 
@@ -182,28 +181,6 @@ class CostArbitrator(Arbitrator):
             if self.verified(tick, indices[position], command):
                 return new_selection(Selection, (self, indices[position], command, belows.get(position)))
         return None
-
-
-def valid_cost(cost: object) -> float | None:
-    """A cost as float, or None when it is not a real number (booleans are not costs)."""
-    if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
-        return None
-    return float(cost)
-
-
-def _finite(cost: object) -> bool:
-    value = valid_cost(cost)
-    return value is not None and math.isfinite(value)
-
-
-def cost_rejection(cost: object) -> str | None:
-    """Why a cost rejects its option (None when it is a finite number)."""
-    value = valid_cost(cost)
-    if value is None:
-        return f"cost {cost!r} is not a number"
-    if not math.isfinite(value):
-        return f"cost {value!r} is not finite"
-    return None
 
 
 def per_option(function: Callable[[Candidate, Any], float]) -> Estimator:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 from arbitration.behavior import Behavior
 from arbitration.conditions import Value
+from arbitration.cost_value import cost_rejection, valid_cost
 
 if TYPE_CHECKING:
     from arbitration.arbitrator import Arbitrator, Selection, TickState
@@ -173,8 +174,6 @@ class Trace:
     def _build(
         self, option: Option, *, active: bool, placement: Placement | None, raw_cost: object
     ) -> TraceNode:
-        from arbitration.cost import cost_rejection, valid_cost
-
         values: Mapping[str, Value] = self._situation
         invocation = option.invocable(values)
         children: tuple[TraceNode, ...] = ()

@@ -1,0 +1,42 @@
+"""What a cost estimate counts as: a real number, and finite to compete; anything else rejects its option.
+
+One rule for the cost arbitrator, which ranks by it, and for the trace, which shows it. It imports
+nothing else of the package, so both can import it.
+
+Examples
+--------
+>>> valid_cost(2), valid_cost(True), valid_cost("cheap")
+(2.0, None, None)
+>>> cost_rejection(float("nan")), cost_rejection(1.5)
+('cost nan is not finite', None)
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+__all__ = ["cost_rejection", "is_finite_cost", "valid_cost"]
+
+
+def valid_cost(cost: object) -> float | None:
+    """A cost as float, or None when it is not a real number (booleans are not costs)."""
+    if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
+        return None
+    return float(cost)
+
+
+def is_finite_cost(cost: object) -> bool:
+    """Whether the cost may compete: a real number that is finite."""
+    value = valid_cost(cost)
+    return value is not None and math.isfinite(value)
+
+
+def cost_rejection(cost: object) -> str | None:
+    """Why a cost rejects its option (None when it is a finite number)."""
+    value = valid_cost(cost)
+    if value is None:
+        return f"cost {cost!r} is not a number"
+    if not math.isfinite(value):
+        return f"cost {value!r} is not finite"
+    return None
