@@ -13,7 +13,6 @@ evaluated exactly (see :mod:`arbitration.conditions`); and the hysteresis test
 from __future__ import annotations
 
 import math
-import numbers
 from bisect import insort
 from collections.abc import Callable, Sequence
 from fractions import Fraction
@@ -28,6 +27,8 @@ from arbitration.arbitrator import (
     new_selection,
 )
 from arbitration.conditions import Term, compile_term
+from arbitration.cost_value import is_finite_cost as _finite
+from arbitration.cost_value import ordered_cost
 from arbitration.errors import GraphError
 from arbitration.option import STRUCTURE, Option
 
@@ -36,10 +37,7 @@ __all__ = [
     "CostArbitrator",
     "Estimator",
     "beats",
-    "cost_rejection",
-    "ordered_cost",
     "per_option",
-    "valid_cost",
 ]
 
 
@@ -207,44 +205,6 @@ def beats(best: float | Fraction, active: float | Fraction, hysteresis: float) -
         if best != rounded:
             return best < rounded
     return Fraction(best) < Fraction(active) - Fraction(hysteresis)
-
-
-def ordered_cost(cost: object) -> float | Fraction | None:
-    """A cost as the exact number the selection compares (None when it is not a real number).
-
-    Fractions (the value of a symbolic cost term that no double represents) and ints beyond 2**53 stay
-    exact; every other real number is taken as a double.
-    """
-    if isinstance(cost, Fraction):
-        return cost
-    if type(cost) is int and abs(cost) > 2**53:
-        return Fraction(cost)
-    return valid_cost(cost)
-
-
-def valid_cost(cost: object) -> float | None:
-    """A cost as float, or None when it is not a real number (booleans are not costs)."""
-    if isinstance(cost, bool) or not isinstance(cost, numbers.Real):
-        return None
-    try:
-        return float(cost)
-    except OverflowError:  # an int or Fraction beyond the largest double
-        return math.inf if cost > 0 else -math.inf  # type: ignore[operator]
-
-
-def _finite(cost: object) -> bool:
-    value = ordered_cost(cost)
-    return value is not None and (isinstance(value, Fraction) or math.isfinite(value))
-
-
-def cost_rejection(cost: object) -> str | None:
-    """Why a cost rejects its option (None when it is a finite number)."""
-    value = ordered_cost(cost)
-    if value is None:
-        return f"cost {cost!r} is not a number"
-    if isinstance(value, float) and not math.isfinite(value):
-        return f"cost {value!r} is not finite"
-    return None
 
 
 def per_option(function: Callable[[Candidate, Any], float]) -> Estimator:
