@@ -53,4 +53,5 @@ class CrossIntersection(CorridorBehavior):
         if holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT & ~INTERSECTION_INSIDE, context) and situation:
             distance = float(situation["intersection.distance"])
             stops = (VirtualStop(max(distance - STOP_MARGIN, 0.0), "yield at intersection"),)
-        return built.command.derive(objects=objects_in(context, built.area), stops=stops)
+        objects = objects_in(context, built.area, reference=built.command.reference)
+        return built.command.derive(objects=objects, stops=stops)

@@ -17,6 +17,7 @@ from shapely.geometry.base import BaseGeometry
 
 from arbitration import Behavior, Condition, Situation
 from behaviors import parameters as p
+from behaviors.path_objects import objects_on_path
 from behaviors.situation import SituationSlot
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
 from scenario_library.commonroad.model import Interval
@@ -28,6 +29,12 @@ Side = Literal["left", "right"]
 
 RELEVANT_OBJECTS = 4
 """How many of the closest objects ahead a corridor command carries (the closest is the ACC target)."""
+
+ENTERING_HORIZON = 3.0
+"""Objects predicted to enter the ego's path within this (s) are ACC objects of a corridor command."""
+
+ENTERING_MARGIN = 0.3
+"""The ego's path for that: its width plus this (m) each side."""
 
 REBUILD_DISTANCE = 20.0
 """A cached corridor is rebuilt once the ego has moved this far (m), or changed lanelet."""
@@ -52,8 +59,22 @@ def holds(condition: Condition, world: World) -> bool:
     return found is not None and condition.evaluate(found)
 
 
-def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tuple[PredictedObject, ...]:
-    """Objects whose centre lies in ``area`` ahead of the ego; the closest ahead is flagged for ACC."""
+def objects_in(
+    world: World,
+    area: BaseGeometry,
+    *,
+    role: Any = "leading",
+    reference: np.ndarray | None = None,
+    followers: bool = False,
+) -> tuple[PredictedObject, ...]:
+    """The objects a corridor command carries, with their predictions, ACC objects flagged.
+
+    The closest objects ahead whose centre lies in ``area``; the closest of them is an ACC object, and
+    so is every object predicted to enter the ego's path along ``reference`` within
+    `ENTERING_HORIZON` (a car cutting in, a pedestrian stepping out), not only the closest inside.
+    With ``followers`` (a lane-change variant) the objects in ``area`` behind the ego are kept too,
+    as ``following``: the target lane's follower matters to the maneuver.
+    """
     objects = world.objects
     if len(objects) == 0:
         return ()
@@ -61,10 +82,23 @@ def objects_in(world: World, area: BaseGeometry, *, role: Any = "leading") -> tu
     ego = world.ego
     ahead = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(ego.heading)
     chosen = np.flatnonzero(inside & (ahead > 0.0))
-    if len(chosen) == 0:
-        return ()
-    closest = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]]
-    return objects.predictions(closest.tolist(), role=role, acc=(True,))
+    closest = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]].tolist()
+    acc = [k == 0 for k in range(len(closest))]
+    if reference is not None and len(reference) >= 2:
+        half_width = 0.5 * ego.width + ENTERING_MARGIN
+        for meets in objects_on_path(world, reference, half_width, ENTERING_HORIZON):
+            if meets.index in closest:
+                # In the corridor already: the closest of those is the one to follow.
+                acc[closest.index(meets.index)] |= meets.time > 0.0
+            elif len(closest) < 2 * RELEVANT_OBJECTS:
+                closest.append(meets.index)
+                acc.append(True)
+    found = objects.predictions(closest, role=role, acc=acc) if closest else ()
+    if not followers:
+        return found
+    behind = np.flatnonzero(inside & (ahead <= 0.0))
+    nearest = behind[np.argsort(-ahead[behind])[:RELEVANT_OBJECTS]].tolist()
+    return found + (objects.predictions(nearest, role="following") if nearest else ())
 
 
 def lane_changes_after(
@@ -180,7 +214,13 @@ class CorridorBehavior(Behavior):
 
     def command(self, context: World) -> CorridorCommand:
         built = self.build(context)
-        return built.command.derive(objects=objects_in(context, built.area))
+        objects = objects_in(
+            context,
+            built.area,
+            reference=built.command.reference,
+            followers=built.command.variant.is_lane_change,
+        )
+        return built.command.derive(objects=objects)
 
     def lose_control(self, context: Any) -> None:
         self._built = None
