@@ -136,6 +136,12 @@ CATALOGUE: dict[str, Entry] = {
             "ZAM_LostRoute-1_1_T-1",
             "The goal lies on a road the ego's one-way road never reaches: only the fallback applies.",
         ),
+        Entry(
+            "urban_overtake",
+            "ZAM_UrbanOvertake-1_1_T-1",
+            "A slow truck (15 km/h) ahead of ego on a two-lane urban road at 50 km/h, the left lane "
+            "free: overtaking pays by the cost.",
+        ),
     )
 }
 """Every built-in scenario, by name."""

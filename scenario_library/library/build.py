@@ -665,6 +665,19 @@ def evade_stopped_car() -> Scenario:
                      ("urban", "multi_lane", "critical", "evasive", "simulated"))
 
 
+def urban_overtake() -> Scenario:
+    """A slow vehicle (15 km/h) ahead of ego in the right lane of a two-lane urban road at 50 km/h,
+    the left lane free: overtaking pays by URBAN_DRIVING's cost (the route needs no lane change)."""
+    b = MapBuilder()
+    road = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(500.0, step=10.0), [0, 1], speed=kmh(50))
+    slow = vehicle(800, _track(road.pose(0, 60.0), kmh(15), 600, 420.0), obstacle_type="truck",
+                   length=7.0, width=2.3)
+    goal = _road_end_goal(road.pose(0, 470.0), road.pose(1, 470.0))
+    problem = _problem(1, road.pose(0, 10.0), 10.0, goal, (1, 600))
+    return _scenario("urban_overtake", b, problem, [slow],
+                     ("urban", "multi_lane", "lane_change", "simulated"))
+
+
 def lost_route() -> Scenario:
     """The goal lies on a road the ego's one-way road never reaches: no route, so nothing but the
     fallback applies, and SafeStop brings the car to a stop at the road's edge."""
@@ -691,6 +704,7 @@ BUILDERS: dict[str, Callable[[], Scenario]] = {
     "leave_garage": leave_garage,
     "evade_stopped_car": evade_stopped_car,
     "lost_route": lost_route,
+    "urban_overtake": urban_overtake,
 }
 """Every built-in scenario's authoring function, by name."""
 

@@ -62,6 +62,7 @@ BEHAVIORS_IN_ORDER: dict[str, tuple[str, ...]] = {
     "leave_garage": ("LeaveGarage", "FollowEgoLane"),
     "evade_stopped_car": ("FollowEgoLane", "EvadeObject", "FollowEgoLane"),
     "lost_route": ("SafeStop",),
+    "urban_overtake": ("ChangeLaneLeft", "FollowEgoLane"),
 }
 
 ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving()))
