@@ -15,6 +15,7 @@ from behaviors.situation import (
     INTERSECTION_CONFLICT,
     INTERSECTION_DISTANCE,
     INTERSECTION_INSIDE,
+    INTERSECTION_RED_LIGHT,
     INTERSECTION_YIELD,
     ON_HIGHWAY,
     ON_ROUTE,
@@ -30,8 +31,9 @@ STOP_MARGIN = 1.0
 class CrossIntersection(CorridorBehavior):
     """Invocable approaching an intersection (within ``D_INTERSECTION``) when the route's lane continues
     through it, and inside one; committed until the intersection is cleared. The corridor follows the
-    route; when the ego must yield and another vehicle is about to enter, a virtual stop holds it at the
-    intersection's entry. It has clear priority over URBAN_DRIVING so no lane is changed inside."""
+    route; a virtual stop holds it at the intersection's entry while the light there shows red or yellow
+    (`behaviors.intersection_facts`), and when the ego must yield and another vehicle is about to
+    enter. It has clear priority over URBAN_DRIVING so no lane is changed inside."""
 
     def __init__(self, name: str = "CrossIntersection") -> None:
         approaching = (INTERSECTION_DISTANCE < p.D_INTERSECTION) & (
@@ -50,8 +52,11 @@ class CrossIntersection(CorridorBehavior):
         built = self.build(context)
         stops: tuple[VirtualStop, ...] = ()
         situation = situation_of(context)
-        if holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT & ~INTERSECTION_INSIDE, context) and situation:
-            distance = float(situation["intersection.distance"])
-            stops = (VirtualStop(max(distance - STOP_MARGIN, 0.0), "yield at intersection"),)
+        if situation and holds(~INTERSECTION_INSIDE, context):
+            distance = max(float(situation["intersection.distance"]) - STOP_MARGIN, 0.0)
+            if holds(INTERSECTION_RED_LIGHT, context):
+                stops = (VirtualStop(distance, "red light"),)
+            elif holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT, context):
+                stops = (VirtualStop(distance, "yield at intersection"),)
         objects = objects_in(context, built.area, reference=built.command.reference)
         return built.command.derive(objects=objects, stops=stops)

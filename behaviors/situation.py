@@ -19,6 +19,7 @@ import numpy as np
 from arbitration import Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable
 from behaviors import parameters as p
+from behaviors.intersection_facts import red_light
 from behaviors.merge_gaps import merge_facts
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
@@ -122,6 +123,10 @@ INTERSECTION_YIELD = boolean(
 INTERSECTION_CONFLICT = boolean(
     "intersection.conflict", description="another vehicle is about to enter the next intersection"
 )
+# --- traffic lights (behaviors.intersection_facts) ---
+INTERSECTION_RED_LIGHT = boolean(
+    "intersection.red_light", description="the light before the next intersection shows red or yellow"
+)
 
 PARKING_DISTANCE = real(
     "parking.distance", unit="m", low=0.0, high=1e5, description="to the goal's parking spot"
@@ -167,6 +172,7 @@ VARIABLES: tuple[Variable, ...] = (
     INTERSECTION_INSIDE,
     INTERSECTION_YIELD,
     INTERSECTION_CONFLICT,
+    INTERSECTION_RED_LIGHT,
     PARKING_DISTANCE,
     PARKING_FREE_SPACE,
     PARKING_REACHED,
@@ -455,6 +461,7 @@ def situation(world: World) -> Situation:
     values["intersection.inside"] = inside
     values["intersection.must_yield"] = must_yield
     values["intersection.conflict"] = conflict
+    values["intersection.red_light"] = red_light(world, ahead, _intersections(world).inside)
 
     parking_distance, free, reached, in_area = _parking_facts(world)
     values["parking.distance"] = parking_distance

@@ -142,6 +142,12 @@ CATALOGUE: dict[str, Entry] = {
             "A slow truck (15 km/h) ahead of ego on a two-lane urban road at 50 km/h, the left lane "
             "free: overtaking pays by the cost.",
         ),
+        Entry(
+            "signalised_junction",
+            "ZAM_SignalisedJunction-1_1_T-1",
+            "A crossroads with a traffic light on ego's incoming, red for the first 9 s: ego stops at "
+            "the line and goes on green.",
+        ),
     )
 }
 """Every built-in scenario, by name."""

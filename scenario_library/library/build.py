@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -22,6 +23,8 @@ from scenario_library.commonroad.model import (
     Rectangle,
     Scenario,
     State,
+    TrafficLight,
+    TrafficLightCycleElement,
 )
 from scenario_library.geometry import FloatArray
 from scenario_library.library import CATALOGUE, LIBRARY_DIR
@@ -678,6 +681,53 @@ def urban_overtake() -> Scenario:
                      ("urban", "multi_lane", "lane_change", "simulated"))
 
 
+def signalised_junction() -> Scenario:
+    """A four-way crossroads with a traffic light on the ego's incoming: red for the first 9 s, then
+    green; the ego arrives at 50 km/h, stops at the line and goes on green."""
+    b = MapBuilder()
+    box, approach = 2 * LANE_WIDTH, 100.0
+    incoming = b.section(Path(Pose(0.0, 0.0, 0.0)).straight(approach, step=10.0), [0], speed=kmh(50))
+    inside = b.section(Path(incoming.end).straight(box), [0], ("urban", "intersection"),
+                       sign=b.sign_of(incoming[0]))
+    outgoing = b.section(Path(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0]))
+    b.link(incoming, inside, {0: 0})
+    b.link(inside, outgoing, {0: 0})
+    cross_in = b.section(Path(Pose(approach + box, -approach, math.pi / 2)).straight(approach, step=10.0),
+                         [0], speed=kmh(50))
+    cross = b.section(Path(cross_in.end).straight(box), [0], ("urban", "intersection"),
+                      sign=b.sign_of(cross_in[0]))
+    b.link(cross_in, cross, {0: 0})
+    b.intersection([{"incoming": [incoming[0]], "straight": [inside[0]]},
+                    {"incoming": [cross_in[0]], "straight": [cross[0]]}])
+    light_id = b.new_id()
+    light = TrafficLight(
+        light_id,
+        (TrafficLightCycleElement("red", 90), TrafficLightCycleElement("green", 600)),
+        position=incoming.end.ahead(-1.0, -1.5).point,
+    )
+    lanelets, signs, intersections = b.freeze()
+    governed = lanelets[incoming[0]]
+    lanelets = {**lanelets, incoming[0]: replace(governed, traffic_lights=(light_id,))}
+    problem = _problem(1, incoming.pose(0, 30.0), kmh(50), _lanes_goal([outgoing[0]]), (1, 600))
+    name = "signalised_junction"
+    return Scenario(
+        time_step=TIME_STEP,
+        benchmark_id=CATALOGUE[name].benchmark_id,
+        lanelets=lanelets,
+        traffic_signs=signs,
+        traffic_lights={light_id: light},
+        intersections=intersections,
+        obstacles={},
+        planning_problems={problem.planning_problem_id: problem},
+        location=Location(),
+        tags=("urban", "intersection", "simulated"),
+        author="arbitration-harness",
+        affiliation="arbitration-harness built-in scenario library",
+        source="authored by scenario_library.library.build",
+        date="2026-01-01",
+    )
+
+
 def lost_route() -> Scenario:
     """The goal lies on a road the ego's one-way road never reaches: no route, so nothing but the
     fallback applies, and SafeStop brings the car to a stop at the road's edge."""
@@ -705,6 +755,7 @@ BUILDERS: dict[str, Callable[[], Scenario]] = {
     "evade_stopped_car": evade_stopped_car,
     "lost_route": lost_route,
     "urban_overtake": urban_overtake,
+    "signalised_junction": signalised_junction,
 }
 """Every built-in scenario's authoring function, by name."""
 

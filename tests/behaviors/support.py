@@ -27,6 +27,7 @@ CRUISE: dict[str, Any] = {
     "intersection.inside": False,
     "intersection.must_yield": False,
     "intersection.conflict": False,
+    "intersection.red_light": False,
     "parking.distance": 900.0,
     "parking.free_space": True,
     "parking.reached": False,

@@ -63,6 +63,7 @@ BEHAVIORS_IN_ORDER: dict[str, tuple[str, ...]] = {
     "evade_stopped_car": ("FollowEgoLane", "EvadeObject", "FollowEgoLane"),
     "lost_route": ("SafeStop",),
     "urban_overtake": ("ChangeLaneLeft", "FollowEgoLane"),
+    "signalised_junction": ("FollowEgoLane", "CrossIntersection", "FollowEgoLane"),
 }
 
 ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving()))
@@ -156,6 +157,15 @@ def test_builtin_scenario(name: str) -> None:
     seen = order(result)
     assert in_order(BEHAVIORS_IN_ORDER[name], seen), seen
     assert deadlock(result) <= DEADLOCK
+
+
+def test_the_signalised_junction_is_entered_on_green_only() -> None:
+    result = run("signalised_junction")
+    red = [t for t in result.ticks if t.situation is not None and t.situation["intersection.red_light"]]
+    assert red and result.ticks[-1].situation is not None
+    front = 0.5 * result.ticks[0].ego.length
+    assert all(t.ego.x + front < 100.0 for t in red)  # the junction begins at x = 100 m
+    assert min(abs(t.ego.velocity) for t in red) < STANDING  # it stood at the line while red
 
 
 def test_the_built_in_scenarios_select_all_twenty_behaviors() -> None:
