@@ -147,9 +147,9 @@ COLLISION_TTC = real(
 )
 
 MERGE_GAP_EXISTS = boolean(
-    "merge.gap_exists", description="the lane the route needs has a gap to merge into (behaviors.merge_gaps)"
+    "merge.gap_exists", description="a gap long enough to merge into exists in the lane the route needs"
 )
-MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with its most promising gap")
+MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with that gap")
 
 VARIABLES: tuple[Variable, ...] = (
     EGO_VELOCITY,
