@@ -28,6 +28,7 @@ import numpy as np
 from arbitration import Condition, Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable, Value
 from behaviors import parameters as p
+from behaviors.intersection_facts import red_light
 from behaviors.merge_gaps import merge_facts
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
@@ -178,6 +179,10 @@ INTERSECTION_YIELD = boolean(
 INTERSECTION_CONFLICT = boolean(
     "intersection.conflict", description="another vehicle is about to enter the next intersection"
 )
+# --- traffic lights (behaviors.intersection_facts) ---
+INTERSECTION_RED_LIGHT = boolean(
+    "intersection.red_light", description="the light before the next intersection shows red or yellow"
+)
 
 PARKING_GOAL = boolean(
     "parking.goal_exists", description="the goal has a parking spot (parking.distance needs it)"
@@ -202,9 +207,9 @@ COLLISION_EVADABLE = boolean(
 COLLISION_TTC = real("collision.ttc", unit="s", low=0.0, description="time to the first predicted collision")
 
 MERGE_GAP_EXISTS = boolean(
-    "merge.gap_exists", description="the lane the route needs has a gap to merge into (behaviors.merge_gaps)"
+    "merge.gap_exists", description="a gap long enough to merge into exists in the lane the route needs"
 )
-MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with its most promising gap")
+MERGE_ALIGNED = boolean("merge.aligned", description="the ego is level with that gap")
 
 DOMAIN_VIOLATED = boolean(
     "domain.violated",
@@ -236,6 +241,7 @@ VARIABLES: tuple[Variable, ...] = (
     INTERSECTION_YIELD,
     INTERSECTION_CONFLICT,
     PARKING_GOAL,
+    INTERSECTION_RED_LIGHT,
     PARKING_DISTANCE,
     PARKING_FREE_SPACE,
     PARKING_REACHED,
@@ -554,6 +560,7 @@ def situation(world: World) -> Situation:
     values["intersection.inside"] = inside
     values["intersection.must_yield"] = must_yield
     values["intersection.conflict"] = conflict
+    values["intersection.red_light"] = red_light(world, ahead, _intersections(world).inside)
 
     goal_exists, parking_distance, free, reached, in_area = _parking_facts(world)
     values["parking.goal_exists"] = goal_exists

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +23,8 @@ from scenario_library.commonroad.model import (
     Rectangle,
     Scenario,
     State,
+    TrafficLight,
+    TrafficLightCycleElement,
 )
 from scenario_library.geometry import FloatArray
 from scenario_library.library import CATALOGUE, LIBRARY_DIR
@@ -690,6 +693,66 @@ def evade_stopped_car() -> Scenario:
                      ("urban", "multi_lane", "critical", "evasive", "simulated"))
 
 
+def urban_overtake() -> Scenario:
+    """A slow vehicle (15 km/h) ahead of ego in the right lane of a two-lane urban road at 50 km/h,
+    the left lane free: overtaking pays by URBAN_DRIVING's cost (the route needs no lane change)."""
+    b = MapBuilder()
+    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(500.0, step=10.0), [0, 1], speed=kmh(50))
+    slow = vehicle(800, _track(road.pose(0, 60.0), kmh(15), 600, 420.0), obstacle_type="truck",
+                   length=7.0, width=2.3)
+    goal = _road_end_goal(road.pose(0, 470.0), road.pose(1, 470.0))
+    problem = _problem(1, road.pose(0, 10.0), 10.0, goal, (1, 600))
+    return _scenario("urban_overtake", b, problem, [slow],
+                     ("urban", "multi_lane", "lane_change", "simulated"))
+
+
+def signalised_junction() -> Scenario:
+    """A four-way crossroads with a traffic light on the ego's incoming: red for the first 9 s, then
+    green; the ego arrives at 50 km/h, stops at the line and goes on green."""
+    b = MapBuilder()
+    box, approach = 2 * LANE_WIDTH, 100.0
+    incoming = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(approach, step=10.0), [0], speed=kmh(50))
+    inside = b.section(RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"),
+                       sign=b.sign_of(incoming[0]))
+    outgoing = b.section(RoadPath(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0]))
+    b.link(incoming, inside, {0: 0})
+    b.link(inside, outgoing, {0: 0})
+    cross_in = b.section(RoadPath(Pose(approach + box, -approach, math.pi / 2)).straight(approach, step=10.0),
+                         [0], speed=kmh(50))
+    cross = b.section(RoadPath(cross_in.end).straight(box), [0], ("urban", "intersection"),
+                      sign=b.sign_of(cross_in[0]))
+    b.link(cross_in, cross, {0: 0})
+    b.intersection([{"incoming": [incoming[0]], "straight": [inside[0]]},
+                    {"incoming": [cross_in[0]], "straight": [cross[0]]}])
+    light_id = b.new_id()
+    light = TrafficLight(
+        light_id,
+        (TrafficLightCycleElement("red", 90), TrafficLightCycleElement("green", 600)),
+        position=incoming.end.ahead(-1.0, -1.5).point,
+    )
+    lanelets, signs, intersections = b.freeze()
+    governed = lanelets[incoming[0]]
+    lanelets = {**lanelets, incoming[0]: replace(governed, traffic_lights=(light_id,))}
+    problem = _problem(1, incoming.pose(0, 30.0), kmh(50), _lanes_goal([outgoing[0]]), (1, 600))
+    name = "signalised_junction"
+    return Scenario(
+        time_step=TIME_STEP,
+        benchmark_id=CATALOGUE[name].benchmark_id,
+        lanelets=lanelets,
+        traffic_signs=signs,
+        traffic_lights={light_id: light},
+        intersections=intersections,
+        obstacles={},
+        planning_problems={problem.planning_problem_id: problem},
+        location=Location(),
+        tags=("urban", "intersection", "simulated"),
+        author="arbitration-harness",
+        affiliation="arbitration-harness built-in scenario library",
+        source="authored by scenario_library.library.build",
+        date="2026-01-01",
+    )
+
+
 def lost_route() -> Scenario:
     """The goal lies on a road the ego's one-way road never reaches: no route, so nothing but the
     fallback applies, and SafeStop brings the car to a stop at the road's edge."""
@@ -716,6 +779,8 @@ BUILDERS: dict[str, Callable[[], Scenario]] = {
     "leave_garage": leave_garage,
     "evade_stopped_car": evade_stopped_car,
     "lost_route": lost_route,
+    "urban_overtake": urban_overtake,
+    "signalised_junction": signalised_junction,
 }
 """Every built-in scenario's authoring function, by name."""
 

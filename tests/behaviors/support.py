@@ -31,6 +31,7 @@ CRUISE: dict[str, Any] = {
     "intersection.must_yield": False,
     "intersection.conflict": False,
     "parking.goal_exists": True,
+    "intersection.red_light": False,
     "parking.distance": 900.0,
     "parking.free_space": True,
     "parking.reached": False,
