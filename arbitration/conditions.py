@@ -902,8 +902,15 @@ def _filtered_atom(node: Comparison) -> CompiledCondition:
     namespace: dict[str, object] = {**_filter.NAMESPACE, "_exact": _exact_reader(node)}
     builder = _filter.FilterBuilder()
     filterable = True
+    emitted: dict[Term, _filter.Node] = {}  # a repeated subterm is computed once
 
     def emit(term: Term) -> _filter.Node:
+        found = emitted.get(term)
+        if found is None:
+            found = emitted[term] = emit_new(term)
+        return found
+
+    def emit_new(term: Term) -> _filter.Node:
         nonlocal filterable
         if isinstance(term, NumericVariable):
             return builder.exact(reads[term.name])
