@@ -53,17 +53,18 @@ def _shape(text: str) -> tuple[int, int]:
 
 def _synthetic(size: int, seed: int, atoms: tuple[int, int]) -> dict[str, Any]:
     root, domain = synthetic(size, seed=seed, atoms=atoms)
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     report = check(root, domain, timeout_s=BUDGET_S, k=None)
-    seconds = time.perf_counter() - started
+    seconds, cpu = time.perf_counter() - started, time.process_time() - cpu
     properties = {r.name: {"status": r.status, "seconds": round(r.seconds, 4)} for r in report.results}
     dead = report.result("no_dead_behavior").details
     print(
-        f"  {len(leaves(root)):>5} leaves, {atoms[0]}-{atoms[1]} atoms, seed {seed}: {seconds:8.3f} s  "
+        f"  {len(leaves(root)):>5} leaves, {atoms[0]}-{atoms[1]} atoms, seed {seed}: {seconds:8.3f} s "
+        f"(cpu {cpu:.3f} s)  "
         + ", ".join(f"{name} {p['status']} {p['seconds']:.2f} s" for name, p in properties.items())
         + f"  ({len(dead.get('dead', []))} dead, {len(dead.get('undecided', []))} undecided)"
     )
-    return {"seed": seed, "seconds": round(seconds, 4), "properties": properties}
+    return {"seed": seed, "seconds": round(seconds, 4), "cpu_s": round(cpu, 4), "properties": properties}
 
 
 def _bounded(seed: int) -> dict[str, Any]:
@@ -107,12 +108,15 @@ def main() -> None:
         figures["examples"] = _examples()
     print("standard check on synthetic graphs (budget per property", f"{BUDGET_S:g} s):")
     synthetic_figures: dict[str, Any] = {}
-    # Seeds run innermost, shapes alternate per size, so load on the machine spreads over both shapes.
+    # Seeds run innermost and shapes alternate per size, so load on the machine spreads over both shapes.
+    # Wall time is what the goals are about; processor time is printed beside it because on a shared
+    # machine the wall time also counts the other processes.
     for size in args.sizes:
         for shape in args.shapes:
             atoms = _shape(shape)
             runs = [_synthetic(size, seed, atoms) for seed in args.seeds]
             times = [run["seconds"] for run in runs]
+            cpus = [run["cpu_s"] for run in runs]
             worst = max(times)
             goal = GOALS_S.get(size)
             verdict = (
@@ -127,9 +131,13 @@ def main() -> None:
                 "atoms": shape,
                 "median_s": round(statistics.median(times), 4),
                 "worst_s": round(worst, 4),
+                "median_cpu_s": round(statistics.median(cpus), 4),
+                "worst_cpu_s": round(max(cpus), 4),
                 "goal_s": goal,
                 "runs": runs,
             }
+            figures["synthetic"] = synthetic_figures
+            write_results("verify", figures)  # after every group, so an interrupted run keeps its figures
     figures["synthetic"] = synthetic_figures
     if not args.no_bounded:
         figures["bounded"] = _bounded(args.seeds[0])
