@@ -514,8 +514,19 @@ class _Liveness:
                 return [], disagreed
             if target not in self.alive:
                 disagreed.append(target)
+            self._retry(remaining)
             remaining = [n for n in remaining if n not in self.alive and n not in disagreed]
         return [], disagreed
+
+    def _retry(self, names: list[str]) -> None:
+        """Cheap runs again for leaves whose run failed only for want of the leaf they follow, now reached."""
+        for name in names:
+            before = self.failed.get(name, ([], None))[1]
+            if name not in self.alive and before is not None and before.name in self.runs:
+                self._tried.discard(name)
+                leaf = self.session.tick.options[name]
+                assert isinstance(leaf, Behavior)
+                self.run_to(leaf)
 
     def _extend(self, model: Any) -> str:
         """Confirm the run the model describes (a reached state's run plus one tick); the leaf it selects."""

@@ -3,23 +3,29 @@ command-success assumptions they rest on, and vacuous results under an empty dom
 
 from __future__ import annotations
 
+import random
 from collections.abc import Sequence
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from arbitration import (
     TRUE,
+    Arbitrator,
     Behavior,
     Candidate,
     CostArbitrator,
     Domain,
     PriorityArbitrator,
     SequenceArbitrator,
+    Situation,
     UndefinedStateError,
     boolean,
     real,
 )
+from tests.verification.graphs import domain, graphs, random_situation
 from verification import check, fallback_reachable, no_dead_behavior, no_undefined_state
 
 speed = real("v", low=0.0, high=10.0)
@@ -174,3 +180,21 @@ def test_a_spent_budget_leaves_liveness_unknown() -> None:
     result = no_dead_behavior(root, domain, timeout_s=0.05)
     assert result.status == "unknown"
     assert "timeout after 0.05 s" in result.explanation
+
+
+@settings(max_examples=40, deadline=None)
+@given(graphs(), st.integers(0, 2**32 - 1))
+def test_no_run_from_the_initial_state_ever_selects_a_dead_leaf(root: Arbitrator, seed: int) -> None:
+    """Deadness is a claim about every run from the initial state; random runs of the real tick must
+    never select a leaf reported dead, and every leaf a run selects was reported alive."""
+    result = no_dead_behavior(root, domain(), timeout_s=30)
+    assert result.status in ("proved", "counterexample"), result.explanation
+    dead = set(result.details["dead"])
+    rng = random.Random(seed)
+    root.reset()
+    for _ in range(30):
+        try:
+            path = root.tick(Situation(random_situation(rng))).path
+        except UndefinedStateError:
+            continue
+        assert path[-1] not in dead, (path, result.explanation)
