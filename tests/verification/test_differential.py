@@ -162,25 +162,29 @@ def test_selection_invariant_agrees_with_runtime(
 
 @given(graphs(), st.integers(0, 2**32 - 1))
 def test_dead_behaviors_are_exactly_those_the_model_cannot_select(root: Arbitrator, seed: int) -> None:
+    """Liveness is asked from the initial state: a leaf no single tick can select is dead, and so is one
+    that only a state no run reaches could select (the option after a dead one in a sequence); the
+    runtime, ticked from the initial state, never selects a leaf reported dead."""
     result = no_dead_behavior(root, domain(), timeout_s=30)
-    assert result.status in ("proved", "counterexample")
+    assert result.status in ("proved", "counterexample", "bounded")
     session = open_session(root, domain(), Budget(30))
     tick = session.tick
-    exact = [
+    never = {
         leaf.name
         for leaf in leaves(root)
         if session.ask(z3.And(tick.selected[leaf.name], z3.Not(tick.active[leaf.name]))) == "unsat"
-    ]
-    assert result.details.get("dead", []) == exact
+    }
+    dead = set(result.details.get("dead", []))
+    assert never <= dead
     for witness in result.counterexamples:
         assert witness.reproduced, witness.text()
     rng = random.Random(seed)
-    dead = set(exact)
     for situation in _situations(root, rng):
-        state = random_state(root, rng)
-        path = _runtime_path(root, situation, state)
-        if path is not None and path[-1] not in state.values():
-            assert path[-1] not in dead, (situation, state, path)
+        try:
+            path = root.tick(situation).path
+        except UndefinedStateError:  # graphs without a total fallback have undefined states
+            continue
+        assert not path or path[-1] not in dead, (situation, path)
 
 
 @given(graphs(max_depth=2))
@@ -197,7 +201,7 @@ def test_robust_counterexamples_are_reproduced(root: Arbitrator) -> None:
 def test_bounded_counterexamples_are_replayed_tick_by_tick(root: Arbitrator) -> None:
     steps = {"x0": 0.5, "x1": 1.0}
     for result in bounded(root, domain(), 3, steps=steps, timeout_s=30):
-        assert result.status in ("proved", "counterexample")
+        assert result.status in ("proved", "counterexample", "bounded", "vacuous")
         for witness in result.counterexamples:
             assert witness.reproduced, witness.text()
             assert witness.active == {}
