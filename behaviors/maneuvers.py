@@ -86,11 +86,9 @@ def objects_in(
     acc = [k == 0 for k in range(len(closest))]
     if reference is not None and len(reference) >= 2:
         half_width = 0.5 * ego.width + ENTERING_MARGIN
-        for meets in objects_on_path(world, reference, half_width, ENTERING_HORIZON):
-            if meets.index in closest:
-                # In the corridor already: the closest of those is the one to follow.
-                acc[closest.index(meets.index)] |= meets.time > 0.0
-            elif len(closest) < 2 * RELEVANT_OBJECTS:
+        # In the corridor already: of those the closest is the one to follow.
+        for meets in objects_on_path(world, reference, half_width, ENTERING_HORIZON, skip=inside):
+            if len(closest) < 2 * RELEVANT_OBJECTS:
                 closest.append(meets.index)
                 acc.append(True)
     found = objects.predictions(closest, role=role, acc=acc) if closest else ()

@@ -13,7 +13,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from scenario_library.geometry import FloatArray
 from scenario_library.world import World
@@ -22,6 +24,9 @@ __all__ = ["PREDICTION_STEP", "PathObject", "objects_on_path"]
 
 PREDICTION_STEP = 0.25
 """Spacing (s) of the predicted boxes checked against the path."""
+
+PREFILTER_INSTANTS = 5
+"""Instants over the horizon at which the pre-filter measures each object's distance to the line."""
 
 FOLLOWER_HEADING = math.pi / 4
 """An object behind the ego heading within this (rad) of the ego's heading is a follower."""
@@ -40,6 +45,26 @@ class PathObject:
     along_speed: float
 
 
+_BANDS: dict[tuple[int, float], tuple[FloatArray, shapely.LineString, BaseGeometry]] = {}
+"""Bands by reference line: a corridor keeps its (frozen) reference over many ticks."""
+
+
+def _band(reference: FloatArray, half_width: float) -> tuple[shapely.LineString, BaseGeometry]:
+    """The reference as a line and the band ``half_width`` either side of it, prepared (cached)."""
+    key = (id(reference), half_width)
+    found = _BANDS.get(key)
+    if found is not None and found[0] is reference:
+        return found[1], found[2]
+    line = shapely.LineString(reference)
+    band = line.buffer(half_width, cap_style="flat")
+    shapely.prepare(band)
+    if len(_BANDS) > 64:
+        _BANDS.clear()
+    if not reference.flags.writeable:  # only a frozen line can be recognised by identity
+        _BANDS[key] = (reference, line, band)
+    return line, band
+
+
 def _corners(
     x: FloatArray, y: FloatArray, heading: FloatArray, length: FloatArray, width: FloatArray
 ) -> FloatArray:
@@ -53,27 +78,38 @@ def _corners(
 
 
 def objects_on_path(
-    world: World, reference: FloatArray, half_width: float, horizon: float
+    world: World,
+    reference: FloatArray,
+    half_width: float,
+    horizon: float,
+    *,
+    skip: npt.NDArray[np.bool_] | None = None,
 ) -> list[PathObject]:
     """The objects whose predicted box touches the band ``half_width`` either side of ``reference``
     within ``horizon`` seconds, closest station first.
 
     ``reference`` starts at the ego; a box reaching no further along it than the ego's front (or a
-    follower's) does not count.
+    follower's) does not count. ``skip`` marks objects the caller has accounted for already.
     """
     objects = world.objects
     if len(objects) == 0 or len(reference) < 2 or not horizon > 0:
         return []
     ego = world.ego
-    line = shapely.LineString(reference)
-    band = line.buffer(half_width, cap_style="flat")
-    shapely.prepare(band)
+    line, band = _band(reference, half_width)
     length = float(line.length)
-    # A sound pre-filter: only objects that can come within reach of the line in the horizon.
+    # A sound pre-filter: an object's centre is checked against the line at a few instants; between
+    # two of them it moves ``speed * step`` straight, so it comes no closer than half that less.
     speed = np.abs(objects.velocity)
-    reach = shapely.distance(line, shapely.points(objects.x, objects.y))
     size = 0.5 * np.hypot(objects.length, objects.width)
-    rows = np.flatnonzero(reach <= speed * horizon + size + half_width)
+    instants = np.linspace(0.0, horizon, PREFILTER_INSTANTS)
+    vx = objects.velocity * np.cos(objects.heading)
+    vy = objects.velocity * np.sin(objects.heading)
+    px = objects.x[:, None] + vx[:, None] * instants[None, :]
+    py = objects.y[:, None] + vy[:, None] * instants[None, :]
+    closest = shapely.distance(line, shapely.points(px, py)).min(axis=1)
+    slack = 0.5 * speed * (horizon / (PREFILTER_INSTANTS - 1))
+    near = closest <= size + half_width + slack
+    rows = np.flatnonzero(near if skip is None else near & ~skip)
     if len(rows) == 0:
         return []
     cos_e, sin_e = math.cos(ego.heading), math.sin(ego.heading)
