@@ -154,8 +154,10 @@ def scenario_source(spec: str | None, builtin: str | None) -> tuple[str, Path]:
     --------
     >>> scenario_source("cut_in", None)[0]
     'built-in'
-    >>> scenario_source("./cut_in", None)[0]
-    'file'
+    >>> scenario_source("./no_such_scenario.xml", None)
+    Traceback (most recent call last):
+    ...
+    arbiter.errors.UsageError: scenario file './no_such_scenario.xml' does not exist
     """
     from scenario_library import library
 

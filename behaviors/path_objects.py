@@ -23,6 +23,7 @@ from scenario_library.world import World
 __all__ = [
     "FOLLOWER_HEADING",
     "PREDICTION_STEP",
+    "PREFILTER_INSTANTS",
     "PathObject",
     "objects_on_path",
 ]

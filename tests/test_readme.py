@@ -11,10 +11,12 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def test_python_examples_run() -> None:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
     assert blocks
+    namespaces = []
     for block in blocks:
         namespace: dict[str, object] = {}
         exec(block, namespace)
-    decision = namespace["decision"]
+        namespaces.append(namespace)
+    decision = next(n["decision"] for n in namespaces if "decision" in n)
     assert decision.path == ("AUTOMATED_DRIVING", "URBAN_DRIVING", "FollowEgoLane")  # type: ignore[attr-defined]
 
 

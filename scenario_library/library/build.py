@@ -59,8 +59,10 @@ __all__ = [
     "merge_dense_right",
     "paper_route",
     "pedestrian_crossing",
+    "signalised_junction",
     "unavoidable_obstacle",
     "urban_intersection",
+    "urban_overtake",
 ]
 
 TIME_STEP = 0.1

@@ -66,7 +66,9 @@ BEHAVIORS_IN_ORDER: dict[str, tuple[str, ...]] = {
     "signalised_junction": ("FollowEgoLane", "CrossIntersection", "FollowEgoLane"),
 }
 
-ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving()))
+ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving())) - {"OutOfDomainStop"}
+"""The paper's twenty behaviors; OutOfDomainStop, the reaction to a domain violation, is exercised in
+closed loop by ``test_out_of_domain_stop.py`` (no built-in scenario leaves the domain)."""
 
 
 def _route_from_the_road(name: str, network: RoadNetwork) -> Route | None:

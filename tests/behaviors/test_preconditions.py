@@ -84,7 +84,9 @@ def test_a_fresh_command_succeeds_where_invocable_and_its_precondition_holds(nam
         if behavior.name not in ("SafeStop", "OutOfDomainStop")
         and behavior.invocation.evaluate(world.slot(SituationSlot).situation or {})
     }
-    assert driving  # the run's states invoke some driving behavior, so the samples can meet them
+    # The run's states invoke some driving behavior, so the samples can meet them; lost_route is the
+    # built-in made for the fallback, where none applies.
+    assert bool(driving) is (name != "lost_route")
 
     @settings(max_examples=15, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow])
     @given(st.sampled_from(worlds))

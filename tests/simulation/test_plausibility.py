@@ -31,7 +31,7 @@ def _with_vertex(world: Scenario, value: float) -> Scenario:
 
 
 def _with_ego(world: Scenario, **values: float) -> Scenario:
-    problem = world.planning_problems[1]
+    problem = next(iter(world.planning_problems.values()))
     initial = dataclasses.replace(problem.initial_state, **values)  # type: ignore[arg-type]
     return dataclasses.replace(world, planning_problems={1: PlanningProblem(1, initial, problem.goal_states)})
 
