@@ -27,14 +27,14 @@ from scenario_library.routing import RoutingError
 from scenario_library.world import World
 
 __all__ = [
-    "Built",
-    "CorridorBehavior",
     "ENTERING_HORIZON",
     "ENTERING_MARGIN",
-    "NoCorridorError",
     "REBUILD_DISTANCE",
     "RELEVANT_OBJECTS",
     "STANDSTILL_GOAL_SPEED",
+    "Built",
+    "CorridorBehavior",
+    "NoCorridorError",
     "Side",
     "holds",
     "lane_change_open_end",
