@@ -3,6 +3,16 @@
 A tick is two-phase: the policies select tentatively without touching any state (so an arbitrator whose
 command is later rejected by its parent keeps its state), then the chosen path is committed, calling
 ``lose_control``/``gain_control`` only where control really changes.
+
+Building is near-linear in the graph's size: ``add`` walks neither the graph nor the path to its root.
+The root keeps the names of its whole graph (merged smaller into larger, so each name moves at most
+log2(n) times) and every arbitrator a shortcut towards its root (compressed as it is followed).
+
+Depth limit: a tick recurses once per level of nested arbitrators (selection, conditions, trace), so
+:meth:`Arbitrator.tick` refuses a graph nesting more than :data:`MAX_DEPTH` arbitrators along one path
+(the root is level 1) with a :class:`GraphError` naming the limit, raised by the first tick after the
+structure changed and before any state changes, instead of a ``RecursionError`` somewhere inside.
+Building such a graph is allowed (it may be cut down before it is ticked).
 """
 
 from __future__ import annotations
@@ -40,6 +50,7 @@ from arbitration.situation import Situation
 from arbitration.trace import Attempt, Decision, Trace
 
 __all__ = [
+    "MAX_DEPTH",
     "ActiveIndex",
     "Arbitrator",
     "HotOption",
@@ -47,6 +58,7 @@ __all__ = [
     "TickState",
     "Verifier",
     "check_declared",
+    "check_depth",
     "describe_exception",
     "iter_options",
     "live_index",
@@ -56,6 +68,8 @@ __all__ = [
 ]
 
 Verifier = Callable[[Any, Any], bool]
+MAX_DEPTH = 100
+"""The most arbitrators a tick accepts nested along one path from the root (the root is level 1)."""
 ActiveIndex = Callable[["Arbitrator"], "int | None"]
 
 
@@ -134,6 +148,10 @@ class Arbitrator(Option):
         self._check_cache: tuple[int, Domain | None, CompiledCheck] | None = None
         self._hot_cache: tuple[int, tuple[HotOption, ...]] | None = None
         self._scan_cache: tuple[int, CompiledScan] | None = None
+        # The names of the whole graph, kept by its root only (see the module docstring).
+        self._names: dict[str, Option] = {name: self}
+        # An arbitrator above this one (None: this is a root), shortened towards the root when followed.
+        self._up: Arbitrator | None = None
 
     # ---------------------------------------------------------------------------------------------
     # Building
@@ -161,33 +179,47 @@ class Arbitrator(Option):
                 f"option {option.name!r} is already placed in {option.parent.name!r}; "
                 "create a second instance to use the behavior twice",
             )
-        node: Option | None = self
-        while node is not None:
-            if node is option:
-                raise CycleError(option.name, f"adding {option.name!r} to {self.name!r} would form a cycle")
-            node = node.parent
+        root = self._graph_root()
+        if root is option:  # ``option`` has no parent: it is above ``self`` only as its graph's root
+            raise CycleError(option.name, f"adding {option.name!r} to {self.name!r} would form a cycle")
         if not (isinstance(weight, int | float) and math.isfinite(weight) and weight > 0):
             raise GraphError(option.name, f"option {option.name!r}: weight must be positive, got {weight!r}")
-        root = self.root()
-        existing = {item.name: item for item in iter_options(root)}
-        for item in iter_options(option):
-            if item.name in existing:
+        names = root._names
+        added = option._names if isinstance(option, Arbitrator) else {option.name: option}
+        smaller, larger = (added, names) if len(added) <= len(names) else (names, added)
+        for name in smaller:
+            if name in larger:
                 raise DuplicateNameError(
-                    item.name,
-                    f"the graph of {root.name!r} already has an option named {item.name!r}; "
+                    name,
+                    f"the graph of {root.name!r} already has an option named {name!r}; "
                     "names must be unique within one graph",
                 )
         self._check_placement(option, cost)
-        if isinstance(root, Arbitrator) and root.domain is not None:
+        if root.domain is not None:
             check_declared(option, root.domain)
             if cost is not None:
                 for variable in variables_of(cost):
                     if not root.domain.declares(variable):
                         raise UndeclaredVariableError(option.name, variable.name)
         option.parent = self
+        larger.update(smaller)
+        root._names = larger
+        if isinstance(option, Arbitrator):
+            option._up = self
+            option._names = {}
         self._placements.append(Placement(option, interruptable, fallback, float(weight), cost))
         structure_changed()
         return self
+
+    def _graph_root(self) -> Arbitrator:
+        """The root of this arbitrator's graph, shortening the way there for the next call."""
+        root = self
+        while root._up is not None:
+            root = root._up
+        node = self
+        while node._up is not None and node._up is not root:
+            node._up, node = root, node._up
+        return root
 
     def _check_placement(self, option: Option, cost: Term | None) -> None:
         """Policy-specific checks of a new placement (e.g. cost arbitrators need a cost source)."""
@@ -383,6 +415,7 @@ class Arbitrator(Option):
         version, domain = STRUCTURE["version"], self.domain
         cache = self._check_cache
         if cache is None or cache[0] != version or cache[1] is not domain:
+            check_depth(self)
             variables = [*self.variables(), *(domain.variables.values() if domain is not None else ())]
             cache = self._check_cache = (version, domain, compile_check(variables))
         return cache[2]
@@ -464,6 +497,22 @@ def iter_options(root: Option) -> Iterator[Option]:
         yield option
         if isinstance(option, Arbitrator):
             stack.extend(reversed([placement.option for placement in option.options]))
+
+
+def check_depth(root: Arbitrator) -> None:
+    """Raise a :class:`GraphError` when arbitrators nest more than :data:`MAX_DEPTH` deep below ``root``."""
+    stack: list[tuple[Arbitrator, int]] = [(root, 1)]
+    while stack:
+        arbitrator, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise GraphError(
+                arbitrator.name,
+                f"the graph of {root.name!r} nests arbitrators deeper than the limit of {MAX_DEPTH} "
+                f"levels ({arbitrator.name!r} is at level {depth}); see arbitration.arbitrator.MAX_DEPTH",
+            )
+        for placement in arbitrator._placements:
+            if placement.option.is_arbitrator:
+                stack.append((placement.option, depth + 1))  # type: ignore[arg-type]
 
 
 def option_conditions(option: Option) -> tuple[Condition, ...]:
