@@ -13,11 +13,19 @@ Depth limit: a tick recurses once per level of nested arbitrators (selection, co
 (the root is level 1) with a :class:`GraphError` naming the limit, raised by the first tick after the
 structure changed and before any state changes, instead of a ``RecursionError`` somewhere inside.
 Building such a graph is allowed (it may be cut down before it is ticked).
+
+Threads: each root holds a lock around :meth:`Arbitrator.tick` and :meth:`Arbitrator.reset`, so threads
+ticking one graph take turns, each tick seeing the state the previous one left, and ``gain_control`` /
+``lose_control`` stay once per change of control; different graphs tick in parallel. A tick or reset
+started from inside a tick of the same graph (by a command, hook, verifier or estimator) raises
+:class:`ReentrantTickError` instead of waiting for itself. Building (``add``) is not synchronised:
+finish building a graph before ticking it from several threads.
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Iterator, Mapping
 from typing import Any, NamedTuple
 
@@ -42,6 +50,7 @@ from arbitration.errors import (
     DuplicateNameError,
     GraphError,
     PlacedTwiceError,
+    ReentrantTickError,
     UndeclaredVariableError,
     UndefinedStateError,
 )
@@ -152,6 +161,8 @@ class Arbitrator(Option):
         self._names: dict[str, Option] = {name: self}
         # An arbitrator above this one (None: this is a root), shortened towards the root when followed.
         self._up: Arbitrator | None = None
+        self._tick_lock = threading.RLock()  # used on a root: one tick at a time (module docstring)
+        self._ticking = False
 
     # ---------------------------------------------------------------------------------------------
     # Building
@@ -430,6 +441,17 @@ class Arbitrator(Option):
             raise GraphError(
                 self.name, f"{self.name!r} is placed in {self.parent.name!r}: tick the root of the graph"
             )
+        with self._tick_lock:
+            if self._ticking:
+                raise ReentrantTickError(self.name)
+            self._ticking = True
+            try:
+                return self._tick(situation, context)
+            finally:
+                self._ticking = False
+
+    def _tick(self, situation: Situation | Mapping[str, Value], context: Any) -> Decision:
+        """The tick itself, run under the root's lock."""
         if not isinstance(situation, Situation):
             situation = Situation(situation)
         values = situation._values
@@ -480,7 +502,11 @@ class Arbitrator(Option):
 
     def reset(self, context: Any = None) -> None:
         """Return the whole graph to its initial state, releasing whatever is in control."""
-        self.release(context)
+        root = self._graph_root()
+        with root._tick_lock:
+            if root._ticking:
+                raise ReentrantTickError(root.name)
+            self.release(context)
 
     def __iter__(self) -> Iterator[Placement]:
         return iter(self._placements)

@@ -15,6 +15,7 @@ __all__ = [
     "GraphError",
     "MissingVariableError",
     "PlacedTwiceError",
+    "ReentrantTickError",
     "SituationError",
     "UndeclaredVariableError",
     "UndefinedStateError",
@@ -80,6 +81,20 @@ class UndeclaredVariableError(GraphError):
             node, f"condition of {node!r} reads variable {variable!r}, which the domain does not declare"
         )
         self.variable = variable
+
+
+class ReentrantTickError(ArbitrationError):
+    """A graph was ticked or reset from inside its own tick (by a command, hook, verifier or estimator).
+
+    Raised instead of letting the inner call corrupt the outer tick's state (or wait for it forever).
+    """
+
+    def __init__(self, root: str) -> None:
+        super().__init__(
+            f"{root!r} was ticked or reset from inside its own tick (by a command, hook, verifier or "
+            "estimator); a graph runs one tick at a time"
+        )
+        self.root = root
 
 
 class UndefinedStateError(ArbitrationError):
