@@ -23,7 +23,10 @@ Hook = Callable[[Any], None]
 
 
 class CommandBudgetExceeded(ArbitrationError):
-    """A command took longer than its behavior's time budget; the option loses this tick."""
+    """A command took longer than its behavior's time budget; the option loses this tick.
+
+    The budget is measured, not enforced: raised after the command returned, its result discarded.
+    """
 
 
 class CommandReturnedNothing(ArbitrationError):
@@ -50,6 +53,13 @@ class Behavior(Option):
     given as a function or by overriding :meth:`command`. ``gain_control``/``lose_control`` are called
     once per change of control. A command that raises, returns ``None`` or takes longer than
     ``time_budget`` seconds loses its tick (recorded in the trace).
+
+    ``time_budget`` is a *measured* limit, not a timeout: the command always runs to completion (the
+    tick is never cut short, so a command that blocks for 2 s blocks the tick for 2 s whatever its
+    budget); when it returns later than the budget, its result is discarded and the option loses the
+    tick with :class:`CommandBudgetExceeded`. Cutting a command short would need a thread per command
+    that cannot be stopped, only abandoned; a command that must answer in time has to bound its own
+    work.
 
     ``precondition`` (a condition, data) states where the command must succeed. Proofs assume the
     command succeeds wherever the precondition holds and let it fail elsewhere, and every verdict names
@@ -139,13 +149,15 @@ class Behavior(Option):
         return self._command_function(context)
 
     def run_command(self, context: Any) -> Any:
-        """The command as a tick runs it: a late command or one that returns ``None`` is a failed one."""
+        """The command as a tick runs it: a late command (measured once it returned) or one that
+        returns ``None`` is a failed one."""
         start = time.perf_counter()
         result = self.command(context)
         elapsed = time.perf_counter() - start
         if self.time_budget is not None and elapsed > self.time_budget:
             raise CommandBudgetExceeded(
-                f"command of {self.name!r} took {elapsed:.4f} s, over its budget of {self.time_budget} s"
+                f"command of {self.name!r} took {elapsed:.4f} s, over its budget of {self.time_budget} s "
+                "(measured once it returned: its result is discarded, the tick was not cut short)"
             )
         if result is None:
             raise CommandReturnedNothing(f"command of {self.name!r} returned None")

@@ -98,6 +98,27 @@ def test_command_over_its_time_budget_loses_the_tick() -> None:
     assert error is not None and error.startswith("CommandBudgetExceeded") and "budget of 0.001 s" in error
 
 
+def test_a_time_budget_is_measured_not_enforced() -> None:
+    """The command runs to completion (the tick is not cut short); only then is it found late."""
+    finished: list[str] = []
+
+    def blocking(context: Any) -> str:
+        time.sleep(0.05)
+        finished.append("done")
+        return "late"
+
+    root = PriorityArbitrator("ROOT")
+    root.add(Behavior("Blocking", invocation=True, command=blocking, time_budget=0.01))
+    root.add(Behavior("SafeStop", invocation=True, command=lambda c: "stop"))
+    start = time.perf_counter()
+    decision = root.tick({})
+    assert time.perf_counter() - start >= 0.05 and finished == ["done"]
+    assert decision.command == "stop"
+    error = decision.trace.node("Blocking").error
+    assert error is not None and "over its budget of 0.01 s" in error
+    assert "measured once it returned: its result is discarded, the tick was not cut short" in error
+
+
 def test_a_command_that_returns_none_loses_its_tick() -> None:
     """DESIGN section 3: returning nothing is a failure; the next option is tried and the trace says why."""
     root = PriorityArbitrator("ROOT")
