@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 import numbers
 from bisect import insort
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, cast
 
 from arbitration.arbitrator import (
     Arbitrator,
@@ -37,6 +37,7 @@ __all__ = [
     "Estimator",
     "beats",
     "cost_rejection",
+    "estimated_costs",
     "ordered_cost",
     "per_option",
     "valid_cost",
@@ -60,8 +61,13 @@ class CostArbitrator(Arbitrator):
     """Chooses the applicable option of lowest cost, with hysteresis.
 
     ``estimator(candidates, context)`` sees every candidate at once (option, command, whether active) and
-    returns their costs in order. Without an estimator each option is added with a symbolic ``cost=``
-    term, evaluated on the situation, which :mod:`verification` then reasons about exactly.
+    returns their costs in order: a sequence (list, tuple, one-dimensional array) of one cost per
+    candidate. Any other result (a mapping, a set, a string, an iterator, a single number) or one of
+    the wrong length is an estimator failure, contained as DESIGN section 3 says: the arbitrator yields
+    no command this tick (its parent tries its next option) and its trace node records why. Within a
+    sequence, a cost that is not a finite real number rejects only its own option. Without an
+    estimator each option is added with a symbolic ``cost=`` term, evaluated on the situation, which
+    :mod:`verification` then reasons about exactly.
 
     Examples
     --------
@@ -150,21 +156,25 @@ class CostArbitrator(Arbitrator):
         if not candidates:
             return None
         try:
-            costs: list[object]
+            costs: list[object] | None
             if self.estimator is not None:
                 estimated = self.estimator(candidates, context)
-                costs = estimated if type(estimated) is list else list(estimated)
+                costs = estimated if type(estimated) is list else estimated_costs(estimated)
             else:
                 costs = self._costs(tick, candidates, indices)
         except Exception as error:
             tick.tried.extend(id(candidate.option) for candidate in candidates)
             tick.attempt(self).error = f"cost estimation raised {describe_exception(error)}"
             return None
-        if len(costs) != len(candidates):
+        if costs is None or len(costs) != len(candidates):
             tick.tried.extend(id(candidate.option) for candidate in candidates)
-            tick.attempt(
-                self
-            ).error = f"cost estimator returned {len(costs)} costs for {len(candidates)} candidates"
+            tick.attempt(self).error = (
+                f"cost estimator of {self.name!r} returned a {type(estimated).__name__}, not a sequence "
+                f"of {len(candidates)} costs (one per candidate)"
+                if costs is None
+                else f"cost estimator of {self.name!r} returned {len(costs)} costs for {len(candidates)} "
+                "candidates"
+            )
             return None
         tick.costs[id(self)] = (indices, costs)
         best, active_position = -1, -1
@@ -193,6 +203,16 @@ class CostArbitrator(Arbitrator):
             if self.verified(tick, indices[position], command):
                 return new_selection(Selection, (self, indices[position], command, belows.get(position)))
         return None
+
+
+def estimated_costs(result: object) -> list[object] | None:
+    """An estimator's result as a list of costs, or None when it is not a sequence of them: a mapping,
+    set, string, iterator or single value is not (a one-dimensional array is)."""
+    if isinstance(result, str | bytes | bytearray):
+        return None
+    if isinstance(result, Sequence) or getattr(result, "ndim", None) == 1:
+        return list(cast("Iterable[object]", result))
+    return None
 
 
 def beats(best: float | Fraction, active: float | Fraction, hysteresis: float) -> bool:

@@ -140,6 +140,74 @@ def test_raising_estimator_loses_the_arbitrators_tick() -> None:
     assert decision.trace.node("A").attempted
 
 
+def urban_under_a_root(estimate: Any) -> tuple[PriorityArbitrator, Any]:
+    a, b, stop = Dummy("A"), Dummy("B"), Dummy("SafeStop")
+    urban = CostArbitrator("URBAN", estimate)
+    urban.add(a).add(b)
+    root = PriorityArbitrator("ROOT")
+    root.add(urban).add(stop)
+    return root, situation(a, b, stop, invocable=("A", "B", "SafeStop"))
+
+
+@pytest.mark.parametrize(
+    "result",
+    [
+        {0: 5.0, 1: 1.0},  # a dict of the right length: its keys must not be taken as costs
+        {"A": 1.0, "B": 2.0},
+        {1.0, 2.0},
+        "12",
+        b"12",
+        iter([1.0, 2.0]),
+        (cost for cost in [1.0, 2.0]),
+        1.0,
+        None,
+    ],
+    ids=["dict-int-keys", "dict", "set", "str", "bytes", "iterator", "generator", "number", "none"],
+)
+def test_an_estimator_result_that_is_not_a_sequence_of_costs_loses_the_arbitrators_tick(
+    result: object,
+) -> None:
+    root, values = urban_under_a_root(lambda candidates, context: result)
+    decision = root.tick(values)
+    assert decision.path == ("ROOT", "SafeStop")
+    error = decision.trace.node("URBAN").error
+    assert error == (
+        f"cost estimator of 'URBAN' returned a {type(result).__name__}, not a sequence of 2 costs "
+        "(one per candidate)"
+    )
+    assert decision.trace.node("A").cost is None and decision.trace.node("A").attempted
+
+
+def test_an_estimator_result_of_the_wrong_length_loses_the_arbitrators_tick() -> None:
+    root, values = urban_under_a_root(lambda candidates, context: [1.0, 2.0, 3.0])
+    decision = root.tick(values)
+    assert decision.path == ("ROOT", "SafeStop")
+    assert decision.trace.node("URBAN").error == "cost estimator of 'URBAN' returned 3 costs for 2 candidates"
+
+
+@pytest.mark.parametrize("kind", ["tuple", "range", "numpy"])
+def test_tuples_and_one_dimensional_arrays_are_sequences_of_costs(kind: str) -> None:
+    results: dict[str, Any] = {"tuple": (2.0, 1.0), "range": range(2, 0, -1)}
+    if kind == "numpy":
+        numpy = pytest.importorskip("numpy")
+        results["numpy"] = numpy.array([2.0, 1.0])
+    root, values = urban_under_a_root(lambda candidates, context: results[kind])
+    decision = root.tick(values)
+    assert decision.path == ("ROOT", "URBAN", "B")
+    assert decision.trace.node("A").cost == 2.0 and decision.trace.node("B").cost == 1.0
+
+
+def test_a_two_dimensional_array_is_not_a_sequence_of_costs() -> None:
+    numpy = pytest.importorskip("numpy")
+    root, values = urban_under_a_root(lambda candidates, context: numpy.array([[2.0], [1.0]]))
+    decision = root.tick(values)
+    assert decision.path == ("ROOT", "SafeStop")
+    error = decision.trace.node("URBAN").error
+    assert error is not None and error.startswith(
+        "cost estimator of 'URBAN' returned a ndarray, not a sequence"
+    )
+
+
 def test_verifier_rejection_falls_to_the_next_cheapest() -> None:
     a, b, c = Dummy("A"), Dummy("B"), Dummy("C")
     arbitrator = CostArbitrator(
