@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 import threading
 from collections.abc import Callable, Iterator, Mapping
+from threading import get_ident
 from typing import Any, NamedTuple
 
 from arbitration.behavior import Behavior
@@ -161,8 +162,9 @@ class Arbitrator(Option):
         self._names: dict[str, Option] = {name: self}
         # An arbitrator above this one (None: this is a root), shortened towards the root when followed.
         self._up: Arbitrator | None = None
-        self._tick_lock = threading.RLock()  # used on a root: one tick at a time (module docstring)
-        self._ticking = False
+        # Used on a root: one tick at a time, and the thread running it (module docstring).
+        self._tick_lock = threading.Lock()
+        self._tick_thread: int | None = None
 
     # ---------------------------------------------------------------------------------------------
     # Building
@@ -441,14 +443,17 @@ class Arbitrator(Option):
             raise GraphError(
                 self.name, f"{self.name!r} is placed in {self.parent.name!r}: tick the root of the graph"
             )
-        with self._tick_lock:
-            if self._ticking:
+        lock, thread = self._tick_lock, get_ident()  # _take_turn, inlined for the hot path
+        if not lock.acquire(False):
+            if self._tick_thread == thread:
                 raise ReentrantTickError(self.name)
-            self._ticking = True
-            try:
-                return self._tick(situation, context)
-            finally:
-                self._ticking = False
+            lock.acquire()
+        self._tick_thread = thread
+        try:
+            return self._tick(situation, context)
+        finally:
+            self._tick_thread = None
+            lock.release()
 
     def _tick(self, situation: Situation | Mapping[str, Value], context: Any) -> Decision:
         """The tick itself, run under the root's lock."""
@@ -503,10 +508,21 @@ class Arbitrator(Option):
     def reset(self, context: Any = None) -> None:
         """Return the whole graph to its initial state, releasing whatever is in control."""
         root = self._graph_root()
-        with root._tick_lock:
-            if root._ticking:
-                raise ReentrantTickError(root.name)
+        root._take_turn()
+        try:
             self.release(context)
+        finally:
+            root._tick_thread = None
+            root._tick_lock.release()
+
+    def _take_turn(self) -> None:
+        """Take this root's lock: wait while another thread ticks, refuse a tick of this thread's own."""
+        thread = get_ident()
+        if not self._tick_lock.acquire(False):
+            if self._tick_thread == thread:
+                raise ReentrantTickError(self.name)
+            self._tick_lock.acquire()
+        self._tick_thread = thread
 
     def __iter__(self) -> Iterator[Placement]:
         return iter(self._placements)
