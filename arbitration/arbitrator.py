@@ -437,7 +437,9 @@ class Arbitrator(Option):
         """Run one arbitration cycle on ``situation``; ``context`` is handed to commands and verifiers.
 
         Raises :class:`UndefinedStateError` (carrying the trace) when no option yields a command, and
-        a situation error naming the variable when a value is missing or ill-typed.
+        a situation error naming the variable when a value is missing or ill-typed; a
+        :class:`GraphError` when arbitrators nest deeper than :data:`MAX_DEPTH`. Threads ticking one
+        graph take turns; a tick from inside this graph's own tick raises :class:`ReentrantTickError`.
         """
         if self.parent is not None:
             raise GraphError(
@@ -506,7 +508,8 @@ class Arbitrator(Option):
         return state
 
     def reset(self, context: Any = None) -> None:
-        """Return the whole graph to its initial state, releasing whatever is in control."""
+        """Return the whole graph to its initial state, releasing whatever is in control (waits for a
+        tick of another thread; raises :class:`ReentrantTickError` inside a tick of this graph)."""
         root = self._graph_root()
         root._take_turn()
         try:
