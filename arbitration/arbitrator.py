@@ -10,8 +10,8 @@ log2(n) times) and every arbitrator a shortcut towards its root (compressed as i
 
 Depth limit: a tick recurses once per level of nested arbitrators (selection, conditions, trace), so
 :meth:`Arbitrator.tick` refuses a graph nesting more than :data:`MAX_DEPTH` arbitrators along one path
-(the root is level 1) with a :class:`GraphError` naming the limit, raised by the first tick after the
-structure changed and before any state changes, instead of a ``RecursionError`` somewhere inside.
+(the root is level 1) with a :class:`GraphError` naming the limit, raised before any state changes
+(checked once per change of structure), instead of a ``RecursionError`` somewhere inside.
 Building such a graph is allowed (it may be cut down before it is ticked).
 
 Threads: each root holds a lock around :meth:`Arbitrator.tick` and :meth:`Arbitrator.reset`, so threads
