@@ -14,7 +14,7 @@ from behaviors.costs import maneuver_cost, urban_inputs
 from behaviors.follow_ego_lane import FollowEgoLane
 from behaviors.planning import Pose
 from scenario_library.commonroad.model import Interval, LaneletSet, Location, PlanningProblem, Scenario, State
-from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Path, kmh
+from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, RoadPath, kmh
 from scenario_library.library.authoring import Pose as MapPose
 from tests.behaviors.planning.lots import world
 
@@ -31,15 +31,15 @@ def fig_6() -> tuple[Scenario, Pose]:
     b = MapBuilder()
     ego_s = 20.0
     approach = b.section(
-        Path(MapPose(0.0, 0.0, 0.0)).straight(ego_s + FOLLOW_LENGTH, step=2.0), [0, 1], speed=kmh(50)
+        RoadPath(MapPose(0.0, 0.0, 0.0)).straight(ego_s + FOLLOW_LENGTH, step=2.0), [0, 1], speed=kmh(50)
     )
-    straight = b.section(Path(approach.end).straight(40.0), [1], sign=b.sign_of(approach[1]))
+    straight = b.section(RoadPath(approach.end).straight(40.0), [1], sign=b.sign_of(approach[1]))
     b.link(approach, straight, {1: 1})
-    turn = b.section(Path(approach.end).turn(20.0, -90.0), [0], sign=b.sign_of(approach[0]))
+    turn = b.section(RoadPath(approach.end).turn(20.0, -90.0), [0], sign=b.sign_of(approach[0]))
     b.connect(approach[0], turn[0])
     turned = float(np.hypot(*np.diff(turn.path.points(0.5 * LANE_WIDTH), axis=0).T).sum())
     rest = b.section(
-        Path(turn.end).straight(CHANGE_LENGTH - FOLLOW_LENGTH - turned, step=2.0),
+        RoadPath(turn.end).straight(CHANGE_LENGTH - FOLLOW_LENGTH - turned, step=2.0),
         [0],
         sign=b.sign_of(approach[0]),
     )
