@@ -1,0 +1,488 @@
+"""The evidence bundle: everything a safety case rests on, in one JSON-serialisable record.
+
+The bundle names the configuration it was produced from (git revision, package versions, sha256
+fingerprints of the graph and domain, seeds, sha256 of every scenario file), so a report can tell
+evidence that still describes the graph from evidence that has gone stale.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import subprocess
+import tempfile
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import metadata, resources
+from pathlib import Path
+from typing import Any
+
+from arbitration import Arbitrator, Behavior, Option, iter_options
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "Configuration",
+    "Evidence",
+    "EvidenceError",
+    "ScenarioRun",
+    "collect",
+    "domain_fingerprint",
+    "file_sha256",
+    "graph_fingerprint",
+    "indicators",
+    "load",
+    "schema",
+    "validate",
+]
+
+SCHEMA_VERSION = "1"
+FALLBACK = "SafeStop"
+_PACKAGES = ("arbitration-harness", "z3-solver", "hypothesis", "numpy", "shapely", "lxml", "Jinja2")
+
+
+class EvidenceError(ValueError):
+    """An evidence file that cannot be read or does not match the evidence schema."""
+
+
+@dataclass(frozen=True, slots=True)
+class Configuration:
+    """What the evidence was produced from; the hashes decide whether it is still current."""
+
+    graph: str
+    spec: str
+    git_revision: str
+    packages: dict[str, str]
+    graph_sha256: str
+    domain_sha256: str
+    domain: str
+    seeds: list[int]
+    scenario_files: dict[str, str]
+    odd: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {
+            "graph": self.graph,
+            "spec": self.spec,
+            "git_revision": self.git_revision,
+            "packages": dict(sorted(self.packages.items())),
+            "graph_sha256": self.graph_sha256,
+            "domain_sha256": self.domain_sha256,
+            "domain": self.domain,
+            "seeds": list(self.seeds),
+            "scenario_files": dict(sorted(self.scenario_files.items())),
+            "odd": self.odd,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class ScenarioRun:
+    """One closed-loop run of a built-in scenario: outcome, verdicts, metrics, command failures."""
+
+    name: str
+    file: str
+    sha256: str
+    outcome: str
+    message: str
+    verdicts: list[dict[str, Any]]
+    metrics: dict[str, float | None]
+    command_failures: dict[str, int]
+    behaviors: list[str]
+
+    @property
+    def failed(self) -> list[str]:
+        """The properties this run broke."""
+        return [str(v["property"]) for v in self.verdicts if not v["holds"]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {
+            "name": self.name,
+            "file": self.file,
+            "sha256": self.sha256,
+            "outcome": self.outcome,
+            "message": self.message,
+            "verdicts": self.verdicts,
+            "metrics": self.metrics,
+            "command_failures": dict(sorted(self.command_failures.items())),
+            "behaviors": self.behaviors,
+        }
+
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> ScenarioRun:
+        """The inverse of `to_dict`."""
+        return ScenarioRun(
+            data["name"],
+            data["file"],
+            data["sha256"],
+            data["outcome"],
+            data["message"],
+            list(data["verdicts"]),
+            dict(data["metrics"]),
+            dict(data["command_failures"]),
+            list(data["behaviors"]),
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Evidence:
+    """The bundle: configuration, proofs, runs, campaign, coverage, indicators, known-unsafe scenarios.
+
+    ``verification`` holds `verification.Result.to_dict` records plus ``rests_on``; ``campaign`` is
+    ``None`` when no campaign ran; ``known_unsafe`` lists open corpus entries and campaign failures.
+    """
+
+    configuration: Configuration
+    verification: list[dict[str, Any]]
+    scenarios: list[ScenarioRun]
+    campaign: dict[str, Any] | None
+    coverage: dict[str, Any]
+    indicators: dict[str, float | None]
+    known_unsafe: list[dict[str, Any]]
+    preconditions: dict[str, str] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form, the shape `schema` describes."""
+        return {
+            "schema_version": SCHEMA_VERSION,
+            "configuration": self.configuration.to_dict(),
+            "verification": self.verification,
+            "scenarios": [s.to_dict() for s in self.scenarios],
+            "campaign": self.campaign,
+            "coverage": self.coverage,
+            "indicators": self.indicators,
+            "known_unsafe": self.known_unsafe,
+            "preconditions": dict(sorted(self.preconditions.items())),
+        }
+
+    def to_json(self) -> str:
+        """The bundle as canonical JSON (sorted keys, fixed indent): equal bundles, equal bytes."""
+        return json.dumps(self.to_dict(), indent=2, sort_keys=True, allow_nan=False) + "\n"
+
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> Evidence:
+        """The inverse of `to_dict`; validates first."""
+        validate(data)
+        return Evidence(
+            Configuration(**data["configuration"]),
+            list(data["verification"]),
+            [ScenarioRun.from_dict(s) for s in data["scenarios"]],
+            data["campaign"],
+            dict(data["coverage"]),
+            dict(data["indicators"]),
+            list(data["known_unsafe"]),
+            dict(data.get("preconditions", {})),
+        )
+
+
+def schema() -> dict[str, Any]:
+    """The JSON Schema of the bundle (package data ``reports/schema/evidence.schema.json``)."""
+    text = resources.files("reports").joinpath("schema/evidence.schema.json").read_text(encoding="utf-8")
+    loaded: dict[str, Any] = json.loads(text)
+    return loaded
+
+
+def validate(data: Mapping[str, Any], source: str = "evidence") -> None:
+    """Raise `EvidenceError` naming ``source`` and the failing element when ``data`` breaks the schema."""
+    import jsonschema
+
+    try:
+        jsonschema.validate(dict(data), schema())
+    except jsonschema.ValidationError as error:
+        where = "/".join(str(p) for p in error.absolute_path) or "(root)"
+        raise EvidenceError(f"{source}: {where}: {error.message}") from None
+
+
+def load(path: Path) -> Evidence:
+    """Read and validate an evidence JSON file."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as error:
+        raise EvidenceError(f"{path}: cannot read evidence: {error}") from None
+    if not isinstance(data, dict):
+        raise EvidenceError(f"{path}: evidence must be a JSON object")
+    validate(data, str(path))
+    return Evidence.from_dict(data)
+
+
+def file_sha256(path: Path) -> str:
+    """The sha256 of a file's bytes."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def graph_fingerprint(root: Option) -> str:
+    """sha256 of the graph's structure: every option's kind, name, placement flags and conditions."""
+    lines: list[str] = []
+    for option in iter_options(root):
+        line = [type(option).__name__, option.name, str(option.invocation)]
+        if isinstance(option, Behavior):
+            line += [str(option.commitment), str(option.precondition)]
+        if isinstance(option, Arbitrator):
+            for placement in option.options:
+                line.append(
+                    f"{placement.option.name}:{placement.interruptable}:{placement.fallback}:"
+                    f"{placement.weight}:{placement.cost}"
+                )
+        lines.append("|".join(line))
+    return hashlib.sha256("\n".join(lines).encode()).hexdigest()
+
+
+def domain_fingerprint(root: Arbitrator) -> str:
+    """sha256 of the root's domain: its variables and every assumption and bound, as text."""
+    domain = root.domain
+    if domain is None:
+        return hashlib.sha256(b"no domain").hexdigest()
+    parts = [repr(v) for _, v in sorted(domain.variables.items())]
+    parts += [str(c) for c in domain.all_assumptions()]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
+def _git_revision() -> str:
+    try:
+        done = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            check=False,
+            cwd=Path(__file__).resolve().parent,
+        )
+    except OSError:
+        return "unknown"
+    return done.stdout.strip() if done.returncode == 0 else "unknown"
+
+
+def _packages() -> dict[str, str]:
+    found: dict[str, str] = {}
+    for name in _PACKAGES:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = "not installed"
+    return found
+
+
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _command_failures(ticks: Sequence[Any]) -> dict[str, int]:
+    """Per behavior, the ticks its command raised, returned nothing or failed verification."""
+    counts: dict[str, int] = {}
+    for tick in ticks:
+        decision = tick.decision
+        if decision is None:
+            continue
+        stack = [decision.trace.tree]
+        while stack:
+            node = stack.pop()
+            stack.extend(node.children)
+            if not node.children and (node.error is not None or node.verification is False):
+                counts[node.name] = counts.get(node.name, 0) + 1
+    return counts
+
+
+def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) -> dict[str, float | None]:
+    """Safety performance indicators over all runs: rates per tick, minima, time in fallback."""
+    ticks = sum(float(r.metrics.get("ticks") or 0.0) for r in runs)
+    violations = sum(float(r.metrics.get("domain_violations") or 0.0) for r in runs)
+    failures = sum(float(r.metrics.get("command_failure_ticks") or 0.0) for r in runs)
+    fallback = sum(float(r.metrics.get("fallback_time") or 0.0) for r in runs)
+    ttcs = [r.metrics["min_ttc"] for r in runs if r.metrics.get("min_ttc") is not None]
+    headways = [r.metrics["min_headway"] for r in runs if r.metrics.get("min_headway") is not None]
+    if campaign is not None:
+        ticks += float(campaign["ticks"])
+        violations += float(campaign["domain_violations"])
+        fallback += float(campaign["fallback_time"])
+        ttcs += [campaign["min_ttc"]] if campaign["min_ttc"] is not None else []
+        headways += [campaign["min_headway"]] if campaign["min_headway"] is not None else []
+    return {
+        "ticks": ticks,
+        "domain_violation_rate": violations / ticks if ticks else None,
+        "command_failure_rate": failures / ticks if ticks else None,
+        "min_ttc": min((float(t) for t in ttcs if t is not None), default=None),
+        "min_headway": min((float(h) for h in headways if h is not None), default=None),
+        "fallback_time": fallback,
+    }
+
+
+def _scenario_run(
+    name: str, root: Any, situation: Any, duration: float | None, seed: int
+) -> tuple[ScenarioRun, Any]:
+    """Run one built-in scenario; return its evidence and its coverage."""
+    from property_tests import check_all
+    from property_tests.coverage import coverage_of_run
+    from scenario_library import library
+    from simulation import simulate
+
+    path = library.path(name)
+    run = simulate(library.load(name), root, situation, duration=duration, seed=seed)
+    ticks = run.ticks
+    failures = _command_failures(ticks)
+    failing_ticks = sum(1 for tick in ticks if _command_failures([tick]))
+    metrics: dict[str, float | None] = {
+        "ticks": float(len(ticks)),
+        "min_ttc": _finite(min((t.metrics.ttc for t in ticks), default=math.inf)),
+        "min_headway": _finite(min((t.metrics.headway for t in ticks), default=math.inf)),
+        "max_over_limit": max((t.metrics.over_limit for t in ticks), default=0.0),
+        "fallback_time": sum(1 for t in ticks if t.behavior == FALLBACK) * run.dt,
+        "domain_violations": float(sum(1 for t in ticks if t.domain_violations)),
+        "collisions": float(sum(1 for t in ticks if t.metrics.collided)),
+        "command_failure_ticks": float(failing_ticks),
+    }
+    verdicts = [_jsonable(v.to_dict()) for v in check_all(run)]
+    evidence = ScenarioRun(
+        name,
+        str(path),
+        file_sha256(path),
+        run.outcome,
+        run.message,
+        verdicts,
+        metrics,
+        failures,
+        list(dict.fromkeys(run.behaviors())),
+    )
+    return evidence, coverage_of_run(root, (t.path for t in run.ticks), (t.situation for t in run.ticks))
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain JSON values: non-finite floats become their string, tuples lists."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def _campaign(summary: Any, graph_spec: str) -> dict[str, Any]:
+    """The campaign summary as evidence, with totals the indicators need."""
+    return {
+        "runs": summary.runs,
+        "infrastructure": summary.infrastructure,
+        "failures": dict(sorted(summary.failures.items())),
+        "cells": [
+            {"cell": list(cell), "runs": n, "failed": k, "low": lo, "high": hi}
+            for cell, (n, k, lo, hi) in sorted(summary.cells.items())
+        ],
+        "worst": [
+            {
+                "index": r.index,
+                "seed": r.seed,
+                "failed": list(r.failed),
+                "min_ttc": r.metrics.get("min_ttc"),
+                "replay": f"arbiter replay --seed {r.seed} --graph {graph_spec}",
+            }
+            for r in summary.worst
+        ],
+        "ticks": 0.0,
+        "domain_violations": 0.0,
+        "fallback_time": 0.0,
+        "min_ttc": None,
+        "min_headway": None,
+    }
+
+
+def collect(
+    spec: str,
+    loader: Callable[[str], Any],
+    *,
+    scenarios: Sequence[str] | None = None,
+    examples: int = 4,
+    duration: float | None = None,
+    seed: int = 0,
+    timeout_s: float = 30.0,
+    k: int | None = 3,
+    db: Path | None = None,
+) -> Evidence:
+    """Run verification, the built-in scenarios (default: all) and a campaign of ``examples`` runs.
+
+    ``loader`` turns ``spec`` into an `simulation.Experiment`; it must be a picklable module-level
+    function because the campaign's worker processes call it too.
+    """
+    import verification
+    from property_tests import DEFAULT_ODD, corpus
+    from property_tests.campaign import clopper_pearson, read_records, run_campaign
+    from property_tests.coverage import Coverage
+    from scenario_library import library
+
+    experiment = loader(spec)
+    root = experiment.graph
+    if not isinstance(root, Arbitrator):
+        raise EvidenceError(f"{spec}: the graph is not an arbitrator")
+    summary = verification.check(root, timeout_s=timeout_s, k=k)
+    proofs = [{**r.to_dict(), "rests_on": r.rests_on()} for r in summary.results]
+    names = list(library.names() if scenarios is None else scenarios)
+    runs: list[ScenarioRun] = []
+    coverage = Coverage()
+    for name in names:
+        run, seen = _scenario_run(name, root, experiment.situation, duration, seed)
+        runs.append(run)
+        coverage = coverage.merge(seen)
+    campaign: dict[str, Any] | None = None
+    known: list[dict[str, Any]] = []
+    if examples > 0:
+        with tempfile.TemporaryDirectory() as folder:
+            store = db if db is not None else Path(folder) / "campaign.sqlite"
+            result = run_campaign(
+                spec, loader, examples, store, seed=seed, duration=duration, progress=False
+            )
+            records = read_records(store)
+        campaign = _campaign(result, spec)
+        judged = [r for r in records if r.infrastructure is None]
+        failed = sum(1 for r in judged if r.failed)
+        low, high = clopper_pearson(failed, len(judged))
+        campaign["failure_bound"] = {"failed_runs": failed, "low": low, "high": high, "confidence": 0.95}
+        campaign["ticks"] = sum(float(r.metrics.get("ticks") or 0.0) for r in judged)
+        campaign["domain_violations"] = sum(float(r.metrics.get("domain_violations") or 0.0) for r in judged)
+        campaign["fallback_time"] = sum(float(r.metrics.get("fallback_time") or 0.0) for r in judged)
+        ttcs = [r.metrics["min_ttc"] for r in judged if r.metrics.get("min_ttc") is not None]
+        heads = [r.metrics["min_headway"] for r in judged if r.metrics.get("min_headway") is not None]
+        campaign["min_ttc"] = min((float(t) for t in ttcs if t is not None), default=None)
+        campaign["min_headway"] = min((float(h) for h in heads if h is not None), default=None)
+        coverage = coverage.merge(result.coverage)
+        known += [
+            {
+                "source": "campaign",
+                "name": f"run {r.index}",
+                "property": ", ".join(r.failed),
+                "seed": r.seed,
+                "replay": f"arbiter replay --seed {r.seed} --graph {spec}",
+            }
+            for r in judged
+            if r.failed
+        ]
+    for entry in corpus.entries():
+        if entry.status == "open":
+            known.append(
+                {
+                    "source": "corpus",
+                    "name": entry.name,
+                    "property": entry.property,
+                    "seed": entry.seed,
+                    "replay": f"arbiter replay {corpus.CORPUS_DIR / entry.scenario_file}",
+                }
+            )
+    configuration = Configuration(
+        graph=root.name,
+        spec=spec,
+        git_revision=_git_revision(),
+        packages=_packages(),
+        graph_sha256=graph_fingerprint(root),
+        domain_sha256=domain_fingerprint(root),
+        domain=summary.domain,
+        seeds=[seed],
+        scenario_files={r.name: r.sha256 for r in runs},
+        odd=_jsonable(DEFAULT_ODD.to_dict()),
+    )
+    return Evidence(
+        configuration,
+        _jsonable(proofs),
+        runs,
+        _jsonable(campaign),
+        _jsonable(coverage.summary(root)),
+        indicators(runs, campaign),
+        _jsonable(known),
+        {b.name: str(b.precondition) for b in iter_options(root) if isinstance(b, Behavior)},
+    )
