@@ -39,13 +39,37 @@ def _run(name: str, path: Path, holds: bool = True) -> dict[str, Any]:
         "outcome": "goal" if holds else "collision",
         "message": "",
         "verdicts": [
-            {"property": "no_collision", "holds": holds, "expected": "no collision", "actual": 0.0,
-             "acceptable": "0", "unit": "", "tick": None if holds else 12, "time": None, "message": ""},
-            {"property": "speed_limit", "holds": True, "expected": "", "actual": 0.0, "acceptable": "0",
-             "unit": "m/s", "tick": None, "time": None, "message": ""},
+            {
+                "property": "no_collision",
+                "holds": holds,
+                "expected": "no collision",
+                "actual": 0.0,
+                "acceptable": "0",
+                "unit": "",
+                "tick": None if holds else 12,
+                "time": None,
+                "message": "",
+            },
+            {
+                "property": "speed_limit",
+                "holds": True,
+                "expected": "",
+                "actual": 0.0,
+                "acceptable": "0",
+                "unit": "m/s",
+                "tick": None,
+                "time": None,
+                "message": "",
+            },
         ],
-        "metrics": {"ticks": 100.0, "min_ttc": 3.0, "min_headway": 1.5, "fallback_time": 0.0,
-                    "domain_violations": 0.0, "command_failure_ticks": 0.0},
+        "metrics": {
+            "ticks": 100.0,
+            "min_ttc": 3.0,
+            "min_headway": 1.5,
+            "fallback_time": 0.0,
+            "domain_violations": 0.0,
+            "command_failure_ticks": 0.0,
+        },
         "command_failures": {},
         "behaviors": ["FollowEgoLane"],
     }
@@ -76,8 +100,15 @@ def passing_data() -> dict[str, Any]:
             "failures": {"no_collision": 0, "speed_limit": 0},
             "failure_bound": {"failed_runs": 0, "low": 0.0, "high": 0.3085, "confidence": 0.95},
             "cells": [],
-            "worst": [{"index": 3, "seed": 3, "failed": [], "min_ttc": 2.5,
-                       "replay": "arbiter replay --seed 3 --graph tests:graph"}],
+            "worst": [
+                {
+                    "index": 3,
+                    "seed": 3,
+                    "failed": [],
+                    "min_ttc": 2.5,
+                    "replay": "arbiter replay --seed 3 --graph tests:graph",
+                }
+            ],
         },
         "coverage": {
             "leaves": {"covered": ["FollowEgoLane", "SafeStop"], "missing": []},
@@ -86,8 +117,14 @@ def passing_data() -> dict[str, Any]:
             "mcdc": {"total": 2, "shown": 2},
             "odd_cells": {"reached": 2, "total": 2},
         },
-        "indicators": {"ticks": 200.0, "domain_violation_rate": 0.0, "command_failure_rate": 0.0,
-                       "min_ttc": 3.0, "min_headway": 1.5, "fallback_time": 0.0},
+        "indicators": {
+            "ticks": 200.0,
+            "domain_violation_rate": 0.0,
+            "command_failure_rate": 0.0,
+            "min_ttc": 3.0,
+            "min_headway": 1.5,
+            "fallback_time": 0.0,
+        },
         "known_unsafe": [],
         "preconditions": {"FollowEgoLane": "lane.exists", "SafeStop": "True"},
     }
@@ -96,8 +133,11 @@ def passing_data() -> dict[str, Any]:
 def failing_data() -> dict[str, Any]:
     """The passing bundle with a counterexample, a failed property and a stale scenario hash."""
     data = copy.deepcopy(passing_data())
-    witness = {"summary": "no option yields a command at ego.velocity = 3.5", "reproduced": True,
-               "ticks": [{"situation": {"ego.velocity": 3.5}, "active": {}, "expected": None}]}
+    witness = {
+        "summary": "no option yields a command at ego.velocity = 3.5",
+        "reproduced": True,
+        "ticks": [{"situation": {"ego.velocity": 3.5}, "active": {}, "expected": None}],
+    }
     data["verification"][1] = _proof("fallback_reachable", "counterexample", [witness])
     data["scenarios"][0]["verdicts"][0].update(holds=False, tick=12)
     data["configuration"]["scenario_files"]["pedestrian_crossing"] = "f" * 64

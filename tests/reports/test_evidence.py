@@ -55,8 +55,13 @@ def test_collect_builds_a_valid_bundle() -> None:
     from reports.evidence import collect
 
     evidence = collect(
-        "behaviors.graphs:automated_driving", load_experiment, scenarios=["cut_in"], examples=1,
-        duration=3.0, k=None, timeout_s=20.0,
+        "behaviors.graphs:automated_driving",
+        load_experiment,
+        scenarios=["cut_in"],
+        examples=1,
+        duration=3.0,
+        k=None,
+        timeout_s=20.0,
     )
     data = json.loads(evidence.to_json())
     validate(data)

@@ -1,0 +1,66 @@
+"""The generated argument: statuses follow exactly the evidence that changed."""
+
+from __future__ import annotations
+
+import copy
+
+from reports.evidence import Evidence
+from reports.gsn import Argument, argue
+from tests.reports.conftest import passing_data
+
+
+def _by_text(argument: Argument, start: str) -> str:
+    found = [n.id for n in argument.nodes if n.text.startswith(start)]
+    assert len(found) == 1, (start, found)
+    return found[0]
+
+
+def test_passing_bundle_supports_every_goal(passing: Evidence) -> None:
+    argument = argue(passing)
+    assert {n.status for n in argument.nodes} == {"supported"}
+    assert argument.nodes[0].text.startswith("The behavior generation of graph ROOT")
+
+
+def test_failing_bundle_marks_exactly_the_affected_goals(failing: Evidence) -> None:
+    argument = argue(failing)
+    proof = _by_text(argument, "Property 'fallback_reachable'")
+    prop = _by_text(argument, "Safety property 'no_collision'")
+    cut_in = _by_text(argument, "Scenario cut_in")
+    crossing = _by_text(argument, "Scenario pedestrian_crossing")
+    builtin = _by_text(argument, "Every built-in scenario")
+    assert set(argument.goals("not supported")) == {"G1", proof, prop, cut_in, builtin}
+    assert argument.goals("stale") == (crossing,)
+    assert argument.goals("weak") == ()
+    assert "ego.velocity" in argument.node(proof).detail
+    assert "arbiter verify --graph tests:graph" in argument.node(proof).detail
+    assert "arbiter simulate --builtin cut_in" in argument.node(cut_in).detail
+
+
+def test_weak_verdicts_and_missing_coverage() -> None:
+    data = copy.deepcopy(passing_data())
+    data["verification"][0]["status"] = "bounded"
+    data["coverage"]["leaves"]["missing"] = ["EvadeObject"]
+    argument = argue(Evidence.from_dict(data))
+    weak = _by_text(argument, "Property 'no_undefined_state'")
+    leaves = _by_text(argument, "Every behavior was selected")
+    assert set(argument.goals("weak")) == {weak, "G1"}
+    assert argument.goals("undeveloped") == (leaves,)
+    assert argument.node(leaves).undeveloped and not argument.node(leaves).supported_by
+
+
+def test_changed_graph_makes_proofs_stale(passing: Evidence) -> None:
+    argument = argue(passing, graph_sha256="1" * 64)
+    stale = {n.id for n in argument.nodes if n.text.startswith("Property '") and n.status == "stale"}
+    assert len(stale) == 2
+
+
+def test_known_unsafe_and_residual_risk() -> None:
+    data = copy.deepcopy(passing_data())
+    data["known_unsafe"] = [
+        {"source": "corpus", "name": "hit", "property": "no_collision", "replay": "arbiter replay x"}
+    ]
+    argument = argue(Evidence.from_dict(data))
+    assert argument.residual_risk["upper"] == 0.3085
+    known = _by_text(argument, "Known-unsafe scenarios are identified (1 open)")
+    assert argument.node(known).status == "weak"
+    assert "arbiter replay x" in argument.node(known).detail
