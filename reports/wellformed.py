@@ -1,0 +1,139 @@
+"""Well-formedness of a GSN argument, after the rules gsn2x checks (its binary is not available here).
+
+Each rule has an id and a line of text; a violation names the rule and the node, so a broken
+argument says where it is broken. The result is part of every report.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+from reports.gsn import PREFIX, Argument, Node
+
+__all__ = ["RULES", "Violation", "check"]
+
+RULES: dict[str, str] = {
+    "W01": "node ids are unique",
+    "W02": "an id starts with its type's prefix (G, S, Sn, C, A, J)",
+    "W03": "every link names an existing node",
+    "W04": "there is exactly one root goal (a goal no link leads to)",
+    "W05": "supportedBy leads from a goal or strategy to a goal, strategy or solution",
+    "W06": "inContextOf leads from a goal or strategy to a context, assumption or justification",
+    "W07": "solutions, contexts, assumptions and justifications have no links of their own",
+    "W08": "every goal and strategy is supported or marked undeveloped, not both",
+    "W09": "supportedBy has no cycles",
+    "W10": "every node is reachable from the root",
+}
+
+_ARGUING = {"Goal", "Strategy"}
+_SUPPORTING = {"Goal", "Strategy", "Solution"}
+_CONTEXTUAL = {"Context", "Assumption", "Justification"}
+
+
+@dataclass(frozen=True, slots=True)
+class Violation:
+    """One broken rule at one node."""
+
+    rule: str
+    node: str
+    message: str
+
+    def __str__(self) -> str:
+        return f"{self.rule} {self.node}: {self.message}"
+
+
+def _prefix_matches(node: Node) -> bool:
+    prefix = PREFIX[node.type]
+    rest = node.id[len(prefix) :]
+    if not node.id.startswith(prefix):
+        return False
+    # "S" must not swallow "Sn": a strategy id never continues with "n".
+    return not (node.type == "Strategy" and rest.startswith("n"))
+
+
+def check(argument: Argument) -> tuple[Violation, ...]:
+    """Every violation of :data:`RULES` in ``argument``, in rule order then node order."""
+    found: list[Violation] = []
+    nodes: dict[str, Node] = {}
+    for node_id, count in sorted(Counter(n.id for n in argument.nodes).items()):
+        if count > 1:
+            found.append(Violation("W01", node_id, f"{count} nodes share this id"))
+    for node in argument.nodes:
+        nodes.setdefault(node.id, node)
+        if not _prefix_matches(node):
+            found.append(Violation("W02", node.id, f"a {node.type} id starts with {PREFIX[node.type]!r}"))
+    for node in nodes.values():
+        for target in (*node.supported_by, *node.in_context_of):
+            if target not in nodes:
+                found.append(Violation("W03", node.id, f"links to unknown node {target!r}"))
+    targets = {t for n in nodes.values() for t in (*n.supported_by, *n.in_context_of)}
+    roots = [n.id for n in nodes.values() if n.id not in targets and n.type == "Goal"]
+    if len(roots) != 1:
+        names = ", ".join(roots) or "none"
+        found.append(Violation("W04", roots[1] if roots else "-", f"{len(roots)} root goals: {names}"))
+    for node in nodes.values():
+        for target in node.supported_by:
+            child = nodes.get(target)
+            if child is None:
+                continue
+            if node.type not in _ARGUING or child.type not in _SUPPORTING:
+                found.append(
+                    Violation("W05", node.id, f"supportedBy {target} links a {node.type} to a {child.type}")
+                )
+        for target in node.in_context_of:
+            child = nodes.get(target)
+            if child is None:
+                continue
+            if node.type not in _ARGUING or child.type not in _CONTEXTUAL:
+                found.append(
+                    Violation("W06", node.id, f"inContextOf {target} links a {node.type} to a {child.type}")
+                )
+    for node in nodes.values():
+        if node.type not in _ARGUING and (node.supported_by or node.in_context_of):
+            found.append(Violation("W07", node.id, f"a {node.type} has links of its own"))
+        if node.type in _ARGUING:
+            if not node.supported_by and not node.undeveloped:
+                found.append(Violation("W08", node.id, "neither supported nor marked undeveloped"))
+            if node.supported_by and node.undeveloped:
+                found.append(Violation("W08", node.id, "marked undeveloped but supported"))
+    found.extend(_cycles(nodes))
+    seen = _reachable(nodes, roots)
+    found.extend(
+        Violation("W10", n.id, "not reachable from a root goal") for n in nodes.values() if n.id not in seen
+    )
+    return tuple(found)
+
+
+def _cycles(nodes: dict[str, Node]) -> list[Violation]:
+    """One violation per supportedBy edge that closes a cycle (depth-first, in node order)."""
+    found: list[Violation] = []
+    state: dict[str, int] = {}
+
+    def visit(node_id: str) -> None:
+        state[node_id] = 1
+        for target in nodes[node_id].supported_by:
+            if target not in nodes:
+                continue
+            if state.get(target) == 1:
+                found.append(Violation("W09", node_id, f"supportedBy {target} closes a cycle"))
+            elif target not in state:
+                visit(target)
+        state[node_id] = 2
+
+    for node_id in nodes:
+        if node_id not in state:
+            visit(node_id)
+    return found
+
+
+def _reachable(nodes: dict[str, Node], roots: list[str]) -> set[str]:
+    seen = set(roots)
+    stack = list(roots)
+    while stack:
+        node = nodes[stack.pop()]
+        for target in (*node.supported_by, *node.in_context_of):
+            if target in nodes and target not in seen:
+                seen.add(target)
+                stack.append(target)
+    return seen
