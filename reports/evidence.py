@@ -425,9 +425,7 @@ def collect(
     if examples > 0:
         with tempfile.TemporaryDirectory() as folder:
             store = db if db is not None else Path(folder) / "campaign.sqlite"
-            result = run_campaign(
-                spec, loader, examples, store, seed=seed, duration=duration, progress=False
-            )
+            result = run_campaign(spec, loader, examples, store, seed=seed, duration=duration, progress=False)
             records = read_records(store)
         campaign = _campaign(result, spec)
         judged = [r for r in records if r.infrastructure is None]

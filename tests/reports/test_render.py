@@ -1,0 +1,86 @@
+"""Every output from one call: the passing and the failing bundle, parsed back."""
+
+from __future__ import annotations
+
+import json
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import yaml
+
+from reports.evidence import Evidence, validate
+from reports.render import CSP, FILES, render, texts
+
+
+def test_render_writes_every_file(tmp_path: Path, passing: Evidence) -> None:
+    written = render(passing, tmp_path / "out")
+    assert sorted(written) == sorted(FILES)
+    assert all(path.stat().st_size > 0 for path in written.values())
+
+
+def test_rendering_is_byte_identical(tmp_path: Path, failing: Evidence) -> None:
+    first = {n: p.read_bytes() for n, p in render(failing, tmp_path / "a").items()}
+    again = Evidence.from_dict(json.loads(first["evidence.json"]))
+    second = {n: p.read_bytes() for n, p in render(again, tmp_path / "b").items()}
+    assert first == second
+
+
+def test_html_is_self_contained(passing: Evidence) -> None:
+    html = texts(passing)["report.html"]
+    assert f'<meta http-equiv="Content-Security-Policy" content="{CSP}">' in html
+    assert "<svg" in html and "gsn-G1" in html
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", html)
+    assert "<link" not in html
+    embedded = re.search(r'<script type="application/json" id="evidence">(.*?)</script>', html, re.S)
+    assert embedded is not None
+    validate(json.loads(embedded.group(1))["evidence"])
+
+
+def test_failing_html_shows_counterexample_and_replay(failing: Evidence, passing: Evidence) -> None:
+    html = texts(failing)["report.html"]
+    assert "no option yields a command at ego.velocity = 3.5" in html
+    assert "replay: arbiter verify --graph tests:graph" in html
+    assert "arbiter simulate --builtin cut_in --graph tests:graph" in html
+    marked = set(re.findall(r'<tr id="goal-(G\d+)">', html))
+    assert marked == {"G1", "G3", "G4", "G8", "G9", "G10"}
+    assert 'id="goal-' not in texts(passing)["report.html"]
+
+
+def test_html_escapes_evidence_text() -> None:
+    from tests.reports.conftest import passing_data
+
+    data = passing_data()
+    data["verification"][0]["explanation"] = "<script>alert(1)</script>"
+    html = texts(Evidence.from_dict(data))["report.html"]
+    assert "<script>alert(1)</script>" not in html
+
+
+def test_yaml_parses_with_gsn2x_fields(failing: Evidence) -> None:
+    document = yaml.safe_load(texts(failing)["argument.gsn.yaml"])
+    assert document["G1"]["text"].startswith("The behavior generation")
+    assert set(document["G1"]) <= {"text", "nodeType", "supportedBy", "inContextOf", "undeveloped"}
+    for node in document.values():
+        for target in node.get("supportedBy", []) + node.get("inContextOf", []):
+            assert target in document
+
+
+def test_junit_counts(failing: Evidence, passing: Evidence) -> None:
+    root = ET.fromstring(texts(failing)["junit.xml"])
+    proofs, properties = root.findall("testsuite")
+    assert (proofs.get("tests"), proofs.get("failures")) == ("2", "1")
+    assert [c.get("name") for c in proofs.iter("testcase") if c.find("failure") is not None] == [
+        "fallback_reachable"
+    ]
+    failure = proofs.find("testcase/failure")
+    assert failure is not None and "arbiter verify" in (failure.text or "")
+    assert (properties.get("tests"), properties.get("failures")) == ("2", "1")
+    assert root.get("tests") == "4" and root.get("failures") == "2"
+    clean = ET.fromstring(texts(passing)["junit.xml"])
+    assert clean.get("failures") == "0"
+
+
+def test_markdown_lists_the_marked_goals(failing: Evidence) -> None:
+    markdown = texts(failing)["report.md"]
+    assert "**not supported**" in markdown
+    assert "| G10 | stale |" in markdown
