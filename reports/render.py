@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import jinja2
-import yaml
 
 from reports.diagram import COLOURS, svg
 from reports.evidence import Evidence, schema
@@ -68,22 +67,24 @@ def _embedded(data: Any) -> str:
 
 
 def yaml_text(argument: Argument) -> str:
-    """The argument in gsn2x's YAML format: each id maps to its text, links and undeveloped flag."""
-    document: dict[str, dict[str, Any]] = {}
+    """The argument in gsn2x's YAML format: each id maps to its text, links and undeveloped flag.
+
+    Written line by line (texts as JSON strings, which YAML reads as double-quoted scalars) so the
+    layout matches gsn2x's examples: block mappings per node, flow lists of ids.
+    """
+    lines = ["# GSN argument generated from the evidence bundle; gsn2x format."]
     for node in argument.nodes:
-        entry: dict[str, Any] = {"text": node.text, "nodeType": node.type}
+        lines.append(f"{node.id}:")
+        lines.append(f"  text: {json.dumps(node.text, ensure_ascii=False)}")
+        lines.append(f"  nodeType: {node.type}")
         if node.supported_by:
-            entry["supportedBy"] = list(node.supported_by)
+            lines.append(f"  supportedBy: [{', '.join(node.supported_by)}]")
         if node.in_context_of:
-            entry["inContextOf"] = list(node.in_context_of)
+            lines.append(f"  inContextOf: [{', '.join(node.in_context_of)}]")
         if node.undeveloped:
-            entry["undeveloped"] = True
-        document[node.id] = entry
-    header = "# GSN argument generated from the evidence bundle; gsn2x format.\n"
-    body: str = yaml.safe_dump(
-        document, sort_keys=False, allow_unicode=True, width=100, default_flow_style=None
-    )
-    return header + body
+            lines.append("  undeveloped: true")
+        lines.append("")
+    return "\n".join(lines)
 
 
 def _property_cases(evidence: Evidence) -> list[tuple[str, str]]:

@@ -84,3 +84,14 @@ def test_markdown_lists_the_marked_goals(failing: Evidence) -> None:
     markdown = texts(failing)["report.md"]
     assert "**not supported**" in markdown
     assert "| G10 | stale |" in markdown
+
+
+def test_yaml_keeps_awkward_text() -> None:
+    from reports.gsn import Argument, Node
+    from reports.render import yaml_text
+
+    text = "Domain: a: 'b' \"c\" # d\n[e]"
+    node = Node("G1", "Goal", text, undeveloped=True)
+    assert yaml.safe_load(yaml_text(Argument((node,)))) == {
+        "G1": {"text": text, "nodeType": "Goal", "undeveloped": True}
+    }
