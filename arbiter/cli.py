@@ -23,7 +23,7 @@ __all__ = [
     "main",
 ]
 
-COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate", "fuzz", "replay")
+COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate", "fuzz", "replay", "report", "safety_case")
 
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141

@@ -1,0 +1,93 @@
+"""``arbiter safety-case``: collect the evidence of a graph and write its safety-case report.
+
+Proves the graph's properties with Z3, runs the built-in scenarios (all, or each ``--scenario``)
+and a property campaign of ``--examples N`` generated scenarios (default 4, a small budget; raise it
+for a real assessment), then writes the report into ``-o OUT_DIR`` as ``arbiter report`` does, with
+the bundle as evidence.json. Exit codes as ``arbiter report``: 0 top goal supported, 1 not, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from arbiter.errors import UsageError
+
+__all__ = ["DEFAULT_EXAMPLES", "register", "run"]
+
+DEFAULT_EXAMPLES = 4
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``safety-case`` sub-command."""
+    from arbiter.simulate import DEFAULT_GRAPH
+
+    parser = subparsers.add_parser(
+        "safety-case",
+        help="collect evidence (proofs, scenarios, campaign) and write the safety-case report",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
+    )
+    parser.add_argument(
+        "--examples",
+        type=int,
+        default=DEFAULT_EXAMPLES,
+        metavar="N",
+        help=f"campaign runs ({DEFAULT_EXAMPLES})",
+    )
+    parser.add_argument(
+        "--scenario", action="append", default=None, metavar="NAME", help="a built-in scenario (repeatable)"
+    )
+    parser.add_argument("--duration", type=float, default=None, metavar="S", help="simulated seconds per run")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
+    parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="Z3 budget per property")
+    parser.add_argument("-o", "--out", type=Path, required=True, metavar="OUT_DIR", help="output directory")
+    parser.set_defaults(func=run)
+
+
+def _check(args: argparse.Namespace) -> None:
+    from scenario_library import library
+
+    if args.examples < 0:
+        raise UsageError(f"--examples must be >= 0, got {args.examples}")
+    if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
+        raise UsageError(f"--duration must be finite and > 0, got {args.duration}")
+    if not (math.isfinite(args.timeout) and args.timeout > 0):
+        raise UsageError(f"--timeout must be finite and > 0, got {args.timeout}")
+    for name in args.scenario or ():
+        if name not in library.names():
+            raise UsageError(
+                f"--scenario {name}: no such built-in scenario; known: {', '.join(library.names())}"
+            )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Collect, then write the report."""
+    from arbiter.report import write
+    from arbiter.simulate import load_experiment
+    from reports.evidence import EvidenceError, collect
+    from reports.render import RenderError
+
+    try:
+        _check(args)
+        load_experiment(args.graph)
+        print(f"arbiter safety-case: collecting evidence for {args.graph}", file=sys.stderr)
+        evidence = collect(
+            args.graph,
+            load_experiment,
+            scenarios=args.scenario,
+            examples=args.examples,
+            duration=args.duration,
+            seed=args.seed,
+            timeout_s=args.timeout,
+        )
+        return write(evidence, args.out)
+    except (EvidenceError, RenderError, UsageError) as error:
+        print(f"arbiter safety-case: {error}")
+        return 2
