@@ -13,7 +13,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from reports.gsn import Argument, Node, NodeStatus
 
-__all__ = ["COLOURS", "svg"]
+__all__ = ["COLOURS", "GAP_X", "GAP_Y", "HEIGHT", "MARGIN", "WIDTH", "svg"]
 
 #: Stroke and fill per status: green, red, amber, grey and purple, legible in grey-scale print too
 #: because the status is also written in each box.

@@ -19,8 +19,10 @@ from pathlib import Path
 from typing import Any
 
 from arbitration import Arbitrator, Behavior, Option, iter_options
+from reports.errors import ReportError
 
 __all__ = [
+    "FALLBACK",
     "SCHEMA_VERSION",
     "Configuration",
     "Evidence",
@@ -38,10 +40,11 @@ __all__ = [
 
 SCHEMA_VERSION = "1"
 FALLBACK = "SafeStop"
+"""The behavior whose time in control is the time in fallback."""
 _PACKAGES = ("arbitration-harness", "z3-solver", "hypothesis", "numpy", "shapely", "lxml", "Jinja2")
 
 
-class EvidenceError(ValueError):
+class EvidenceError(ReportError, ValueError):
     """An evidence file that cannot be read or does not match the evidence schema."""
 
 

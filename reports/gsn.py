@@ -19,6 +19,7 @@ from typing import Any, Literal, TypeAlias
 from reports.evidence import Evidence, file_sha256
 
 __all__ = [
+    "PREFIX",
     "RANK",
     "Argument",
     "Node",

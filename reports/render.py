@@ -16,11 +16,12 @@ from typing import Any
 import jinja2
 
 from reports.diagram import COLOURS, svg
+from reports.errors import ReportError
 from reports.evidence import Evidence, schema
 from reports.gsn import Argument, argue
 from reports.wellformed import RULES, Violation, check
 
-__all__ = ["FILES", "RenderError", "junit", "render", "texts", "yaml_text"]
+__all__ = ["CSP", "FILES", "RenderError", "junit", "render", "texts", "yaml_text"]
 
 FILES = (
     "report.html",
@@ -34,7 +35,7 @@ CSP = "default-src 'none'; style-src 'unsafe-inline'; img-src data:"
 _WEAK = {"bounded", "vacuous", "unknown"}
 
 
-class RenderError(OSError):
+class RenderError(ReportError, OSError):
     """The output directory cannot be written."""
 
 
