@@ -286,8 +286,13 @@ def _command_failures(ticks: Sequence[Any]) -> dict[str, int]:
 
 
 def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) -> dict[str, float | None]:
-    """Safety performance indicators over all runs: rates per tick, minima, time in fallback."""
+    """Safety performance indicators over all runs: rates per tick, minima, time in fallback.
+
+    The command-failure rate is over the built-in scenario ticks only: campaign records keep no
+    per-tick trace, so counting their ticks in the denominator would understate the rate.
+    """
     ticks = sum(float(r.metrics.get("ticks") or 0.0) for r in runs)
+    traced = ticks
     violations = sum(float(r.metrics.get("domain_violations") or 0.0) for r in runs)
     failures = sum(float(r.metrics.get("command_failure_ticks") or 0.0) for r in runs)
     fallback = sum(float(r.metrics.get("fallback_time") or 0.0) for r in runs)
@@ -302,7 +307,7 @@ def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) 
     return {
         "ticks": ticks,
         "domain_violation_rate": violations / ticks if ticks else None,
-        "command_failure_rate": failures / ticks if ticks else None,
+        "command_failure_rate": failures / traced if traced else None,
         "min_ttc": min((float(t) for t in ttcs if t is not None), default=None),
         "min_headway": min((float(h) for h in headways if h is not None), default=None),
         "fallback_time": fallback,

@@ -69,3 +69,22 @@ def test_collect_builds_a_valid_bundle() -> None:
     assert data["campaign"]["runs"] == 1
     assert {r["name"] for r in data["verification"]} >= {"no_undefined_state", "fallback_reachable"}
     assert data["indicators"]["ticks"] > 0
+
+
+def test_command_failure_rate_counts_only_traced_ticks() -> None:
+    from reports.evidence import ScenarioRun, indicators
+
+    run = ScenarioRun(
+        "s", "f", "0" * 64, "goal", "", [], {"ticks": 10.0, "command_failure_ticks": 2.0}, {"X": 2}, []
+    )
+    campaign = {
+        "ticks": 90.0,
+        "domain_violations": 9.0,
+        "fallback_time": 1.0,
+        "min_ttc": 1.0,
+        "min_headway": None,
+    }
+    found = indicators([run], campaign)
+    assert found["command_failure_rate"] == 0.2
+    assert found["domain_violation_rate"] == 0.09
+    assert found["ticks"] == 100.0 and found["min_ttc"] == 1.0 and found["min_headway"] is None
