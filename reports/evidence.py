@@ -487,7 +487,7 @@ def collect(
         _jsonable(proofs),
         runs,
         _jsonable(campaign),
-        _jsonable(coverage.summary(root)),
+        _jsonable(coverage.summary(root, math.prod(r.bins for _, r in DEFAULT_ODD.ranges()))),
         indicators(runs, campaign),
         _jsonable(known),
         {b.name: str(b.precondition) for b in iter_options(root) if isinstance(b, Behavior)},
