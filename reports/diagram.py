@@ -1,8 +1,8 @@
 """The GSN diagram as inline SVG: a deterministic layered tree layout with status colours.
 
-Each node hangs under the first parent that reaches it (supportedBy before inContextOf); a node
-shared by several parents (an assumption) is drawn once, with an edge from each of them. Leaves take
-consecutive slots left to right and a parent sits over the middle of its children.
+Each node hangs under the first parent that reaches it (inContextOf before supportedBy); a node
+shared by several parents (an assumption) is drawn once, with an edge from each of them. A parent
+sits over its children, which wrap into rows of at most `ROW`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 from reports.gsn import Argument, Node, NodeStatus
 
-__all__ = ["COLOURS", "GAP_X", "GAP_Y", "HEIGHT", "MARGIN", "WIDTH", "svg"]
+__all__ = ["COLOURS", "GAP_X", "GAP_Y", "HEIGHT", "MARGIN", "ROW", "WIDTH", "svg"]
 
 #: Stroke and fill per status: green, red, amber, grey and purple, legible in grey-scale print too
 #: because the status is also written in each box.
@@ -35,35 +35,119 @@ class _Placed:
     y: float
 
 
-def _layout(argument: Argument) -> dict[str, _Placed]:
+#: A row of children is at most this many boxes wide; wider ones wrap into further rows, so an
+#: argument grows down the page (printable) instead of sideways.
+ROW = 6
+_TRUNK = 14
+_ROW_WIDTH = ROW * (WIDTH + GAP_X) - GAP_X
+
+
+def _tree(argument: Argument) -> dict[str, list[str]]:
+    """Each node's own children: every node hangs under the first parent reaching it depth-first."""
     nodes = {n.id: n for n in argument.nodes}
     targets = {t for n in argument.nodes for t in (*n.supported_by, *n.in_context_of)}
-    roots = [n.id for n in argument.nodes if n.id not in targets] or [argument.nodes[0].id]
-    placed: dict[str, _Placed] = {}
-    owner: set[str] = set()
-    slot = [0]
+    order = [n.id for n in argument.nodes if n.id not in targets] + [n.id for n in argument.nodes]
+    kids: dict[str, list[str]] = {}
+    seen: set[str] = set()
 
-    def place(node_id: str, depth: int) -> float:
-        owner.add(node_id)
+    def walk(node_id: str) -> None:
         node = nodes[node_id]
-        children = [c for c in (*node.in_context_of, *node.supported_by) if c in nodes and c not in owner]
-        owner.update(children)
-        xs = [place(c, depth + 1) for c in children]
-        if xs:
-            x = (min(xs) + max(xs)) / 2
-        else:
-            x = MARGIN + slot[0] * (WIDTH + GAP_X)
-            slot[0] += 1
-        placed[node_id] = _Placed(node, x, MARGIN + depth * (HEIGHT + GAP_Y))
-        return x
+        children = list(dict.fromkeys(c for c in (*node.in_context_of, *node.supported_by) if c in nodes))
+        kids[node_id] = [c for c in children if c not in seen]
+        seen.update(kids[node_id])
+        for child in kids[node_id]:
+            walk(child)
 
-    for root in roots:
-        if root not in owner:
-            place(root, 0)
-    for node in argument.nodes:
-        if node.id not in owner:
-            place(node.id, 0)
-    return placed
+    for node_id in order:
+        if node_id not in seen:
+            seen.add(node_id)
+            walk(node_id)
+    return kids
+
+
+class _Layout:
+    """Org-chart layout: a parent over rows of its children, joined by a trunk and one bus per row."""
+
+    def __init__(self, argument: Argument) -> None:
+        self.nodes = {n.id: n for n in argument.nodes}
+        self.kids = _tree(argument)
+        self.placed: dict[str, _Placed] = {}
+        self.wires: list[str] = []
+        self.sizes: dict[str, tuple[float, float]] = {}
+        owned = {c for children in self.kids.values() for c in children}
+        x = float(MARGIN)
+        for node_id in self.kids:
+            if node_id not in owned:
+                self.place(node_id, x, float(MARGIN))
+                x += self.size(node_id)[0] + GAP_X
+
+    def rows(self, node_id: str) -> list[list[str]]:
+        """The children in rows no wider than the row width (a wider child has a row of its own)."""
+        rows: list[list[str]] = []
+        width = 0.0
+        for child in self.kids[node_id]:
+            w = self.size(child)[0]
+            if rows and width + GAP_X + w <= _ROW_WIDTH:
+                rows[-1].append(child)
+                width += GAP_X + w
+            else:
+                rows.append([child])
+                width = w
+        return rows
+
+    def size(self, node_id: str) -> tuple[float, float]:
+        """Width and height of the subtree of ``node_id``."""
+        if node_id not in self.sizes:
+            rows = self.rows(node_id)
+            if not rows:
+                self.sizes[node_id] = (float(WIDTH), float(HEIGHT))
+            else:
+                trunk = _TRUNK if len(rows) > 1 else 0
+                widths = [sum(self.size(c)[0] for c in row) + GAP_X * (len(row) - 1) for row in rows]
+                heights = [max(self.size(c)[1] for c in row) for row in rows]
+                width = max(float(WIDTH), trunk + max(widths))
+                self.sizes[node_id] = (width, HEIGHT + sum(h + GAP_Y for h in heights))
+        return self.sizes[node_id]
+
+    def place(self, node_id: str, x: float, y: float) -> None:
+        """Place the subtree of ``node_id`` with its top left at (x, y) and wire it."""
+        node = self.nodes[node_id]
+        rows = self.rows(node_id)
+        width = self.size(node_id)[0]
+        px = x + (width - WIDTH) / 2
+        self.placed[node_id] = _Placed(node, px, y)
+        if not rows:
+            return
+        inner = x + (_TRUNK if len(rows) > 1 else 0)
+        top = y + HEIGHT + GAP_Y
+        buses: list[tuple[float, list[float]]] = []
+        for row in rows:
+            cx, centres = inner, []
+            for child in row:
+                self.place(child, cx, top)
+                centres.append(self.placed[child].x + WIDTH / 2)
+                cx += self.size(child)[0] + GAP_X
+            buses.append((top - GAP_Y / 2, centres))
+            top += max(self.size(c)[1] for c in row) + GAP_Y
+        centre = px + WIDTH / 2
+        trunk = x + _TRUNK / 2 if len(rows) > 1 else centre
+        first_bus = buses[0][0]
+        self.wires.append(_line(centre, y + HEIGHT, centre, first_bus))
+        if len(rows) > 1:
+            self.wires.append(_line(trunk, first_bus, trunk, buses[-1][0]))
+        for bus, centres in buses:
+            left, right = (
+                min([trunk, centre if bus == first_bus else trunk, *centres]),
+                max([trunk, centre if bus == first_bus else trunk, *centres]),
+            )
+            self.wires.append(_line(left, bus, right, bus))
+            for cx in centres:
+                self.wires.append(_line(cx, bus, cx, bus + GAP_Y / 2, arrow=True))
+
+
+def _line(x1: float, y1: float, x2: float, y2: float, arrow: bool = False) -> str:
+    head = ' marker-end="url(#solid)"' if arrow else ""
+    return f'<line x1="{x1}" y1="{y1}" x2="{x2}" y2="{y2}" stroke="#444" stroke-width="1.2"{head}/>'
 
 
 def _shape(node: Node, x: float, y: float, stroke: str, fill: str) -> str:
@@ -92,27 +176,27 @@ def _label(node: Node, x: float, y: float) -> str:
 
 
 def svg(argument: Argument) -> str:
-    """The argument as one ``<svg>`` element (no external references)."""
-    placed = _layout(argument)
+    """The argument as one ``<svg>`` element (no external references).
+
+    Edges to a node's own children run along the trunk and buses; a shared node (an assumption
+    several goals rest on) gets a dashed line with a hollow head from each further parent.
+    """
+    layout = _Layout(argument)
+    placed = layout.placed
     width = max((p.x for p in placed.values()), default=0.0) + WIDTH + MARGIN
     height = max((p.y for p in placed.values()), default=0.0) + HEIGHT + MARGIN
-    edges: list[str] = []
+    edges = list(layout.wires)
+    drawn = _tree_edges(argument, placed)
     for item in placed.values():
-        for kind, targets in (
-            ("supportedBy", item.node.supported_by),
-            ("inContextOf", item.node.in_context_of),
-        ):
-            for target in targets:
-                child = placed.get(target)
-                if child is None:
-                    continue
-                x1, y1 = item.x + WIDTH / 2, item.y + HEIGHT
-                x2, y2 = child.x + WIDTH / 2, child.y
-                head = "solid" if kind == "supportedBy" else "hollow"
-                edges.append(
-                    f'<line x1="{x1}" y1="{y1}" x2="{x2}" y2="{y2}" stroke="#444" stroke-width="1.2"'
-                    f' marker-end="url(#{head})"/>'
-                )
+        for target in (*item.node.supported_by, *item.node.in_context_of):
+            child = placed.get(target)
+            if child is None or (item.node.id, target) in drawn:
+                continue
+            edges.append(
+                f'<line x1="{item.x + WIDTH / 2}" y1="{item.y + HEIGHT}" x2="{child.x + WIDTH / 2}"'
+                f' y2="{child.y}" stroke="#888" stroke-width="1" stroke-dasharray="4 3"'
+                ' marker-end="url(#hollow)"/>'
+            )
     boxes: list[str] = []
     for item in placed.values():
         stroke, fill = COLOURS[item.node.status]
@@ -133,3 +217,8 @@ def svg(argument: Argument) -> str:
         f' viewBox="0 0 {width:.0f} {height:.0f}" role="img" aria-label="GSN argument"'
         f' font-family="sans-serif">{defs}{"".join(edges)}{"".join(boxes)}</svg>'
     )
+
+
+def _tree_edges(argument: Argument, placed: dict[str, _Placed]) -> set[tuple[str, str]]:
+    """The (parent, child) pairs the trunk-and-bus wiring already draws."""
+    return {(parent, child) for parent, children in _tree(argument).items() for child in children}
