@@ -95,3 +95,13 @@ def test_yaml_keeps_awkward_text() -> None:
     assert yaml.safe_load(yaml_text(Argument((node,)))) == {
         "G1": {"text": text, "nodeType": "Goal", "undeveloped": True}
     }
+
+
+def test_junit_skips_weak_verdicts() -> None:
+    from tests.reports.conftest import passing_data
+
+    data = passing_data()
+    data["verification"][0]["status"] = "unknown"
+    suite = ET.fromstring(texts(Evidence.from_dict(data))["junit.xml"]).find("testsuite")
+    assert suite is not None
+    assert (suite.get("skipped"), suite.get("failures")) == ("1", "0")
