@@ -86,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
             duration=args.duration,
             seed=args.seed,
             timeout_s=args.timeout,
+            progress=lambda step: print(f"  {step}", file=sys.stderr),
         )
         return write(evidence, args.out)
     except (EvidenceError, RenderError, UsageError) as error:

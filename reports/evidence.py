@@ -403,12 +403,14 @@ def collect(
     timeout_s: float = 30.0,
     k: int | None = 3,
     db: Path | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> Evidence:
     """Run verification, the built-in scenarios (default: all) and a campaign of ``examples`` runs.
 
     ``loader`` turns ``spec`` into an `simulation.Experiment`; it must be a picklable module-level
-    function because the campaign's worker processes call it too.
+    function because the campaign's worker processes call it too. ``progress`` is told each step.
     """
+    say = progress if progress is not None else (lambda _: None)
     import verification
     from property_tests import DEFAULT_ODD, corpus
     from property_tests.campaign import clopper_pearson, read_records, run_campaign
@@ -419,18 +421,21 @@ def collect(
     root = experiment.graph
     if not isinstance(root, Arbitrator):
         raise EvidenceError(f"{spec}: the graph is not an arbitrator")
+    say(f"verifying {root.name}")
     summary = verification.check(root, timeout_s=timeout_s, k=k)
     proofs = [{**r.to_dict(), "rests_on": r.rests_on()} for r in summary.results]
     names = list(library.names() if scenarios is None else scenarios)
     runs: list[ScenarioRun] = []
     coverage = Coverage()
-    for name in names:
+    for position, name in enumerate(names, 1):
+        say(f"scenario {position}/{len(names)}: {name}")
         run, seen = _scenario_run(name, root, experiment.situation, duration, seed)
         runs.append(run)
         coverage = coverage.merge(seen)
     campaign: dict[str, Any] | None = None
     known: list[dict[str, Any]] = []
     if examples > 0:
+        say(f"campaign of {examples} generated scenarios")
         with tempfile.TemporaryDirectory() as folder:
             store = db if db is not None else Path(folder) / "campaign.sqlite"
             result = run_campaign(spec, loader, examples, store, seed=seed, duration=duration, progress=False)

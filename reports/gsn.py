@@ -132,9 +132,17 @@ class _Builder:
         )
 
 
-def scenario_is_stale(file: str, recorded: str) -> bool:
-    """Whether the scenario file is gone or its bytes no longer hash to ``recorded``."""
+def scenario_is_stale(file: str, recorded: str, name: str = "") -> bool:
+    """Whether the scenario file is gone or its bytes no longer hash to ``recorded``.
+
+    A bundle read on another machine names a path that may not exist there; a built-in scenario is
+    then looked up in this installation's library by ``name``.
+    """
+    from scenario_library import library
+
     path = Path(file)
+    if not path.is_file() and name in library.names():
+        path = library.path(name)
     return not path.is_file() or file_sha256(path) != recorded
 
 
@@ -273,7 +281,7 @@ def argue(
     scenario_goals = []
     for index, run in enumerate(evidence.scenarios):
         recorded = config.scenario_files.get(run.name, "")
-        stale = recorded != run.sha256 or scenario_is_stale(run.file, run.sha256)
+        stale = recorded != run.sha256 or scenario_is_stale(run.file, run.sha256, run.name)
         failed = run.failed
         status = "not supported" if failed else "stale" if stale else "supported"
         replay = f"arbiter simulate --builtin {run.name} --graph {spec}"

@@ -64,3 +64,11 @@ def test_known_unsafe_and_residual_risk() -> None:
     known = _by_text(argument, "Known-unsafe scenarios are identified (1 open)")
     assert argument.node(known).status == "weak"
     assert "arbiter replay x" in argument.node(known).detail
+
+
+def test_moved_bundle_finds_built_in_scenarios_by_name(passing: Evidence) -> None:
+    from reports.gsn import scenario_is_stale
+
+    recorded = passing.scenarios[0].sha256
+    assert not scenario_is_stale("/elsewhere/cut_in.xml", recorded, "cut_in")
+    assert scenario_is_stale("/elsewhere/cut_in.xml", recorded, "")
