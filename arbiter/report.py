@@ -1,6 +1,6 @@
 """``arbiter report``: the safety-case report of an evidence bundle.
 
-Reads ``EVIDENCE.json`` (as written by ``arbiter safety-case``), builds the GSN argument and writes
+Reads ``EVIDENCE.json`` (as written by ``arbiter safety-case``; a directory stands for its evidence.json), builds the GSN argument and writes
 into ``-o OUT_DIR``: report.html, report.md, evidence.json, evidence.schema.json, argument.gsn.yaml
 and junit.xml. With ``--graph MODULE:ATTR`` the evidence is compared with that graph as it is now:
 proofs of another graph or domain are marked stale. Exit code 0 when the top goal is supported, 1
@@ -26,7 +26,12 @@ def register(subparsers: Any) -> None:
         description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    parser.add_argument("evidence", type=Path, metavar="EVIDENCE.json", help="an evidence bundle")
+    parser.add_argument(
+        "evidence",
+        type=Path,
+        metavar="EVIDENCE.json",
+        help="an evidence bundle, or the directory holding evidence.json",
+    )
     parser.add_argument("-o", "--out", type=Path, required=True, metavar="OUT_DIR", help="output directory")
     parser.add_argument(
         "--graph", default=None, metavar="MODULE:ATTR", help="the current graph, to detect stale proofs"
@@ -60,7 +65,8 @@ def run(args: argparse.Namespace) -> int:
     from reports.render import RenderError
 
     try:
-        evidence = load(args.evidence)
+        path = args.evidence / "evidence.json" if args.evidence.is_dir() else args.evidence
+        evidence = load(path)
         return write(evidence, args.out, args.graph)
     except (EvidenceError, RenderError, UsageError) as error:
         print(f"arbiter report: {error}")

@@ -74,5 +74,5 @@ def test_safety_case_end_to_end(tmp_path: Path) -> None:
     assert code in (0, 1)
     assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
     again = tmp_path / "again"
-    assert main(["report", str(out / "evidence.json"), "-o", str(again)]) == code
+    assert main(["report", str(out), "-o", str(again)]) == code
     assert (again / "report.html").read_bytes() == (out / "report.html").read_bytes()
