@@ -1,7 +1,8 @@
 """``arbiter report``: the safety-case report of an evidence bundle.
 
-Reads ``EVIDENCE.json`` (as written by ``arbiter safety-case``; a directory stands for its evidence.json), builds the GSN argument and writes
-into ``-o OUT_DIR``: report.html, report.md, evidence.json, evidence.schema.json, argument.gsn.yaml
+Reads ``EVIDENCE.json`` (as written by ``arbiter safety-case``; a directory stands for its
+evidence.json), builds the GSN argument and writes into ``-o OUT_DIR``: report.html, report.md,
+evidence.json, evidence.schema.json, argument.gsn.yaml
 and junit.xml. With ``--graph MODULE:ATTR`` the evidence is compared with that graph as it is now:
 proofs of another graph or domain are marked stale. Exit code 0 when the top goal is supported, 1
 when it is not (red, amber, grey or stale), 2 for a missing or invalid bundle or an unusable graph.
