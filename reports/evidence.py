@@ -364,12 +364,23 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
-def _campaign(summary: Any, graph_spec: str) -> dict[str, Any]:
-    """The campaign summary as evidence, with totals the indicators need."""
+def _campaign(summary: Any, records: Sequence[Any], graph_spec: str) -> dict[str, Any]:
+    """The campaign as evidence: its summary, a failure-rate bound per run, and the totals the
+    indicators need (from the judged records; infrastructure failures are no verdicts)."""
+    from property_tests.campaign import clopper_pearson
+
+    judged = [r for r in records if r.infrastructure is None]
+    failed = sum(1 for r in judged if r.failed)
+    low, high = clopper_pearson(failed, len(judged))
+
+    def least(key: str) -> float | None:
+        return min((float(v) for r in judged if (v := r.metrics.get(key)) is not None), default=None)
+
     return {
         "runs": summary.runs,
         "infrastructure": summary.infrastructure,
         "failures": dict(sorted(summary.failures.items())),
+        "failure_bound": {"failed_runs": failed, "low": low, "high": high, "confidence": 0.95},
         "cells": [
             {"cell": list(cell), "runs": n, "failed": k, "low": lo, "high": hi}
             for cell, (n, k, lo, hi) in sorted(summary.cells.items())
@@ -384,11 +395,11 @@ def _campaign(summary: Any, graph_spec: str) -> dict[str, Any]:
             }
             for r in summary.worst
         ],
-        "ticks": 0.0,
-        "domain_violations": 0.0,
-        "fallback_time": 0.0,
-        "min_ttc": None,
-        "min_headway": None,
+        "ticks": sum(float(r.metrics.get("ticks") or 0.0) for r in judged),
+        "domain_violations": sum(float(r.metrics.get("domain_violations") or 0.0) for r in judged),
+        "fallback_time": sum(float(r.metrics.get("fallback_time") or 0.0) for r in judged),
+        "min_ttc": least("min_ttc"),
+        "min_headway": least("min_headway"),
     }
 
 
@@ -413,7 +424,7 @@ def collect(
     say = progress if progress is not None else (lambda _: None)
     import verification
     from property_tests import DEFAULT_ODD, corpus
-    from property_tests.campaign import clopper_pearson, read_records, run_campaign
+    from property_tests.campaign import read_records, run_campaign
     from property_tests.coverage import Coverage
     from scenario_library import library
 
@@ -440,18 +451,8 @@ def collect(
             store = db if db is not None else Path(folder) / "campaign.sqlite"
             result = run_campaign(spec, loader, examples, store, seed=seed, duration=duration, progress=False)
             records = read_records(store)
-        campaign = _campaign(result, spec)
+        campaign = _campaign(result, records, spec)
         judged = [r for r in records if r.infrastructure is None]
-        failed = sum(1 for r in judged if r.failed)
-        low, high = clopper_pearson(failed, len(judged))
-        campaign["failure_bound"] = {"failed_runs": failed, "low": low, "high": high, "confidence": 0.95}
-        campaign["ticks"] = sum(float(r.metrics.get("ticks") or 0.0) for r in judged)
-        campaign["domain_violations"] = sum(float(r.metrics.get("domain_violations") or 0.0) for r in judged)
-        campaign["fallback_time"] = sum(float(r.metrics.get("fallback_time") or 0.0) for r in judged)
-        ttcs = [r.metrics["min_ttc"] for r in judged if r.metrics.get("min_ttc") is not None]
-        heads = [r.metrics["min_headway"] for r in judged if r.metrics.get("min_headway") is not None]
-        campaign["min_ttc"] = min((float(t) for t in ttcs if t is not None), default=None)
-        campaign["min_headway"] = min((float(h) for h in heads if h is not None), default=None)
         coverage = coverage.merge(result.coverage)
         known += [
             {
