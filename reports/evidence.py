@@ -242,17 +242,18 @@ def domain_fingerprint(root: Arbitrator) -> str:
 
 
 def _git_revision() -> str:
+    """HEAD of the checkout the package runs from, with ``-dirty`` when tracked files differ from it."""
+    here = Path(__file__).resolve().parent
     try:
-        done = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            capture_output=True,
-            text=True,
-            check=False,
-            cwd=Path(__file__).resolve().parent,
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=False, cwd=here
         )
+        diff = subprocess.run(["git", "diff", "--quiet", "HEAD"], capture_output=True, check=False, cwd=here)
     except OSError:
         return "unknown"
-    return done.stdout.strip() if done.returncode == 0 else "unknown"
+    if head.returncode != 0:
+        return "unknown"
+    return head.stdout.strip() + ("-dirty" if diff.returncode == 1 else "")
 
 
 def _packages() -> dict[str, str]:
