@@ -176,7 +176,8 @@ def _label(node: Node, x: float, y: float) -> str:
 
 
 def svg(argument: Argument) -> str:
-    """The argument as one ``<svg>`` element (no external references).
+    """The argument as one ``<svg>`` element (no external references). A solution links to its
+    evidence in the page (``#ev-verification-2``).
 
     Edges to a node's own children run along the trunk and buses; a shared node (an assumption
     several goals rest on) gets a dashed line with a hollow head from each further parent.
@@ -201,10 +202,13 @@ def svg(argument: Argument) -> str:
     for item in placed.values():
         stroke, fill = COLOURS[item.node.status]
         title = f"{item.node.id} ({item.node.type}, {item.node.status}): {item.node.text}"
+        picture = f"{_shape(item.node, item.x, item.y, stroke, fill)}{_label(item.node, item.x, item.y)}"
+        if item.node.evidence:
+            anchor = "#ev-" + item.node.evidence.replace("/", "-")
+            picture = f"<a href={quoteattr(anchor)}>{picture}</a>"
         boxes.append(
             f'<g id={quoteattr("gsn-" + item.node.id)} class="gsn-node">'
-            f"<title>{escape(title)}</title>"
-            f"{_shape(item.node, item.x, item.y, stroke, fill)}{_label(item.node, item.x, item.y)}</g>"
+            f"<title>{escape(title)}</title>{picture}</g>"
         )
     defs = (
         '<defs><marker id="solid" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="8" markerHeight="8"'

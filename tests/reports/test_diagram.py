@@ -27,7 +27,7 @@ def test_every_node_drawn_once_without_overlap() -> None:
     assert sorted(ids) == sorted(f"gsn-{n.id}" for n in argument.nodes)
     corners = []
     for group in root.iter("{http://www.w3.org/2000/svg}g"):
-        text = group.find("{http://www.w3.org/2000/svg}text")
+        text = group.find(".//{http://www.w3.org/2000/svg}text")
         assert text is not None
         corners.append((float(text.get("x", 0)) - WIDTH / 2, float(text.get("y", 0)) - 17))
     for i, (x1, y1) in enumerate(corners):

@@ -105,3 +105,11 @@ def test_junit_skips_weak_verdicts() -> None:
     suite = ET.fromstring(texts(Evidence.from_dict(data))["junit.xml"]).find("testsuite")
     assert suite is not None
     assert (suite.get("skipped"), suite.get("failures")) == ("1", "0")
+
+
+def test_solutions_link_to_evidence_in_the_page(failing: Evidence) -> None:
+    html = texts(failing)["report.html"]
+    anchors = set(re.findall(r'<a href="#(ev-[\w-]+)">', html))
+    assert "ev-verification-1" in anchors and "ev-scenarios-0" in anchors
+    for anchor in anchors:
+        assert f'id="{anchor}"' in html
