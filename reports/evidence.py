@@ -16,10 +16,14 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import metadata, resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from arbitration import Arbitrator, Behavior, Option, iter_options
 from reports.errors import ReportError
+
+if TYPE_CHECKING:
+    from property_tests.coverage import Coverage
+    from simulation import SituationFunction
 
 __all__ = [
     "FALLBACK",
@@ -316,8 +320,8 @@ def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) 
 
 
 def _scenario_run(
-    name: str, root: Any, situation: Any, duration: float | None, seed: int
-) -> tuple[ScenarioRun, Any]:
+    name: str, root: Arbitrator, situation: SituationFunction, duration: float | None, seed: int
+) -> tuple[ScenarioRun, Coverage]:
     """Run one built-in scenario; return its evidence and its coverage."""
     from property_tests import check_all
     from property_tests.coverage import coverage_of_run
