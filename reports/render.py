@@ -18,6 +18,7 @@ import jinja2
 from reports.diagram import COLOURS, svg
 from reports.errors import ReportError
 from reports.evidence import Evidence, schema
+from reports.figures import histogram
 from reports.gsn import Argument, argue
 from reports.wellformed import RULES, Violation, check
 
@@ -175,6 +176,18 @@ def _context(evidence: Evidence, argument: Argument, violations: tuple[Violation
     }
 
 
+def _margins(evidence: Evidence) -> list[str]:
+    """Histograms of each run's minimum TTC and time headway (scenario runs and campaign worst runs)."""
+    ttc = [r.metrics.get("min_ttc") for r in evidence.scenarios]
+    thw = [r.metrics.get("min_headway") for r in evidence.scenarios]
+    if evidence.campaign is not None:
+        ttc += [w.get("min_ttc") for w in evidence.campaign["worst"]]
+    return [
+        histogram([float(v) for v in ttc if v is not None], "minimum TTC per run", "s"),
+        histogram([float(v) for v in thw if v is not None], "minimum time headway per scenario run", "s"),
+    ]
+
+
 def texts(
     evidence: Evidence, *, graph_sha256: str | None = None, domain_sha256: str | None = None
 ) -> dict[str, str]:
@@ -185,7 +198,7 @@ def texts(
     context = _context(evidence, argument, violations)
     data = {"evidence": evidence.to_dict(), "argument": argument.to_dict()}
     html = env.get_template("report.html.j2").render(
-        **context, diagram=svg(argument), embedded=_embedded(data)
+        **context, diagram=svg(argument), embedded=_embedded(data), margins=_margins(evidence)
     )
     markdown = env.get_template("report.md.j2").render(**context)
     return {
