@@ -21,6 +21,7 @@ from arbiter.errors import ArbiterError
 from arbitration.errors import ArbitrationError
 from behaviors.errors import BehaviorError
 from property_tests.errors import PropertyTestError
+from reports.errors import ReportError
 from scenario_library.errors import ScenarioLibraryError
 from simulation.errors import SimulationError
 from verification.errors import VerificationError
@@ -44,6 +45,7 @@ ROOT_ERRORS: dict[str, type[Exception]] = {
     "behaviors": BehaviorError,
     "verification": VerificationError,
     "property_tests": PropertyTestError,
+    "reports": ReportError,
     "arbiter": ArbiterError,
 }
 
