@@ -18,12 +18,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import inspect
-import os
 import sys
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from arbiter.errors import ArbiterError
@@ -44,7 +41,6 @@ __all__ = [
     "register",
     "resolve",
     "run",
-    "write_atomically",
 ]
 
 DEFAULT_GRAPH = "verification.examples:safe_driving"
@@ -120,6 +116,14 @@ def register(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Verify the graph named by ``args`` and print the report; returns the exit code."""
+    from arbiter.output import OutputError, atomic_output, check_output
+
+    try:
+        # The output is checked before the proofs, so an unusable --json path costs no run.
+        output = None if not args.json else check_output(args.json, "--json", suffixes=(".json",))
+    except OutputError as error:
+        print(f"arbiter verify: {_one_line(error)}", file=sys.stderr)
+        return BAD_INPUT
     try:
         target = load_target(args.graph, args.domain)
         steps = dict(target.steps)
@@ -138,12 +142,11 @@ def run(args: argparse.Namespace) -> int:
         print(f"arbiter verify: {_one_line(error)}", file=sys.stderr)
         return BAD_INPUT
     print(report.table())
-    if args.json:
-        from arbiter.output import OutputError, write_text
-
+    if output is not None:
         try:
-            write_text(args.json, "--json", report.to_json() + "\n")
-        except (OSError, OutputError) as error:
+            with atomic_output(output) as handle:
+                handle.write(report.to_json() + "\n")
+        except OSError as error:
             print(f"arbiter verify: cannot write {args.json}: {error}", file=sys.stderr)
             return BAD_INPUT
     return report.exit_code
@@ -243,17 +246,3 @@ def parse_steps(items: Sequence[str]) -> dict[str, float]:
         if not equals or not name:
             raise GraphSpecError(f"--step expects NAME=MAX, got {item!r}")
     return steps
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Write through a temporary file in the same directory and ``os.replace``, so readers never see half."""
-    directory = path.parent if str(path.parent) else Path(".")
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8") as stream:
-            stream.write(text)
-            stream.write("\n")
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise

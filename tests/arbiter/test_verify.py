@@ -171,3 +171,15 @@ def cubes() -> object:
     root.add(Behavior("Cube", (x * x * x + y * y * y).eq(z * z * z), command=lambda c: "cube"))
     root.add(Behavior("SafeStop", TRUE, command=lambda c: "stop"), fallback=True)
     return root, Domain([x, y, z])
+
+
+def test_an_unusable_json_path_is_refused_before_the_proofs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from arbiter.cli import main
+
+    missing = tmp_path / "no_such_dir" / "out.json"
+    assert main(["verify", "--json", str(missing)]) == 2
+    captured = capsys.readouterr()
+    assert "--json" in captured.err
+    assert "no_undefined_state" not in captured.out, "no proof ran"
