@@ -3,11 +3,11 @@
 The required properties must hold on every generated scenario of the ODD the graph is claimed for;
 `hypothesis.target` steers the search toward low TTC and small gaps, where failures live.
 
-Today's graph is not claimed for the whole default ODD: campaigns found two known-unsafe cases, kept
-in the regression corpus as ``open`` entries (``rss_after_cut_in``: after a cut-in its ACC brakes less
-than RSS's brake_min; ``pedestrian_crossing_hit``: a pedestrian stepping onto the road 30 m ahead is
-hit). `CLAIMED_ODD` leaves cut-ins and crossing pedestrians out until they are fixed; the corpus test
-shows both still reproduce.
+Today's graph is not claimed for the whole default ODD: the property test found a known-unsafe case,
+kept in the regression corpus as an ``open`` entry (``pedestrian_crossing_hit``: a pedestrian stepping
+onto the road 30 m ahead is hit). `CLAIMED_ODD` leaves crossing pedestrians out until it is fixed; the
+corpus test shows it still reproduces. (``rss_after_cut_in``, found the same way, is ``fixed`` since
+the ACC follows objects predicted to enter the ego's path.)
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ REQUIRED = (
 )
 """Properties today's graph keeps on `CLAIMED_ODD` (the others are reported by campaigns)."""
 
-CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", cut_ins=0, crossing_pedestrians=0)
-"""The default ODD without the two known-unsafe events (module docstring)."""
+CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", crossing_pedestrians=0)
+"""The default ODD without the known-unsafe event (module docstring)."""
 
 
 @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))
