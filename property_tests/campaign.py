@@ -340,10 +340,12 @@ def run_campaign(
         jobs = _jobs(examples, seed, store.done())
         bar = _progress(len(jobs), progress)
         try:
+            work = _Work(loader, spec, odd, length, store, bar)
+            parts = list(_batches(jobs, batch))
             if scheduler is not None:
-                _on_dask(scheduler, loader, spec, jobs, odd, length, batch, store, bar)
+                _on_dask(scheduler, work, parts)
             else:
-                _locally(workers, loader, spec, jobs, odd, length, batch, store, bar)
+                _locally(workers, work, parts)
         finally:
             bar.close()
         return summarise(store.records())
@@ -357,24 +359,30 @@ def _progress(total: int, shown: bool) -> Any:
     return tqdm(total=total, disable=not shown, unit="run", desc="campaign", leave=False)
 
 
-def _locally(
-    workers: int,
-    loader: Loader,
-    spec: str,
-    jobs: list[tuple[int, int]],
-    odd: OperationalDesignDomain,
-    duration: float,
-    batch: int,
-    store: CampaignStore,
-    bar: Any,
-) -> None:
+@dataclass(frozen=True, slots=True)
+class _Work:
+    """What every batch of a campaign runs with, and where its records go."""
+
+    loader: Loader
+    spec: str
+    odd: OperationalDesignDomain
+    duration: float
+    store: CampaignStore
+    bar: Any
+
+    def submit_args(self, part: list[tuple[int, int]]) -> tuple[Any, ...]:
+        """The arguments of `run_batch` for ``part``."""
+        return (self.loader, self.spec, part, self.odd, self.duration)
+
+
+def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> None:
     """Run the batches on a process pool. When a worker dies the pool is lost: the first batch that
     reports it is recorded as an infrastructure failure (retried on resume), the unfinished others go
     to a fresh pool."""
-    pending = list(_batches(jobs, batch))
+    pending = parts
     while pending:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [(pool.submit(run_batch, loader, spec, part, odd, duration), part) for part in pending]
+            futures = [(pool.submit(run_batch, *work.submit_args(part)), part) for part in pending]
             pending = []
             broken = False
             for future, part in futures:
@@ -385,46 +393,31 @@ def _locally(
                         pending.append(part)
                     else:
                         broken = True
-                        _infrastructure(store, part, f"worker died: {error}", bar)
+                        _infrastructure(work, part, f"worker died: {error}")
                     continue
-                _store(store, records, bar)
+                _store(work, records)
 
 
-def _store(store: CampaignStore, records: list[RunRecord], bar: Any) -> None:
+def _store(work: _Work, records: list[RunRecord]) -> None:
     for record in records:
-        store.add(record)
-        bar.update(1)
+        work.store.add(record)
+        work.bar.update(1)
 
 
-def _infrastructure(store: CampaignStore, part: list[tuple[int, int]], reason: str, bar: Any) -> None:
-    for index, seed in part:
-        store.add(RunRecord(index=index, seed=seed, infrastructure=reason))
-        bar.update(1)
+def _infrastructure(work: _Work, part: list[tuple[int, int]], reason: str) -> None:
+    _store(work, [RunRecord(index=index, seed=seed, infrastructure=reason) for index, seed in part])
 
 
-def _on_dask(
-    scheduler: str,
-    loader: Loader,
-    spec: str,
-    jobs: list[tuple[int, int]],
-    odd: OperationalDesignDomain,
-    duration: float,
-    batch: int,
-    store: CampaignStore,
-    bar: Any,
-) -> None:
+def _on_dask(scheduler: str, work: _Work, parts: list[list[tuple[int, int]]]) -> None:
     from distributed import Client, as_completed
 
     with Client(scheduler, timeout=30) as client:  # type: ignore[no-untyped-call]
-        parts = list(_batches(jobs, batch))
-        futures = {
-            client.submit(run_batch, loader, spec, part, odd, duration, pure=False): part for part in parts
-        }
+        futures = {client.submit(run_batch, *work.submit_args(part), pure=False): part for part in parts}
         for future in as_completed(list(futures)):  # type: ignore[no-untyped-call]
             part = futures[future]
             try:
                 records = future.result()
             except Exception as error:  # a lost worker: the runs it held are not verdicts
-                _infrastructure(store, part, f"{type(error).__name__}: {error}", bar)
+                _infrastructure(work, part, f"{type(error).__name__}: {error}")
                 continue
-            _store(store, records, bar)
+            _store(work, records)

@@ -24,19 +24,8 @@ from property_tests.errors import PropertyTestError
 from reports.errors import ReportError
 from scenario_library.errors import ScenarioLibraryError
 from simulation.errors import SimulationError
+from tests.test_layers import PACKAGES
 from verification.errors import VerificationError
-
-PACKAGES = (
-    "arbitration",
-    "scenario_library",
-    "simulation",
-    "behaviors",
-    "verification",
-    "property_tests",
-    "reports",
-    "arbiter",
-)
-"""The runtime packages, as DESIGN section 1 lists them."""
 
 ROOT_ERRORS: dict[str, type[Exception]] = {
     "arbitration": ArbitrationError,
