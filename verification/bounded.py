@@ -23,6 +23,7 @@ from arbitration.cost import CostArbitrator
 from arbitration.domain import Domain
 from arbitration.sequence import SequenceArbitrator
 from verification.compile import Compiler, rational
+from verification.doubles import refined_check, runtime_reals
 from verification.errors import BadPropertyError
 from verification.fast import conj, neg
 from verification.model import TickModel, tick_model
@@ -259,7 +260,8 @@ def bounded(
                 )
             )
             continue
-        answer = _solve(base.solver, budget, z3.Or([e for _, e in windows]))
+        reals = runtime_reals(base.compilers, base.ticks)
+        answer = _solve(base.solver, budget, z3.Or([e for _, e in windows]), reals)
         if answer == z3.sat:
             model = concrete_model(base.solver, base.solver.model(), base.compilers, base.ticks)
             base.solver.pop()
@@ -287,7 +289,7 @@ def bounded(
             last = k + 1 - check.width
             earlier = [_any(check.violations(step.ticks, t)) for t in range(last)]
             goal = z3.And(*[z3.Not(e) for e in earlier], _any(check.violations(step.ticks, last)))
-            induction_answer = _solve(step.solver, budget, goal)
+            induction_answer = _solve(step.solver, budget, goal, runtime_reals(step.compilers, step.ticks))
             step.solver.pop()
             unbounded = induction_answer == z3.unsat
             if not unbounded:
@@ -313,15 +315,17 @@ def bounded(
     return tuple(results)
 
 
-def _solve(solver: Any, budget: Budget, goal: Any) -> Any:
-    """Push, assert ``goal`` and check within the budget (the caller pops)."""
+def _solve(solver: Any, budget: Budget, goal: Any, reals: list[Any]) -> Any:
+    """Push, assert ``goal`` and check within the budget (the caller pops); a sat answer is refined
+    into doubles, so it always means ticks the runtime can receive."""
     solver.push()
     solver.add(goal)
     remaining = budget.remaining_ms()
     if remaining <= 0:
         return z3.unknown
     solver.set("timeout", max(1, remaining))
-    return solver.check()
+    answer = refined_check(solver, reals)
+    return z3.sat if answer == "sat" else z3.unsat if answer == "unsat" else z3.unknown
 
 
 def _counterexample(

@@ -177,7 +177,10 @@ def refined_check(solver: Any, reals: Iterable[Any], assumptions: Sequence[Any] 
     answer = raw(*assumptions)
     if answer != "sat":
         return answer
-    return refine(solver, reals, lambda *more: raw(*assumptions, *more))
+    try:
+        return refine(solver, reals, lambda *more: raw(*assumptions, *more))
+    except z3.Z3Exception:  # the solver gave up on the refinement (nonlinear integer multiples)
+        return "unknown"
 
 
 def _all_doubles(values: Sequence[Fraction | None]) -> bool:

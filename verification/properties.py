@@ -26,6 +26,7 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick, as_runtime
+from verification.doubles import refined_check, runtime_reals
 from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
 from verification.model import TickModel
@@ -662,7 +663,7 @@ class _Local:
             self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
             return "unknown"
         self.solver.set("timeout", max(1, remaining))
-        return str(self.solver.check(*assumptions))
+        return refined_check(self.solver, runtime_reals([self.compiler]), assumptions)
 
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""

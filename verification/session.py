@@ -17,6 +17,7 @@ from arbitration.arbitrator import Arbitrator, check_declared
 from arbitration.domain import Domain
 from arbitration.errors import UndeclaredVariableError
 from verification.compile import Compiler
+from verification.doubles import refined_check, runtime_reals
 from verification.errors import BadPropertyError, DomainMismatchError, UndeclaredGraphVariableError
 from verification.model import TickModel, tick_model
 
@@ -135,12 +136,12 @@ class Session:
             self.reason = self.budget.timeout_text()
             return "unknown"
         self.solver.set("timeout", max(1, remaining))
-        answer = self.solver.check(*assumptions)
-        if answer == z3.sat:
-            return "sat"
-        if answer == z3.unsat:
-            return "unsat"
-        why = self.solver.reason_unknown()
+        # A sat answer is refined into doubles, so that it always means a situation the runtime can
+        # receive; a real-only witness is "unsat" where no double reaches it, else "unknown".
+        answer = refined_check(self.solver, runtime_reals([self.compiler], [self.tick]), assumptions)
+        if answer != "unknown":
+            return answer
+        why = self.solver.reason_unknown() or "no double-valued witness found"
         self.reason = self.budget.timeout_text() if "timeout" in why or "canceled" in why else why
         return "unknown"
 

@@ -30,14 +30,11 @@ from arbitration import (
 from arbitration.conditions import Comparison, Condition, EnumVariable, Term, evaluate_term, variables_of
 from arbitration.graph import leaves
 from tests.verification.graphs import XS, atoms, domain, graphs, random_situation, random_state
-from tests.verification.refining import refining
 from verification import active, bounded, invariant, no_dead_behavior, no_undefined_state, selected
 from verification.compile import Compiler, rational
 from verification.invariants import claim_holds
 from verification.replay import runtime_values, set_active
 from verification.session import Budget, open_session
-
-__all__ = ["refining"]
 
 SAMPLES = 40
 

@@ -8,11 +8,8 @@ from fractions import Fraction
 import pytest
 
 from arbitration import Behavior, Domain, PriorityArbitrator, real
-from tests.verification.refining import refining
 from verification import check, no_undefined_state
 from verification.counterexample import Counterexample, Tick, as_runtime, runtime_typed
-
-__all__ = ["refining"]
 
 
 def _third() -> tuple[PriorityArbitrator, Domain]:
@@ -42,32 +39,17 @@ def _near_third() -> tuple[PriorityArbitrator, Domain]:
     return root, Domain([x])
 
 
-@pytest.mark.usefixtures("refining")
 @pytest.mark.parametrize("graph", [_third, _reproducer_three])
 def test_a_witness_no_double_reaches_is_no_counterexample(graph: object) -> None:
     root, domain = graph()  # type: ignore[operator]
     assert no_undefined_state(root, domain).status == "proved"
 
 
-@pytest.mark.xfail(
-    strict=True, reason="Session.check must refine sat answers (verification.doubles.refined_check)"
-)
 def test_reproducer_three_is_proved_by_the_session_itself() -> None:
     root, domain = _reproducer_three()
     assert no_undefined_state(root, domain).status == "proved"
 
 
-def test_without_refinement_a_real_only_witness_is_flagged_not_reproduced() -> None:
-    root, domain = _reproducer_three()
-    result = no_undefined_state(root, domain)
-    if result.status == "counterexample":
-        witness = result.counterexample
-        assert witness is not None
-        assert not witness.runtime_situation and not witness.reproduced
-        assert "cannot receive" in witness.confirms
-
-
-@pytest.mark.usefixtures("refining")
 def test_a_true_boundary_counterexample_is_made_of_doubles_and_replayed() -> None:
     root, domain = _near_third()
     result = no_undefined_state(root, domain)
@@ -103,7 +85,6 @@ def test_runtime_values_are_doubles_where_a_double_is_the_number() -> None:
     assert not runtime_typed({"x": Fraction(1, 3)})
 
 
-@pytest.mark.usefixtures("refining")
 def test_report_serialises_to_json() -> None:
     root, domain = _near_third()
     report = check(root, domain, k=None)
