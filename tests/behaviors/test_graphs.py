@@ -121,3 +121,16 @@ def test_point_e() -> None:
     assert decision.path == ("AUTOMATED_DRIVING", "URBAN_DRIVING", "ChangeLaneRight")
     assert decision.trace.node("FollowEgoLane").cost == pytest.approx(-15.0 * kmh)
     assert decision.trace.node("ChangeLaneRight").cost == pytest.approx(-28.4 * kmh)
+
+
+def test_reproducer_six_evasion_is_not_claimed_where_its_command_may_fail() -> None:
+    """EvadeObject's commitment admits states outside its precondition, where its command may fail: the
+    claim that it keeps control while committed is a counterexample, not a proof (issue reproducer 6)."""
+    from behaviors.situation import COLLISION_PREDICTED
+    from verification import active, invariant, selected
+
+    claim = (COLLISION_PREDICTED & active("EvadeObject")).implies(selected("EvadeObject"))
+    result = invariant("evasion keeps control", claim)(automated_driving())
+    assert result.status == "counterexample"
+    witness = result.counterexample
+    assert witness is not None and witness.reproduced, witness.text() if witness else result
