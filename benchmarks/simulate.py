@@ -145,9 +145,12 @@ def parts(scenario: Scenario, seconds: float) -> dict[str, float]:
 
     The wrappers cost a little themselves; the figures say where the time goes, not the speed.
     """
-    import behaviors.prediction.collision as collision
-    import behaviors.situation as extraction
-    import simulation.closed_loop as run
+    import importlib
+
+    # By module path: the package faces re-export functions named like these modules.
+    collision = importlib.import_module("behaviors.prediction.collision")
+    extraction = importlib.import_module("behaviors.situation")
+    run = importlib.import_module("simulation.closed_loop")
     from behaviors.graphs import automated_driving
     from simulation.simulator import Simulator
 
