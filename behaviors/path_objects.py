@@ -107,15 +107,30 @@ def objects_on_path(
     # two of them it moves ``speed * step`` straight, so it comes no closer than half that less.
     speed = np.abs(objects.velocity)
     size = 0.5 * np.hypot(objects.length, objects.width)
-    instants = np.linspace(0.0, horizon, PREFILTER_INSTANTS)
     vx = objects.velocity * np.cos(objects.heading)
     vy = objects.velocity * np.sin(objects.heading)
-    px = objects.x[:, None] + vx[:, None] * instants[None, :]
-    py = objects.y[:, None] + vy[:, None] * instants[None, :]
+    # First the bounding boxes: the box an object sweeps over the horizon (its centre moves on a
+    # straight segment) against the band's; an object outside it cannot touch the band.
+    lo_x, lo_y, hi_x, hi_y = line.bounds
+    end_x, end_y = objects.x + vx * horizon, objects.y + vy * horizon
+    reach = size + half_width
+    boxed = (
+        (np.maximum(objects.x, end_x) + reach >= lo_x)
+        & (np.minimum(objects.x, end_x) - reach <= hi_x)
+        & (np.maximum(objects.y, end_y) + reach >= lo_y)
+        & (np.minimum(objects.y, end_y) - reach <= hi_y)
+    )
+    if skip is not None:
+        boxed &= ~skip
+    rows = np.flatnonzero(boxed)
+    if len(rows) == 0:
+        return []
+    instants = np.linspace(0.0, horizon, PREFILTER_INSTANTS)
+    px = objects.x[rows, None] + vx[rows, None] * instants[None, :]
+    py = objects.y[rows, None] + vy[rows, None] * instants[None, :]
     closest = shapely.distance(line, shapely.points(px, py)).min(axis=1)
-    slack = 0.5 * speed * (horizon / (PREFILTER_INSTANTS - 1))
-    near = closest <= size + half_width + slack
-    rows = np.flatnonzero(near if skip is None else near & ~skip)
+    slack = 0.5 * speed[rows] * (horizon / (PREFILTER_INSTANTS - 1))
+    rows = rows[closest <= size[rows] + half_width + slack]
     if len(rows) == 0:
         return []
     cos_e, sin_e = math.cos(ego.heading), math.sin(ego.heading)
