@@ -17,6 +17,8 @@ from property_tests.strategies import seeded_scenario
 
 REPO = Path(__file__).resolve().parents[2]
 LANE_KEEPING = "behaviors.lane_keeping:lane_keeping_graph"
+RUNS = 40
+"""Runs of the killed campaign: enough that a fast machine is still midway when the kill comes."""
 
 
 def _verdicts(db: Path) -> dict[int, tuple[str, tuple[str, ...]]]:
@@ -54,7 +56,7 @@ def test_a_campaign_killed_midway_resumes_with_exactly_n_distinct_runs(tmp_path:
         "--graph",
         LANE_KEEPING,
         "--examples",
-        "8",
+        str(RUNS),
         "--duration",
         "3",
         "--batch",
@@ -70,17 +72,17 @@ def test_a_campaign_killed_midway_resumes_with_exactly_n_distinct_runs(tmp_path:
     while time.monotonic() < deadline:
         if db.exists() and len(_verdicts(db)) >= 2:
             break
-        time.sleep(0.2)
+        time.sleep(0.02)
     import os
 
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
     done = _verdicts(db)
-    assert 2 <= len(done) < 8, "killed midway"
+    assert 2 <= len(done) < RUNS, "killed midway"
     finished = subprocess.run(command, cwd=REPO, capture_output=True, text=True, check=False, timeout=300)
     assert finished.returncode in (0, 1), finished.stdout + finished.stderr
     after = _verdicts(db)
-    assert sorted(after) == list(range(8))
+    assert sorted(after) == list(range(RUNS))
     assert all(after[i] == done[i] for i in done), "finished runs were kept, not redone differently"
 
 
