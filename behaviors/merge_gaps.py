@@ -167,16 +167,4 @@ def toward_gap(world: World, command: CorridorCommand, side: str) -> CorridorCom
     if gap is None:
         return command
     limit = float(np.max(command.velocities)) if len(command.velocities) else 0.0
-    velocities = np.minimum(command.velocities, approach_speed(gap, limit))
-    return CorridorCommand.of(
-        command.left_bound,
-        command.right_bound,
-        command.reference,
-        velocities,
-        objects=command.objects,
-        stops=command.stops,
-        variant=command.variant,
-        lanelet_ids=command.lanelet_ids,
-        open_end=command.open_end,
-        max_deceleration=command.max_deceleration,
-    )
+    return command.derive(velocities=np.minimum(command.velocities, approach_speed(gap, limit)))

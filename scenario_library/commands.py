@@ -297,13 +297,21 @@ class CorridorCommand:
         objects: tuple[PredictedObject, ...] | None = None,
         stops: tuple[VirtualStop, ...] | None = None,
         variant: ManeuverVariant | None = None,
+        velocities: npt.ArrayLike | None = None,
     ) -> CorridorCommand:
-        """The same corridor with other objects, stops or variant, sharing the checked geometry.
+        """The same corridor with other objects, stops, variant or velocity objectives, sharing the
+        checked geometry (only new velocities are checked, as `of` checks them).
 
         Behaviors that keep a corridor over several ticks refresh only what changes each tick.
         """
+        objectives = self.velocities
+        if velocities is not None:
+            objectives = _array(velocities, "velocities", (len(self.reference),))
+            if np.any(objectives < 0):
+                raise CommandError("velocities: velocity objectives must not be negative")
         return replace(
             self,
+            velocities=objectives,
             objects=self.objects if objects is None else tuple(objects),
             stops=self.stops if stops is None else tuple(stops),
             variant=self.variant if variant is None else variant,

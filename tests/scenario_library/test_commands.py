@@ -142,3 +142,14 @@ def test_derive_changes_only_what_it_is_given() -> None:
     assert derived.stops == (stop,) and derived.variant == ManeuverVariant("stop")
     assert derived.stations is command.stations and derived.left_bound is command.left_bound
     assert command.derive(stops=()).stops == () and command.stops == (stop,)
+
+
+def test_derived_velocities_are_checked_as_of_checks_them_and_keep_the_geometry() -> None:
+    command = corridor()
+    slower = command.derive(velocities=np.minimum(command.velocities, 15.0))
+    assert slower.velocities.tolist() == [10.0, 15.0, 15.0] and not slower.velocities.flags.writeable
+    assert slower.stations is command.stations and slower.reference is command.reference
+    with pytest.raises(CommandError, match="velocities: velocity objectives must not be negative"):
+        command.derive(velocities=[10.0, -1.0, 5.0])
+    with pytest.raises(CommandError, match="velocities: expected shape"):
+        command.derive(velocities=[10.0, 5.0])
