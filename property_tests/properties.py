@@ -201,9 +201,9 @@ def no_command_failure(run: RunResult, preconditions: Mapping[str, Condition] | 
             if node.error is None or node.kind != "behavior":
                 continue
             precondition = stated.get(node.name)
-            outside = precondition is not None and record.situation is not None
-            if outside and precondition is not None and not precondition.evaluate(record.situation or {}):
-                continue
+            situation = record.situation
+            if precondition is not None and situation is not None and not precondition.evaluate(situation):
+                continue  # outside its stated precondition: the assumption at work, not a failure
             return make(f"{node.name}: {node.error}", record, f"{node.name} failed: {node.error}")
     return make("none")
 

@@ -388,7 +388,7 @@ def _profile(actor: Actor, steps: int) -> tuple[FloatArray, FloatArray]:
     return station, np.full(steps + 1, actor.speed, dtype=np.float64)
 
 
-def _obstacle(obstacle_id: int, actor: Actor, path: RoadPath, lines: list[_LaneLine], steps: int) -> Obstacle:
+def _obstacle(obstacle_id: int, actor: Actor, lines: list[_LaneLine], steps: int) -> Obstacle:
     size = (_VEHICLE_LENGTH, _VEHICLE_WIDTH)
     if actor.kind in ("vehicle", "stopped"):
         x, y, h = lines[actor.lane].at(np.array([actor.station, actor.station + actor.speed * TIME_STEP]))
@@ -455,7 +455,7 @@ def build_scenario(
     lines = [_LaneLine.of(path, lane) for lane in range(road.lanes)]
     steps = round(odd.duration / TIME_STEP)
     obstacles = {
-        _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, path, lines, steps)
+        _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, lines, steps)
         for k, actor in enumerate(spec.actors)
     }
     x, y, h = lines[spec.ego_lane].at(np.array([EGO_STATION]))

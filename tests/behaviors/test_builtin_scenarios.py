@@ -18,7 +18,6 @@ from arbitration.graph import leaves
 from behaviors.graphs import automated_driving, situation
 from scenario_library.library import load, names
 from scenario_library.network import RoadNetwork
-from scenario_library.routing import Route, goal_lanelets, plan_route
 from simulation.closed_loop import RunResult, simulate
 
 DEADLOCK = 10.0
@@ -71,17 +70,6 @@ ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving())) - {
 closed loop by ``test_out_of_domain_stop.py`` (no built-in scenario leaves the domain)."""
 
 
-def _route_from_the_road(name: str, network: RoadNetwork) -> Route | None:
-    """The route a run needs given: from a parking lot the planning problem's start lies on no
-    drivable lanelet, so the route is planned on the goal's road (as a navigation system would)."""
-    if name != "leave_garage":
-        return None
-    scenario = load(name)
-    goals = goal_lanelets(network, next(iter(scenario.planning_problems.values())))
-    assert goals
-    return plan_route(network, sorted(goals), sorted(goals))
-
-
 @cache
 def run(name: str) -> RunResult:
     scenario = load(name)
@@ -92,7 +80,6 @@ def run(name: str) -> RunResult:
         situation,
         record_objects=False,
         network=network,
-        route=_route_from_the_road(name, network),
     )
 
 
