@@ -141,7 +141,9 @@ def run_batch(
 class CampaignStore:
     """The campaign's SQLite database: one row per finished run, committed as it arrives."""
 
-    def __init__(self, path: Path, meta: dict[str, Any]) -> None:
+    def __init__(self, path: Path, meta: dict[str, Any] | None) -> None:
+        """Open (or create) the database of the campaign ``meta`` describes; ``meta`` None opens an
+        existing one for reading whatever campaign it holds."""
         self.path = path
         self.connection = sqlite3.connect(path)
         self.connection.execute("PRAGMA journal_mode=WAL")
@@ -152,6 +154,8 @@ class CampaignStore:
             "CREATE TABLE IF NOT EXISTS runs (run_index INTEGER PRIMARY KEY, seed INTEGER NOT NULL,"
             " record TEXT NOT NULL, infrastructure TEXT)"
         )
+        if meta is None:
+            return
         stored = dict(self.connection.execute("SELECT key, value FROM campaign").fetchall())
         wanted = {key: json.dumps(value, sort_keys=True) for key, value in meta.items()}
         if stored and stored != wanted:
@@ -220,8 +224,7 @@ def read_records(db: Path) -> list[RunRecord]:
     """The runs stored in a campaign database, without checking which campaign it holds."""
     if not db.is_file():
         raise CampaignError(f"no campaign database {db}")
-    store = CampaignStore.__new__(CampaignStore)
-    store.path, store.connection = db, sqlite3.connect(db)
+    store = CampaignStore(db, None)
     try:
         return store.records()
     finally:
@@ -301,7 +304,7 @@ def summarise(records: Iterable[RunRecord], worst: int = 5) -> CampaignSummary:
     ranked = sorted(judged, key=lambda r: (r.metrics.get("min_ttc") is None, r.metrics.get("min_ttc") or 0.0))
     coverage = Coverage()
     for record in judged:
-        coverage = coverage.merge(Coverage.from_dict(record.coverage))
+        coverage.absorb(Coverage.from_dict(record.coverage))
     return CampaignSummary(len(judged), len(broken), failures, cells, tuple(ranked[:worst]), coverage)
 
 

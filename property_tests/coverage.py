@@ -49,16 +49,19 @@ class Coverage:
 
     def merge(self, other: Coverage) -> Coverage:
         """This coverage and ``other`` together (a new object)."""
-        vectors = {key: set(seen) for key, seen in self.vectors.items()}
+        merged = Coverage(atoms=dict(self.atoms))
+        merged.absorb(self)
+        merged.absorb(other)
+        return merged
+
+    def absorb(self, other: Coverage) -> None:
+        """Add ``other``'s coverage to this one (a campaign folds its runs in without copying)."""
+        self.leaves |= other.leaves
+        self.switches |= other.switches
         for key, seen in other.vectors.items():
-            vectors.setdefault(key, set()).update(seen)
-        return Coverage(
-            self.leaves | other.leaves,
-            self.switches | other.switches,
-            vectors,
-            {**self.atoms, **other.atoms},
-            self.cells | other.cells,
-        )
+            self.vectors.setdefault(key, set()).update(seen)
+        self.atoms.update(other.atoms)
+        self.cells |= other.cells
 
     def atom_outcomes(self) -> dict[str, tuple[bool, bool]]:
         """Per ``condition[atom]``: whether it was seen true and whether it was seen false."""
