@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from property_tests.errors import PropertyTestError
-from scenario_library.commonroad import Scenario, read, to_bytes
+from scenario_library.commonroad import Scenario, read, write
 
 __all__ = [
     "CORPUS_DIR",
@@ -64,7 +64,8 @@ class CorpusEntry:
         return asdict(self)
 
 
-def _atomic_write(path: Path, data: bytes) -> None:
+def _write_json(path: Path, data: bytes) -> None:
+    """The JSON beside an entry's scenario, through a temporary file and a rename."""
     handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(handle, "wb") as stream:
@@ -94,9 +95,9 @@ def save(
     that names it, so an entry is never listed without its scenario)."""
     folder.mkdir(parents=True, exist_ok=True)
     entry = CorpusEntry(name, property, graph, seed, message, tick, time, status, duration, f"{name}.xml")
-    _atomic_write(folder / entry.scenario_file, to_bytes(scenario))
+    write(scenario, folder / entry.scenario_file)  # the project's writer: atomic for regular files
     text = json.dumps(entry.to_dict(), indent=2, sort_keys=True) + "\n"
-    _atomic_write(folder / f"{name}.json", text.encode())
+    _write_json(folder / f"{name}.json", text.encode())
     return entry
 
 
