@@ -8,7 +8,6 @@ all hold, 1 when any fails, 2 for a file or option that is not usable.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
@@ -45,7 +44,7 @@ def _target(args: argparse.Namespace) -> tuple[Any, str, float, int]:
     """The scenario, graph spec, duration and seed to replay."""
     from arbiter.simulate import DEFAULT_GRAPH
     from property_tests import DEFAULT_ODD
-    from property_tests.corpus import CorpusEntry
+    from property_tests.corpus import CorpusError, read_entry
     from property_tests.strategies import seeded_scenario
 
     if (args.file is None) == (args.seed is None):
@@ -62,16 +61,16 @@ def _target(args: argparse.Namespace) -> tuple[Any, str, float, int]:
     if not meta.is_file():
         raise UsageError(f"no corpus entry {meta}")
     try:
-        entry = CorpusEntry(**json.loads(meta.read_text(encoding="utf-8")))
-    except (ValueError, TypeError) as error:
-        raise UsageError(f"{meta}: not a corpus entry ({error})") from None
+        entry = read_entry(meta)
+    except CorpusError as error:
+        raise UsageError(str(error)) from None
     return entry.scenario(meta.parent), args.graph or entry.graph, entry.duration, entry.seed
 
 
 def run(args: argparse.Namespace) -> int:
     """Re-run and judge; see the module docstring for the exit codes."""
     from arbiter.output import atomic_output, check_output, check_outputs
-    from arbiter.simulate import load_experiment
+    from arbiter.simulate import load_experiment, trace_line
     from property_tests import check_all
     from scenario_library.commonroad import ScenarioFormatError
     from simulation import simulate
@@ -108,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     if trace is not None:
         with atomic_output(trace) as stream:
             for record in result.ticks:
-                stream.write(json.dumps(record.to_dict(), allow_nan=False, default=float) + "\n")
+                stream.write(trace_line(record))
         print(f"  trace: {args.trace}")
     if plot is not None:
         from simulation import save_run_plot

@@ -27,6 +27,7 @@ __all__ = [
     "CorpusError",
     "Status",
     "entries",
+    "read_entry",
     "save",
 ]
 
@@ -101,16 +102,21 @@ def save(
     return entry
 
 
+def read_entry(path: Path) -> CorpusEntry:
+    """The entry whose JSON is ``path``; `CorpusError` naming the file if it is none or its scenario
+    is missing."""
+    try:
+        entry = CorpusEntry(**json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, ValueError, TypeError) as error:
+        raise CorpusError(f"{path}: not a corpus entry ({error})") from None
+    if not (path.parent / entry.scenario_file).is_file():
+        raise CorpusError(f"{path}: its scenario {entry.scenario_file} is missing")
+    return entry
+
+
 def entries(folder: Path = CORPUS_DIR) -> Iterator[CorpusEntry]:
     """Every entry of the corpus, by name."""
     if not folder.is_dir():
         return
     for path in sorted(folder.glob("*.json")):
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            entry = CorpusEntry(**data)
-        except (json.JSONDecodeError, TypeError) as error:
-            raise CorpusError(f"{path}: not a corpus entry ({error})") from None
-        if not (folder / entry.scenario_file).is_file():
-            raise CorpusError(f"{path}: its scenario {entry.scenario_file} is missing")
-        yield entry
+        yield read_entry(path)
