@@ -74,7 +74,12 @@ class OperationalDesignDomain:
     Roads run in one direction with ``lanes`` parallel lanes, straight or with one bend of radius
     ``curve_radius``; traffic is IDM/MOBIL vehicles at ``density`` per lane and 100 m, with speeds a
     share of the limit; events (cut-ins, hard-braking leaders, stopped vehicles, crossing
-    pedestrians) are each allowed or not and bounded in number.
+    pedestrians, vehicles that come into view standing in the rightmost lane ``emerging_gap``
+    seconds ahead) are each allowed or not and bounded in number. The default gaps of emerging
+    vehicles leave room to stop by full braking (2.5 s at 36 m/s is 90 m, full braking needs 81 m):
+    the domain claims avoidable events only, as RSS does. With ``exits`` a road may end in
+    an exit: an exit lane opens on the right after ``road_length`` metres and the goal lies on its
+    ramp, so the route needs lane changes to the right through the traffic.
     """
 
     name: str = "highway-and-arterial"
@@ -93,6 +98,11 @@ class OperationalDesignDomain:
     hard_braking_leaders: int = 1
     stopped_vehicles: int = 1
     crossing_pedestrians: int = 1
+    emerging_vehicles: int = 1
+    emerging_gap: Range = Range(2.5, 4.0, "s at the ego's speed", 2)
+    exits: int = 1
+    every_event: bool = False
+    """Each event the domain allows happens at least once (an exit included): for focused slices."""
     duration: float = 20.0
 
     def __post_init__(self) -> None:
@@ -106,6 +116,8 @@ class OperationalDesignDomain:
             "hard_braking_leaders",
             "stopped_vehicles",
             "crossing_pedestrians",
+            "emerging_vehicles",
+            "exits",
         ):
             if getattr(self, name) < 0:
                 raise OddError(f"{name} must be >= 0, got {getattr(self, name)}")

@@ -19,14 +19,17 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from arbitration import Condition
+from scenario_library.world import Objects
 from simulation import RunResult, TickRecord
 
 __all__ = [
     "DEADLOCK_TIME",
+    "FOLLOWER_LATERAL",
     "LANE_CHANGE_TIME",
     "MAX_SWITCHES",
     "PROPERTIES",
     "RSS",
+    "RSS_FOLLOWER",
     "SPEED_TOLERANCE",
     "STANDSTILL",
     "SWITCH_WINDOW",
@@ -44,6 +47,7 @@ __all__ = [
     "no_domain_violation",
     "no_oscillation",
     "rss_distance_kept",
+    "rss_gap_to_follower",
     "rss_safe_distance",
     "speed_limit_kept",
 ]
@@ -109,6 +113,14 @@ class RSSParameters:
 
 RSS = RSSParameters()
 """The RSS parameters the properties judge with (8 m/s^2: a friction-limited full stop)."""
+
+RSS_FOLLOWER = RSSParameters(response_time=1.0, brake_min=4.0)
+"""RSS parameters for a human follower the ego changed in front of: a longer response time and the
+braking RSS commonly expects of a rear car (4 m/s^2)."""
+
+FOLLOWER_LATERAL = 1.75
+"""An object counts as in the ego's lane while its centre lies within this distance (m) of the ego's
+centre line: half a lane width."""
 
 SPEED_TOLERANCE = 1.0
 """How far (m/s) above the limit the ego may be (the controller's overshoot)."""
@@ -279,6 +291,60 @@ def rss_distance_kept(run: RunResult, rss: RSSParameters = RSS) -> Verdict:
     return make(worst if math.isfinite(worst) else "no following", failing)
 
 
+def rss_gap_to_follower(run: RunResult, rss: RSSParameters = RSS_FOLLOWER) -> Verdict:
+    """When a lane change ends, the follower in the new lane is left at least the RSS safe distance
+    behind the ego (with a human's response time): a follower forced to brake harder than RSS's
+    ``brake_min`` fails it even without a collision.
+
+    A lane change ends at the tick the ego is within one lanelet again after straddling two. The
+    follower is the nearest road user behind whose centre lies within `FOLLOWER_LATERAL` of the
+    ego's centre line, heading the same way. ``actual`` is the worst gap minus the safe distance (m).
+    """
+    make = _verdict("rss_gap_to_follower", "gap >= RSS safe distance to the new follower", ">= 0", "m")
+    worst, failing = math.inf, None
+    straddled = False
+    for index, record in enumerate(run.ticks):
+        within = record.metrics.within_lanelet
+        if within is None:
+            straddled = straddled or record.metrics.on_road
+            continue
+        if not straddled:
+            continue
+        straddled = False
+        objects = run.objects[index] if index < len(run.objects) else None
+        if objects is None:
+            continue
+        margin = _follower_margin(record, objects, rss)
+        if margin is not None and margin < worst:
+            worst = margin
+            if margin < 0.0 and failing is None:
+                failing = record
+    return make(worst if math.isfinite(worst) else "no lane change with a follower", failing)
+
+
+def _follower_margin(record: TickRecord, objects: Objects, rss: RSSParameters) -> float | None:
+    """Gap to the nearest follower in the ego's lane minus its RSS safe distance, if there is one."""
+    ego = record.ego
+    c, s = math.cos(ego.heading), math.sin(ego.heading)
+    best: tuple[float, float] | None = None
+    for k in range(len(objects.ids)):
+        if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
+            continue
+        dx, dy = float(objects.x[k]) - ego.x, float(objects.y[k]) - ego.y
+        ahead, left = dx * c + dy * s, -dx * s + dy * c
+        if ahead >= 0.0 or abs(left) > FOLLOWER_LATERAL:
+            continue
+        if math.cos(float(objects.heading[k]) - ego.heading) < 0.5:
+            continue  # crossing or oncoming: not a follower
+        gap = -ahead - ego.length / 2 - float(objects.length[k]) / 2
+        if best is None or gap < best[0]:
+            best = (gap, float(objects.velocity[k]))
+    if best is None:
+        return None
+    gap, speed = best
+    return gap - rss_safe_distance(speed, ego.velocity, rss)
+
+
 def _closing_speed(distance: float, ttc: float) -> float:
     """The closing speed a finite TTC implies (0 when the gap does not close)."""
     return distance / ttc if math.isfinite(ttc) and ttc > 0 else 0.0
@@ -384,6 +450,7 @@ PROPERTIES: tuple[Property, ...] = tuple(
         no_command_failure,
         no_collision_at_fault,
         rss_distance_kept,
+        rss_gap_to_follower,
         lane_change_completes,
         no_oscillation,
         speed_limit_kept,

@@ -35,7 +35,7 @@ from scenario_library.commonroad.model import (
     State,
 )
 from scenario_library.geometry import FloatArray, arc_lengths
-from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, kmh
+from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, Section, kmh
 
 __all__ = [
     "EGO_STATION",
@@ -68,19 +68,37 @@ _PEDESTRIAN_SIZE = 0.6
 _PEDESTRIAN_SPEED = 1.4
 _FIRST_OBSTACLE_ID = 800
 
-ActorKind = Literal["vehicle", "stopped", "braking", "cut_in", "pedestrian"]
+_EXIT_TAPER, _EXIT_AFTER = 150.0, 200.0
+"""Lengths (m) of an exit's taper (where the exit lane runs beside the road) and of the road after it."""
+_EXIT_RAMP_RADIUS, _EXIT_RAMP_DEGREES, _EXIT_RAMP_STRAIGHT = 300.0, -15.0, 120.0
+_EXIT_RAMP_LIMIT = 80.0
+"""Speed limit (km/h) of an exit ramp, or the road's if that is lower."""
+_HIDDEN_OFFSET = 30.0
+"""How far (m) right of the road an emerging vehicle waits, out of sight, before it comes into view."""
+
+ActorKind = Literal["vehicle", "stopped", "braking", "cut_in", "pedestrian", "emerging"]
 
 
 @dataclass(frozen=True, slots=True)
 class RoadSpec:
     """A one-way road: ``lanes`` parallel lanes, ``length`` metres, an optional bend of ``radius``
-    metres turning ``bend`` degrees (left if positive) in its middle, a speed limit in km/h."""
+    metres turning ``bend`` degrees (left if positive) in its middle, a speed limit in km/h.
+
+    With ``exit`` an exit lane opens on the right at ``length`` and runs beside the road for a taper
+    before it leaves on a ramp, where the goal is; the road goes on past the taper.
+    """
 
     lanes: int
     length: float
     speed_limit: float
     radius: float | None = None
     bend: float = 0.0
+    exit: bool = False
+
+    @property
+    def total_length(self) -> float:
+        """Length (m) of the through road: with an exit, the taper and the road after it too."""
+        return self.length + (_EXIT_TAPER + _EXIT_AFTER if self.exit else 0.0)
 
     @property
     def highway(self) -> bool:
@@ -95,7 +113,10 @@ class Actor:
     ``vehicle`` is driven by IDM/MOBIL; ``stopped`` stands; ``braking`` drives at ``speed`` and
     brakes at ``deceleration`` from ``start`` seconds to a standstill; ``cut_in`` changes from its
     lane into ``target_lane`` from ``start`` seconds; a ``pedestrian`` crosses the road from the
-    right edge at ``station`` from ``start`` seconds.
+    right edge at ``station`` from ``start`` seconds; an ``emerging`` vehicle waits out of sight
+    beside the road (a hidden driveway) and from ``start`` seconds stands in lane ``lane`` at
+    ``station``, at least ``gap`` seconds ahead of the ego at the speed it drives then (the
+    station assumes the ego went at the limit, or its initial speed if faster).
     """
 
     kind: ActorKind
@@ -105,6 +126,7 @@ class Actor:
     start: float = 0.0
     deceleration: float = 0.0
     target_lane: int = 0
+    gap: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,7 +207,8 @@ class SeededDraws:
 
 
 def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadSpec:
-    """A road inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend."""
+    """A road inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend, an
+    optional exit."""
     lanes = draws.integer(int(odd.lanes.low), int(odd.lanes.high))
     length = draws.integer(int(odd.road_length.low // 50), int(odd.road_length.high // 50)) * 50.0
     limit = 5.0 * draws.integer(math.ceil(odd.speed_limit.low / 5), int(odd.speed_limit.high // 5))
@@ -200,13 +223,14 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
         bend = float(draws.integer(-widest, widest))
         if bend == 0.0:
             radius = None
-    return RoadSpec(lanes, length, limit, radius, bend)
+    with_exit = _count(draws, odd, min(odd.exits, 1)) == 1
+    return RoadSpec(lanes, length, limit, radius, bend, with_exit)
 
 
 def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> TrafficSpec:
     """The ego and the road users on ``road``, by the ODD's density, speeds and events."""
     limit = kmh(road.speed_limit)
-    usable = road.length - 60.0
+    usable = road.total_length - 60.0
     ego_lane = draws.integer(0, road.lanes - 1)
     share = draws.real(odd.ego_speed.low, odd.ego_speed.high)
     ego_speed = limit * share
@@ -218,10 +242,10 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         station = float(draws.integer(0, int(usable)))
         speed = _down(limit * draws.real(odd.traffic_speed.low, odd.traffic_speed.high))
         actors.append(Actor("vehicle", lane, station, speed))
-    for _ in range(draws.integer(0, odd.stopped_vehicles)):
+    for _ in range(_count(draws, odd, odd.stopped_vehicles)):
         station = float(draws.integer(int(EGO_STATION) + 40, int(usable)))
         actors.append(Actor("stopped", draws.integer(0, road.lanes - 1), station, 0.0))
-    for _ in range(draws.integer(0, odd.hard_braking_leaders)):
+    for _ in range(_count(draws, odd, odd.hard_braking_leaders)):
         gap = float(draws.integer(0, 60))
         speed = _down(limit * draws.real(odd.traffic_speed.low, odd.traffic_speed.high))
         deceleration = round(draws.real(odd.hard_braking.low, odd.hard_braking.high), 2)
@@ -229,17 +253,24 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         safe = _VEHICLE_LENGTH + rss_safe_distance(ego_speed, speed) + 1.0
         actors.append(Actor("braking", ego_lane, EGO_STATION + safe + gap, speed, start, deceleration))
     if road.lanes > 1:
-        for _ in range(draws.integer(0, odd.cut_ins)):
+        for _ in range(_count(draws, odd, odd.cut_ins)):
             sides = [k for k in range(road.lanes) if abs(k - ego_lane) == 1]
             lane = sides[draws.integer(0, len(sides) - 1)]
             gap = float(draws.integer(5, 40))
             speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
             start = round(draws.real(0.5, odd.duration / 2), 1)
             actors.append(Actor("cut_in", lane, EGO_STATION + gap, speed, start, target_lane=ego_lane))
-    for _ in range(draws.integer(0, odd.crossing_pedestrians)):
+    for _ in range(_count(draws, odd, odd.crossing_pedestrians)):
         station = float(draws.integer(int(EGO_STATION) + 30, int(usable)))
         start = round(draws.real(0.0, odd.duration / 2), 1)
         actors.append(Actor("pedestrian", 0, station, _PEDESTRIAN_SPEED, start))
+    for _ in range(_count(draws, odd, odd.emerging_vehicles)):
+        start = round(draws.real(0.5, odd.duration / 2), 1)
+        gap = round(draws.real(odd.emerging_gap.low, odd.emerging_gap.high), 2)
+        reach = max(ego_speed, limit)  # no faster than this: the appearance is a lower bound on the gap
+        station = round(EGO_STATION + _VEHICLE_LENGTH + reach * (start + gap), 2)
+        if station < usable:
+            actors.append(Actor("emerging", 0, station, 0.0, start, gap=gap))
     return TrafficSpec(ego_lane, ego_speed, tuple(_apart(actors, ego_lane, ego_speed)), share)
 
 
@@ -266,6 +297,11 @@ def seeded_scenario(seed: int, odd: OperationalDesignDomain = DEFAULT_ODD) -> Ge
     return build_scenario(road, draw_traffic(draws, road, odd), odd)
 
 
+def _count(draws: Draws, odd: OperationalDesignDomain, most: int) -> int:
+    """How many of an event happen: up to ``most``, at least one if the ODD wants every event."""
+    return draws.integer(1 if odd.every_event and most > 0 else 0, most)
+
+
 def _down(value: float) -> float:
     """``value`` rounded down to the centimetre: short files, and a share of a limit stays below it."""
     return math.floor(value * 100.0) / 100.0
@@ -278,6 +314,9 @@ def _apart(actors: list[Actor], ego_lane: int, ego_speed: float) -> list[Actor]:
     kept: list[Actor] = []
     taken = [(ego_lane, EGO_STATION)]
     for actor in actors:
+        if actor.kind == "emerging":
+            kept.append(actor)  # out of sight at the start; it comes into view by design
+            continue
         if actor.kind != "pedestrian" and any(
             lane == actor.lane and abs(station - actor.station) < _VEHICLE_LENGTH + 2.0
             for lane, station in taken
@@ -315,8 +354,11 @@ class _LaneLine:
     stations: FloatArray
 
     @staticmethod
-    def of(path: RoadPath, lane: int, lateral: float = 0.0) -> _LaneLine:
-        points = path.points((lane + 0.5) * LANE_WIDTH + lateral)
+    def of(paths: Sequence[RoadPath], lane: int, lateral: float = 0.0) -> _LaneLine:
+        """Lane ``lane``'s centre line along consecutive ``paths`` (one road's sections)."""
+        offset = (lane + 0.5) * LANE_WIDTH + lateral
+        pieces = [paths[0].points(offset)] + [path.points(offset)[1:] for path in paths[1:]]
+        points = np.vstack(pieces)
         return _LaneLine(points, arc_lengths(points))
 
     def at(self, s: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -402,6 +444,14 @@ def _obstacle(obstacle_id: int, actor: Actor, lines: list[_LaneLine], steps: int
             )
         rows = [(float(x[k]), float(y[k]), float(h[k]), actor.speed) for k in range(2)]
         return _recorded(obstacle_id, "car", size, rows)
+    if actor.kind == "emerging":
+        x, y, h = lines[actor.lane].at(np.array([actor.station]))
+        hx = float(x[0]) + _HIDDEN_OFFSET * math.sin(float(h[0]))
+        hy = float(y[0]) - _HIDDEN_OFFSET * math.cos(float(h[0]))
+        shown = (float(x[0]), float(y[0]), float(h[0]), 0.0)
+        hidden = (hx, hy, float(h[0]), 0.0)
+        rows = [shown if k * TIME_STEP >= actor.start else hidden for k in range(steps + 1)]
+        return _recorded(obstacle_id, "car", size, rows)
     if actor.kind == "pedestrian":
         across = len(lines) * LANE_WIDTH + 4.0
         times = np.arange(steps + 1) * TIME_STEP
@@ -442,17 +492,19 @@ def build_scenario(
 ) -> GeneratedScenario:
     """The CommonRoad scenario of a drawn road and traffic, with its planning problem.
 
-    The goal is the road's last 60 m in any lane, reachable within the ODD's duration plus half.
+    The goal is the road's last 60 m in any lane, reachable within the ODD's duration plus half; on
+    a road with an exit it is the exit ramp.
     """
     builder = MapBuilder()
     path = _reference(road)
-    builder.section(
-        path,
-        list(range(road.lanes)),
-        ("highway",) if road.highway else ("urban",),
-        speed=kmh(road.speed_limit),
-    )
-    lines = [_LaneLine.of(path, lane) for lane in range(road.lanes)]
+    kind = ("highway",) if road.highway else ("urban",)
+    shift = 1 if road.exit else 0  # an exit lane takes offset 0, the road's lanes move left by one
+    main = builder.section(path, [k + shift for k in range(road.lanes)], kind, speed=kmh(road.speed_limit))
+    paths = [path]
+    ramp_lanelet: int | None = None
+    if road.exit:
+        ramp_lanelet, paths = _exit(builder, main, road, kind)
+    lines = [_LaneLine.of(paths, lane + shift) for lane in range(road.lanes)]
     steps = round(odd.duration / TIME_STEP)
     obstacles = {
         _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, lines, steps)
@@ -469,7 +521,7 @@ def build_scenario(
     )
     goal = State(
         time_step=Interval(1, round(1.5 * steps)),
-        position=_goal_area(lines, road.length),
+        position=_goal_area(lines, road.length) if ramp_lanelet is None else LaneletSet((ramp_lanelet,)),
     )
     lanelets, signs, intersections = builder.freeze()
     scenario = Scenario(
@@ -485,6 +537,7 @@ def build_scenario(
             "simulated",
             "highway" if road.highway else "urban",
             "multi_lane" if road.lanes > 1 else "single_lane",
+            *(("slip_road",) if road.exit else ()),
         ),
         author="arbitration-harness",
         affiliation="arbitration-harness property tests",
@@ -497,12 +550,43 @@ def build_scenario(
         "speed_limit": road.speed_limit,
         "density": 100.0
         * sum(a.kind == "vehicle" for a in spec.actors)
-        / (road.lanes * max(road.length - 60.0, 1.0)),
+        / (road.lanes * max(road.total_length - 60.0, 1.0)),
         "ego_speed": spec.ego_share if spec.ego_share is not None else spec.ego_speed / kmh(road.speed_limit),
     }
     if road.radius is not None:
         parameters["curve_radius"] = road.radius
+    gaps = [actor.gap for actor in spec.actors if actor.kind == "emerging"]
+    if gaps:
+        parameters["emerging_gap"] = min(gaps)
     return GeneratedScenario(scenario, road, spec, parameters)
+
+
+def _exit(
+    builder: MapBuilder, main: Section, road: RoadSpec, kind: tuple[str, ...]
+) -> tuple[int, list[RoadPath]]:
+    """The taper beside the road's end, the road after it and the exit ramp: the ramp's lanelet and
+    the through road's sections."""
+    lanes = list(range(1, road.lanes + 1))
+    sign = builder.sign_of(main[1])
+    exit_types = (*kind, "exitRamp") if road.highway else kind
+    taper = builder.section(
+        RoadPath(main.end).straight(_EXIT_TAPER, step=10.0),
+        [0, *lanes],
+        kind,
+        sign=sign,
+        lane_types={0: exit_types},
+    )
+    builder.link(main, taper, {k: k for k in lanes})
+    after = builder.section(RoadPath(taper.end).straight(_EXIT_AFTER, step=10.0), lanes, kind, sign=sign)
+    builder.link(taper, after, {k: k for k in lanes})
+    ramp_path = (
+        RoadPath(taper.end)
+        .turn(_EXIT_RAMP_RADIUS, _EXIT_RAMP_DEGREES, step=5.0)
+        .straight(_EXIT_RAMP_STRAIGHT, step=10.0)
+    )
+    ramp = builder.section(ramp_path, [0], exit_types, speed=kmh(min(road.speed_limit, _EXIT_RAMP_LIMIT)))
+    builder.connect(taper[0], ramp[0])
+    return ramp[0], [main.path, taper.path, after.path]
 
 
 def _goal_area(lines: list[_LaneLine], length: float) -> LaneletSet | Rectangle:

@@ -1,4 +1,4 @@
-"""A graph whose situation function kills its worker process on roads of three lanes or more.
+"""A graph whose situation function kills its worker process on maps of three lanelets or more.
 
 The campaign tests use it to show that a dead worker becomes an infrastructure failure of the runs
 it held, never a verdict.
@@ -11,9 +11,10 @@ from typing import Any
 
 from behaviors.lane_keeping import lane_keeping_graph
 from behaviors.lane_keeping import situation as lane_keeping_situation
+from scenario_library.commonroad.model import Scenario
 from scenario_library.world import World
 
-__all__ = ["graph", "situation"]
+__all__ = ["graph", "situation", "wide"]
 
 
 def graph() -> Any:
@@ -21,8 +22,13 @@ def graph() -> Any:
     return lane_keeping_graph()
 
 
+def wide(scenario: Scenario) -> bool:
+    """Maps this graph's worker dies on: three lanelets or more."""
+    return len(scenario.lanelets) >= 3
+
+
 def situation(world: World) -> Any:
-    """The lane-keeping situation, or the end of this process on a wide road."""
-    if len({lanelet.lanelet_id for lanelet in world.scenario.lanelets.values()}) >= 3:
+    """The lane-keeping situation, or the end of this process on a wide map."""
+    if wide(world.scenario):
         os._exit(3)
     return lane_keeping_situation(world)

@@ -29,7 +29,7 @@ from property_tests import DEFAULT_ODD, OperationalDesignDomain, Range
 from scenario_library.commands import CorridorCommand, VirtualStop
 from scenario_library.world import World
 
-__all__ = ["MUTANTS", "Mutant"]
+__all__ = ["MUTANTS", "Mutant", "safe_stop_alone"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,6 +38,8 @@ class Mutant:
 
     name: str
     build: Callable[[], Any]
+    reference: Callable[[], Any]
+    """The unbroken graph: a catch counts only where the reference keeps the property."""
     odd: OperationalDesignDomain
     caught_by: tuple[str, ...]
 
@@ -117,34 +119,98 @@ def safe_stop_alone_short_sighted() -> PriorityArbitrator:
     return root
 
 
-_DENSE = replace(
-    DEFAULT_ODD, lanes=Range(2, 3, "lanes"), density=Range(2.0, 3.0, "vehicles per lane and 100 m")
-)
-_STOPPED = replace(
+def safe_stop_alone() -> PriorityArbitrator:
+    """The unbroken SafeStop alone: the reference the short-sighted one is compared with."""
+    root = PriorityArbitrator("SAFE_STOP_ONLY", domain=DOMAIN)
+    root.add(SafeStop(), fallback=True)
+    return root
+
+
+_QUIET = replace(
     DEFAULT_ODD,
-    lanes=Range(1, 1, "lanes"),
-    stopped_vehicles=1,
-    density=Range(0.0, 0.0, "vehicles"),
-    curves=False,
+    density=Range(0.0, 0.0, "vehicles per lane and 100 m"),
+    cut_ins=0,
+    hard_braking_leaders=0,
+    stopped_vehicles=0,
+    crossing_pedestrians=0,
+    emerging_vehicles=0,
+    exits=0,
 )
+"""No traffic and no events: each slice below switches on what its mutant's mistake needs."""
+_FAST = {"speed_limit": Range(100.0, 130.0, "km/h"), "ego_speed": Range(0.8, 1.0, "share of the limit")}
+
+_EXIT_IN_TRAFFIC = replace(
+    _QUIET,
+    lanes=Range(3, 4, "lanes"),
+    road_length=Range(200.0, 300.0, "m"),
+    density=Range(2.0, 3.0, "vehicles per lane and 100 m"),
+    max_vehicles=40,
+    exits=1,
+    every_event=True,
+    curves=False,
+    **_FAST,
+)
+"""A near exit through dense traffic: the route needs lane changes, some are missed."""
+_URBAN_EXIT_IN_TRAFFIC = replace(
+    _EXIT_IN_TRAFFIC,
+    lanes=Range(2, 3, "lanes"),
+    speed_limit=Range(40.0, 70.0, "km/h"),
+    ego_speed=Range(0.5, 1.0, "share of the limit"),
+)
+"""An arterial's turn-off through dense traffic: merging waits for a gap beside the ego."""
+_EMERGING = replace(
+    _QUIET,
+    lanes=Range(2, 2, "lanes"),
+    emerging_vehicles=1,
+    emerging_gap=Range(1.0, 2.0, "s at the ego's speed"),
+    every_event=True,
+    curves=False,
+    **_FAST,
+)
+"""A vehicle comes into view standing ahead, closer than full braking needs, the next lane free:
+only evading avoids it (the emergency branch's EvadeObject)."""
+_STOPPED_NEAR = replace(
+    _QUIET,
+    lanes=Range(1, 1, "lanes"),
+    road_length=Range(300.0, 400.0, "m"),
+    stopped_vehicles=1,
+    every_event=True,
+    curves=False,
+    **_FAST,
+)
+"""A short road with a stopped vehicle within the comfortable stopping distance."""
 
 MUTANTS: tuple[Mutant, ...] = (
-    Mutant("fallback removed", without_fallback, DEFAULT_ODD, ("command_every_tick",)),
+    Mutant(
+        "fallback removed", without_fallback, automated_driving, _EXIT_IN_TRAFFIC, ("command_every_tick",)
+    ),
     Mutant(
         "lane-change gaps near zero",
         reckless_lane_changes,
-        _DENSE,
-        ("no_collision_at_fault",),
+        automated_driving,
+        _EXIT_IN_TRAFFIC,
+        ("no_collision_at_fault", "rss_gap_to_follower"),
     ),
     Mutant(
         "emergency below a non-interruptable branch",
         emergency_below_urban,
-        _STOPPED,
+        automated_driving,
+        _EMERGING,
         ("no_collision_at_fault",),
     ),
-    Mutant("cost without hysteresis", no_hysteresis, _DENSE, ("no_oscillation",)),
     Mutant(
-        "SafeStop's stop distance halved", safe_stop_alone_short_sighted, _STOPPED, ("no_collision_at_fault",)
+        "cost without hysteresis",
+        no_hysteresis,
+        automated_driving,
+        _URBAN_EXIT_IN_TRAFFIC,
+        ("no_oscillation",),
+    ),
+    Mutant(
+        "SafeStop's stop distance halved",
+        safe_stop_alone_short_sighted,
+        safe_stop_alone,
+        _STOPPED_NEAR,
+        ("no_collision_at_fault",),
     ),
 )
 """Every mutant of the tester's own test."""

@@ -14,6 +14,7 @@ import pytest
 from arbiter.simulate import load_experiment
 from property_tests.campaign import CampaignError, clopper_pearson, read_records, run_campaign, summarise
 from property_tests.strategies import seeded_scenario
+from tests.property_tests import crashing
 
 REPO = Path(__file__).resolve().parents[2]
 LANE_KEEPING = "behaviors.lane_keeping:lane_keeping_graph"
@@ -98,8 +99,9 @@ def test_a_dead_worker_is_an_infrastructure_failure_never_a_verdict(tmp_path: Pa
         workers=1,
         progress=False,
     )
-    wide = [i for i in range(6) if seeded_scenario(i).road.lanes >= 3]
-    assert wide, "the seeds must include a wide road"
+    wide = [i for i in range(6) if crashing.wide(seeded_scenario(i).scenario)]
+    assert wide, "the seeds must include a wide map"
+    assert len(wide) < 6, "and a narrow one"
     assert summary.infrastructure == len(wide), "only the runs on a dying worker, the others redone"
     assert summary.runs == 6 - len(wide)
     store_records = {r.index: r for r in read_records(db)}

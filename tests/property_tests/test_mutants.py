@@ -1,11 +1,11 @@
 """The tester tested: deliberately broken graphs must fail the properties within the default budget.
 
 The default budget is the first `BUDGET` seeded scenarios of the mutant's ODD slice (what
-``arbiter fuzz --examples 12`` runs). No mutant is caught by it yet: a removed fallback needs a
-situation where nothing else applies (the ODD has no lane ends or exits yet), the others need denser
-critical events than the generator draws, and the one property that fires on reckless lane changes
-(the RSS distance) fires on the unbroken graph too. The tests run under ``-m slow`` as strict
-``xfail``: the day a mutant is caught its marker must go, and `CAUGHT` names it.
+``arbiter fuzz --examples 12`` runs on that slice). A catch counts only where the unbroken
+reference graph keeps the property on the same scenario: a property that fails on both says
+nothing about the mutant. `CAUGHT` names the mutants the budget catches; the others stay strict
+``xfail`` (under ``-m slow``) until it does: "cost without hysteresis" needs near-equal lane costs
+that the graph's own gap conditions almost never let arise in generated traffic.
 """
 
 from __future__ import annotations
@@ -21,19 +21,36 @@ from tests.property_tests.mutants import MUTANTS, Mutant
 BUDGET = 12
 """Seeded scenarios per mutant."""
 
-CAUGHT: frozenset[str] = frozenset()
+CAUGHT: frozenset[str] = frozenset(
+    {
+        "fallback removed",
+        "lane-change gaps near zero",
+        "emergency below a non-interruptable branch",
+        "SafeStop's stop distance halved",
+    }
+)
 """Mutants the default budget catches today."""
 
 
 def first_catch(mutant: Mutant) -> tuple[int, list[str]] | None:
-    """The first seed whose run breaks a property the mutant should break, with what broke."""
+    """The first seed whose run breaks a property the mutant should break while the reference keeps
+    it, with what broke."""
     for seed in range(BUDGET):
         generated = seeded_scenario(seed, mutant.odd)
         run = simulate(generated.scenario, mutant.build(), situation, duration=mutant.odd.duration)
         broken = [v.property for v in check_all(run) if not v.holds]
-        if any(name in mutant.caught_by for name in broken):
+        if not any(name in mutant.caught_by for name in broken):
+            continue
+        reference = simulate(generated.scenario, mutant.reference(), situation, duration=mutant.odd.duration)
+        kept = {v.property for v in check_all(reference) if v.holds}
+        if any(name in mutant.caught_by and name in kept for name in broken):
             return seed, broken
     return None
+
+
+@pytest.mark.parametrize("mutant", [m for m in MUTANTS if m.name in CAUGHT], ids=lambda m: m.name)
+def test_the_default_budget_catches_the_mutant(mutant: Mutant) -> None:
+    assert first_catch(mutant) is not None
 
 
 @pytest.mark.slow

@@ -36,7 +36,7 @@ def test_a_quiet_run_keeps_every_property() -> None:
 
 
 def test_every_property_is_documented() -> None:
-    assert len({prop.name for prop in PROPERTIES}) == len(PROPERTIES) == 10
+    assert len({prop.name for prop in PROPERTIES}) == len(PROPERTIES) == 11
     assert all(prop.description for prop in PROPERTIES)
 
 
@@ -73,6 +73,46 @@ def test_hitting_a_pedestrian_is_always_the_egos_fault() -> None:
 def test_changing_into_occupied_space_is_the_egos_fault() -> None:
     beside = run_of([Row(within_lanelet=None, collision=(7,))], objects=[objects_at(0.5)])
     assert not p.no_collision_at_fault(beside).holds
+
+
+def _follower(gap: float, speed: float, lateral: float = 0.0, heading: float = 0.0) -> Objects:
+    """A car behind the ego (at x = 0, 4.5 m long) with ``gap`` metres between the bumpers."""
+    return Objects(
+        np.array([9]),
+        ("agent",),
+        ("car",),
+        np.array([-(gap + 4.5)]),
+        np.array([lateral]),
+        np.array([heading]),
+        np.array([speed]),
+        np.full(1, 4.5),
+        np.full(1, 1.8),
+    )
+
+
+def _lane_change_onto(follower: Objects) -> tuple[list[Row], list[Objects]]:
+    rows = [Row(velocity=20.0), Row(velocity=20.0, within_lanelet=None), Row(velocity=20.0, within_lanelet=2)]
+    return rows, [follower] * 3
+
+
+def test_rss_gap_to_follower_holds_with_room_and_fails_when_cutting_in_close() -> None:
+    safe = rss_safe_distance(25.0, 20.0, p.RSS_FOLLOWER)
+    rows, objects = _lane_change_onto(_follower(safe + 0.5, 25.0))
+    kept = p.rss_gap_to_follower(run_of(rows, objects=objects))
+    assert kept.holds and kept.actual == pytest.approx(0.5, abs=0.01)
+    rows, objects = _lane_change_onto(_follower(safe - 0.5, 25.0))
+    broken = p.rss_gap_to_follower(run_of(rows, objects=objects))
+    assert not broken.holds and broken.tick == 2 and broken.actual == pytest.approx(-0.5, abs=0.01)
+
+
+def test_rss_gap_to_follower_ignores_other_lanes_oncoming_traffic_and_runs_without_a_change() -> None:
+    close = rss_safe_distance(25.0, 20.0, p.RSS_FOLLOWER) - 5.0
+    for follower in (_follower(close, 25.0, lateral=3.5), _follower(close, 25.0, heading=np.pi)):
+        rows, objects = _lane_change_onto(follower)
+        assert p.rss_gap_to_follower(run_of(rows, objects=objects)).holds
+    no_change = run_of([Row(velocity=20.0)] * 3, objects=[_follower(close, 25.0)] * 3)
+    verdict = p.rss_gap_to_follower(no_change)
+    assert verdict.holds and verdict.actual == "no lane change with a follower"
 
 
 def test_rss_distance_kept_while_following_and_broken_when_closing_in() -> None:

@@ -4,7 +4,7 @@ and shrink toward simple roads with few, slow objects."""
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, Phase, find, given, settings
+from hypothesis import HealthCheck, Phase, assume, find, given, settings
 from lxml import etree
 
 from property_tests import (
@@ -16,6 +16,7 @@ from property_tests import (
     roads,
 )
 from scenario_library.commonroad import read_bytes, to_bytes
+from scenario_library.commonroad.model import LaneletSet
 from scenario_library.network import RoadNetwork
 from tests.scenario_library.commonroad.support import schema_2020a
 
@@ -92,3 +93,45 @@ def test_a_reversed_range_is_refused() -> None:
         Range(5.0, 1.0, "m")
     with pytest.raises(OddError, match="not finite"):
         Range(0.0, float("inf"), "m")
+
+
+EVENTFUL = OperationalDesignDomain(every_event=True, curves=False, lanes=Range(2, 3, "lanes"))
+"""Every event at least once: exits and emerging vehicles included."""
+
+
+@FAST
+@given(generated_scenarios(EVENTFUL))
+def test_an_exit_road_has_its_goal_on_the_ramp_and_round_trips(generated: GeneratedScenario) -> None:
+    assert generated.road.exit
+    scenario = generated.scenario
+    data = to_bytes(scenario)
+    assert read_bytes(data) == scenario
+    schema = schema_2020a()
+    assert schema.validate(etree.fromstring(data)), schema.error_log.last_error
+    goal = next(iter(scenario.planning_problems.values())).goal_states[0].position
+    assert isinstance(goal, LaneletSet) and len(goal.lanelet_ids) == 1
+    ramp = scenario.lanelets[goal.lanelet_ids[0]]
+    assert ramp.predecessors, "the ramp leaves the taper's exit lane"
+    taper_exit_lane = scenario.lanelets[ramp.predecessors[0]]
+    assert taper_exit_lane.adjacent_left is not None, "the exit lane runs beside the road"
+    assert "slip_road" in scenario.tags
+
+
+@FAST
+@given(generated_scenarios(EVENTFUL))
+def test_an_emerging_vehicle_is_out_of_sight_then_stands_in_the_lane(generated: GeneratedScenario) -> None:
+    emerging = [a for a in generated.traffic.actors if a.kind == "emerging"]
+    assume(emerging)  # none where it would have stood beyond the road's end
+    actor = emerging[0]
+    assert EVENTFUL.emerging_gap.contains(actor.gap)
+    assert generated.parameters["emerging_gap"] == actor.gap
+    index = generated.traffic.actors.index(actor)
+    obstacle = generated.scenario.obstacles[800 + index]
+    states = (obstacle.initial_state, *obstacle.trajectory)
+    net = RoadNetwork.from_scenario(generated.scenario)
+    seen = [s for s in states if s.time_step * 0.1 >= actor.start - 1e-9]
+    hidden = [s for s in states if s.time_step * 0.1 < actor.start - 1e-9]
+    assert hidden and seen
+    assert all(not net.locate(float(s.point[0]), float(s.point[1])).inside for s in hidden)
+    assert all(net.locate(float(s.point[0]), float(s.point[1])).inside for s in seen)
+    assert all(s.velocity == 0.0 for s in states)
