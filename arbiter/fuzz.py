@@ -6,6 +6,11 @@ to ``--db`` at once, so the same command resumes a killed campaign. Prints the s
 per property, failure rate per ODD cell with its Clopper-Pearson 95% interval, the worst runs with
 their replay commands. Exit code 0 when every property held in every run, 1 when any failed, 2 for
 bad options, 130 when interrupted (the runs finished so far stay in the database).
+
+With ``--baseline MODULE:ATTR`` the same seeded scenarios run under both graphs instead, and the
+command lists where their verdicts or behavior sequences differ; each difference is shrunk and kept
+as a corpus entry under ``--keep DIR`` (replay it with ``arbiter replay``). Exit code 1 when a
+property the baseline kept fails under the graph, else 0.
 """
 
 from __future__ import annotations
@@ -21,6 +26,9 @@ __all__ = ["DEFAULT_DB", "register", "run"]
 
 DEFAULT_DB = Path("artifacts") / "campaign.sqlite"
 """Where a campaign is stored unless ``--db`` says otherwise (git ignores ``artifacts/``)."""
+
+DEFAULT_KEEP = Path("artifacts") / "differences"
+"""Where ``--baseline`` keeps its shrunk differences unless ``--keep`` says otherwise."""
 
 
 def register(subparsers: Any) -> None:
@@ -46,6 +54,19 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--batch", type=int, default=4, metavar="B", help="runs per task (default 4)")
     parser.add_argument(
         "--db", type=Path, default=DEFAULT_DB, metavar="FILE.sqlite", help=f"default {DEFAULT_DB}"
+    )
+    parser.add_argument(
+        "--baseline",
+        default=None,
+        metavar="MODULE:ATTR",
+        help="compare with this graph on the same scenarios",
+    )
+    parser.add_argument(
+        "--keep",
+        type=Path,
+        default=DEFAULT_KEEP,
+        metavar="DIR",
+        help=f"where differences go (default {DEFAULT_KEEP})",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -76,9 +97,13 @@ def run(args: argparse.Namespace) -> int:
             DEFAULT_DB.parent.mkdir(exist_ok=True)
         _check(args)
         load_experiment(args.graph)
+        if args.baseline is not None:
+            load_experiment(args.baseline)
     except UsageError as error:
         print(f"arbiter fuzz: {error}")
         return 2
+    if args.baseline is not None:
+        return _against_baseline(args)
     try:
         summary = run_campaign(
             args.graph,
@@ -98,3 +123,32 @@ def run(args: argparse.Namespace) -> int:
     print(summary.table(args.graph, DEFAULT_ODD))
     print(f"  database: {args.db}")
     return 1 if summary.failed else 0
+
+
+def _against_baseline(args: argparse.Namespace) -> int:
+    """``--baseline``: the same scenarios under both graphs; differences shrunk and kept."""
+    from tqdm import tqdm
+
+    from arbiter.simulate import load_experiment
+    from property_tests.baseline import run_baseline
+
+    if args.scheduler is not None or args.workers != 1:
+        print("arbiter fuzz: --baseline runs in this process; drop --workers and --scheduler")
+        return 2
+    try:
+        args.keep.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        print(f"arbiter fuzz: --keep {args.keep}: {error.strerror or error}")
+        return 2
+    report = run_baseline(
+        args.graph,
+        args.baseline,
+        load_experiment,
+        args.examples,
+        seed=args.seed,
+        duration=args.duration,
+        keep=args.keep,
+        progress=lambda seeds: tqdm(seeds, disable=args.quiet, unit="run", desc="baseline", leave=False),
+    )
+    print(report.table())
+    return 1 if report.regressed else 0

@@ -1,5 +1,8 @@
 """Deliberately broken graphs: the property tests must catch every one of them.
 
+Each factory is also a ``MODULE:ATTR`` graph for the command line (``situation`` is the paper
+graphs'), e.g. ``arbiter fuzz --graph tests.property_tests.mutants:without_fallback``.
+
 Each mutant is ``automated_driving()`` (or SafeStop alone) with one safety-relevant mistake, built
 fresh for every run, together with the slice of the ODD where its mistake matters (a mutant of the
 lane-change gap needs neighbouring traffic, one of the fallback a stopped car in its lane).
@@ -20,6 +23,7 @@ from behaviors.graphs import (
     avoid_collision_in_last_resort,
     highway_driving,
     parking,
+    situation,
     urban_driving,
 )
 from behaviors.out_of_domain_stop import OutOfDomainStop
@@ -29,7 +33,7 @@ from property_tests import DEFAULT_ODD, OperationalDesignDomain, Range
 from scenario_library.commands import CorridorCommand, VirtualStop
 from scenario_library.world import World
 
-__all__ = ["MUTANTS", "Mutant", "safe_stop_alone"]
+__all__ = ["MUTANTS", "Mutant", "safe_stop_alone", "situation"]
 
 
 @dataclass(frozen=True, slots=True)

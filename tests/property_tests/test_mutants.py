@@ -11,12 +11,16 @@ that the graph's own gap conditions almost never let arise in generated traffic.
 from __future__ import annotations
 
 import pytest
+from lxml import etree
 
 from behaviors.graphs import situation
-from property_tests import check_all
+from property_tests import GeneratedScenario, check_all
+from property_tests.shrink import Shrunk, shrink_seed
 from property_tests.strategies import seeded_scenario
+from scenario_library.commonroad import read_bytes, to_bytes
 from simulation import simulate
 from tests.property_tests.mutants import MUTANTS, Mutant
+from tests.scenario_library.commonroad.support import schema_2020a
 
 BUDGET = 12
 """Seeded scenarios per mutant."""
@@ -67,3 +71,31 @@ def test_the_default_budget_catches_the_mutant(mutant: Mutant) -> None:
 )
 def test_mutants_not_yet_caught(mutant: Mutant) -> None:
     assert first_catch(mutant) is not None
+
+
+def _catches(mutant: Mutant, generated: GeneratedScenario) -> bool:
+    run = simulate(generated.scenario, mutant.build(), situation, duration=mutant.odd.duration)
+    wanted = {v.property for v in check_all(run) if not v.holds} & set(mutant.caught_by)
+    if not wanted:
+        return False
+    reference = simulate(generated.scenario, mutant.reference(), situation, duration=mutant.odd.duration)
+    return bool(wanted & {v.property for v in check_all(reference) if v.holds})
+
+
+def shrunk(mutant: Mutant) -> Shrunk:
+    """The first catching seed's scenario, shrunk while it still catches the mutant."""
+    caught = first_catch(mutant)
+    assert caught is not None, f"{mutant.name} is not caught"
+    return shrink_seed(caught[0], mutant.odd, lambda generated: _catches(mutant, generated), 80)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", [m for m in MUTANTS if m.name in CAUGHT], ids=lambda m: m.name)
+def test_a_caught_mutant_shrinks_to_a_small_scenario_that_validates(mutant: Mutant) -> None:
+    smallest = shrunk(mutant).generated
+    assert len(smallest.scenario.obstacles) <= 3, smallest
+    assert smallest.road.lanes == mutant.odd.lanes.low, smallest
+    data = to_bytes(smallest.scenario)
+    assert read_bytes(data) == smallest.scenario
+    schema = schema_2020a()
+    assert schema.validate(etree.fromstring(data)), schema.error_log.last_error

@@ -1,0 +1,152 @@
+"""Shrinking a seeded run's scenario: replay the choices its seed made, then simplify them.
+
+A campaign names each run by its seed, and its scenario is whatever the seeded choices drew. To keep a
+failure small (a regression-corpus entry a person can read), `shrink_seed` records those choices, then
+replays edited copies while a predicate (the failure, or a difference between two graphs) still holds:
+each choice first to its lower bound, then halfway there. The generator draws so that lower means
+simpler (one lane, a straight road, the lowest limit, fewer and slower objects), as Hypothesis's
+shrinking assumes. A replayed choice outside the range asked for is clamped into it, and a replay
+that runs out of choices takes lower bounds, so every edited sequence is a valid scenario of the ODD.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from property_tests.odd import OperationalDesignDomain
+from property_tests.strategies import (
+    Draws,
+    GeneratedScenario,
+    SeededDraws,
+    build_scenario,
+    draw_road,
+    draw_traffic,
+)
+
+__all__ = ["ChoiceDraws", "Shrunk", "generate", "recorded_choices", "shrink_seed"]
+
+Choice = int | float | None
+
+
+@dataclass(slots=True)
+class ChoiceDraws:
+    """Draws that replay ``choices`` (clamped into each range asked for) and note the ranges, or
+    take them from ``source`` when given and note the values it chose."""
+
+    choices: list[Choice] = field(default_factory=list)
+    source: Draws | None = None
+    lows: list[Choice] = field(default_factory=list)
+    used: list[Choice] = field(default_factory=list)
+
+    def _next(
+        self, low: int | float, high: int | float, fresh: Callable[[], Choice], optional: bool
+    ) -> Choice:
+        index = len(self.used)
+        if self.source is not None:
+            value = fresh()
+        elif index < len(self.choices):
+            value = self.choices[index]
+            if value is None and not optional:
+                value = low
+            elif value is not None:
+                value = min(max(value, low), high)
+        else:
+            value = None if optional else low
+        self.lows.append(None if optional else low)
+        self.used.append(value)
+        return value
+
+    def integer(self, low: int, high: int) -> int:
+        source = self.source
+        value = self._next(low, high, lambda: source.integer(low, high) if source else low, False)
+        return int(value) if value is not None else low
+
+    def real(self, low: float, high: float) -> float:
+        source = self.source
+        value = self._next(low, high, lambda: source.real(low, high) if source else low, False)
+        return float(value) if value is not None else low
+
+    def optional_integer(self, low: int, high: int) -> int | None:
+        source = self.source
+        value = self._next(low, high, lambda: source.optional_integer(low, high) if source else None, True)
+        return None if value is None else int(value)
+
+
+def generate(draws: Draws, odd: OperationalDesignDomain) -> GeneratedScenario:
+    """The scenario ``draws`` choose in ``odd`` (the order `seeded_scenario` draws in)."""
+    road = draw_road(draws, odd)
+    return build_scenario(road, draw_traffic(draws, road, odd), odd)
+
+
+def recorded_choices(seed: int, odd: OperationalDesignDomain) -> list[Choice]:
+    """The choices run ``seed`` makes: replaying them gives `seeded_scenario` (``seed``, ``odd``)."""
+    recorder = ChoiceDraws(source=SeededDraws.of(seed))
+    generate(recorder, odd)
+    return recorder.used
+
+
+@dataclass(frozen=True, slots=True)
+class Shrunk:
+    """The smallest scenario found, its choices, and how many times the predicate was run."""
+
+    generated: GeneratedScenario
+    choices: tuple[Choice, ...]
+    evaluations: int
+
+
+def shrink_seed(
+    seed: int,
+    odd: OperationalDesignDomain,
+    holds: Callable[[GeneratedScenario], bool],
+    max_evaluations: int = 60,
+) -> Shrunk:
+    """Simplify run ``seed``'s scenario while ``holds`` stays true of it (``holds`` must be true of
+    the seed's own scenario; `ValueError` otherwise): greedy passes over the choices, each choice
+    lowered as long as that keeps ``holds``, until a pass changes nothing or ``max_evaluations``
+    calls are spent."""
+    choices = recorded_choices(seed, odd)
+    best = generate(ChoiceDraws(list(choices)), odd)
+    evaluations = 1
+    if not holds(best):
+        raise ValueError(f"seed {seed}: the predicate does not hold of its scenario, nothing to shrink")
+    changed = True
+    while changed and evaluations < max_evaluations:
+        changed = False
+        index = 0
+        while index < len(choices) and evaluations < max_evaluations:
+            replay = ChoiceDraws(list(choices))
+            generate(replay, odd)
+            improved = False
+            for candidate in _simpler(choices[index], replay.lows[index]):
+                trial = list(choices)
+                trial[index] = candidate
+                drawn = ChoiceDraws(trial)
+                generated = generate(drawn, odd)
+                if drawn.used == choices:
+                    continue  # clamping undid the edit: the same scenario
+                evaluations += 1
+                if holds(generated):
+                    choices, best, changed, improved = drawn.used, generated, True, True
+                    break
+                if evaluations >= max_evaluations:
+                    break
+            if not improved:
+                index += 1  # else try the same choice again from its new value
+    return Shrunk(best, tuple(choices), evaluations)
+
+
+def _simpler(value: Choice, low: Choice) -> list[Choice]:
+    """Candidates simpler than ``value``, boldest first: its lower bound (``None`` for an
+    optional), halfway there, and for an integer one less (a count one smaller drops its last
+    object)."""
+    if value is None or value == low:
+        return []
+    if low is None:
+        return [None]
+    candidates: list[Choice] = [low]
+    if isinstance(value, int) and isinstance(low, int):
+        candidates += [low + (value - low) // 2, value - 1]
+    else:
+        candidates.append(low + (value - low) / 2)
+    return list(dict.fromkeys(c for c in candidates if c != value))

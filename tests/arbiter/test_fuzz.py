@@ -1,0 +1,54 @@
+"""``arbiter fuzz --baseline``: two graph versions on the same scenarios, differences kept."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from arbiter.cli import main
+from property_tests import corpus
+
+
+def test_a_baseline_run_lists_and_keeps_the_differences(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    keep = tmp_path / "differences"
+    code = main(
+        [
+            "fuzz",
+            "--graph",
+            "behaviors.graphs:paper_experiment",
+            "--baseline",
+            "behaviors.graphs:automated_driving",
+            "--examples",
+            "1",
+            "--duration",
+            "2",
+            "--keep",
+            str(keep),
+            "--quiet",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert "1 of 1 runs differ" in out and "behaviors part at t=0.0 s" in out, out
+    (entry_file,) = sorted(keep.glob("*.json"))
+    assert f"arbiter replay {entry_file}" in out
+    entry = corpus.read_entry(entry_file)
+    assert entry.graph == "behaviors.graphs:paper_experiment" and entry.duration == 2.0
+    assert code == (1 if "FAILS" in out else 0)
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--baseline", "behaviors.graphs:no_such_graph"],
+        ["--baseline", "behaviors.graphs:automated_driving", "--workers", "2"],
+    ],
+)
+def test_bad_baseline_options_exit_two(
+    extra: list[str], capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code = main(["fuzz", "--examples", "1", "--db", str(tmp_path / "c.sqlite"), "--quiet", *extra])
+    assert code == 2
+    assert "arbiter fuzz:" in capsys.readouterr().out

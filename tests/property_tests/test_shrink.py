@@ -1,0 +1,52 @@
+"""Shrinking replays a seed's choices exactly, then simplifies them while the predicate holds."""
+
+from __future__ import annotations
+
+import pytest
+
+from property_tests import DEFAULT_ODD, GeneratedScenario
+from property_tests.shrink import ChoiceDraws, generate, recorded_choices, shrink_seed
+from property_tests.strategies import seeded_scenario
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_replaying_a_seeds_choices_gives_its_scenario(seed: int) -> None:
+    replayed = generate(ChoiceDraws(recorded_choices(seed, DEFAULT_ODD)), DEFAULT_ODD)
+    assert replayed.scenario == seeded_scenario(seed, DEFAULT_ODD).scenario
+
+
+def test_out_of_range_and_missing_choices_still_give_a_scenario_of_the_odd() -> None:
+    wild = generate(ChoiceDraws([99, -5, 10**6, None, 3.5]), DEFAULT_ODD)
+    assert DEFAULT_ODD.violations(wild.parameters) == []
+    assert wild.road.lanes == DEFAULT_ODD.lanes.high  # 99 clamped to the top of its range
+
+
+def _two_objects(generated: GeneratedScenario) -> bool:
+    return len(generated.scenario.obstacles) >= 2
+
+
+def test_shrinking_keeps_the_predicate_and_simplifies_the_rest() -> None:
+    seed = next(s for s in range(50) if len(seeded_scenario(s).scenario.obstacles) >= 5)
+    shrunk = shrink_seed(seed, DEFAULT_ODD, _two_objects, max_evaluations=200)
+    assert len(shrunk.generated.scenario.obstacles) == 2
+    road = shrunk.generated.road
+    assert road.lanes == DEFAULT_ODD.lanes.low and road.radius is None
+    assert road.speed_limit == DEFAULT_ODD.speed_limit.low and not road.exit
+    again = generate(ChoiceDraws(list(shrunk.choices)), DEFAULT_ODD)
+    assert again.scenario == shrunk.generated.scenario, "the choices kept rebuild the shrunk scenario"
+
+
+def test_the_budget_bounds_the_evaluations() -> None:
+    calls: list[int] = []
+
+    def counted(generated: GeneratedScenario) -> bool:
+        calls.append(1)
+        return True
+
+    shrunk = shrink_seed(3, DEFAULT_ODD, counted, max_evaluations=5)
+    assert shrunk.evaluations == len(calls) <= 5
+
+
+def test_a_predicate_false_of_the_seed_is_refused() -> None:
+    with pytest.raises(ValueError, match="seed 4"):
+        shrink_seed(4, DEFAULT_ODD, lambda generated: False)
