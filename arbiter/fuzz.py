@@ -10,7 +10,8 @@ bad options, 130 when interrupted (the runs finished so far stay in the database
 With ``--baseline MODULE:ATTR`` the same seeded scenarios run under both graphs instead, and the
 command lists where their verdicts or behavior sequences differ; each difference is shrunk and kept
 as a corpus entry under ``--keep DIR`` (replay it with ``arbiter replay``). Exit code 1 when a
-property the baseline kept fails under the graph, else 0.
+property the baseline kept fails under the graph, else 0. A plain campaign given ``--keep DIR``
+shrinks each failing property's first run the same way and keeps it there.
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ DEFAULT_DB = Path("artifacts") / "campaign.sqlite"
 """Where a campaign is stored unless ``--db`` says otherwise (git ignores ``artifacts/``)."""
 
 DEFAULT_KEEP = Path("artifacts") / "differences"
-"""Where ``--baseline`` keeps its shrunk differences unless ``--keep`` says otherwise."""
+"""Where ``--baseline`` keeps its shrunk differences unless ``--keep`` says otherwise; a plain campaign
+shrinks and keeps failures only when ``--keep`` is given."""
 
 
 def register(subparsers: Any) -> None:
@@ -64,9 +66,10 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--keep",
         type=Path,
-        default=DEFAULT_KEEP,
+        default=None,
         metavar="DIR",
-        help=f"where differences go (default {DEFAULT_KEEP})",
+        help=f"shrink each property's first failure (or difference) and keep it here"
+        f" (with --baseline default {DEFAULT_KEEP})",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
@@ -122,7 +125,33 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(summary.table(args.graph, DEFAULT_ODD))
     print(f"  database: {args.db}")
+    if args.keep is not None and summary.failed:
+        if not _made(args.keep):
+            return 2
+        for path in _kept_failures(args):
+            print(f"  kept {path}  (arbiter replay {path})")
     return 1 if summary.failed else 0
+
+
+def _made(folder: Path) -> bool:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        print(f"arbiter fuzz: --keep {folder}: {error.strerror or error}")
+        return False
+    return True
+
+
+def _kept_failures(args: argparse.Namespace) -> list[Path]:
+    """Each failing property's first run of the campaign, shrunk and kept under ``--keep``."""
+    from arbiter.simulate import load_experiment
+    from property_tests import DEFAULT_ODD
+    from property_tests.campaign import read_records
+    from property_tests.shrink import keep_failures
+
+    duration = DEFAULT_ODD.duration if args.duration is None else args.duration
+    records = [r for r in read_records(args.db) if r.infrastructure is None]
+    return keep_failures(records, args.graph, load_experiment, DEFAULT_ODD, duration, args.keep)
 
 
 def _against_baseline(args: argparse.Namespace) -> int:
@@ -135,10 +164,8 @@ def _against_baseline(args: argparse.Namespace) -> int:
     if args.scheduler is not None or args.workers != 1:
         print("arbiter fuzz: --baseline runs in this process; drop --workers and --scheduler")
         return 2
-    try:
-        args.keep.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        print(f"arbiter fuzz: --keep {args.keep}: {error.strerror or error}")
+    keep = DEFAULT_KEEP if args.keep is None else args.keep
+    if not _made(keep):
         return 2
     report = run_baseline(
         args.graph,
@@ -147,7 +174,7 @@ def _against_baseline(args: argparse.Namespace) -> int:
         args.examples,
         seed=args.seed,
         duration=args.duration,
-        keep=args.keep,
+        keep=keep,
         progress=lambda seeds: tqdm(seeds, disable=args.quiet, unit="run", desc="baseline", leave=False),
     )
     print(report.table())

@@ -11,10 +11,14 @@ that runs out of choices takes lower bounds, so every edited sequence is a valid
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 
+from property_tests.campaign import RunRecord
+from property_tests.corpus import save
 from property_tests.odd import OperationalDesignDomain
+from property_tests.properties import check_all
 from property_tests.strategies import (
     Draws,
     GeneratedScenario,
@@ -23,8 +27,9 @@ from property_tests.strategies import (
     draw_road,
     draw_traffic,
 )
+from simulation import Experiment, simulate
 
-__all__ = ["ChoiceDraws", "Shrunk", "generate", "recorded_choices", "shrink_seed"]
+__all__ = ["ChoiceDraws", "Shrunk", "generate", "keep_failures", "recorded_choices", "shrink_seed"]
 
 Choice = int | float | None
 
@@ -150,3 +155,48 @@ def _simpler(value: Choice, low: Choice) -> list[Choice]:
     else:
         candidates.append(low + (value - low) / 2)
     return list(dict.fromkeys(c for c in candidates if c != value))
+
+
+def keep_failures(
+    records: Iterable[RunRecord],
+    graph: str,
+    loader: Callable[[str], Experiment],
+    odd: OperationalDesignDomain,
+    duration: float,
+    folder: Path,
+    budget: int = 40,
+) -> list[Path]:
+    """Each property's first failing run of a campaign, shrunk while the property still fails and
+    kept in ``folder`` as a corpus entry (``campaign_<property>_seed<seed>``); the entries' JSON paths.
+    """
+    first: dict[str, RunRecord] = {}
+    for record in sorted(records, key=lambda r: r.index):
+        for name in record.failed:
+            first.setdefault(name, record)
+    kept = []
+    for name, record in sorted(first.items()):
+
+        def fails(generated: GeneratedScenario, name: str = name) -> bool:
+            experiment = loader(graph)
+            run = simulate(generated.scenario, experiment.graph, experiment.situation, duration=duration)
+            return any(v.property == name and not v.holds for v in check_all(run))
+
+        shrunk = shrink_seed(record.seed, odd, fails, max_evaluations=budget)
+        experiment = loader(graph)
+        run = simulate(shrunk.generated.scenario, experiment.graph, experiment.situation, duration=duration)
+        verdict = next(v for v in check_all(run) if v.property == name)
+        entry_name = f"campaign_{name}_seed{record.seed}"
+        save(
+            shrunk.generated.scenario,
+            name=entry_name,
+            property=name,
+            graph=graph,
+            seed=record.seed,
+            message=verdict.message or f"{name}: {verdict.actual}",
+            tick=verdict.tick,
+            time=verdict.time,
+            duration=duration,
+            folder=folder,
+        )
+        kept.append(folder / f"{entry_name}.json")
+    return kept
