@@ -461,14 +461,15 @@ def _obstacle(obstacle_id: int, actor: Actor, lines: list[_LaneLine], steps: int
         x0 = float(base[0][0]) - (0.5 * LANE_WIDTH) * math.cos(heading)
         y0 = float(base[1][0]) - (0.5 * LANE_WIDTH) * math.sin(heading)
         offsets = np.minimum(walked, across)
+        moving = (times >= actor.start) & (walked < across)  # from the kerb 2 m off the road to the far side
         rows = [
             (
                 x0 + d * math.cos(heading),
                 y0 + d * math.sin(heading),
                 heading,
-                actor.speed if 0.0 < d < across else 0.0,
+                actor.speed if walking else 0.0,
             )
-            for d in offsets
+            for d, walking in zip(offsets, moving, strict=True)
         ]
         return _recorded(obstacle_id, "pedestrian", (_PEDESTRIAN_SIZE, _PEDESTRIAN_SIZE), rows)
     station, speed = _profile(actor, steps)

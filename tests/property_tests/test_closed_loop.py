@@ -4,9 +4,12 @@ The required properties must hold on every generated scenario of the ODD the gra
 `hypothesis.target` steers the search toward low TTC and small gaps, where failures live.
 
 Today's graph is not claimed for the whole default ODD: the property test found a known-unsafe case,
-kept in the regression corpus as an ``open`` entry (``pedestrian_crossing_hit``: a pedestrian stepping
-onto the road 30 m ahead is hit). `CLAIMED_ODD` leaves crossing pedestrians out until it is fixed; the
-corpus test shows it still reproduces. (``rss_after_cut_in``, found the same way, is ``fixed`` since
+kept in the regression corpus as an ``open`` entry (``pedestrian_crossing_hit``: a pedestrian recorded
+as standing while it walks onto the road 30 m ahead is hit; with its true velocity it is avoided,
+``pedestrian_crossing_seen_walking``, fixed). Crossing pedestrians with true velocities still give an
+occasional collision at the ego's fault (one in 24 runs with every event: a pedestrian crossing a
+four-lane 110 km/h road), so `CLAIMED_ODD` leaves them out; the corpus test shows both entries.
+(``rss_after_cut_in``, found the same way, is ``fixed`` since
 the ACC follows objects predicted to enter the ego's path.)
 """
 
