@@ -23,7 +23,7 @@ from typing import Any
 
 from arbiter.errors import UsageError
 
-__all__ = ["DEFAULT_DB", "register", "run"]
+__all__ = ["DEFAULT_DB", "DEFAULT_KEEP", "register", "run"]
 
 DEFAULT_DB = Path("artifacts") / "campaign.sqlite"
 """Where a campaign is stored unless ``--db`` says otherwise (git ignores ``artifacts/``)."""

@@ -1,4 +1,5 @@
-"""CrossIntersection (paper III-C/D): clear intersections with priority, yielding where the sign says so."""
+"""CrossIntersection (paper III-C/D): clear intersections, yielding where a sign, a light or the rule of
+the right says so."""
 
 from __future__ import annotations
 
@@ -14,9 +15,11 @@ from behaviors.situation import (
     DISTANCE_LEFT,
     INTERSECTION_AHEAD,
     INTERSECTION_CONFLICT,
+    INTERSECTION_CONFLICT_RIGHT,
     INTERSECTION_DISTANCE,
     INTERSECTION_INSIDE,
     INTERSECTION_RED_LIGHT,
+    INTERSECTION_RIGHT_BEFORE_LEFT,
     INTERSECTION_YIELD,
     ON_HIGHWAY,
     ON_ROUTE,
@@ -38,8 +41,10 @@ class CrossIntersection(CorridorBehavior):
     """Invocable approaching an intersection (within ``D_INTERSECTION``) when the route's lane continues
     through it, and inside one; committed until the intersection is cleared. The corridor follows the
     route; a virtual stop holds it at the intersection's entry while the light there shows red or yellow
-    (`behaviors.intersection_facts`), and when the ego must yield and another vehicle is about to
-    enter. It has clear priority over URBAN_DRIVING so no lane is changed inside."""
+    (`behaviors.intersection_facts`), when the ego must yield by a sign and another vehicle is about
+    to enter, and at an intersection without signs or lights when a vehicle from the ego's right is
+    about to enter (right before left). It has clear priority over URBAN_DRIVING so no lane is
+    changed inside."""
 
     def __init__(self, name: str = "CrossIntersection") -> None:
         approaching = (
@@ -66,5 +71,7 @@ class CrossIntersection(CorridorBehavior):
                 stops = (VirtualStop(distance, "red light"),)
             elif holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT, context):
                 stops = (VirtualStop(distance, "yield at intersection"),)
+            elif holds(INTERSECTION_RIGHT_BEFORE_LEFT & INTERSECTION_CONFLICT_RIGHT, context):
+                stops = (VirtualStop(distance, "right before left"),)
         objects = objects_in(context, built.area, reference=built.command.reference)
         return built.command.derive(objects=objects, stops=stops)

@@ -179,6 +179,14 @@ INTERSECTION_YIELD = boolean(
 INTERSECTION_CONFLICT = boolean(
     "intersection.conflict", description="another vehicle is about to enter the next intersection"
 )
+INTERSECTION_RIGHT_BEFORE_LEFT = boolean(
+    "intersection.right_before_left",
+    description="no priority, yield or stop sign and no light at the next intersection: the right goes first",
+)
+INTERSECTION_CONFLICT_RIGHT = boolean(
+    "intersection.conflict_right",
+    description="a vehicle crossing from the ego's right is about to enter the next intersection",
+)
 # --- traffic lights (behaviors.intersection_facts) ---
 INTERSECTION_RED_LIGHT = boolean(
     "intersection.red_light", description="the light before the next intersection shows red or yellow"
@@ -240,6 +248,8 @@ VARIABLES: tuple[Variable, ...] = (
     INTERSECTION_INSIDE,
     INTERSECTION_YIELD,
     INTERSECTION_CONFLICT,
+    INTERSECTION_RIGHT_BEFORE_LEFT,
+    INTERSECTION_CONFLICT_RIGHT,
     PARKING_GOAL,
     INTERSECTION_RED_LIGHT,
     PARKING_DISTANCE,
@@ -281,6 +291,9 @@ _DRIVING_TYPES_HIGHWAY = frozenset({"highway", "interstate", "mainCarriageWay"})
 _RAMP_TYPES = frozenset({"accessRamp"})
 _EXIT_TYPES = frozenset({"exitRamp"})
 _YIELD_SIGNS = frozenset({"205", "206", "R1-1", "R1-2", "yield", "stop"})
+_PRIORITY_SIGNS = frozenset({"301", "306", "priority"})
+"""Right of way at the next intersection (301) and priority road (306): with a yield sign they regulate
+an intersection; where none of them stands and no light does, the vehicle from the right goes first."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -288,6 +301,8 @@ class _Intersections:
     inside: frozenset[int]
     must_yield: frozenset[int]
     centres: tuple[tuple[frozenset[int], float, float], ...]
+    unregulated: frozenset[int]
+    """Lanelets inside intersections without signs or lights: right before left."""
 
 
 _INTERSECTION_CACHE: dict[int, tuple[object, _Intersections]] = {}
@@ -302,35 +317,45 @@ def _intersections(world: World) -> _Intersections:
     network = world.network
     inside: set[int] = set()
     yielding: set[int] = set()
+    unregulated: set[int] = set()
     centres: list[tuple[frozenset[int], float, float]] = []
     for intersection in scenario.intersections.values():
         members: set[int] = set()
+        regulated = False
         for incoming in intersection.incomings:
             members.update(
                 incoming.successors_right + incoming.successors_straight + incoming.successors_left
             )
             for lanelet_id in incoming.incoming_lanelets:
-                if lanelet_id in network and _has_yield_sign(world, lanelet_id):
+                if lanelet_id not in network:
+                    continue
+                if _has_sign(world, lanelet_id, _YIELD_SIGNS):
                     yielding.add(lanelet_id)
+                if _has_sign(world, lanelet_id, _YIELD_SIGNS | _PRIORITY_SIGNS):
+                    regulated = True
+                if network.lanelet(lanelet_id).traffic_lights:
+                    regulated = True
         members = {m for m in members if m in network}
         inside.update(members)
+        if not regulated:
+            unregulated.update(members)
         if members:
             points = np.vstack([network.center(m) for m in members])
             centres.append((frozenset(members), float(points[:, 0].mean()), float(points[:, 1].mean())))
-    facts = _Intersections(frozenset(inside), frozenset(yielding), tuple(centres))
+    facts = _Intersections(frozenset(inside), frozenset(yielding), tuple(centres), frozenset(unregulated))
     if len(_INTERSECTION_CACHE) > 64:
         _INTERSECTION_CACHE.clear()
     _INTERSECTION_CACHE[id(scenario)] = (scenario, facts)
     return facts
 
 
-def _has_yield_sign(world: World, lanelet_id: int) -> bool:
+def _has_sign(world: World, lanelet_id: int, codes: frozenset[str]) -> bool:
     signs = world.scenario.traffic_signs
     for sign_id in world.network.lanelet(lanelet_id).traffic_signs:
         sign = signs.get(sign_id)
         if sign is None:
             continue
-        if any(e.traffic_sign_element_id in _YIELD_SIGNS for e in sign.traffic_sign_elements):
+        if any(e.traffic_sign_element_id in codes for e in sign.traffic_sign_elements):
             return True
     return False
 
@@ -410,15 +435,26 @@ def _exit_ahead(world: World, ahead: list[tuple[int, float]]) -> bool:
     return False
 
 
-def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[bool, float, bool, bool, bool]:
-    """Whether an intersection lies ahead and how far, whether the ego is inside one, must yield, and
-    whether another vehicle is about to enter it."""
+@dataclass(frozen=True, slots=True)
+class _NextIntersection:
+    found: bool
+    distance: float
+    inside: bool
+    must_yield: bool
+    conflict: bool
+    right_before_left: bool
+    conflict_right: bool
+
+
+def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> _NextIntersection:
+    """Whether an intersection lies ahead and how far, whether the ego is inside one, must yield (by a
+    sign, or as right before left), and whether another vehicle (one from the right) is about to enter."""
     facts = _intersections(world)
     lanelet_id = world.ego_lanelet
     inside = lanelet_id is not None and lanelet_id in facts.inside
     found = False
     distance = ABSENT_GAP
-    must_yield = False
+    must_yield = right_before_left = False
     next_members: frozenset[int] | None = None
     if ahead:
         previous: int | None = None
@@ -426,10 +462,11 @@ def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[b
             if lid in facts.inside and start >= 0.0:
                 found, distance = True, float(start)
                 must_yield = previous is not None and previous in facts.must_yield
+                right_before_left = lid in facts.unregulated
                 next_members = next((m for m, _, _ in facts.centres if lid in m), None)
                 break
             previous = lid
-    conflict = False
+    conflict = conflict_right = False
     if next_members is not None and len(world.objects):
         centre = next((c for c in facts.centres if c[0] == next_members), None)
         objects = world.objects
@@ -440,8 +477,13 @@ def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> tuple[b
             moving = objects.velocity > 0.5
             time_to = distance_to / np.maximum(objects.velocity, 0.1)
             ego_to = distance / max(world.ego.velocity, 1.0)
-            conflict = bool(np.any(approaching & moving & (time_to < ego_to + 4.0) & (distance_to < 80.0)))
-    return found, distance, inside, must_yield, conflict
+            entering = approaching & moving & (time_to < ego_to + 4.0) & (distance_to < 80.0)
+            conflict = bool(np.any(entering))
+            h = world.ego.heading
+            right = (np.cos(h) * (objects.y - centre[2]) - np.sin(h) * (objects.x - centre[1])) < 0.0
+            crossing = np.abs(np.cos(objects.heading - h)) < 0.5
+            conflict_right = bool(np.any(entering & right & crossing))
+    return _NextIntersection(found, distance, inside, must_yield, conflict, right_before_left, conflict_right)
 
 
 def _parking_facts(world: World) -> tuple[bool, float, bool, bool, bool]:
@@ -554,12 +596,14 @@ def situation(world: World) -> Situation:
         )
     values["route.exit_ahead"] = bool(values["route.on_highway"]) and _exit_ahead(world, ahead)
 
-    found, distance, inside, must_yield, conflict = _intersection_facts(world, ahead)
-    values["intersection.ahead"] = found
-    values["intersection.distance"] = distance
-    values["intersection.inside"] = inside
-    values["intersection.must_yield"] = must_yield
-    values["intersection.conflict"] = conflict
+    junction = _intersection_facts(world, ahead)
+    values["intersection.ahead"] = junction.found
+    values["intersection.distance"] = junction.distance
+    values["intersection.inside"] = junction.inside
+    values["intersection.must_yield"] = junction.must_yield
+    values["intersection.conflict"] = junction.conflict
+    values["intersection.right_before_left"] = junction.right_before_left
+    values["intersection.conflict_right"] = junction.conflict_right
     values["intersection.red_light"] = red_light(world, ahead, _intersections(world).inside)
 
     goal_exists, parking_distance, free, reached, in_area = _parking_facts(world)
@@ -633,9 +677,11 @@ __all__ = [
     "EXIT_AHEAD",
     "INTERSECTION_AHEAD",
     "INTERSECTION_CONFLICT",
+    "INTERSECTION_CONFLICT_RIGHT",
     "INTERSECTION_DISTANCE",
     "INTERSECTION_INSIDE",
     "INTERSECTION_RED_LIGHT",
+    "INTERSECTION_RIGHT_BEFORE_LEFT",
     "INTERSECTION_YIELD",
     "LANES",
     "LANE_CHANGES_NEEDED",

@@ -24,7 +24,7 @@ from simulation import Experiment, RunResult, simulate
 
 __all__ = ["BaselineReport", "Difference", "compare", "run_baseline", "sequence"]
 
-Loader = Callable[[str], Experiment]
+_Loader = Callable[[str], Experiment]
 
 
 def sequence(run: RunResult) -> tuple[tuple[str, float], ...]:
@@ -133,7 +133,7 @@ class BaselineReport:
 def run_baseline(
     graph: str,
     baseline: str,
-    loader: Loader,
+    loader: _Loader,
     examples: int,
     *,
     odd: OperationalDesignDomain = DEFAULT_ODD,
@@ -168,7 +168,7 @@ def _keep(
     found: Difference,
     graph: str,
     baseline: str,
-    loader: Loader,
+    loader: _Loader,
     odd: OperationalDesignDomain,
     duration: float,
     folder: Path,

@@ -31,7 +31,7 @@ from simulation import Experiment, simulate
 
 __all__ = ["ChoiceDraws", "Shrunk", "generate", "keep_failures", "recorded_choices", "shrink_seed"]
 
-Choice = int | float | None
+_Choice = int | float | None
 
 
 @dataclass(slots=True)
@@ -39,14 +39,14 @@ class ChoiceDraws:
     """Draws that replay ``choices`` (clamped into each range asked for) and note the ranges, or
     take them from ``source`` when given and note the values it chose."""
 
-    choices: list[Choice] = field(default_factory=list)
+    choices: list[_Choice] = field(default_factory=list)
     source: Draws | None = None
-    lows: list[Choice] = field(default_factory=list)
-    used: list[Choice] = field(default_factory=list)
+    lows: list[_Choice] = field(default_factory=list)
+    used: list[_Choice] = field(default_factory=list)
 
     def _next(
-        self, low: int | float, high: int | float, fresh: Callable[[], Choice], optional: bool
-    ) -> Choice:
+        self, low: int | float, high: int | float, fresh: Callable[[], _Choice], optional: bool
+    ) -> _Choice:
         index = len(self.used)
         if self.source is not None:
             value = fresh()
@@ -84,7 +84,7 @@ def generate(draws: Draws, odd: OperationalDesignDomain) -> GeneratedScenario:
     return build_scenario(road, draw_traffic(draws, road, odd), odd)
 
 
-def recorded_choices(seed: int, odd: OperationalDesignDomain) -> list[Choice]:
+def recorded_choices(seed: int, odd: OperationalDesignDomain) -> list[_Choice]:
     """The choices run ``seed`` makes: replaying them gives `seeded_scenario` (``seed``, ``odd``)."""
     recorder = ChoiceDraws(source=SeededDraws.of(seed))
     generate(recorder, odd)
@@ -96,7 +96,7 @@ class Shrunk:
     """The smallest scenario found, its choices, and how many times the predicate was run."""
 
     generated: GeneratedScenario
-    choices: tuple[Choice, ...]
+    choices: tuple[_Choice, ...]
     evaluations: int
 
 
@@ -141,7 +141,7 @@ def shrink_seed(
     return Shrunk(best, tuple(choices), evaluations)
 
 
-def _simpler(value: Choice, low: Choice) -> list[Choice]:
+def _simpler(value: _Choice, low: _Choice) -> list[_Choice]:
     """Candidates simpler than ``value``, boldest first: its lower bound (``None`` for an
     optional), halfway there, and for an integer one less (a count one smaller drops its last
     object)."""
@@ -149,7 +149,7 @@ def _simpler(value: Choice, low: Choice) -> list[Choice]:
         return []
     if low is None:
         return [None]
-    candidates: list[Choice] = [low]
+    candidates: list[_Choice] = [low]
     if isinstance(value, int) and isinstance(low, int):
         candidates += [low + (value - low) // 2, value - 1]
     else:

@@ -59,6 +59,7 @@ __all__ = [
     "merge_dense_right",
     "paper_route",
     "pedestrian_crossing",
+    "right_before_left",
     "signalised_junction",
     "unavoidable_obstacle",
     "urban_intersection",
@@ -566,9 +567,11 @@ def emergency_in_parking() -> Scenario:
                      ("urban", "critical", "emergency_braking", "simulated"))
 
 
-def urban_intersection() -> Scenario:
-    """Four-way crossroads: ego on the yield road, a car on the priority road from the right."""
-    b = MapBuilder()
+def _crossroads(
+    b: MapBuilder, speed: float, signs: dict[str, str] | None
+) -> tuple[dict[str, tuple[Section, Section, Section]], float, float]:
+    """A four-way crossroads of one-lane arms (``approach`` m each, meeting in a ``box``), ``signs``
+    by arm name (east, west, north, south); the arms, the approach length and the box size."""
     box = 2 * LANE_WIDTH
     approach = 100.0
     arms: dict[str, tuple[Section, Section, Section]] = {}
@@ -578,8 +581,7 @@ def urban_intersection() -> Scenario:
         ("north", Pose(approach + box, -approach, math.pi / 2)),
         ("south", Pose(approach, approach + box, -math.pi / 2)),
     ):
-        priority = name in ("north", "south")
-        incoming = b.section(RoadPath(start).straight(approach, step=10.0), [0], speed=kmh(50))
+        incoming = b.section(RoadPath(start).straight(approach, step=10.0), [0], speed=speed)
         inside = b.section(RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"),
                            sign=b.sign_of(incoming[0]))
         outgoing = b.section(
@@ -587,19 +589,45 @@ def urban_intersection() -> Scenario:
         )
         b.link(incoming, inside, {0: 0})
         b.link(inside, outgoing, {0: 0})
-        b.sign("306" if priority else "205", incoming.end.ahead(-3.0, -1.5).point, [incoming[0]])
+        if signs is not None:
+            b.sign(signs[name], incoming.end.ahead(-3.0, -1.5).point, [incoming[0]])
         arms[name] = (incoming, inside, outgoing)
     for one, other in (("east", "west"), ("north", "south")):
         for k in range(3):
             b.opposite(arms[one][2 - k][0], arms[other][k][0])
     order = ("east", "north", "west", "south")
     b.intersection([{"incoming": [arms[n][0][0]], "straight": [arms[n][1][0]]} for n in order])
+    return arms, approach, box
+
+
+def urban_intersection() -> Scenario:
+    """Four-way crossroads: ego on the yield road, a car on the priority road from the right."""
+    b = MapBuilder()
+    signs = {"east": "205", "west": "205", "north": "306", "south": "306"}
+    arms, approach, box = _crossroads(b, kmh(50), signs)
     start = arms["east"][0].pose(0, 20.0)
     crosser = arms["north"][0].pose(0, 25.0)
     traffic = [vehicle(800, _track(crosser, kmh(50), 150, 2 * approach + box - 30.0))]
     problem = _problem(1, start, kmh(50), _lanes_goal([arms["east"][2][0]]), (1, 600))
     return _scenario("urban_intersection", b, problem, traffic,
                      ("urban", "intersection", "oncoming_traffic", "critical", "simulated"))
+
+
+def right_before_left() -> Scenario:
+    """A residential crossroads at 30 km/h without signs or lights: a car from the ego's right
+    arrives with it and goes first; a slower car from the left arrives after the ego has crossed."""
+    b = MapBuilder()
+    arms, approach, box = _crossroads(b, kmh(30), None)
+    start = arms["east"][0].pose(0, 30.0)
+    from_right = arms["north"][0].pose(0, 32.0)
+    from_left = arms["south"][0].pose(0, 0.0)
+    traffic = [
+        vehicle(800, _track(from_right, kmh(30), 300, 2 * approach + box - 40.0)),
+        vehicle(801, _track(from_left, kmh(20), 400, 2 * approach + box - 10.0)),
+    ]
+    problem = _problem(1, start, kmh(30), _lanes_goal([arms["east"][2][0]]), (1, 600))
+    return _scenario("right_before_left", b, problem, traffic,
+                     ("urban", "intersection", "critical", "simulated"))
 
 
 # --- one situation per behavior ----------------------------------------------------------------------
@@ -783,6 +811,7 @@ BUILDERS: dict[str, Callable[[], Scenario]] = {
     "lost_route": lost_route,
     "urban_overtake": urban_overtake,
     "signalised_junction": signalised_junction,
+    "right_before_left": right_before_left,
 }
 """Every built-in scenario's authoring function, by name."""
 

@@ -149,6 +149,12 @@ CATALOGUE: dict[str, Entry] = {
             "A crossroads with a traffic light on ego's incoming, red for the first 9 s: ego stops at "
             "the line and goes on green.",
         ),
+        Entry(
+            "right_before_left",
+            "ZAM_RightBeforeLeft-1_1_T-1",
+            "A residential crossroads at 30 km/h without signs or lights: a car from ego's right "
+            "arrives with it and goes first (right before left); one from the left comes later.",
+        ),
     )
 }
 """Every built-in scenario, by name."""

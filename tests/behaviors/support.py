@@ -30,6 +30,8 @@ CRUISE: dict[str, Any] = {
     "intersection.inside": False,
     "intersection.must_yield": False,
     "intersection.conflict": False,
+    "intersection.right_before_left": False,
+    "intersection.conflict_right": False,
     "parking.goal_exists": True,
     "intersection.red_light": False,
     "parking.distance": 900.0,

@@ -63,6 +63,7 @@ BEHAVIORS_IN_ORDER: dict[str, tuple[str, ...]] = {
     "lost_route": ("SafeStop",),
     "urban_overtake": ("ChangeLaneLeft", "FollowEgoLane"),
     "signalised_junction": ("FollowEgoLane", "CrossIntersection", "FollowEgoLane"),
+    "right_before_left": ("FollowEgoLane", "CrossIntersection", "FollowEgoLane"),
 }
 
 ALL_BEHAVIORS = frozenset(leaf.name for leaf in leaves(automated_driving())) - {"OutOfDomainStop"}
@@ -155,6 +156,20 @@ def test_the_signalised_junction_is_entered_on_green_only() -> None:
     front = 0.5 * result.ticks[0].ego.length
     assert all(t.ego.x + front < 100.0 for t in red)  # the junction begins at x = 100 m
     assert min(abs(t.ego.velocity) for t in red) < STANDING  # it stood at the line while red
+
+
+def test_right_before_left_lets_the_car_from_the_right_go_first() -> None:
+    result = run("right_before_left")
+    ticks = [t for t in result.ticks if t.situation is not None]
+    yielding = [
+        t for t in ticks if t.situation["intersection.conflict_right"] and abs(t.ego.velocity) < STANDING
+    ]
+    assert yielding, "the ego stood while the car from its right came"
+    front = 0.5 * ticks[0].ego.length
+    assert all(t.ego.x + front < 100.0 for t in yielding)  # before the junction (it begins at x = 100 m)
+    entered = next(t for t in ticks if t.ego.x + front >= 100.0)
+    assert not entered.situation["intersection.conflict_right"]
+    assert entered.t > max(t.t for t in yielding)
 
 
 def test_the_built_in_scenarios_select_all_twenty_behaviors() -> None:
