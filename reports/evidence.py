@@ -2,7 +2,9 @@
 
 The bundle names the configuration it was produced from (git revision, package versions, sha256
 fingerprints of the graph and domain, seeds, sha256 of every scenario file), so a report can tell
-evidence that still describes the graph from evidence that has gone stale.
+evidence that still describes the graph from evidence that has gone stale. It also carries the
+graph's structure and, per run, the decision sequence, so the report's figures (the graph shaded by
+selection frequency, behavior timelines) are drawn from the bundle alone.
 """
 
 from __future__ import annotations
@@ -20,31 +22,27 @@ from typing import TYPE_CHECKING, Any
 
 from arbitration import Arbitrator, Behavior, Option, iter_options
 from reports.errors import ReportError
+from reports.runs import ScenarioRun, jsonable, replay_campaign_run, run_file, scenario_run
 
 if TYPE_CHECKING:
-    from property_tests.coverage import Coverage
-    from simulation import SituationFunction
+    from property_tests.campaign import RunRecord
 
 __all__ = [
-    "FALLBACK",
     "SCHEMA_VERSION",
     "Configuration",
     "Evidence",
     "EvidenceError",
-    "ScenarioRun",
     "collect",
     "domain_fingerprint",
-    "file_sha256",
     "graph_fingerprint",
     "indicators",
     "load",
     "schema",
+    "structure",
     "validate",
 ]
 
-SCHEMA_VERSION = "1"
-FALLBACK = "SafeStop"
-"""The behavior whose time in control is the time in fallback."""
+SCHEMA_VERSION = "2"
 _PACKAGES = ("arbitration-harness", "z3-solver", "hypothesis", "numpy", "shapely", "lxml", "Jinja2")
 
 
@@ -84,60 +82,12 @@ class Configuration:
 
 
 @dataclass(frozen=True, slots=True)
-class ScenarioRun:
-    """One closed-loop run of a built-in scenario: outcome, verdicts, metrics, command failures."""
-
-    name: str
-    file: str
-    sha256: str
-    outcome: str
-    message: str
-    verdicts: list[dict[str, Any]]
-    metrics: dict[str, float | None]
-    command_failures: dict[str, int]
-    behaviors: list[str]
-
-    @property
-    def failed(self) -> list[str]:
-        """The properties this run broke."""
-        return [str(v["property"]) for v in self.verdicts if not v["holds"]]
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
-        return {
-            "name": self.name,
-            "file": self.file,
-            "sha256": self.sha256,
-            "outcome": self.outcome,
-            "message": self.message,
-            "verdicts": self.verdicts,
-            "metrics": self.metrics,
-            "command_failures": dict(sorted(self.command_failures.items())),
-            "behaviors": self.behaviors,
-        }
-
-    @staticmethod
-    def from_dict(data: Mapping[str, Any]) -> ScenarioRun:
-        """The inverse of `to_dict`."""
-        return ScenarioRun(
-            data["name"],
-            data["file"],
-            data["sha256"],
-            data["outcome"],
-            data["message"],
-            list(data["verdicts"]),
-            dict(data["metrics"]),
-            dict(data["command_failures"]),
-            list(data["behaviors"]),
-        )
-
-
-@dataclass(frozen=True, slots=True)
 class Evidence:
     """The bundle: configuration, proofs, runs, campaign, coverage, indicators, known-unsafe scenarios.
 
     ``verification`` holds `verification.Result.to_dict` records plus ``rests_on``; ``campaign`` is
-    ``None`` when no campaign ran; ``known_unsafe`` lists open corpus entries and campaign failures.
+    ``None`` when no campaign ran; ``known_unsafe`` lists open corpus entries and campaign failures;
+    ``structure`` is the graph as `structure` describes it.
     """
 
     configuration: Configuration
@@ -148,12 +98,26 @@ class Evidence:
     indicators: dict[str, float | None]
     known_unsafe: list[dict[str, Any]]
     preconditions: dict[str, str] = field(default_factory=dict)
+    structure: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def selections(self) -> dict[str, int]:
+        """Ticks in control per behavior over every scenario run and every campaign run."""
+        totals: dict[str, int] = {}
+        counted = [run.selections for run in self.scenarios]
+        if self.campaign is not None:
+            counted.append(self.campaign["selections"])
+        for counts in counted:
+            for name, ticks in counts.items():
+                totals[name] = totals.get(name, 0) + int(ticks)
+        return dict(sorted(totals.items()))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form, the shape `schema` describes."""
         return {
             "schema_version": SCHEMA_VERSION,
             "configuration": self.configuration.to_dict(),
+            "structure": self.structure,
             "verification": self.verification,
             "scenarios": [s.to_dict() for s in self.scenarios],
             "campaign": self.campaign,
@@ -161,6 +125,7 @@ class Evidence:
             "indicators": self.indicators,
             "known_unsafe": self.known_unsafe,
             "preconditions": dict(sorted(self.preconditions.items())),
+            "selections": self.selections,
         }
 
     def to_json(self) -> str:
@@ -169,18 +134,41 @@ class Evidence:
 
     @staticmethod
     def from_dict(data: Mapping[str, Any]) -> Evidence:
-        """The inverse of `to_dict`; validates first."""
+        """The inverse of `to_dict`; validates first, and the recorded selection counts must be
+        those of the runs."""
         validate(data)
-        return Evidence(
-            Configuration(**data["configuration"]),
-            list(data["verification"]),
-            [ScenarioRun.from_dict(s) for s in data["scenarios"]],
-            data["campaign"],
-            dict(data["coverage"]),
-            dict(data["indicators"]),
-            list(data["known_unsafe"]),
-            dict(data.get("preconditions", {})),
-        )
+        try:
+            evidence = Evidence(
+                Configuration(**data["configuration"]),
+                list(data["verification"]),
+                [ScenarioRun.from_dict(s) for s in data["scenarios"]],
+                data["campaign"],
+                dict(data["coverage"]),
+                dict(data["indicators"]),
+                list(data["known_unsafe"]),
+                dict(data.get("preconditions", {})),
+                list(data["structure"]),
+            )
+        except ReportError as error:
+            raise EvidenceError(f"evidence: {error}") from None
+        if dict(data["selections"]) != evidence.selections:
+            raise EvidenceError("evidence: selections: the totals are not the sum over the runs")
+        return evidence
+
+
+def structure(root: Arbitrator) -> list[dict[str, Any]]:
+    """The graph as data, for drawing it: every option in depth-first placement order with its kind
+    (``behavior`` or the arbitrator's policy) and, for an arbitrator, its options with their flags."""
+    nodes: list[dict[str, Any]] = []
+    for option in iter_options(root):
+        node: dict[str, Any] = {"name": option.name, "kind": option.kind}
+        if isinstance(option, Arbitrator):
+            node["options"] = [
+                {"name": p.option.name, "interruptable": p.interruptable, "fallback": p.fallback}
+                for p in option.options
+            ]
+        nodes.append(node)
+    return nodes
 
 
 def schema() -> dict[str, Any]:
@@ -211,11 +199,6 @@ def load(path: Path) -> Evidence:
         raise EvidenceError(f"{path}: evidence must be a JSON object")
     validate(data, str(path))
     return Evidence.from_dict(data)
-
-
-def file_sha256(path: Path) -> str:
-    """The sha256 of a file's bytes."""
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def graph_fingerprint(root: Option) -> str:
@@ -270,26 +253,6 @@ def _packages() -> dict[str, str]:
     return found
 
 
-def _finite(value: float) -> float | None:
-    return value if math.isfinite(value) else None
-
-
-def _command_failures(ticks: Sequence[Any]) -> dict[str, int]:
-    """Per behavior, the ticks its command raised, returned nothing or failed verification."""
-    counts: dict[str, int] = {}
-    for tick in ticks:
-        decision = tick.decision
-        if decision is None:
-            continue
-        stack = [decision.trace.tree]
-        while stack:
-            node = stack.pop()
-            stack.extend(node.children)
-            if not node.children and (node.error is not None or node.verification is False):
-                counts[node.name] = counts.get(node.name, 0) + 1
-    return counts
-
-
 def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) -> dict[str, float | None]:
     """Safety performance indicators over all runs: rates per tick, minima, time in fallback.
 
@@ -319,87 +282,84 @@ def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) 
     }
 
 
-def _scenario_run(
-    name: str, root: Arbitrator, situation: SituationFunction, duration: float | None, seed: int
-) -> tuple[ScenarioRun, Coverage]:
-    """Run one built-in scenario; return its evidence and its coverage."""
-    from property_tests import check_all
-    from property_tests.coverage import coverage_of_run
-    from scenario_library import library
-    from simulation import simulate
-
-    path = library.path(name)
-    run = simulate(library.load(name), root, situation, duration=duration, seed=seed)
-    ticks = run.ticks
-    failures = _command_failures(ticks)
-    failing_ticks = sum(1 for tick in ticks if _command_failures([tick]))
-    metrics: dict[str, float | None] = {
-        "ticks": float(len(ticks)),
-        "min_ttc": _finite(min((t.metrics.ttc for t in ticks), default=math.inf)),
-        "min_headway": _finite(min((t.metrics.headway for t in ticks), default=math.inf)),
-        "max_over_limit": max((t.metrics.over_limit for t in ticks), default=0.0),
-        "fallback_time": sum(1 for t in ticks if t.behavior == FALLBACK) * run.dt,
-        "domain_violations": float(sum(1 for t in ticks if t.domain_violations)),
-        "collisions": float(sum(1 for t in ticks if t.metrics.collided)),
-        "command_failure_ticks": float(failing_ticks),
-    }
-    verdicts = [_jsonable(v.to_dict()) for v in check_all(run)]
-    evidence = ScenarioRun(
-        name,
-        str(path),
-        file_sha256(path),
-        run.outcome,
-        run.message,
-        verdicts,
-        metrics,
-        failures,
-        list(dict.fromkeys(run.behaviors())),
-    )
-    return evidence, coverage_of_run(root, (t.path for t in run.ticks), (t.situation for t in run.ticks))
+def _axes(odd: Any) -> list[dict[str, Any]]:
+    """The ODD grid's axes in cell order (a cell is one index per axis, ``-1`` where not applicable)."""
+    return [
+        {"name": name, "low": r.low, "high": r.high, "unit": r.unit, "bins": r.bins}
+        for name, r in odd.ranges()
+    ]
 
 
-def _jsonable(value: Any) -> Any:
-    """Plain JSON values: non-finite floats become their string, tuples lists."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    return value
-
-
-def _campaign(summary: Any, records: Sequence[Any], graph_spec: str) -> dict[str, Any]:
-    """The campaign as evidence: its summary, a failure-rate bound per run, and the totals the
-    indicators need (from the judged records; infrastructure failures are no verdicts)."""
+def _campaign(
+    summary: Any,
+    records: Sequence[RunRecord],
+    graph_spec: str,
+    odd: Any,
+    replay: Callable[[RunRecord], Any],
+    say: Callable[[str], None],
+) -> dict[str, Any]:
+    """The campaign as evidence: its summary, a failure-rate bound per run, every run's safety
+    margins, the totals the indicators need (from the judged records; infrastructure failures are no
+    verdicts), and from each run's replay the selection counts and the worst runs' timelines."""
     from property_tests.campaign import clopper_pearson
+    from reports.runs import selections
 
     judged = [r for r in records if r.infrastructure is None]
     failed = sum(1 for r in judged if r.failed)
     low, high = clopper_pearson(failed, len(judged))
+    totals: dict[str, int] = {}
+    replays: dict[int, Any] = {}
+    reproduced = 0
+    for position, record in enumerate(judged, 1):
+        if position % 10 == 1 or position == len(judged):
+            say(f"replaying campaign runs for their decisions: {position}/{len(judged)}")
+        replays[record.index] = again = replay(record)
+        reproduced += again.reproduced
+        for name, ticks in selections(again.timeline).items():
+            totals[name] = totals.get(name, 0) + ticks
 
     def least(key: str) -> float | None:
         return min((float(v) for r in judged if (v := r.metrics.get(key)) is not None), default=None)
+
+    def worst(record: RunRecord) -> dict[str, Any]:
+        again = replays[record.index]
+        return {
+            "index": record.index,
+            "seed": record.seed,
+            "failed": list(record.failed),
+            "min_ttc": record.metrics.get("min_ttc"),
+            "min_headway": record.metrics.get("min_headway"),
+            "outcome": record.outcome,
+            "cell": list(record.cell),
+            "replay": f"arbiter replay --seed {record.seed} --graph {graph_spec}",
+            "dt": again.dt,
+            "timeline": again.timeline,
+            "reproduced": again.reproduced,
+            "scenario_sha256": again.scenario_sha256,
+        }
 
     return {
         "runs": summary.runs,
         "infrastructure": summary.infrastructure,
         "failures": dict(sorted(summary.failures.items())),
         "failure_bound": {"failed_runs": failed, "low": low, "high": high, "confidence": 0.95},
+        "axes": _axes(odd),
         "cells": [
             {"cell": list(cell), "runs": n, "failed": k, "low": lo, "high": hi}
             for cell, (n, k, lo, hi) in sorted(summary.cells.items())
         ],
-        "worst": [
+        "margins": [
             {
                 "index": r.index,
                 "seed": r.seed,
-                "failed": list(r.failed),
                 "min_ttc": r.metrics.get("min_ttc"),
-                "replay": f"arbiter replay --seed {r.seed} --graph {graph_spec}",
+                "min_headway": r.metrics.get("min_headway"),
             }
-            for r in summary.worst
+            for r in judged
         ],
+        "worst": [worst(r) for r in summary.worst],
+        "selections": dict(sorted(totals.items())),
+        "reproduced": reproduced,
         "ticks": sum(float(r.metrics.get("ticks") or 0.0) for r in judged),
         "domain_violations": sum(float(r.metrics.get("domain_violations") or 0.0) for r in judged),
         "fallback_time": sum(float(r.metrics.get("fallback_time") or 0.0) for r in judged),
@@ -408,11 +368,20 @@ def _campaign(summary: Any, records: Sequence[Any], graph_spec: str) -> dict[str
     }
 
 
+def _file_names(files: Sequence[Path], taken: Sequence[str]) -> list[str]:
+    """A run name per file: its file name, or its path where two files share a name (or a built-in's)."""
+    counts: dict[str, int] = {}
+    for path in files:
+        counts[path.name] = counts.get(path.name, 0) + 1
+    return [path.name if counts[path.name] == 1 and path.name not in taken else str(path) for path in files]
+
+
 def collect(
     spec: str,
     loader: Callable[[str], Any],
     *,
     scenarios: Sequence[str] | None = None,
+    files: Sequence[Path] = (),
     examples: int = 4,
     duration: float | None = None,
     seed: int = 0,
@@ -421,7 +390,8 @@ def collect(
     db: Path | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> Evidence:
-    """Run verification, the built-in scenarios (default: all) and a campaign of ``examples`` runs.
+    """Run verification, the built-in scenarios (default: all), the CommonRoad ``files`` and a
+    campaign of ``examples`` runs (each replayed in this process for its decision sequence).
 
     ``loader`` turns ``spec`` into an `simulation.Experiment`; it must be a picklable module-level
     function because the campaign's worker processes call it too. ``progress`` is told each step.
@@ -443,22 +413,37 @@ def collect(
     names = list(library.names() if scenarios is None else scenarios)
     runs: list[ScenarioRun] = []
     coverage = Coverage()
+    total = len(names) + len(files)
     for position, name in enumerate(names, 1):
-        say(f"scenario {position}/{len(names)}: {name}")
-        run, seen = _scenario_run(name, root, experiment.situation, duration, seed)
+        say(f"scenario {position}/{total}: {name}")
+        fresh = loader(spec)
+        run, seen = scenario_run(name, fresh.graph, fresh.situation, duration, seed)
         runs.append(run)
-        coverage = coverage.merge(seen)
+        coverage.absorb(seen)
+    named = zip(files, _file_names(files, names), strict=True)
+    for position, (path, name) in enumerate(named, len(names) + 1):
+        say(f"scenario {position}/{total}: {path}")
+        fresh = loader(spec)
+        run, seen = run_file(path, name, fresh.graph, fresh.situation, duration, seed)
+        runs.append(run)
+        coverage.absorb(seen)
     campaign: dict[str, Any] | None = None
     known: list[dict[str, Any]] = []
     if examples > 0:
         say(f"campaign of {examples} generated scenarios")
+        length = DEFAULT_ODD.duration if duration is None else duration
+
+        def replay(record: RunRecord) -> Any:
+            fresh = loader(spec)
+            return replay_campaign_run(record, fresh.graph, fresh.situation, DEFAULT_ODD, length)
+
         with tempfile.TemporaryDirectory() as folder:
             store = db if db is not None else Path(folder) / "campaign.sqlite"
             result = run_campaign(spec, loader, examples, store, seed=seed, duration=duration, progress=False)
             records = read_records(store)
-        campaign = _campaign(result, records, spec)
+        campaign = _campaign(result, records, spec, DEFAULT_ODD, replay, say)
         judged = [r for r in records if r.infrastructure is None]
-        coverage = coverage.merge(result.coverage)
+        coverage.absorb(result.coverage)
         known += [
             {
                 "source": "campaign",
@@ -478,6 +463,7 @@ def collect(
                     "name": entry.name,
                     "property": entry.property,
                     "seed": entry.seed,
+                    "file": str(corpus.CORPUS_DIR / entry.scenario_file),
                     "replay": f"arbiter replay {corpus.CORPUS_DIR / entry.scenario_file}",
                 }
             )
@@ -491,15 +477,16 @@ def collect(
         domain=summary.domain,
         seeds=[seed],
         scenario_files={r.name: r.sha256 for r in runs},
-        odd=_jsonable(DEFAULT_ODD.to_dict()),
+        odd=jsonable(DEFAULT_ODD.to_dict()),
     )
     return Evidence(
         configuration,
-        _jsonable(proofs),
+        jsonable(proofs),
         runs,
-        _jsonable(campaign),
-        _jsonable(coverage.summary(root, math.prod(r.bins for _, r in DEFAULT_ODD.ranges()))),
+        jsonable(campaign),
+        jsonable(coverage.summary(root, math.prod(r.bins for _, r in DEFAULT_ODD.ranges()))),
         indicators(runs, campaign),
-        _jsonable(known),
+        jsonable(known),
         {b.name: str(b.precondition) for b in iter_options(root) if isinstance(b, Behavior)},
+        structure(root),
     )

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal, TypeAlias
 
-from reports.evidence import Evidence, file_sha256
+from reports.evidence import Evidence
+from reports.runs import file_sha256
 
 __all__ = [
     "PREFIX",
@@ -232,11 +233,11 @@ def argue(
     names.update((name, None) for name in failures)
     behavior_goals = []
     for name in names:
-        failed_in = [run.name for run in evidence.scenarios if name in run.failed]
+        failed_in = [run for run in evidence.scenarios if name in run.failed]
         count = int(failures.get(name, 0))
         status = "not supported" if failed_in or count else "supported"
         detail = "; ".join(
-            [f"failed in scenario {n}: arbiter simulate --builtin {n} --graph {spec}" for n in failed_in]
+            [f"failed in scenario {run.name}: {run.replay} --graph {spec}" for run in failed_in]
             + ([f"failed in {count} campaign runs"] if count else [])
         )
         goal = b.add(
@@ -273,38 +274,51 @@ def argue(
         behavior_goals.append(goal)
     b.link(s_behaviors, behavior_goals)
 
-    # Scenarios: the built-in library and the campaign.
+    # Scenarios: the built-in library, real CommonRoad files and the campaign.
     s_scenarios = b.add(
-        "Strategy", "Argument over scenarios: built-in library and a random campaign in the ODD"
+        "Strategy",
+        "Argument over scenarios: built-in library, real CommonRoad files and a random campaign in the ODD",
     )
-    g_builtin = b.add("Goal", "Every built-in scenario runs without a failed property")
-    scenario_goals = []
-    for index, run in enumerate(evidence.scenarios):
-        recorded = config.scenario_files.get(run.name, "")
-        stale = recorded != run.sha256 or scenario_is_stale(run.file, run.sha256, run.name)
-        failed = run.failed
-        status = "not supported" if failed else "stale" if stale else "supported"
-        replay = f"arbiter simulate --builtin {run.name} --graph {spec}"
-        detail = (f"failed: {', '.join(failed)}; " if failed else "") + (
-            "scenario file changed since the evidence was produced; " if stale else ""
-        )
-        goal = b.add(
-            "Goal",
-            f"Scenario {run.name} is passed safely",
-            status=status,
-            detail=detail + f"replay: {replay}",
-        )
-        solution = b.add(
-            "Solution",
-            f"Run of {run.name}: {run.outcome}, min TTC {run.metrics.get('min_ttc')}",
-            evidence=f"scenarios/{index}",
-        )
-        b.link(goal, [solution])
-        scenario_goals.append(goal)
-    if scenario_goals:
-        b.link(g_builtin, scenario_goals)
-    else:
-        b.nodes[g_builtin] = replace(b.nodes[g_builtin], undeveloped=True, status="undeveloped")
+    groups = (
+        ("builtin", "Every built-in scenario runs without a failed property", "no built-in scenario was run"),
+        (
+            "file",
+            "Every real CommonRoad scenario given by path runs without a failed property",
+            "no CommonRoad file was given (arbiter safety-case --scenario FILE.xml)",
+        ),
+    )
+    scenario_groups = []
+    for source, claim, gap in groups:
+        group = b.add("Goal", claim)
+        scenario_goals = []
+        for index, run in enumerate(evidence.scenarios):
+            if run.source != source:
+                continue
+            recorded = config.scenario_files.get(run.name, "")
+            stale = recorded != run.sha256 or scenario_is_stale(run.file, run.sha256, run.name)
+            failed = run.failed
+            status = "not supported" if failed else "stale" if stale else "supported"
+            detail = (f"failed: {', '.join(failed)}; " if failed else "") + (
+                "scenario file changed since the evidence was produced; " if stale else ""
+            )
+            goal = b.add(
+                "Goal",
+                f"Scenario {run.name} is passed safely",
+                status=status,
+                detail=detail + f"replay: {run.replay} --graph {spec}",
+            )
+            solution = b.add(
+                "Solution",
+                f"Run of {run.name}: {run.outcome}, min TTC {run.metrics.get('min_ttc')}",
+                evidence=f"scenarios/{index}",
+            )
+            b.link(goal, [solution])
+            scenario_goals.append(goal)
+        if scenario_goals:
+            b.link(group, scenario_goals)
+        else:
+            b.nodes[group] = replace(b.nodes[group], undeveloped=True, status="undeveloped", detail=gap)
+        scenario_groups.append(group)
     residual: dict[str, Any] = {}
     if evidence.campaign is not None:
         bound = evidence.campaign["failure_bound"]
@@ -315,12 +329,17 @@ def argue(
             "upper": bound["high"],
             "confidence": bound["confidence"],
         }
+        reproduced = int(evidence.campaign["reproduced"])
+        replays = "; ".join(str(w["replay"]) for w in evidence.campaign["worst"])
+        unreproduced = ""
+        if reproduced < runs:
+            unreproduced = f"only {reproduced}/{runs} runs reproduced their stored outcome when replayed; "
         g_campaign = b.add(
             "Goal",
             f"Random scenarios in the ODD fail at a rate of at most {bound['high']:.4f}"
             f" ({bound['confidence']:.0%} Clopper-Pearson; {bound['failed_runs']}/{runs} runs failed)",
-            status="not supported" if bound["failed_runs"] else "supported",
-            detail="; ".join(str(w["replay"]) for w in evidence.campaign["worst"]),
+            status="not supported" if bound["failed_runs"] else "weak" if unreproduced else "supported",
+            detail=unreproduced + replays,
         )
         b.link(g_campaign, [b.add("Solution", f"Campaign of {runs} runs", evidence="campaign")])
     else:
@@ -339,7 +358,7 @@ def argue(
         "ISO 21448: known-unsafe scenarios are the campaign failures and open regression-corpus entries",
     )
     b.link(g_known, [b.add("Solution", "Known-unsafe scenario list", evidence="known_unsafe")], [j_known])
-    b.link(s_scenarios, [g_builtin, g_campaign, g_known])
+    b.link(s_scenarios, [*scenario_groups, g_campaign, g_known])
 
     # Coverage.
     s_coverage = b.add("Strategy", "Argument over coverage of the graph and the ODD")

@@ -8,10 +8,12 @@ from typing import Any
 
 import pytest
 
-from reports.evidence import Evidence, file_sha256
+from reports.evidence import Evidence
+from reports.runs import file_sha256
 from scenario_library import library
 
 SHA = "0" * 64
+REAL_FILE = Path(__file__).resolve().parents[1] / "data" / "commonroad" / "USA_US101-3_3_T-1.xml"
 
 
 def _proof(
@@ -31,9 +33,13 @@ def _proof(
     }
 
 
-def _run(name: str, path: Path, holds: bool = True) -> dict[str, Any]:
+def _run(name: str, path: Path, holds: bool = True, source: str = "builtin") -> dict[str, Any]:
     return {
         "name": name,
+        "source": source,
+        "dt": 0.1,
+        "timeline": [["FollowEgoLane", 90], ["SafeStop", 10]],
+        "selections": {"FollowEgoLane": 90, "SafeStop": 10},
         "file": str(path),
         "sha256": file_sha256(path),
         "outcome": "goal" if holds else "collision",
@@ -79,7 +85,19 @@ def passing_data() -> dict[str, Any]:
     """A bundle where every proof is proved, every property holds and coverage is complete."""
     cut_in, crossing = library.path("cut_in"), library.path("pedestrian_crossing")
     return {
-        "schema_version": "1",
+        "schema_version": "2",
+        "structure": [
+            {
+                "name": "ROOT",
+                "kind": "priority",
+                "options": [
+                    {"name": "FollowEgoLane", "interruptable": True, "fallback": False},
+                    {"name": "SafeStop", "interruptable": True, "fallback": True},
+                ],
+            },
+            {"name": "FollowEgoLane", "kind": "behavior"},
+            {"name": "SafeStop", "kind": "behavior"},
+        ],
         "configuration": {
             "graph": "ROOT",
             "spec": "tests:graph",
@@ -89,26 +107,59 @@ def passing_data() -> dict[str, Any]:
             "domain_sha256": SHA,
             "domain": "domain of ROOT",
             "seeds": [0],
-            "scenario_files": {"cut_in": file_sha256(cut_in), "pedestrian_crossing": file_sha256(crossing)},
+            "scenario_files": {
+                "cut_in": file_sha256(cut_in),
+                "pedestrian_crossing": file_sha256(crossing),
+                REAL_FILE.name: file_sha256(REAL_FILE),
+            },
             "odd": {"speed": [0, 30]},
         },
         "verification": [_proof("no_undefined_state"), _proof("fallback_reachable")],
-        "scenarios": [_run("cut_in", cut_in), _run("pedestrian_crossing", crossing)],
+        "scenarios": [
+            _run("cut_in", cut_in),
+            _run("pedestrian_crossing", crossing),
+            _run(REAL_FILE.name, REAL_FILE, source="file"),
+        ],
         "campaign": {
             "runs": 10,
             "infrastructure": 0,
             "failures": {"no_collision": 0, "speed_limit": 0},
             "failure_bound": {"failed_runs": 0, "low": 0.0, "high": 0.3085, "confidence": 0.95},
-            "cells": [],
+            "axes": [
+                {"name": "speed_limit", "low": 30.0, "high": 130.0, "unit": "km/h", "bins": 4},
+                {
+                    "name": "density",
+                    "low": 0.0,
+                    "high": 3.0,
+                    "unit": "vehicles per lane and 100 m",
+                    "bins": 3,
+                },
+            ],
+            "cells": [
+                {"cell": [0, 0], "runs": 6, "failed": 0, "low": 0.0, "high": 0.46},
+                {"cell": [3, 2], "runs": 4, "failed": 0, "low": 0.0, "high": 0.6},
+            ],
+            "margins": [
+                {"index": i, "seed": i, "min_ttc": 2.5 + i, "min_headway": 0.8 + 0.1 * i} for i in range(10)
+            ],
             "worst": [
                 {
                     "index": 3,
                     "seed": 3,
                     "failed": [],
                     "min_ttc": 2.5,
+                    "min_headway": 1.1,
+                    "outcome": "duration",
+                    "cell": [0, 0],
                     "replay": "arbiter replay --seed 3 --graph tests:graph",
+                    "dt": 0.1,
+                    "timeline": [["FollowEgoLane", 150], ["SafeStop", 51]],
+                    "reproduced": True,
+                    "scenario_sha256": SHA,
                 }
             ],
+            "selections": {"FollowEgoLane": 1800, "SafeStop": 210},
+            "reproduced": 10,
         },
         "coverage": {
             "leaves": {"covered": ["FollowEgoLane", "SafeStop"], "missing": []},
@@ -127,6 +178,7 @@ def passing_data() -> dict[str, Any]:
         },
         "known_unsafe": [],
         "preconditions": {"FollowEgoLane": "lane.exists", "SafeStop": "True"},
+        "selections": {"FollowEgoLane": 2070, "SafeStop": 240},
     }
 
 
