@@ -2,10 +2,11 @@
 
 Reads ``EVIDENCE.json`` (as written by ``arbiter safety-case``; a directory stands for its
 evidence.json), builds the GSN argument and writes into ``-o OUT_DIR``: report.html, report.md,
-evidence.json, evidence.schema.json, argument.gsn.yaml
-and junit.xml. With ``--graph MODULE:ATTR`` the evidence is compared with that graph as it is now:
-proofs of another graph or domain are marked stale. Exit code 0 when the top goal is supported, 1
-when it is not (red, amber, grey or stale), 2 for a missing or invalid bundle or an unusable graph.
+evidence.json, evidence.schema.json, argument.gsn.yaml, junit.xml, the figures as figures/*.svg
+and the worst campaign runs' scenarios as replays/*.xml. With ``--graph MODULE:ATTR`` the evidence
+is compared with that graph as it is now: proofs of another graph or domain are marked stale.
+Exit code 0 when the top goal is supported, 1 when it is not (red, amber, grey or stale), 2 for a
+missing or invalid bundle or an unusable graph.
 """
 
 from __future__ import annotations
@@ -55,8 +56,15 @@ def write(evidence: Any, out: Path, graph: str | None = None) -> int:
     written = render(evidence, out, graph_sha256=graph_sha, domain_sha256=domain_sha)
     top = argue(evidence, graph_sha256=graph_sha, domain_sha256=domain_sha).nodes[0]
     print(f"top goal: {top.status}: {top.text}")
+    folders: dict[str, int] = {}
     for name in sorted(written):
-        print(f"  {written[name]}")
+        folder, slash, _ = name.partition("/")
+        if slash:
+            folders[folder] = folders.get(folder, 0) + 1
+        else:
+            print(f"  {written[name]}")
+    for folder, count in sorted(folders.items()):
+        print(f"  {out / folder}/ ({count} files)")
     return 0 if top.status == "supported" else 1
 
 

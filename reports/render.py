@@ -1,15 +1,18 @@
 """Every output of the safety case from one call, byte-identical for the same evidence.
 
 ``report.html`` (self-contained: inline CSS and SVG, the bundle embedded, a content security policy
-that forbids every network request), ``report.md``, ``evidence.json`` with ``evidence.schema.json``,
-``argument.gsn.yaml`` (gsn2x format) and ``junit.xml`` (one test case per proof and per property).
+that forbids every network request), ``report.md`` (its figures as ``figures/*.svg`` beside it),
+``evidence.json`` with ``evidence.schema.json``, ``argument.gsn.yaml`` (gsn2x format), ``junit.xml``
+(one test case per proof and per property) and ``replays/*.xml`` (the worst campaign runs' scenarios).
 Nothing depends on the clock or the machine, so a re-render can be compared byte for byte.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,11 +21,14 @@ import jinja2
 from reports.diagram import COLOURS, svg
 from reports.errors import ReportError
 from reports.evidence import Evidence, schema
-from reports.figures import histogram
+from reports.figures import THW_THRESHOLD, TTC_THRESHOLD, heat_map, histogram
+from reports.graph_figure import graph_figure
 from reports.gsn import Argument, argue
+from reports.timeline import timeline
 from reports.wellformed import RULES, Violation, check
+from reports.worst_cases import replay_files, worst_cases
 
-__all__ = ["CSP", "FILES", "RenderError", "junit", "render", "texts", "yaml_text"]
+__all__ = ["CSP", "FILES", "HEAT_MAPS", "RenderError", "figures", "junit", "render", "texts", "yaml_text"]
 
 FILES = (
     "report.html",
@@ -33,6 +39,9 @@ FILES = (
     "junit.xml",
 )
 CSP = "default-src 'none'; style-src 'unsafe-inline'; img-src data:"
+HEAT_MAPS = (("speed_limit", "density"), ("lanes", "ego_speed"))
+"""The pairs of ODD parameters the coverage heat maps show (the first two axes when neither pair is
+in the bundle's ODD)."""
 _WEAK = {"bounded", "vacuous", "unknown"}
 
 
@@ -121,7 +130,7 @@ def junit(evidence: Evidence) -> str:
             "testcase",
             name=str(result["name"]),
             classname=f"verification.{graph}",
-            time=f"{seconds:.6f}",
+            time=f"{seconds:.3f}",
         )
         if result["status"] == "counterexample":
             failed += 1
@@ -137,7 +146,7 @@ def junit(evidence: Evidence) -> str:
     proofs.set("failures", str(failed))
     proofs.set("errors", "0")
     proofs.set("skipped", str(skipped))
-    proofs.set("time", f"{total:.6f}")
+    proofs.set("time", f"{total:.3f}")
     cases = _property_cases(evidence)
     properties = ET.SubElement(suites, "testsuite", name="properties")
     failing = 0
@@ -173,35 +182,87 @@ def _context(evidence: Evidence, argument: Argument, violations: tuple[Violation
         "csp": CSP,
         "spec": evidence.configuration.spec,
         "cases": _property_cases(evidence),
+        "thresholds": {"ttc": TTC_THRESHOLD, "thw": THW_THRESHOLD},
     }
 
 
-def _margins(evidence: Evidence) -> list[str]:
-    """Histograms of each run's minimum TTC and time headway (scenario runs and campaign worst runs)."""
-    ttc = [r.metrics.get("min_ttc") for r in evidence.scenarios]
-    thw = [r.metrics.get("min_headway") for r in evidence.scenarios]
-    if evidence.campaign is not None:
-        ttc += [w.get("min_ttc") for w in evidence.campaign["worst"]]
-    return [
-        histogram([float(v) for v in ttc if v is not None], "minimum TTC per run", "s"),
-        histogram([float(v) for v in thw if v is not None], "minimum time headway per scenario run", "s"),
-    ]
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_") or "run"
+
+
+def _heat_pairs(axes: Sequence[Mapping[str, Any]]) -> list[tuple[str, str]]:
+    names = [str(a["name"]) for a in axes]
+    pairs = [(x, y) for x, y in HEAT_MAPS if x in names and y in names]
+    return pairs or ([(names[0], names[1])] if len(names) >= 2 else [])
+
+
+def figures(evidence: Evidence) -> dict[str, dict[str, str]]:
+    """Every figure's SVG by file name (``figures/...``), in groups: ``graph``, ``margins``, ``odd``
+    and ``timelines`` (the built-in and file scenario runs, then the worst campaign runs)."""
+    order = [str(n["name"]) for n in evidence.structure if n["kind"] == "behavior"]
+    campaign = evidence.campaign
+    margins = campaign["margins"] if campaign is not None else []
+    ttc = [r.metrics.get("min_ttc") for r in evidence.scenarios] + [m["min_ttc"] for m in margins]
+    thw = [r.metrics.get("min_headway") for r in evidence.scenarios] + [m["min_headway"] for m in margins]
+    runs = f"{len(evidence.scenarios)} scenario runs" + (
+        f" and {len(margins)} campaign runs" if campaign else ""
+    )
+    groups: dict[str, dict[str, str]] = {
+        "graph": {"figures/graph.svg": graph_figure(evidence.structure, evidence.selections)},
+        "margins": {
+            "figures/ttc.svg": histogram(
+                [float(v) for v in ttc if v is not None],
+                f"minimum TTC per run ({runs})",
+                "s",
+                threshold=TTC_THRESHOLD,
+                high=10.0,
+            ),
+            "figures/thw.svg": histogram(
+                [float(v) for v in thw if v is not None],
+                f"minimum time headway per run ({runs})",
+                "s",
+                threshold=THW_THRESHOLD,
+                high=4.0,
+            ),
+        },
+        "odd": {},
+        "timelines": {},
+    }
+    if campaign is not None:
+        for x, y in _heat_pairs(campaign["axes"]):
+            groups["odd"][f"figures/odd-{x}-{y}.svg"] = heat_map(campaign["cells"], campaign["axes"], x, y)
+    for index, run in enumerate(evidence.scenarios):
+        name = f"figures/timeline-{index:02d}-{_slug(run.name)}.svg"
+        title = f"scenario {run.name}: {run.outcome}"
+        groups["timelines"][name] = timeline(run.timeline or [], run.dt, order, title)
+    for worst in campaign["worst"] if campaign is not None else []:
+        name = f"figures/timeline-campaign-run-{int(worst['index'])}.svg"
+        title = f"campaign run {worst['index']} (seed {worst['seed']}): {worst.get('outcome', '')}"
+        groups["timelines"][name] = timeline(worst["timeline"], float(worst["dt"]), order, title)
+    return groups
 
 
 def texts(
     evidence: Evidence, *, graph_sha256: str | None = None, domain_sha256: str | None = None
 ) -> dict[str, str]:
-    """Every output file's text, by file name (see :data:`FILES`)."""
+    """Every text output's content, by path relative to the output directory (see :data:`FILES`;
+    the figures under ``figures/``)."""
     argument = argue(evidence, graph_sha256=graph_sha256, domain_sha256=domain_sha256)
     violations = check(argument)
     env = _environment()
-    context = _context(evidence, argument, violations)
+    _, missing = replay_files(evidence)
+    groups = figures(evidence)
+    context = {
+        **_context(evidence, argument, violations),
+        "figures": groups,
+        "worst": worst_cases(evidence, missing),
+    }
     data = {"evidence": evidence.to_dict(), "argument": argument.to_dict()}
     html = env.get_template("report.html.j2").render(
-        **context, diagram=svg(argument), embedded=_embedded(data), margins=_margins(evidence)
+        **context, diagram=svg(argument), embedded=_embedded(data)
     )
     markdown = env.get_template("report.md.j2").render(**context)
-    return {
+    outputs = {
         "report.html": html,
         "report.md": markdown,
         "evidence.json": evidence.to_json(),
@@ -209,6 +270,9 @@ def texts(
         "argument.gsn.yaml": yaml_text(argument),
         "junit.xml": junit(evidence),
     }
+    for group in groups.values():
+        outputs.update(group)
+    return outputs
 
 
 def render(
@@ -218,13 +282,19 @@ def render(
     graph_sha256: str | None = None,
     domain_sha256: str | None = None,
 ) -> dict[str, Path]:
-    """Write every output into ``out_dir`` (created if missing); return the paths by file name."""
+    """Write every output into ``out_dir`` (created if missing); return the paths by relative name."""
     written: dict[str, Path] = {}
+    outputs = {
+        name: text.encode("utf-8")
+        for name, text in texts(evidence, graph_sha256=graph_sha256, domain_sha256=domain_sha256).items()
+    }
+    outputs.update(replay_files(evidence)[0])
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        for name, text in texts(evidence, graph_sha256=graph_sha256, domain_sha256=domain_sha256).items():
+        for name, data in outputs.items():
             path = out_dir / name
-            path.write_bytes(text.encode("utf-8"))
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
             written[name] = path
     except OSError as error:
         raise RenderError(f"{out_dir}: cannot write the report: {error}") from None

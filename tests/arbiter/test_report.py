@@ -22,7 +22,7 @@ def _bundle(tmp_path: Path, data: dict[str, object]) -> Path:
 def test_report_of_passing_bundle(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "out"
     assert main(["report", str(_bundle(tmp_path, passing_data())), "-o", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    assert {p.name for p in out.iterdir() if p.is_file()} == set(FILES)
     assert "top goal: supported" in capsys.readouterr().out
 
 
@@ -72,7 +72,7 @@ def test_safety_case_end_to_end(tmp_path: Path) -> None:
         ]
     )
     assert code in (0, 1)
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    assert {p.name for p in out.iterdir() if p.is_file()} == set(FILES)
     again = tmp_path / "again"
     assert main(["report", str(out), "-o", str(again)]) == code
     assert (again / "report.html").read_bytes() == (out / "report.html").read_bytes()

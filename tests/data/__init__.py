@@ -1,4 +1,4 @@
-"""The test data kept in the repository: real CommonRoad files and the official XML schemas.
+"""The test data kept in the repository: real CommonRoad files, the official XML schemas and a JUnit schema.
 
 Each folder has a ``SOURCES.txt`` naming every file's origin, commit and licence; the licence texts lie
 in ``licences/``. A bare clone carries all of it, so no test depends on anything beside the checkout.
@@ -11,6 +11,7 @@ from pathlib import Path
 __all__ = [
     "COMMONROAD_DIR",
     "DATA_DIR",
+    "JUNIT_XSD",
     "XSD_2018B",
     "XSD_2020A",
     "XSD_DIR",
@@ -23,6 +24,8 @@ COMMONROAD_DIR = DATA_DIR / "commonroad"
 XSD_DIR = DATA_DIR / "commonroad-xsd"
 XSD_2020A = XSD_DIR / "XML_commonRoad_XSD_2020a.xsd"
 XSD_2018B = XSD_DIR / "XML_commonRoad_XSD_2018b.xsd"
+JUNIT_XSD = DATA_DIR / "junit-xsd" / "junit-10.xsd"
+"""The Jenkins xunit-plugin JUnit schema, which CI servers' JUnit readers follow."""
 
 
 def commonroad_files(*, planning_problem: bool = False, lanelets: bool = False) -> list[Path]:

@@ -1,13 +1,16 @@
-"""The HTML report in a real headless browser: no network request, no console error, a drawn diagram.
+"""The HTML report in a real headless browser: no network request, no console error, drawn figures.
 
 Needs Debian's ``chromium`` and Playwright for Python (driven with ``executable_path``, so no
-browser download); skipped where either is missing.
+browser download); skipped where either is missing. Run as a script it takes the README's
+screenshot of a report: ``python -m tests.reports.test_browser case/report.html docs/safety_case.png``.
 """
 
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -17,47 +20,83 @@ from reports.render import render
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
+def _open(driver: Any, page_file: Path, requests: list[str], errors: list[str]) -> tuple[Any, Any]:
+    assert CHROMIUM is not None
+    browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.on("request", lambda request: requests.append(request.url))
+    page.on("console", lambda message: errors.append(message.text) if message.type == "error" else None)
+    page.on("pageerror", lambda error: errors.append(str(error)))
+    page.goto(page_file.as_uri())
+    page.wait_for_load_state("load")
+    return browser, page
+
+
 @pytest.mark.skipif(CHROMIUM is None, reason="Debian's chromium is not installed")
-def test_report_opens_offline_and_draws_the_diagram(tmp_path: Path, failing: Evidence) -> None:
+def test_report_opens_offline_and_draws_the_figures(tmp_path: Path, failing: Evidence) -> None:
     sync_api = pytest.importorskip("playwright.sync_api")
     page_file = render(failing, tmp_path / "out")["report.html"]
     requests: list[str] = []
     errors: list[str] = []
     with sync_api.sync_playwright() as driver:
-        browser = driver.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"])
+        browser, page = _open(driver, page_file, requests, errors)
         try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.on("request", lambda request: requests.append(request.url))
-            page.on(
-                "console", lambda message: errors.append(message.text) if message.type == "error" else None
-            )
-            page.on("pageerror", lambda error: errors.append(str(error)))
-            page.goto(page_file.as_uri())
-            page.wait_for_load_state("load")
-            diagram = page.locator(".diagram svg")
-            assert diagram.count() == 1
-            shot = diagram.screenshot(path=str(tmp_path / "diagram.png"))
+            assert page.locator("#gsn svg").count() == 1
+            shot = page.locator("#gsn svg").screenshot(path=str(tmp_path / "diagram.png"))
+            graph = page.locator("#graph-figure svg").screenshot()
             colours = page.evaluate(
                 "() => [...document.querySelectorAll('.gsn-node > :first-of-type')]"
                 ".map(e => getComputedStyle(e).stroke)"
             )
+            shaded = page.evaluate(
+                "() => [...document.querySelectorAll('.graph-node rect')].map(e => getComputedStyle(e).fill)"
+            )
+            timelines = page.locator("#timeline-figures svg").count()
+            bars = page.locator("rect.active").count()
+            thresholds = page.locator("line.threshold").count()
         finally:
             browser.close()
     assert [url for url in requests if not url.startswith("file:")] == []
     assert errors == []
     assert "rgb(198, 40, 40)" in colours  # a red, not-supported node
+    assert len(set(shaded)) >= 2  # the graph's options carry different shades
+    assert timelines == len(failing.scenarios) + 1 and bars >= timelines
+    assert thresholds == 2
     _assert_drawn(shot)
+    _assert_drawn(graph, size=120)
 
 
-def _assert_drawn(png: bytes) -> None:
+def _assert_drawn(png: bytes, size: int = 400) -> None:
     """The screenshot is a real picture: many distinct colours, not a blank or single-colour image."""
     import io
 
     from PIL import Image
 
     image = Image.open(io.BytesIO(png)).convert("RGB")
-    assert image.width > 400 and image.height > 400
+    assert image.width > size and image.height > size
     colours = image.getcolors(maxcolors=1 << 20) or []
     assert len(colours) > 20
     white = sum(count for count, rgb in colours if rgb == (255, 255, 255))
     assert white < 0.97 * image.width * image.height
+
+
+def screenshot(page_file: Path, out: Path) -> None:
+    """The README's picture: the top of the page's GSN diagram beside nothing else, 1280x1000."""
+    from playwright.sync_api import sync_playwright
+
+    requests: list[str] = []
+    errors: list[str] = []
+    with sync_playwright() as driver:
+        browser, page = _open(driver, page_file.resolve(), requests, errors)
+        try:
+            page.locator("#gsn").scroll_into_view_if_needed()
+            page.evaluate("() => window.scrollTo(0, document.querySelector('#gsn').offsetTop - 60)")
+            page.screenshot(path=str(out))
+        finally:
+            browser.close()
+    if errors:
+        raise SystemExit(f"the page logged errors: {errors}")
+
+
+if __name__ == "__main__":
+    screenshot(Path(sys.argv[1]), Path(sys.argv[2]))

@@ -15,7 +15,11 @@ from reports.render import CSP, FILES, render, texts
 
 def test_render_writes_every_file(tmp_path: Path, passing: Evidence) -> None:
     written = render(passing, tmp_path / "out")
-    assert sorted(written) == sorted(FILES)
+    assert {name for name in written if "/" not in name} == set(FILES)
+    figures = {name for name in written if name.startswith("figures/")}
+    assert {"figures/graph.svg", "figures/ttc.svg", "figures/thw.svg"} <= figures
+    assert "figures/odd-speed_limit-density.svg" in figures
+    assert len([n for n in figures if n.startswith("figures/timeline-")]) == len(passing.scenarios) + 1
     assert all(path.stat().st_size > 0 for path in written.values())
 
 
