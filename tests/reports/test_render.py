@@ -7,10 +7,13 @@ import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import pytest
 import yaml
+from lxml import etree
 
-from reports.evidence import Evidence, validate
-from reports.render import CSP, FILES, render, texts
+from reports.evidence import Evidence, EvidenceError, validate
+from reports.render import CSP, FILES, figures, render, texts
+from tests.data import JUNIT_XSD
 
 
 def test_render_writes_every_file(tmp_path: Path, passing: Evidence) -> None:
@@ -117,3 +120,63 @@ def test_solutions_link_to_evidence_in_the_page(failing: Evidence) -> None:
     assert "ev-verification-1" in anchors and "ev-scenarios-0" in anchors
     for anchor in anchors:
         assert f'id="{anchor}"' in html
+
+
+def _junit_schema() -> etree.XMLSchema:
+    return etree.XMLSchema(etree.parse(str(JUNIT_XSD)))
+
+
+def test_junit_validates_against_the_jenkins_junit_schema(failing: Evidence, passing: Evidence) -> None:
+    schema = _junit_schema()
+    for evidence in (failing, passing):
+        document = etree.fromstring(texts(evidence)["junit.xml"].encode())
+        assert schema.validate(document), schema.error_log
+
+
+def test_the_junit_schema_rejects_what_ci_servers_reject(passing: Evidence) -> None:
+    schema = _junit_schema()
+    document = etree.fromstring(texts(passing)["junit.xml"].encode())
+    suite = document.find("testsuite")
+    assert suite is not None
+    suite.set("time", "0.1234567")  # more digits than Surefire's time format allows
+    assert not schema.validate(document)
+    del suite.attrib["tests"]
+    suite.set("time", "1.5")
+    assert not schema.validate(document)
+
+
+def test_markdown_references_figures_that_are_written(failing: Evidence) -> None:
+    outputs = texts(failing)
+    linked = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", outputs["report.md"])
+    assert "figures/graph.svg" in linked and "figures/ttc.svg" in linked
+    assert any(name.startswith("figures/timeline-") for name in linked)
+    assert any(name.startswith("figures/odd-") for name in linked)
+    assert all(name in outputs for name in linked)
+
+
+def test_html_inlines_every_figure(failing: Evidence) -> None:
+    outputs = texts(failing)
+    html = outputs["report.html"]
+    for name, svg in outputs.items():
+        if name.startswith("figures/"):
+            assert svg in html
+
+
+def test_figures_are_byte_identical_for_the_same_evidence(failing: Evidence) -> None:
+    again = Evidence.from_dict(json.loads(failing.to_json()))
+    first, second = figures(failing), figures(again)
+    assert first == second
+    assert json.dumps(first, sort_keys=True) == json.dumps(second, sort_keys=True)
+
+
+def test_selections_must_add_up() -> None:
+    from tests.reports.conftest import passing_data
+
+    data = passing_data()
+    data["selections"]["SafeStop"] += 1
+    with pytest.raises(EvidenceError, match="selections"):
+        Evidence.from_dict(data)
+    data = passing_data()
+    data["scenarios"][0]["selections"]["FollowEgoLane"] = 3
+    with pytest.raises(EvidenceError, match="cut_in: its selections do not match its timeline"):
+        Evidence.from_dict(data)
