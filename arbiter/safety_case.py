@@ -22,7 +22,7 @@ from arbiter.errors import UsageError
 
 __all__ = ["DEFAULT_EXAMPLES", "register", "run"]
 
-DEFAULT_EXAMPLES = 4
+DEFAULT_EXAMPLES = 32
 
 
 def register(subparsers: Any) -> None:

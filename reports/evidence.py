@@ -12,9 +12,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import multiprocessing
 import subprocess
 import tempfile
+import time
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from importlib import metadata, resources
 from pathlib import Path
@@ -22,10 +25,11 @@ from typing import TYPE_CHECKING, Any
 
 from arbitration import Arbitrator, Behavior, Option, iter_options
 from reports.errors import ReportError
-from reports.runs import ScenarioRun, jsonable, replay_campaign_run, run_file, scenario_run
+from reports.runs import Replay, ScenarioRun, jsonable, replay_campaign_run, run_file, scenario_run
 
 if TYPE_CHECKING:
     from property_tests.campaign import RunRecord
+    from property_tests.coverage import Coverage
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -295,12 +299,13 @@ def _campaign(
     records: Sequence[RunRecord],
     graph_spec: str,
     odd: Any,
-    replay: Callable[[RunRecord], Any],
-    say: Callable[[str], None],
+    replays: dict[int, Replay],
+    replay: Callable[[int], Replay],
 ) -> dict[str, Any]:
     """The campaign as evidence: its summary, a failure-rate bound per run, every run's safety
     margins, the totals the indicators need (from the judged records; infrastructure failures are no
-    verdicts), and from each run's replay the selection counts and the worst runs' timelines."""
+    verdicts), and from each run's replay (``replays`` by index, else ``replay(seed)``) the selection
+    counts and the worst runs' timelines."""
     from property_tests.campaign import clopper_pearson
     from reports.runs import selections
 
@@ -308,13 +313,12 @@ def _campaign(
     failed = sum(1 for r in judged if r.failed)
     low, high = clopper_pearson(failed, len(judged))
     totals: dict[str, int] = {}
-    replays: dict[int, Any] = {}
     reproduced = 0
-    for position, record in enumerate(judged, 1):
-        if position % 10 == 1 or position == len(judged):
-            say(f"replaying campaign runs for their decisions: {position}/{len(judged)}")
-        replays[record.index] = again = replay(record)
-        reproduced += again.reproduced
+    for record in judged:
+        if record.index not in replays or replays[record.index].seed != record.seed:
+            replays[record.index] = replay(record.seed)
+        again = replays[record.index]
+        reproduced += again.reproduces(record)
         for name, ticks in selections(again.timeline).items():
             totals[name] = totals.get(name, 0) + ticks
 
@@ -334,7 +338,7 @@ def _campaign(
             "replay": f"arbiter replay --seed {record.seed} --graph {graph_spec}",
             "dt": again.dt,
             "timeline": again.timeline,
-            "reproduced": again.reproduced,
+            "reproduced": again.reproduces(record),
             "scenario_sha256": again.scenario_sha256,
         }
 
@@ -376,41 +380,18 @@ def _file_names(files: Sequence[Path], taken: Sequence[str]) -> list[str]:
     return [path.name if counts[path.name] == 1 and path.name not in taken else str(path) for path in files]
 
 
-def collect(
+def _scenarios(
     spec: str,
     loader: Callable[[str], Any],
-    *,
-    scenarios: Sequence[str] | None = None,
-    files: Sequence[Path] = (),
-    examples: int = 4,
-    duration: float | None = None,
-    seed: int = 0,
-    timeout_s: float = 30.0,
-    k: int | None = 3,
-    db: Path | None = None,
-    progress: Callable[[str], None] | None = None,
-) -> Evidence:
-    """Run verification, the built-in scenarios (default: all), the CommonRoad ``files`` and a
-    campaign of ``examples`` runs (each replayed in this process for its decision sequence).
-
-    ``loader`` turns ``spec`` into an `simulation.Experiment`; it must be a picklable module-level
-    function because the campaign's worker processes call it too. ``progress`` is told each step.
-    """
-    say = progress if progress is not None else (lambda _: None)
-    import verification
-    from property_tests import DEFAULT_ODD, corpus
-    from property_tests.campaign import read_records, run_campaign
+    names: Sequence[str],
+    files: Sequence[Path],
+    duration: float | None,
+    seed: int,
+    say: Callable[[str], None],
+) -> tuple[list[ScenarioRun], Coverage]:
+    """Run the built-in scenarios ``names`` and the CommonRoad ``files``, each with a fresh graph."""
     from property_tests.coverage import Coverage
-    from scenario_library import library
 
-    experiment = loader(spec)
-    root = experiment.graph
-    if not isinstance(root, Arbitrator):
-        raise EvidenceError(f"{spec}: the graph is not an arbitrator")
-    say(f"verifying {root.name}")
-    summary = verification.check(root, timeout_s=timeout_s, k=k)
-    proofs = [{**r.to_dict(), "rests_on": r.rests_on()} for r in summary.results]
-    names = list(library.names() if scenarios is None else scenarios)
     runs: list[ScenarioRun] = []
     coverage = Coverage()
     total = len(names) + len(files)
@@ -427,21 +408,86 @@ def collect(
         run, seen = run_file(path, name, fresh.graph, fresh.situation, duration, seed)
         runs.append(run)
         coverage.absorb(seen)
+    return runs, coverage
+
+
+def _await_worker(running: Future[Any], timeout: float = 60.0) -> None:
+    """Wait until the campaign has started its worker process (or ended).
+
+    The campaign's process pool forks its worker from the background thread; letting this thread
+    sleep until then means the fork never copies a lock this thread holds mid-simulation.
+    """
+    deadline = time.monotonic() + timeout
+    while not running.done() and not multiprocessing.active_children() and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
+def collect(
+    spec: str,
+    loader: Callable[[str], Any],
+    *,
+    scenarios: Sequence[str] | None = None,
+    files: Sequence[Path] = (),
+    examples: int = 4,
+    duration: float | None = None,
+    seed: int = 0,
+    timeout_s: float = 30.0,
+    k: int | None = 3,
+    db: Path | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Evidence:
+    """Run verification, the built-in scenarios (default: all), the CommonRoad ``files`` and a
+    campaign of ``examples`` runs.
+
+    The campaign runs in its worker process while this one runs the scenarios and then replays
+    each campaign run from its seed for its decision sequence (campaign records keep none), so the
+    two cores of a small machine both work.
+
+    ``loader`` turns ``spec`` into an `simulation.Experiment`; it must be a picklable module-level
+    function because the campaign's worker processes call it too. ``progress`` is told each step.
+    """
+    say = progress if progress is not None else (lambda _: None)
+    import verification
+    from property_tests import DEFAULT_ODD, corpus
+    from property_tests.campaign import SEED_STRIDE, read_records, run_campaign
+    from scenario_library import library
+
+    experiment = loader(spec)
+    root = experiment.graph
+    if not isinstance(root, Arbitrator):
+        raise EvidenceError(f"{spec}: the graph is not an arbitrator")
+    say(f"verifying {root.name}")
+    summary = verification.check(root, timeout_s=timeout_s, k=k)
+    proofs = [{**r.to_dict(), "rests_on": r.rests_on()} for r in summary.results]
+    names = list(library.names() if scenarios is None else scenarios)
     campaign: dict[str, Any] | None = None
     known: list[dict[str, Any]] = []
     if examples > 0:
-        say(f"campaign of {examples} generated scenarios")
         length = DEFAULT_ODD.duration if duration is None else duration
 
-        def replay(record: RunRecord) -> Any:
+        def replay(seed: int) -> Replay:
             fresh = loader(spec)
-            return replay_campaign_run(record, fresh.graph, fresh.situation, DEFAULT_ODD, length)
+            return replay_campaign_run(seed, fresh.graph, fresh.situation, DEFAULT_ODD, length)
 
         with tempfile.TemporaryDirectory() as folder:
             store = db if db is not None else Path(folder) / "campaign.sqlite"
-            result = run_campaign(spec, loader, examples, store, seed=seed, duration=duration, progress=False)
+            with ThreadPoolExecutor(1) as background:
+                say(f"campaign of {examples} generated scenarios, in a worker process beside what follows")
+                running = background.submit(
+                    run_campaign, spec, loader, examples, store, seed=seed, duration=duration, progress=False
+                )
+                _await_worker(running)
+                runs, coverage = _scenarios(spec, loader, names, files, duration, seed, say)
+                replays: dict[int, Replay] = {}
+                for index in range(examples):
+                    if index % 8 == 0:
+                        say(f"replaying campaign runs for their decision sequences: {index + 1}/{examples}")
+                    replays[index] = replay(seed * SEED_STRIDE + index)
+                if not running.done():
+                    say("waiting for the campaign")
+                result = running.result()
             records = read_records(store)
-        campaign = _campaign(result, records, spec, DEFAULT_ODD, replay, say)
+        campaign = _campaign(result, records, spec, DEFAULT_ODD, replays, replay)
         judged = [r for r in records if r.infrastructure is None]
         coverage.absorb(result.coverage)
         known += [
@@ -455,6 +501,8 @@ def collect(
             for r in judged
             if r.failed
         ]
+    else:
+        runs, coverage = _scenarios(spec, loader, names, files, duration, seed, say)
     for entry in corpus.entries():
         if entry.status == "open":
             known.append(

@@ -261,35 +261,51 @@ def odd_from_dict(data: Mapping[str, Any]) -> OperationalDesignDomain:
 
 @dataclass(frozen=True, slots=True)
 class Replay:
-    """A campaign run replayed from its seed: its decision sequence, and whether it reproduced the
-    stored record (same outcome, tick count, behaviors and minimum TTC)."""
+    """A campaign run replayed from its seed: its decision sequence and what `reproduces` compares
+    with the stored record."""
 
+    seed: int
     timeline: list[list[Any]]
     dt: float
-    reproduced: bool
     scenario_sha256: str
+    outcome: str
+    ticks: int
+    behaviors: tuple[str, ...]
+    min_ttc: float | None
+
+    def reproduces(self, record: RunRecord) -> bool:
+        """Whether the stored run had the same seed, outcome, tick count, behaviors and minimum TTC."""
+        return (
+            self.seed == record.seed
+            and self.outcome == record.outcome
+            and float(self.ticks) == record.metrics.get("ticks")
+            and self.behaviors == tuple(record.behaviors)
+            and self.min_ttc == record.metrics.get("min_ttc")
+        )
 
 
 def replay_campaign_run(
-    record: RunRecord,
+    seed: int,
     root: Arbitrator,
     situation: SituationFunction,
     odd: OperationalDesignDomain,
     duration: float,
 ) -> Replay:
-    """Re-run campaign ``record`` in this process with a fresh ``root`` (as the campaign ran it)."""
+    """Re-run the campaign run of ``seed`` in this process with a fresh ``root``, as the campaign
+    runs it (`property_tests.campaign.run_seed`)."""
     from property_tests.strategies import seeded_scenario
     from scenario_library.commonroad import to_bytes
     from simulation import simulate
 
-    generated = seeded_scenario(record.seed, odd)
-    run = simulate(generated.scenario, root, situation, duration=duration, seed=record.seed % 2**31)
-    ttc = _finite(min((t.metrics.ttc for t in run.ticks), default=math.inf))
-    reproduced = (
-        run.outcome == record.outcome
-        and float(len(run.ticks)) == record.metrics.get("ticks")
-        and tuple(dict.fromkeys(run.behaviors())) == tuple(record.behaviors)
-        and ttc == record.metrics.get("min_ttc")
+    generated = seeded_scenario(seed, odd)
+    run = simulate(generated.scenario, root, situation, duration=duration, seed=seed % 2**31)
+    return Replay(
+        seed,
+        encode(run.behaviors()),
+        run.dt,
+        hashlib.sha256(to_bytes(generated.scenario)).hexdigest(),
+        run.outcome,
+        len(run.ticks),
+        tuple(dict.fromkeys(run.behaviors())),
+        _finite(min((t.metrics.ttc for t in run.ticks), default=math.inf)),
     )
-    digest = hashlib.sha256(to_bytes(generated.scenario)).hexdigest()
-    return Replay(encode(run.behaviors()), run.dt, reproduced, digest)
