@@ -305,7 +305,7 @@ def _campaign(
     """The campaign as evidence: its summary, a failure-rate bound per run, every run's safety
     margins, the totals the indicators need (from the judged records; infrastructure failures are no
     verdicts), and from each run's replay (``replays`` by index, else ``replay(seed)``) the selection
-    counts and the worst runs' timelines."""
+    counts and the timelines of the ``worst`` runs (every failed one, then the lowest TTC)."""
     from property_tests.campaign import clopper_pearson
     from reports.runs import selections
 
@@ -361,7 +361,7 @@ def _campaign(
             }
             for r in judged
         ],
-        "worst": [worst(r) for r in summary.worst],
+        "worst": [worst(r) for r in _chosen(judged, summary.worst)],
         "selections": dict(sorted(totals.items())),
         "reproduced": reproduced,
         "ticks": sum(float(r.metrics.get("ticks") or 0.0) for r in judged),
@@ -370,6 +370,12 @@ def _campaign(
         "min_ttc": least("min_ttc"),
         "min_headway": least("min_headway"),
     }
+
+
+def _chosen(judged: Sequence[RunRecord], lowest: Sequence[RunRecord]) -> list[RunRecord]:
+    """The runs the report shows one by one: every failed run, then the lowest-TTC ones."""
+    failed = [r for r in judged if r.failed]
+    return failed + [r for r in lowest if not r.failed]
 
 
 def _file_names(files: Sequence[Path], taken: Sequence[str]) -> list[str]:

@@ -2,7 +2,8 @@
 
 Needs Debian's ``chromium`` and Playwright for Python (driven with ``executable_path``, so no
 browser download); skipped where either is missing. Run as a script it takes the README's
-screenshot of a report: ``python -m tests.reports.test_browser case/report.html docs/safety_case.png``.
+screenshots of a report, from the top of a section down: ``python -m tests.reports.test_browser
+case/report.html docs/safety_case.png '#gsn'`` (and ``docs/safety_case_figures.png '#graph'``).
 """
 
 from __future__ import annotations
@@ -80,8 +81,8 @@ def _assert_drawn(png: bytes, size: int = 400) -> None:
     assert white < 0.97 * image.width * image.height
 
 
-def screenshot(page_file: Path, out: Path) -> None:
-    """The README's picture: the top of the page's GSN diagram beside nothing else, 1280x1000."""
+def screenshot(page_file: Path, out: Path, anchor: str) -> None:
+    """A 1280x1000 picture of the page from the element ``anchor`` (a CSS selector) down."""
     from playwright.sync_api import sync_playwright
 
     requests: list[str] = []
@@ -89,14 +90,13 @@ def screenshot(page_file: Path, out: Path) -> None:
     with sync_playwright() as driver:
         browser, page = _open(driver, page_file.resolve(), requests, errors)
         try:
-            page.locator("#gsn").scroll_into_view_if_needed()
-            page.evaluate("() => window.scrollTo(0, document.querySelector('#gsn').offsetTop - 60)")
+            page.evaluate(f"() => window.scrollTo(0, document.querySelector({anchor!r}).offsetTop - 40)")
             page.screenshot(path=str(out))
         finally:
             browser.close()
-    if errors:
-        raise SystemExit(f"the page logged errors: {errors}")
+    if errors or [url for url in requests if not url.startswith("file:")]:
+        raise SystemExit(f"the page logged errors {errors} or made requests {requests}")
 
 
 if __name__ == "__main__":
-    screenshot(Path(sys.argv[1]), Path(sys.argv[2]))
+    screenshot(Path(sys.argv[1]), Path(sys.argv[2]), sys.argv[3])

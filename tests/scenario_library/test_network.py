@@ -29,9 +29,7 @@ def test_graph_links_and_lengths() -> None:
 
 def test_a_predecessor_link_alone_connects_lanelets() -> None:
     # Lanelet 1 does not name 3 as successor, but 3 names 1 as predecessor.
-    net = RoadNetwork(
-        {1: straight_lane(1, 0, 10, 0), 3: straight_lane(3, 10, 20, 0, predecessors=(1,))}
-    )
+    net = RoadNetwork({1: straight_lane(1, 0, 10, 0), 3: straight_lane(3, 10, 20, 0, predecessors=(1,))})
     assert net.successors(1) == (3,)
     assert net.predecessors(3) == (1,)
 

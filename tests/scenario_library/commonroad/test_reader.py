@@ -692,10 +692,7 @@ def test_a_pipe_longer_than_the_limit_is_refused_after_the_limit(monkeypatch: py
 
 
 def test_a_pipe_given_as_stdin_is_read(tmp_path: Path) -> None:
-    program = (
-        "from scenario_library.commonroad import read; "
-        "print(read('/dev/stdin').benchmark_id)"
-    )
+    program = "from scenario_library.commonroad import read; print(read('/dev/stdin').benchmark_id)"
     result = subprocess.run(
         [sys.executable, "-c", program],
         input=valid_2020a(),

@@ -67,7 +67,9 @@ def test_paper_route_is_drivable_end_to_end() -> None:
         heading += v / WHEELBASE * math.tan(steer) * DT
         body = shapely.affinity.rotate(
             shapely.box(x - LENGTH / 2 + 1.3, y - WIDTH / 2, x + LENGTH / 2 + 1.3, y + WIDTH / 2),
-            heading, origin=(x, y), use_radians=True,
+            heading,
+            origin=(x, y),
+            use_radians=True,
         )
         assert drivable.covers(body) or drivable.intersection(body).area > body.area - 0.05, (
             f"left the road at t={step * DT:.1f} s, ({x:.1f}, {y:.1f})"
