@@ -33,8 +33,22 @@ def test_vocabulary_table_is_current() -> None:
     assert variable_table() in README.read_text(encoding="utf-8")
 
 
-def test_main_job_runs_the_paper_route() -> None:
+def test_main_job_is_the_safety_case_on_the_defaults() -> None:
+    """The first set-up command ends in the safety case; its defaults are the ones the README states
+    (the run itself is `tests/arbiter/test_report.py`'s end-to-end test, on a smaller budget)."""
+    from arbiter.cli import build_parser
+    from arbiter.safety_case import DEFAULT_EXAMPLES
+
+    text = README.read_text(encoding="utf-8")
+    assert "pip install -e . && arbiter safety-case -o case/" in text
+    assert f"a campaign of {DEFAULT_EXAMPLES} generated" in text
+    args = build_parser().parse_args(["safety-case", "-o", "case/"])
+    assert args.graph == "behaviors.graphs:automated_driving" and args.scenario is None
+    assert args.examples == DEFAULT_EXAMPLES
+
+
+def test_paper_route_example_runs() -> None:
     from arbiter.cli import main
 
-    assert "&& arbiter simulate paper_route" in README.read_text(encoding="utf-8")
+    assert "\n    arbiter simulate paper_route\n" in README.read_text(encoding="utf-8")
     assert main(["simulate", "paper_route", "--quiet"]) == 0
