@@ -72,3 +72,42 @@ def test_moved_bundle_finds_built_in_scenarios_by_name(passing: Evidence) -> Non
     recorded = passing.scenarios[0].sha256
     assert not scenario_is_stale("/elsewhere/cut_in.xml", recorded, "cut_in")
     assert scenario_is_stale("/elsewhere/cut_in.xml", recorded, "")
+
+
+def _without_file_run(data: dict[str, object]) -> dict[str, object]:
+    from tests.reports.conftest import REAL_FILE
+
+    data = copy.deepcopy(data)
+    data["scenarios"] = [s for s in data["scenarios"] if s["source"] != "file"]  # type: ignore[attr-defined]
+    del data["configuration"]["scenario_files"][REAL_FILE.name]  # type: ignore[index]
+    data["selections"] = {"FollowEgoLane": 1980, "SafeStop": 230}
+    return data
+
+
+def test_no_real_file_leaves_its_goal_undeveloped() -> None:
+    argument = argue(Evidence.from_dict(_without_file_run(passing_data())))
+    files = _by_text(argument, "Every real CommonRoad scenario")
+    assert set(argument.goals("undeveloped")) == {"G1", files}  # the top goal takes the worst below it
+    assert "--scenario FILE.xml" in argument.node(files).detail
+
+
+def test_a_failed_real_file_names_its_path_in_the_replay() -> None:
+    from tests.reports.conftest import REAL_FILE
+
+    data = copy.deepcopy(passing_data())
+    data["scenarios"][2]["verdicts"][0]["holds"] = False
+    argument = argue(Evidence.from_dict(data))
+    goal = _by_text(argument, f"Scenario {REAL_FILE.name}")
+    group = _by_text(argument, "Every real CommonRoad scenario")
+    assert argument.node(goal).status == "not supported" and argument.node(group).status == "not supported"
+    assert f"arbiter simulate {REAL_FILE} --graph tests:graph" in argument.node(goal).detail
+    assert argument.node(_by_text(argument, "Every built-in scenario")).status == "supported"
+
+
+def test_campaign_runs_that_do_not_reproduce_weaken_its_goal() -> None:
+    data = copy.deepcopy(passing_data())
+    data["campaign"]["reproduced"] = 9
+    argument = argue(Evidence.from_dict(data))
+    goal = _by_text(argument, "Random scenarios in the ODD")
+    assert argument.node(goal).status == "weak"
+    assert "only 9/10 runs reproduced" in argument.node(goal).detail
