@@ -16,10 +16,10 @@ the behavior admits; the arbitrator then contains the failure (the next option i
   drivable lanelet of the route with some route left (at the route's very end nothing is left to lay).
 - A lane change needs the lane on its side, except while the ego straddles the boundary in control.
 - ``EvadeObject`` needs an evadable collision; its commitment (any predicted collision) is wider.
-- ``ParkNearGoal`` and ``LeaveGarage`` plan a path within a wall-clock budget
-  (``behaviors.planning.parking.PlannerParameters.time_budget``): no situation variable can state that
-  the budget suffices, so their preconditions state only the geometry the planner needs; in control
-  they follow the path planned when they took over.
+- ``ParkNearGoal`` and ``LeaveGarage`` plan a path within an expansion budget
+  (``behaviors.planning.hybrid_astar.SearchParameters.max_expansions``): no situation variable can
+  state that the budget suffices, so their preconditions state only the geometry the planner needs; in
+  control they follow the path planned when they took over.
 - ``SafeStop``, ``EmergencyStop`` and ``OutOfDomainStop`` are total over every
   :class:`~scenario_library.world.World` whose ego pose is finite: on any map or none, off the road, at
   its edge, reversing, standing, among objects. SafeStop needs a finite ego speed as well (its stopping

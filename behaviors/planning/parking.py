@@ -72,7 +72,7 @@ class PlannerParameters:
     margins: tuple[float, ...] = (0.25, 0.1)
     window_margin: float = 14.0
     max_distance: float = 120.0
-    time_budget: float = 1.0
+    time_budget: float | None = None
     replan_deviation: float = 1.0
     leg_done_distance: float = 0.4
     standstill_speed: float = 0.1
@@ -127,7 +127,9 @@ def plan_path(
 
     Obstacles are the world's static objects, kept ``margins[0]`` away (the smaller margins are
     tried if that fails, e.g. when starting close to a parked car); the vehicle stays inside the
-    parking lots and lanelets around start and goal. All tries share ``time_budget`` seconds.
+    parking lots and lanelets around start and goal. The search is bounded by its expansions
+    (``search.max_expansions``), so a plan is the same on every machine and under any load; a
+    ``time_budget`` (seconds, shared by all tries) adds a wall-clock limit for real-time use.
 
     Raises
     ------
@@ -156,7 +158,7 @@ def plan_path(
     obstacles = static_obstacles(world)
     footprint = Footprint.of(ego.length, ego.width, offset, parameters.resolution)
     failure: NoPathError | None = None
-    deadline = time.perf_counter() + parameters.time_budget
+    deadline = math.inf if parameters.time_budget is None else time.perf_counter() + parameters.time_budget
     for margin in parameters.margins:
         grid = OccupancyGrid.build(drivable, obstacles, bounds, parameters.resolution, margin)
         try:
