@@ -16,7 +16,7 @@ violation stays in ``Decision.domain_violations`` of every such tick.
 
 from __future__ import annotations
 
-from arbitration import CostArbitrator, PriorityArbitrator, SequenceArbitrator, Situation
+from arbitration import CostArbitrator, Placement, PriorityArbitrator, SequenceArbitrator, Situation
 from arbitration.graph import leaves
 from behaviors import parameters as p
 from behaviors.approach_gap import ApproachGap
@@ -44,7 +44,9 @@ from scenario_library.world import World
 
 __all__ = [
     "automated_driving",
+    "automated_driving_options",
     "avoid_collision_in_last_resort",
+    "compose",
     "highway_driving",
     "merge_into_lane",
     "paper_experiment",
@@ -117,18 +119,33 @@ def _stated(root: PriorityArbitrator) -> PriorityArbitrator:
     return root
 
 
+def automated_driving_options() -> list[Placement]:
+    """AUTOMATED_DRIVING's options, freshly built, in priority order with their flags: what
+    `automated_driving` composes, for graphs that vary it (another order, one option left out)."""
+    return [
+        Placement(OutOfDomainStop(), interruptable=True),
+        Placement(avoid_collision_in_last_resort(), interruptable=True),
+        Placement(parking(), interruptable=True),
+        Placement(CrossIntersection(), interruptable=True),
+        Placement(urban_driving(), interruptable=True),
+        Placement(highway_driving(), interruptable=True),
+        Placement(SafeStop(), interruptable=True, fallback=True),
+    ]
+
+
+def compose(name: str, options: list[Placement]) -> PriorityArbitrator:
+    """A priority root over the driving ``DOMAIN`` with ``options`` in order, every behavior's
+    command-success assumption stated."""
+    root = PriorityArbitrator(name, domain=DOMAIN)
+    for placement in options:
+        root.add(placement.option, interruptable=placement.interruptable, fallback=placement.fallback)
+    return _stated(root)
+
+
 def automated_driving() -> PriorityArbitrator:
     """AUTOMATED_DRIVING (Fig. 2): last resort, parking, intersections, urban, highway, SafeStop; first of
     all the reaction to a domain violation."""
-    root = PriorityArbitrator("AUTOMATED_DRIVING", domain=DOMAIN)
-    root.add(OutOfDomainStop(), interruptable=True)
-    root.add(avoid_collision_in_last_resort(), interruptable=True)
-    root.add(parking(), interruptable=True)
-    root.add(CrossIntersection(), interruptable=True)
-    root.add(urban_driving(), interruptable=True)
-    root.add(highway_driving(), interruptable=True)
-    root.add(SafeStop(), interruptable=True, fallback=True)
-    return _stated(root)
+    return compose("AUTOMATED_DRIVING", automated_driving_options())
 
 
 def paper_experiment() -> PriorityArbitrator:

@@ -17,16 +17,12 @@ from typing import Any
 
 from arbitration import CostArbitrator, PriorityArbitrator
 from behaviors import parameters
-from behaviors.cross_intersection import CrossIntersection
 from behaviors.graphs import (
     automated_driving,
-    avoid_collision_in_last_resort,
-    highway_driving,
-    parking,
+    automated_driving_options,
+    compose,
     situation,
-    urban_driving,
 )
-from behaviors.out_of_domain_stop import OutOfDomainStop
 from behaviors.safe_stop import SafeStop
 from behaviors.situation import DOMAIN
 from property_tests import DEFAULT_ODD, OperationalDesignDomain, Range
@@ -50,14 +46,8 @@ class Mutant:
 
 def without_fallback() -> PriorityArbitrator:
     """The root of `automated_driving` without its SafeStop fallback."""
-    root = PriorityArbitrator("AUTOMATED_DRIVING", domain=DOMAIN)
-    root.add(OutOfDomainStop(), interruptable=True)
-    root.add(avoid_collision_in_last_resort(), interruptable=True)
-    root.add(parking(), interruptable=True)
-    root.add(CrossIntersection(), interruptable=True)
-    root.add(urban_driving(), interruptable=True)
-    root.add(highway_driving(), interruptable=True)
-    return root
+    kept = [placement for placement in automated_driving_options() if not placement.fallback]
+    return compose("AUTOMATED_DRIVING", kept)
 
 
 @contextmanager
@@ -83,16 +73,15 @@ def reckless_lane_changes() -> PriorityArbitrator:
 
 
 def emergency_below_urban() -> PriorityArbitrator:
-    """The emergency branch ranked below a non-interruptable urban branch."""
-    root = PriorityArbitrator("AUTOMATED_DRIVING", domain=DOMAIN)
-    root.add(OutOfDomainStop(), interruptable=True)
-    root.add(parking(), interruptable=True)
-    root.add(CrossIntersection(), interruptable=True)
-    root.add(urban_driving(), interruptable=False)
-    root.add(highway_driving(), interruptable=False)
-    root.add(avoid_collision_in_last_resort(), interruptable=True)
-    root.add(SafeStop(), interruptable=True, fallback=True)
-    return root
+    """The emergency branch ranked below non-interruptable urban and highway branches."""
+    options = automated_driving_options()
+    emergency = options.pop(1)
+    assert emergency.option.name == "AVOID_COLLISION_IN_LAST_RESORT"
+    for index, placement in enumerate(options):
+        if placement.option.name in ("URBAN_DRIVING", "HIGHWAY_DRIVING"):
+            options[index] = replace(placement, interruptable=False)
+    options.insert(len(options) - 1, emergency)  # just above the fallback
+    return compose("AUTOMATED_DRIVING", options)
 
 
 def no_hysteresis() -> PriorityArbitrator:
