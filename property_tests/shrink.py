@@ -43,6 +43,8 @@ class ChoiceDraws:
     source: Draws | None = None
     lows: list[_Choice] = field(default_factory=list)
     used: list[_Choice] = field(default_factory=list)
+    counts: list[int] = field(default_factory=list)
+    """Indices of the choices that were counts of objects."""
 
     def _next(
         self, low: int | float, high: int | float, fresh: Callable[[], _Choice], optional: bool
@@ -71,6 +73,12 @@ class ChoiceDraws:
         source = self.source
         value = self._next(low, high, lambda: source.real(low, high) if source else low, False)
         return float(value) if value is not None else low
+
+    def count(self, low: int, high: int) -> int:
+        self.counts.append(len(self.used))
+        source = self.source
+        value = self._next(low, high, lambda: source.count(low, high) if source else low, False)
+        return int(value) if value is not None else low
 
     def optional_integer(self, low: int, high: int) -> int | None:
         source = self.source
@@ -107,9 +115,10 @@ def shrink_seed(
     max_evaluations: int = 60,
 ) -> Shrunk:
     """Simplify run ``seed``'s scenario while ``holds`` stays true of it (``holds`` must be true of
-    the seed's own scenario; `ValueError` otherwise): greedy passes over the choices, each choice
-    lowered as long as that keeps ``holds``, until a pass changes nothing or ``max_evaluations``
-    calls are spent."""
+    the seed's own scenario; `ValueError` otherwise): greedy passes that first drop one object (a
+    count one lower and that object's choices removed), and when none can go, lower each choice as
+    long as that keeps ``holds``; until a pass changes nothing or ``max_evaluations`` calls are
+    spent."""
     choices = recorded_choices(seed, odd)
     best = generate(ChoiceDraws(list(choices)), odd)
     evaluations = 1
@@ -118,6 +127,17 @@ def shrink_seed(
     changed = True
     while changed and evaluations < max_evaluations:
         changed = False
+        for trial in _deletions(choices, odd):
+            if evaluations >= max_evaluations:
+                break
+            drawn = ChoiceDraws(trial)
+            generated = generate(drawn, odd)
+            evaluations += 1
+            if holds(generated):
+                choices, best, changed = drawn.used, generated, True
+                break
+        if changed:
+            continue  # fewer objects first, then simpler values
         index = 0
         while index < len(choices) and evaluations < max_evaluations:
             replay = ChoiceDraws(list(choices))
@@ -139,6 +159,29 @@ def shrink_seed(
             if not improved:
                 index += 1  # else try the same choice again from its new value
     return Shrunk(best, tuple(choices), evaluations)
+
+
+def _deletions(choices: list[_Choice], odd: OperationalDesignDomain) -> list[list[_Choice]]:
+    """Choice lists with one object fewer: a count lowered by one and one of its objects' choices
+    removed (the objects of a count are drawn alike, so its choices after it split evenly; a count
+    whose objects draw nothing loses only its last)."""
+    replay = ChoiceDraws(list(choices))
+    generate(replay, odd)
+    ends = [*replay.counts[1:], len(choices)]
+    trials: list[list[_Choice]] = []
+    for index, end in zip(replay.counts, ends, strict=True):
+        value, low = choices[index], replay.lows[index]
+        if not isinstance(value, int) or not isinstance(low, int) or value <= low:
+            continue
+        span = end - index - 1
+        size = span // value if value and span % value == 0 else 0
+        for item in range(value if size else 1):
+            trial = list(choices)
+            trial[index] = value - 1
+            start = index + 1 + item * size
+            del trial[start : start + size]
+            trials.append(trial)
+    return trials
 
 
 def _simpler(value: _Choice, low: _Choice) -> list[_Choice]:

@@ -170,6 +170,11 @@ class Draws(Protocol):
         """``None`` or an integer in ``[low, high]`` (shrinks toward ``None``)."""
         ...
 
+    def count(self, low: int, high: int) -> int:
+        """How many objects follow, each drawn by the same choices: an integer in ``[low, high]``
+        (a shrinker may drop one object's choices with it)."""
+        ...
+
 
 @dataclass(frozen=True, slots=True)
 class _HypothesisDraws:
@@ -183,6 +188,9 @@ class _HypothesisDraws:
 
     def optional_integer(self, low: int, high: int) -> int | None:
         return self.data(st.none() | st.integers(low, high))
+
+    def count(self, low: int, high: int) -> int:
+        return self.data(st.integers(low, high))
 
 
 @dataclass(frozen=True, slots=True)
@@ -205,6 +213,9 @@ class SeededDraws:
     def optional_integer(self, low: int, high: int) -> int | None:
         return None if self.rng.random() < 0.5 else self.rng.randint(low, high)
 
+    def count(self, low: int, high: int) -> int:
+        return self.rng.randint(low, high)
+
 
 def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadSpec:
     """A road inside ``odd``: lanes, length, speed limit (5 km/h steps), an optional bend, an
@@ -223,7 +234,7 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
         bend = float(draws.integer(-widest, widest))
         if bend == 0.0:
             radius = None
-    with_exit = _count(draws, odd, min(odd.exits, 1)) == 1
+    with_exit = odd.exits > 0 and draws.integer(1 if odd.every_event else 0, 1) == 1
     return RoadSpec(lanes, length, limit, radius, bend, with_exit)
 
 
@@ -237,7 +248,7 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     density = draws.real(odd.density.low, odd.density.high)
     count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
     actors: list[Actor] = []
-    for _ in range(draws.integer(0, count)):
+    for _ in range(draws.count(0, count)):
         lane = draws.integer(0, road.lanes - 1)
         station = float(draws.integer(0, int(usable)))
         speed = _down(limit * draws.real(odd.traffic_speed.low, odd.traffic_speed.high))
@@ -299,7 +310,7 @@ def seeded_scenario(seed: int, odd: OperationalDesignDomain = DEFAULT_ODD) -> Ge
 
 def _count(draws: Draws, odd: OperationalDesignDomain, most: int) -> int:
     """How many of an event happen: up to ``most``, at least one if the ODD wants every event."""
-    return draws.integer(1 if odd.every_event and most > 0 else 0, most)
+    return draws.count(1 if odd.every_event and most > 0 else 0, most)
 
 
 def _down(value: float) -> float:
