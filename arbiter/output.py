@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import errno
 import os
-import secrets
 import stat
 import sys
 import time
@@ -38,6 +37,7 @@ from pathlib import Path
 from typing import IO, Any, Literal, cast, overload
 
 from arbiter.errors import UsageError
+from scenario_library.temporary_files import temporary_beside
 
 __all__ = [
     "FIFO_WAIT",
@@ -185,20 +185,6 @@ def _stdout(binary: bool) -> IO[str] | IO[bytes]:
     return sys.stdout.buffer if binary else sys.stdout
 
 
-def _remove_stale(path: Path) -> None:
-    """Delete temporary files of ``path`` left by writers that no longer run (SIGKILL)."""
-    for leftover in path.parent.glob(f".{path.name}.*.tmp"):
-        pid_text = leftover.name[len(path.name) + 2 :].split(".", 1)[0]
-        if not pid_text.isdigit() or int(pid_text) == os.getpid():
-            continue
-        try:
-            os.kill(int(pid_text), 0)
-        except ProcessLookupError:
-            leftover.unlink(missing_ok=True)
-        except OSError:
-            continue  # a running process of another user: not ours to judge
-
-
 def _links(path: Path) -> int:
     try:
         return os.stat(path).st_nlink
@@ -208,8 +194,7 @@ def _links(path: Path) -> int:
 
 def _temporary(path: Path) -> tuple[int, Path]:
     """A new temporary file beside ``path`` with ``path``'s mode (or the umask's default)."""
-    _remove_stale(path)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    temporary = temporary_beside(path)
     fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
     try:
         with suppress(FileNotFoundError):

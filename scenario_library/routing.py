@@ -271,8 +271,13 @@ def _walk(
         here = ids[-1]
         # Cheapest continuation; on a tie (to the micrometre) following beats changing lanes.
         candidates = [
-            (round((graph.length(here) if how == "follow" else lane_change_cost) + cost[nxt], 6),
-             how != "follow", rank, nxt, how)
+            (
+                round((graph.length(here) if how == "follow" else lane_change_cost) + cost[nxt], 6),
+                how != "follow",
+                rank,
+                nxt,
+                how,
+            )
             for rank, (nxt, how) in enumerate(_options(graph, here))
             if nxt in cost and nxt not in seen
         ]

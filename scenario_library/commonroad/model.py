@@ -249,7 +249,6 @@ def _freeze_map(value: Mapping[K, V]) -> FrozenMap[K, V]:
     return value if isinstance(value, FrozenMap) else FrozenMap(value)
 
 
-
 # --- values ---------------------------------------------------------------------------------
 
 

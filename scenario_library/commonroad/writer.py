@@ -18,7 +18,9 @@ How ``write`` treats its target:
 - anything else (a FIFO, a character device, ``/dev/stdout``) is opened and written directly.
 
 The temporary file has no name while it is written (``O_TMPFILE`` where the system has it), so even
-a killed process leaves none behind; elsewhere a named one is removed whatever the exception.
+a killed process leaves none behind; elsewhere a named one is removed whatever the exception, and
+one a killed writer left is removed by the next write to the same target
+(`scenario_library.temporary_files`).
 """
 
 from __future__ import annotations
@@ -27,7 +29,6 @@ import contextlib
 import math
 import os
 import re
-import secrets
 import stat
 from collections.abc import Iterator
 from decimal import Decimal
@@ -65,6 +66,7 @@ from scenario_library.commonroad.model import (
     Vertices,
 )
 from scenario_library.commonroad.reader import read_bytes
+from scenario_library.temporary_files import temporary_beside
 
 __all__ = [
     "decimal_text",
@@ -185,7 +187,7 @@ def _write_all(descriptor: int, data: bytes) -> None:
 
 def _replace_atomically(target: Path, data: bytes, info: os.stat_result | None) -> None:
     """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``."""
-    temporary = target.parent / f".{target.name}.{secrets.token_hex(6)}.tmp"
+    temporary = temporary_beside(target)
     try:
         if not _link_anonymous(temporary, data, info):
             flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)

@@ -378,8 +378,13 @@ def highway_merge() -> Scenario:
     b = MapBuilder()
     ramp = RoadPath(Pose(0.0, -40.0, math.radians(12.0))).straight(120.0).turn(400.0, -12.0, step=5.0)
     ramp_lane = b.section(ramp, [0], ("highway", "accessRamp"), speed=kmh(80))
-    merge = b.section(RoadPath(ramp.end).straight(220.0), [0, 1, 2], HIGHWAY, speed=kmh(120),
-                      lane_types={0: ("highway", "accessRamp")})
+    merge = b.section(
+        RoadPath(ramp.end).straight(220.0),
+        [0, 1, 2],
+        HIGHWAY,
+        speed=kmh(120),
+        lane_types={0: ("highway", "accessRamp")},
+    )
     before = b.section(RoadPath(ramp.end.ahead(-300.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
     after = b.section(RoadPath(merge.end).straight(400.0), [1, 2], HIGHWAY, sign=b.sign_of(merge[1]))
     b.connect(ramp_lane[0], merge[0])
@@ -396,16 +401,26 @@ def highway_merge() -> Scenario:
     ]
     start = ramp_lane.pose(0, 20.0)
     problem = _problem(1, start, 20.0, _lanes_goal([after[1], after[2]]), (1, 400))
-    return _scenario("highway_merge", b, problem, traffic,
-                     ("highway", "merging_lanes", "multi_lane", "slip_road", "simulated"))
+    return _scenario(
+        "highway_merge",
+        b,
+        problem,
+        traffic,
+        ("highway", "merging_lanes", "multi_lane", "slip_road", "simulated"),
+    )
 
 
 def highway_exit() -> Scenario:
     """Three-lane highway left by an exit lane opening on the right."""
     b = MapBuilder()
     main = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(450.0), [1, 2, 3], HIGHWAY, speed=kmh(120))
-    taper = b.section(RoadPath(main.end).straight(180.0), [0, 1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]),
-                      lane_types={0: ("highway", "exitRamp")})
+    taper = b.section(
+        RoadPath(main.end).straight(180.0),
+        [0, 1, 2, 3],
+        HIGHWAY,
+        sign=b.sign_of(main[1]),
+        lane_types={0: ("highway", "exitRamp")},
+    )
     b.link(main, taper, {1: 1, 2: 2, 3: 3})
     on = b.section(RoadPath(taper.end).straight(300.0), [1, 2, 3], HIGHWAY, sign=b.sign_of(main[1]))
     b.link(taper, on, {1: 1, 2: 2, 3: 3})
@@ -423,8 +438,13 @@ def highway_exit() -> Scenario:
     ]
     start = main.pose(2, 40.0)
     problem = _problem(1, start, 30.0, _lanes_goal([ramp[0]]), (1, 400))
-    return _scenario("highway_exit", b, problem, traffic,
-                     ("highway", "multi_lane", "lane_change", "slip_road", "simulated"))
+    return _scenario(
+        "highway_exit",
+        b,
+        problem,
+        traffic,
+        ("highway", "multi_lane", "lane_change", "slip_road", "simulated"),
+    )
 
 
 def highway_dense() -> Scenario:
@@ -453,10 +473,16 @@ def highway_dense() -> Scenario:
         slot += 1
         if slot == 30:
             break
-    problem = _problem(1, first.pose(1, ego_s), 25.0,
-                       _lanes_goal([sections[-1][k] for k in range(3)]), (1, 1200))
-    return _scenario("highway_dense", b, problem, traffic,
-                     ("highway", "multi_lane", "parallel_lanes", "simulated", "traffic_jam"))
+    problem = _problem(
+        1, first.pose(1, ego_s), 25.0, _lanes_goal([sections[-1][k] for k in range(3)]), (1, 1200)
+    )
+    return _scenario(
+        "highway_dense",
+        b,
+        problem,
+        traffic,
+        ("highway", "multi_lane", "parallel_lanes", "simulated", "traffic_jam"),
+    )
 
 
 # --- urban encounters -------------------------------------------------------------------------
@@ -465,8 +491,9 @@ def highway_dense() -> Scenario:
 def cut_in() -> Scenario:
     """A faster car from the left lane cuts in 15 m ahead of ego and then brakes."""
     b = MapBuilder()
-    road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(600.0, step=20.0), [0, 1], HIGHWAY,
-                     speed=kmh(100))
+    road = b.section(
+        RoadPath(Pose(0.0, 0.0, 0.0)).straight(600.0, step=20.0), [0, 1], HIGHWAY, speed=kmh(100)
+    )
     start = road.pose(0, 20.0)
     cutter_start = road.pose(1, 32.0)
     travelled, speeds, v = [], [], 28.0
@@ -486,8 +513,9 @@ def cut_in() -> Scenario:
     )
     samples = _samples(points, np.array(speeds))
     problem = _problem(1, start, 25.0, _road_end_goal(road.pose(0, 560.0), road.pose(1, 560.0)), (1, 400))
-    return _scenario("cut_in", b, problem, [vehicle(800, samples)],
-                     ("cut_in", "multi_lane", "critical", "simulated"))
+    return _scenario(
+        "cut_in", b, problem, [vehicle(800, samples)], ("cut_in", "multi_lane", "critical", "simulated")
+    )
 
 
 def pedestrian_crossing() -> Scenario:
@@ -516,8 +544,13 @@ def pedestrian_crossing() -> Scenario:
     pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
     goal = _road_end_goal(road.pose(0, 270.0), road.pose(0, 270.0))
     problem = _problem(1, road.pose(0, start_x), kmh(50), goal, (1, 600))
-    return _scenario("pedestrian_crossing", b, problem, [pedestrian],
-                     ("urban", "oncoming_traffic", "critical", "simulated"))
+    return _scenario(
+        "pedestrian_crossing",
+        b,
+        problem,
+        [pedestrian],
+        ("urban", "oncoming_traffic", "critical", "simulated"),
+    )
 
 
 def unavoidable_obstacle() -> Scenario:
@@ -537,8 +570,13 @@ def unavoidable_obstacle() -> Scenario:
     samples = _facing(points, speeds, math.pi / 2)
     goal = _road_end_goal(road.pose(0, 270.0), road.pose(1, 270.0))
     problem = _problem(1, start, kmh(50), goal, (1, 600))
-    return _scenario("unavoidable_obstacle", b, problem, [vehicle(800, samples)],
-                     ("urban", "multi_lane", "critical", "evasive", "emergency_braking", "simulated"))
+    return _scenario(
+        "unavoidable_obstacle",
+        b,
+        problem,
+        [vehicle(800, samples)],
+        ("urban", "multi_lane", "critical", "evasive", "emergency_braking", "simulated"),
+    )
 
 
 def emergency_in_parking() -> Scenario:
@@ -561,10 +599,21 @@ def emergency_in_parking() -> Scenario:
     walker = _facing(points, speeds, aisle.heading + math.pi / 2)
     pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
     start = access.pose(0, 52.0)
-    problem = _problem(1, start, 0.0, _rect_goal(goal_spot, 5.0, SPOT_PITCH), (1, 1200),
-                       _around(goal_spot.heading, math.radians(25.0)))
-    return _scenario("emergency_in_parking", b, problem, [*parked, pedestrian],
-                     ("urban", "critical", "emergency_braking", "simulated"))
+    problem = _problem(
+        1,
+        start,
+        0.0,
+        _rect_goal(goal_spot, 5.0, SPOT_PITCH),
+        (1, 1200),
+        _around(goal_spot.heading, math.radians(25.0)),
+    )
+    return _scenario(
+        "emergency_in_parking",
+        b,
+        problem,
+        [*parked, pedestrian],
+        ("urban", "critical", "emergency_braking", "simulated"),
+    )
 
 
 def _crossroads(
@@ -582,8 +631,9 @@ def _crossroads(
         ("south", Pose(approach, approach + box, -math.pi / 2)),
     ):
         incoming = b.section(RoadPath(start).straight(approach, step=10.0), [0], speed=speed)
-        inside = b.section(RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"),
-                           sign=b.sign_of(incoming[0]))
+        inside = b.section(
+            RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"), sign=b.sign_of(incoming[0])
+        )
         outgoing = b.section(
             RoadPath(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0])
         )
@@ -609,8 +659,13 @@ def urban_intersection() -> Scenario:
     crosser = arms["north"][0].pose(0, 25.0)
     traffic = [vehicle(800, _track(crosser, kmh(50), 150, 2 * approach + box - 30.0))]
     problem = _problem(1, start, kmh(50), _lanes_goal([arms["east"][2][0]]), (1, 600))
-    return _scenario("urban_intersection", b, problem, traffic,
-                     ("urban", "intersection", "oncoming_traffic", "critical", "simulated"))
+    return _scenario(
+        "urban_intersection",
+        b,
+        problem,
+        traffic,
+        ("urban", "intersection", "oncoming_traffic", "critical", "simulated"),
+    )
 
 
 def right_before_left() -> Scenario:
@@ -626,8 +681,9 @@ def right_before_left() -> Scenario:
         vehicle(801, _track(from_left, kmh(20), 400, 2 * approach + box - 10.0)),
     ]
     problem = _problem(1, start, kmh(30), _lanes_goal([arms["east"][2][0]]), (1, 600))
-    return _scenario("right_before_left", b, problem, traffic,
-                     ("urban", "intersection", "critical", "simulated"))
+    return _scenario(
+        "right_before_left", b, problem, traffic, ("urban", "intersection", "critical", "simulated")
+    )
 
 
 # --- one situation per behavior ----------------------------------------------------------------------
@@ -673,20 +729,36 @@ def highway_exit_lane() -> Scenario:
     """Two-lane highway, ego in the right lane, an exit lane opening on its right: one change off."""
     b = MapBuilder()
     main = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(300.0), [1, 2], HIGHWAY, speed=kmh(120))
-    taper = b.section(RoadPath(main.end).straight(200.0), [0, 1, 2], HIGHWAY, sign=b.sign_of(main[1]),
-                      lane_types={0: ("highway", "exitRamp")})
+    taper = b.section(
+        RoadPath(main.end).straight(200.0),
+        [0, 1, 2],
+        HIGHWAY,
+        sign=b.sign_of(main[1]),
+        lane_types={0: ("highway", "exitRamp")},
+    )
     b.link(main, taper, {1: 1, 2: 2})
     on = b.section(RoadPath(taper.end).straight(300.0), [1, 2], HIGHWAY, sign=b.sign_of(main[1]))
     b.link(taper, on, {1: 1, 2: 2})
-    ramp = b.section(RoadPath(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0), [0],
-                     ("highway", "exitRamp"), speed=kmh(80))
+    ramp = b.section(
+        RoadPath(taper.end).turn(300.0, -15.0, step=5.0).straight(120.0),
+        [0],
+        ("highway", "exitRamp"),
+        speed=kmh(80),
+    )
     b.connect(taper[0], ramp[0])
     road = main.path.length + taper.path.length + on.path.length
-    traffic = [vehicle(800 + i, _track(main.pose(2, s), 33.0, 300, road - s - 5.0))
-               for i, s in enumerate((20.0, 140.0))]
+    traffic = [
+        vehicle(800 + i, _track(main.pose(2, s), 33.0, 300, road - s - 5.0))
+        for i, s in enumerate((20.0, 140.0))
+    ]
     problem = _problem(1, main.pose(1, 40.0), 28.0, _lanes_goal([ramp[0]]), (1, 400))
-    return _scenario("highway_exit_lane", b, problem, traffic,
-                     ("highway", "multi_lane", "lane_change", "slip_road", "simulated"))
+    return _scenario(
+        "highway_exit_lane",
+        b,
+        problem,
+        traffic,
+        ("highway", "multi_lane", "lane_change", "slip_road", "simulated"),
+    )
 
 
 def leave_garage() -> Scenario:
@@ -719,8 +791,9 @@ def evade_stopped_car() -> Scenario:
     car = vehicle(800, _facing(points, [0.0] * len(points), math.pi / 2))
     goal = _road_end_goal(road.pose(0, 270.0), road.pose(1, 270.0))
     problem = _problem(1, start, kmh(70), goal, (1, 600))
-    return _scenario("evade_stopped_car", b, problem, [car],
-                     ("urban", "multi_lane", "critical", "evasive", "simulated"))
+    return _scenario(
+        "evade_stopped_car", b, problem, [car], ("urban", "multi_lane", "critical", "evasive", "simulated")
+    )
 
 
 def urban_overtake() -> Scenario:
@@ -728,12 +801,14 @@ def urban_overtake() -> Scenario:
     the left lane free: overtaking pays by URBAN_DRIVING's cost (the route needs no lane change)."""
     b = MapBuilder()
     road = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(500.0, step=10.0), [0, 1], speed=kmh(50))
-    slow = vehicle(800, _track(road.pose(0, 60.0), kmh(15), 600, 420.0), obstacle_type="truck",
-                   length=7.0, width=2.3)
+    slow = vehicle(
+        800, _track(road.pose(0, 60.0), kmh(15), 600, 420.0), obstacle_type="truck", length=7.0, width=2.3
+    )
     goal = _road_end_goal(road.pose(0, 470.0), road.pose(1, 470.0))
     problem = _problem(1, road.pose(0, 10.0), 10.0, goal, (1, 600))
-    return _scenario("urban_overtake", b, problem, [slow],
-                     ("urban", "multi_lane", "lane_change", "simulated"))
+    return _scenario(
+        "urban_overtake", b, problem, [slow], ("urban", "multi_lane", "lane_change", "simulated")
+    )
 
 
 def signalised_junction() -> Scenario:
@@ -742,18 +817,27 @@ def signalised_junction() -> Scenario:
     b = MapBuilder()
     box, approach = 2 * LANE_WIDTH, 100.0
     incoming = b.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(approach, step=10.0), [0], speed=kmh(50))
-    inside = b.section(RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"),
-                       sign=b.sign_of(incoming[0]))
+    inside = b.section(
+        RoadPath(incoming.end).straight(box), [0], ("urban", "intersection"), sign=b.sign_of(incoming[0])
+    )
     outgoing = b.section(RoadPath(inside.end).straight(approach, step=10.0), [0], sign=b.sign_of(incoming[0]))
     b.link(incoming, inside, {0: 0})
     b.link(inside, outgoing, {0: 0})
-    cross_in = b.section(RoadPath(Pose(approach + box, -approach, math.pi / 2)).straight(approach, step=10.0),
-                         [0], speed=kmh(50))
-    cross = b.section(RoadPath(cross_in.end).straight(box), [0], ("urban", "intersection"),
-                      sign=b.sign_of(cross_in[0]))
+    cross_in = b.section(
+        RoadPath(Pose(approach + box, -approach, math.pi / 2)).straight(approach, step=10.0),
+        [0],
+        speed=kmh(50),
+    )
+    cross = b.section(
+        RoadPath(cross_in.end).straight(box), [0], ("urban", "intersection"), sign=b.sign_of(cross_in[0])
+    )
     b.link(cross_in, cross, {0: 0})
-    b.intersection([{"incoming": [incoming[0]], "straight": [inside[0]]},
-                    {"incoming": [cross_in[0]], "straight": [cross[0]]}])
+    b.intersection(
+        [
+            {"incoming": [incoming[0]], "straight": [inside[0]]},
+            {"incoming": [cross_in[0]], "straight": [cross[0]]},
+        ]
+    )
     light_id = b.new_id()
     light = TrafficLight(
         light_id,
