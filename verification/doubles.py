@@ -202,6 +202,7 @@ def refine(
     values = _values(solver.model(), constants)
     if _all_doubles(values):
         return "sat"
+    places = _places(solver.model(), constants)  # read now: a failed pinning below leaves no model
     if all(v is not None for v in values):
         pins = [
             c == _real(Fraction(nearest_double(v)))
@@ -212,7 +213,6 @@ def refine(
             return "sat"
     found: list[Fraction | None] | None = None
     answer: Answer = "unknown"
-    places = _places(solver.model(), constants)
     solver.push()
     try:
         for _ in range(rounds):

@@ -361,22 +361,39 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
         ranked.append(conj([row.applicable, row.succeeds, neg(row.keeps), valid]))
     accepted = [conj([rank, neg(row.rejected)]) for rank, row in zip(ranked, rows, strict=True)]
     hysteresis = rational(arbitrator.hysteresis)
-    holds = []
-    for a, row in enumerate(rows):
-        rivals = [conj([ranked[j], costs[j] < costs[a] - hysteresis]) for j in range(len(rows)) if j != a]
-        holds.append(conj([row.active, ranked[a], neg(disj(rivals))]))
+    # Linear in the options, not quadratic: the lowest cost among the ranked (and among the accepted)
+    # options is a fresh real pinned by constraints, so "no rival is cheaper" is one comparison.
+    lowest_ranked = _lowest(model, f"{arbitrator.name}:ranked", ranked, costs)
+    lowest_accepted = (
+        lowest_ranked
+        if all(a is r for a, r in zip(accepted, ranked, strict=True))
+        else _lowest(model, f"{arbitrator.name}:accepted", accepted, costs)
+    )
+    # The active option holds against every rival unless one is cheaper by more than the hysteresis;
+    # the option itself never is (hysteresis >= 0), so the lowest ranked cost decides.
+    holds = [
+        conj([row.active, ranked[a], neg(lowest_ranked < costs[a] - hysteresis)]) for a, row in enumerate(rows)
+    ]
     holds_accepted = disj([conj([h, neg(row.rejected)]) for h, row in zip(holds, rows, strict=True)])
+    # The runtime scans in order and keeps the first of equal lowest costs.
+    tied_before: Any = FALSE
     for i, row in enumerate(rows):
-        beaten = []
-        for j in range(len(rows)):
-            if j == i:
-                continue
-            better = costs[j] < costs[i] if j > i else costs[j] <= costs[i]
-            beaten.append(conj([accepted[j], better]))
-        lowest = conj([neg(holds_accepted), accepted[i], neg(disj(beaten))])
+        tied = conj([accepted[i], costs[i] == lowest_accepted])
+        lowest = conj([neg(holds_accepted), tied, neg(tied_before)])
         held = conj([holds[i], neg(row.rejected)])
         model.chosen[row.name] = disj([kept[i], conj([neg(any_kept), disj([held, lowest])])])
+        tied_before = disj([tied_before, tied])
     return disj([any_kept, *accepted])
+
+
+def _lowest(model: TickModel, label: str, members: list[Any], costs: list[Any]) -> Any:
+    """A real equal to the lowest of ``costs`` whose ``members`` flag holds (free when none does)."""
+    lowest = z3.Real(f"lowest[{label}]{model.tag}")
+    model.constraints.extend(disj([neg(m), lowest <= c]) for m, c in zip(members, costs, strict=True))
+    model.constraints.append(
+        disj([neg(disj(members)), *(conj([m, lowest == c]) for m, c in zip(members, costs, strict=True))])
+    )
+    return lowest
 
 
 def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> Any:
