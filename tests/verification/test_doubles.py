@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from verification.compile import rational
-from verification.doubles import binade, is_double, refined_check
+from verification.doubles import binade, is_double, refine, refined_check
 
 X, Y = z3.Real("x"), z3.Real("y")
 
@@ -90,3 +90,49 @@ def test_a_binade_holds_its_value_and_its_doubles_are_multiples_of_its_step(valu
 def test_doubles_are_doubles(value: float) -> None:
     assert is_double(Fraction(value))
     assert not is_double(Fraction(value) + Fraction(1, 2**1080))
+
+
+class _Forgetful:
+    """A solver whose model is gone after an unsat answer, as Z3's can be."""
+
+    def __init__(self, solver: z3.Solver) -> None:
+        self.solver = solver
+        self.forgotten = False
+
+    def model(self) -> z3.ModelRef:
+        if self.forgotten:
+            raise z3.Z3Exception("model is not available")
+        return self.solver.model()
+
+    def push(self) -> None:
+        self.solver.push()
+
+    def pop(self) -> None:
+        self.solver.pop()
+
+    def add(self, *items: object) -> None:
+        self.solver.add(*items)
+
+
+def test_a_failed_pinning_to_the_nearest_doubles_still_searches_the_binades() -> None:
+    """Pinning each real to its nearest double can be unsat (and leave no model); the search goes on
+    from the binades read before, instead of failing for want of a model."""
+    x = z3.Real("x")
+    solver = _Forgetful(z3.Solver())
+    solver.add(x > z3.Q(1, 3), x < z3.Q(1, 3) + z3.Q(1, 2**45))
+    assert solver.solver.check() == z3.sat
+    calls: list[int] = []
+
+    def check(*assumptions: object) -> str:
+        calls.append(len(assumptions))
+        if len(calls) == 1 and assumptions:  # the pinning: refused, as an unlucky rounding can be
+            solver.forgotten = True
+            return "unsat"
+        solver.forgotten = False
+        answer = solver.solver.check(*assumptions)
+        return "sat" if answer == z3.sat else "unsat" if answer == z3.unsat else "unknown"
+
+    assert refine(solver, [x], check) == "sat"
+    assert calls[0] == 1  # the model was not a double, and its pinning was refused
+    value = solver.model()[x]
+    assert is_double(Fraction(value.numerator_as_long(), value.denominator_as_long()))
