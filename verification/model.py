@@ -372,7 +372,8 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
     # The active option holds against every rival unless one is cheaper by more than the hysteresis;
     # the option itself never is (hysteresis >= 0), so the lowest ranked cost decides.
     holds = [
-        conj([row.active, ranked[a], neg(lowest_ranked < costs[a] - hysteresis)]) for a, row in enumerate(rows)
+        conj([row.active, ranked[a], neg(lowest_ranked < costs[a] - hysteresis)])
+        for a, row in enumerate(rows)
     ]
     holds_accepted = disj([conj([h, neg(row.rejected)]) for h, row in zip(holds, rows, strict=True)])
     # The runtime scans in order and keeps the first of equal lowest costs.

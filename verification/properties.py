@@ -7,6 +7,7 @@ counterexample is concrete and replayed through the runtime before it is reporte
 from __future__ import annotations
 
 import dataclasses
+import random
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -25,13 +26,14 @@ from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
-from verification.counterexample import Counterexample, Tick, as_runtime
-from verification.doubles import refined_check, runtime_reals
+from verification.counterexample import Counterexample, Tick
+from verification.doubles import nearest_double, solver_check
 from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
 from verification.model import TickModel
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
+from verification.sampling import boundary_constants, samples
 from verification.session import Budget, Session, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
@@ -47,6 +49,11 @@ __all__ = [
 DEFAULT_TIMEOUT_S = 60.0
 #: Dead leaves that get a replayed witness situation (the explanation covers every one).
 DEFAULT_WITNESSES = 5
+#: Sampled situations ticked from the initial state before any solver question: every run the runtime
+#: takes is a witness, so the solver is asked only about the leaves left.
+SAMPLES = 64
+#: Situations next to each fixpoint witness ticked after the same run (see ``_Liveness._neighbours``).
+NEIGHBOURS = 16
 
 
 def _unknown(name: str, started: float, session: Session | None, what: str) -> Result:
@@ -310,6 +317,7 @@ def no_dead_behavior(
     dead_names: list[str] = []
     disagreed: list[str] = []
     with search.staging():
+        search.sample(SAMPLES)
         for leaf in leaves:
             if budget.expired():
                 break
@@ -317,7 +325,7 @@ def no_dead_behavior(
         for leaf in leaves:
             if budget.expired():
                 break
-            if leaf.name not in search.alive:
+            if leaf.name not in search.alive and leaf.name not in search.invocable:
                 answer, found = search.local.invocation(leaf)
                 if answer == "unsat" and found is not None:
                     contradictory[leaf.name] = found
@@ -434,6 +442,12 @@ class _Liveness:
         #: Per leaf no cheap run reached: the core of its last clear-path question and the leaf to follow.
         self.failed: dict[str, tuple[list[tuple[str, str]], Behavior | None]] = {}
         self.stage: Any = None
+        #: Leaves whose invocation the runtime found true in a sampled situation of the domain.
+        self.invocable: set[str] = set()
+        self._seed = 0
+        self._near = boundary_constants(
+            c for leaf in session.tick.leaves() for c in (leaf.invocation, leaf.commitment)
+        )
         self._estimators = [
             option
             for option in session.tick.options.values()
@@ -450,6 +464,24 @@ class _Liveness:
                 yield
             finally:
                 self.stage = None
+
+    def sample(self, count: int) -> None:
+        """Tick ``count`` sampled situations through the runtime from the initial state; record every
+        leaf selected and every leaf whose invocation the runtime finds true."""
+        budget = self.session.budget
+        pending = self.session.tick.leaves()
+        for situation in samples(self.session.domain, count, self._seed, self._near):
+            if budget.expired():
+                return
+            pending = [leaf for leaf in pending if not self._invocable_in(leaf, situation)]
+            self.confirm([Tick(situation, {}, None)])
+        self._seed += 1
+
+    def _invocable_in(self, leaf: Behavior, situation: dict[str, Any]) -> bool:
+        if leaf.invocable(situation):
+            self.invocable.add(leaf.name)
+            return True
+        return False
 
     def run_to(self, leaf: Behavior) -> list[Tick] | None:
         """A confirmed run from the initial state that selects ``leaf``, found or built (None: none)."""
@@ -545,8 +577,27 @@ class _Liveness:
         situation = {n: float(v) if isinstance(v, Fraction) else v for n, v in step.situation.items()}
         step = dataclasses.replace(step, situation=situation)
         start = _active_leaf(tick, step.active)
-        self.confirm([*([] if start is None else self.runs[start]), step])
+        prefix = [] if start is None else self.runs[start]
+        self.confirm([*prefix, step])
+        self._neighbours(prefix, step, NEIGHBOURS)
         return step.expected[-1] if step.expected else ""
+
+    def _neighbours(self, prefix: list[Tick], step: Tick, count: int) -> None:
+        """Tick situations next to ``step``'s (one to three variables drawn afresh) after the same run:
+        a state that lets one leaf be selected often lets its siblings be, and the runtime says which."""
+        budget = self.session.budget
+        names = list(step.situation)
+        rng = random.Random(self._seed)
+        self._seed += 1
+        for number, other in enumerate(samples(self.session.domain, count, self._seed, self._near)):
+            if budget.expired() or not names:
+                return
+            situation: dict[str, Any] = dict(step.situation)
+            for name in rng.sample(names, min(len(names), 1 + number % 3)):
+                situation[name] = other[name]
+            if self.session.domain.violated(situation):
+                continue
+            self.confirm([*prefix, dataclasses.replace(step, situation=situation, expected=None)])
 
     def why_dead(self, leaf: Behavior, dead: set[str]) -> tuple[str, list[str]]:
         """Why ``leaf`` never gains control, in the graph's words, with the core it rests on."""
@@ -632,18 +683,27 @@ class _Local:
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
-        self.literals: dict[tuple[str, str], Any] = {}
+        self.literals: dict[tuple[str, ...], Any] = {}
+        #: Implications of new literals not yet asserted: shared ones (one per option, reused by every
+        #: question) go to the base level once, a question's own (cost comparisons) into its scope.
+        self._shared: list[Any] = []
+        self._scoped: list[Any] = []
+        self._count = 0
         self.words: dict[int, tuple[str, str]] = {}
         #: The core of the last clear_path that found no situation, as (kind, text).
         self.core: list[tuple[str, str]] = []
+        #: Per (arbitrator, unranked): None when a situation clears the path to it, else the core of
+        #: the question no situation answers (which then holds for every leaf below it).
+        self.blocked: dict[tuple[str, bool], list[tuple[str, str]] | None] = {}
 
-    def literal(self, key: tuple[str, str], expression: Any, words: tuple[str, str] = ("", "")) -> Any:
+    def literal(self, key: tuple[str, ...], expression: Any, words: tuple[str, str] = ("", "")) -> Any:
         """A boolean that implies ``expression`` in the current question, asserted once. ``words``
         (kind, text) say what it stands for when it appears in an unsat core."""
         found = self.literals.get(key)
         if found is None:
-            found = self.literals[key] = z3.Bool(f"local-literal#{len(self.literals)}")
-            self.solver.add(disj([neg(found), expression]))
+            self._count += 1
+            found = self.literals[key] = z3.Bool(f"local-literal#{self._count}")
+            (self._shared if key[0] in _SHARED else self._scoped).append(disj([neg(found), expression]))
             self.words[found.get_id()] = words
         return found
 
@@ -663,7 +723,9 @@ class _Local:
             self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
             return "unknown"
         self.solver.set("timeout", max(1, remaining))
-        return refined_check(self.solver, runtime_reals([self.compiler]), assumptions)
+        # No refinement into doubles: an unsat answer over the reals holds for the doubles, and a sat
+        # answer is only a proposal, rounded to doubles and confirmed (or not) by the runtime's tick.
+        return solver_check(self.solver)(*assumptions)
 
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
@@ -698,19 +760,46 @@ class _Local:
         arbitrator are not invocable, rivals in a cost arbitrator are not invocable or dearer; random
         draws and estimated costs are chosen to favour the path. None when there is no such simple shape.
         """
-        self.solver.push()  # the constraints of this one question, dropped afterwards
-        self.literals.clear()
-        try:
-            return self._clear_path(tick, leaf, unranked)
-        finally:
-            self.solver.pop()
+        for upper in self._unpivoted_ancestors(tick, leaf.name):
+            key = (upper, unranked)
+            if key not in self.blocked:
+                # The question for the whole subtree: asked once, and shared by every leaf below it.
+                found = self._question(tick, upper, unranked)
+                self.blocked[key] = None if found is not None else list(self.core)
+            core = self.blocked[key]
+            if core is not None:
+                self.core = list(core)
+                return None
+        return self._question(tick, leaf.name, unranked)
 
-    def _clear_path(self, tick: Any, leaf: Behavior, unranked: bool) -> tuple[Tick, Behavior | None] | None:
-        constraints = [self.literal(("invoked", leaf.name), tick.invocation[leaf.name])]
+    def _question(self, tick: Any, target: str, unranked: bool) -> tuple[Tick, Behavior | None] | None:
+        return self._clear_path(tick, target, unranked)
+
+    @staticmethod
+    def _unpivoted_ancestors(tick: Any, name: str) -> list[str]:
+        """The arbitrators above ``name`` (nearest the root first, the root itself left out) whose
+        clear-path question is part of ``name``'s: none of the sequences between them must advance.
+
+        Below such an arbitrator, each option's invocation implies its parent's, and the constraints
+        from the arbitrator up are those of its own question; so when no situation clears the path to
+        the arbitrator, none clears it to ``name``, for the same reasons (the same unsat core)."""
+        found: list[str] = []
+        while name in tick.slots:
+            slot = tick.slots[name]
+            if isinstance(slot.arbitrator, SequenceArbitrator) and slot.index != 0:
+                break
+            name = slot.arbitrator.name
+            if name in tick.slots:
+                found.append(name)
+        return found[::-1]
+
+    def _clear_path(self, tick: Any, target: str, unranked: bool) -> tuple[Tick, Behavior | None] | None:
+        """The clear-path question for the option ``target`` (a leaf or an arbitrator)."""
+        constraints = [self.literal(("invoked", target), tick.invocation[target])]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
         costs: dict[str, Fraction] = {}
-        name = leaf.name
+        name = target
         pivot = False
         first: Behavior | None = None
         while name in tick.slots:
@@ -758,7 +847,7 @@ class _Local:
                                 )
                                 constraints.append(
                                     self.literal(
-                                        (name, rival),
+                                        ("cheaper", name, rival),
                                         disj([neg(tick.invocation[rival]), cheaper]),
                                         ("cheaper", rival),
                                     )
@@ -769,13 +858,33 @@ class _Local:
                         for s in siblings[: slot.index]
                     )
             name = arbitrator.name
-        answer = self._check(*constraints)
-        self.core = self._core() if answer == "unsat" else []
-        if answer != "sat":
-            return None
-        values = self.compiler.values(self.solver.model())
-        situation = {key: as_runtime(value) for key, value in values.items()}
+        if self._shared:
+            self.solver.add(conj(self._shared))  # at the base level: kept for later questions
+            self._shared.clear()
+        self.solver.push()  # this question's own literals, dropped afterwards
+        try:
+            if self._scoped:
+                self.solver.add(conj(self._scoped))
+            answer = self._check(*constraints)
+            self.core = self._core() if answer == "unsat" else []
+            if answer != "sat":
+                return None
+            values = self.compiler.values(self.solver.model())
+            situation = {
+                key: nearest_double(value) if isinstance(value, Fraction) else value
+                for key, value in values.items()
+            }
+        finally:
+            self.solver.pop()
+            self._scoped.clear()
+            for key in [k for k in self.literals if k[0] not in _SHARED]:
+                self.words.pop(self.literals.pop(key).get_id(), None)
         return Tick(situation, state, expected=None, costs=costs, draws=draws), first
+
+
+#: Literal kinds that stand for one option's fact (invoked, not invoked, commitment ended): shared by
+#: every clear-path question, so their (often large) formulas are loaded into the solver once.
+_SHARED = frozenset({"invoked", "idle", "ended"})
 
 
 def _descend(option: Any, state: dict[str, str]) -> Behavior:

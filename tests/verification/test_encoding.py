@@ -10,7 +10,6 @@ from __future__ import annotations
 import random
 from typing import Any
 
-import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -60,7 +59,7 @@ def _agree(root: Arbitrator, dom: Domain, samples: list[tuple[dict[str, Any], di
         outcome = conj(
             [
                 tick.yields[root.name] if path else neg(tick.yields[root.name]),
-                *(tick.selected[n] if n in on else neg(tick.selected[n]) for n in tick.options if n != root.name),
+                *(tick.selected[n] if n in on else neg(tick.selected[n]) for n in tick.slots),
             ]
         )
         assert session.ask(conj([*pins, outcome])) == "sat", (situation, state, path)
@@ -76,8 +75,8 @@ def test_the_model_chooses_as_the_runtime(root: Arbitrator, seed: int) -> None:
     _agree(root, domain(), samples)
 
 
-X = real("x", low=-2.0, high=2.0)
-Y = real("y", low=-2.0, high=2.0)
+xv = real("x", low=-2.0, high=2.0)
+yv = real("y", low=-2.0, high=2.0)
 
 
 @given(st.sampled_from([0.0, 0.5, 1.0]), st.integers(0, 2**32 - 1))
@@ -86,9 +85,10 @@ def test_cost_ties_and_hysteresis_as_the_runtime(hysteresis: float, seed: int) -
     rng = random.Random(seed)
     arbitrator = CostArbitrator("ARB", hysteresis=hysteresis)
     for index in range(6):
-        term = rng.choice([X, Y, X + Y, X - Y]) + float(rng.randint(0, 2))
+        term = rng.choice([xv, yv, xv + yv, xv - yv]) + float(rng.randint(0, 2))
+        threshold = rng.choice([-2.0, -1.0, 0.0, 1.0])
         arbitrator.add(
-            Behavior(f"B{index}", X >= float(rng.randint(-2, 1)), commitment=Y < 1.0, command=lambda c: 1),
+            Behavior(f"B{index}", xv >= threshold, commitment=yv < 1.0, command=lambda c: 1),
             interruptable=rng.random() < 0.5,
             cost=term,
         )
@@ -104,4 +104,4 @@ def test_cost_ties_and_hysteresis_as_the_runtime(hysteresis: float, seed: int) -
             assert isinstance(leaf, Behavior)
             state = {"ROOT": "ARB", "ARB": leaf.name}
         samples.append(({"x": rng.choice(grid), "y": rng.choice(grid)}, state))
-    _agree(root, Domain([X, Y]), samples)
+    _agree(root, Domain([xv, yv]), samples)
