@@ -389,7 +389,7 @@ class Arbitrator(Option):
     def try_option(self, tick: TickState, index: int) -> Selection | None:
         """Command plus verification of option ``index``: the selection, or None if it loses."""
         ok, command, below = self.command_of(tick, index)
-        if not ok or not self.verified(tick, index, command):
+        if not ok or (self.verifier is not None and not self.verified(tick, index, command)):
             return None
         return new_selection(Selection, (self, index, command, below))
 
