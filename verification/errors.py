@@ -5,6 +5,7 @@ from __future__ import annotations
 __all__ = [
     "BadPropertyError",
     "DomainMismatchError",
+    "ModelBuildTimeout",
     "UndeclaredGraphVariableError",
     "UnknownOptionError",
     "UnsupportedExpressionError",
@@ -56,3 +57,7 @@ class DomainMismatchError(VerificationError):
             "not be true of the running graph: pass no domain, or build the root with that domain"
         )
         self.root = root
+
+
+class ModelBuildTimeout(VerificationError):
+    """The budget ran out while the graph's formulas were being built (before any solver question)."""

@@ -54,6 +54,13 @@ class Invariant:
         started = time.perf_counter()
         label = f"invariant {self.name}"
         session = session_for(root, domain, Budget(timeout_s), robust, pool)
+        if session is None:
+            return Result(
+                label,
+                "unknown",
+                time.perf_counter() - started,
+                f"undecided: timeout after {timeout_s:g} s while building the graph's formulas",
+            )
         named = session.domain_name
         tick = session.tick
         for atom in selection_atoms(self.claim):

@@ -7,7 +7,7 @@ them and the situation, written to agree exactly with the ``select`` methods of 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -22,7 +22,7 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from verification.claims import SelectionAtom
 from verification.compile import Compiler, rational, z3_fraction
-from verification.errors import UnknownOptionError
+from verification.errors import ModelBuildTimeout, UnknownOptionError
 from verification.fast import FALSE, TRUE, conj, disj, neg
 
 __all__ = [
@@ -185,12 +185,14 @@ def tick_model(
     robust: bool = False,
     suppressible: bool = False,
     active: Mapping[str, Any] | None = None,
+    expired: Callable[[], bool] | None = None,
 ) -> TickModel:
     """The formulas of one tick of ``root`` over ``compiler``'s situation variables.
 
     ``active`` gives the active state as formulas (a bounded unrolling passes the previous tick's
     outcome); without it the state is free and constrained to the consistent configurations: at most one
-    active option per arbitrator, and an arbitrator's options are active exactly when it is.
+    active option per arbitrator, and an arbitrator's options are active exactly when it is. ``expired``
+    (a budget's clock) is asked once per arbitrator: when it says so, :class:`ModelBuildTimeout`.
     """
     model = TickModel(root, compiler, tag, robust)
     for option in iter_options(root):
@@ -214,7 +216,7 @@ def tick_model(
         for name in model.slots:
             model.enabled[name] = z3.Bool(f"enabled[{name}]{tag}")
     _conditions(model, root)
-    _select(model, root)
+    _select(model, root, expired)
     model.selected[root.name] = model.yields[root.name]
     for option in iter_options(root):
         if option is root:
@@ -249,11 +251,13 @@ def _conditions(model: TickModel, option: Option) -> None:
         model.commitment[option.name] = disj([conj([a, c]) for a, c in zip(active, committed, strict=True)])
 
 
-def _select(model: TickModel, arbitrator: Arbitrator) -> None:
+def _select(model: TickModel, arbitrator: Arbitrator, expired: Callable[[], bool] | None = None) -> None:
     """``chosen`` for each option of ``arbitrator`` and its ``yields``, after those of nested arbitrators."""
+    if expired is not None and expired():
+        raise ModelBuildTimeout(f"the budget ran out while the formulas of {model.root.name!r} were built")
     for placement in arbitrator.options:
         if isinstance(placement.option, Arbitrator):
-            _select(model, placement.option)
+            _select(model, placement.option, expired)
     rows = [
         _Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)
     ]

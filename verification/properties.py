@@ -62,6 +62,16 @@ def _unknown(name: str, started: float, session: Session | None, what: str) -> R
     return Result(name, "unknown", time.perf_counter() - started, f"{what}: {reason}", domain=domain)
 
 
+def _unbuilt(name: str, started: float, timeout_s: float) -> Result:
+    """The result of a property whose budget ran out while the graph's formulas were built."""
+    return Result(
+        name,
+        "unknown",
+        time.perf_counter() - started,
+        f"undecided: timeout after {timeout_s:g} s while building the graph's formulas",
+    )
+
+
 def _vacuous(name: str, started: float, session: Session) -> Result:
     """The result of every property under a domain no situation satisfies."""
     return Result(
@@ -109,6 +119,8 @@ def no_undefined_state(
     name = "no_undefined_state" + (" (robust)" if robust else "")
     started = time.perf_counter()
     session = session_for(root, domain, Budget(timeout_s), robust, pool)
+    if session is None:
+        return _unbuilt(name, started, timeout_s)
     if session.empty_domain:
         return _vacuous(name, started, session)
     goal = z3.Not(session.tick.yields[root.name])
@@ -159,6 +171,8 @@ def fallback_reachable(
     name = "fallback_reachable"
     started = time.perf_counter()
     session = session_for(root, domain, Budget(timeout_s), False, pool)
+    if session is None:
+        return _unbuilt(name, started, timeout_s)
     if session.empty_domain:
         return _vacuous(name, started, session)
     tick = session.tick
@@ -308,6 +322,8 @@ def no_dead_behavior(
     started = time.perf_counter()
     budget = Budget(timeout_s)
     session = session_for(root, domain, budget, False, pool)
+    if session is None:
+        return _unbuilt(name, started, timeout_s)
     if session.empty_domain:
         return _vacuous(name, started, session)
     tick = session.tick

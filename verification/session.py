@@ -18,7 +18,12 @@ from arbitration.domain import Domain
 from arbitration.errors import UndeclaredVariableError
 from verification.compile import Compiler
 from verification.doubles import refined_check, runtime_reals
-from verification.errors import BadPropertyError, DomainMismatchError, UndeclaredGraphVariableError
+from verification.errors import (
+    BadPropertyError,
+    DomainMismatchError,
+    ModelBuildTimeout,
+    UndeclaredGraphVariableError,
+)
 from verification.model import TickModel, tick_model
 
 __all__ = [
@@ -201,11 +206,12 @@ def open_session(
     minimize_cores: bool = False,
     compiler: Compiler | None = None,
 ) -> Session:
-    """Load the domain (tracked) and one tick of ``root`` into a fresh solver."""
+    """Load the domain (tracked) and one tick of ``root`` into a fresh solver; building the formulas
+    counts against ``budget`` (:class:`ModelBuildTimeout` when it runs out)."""
     checked = graph_domain(root, domain)
     compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
-    model = tick_model(root, compiler, robust=robust, suppressible=suppressible)
+    model = tick_model(root, compiler, robust=robust, suppressible=suppressible, expired=budget.expired)
     solver = z3.Solver()
     if minimize_cores:
         solver.set("core.minimize", True)
@@ -262,8 +268,12 @@ class SessionPool:
 
 def session_for(
     root: Arbitrator, domain: Domain | None, budget: Budget, robust: bool, pool: SessionPool | None
-) -> Session:
-    """A session from ``pool`` when it serves ``root``, else a fresh one."""
-    if pool is not None and pool.root is root:
-        return pool.session(budget, robust)
-    return open_session(root, domain, budget, robust=robust)
+) -> Session | None:
+    """A session from ``pool`` when it serves ``root``, else a fresh one; None when ``budget`` ran out
+    while the formulas were built (the property is then undecided, and says so)."""
+    try:
+        if pool is not None and pool.root is root:
+            return pool.session(budget, robust)
+        return open_session(root, domain, budget, robust=robust)
+    except ModelBuildTimeout:
+        return None

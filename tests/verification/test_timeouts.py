@@ -49,3 +49,15 @@ def test_budget_must_be_positive() -> None:
     root, domain = _cubes()
     with pytest.raises(BadPropertyError):
         no_undefined_state(root, domain, timeout_s=0)
+
+
+def test_building_the_formulas_counts_against_the_budget() -> None:
+    """A budget spent while the graph's formulas are built leaves the property unknown, at once."""
+    from verification.examples import synthetic
+
+    root, domain = synthetic(300, seed=1)
+    started = time.perf_counter()
+    result = no_undefined_state(root, domain, timeout_s=0.001)
+    assert time.perf_counter() - started < 1.0
+    assert result.status == "unknown"
+    assert "while building the graph's formulas" in result.explanation
