@@ -40,6 +40,8 @@ from verification.witness import concrete_model, replayed, tick_of, undefined_su
 __all__ = [
     "DEFAULT_TIMEOUT_S",
     "DEFAULT_WITNESSES",
+    "NEIGHBOURS",
+    "SAMPLES",
     "fallback_reachable",
     "no_dead_behavior",
     "no_undefined_state",
