@@ -7,7 +7,7 @@ them and the situation, written to agree exactly with the ``select`` methods of 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -22,7 +22,7 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from verification.claims import SelectionAtom
 from verification.compile import Compiler, rational, z3_fraction
-from verification.errors import UnknownOptionError
+from verification.errors import ModelBuildTimeout, UnknownOptionError
 from verification.fast import FALSE, TRUE, conj, disj, neg
 
 __all__ = [
@@ -185,12 +185,14 @@ def tick_model(
     robust: bool = False,
     suppressible: bool = False,
     active: Mapping[str, Any] | None = None,
+    expired: Callable[[], bool] | None = None,
 ) -> TickModel:
     """The formulas of one tick of ``root`` over ``compiler``'s situation variables.
 
     ``active`` gives the active state as formulas (a bounded unrolling passes the previous tick's
     outcome); without it the state is free and constrained to the consistent configurations: at most one
-    active option per arbitrator, and an arbitrator's options are active exactly when it is.
+    active option per arbitrator, and an arbitrator's options are active exactly when it is. ``expired``
+    (a budget's clock) is asked once per arbitrator: when it says so, :class:`ModelBuildTimeout`.
     """
     model = TickModel(root, compiler, tag, robust)
     for option in iter_options(root):
@@ -214,7 +216,7 @@ def tick_model(
         for name in model.slots:
             model.enabled[name] = z3.Bool(f"enabled[{name}]{tag}")
     _conditions(model, root)
-    _select(model, root)
+    _select(model, root, expired)
     model.selected[root.name] = model.yields[root.name]
     for option in iter_options(root):
         if option is root:
@@ -249,11 +251,13 @@ def _conditions(model: TickModel, option: Option) -> None:
         model.commitment[option.name] = disj([conj([a, c]) for a, c in zip(active, committed, strict=True)])
 
 
-def _select(model: TickModel, arbitrator: Arbitrator) -> None:
+def _select(model: TickModel, arbitrator: Arbitrator, expired: Callable[[], bool] | None = None) -> None:
     """``chosen`` for each option of ``arbitrator`` and its ``yields``, after those of nested arbitrators."""
+    if expired is not None and expired():
+        raise ModelBuildTimeout(f"the budget ran out while the formulas of {model.root.name!r} were built")
     for placement in arbitrator.options:
         if isinstance(placement.option, Arbitrator):
-            _select(model, placement.option)
+            _select(model, placement.option, expired)
     rows = [
         _Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)
     ]
@@ -361,22 +365,40 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
         ranked.append(conj([row.applicable, row.succeeds, neg(row.keeps), valid]))
     accepted = [conj([rank, neg(row.rejected)]) for rank, row in zip(ranked, rows, strict=True)]
     hysteresis = rational(arbitrator.hysteresis)
-    holds = []
-    for a, row in enumerate(rows):
-        rivals = [conj([ranked[j], costs[j] < costs[a] - hysteresis]) for j in range(len(rows)) if j != a]
-        holds.append(conj([row.active, ranked[a], neg(disj(rivals))]))
+    # Linear in the options, not quadratic: the lowest cost among the ranked (and among the accepted)
+    # options is a fresh real pinned by constraints, so "no rival is cheaper" is one comparison.
+    lowest_ranked = _lowest(model, f"{arbitrator.name}:ranked", ranked, costs)
+    lowest_accepted = (
+        lowest_ranked
+        if all(a is r for a, r in zip(accepted, ranked, strict=True))
+        else _lowest(model, f"{arbitrator.name}:accepted", accepted, costs)
+    )
+    # The active option holds against every rival unless one is cheaper by more than the hysteresis;
+    # the option itself never is (hysteresis >= 0), so the lowest ranked cost decides.
+    holds = [
+        conj([row.active, ranked[a], neg(lowest_ranked < costs[a] - hysteresis)])
+        for a, row in enumerate(rows)
+    ]
     holds_accepted = disj([conj([h, neg(row.rejected)]) for h, row in zip(holds, rows, strict=True)])
+    # The runtime scans in order and keeps the first of equal lowest costs.
+    tied_before: Any = FALSE
     for i, row in enumerate(rows):
-        beaten = []
-        for j in range(len(rows)):
-            if j == i:
-                continue
-            better = costs[j] < costs[i] if j > i else costs[j] <= costs[i]
-            beaten.append(conj([accepted[j], better]))
-        lowest = conj([neg(holds_accepted), accepted[i], neg(disj(beaten))])
+        tied = conj([accepted[i], costs[i] == lowest_accepted])
+        lowest = conj([neg(holds_accepted), tied, neg(tied_before)])
         held = conj([holds[i], neg(row.rejected)])
         model.chosen[row.name] = disj([kept[i], conj([neg(any_kept), disj([held, lowest])])])
+        tied_before = disj([tied_before, tied])
     return disj([any_kept, *accepted])
+
+
+def _lowest(model: TickModel, label: str, members: list[Any], costs: list[Any]) -> Any:
+    """A real equal to the lowest of ``costs`` whose ``members`` flag holds (free when none does)."""
+    lowest = z3.Real(f"lowest[{label}]{model.tag}")
+    model.constraints.extend(disj([neg(m), lowest <= c]) for m, c in zip(members, costs, strict=True))
+    model.constraints.append(
+        disj([neg(disj(members)), *(conj([m, lowest == c]) for m, c in zip(members, costs, strict=True))])
+    )
+    return lowest
 
 
 def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> Any:
