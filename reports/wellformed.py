@@ -1,7 +1,11 @@
 """Well-formedness of a GSN argument, after the rules gsn2x checks (its binary is not available here).
 
 Each rule has an id and a line of text; a violation names the rule and the node, so a broken
-argument says where it is broken. The result is part of every report.
+argument says where it is broken. The result is part of every report. `GSN2X` names the gsn2x
+checks each rule implements. The gsn2x checks with no rule here concern what these arguments never
+hold: modules and their extensions (V07, C06, C09, C10), assurance claim points (V09), dialectic
+elements and defeated relations (V10-V13, C12-C16), and a YAML string where a list was meant (C11;
+links are tuples here). V08 is W02: an id's prefix must agree with its node's type.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from dataclasses import dataclass
 
 from reports.gsn import PREFIX, Argument, Node
 
-__all__ = ["RULES", "Violation", "check"]
+__all__ = ["GSN2X", "RULES", "Violation", "check"]
 
 RULES: dict[str, str] = {
     "W01": "node ids are unique",
@@ -24,7 +28,25 @@ RULES: dict[str, str] = {
     "W08": "every goal and strategy is supported or marked undeveloped, not both",
     "W09": "supportedBy has no cycles",
     "W10": "every node is reachable from the root",
+    "W11": "no node lists the same link twice",
+    "W12": "no node links to itself",
 }
+
+GSN2X: dict[str, tuple[str, ...]] = {
+    "W01": ("C07",),
+    "W02": ("V01", "V08"),
+    "W03": ("C03",),
+    "W04": ("C01", "C02"),
+    "W05": ("V04",),
+    "W06": ("V04",),
+    "W07": ("V04",),
+    "W08": ("V02", "V03"),
+    "W09": ("C04",),
+    "W10": ("C08",),
+    "W11": ("V05",),
+    "W12": ("V06",),
+}
+"""The gsn2x check ids (its ``doc/src/checks.md``) each rule implements."""
 
 _ARGUING = {"Goal", "Strategy"}
 _SUPPORTING = {"Goal", "Strategy", "Solution"}
@@ -102,6 +124,14 @@ def check(argument: Argument) -> tuple[Violation, ...]:
     found.extend(
         Violation("W10", n.id, "not reachable from a root goal") for n in nodes.values() if n.id not in seen
     )
+    for node in nodes.values():
+        for kind, links in (("supportedBy", node.supported_by), ("inContextOf", node.in_context_of)):
+            for target, count in sorted(Counter(links).items()):
+                if count > 1:
+                    found.append(Violation("W11", node.id, f"{kind} lists {target} {count} times"))
+    for node in nodes.values():
+        if node.id in (*node.supported_by, *node.in_context_of):
+            found.append(Violation("W12", node.id, "links to itself"))
     return tuple(found)
 
 

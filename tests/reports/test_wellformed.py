@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from reports.evidence import Evidence
 from reports.gsn import Argument, Node, argue
-from reports.wellformed import check
+from reports.wellformed import GSN2X, RULES, check
 
 
 def _ok() -> list[Node]:
@@ -67,3 +67,32 @@ def test_duplicate_and_misnamed_ids_and_dangling_links() -> None:
     assert ("W01", "G2") in rules
     assert ("W02", "X1") in rules
     assert ("W03", "G2") in rules
+
+
+def test_a_repeated_link_and_a_self_link() -> None:
+    nodes = _ok()
+    nodes[0] = Node("G1", "Goal", "top", supported_by=("S1", "S1"), in_context_of=("C1",))
+    assert _rules(nodes) == [("W11", "G1")]
+    nodes = _ok()
+    nodes[1] = Node("C1", "Context", "graph", in_context_of=("C1",))
+    assert ("W12", "C1") in _rules(nodes)
+
+
+def test_every_rule_names_the_gsn2x_checks_it_implements() -> None:
+    assert set(GSN2X) == set(RULES)
+    covered = {check_id for ids in GSN2X.values() for check_id in ids}
+    assert covered >= {
+        "V01",
+        "V02",
+        "V03",
+        "V04",
+        "V05",
+        "V06",
+        "V08",
+        "C01",
+        "C02",
+        "C03",
+        "C04",
+        "C07",
+        "C08",
+    }
