@@ -68,7 +68,8 @@ def scenario_digests() -> dict[str, str]:
     for spec in GRAPHS:
         for name in library.names():
             experiment = load_experiment(spec)  # a fresh graph per run: no state carried over
-            result = simulate(library.load(name), experiment.graph, experiment.situation, record_objects=False)
+            scenario = library.load(name)
+            result = simulate(scenario, experiment.graph, experiment.situation, record_objects=False)
             digests[f"{spec.partition(':')[2]}/{name}"] = digest_run(result)
     return digests
 

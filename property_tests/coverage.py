@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from arbitration import Condition, Option
+from arbitration.conditions import CompiledCheck, CompiledScan, compile_check, compile_scan, plain_values
 from arbitration.graph import leaves
 
 __all__ = [
@@ -146,10 +147,16 @@ def coverage_of_run(
     situations: Iterable[Mapping[str, Any] | None],
     cell: tuple[int, ...] | None = None,
 ) -> Coverage:
-    """The coverage of one run from its decision paths and the situations the graph saw."""
+    """The coverage of one run from its decision paths and the situations the graph saw.
+
+    Each situation is read by one generated check and one generated scan of every distinct atom and
+    condition (`_Scanner`); a situation either of them refuses goes through the plain per-condition
+    evaluation (`_reference_vectors`), which skips exactly the conditions that cannot be evaluated.
+    """
     table = condition_table(root)
     atoms = {key: condition.atoms() for key, condition in table.items()}
     coverage = Coverage(atoms={key: tuple(str(a) for a in found) for key, found in atoms.items()})
+    scanner = _Scanner(table, atoms)
     previous = ""
     for path, situation in zip(paths, situations, strict=True):
         leaf = path[-1] if path else ""
@@ -160,13 +167,72 @@ def coverage_of_run(
             previous = leaf
         if situation is None:
             continue
-        for key, condition in table.items():
-            try:
-                vector = tuple(atom.evaluate(situation) for atom in atoms[key])
-                outcome = condition.evaluate(situation)
-            except Exception:  # an out-of-domain value the monitor reports; coverage skips the tick
-                continue
+        seen = scanner.vectors(situation)
+        if seen is None:
+            seen = _reference_vectors(table, atoms, situation)
+        for key, vector, outcome in seen:
             coverage.vectors.setdefault(key, set()).add((vector, outcome))
     if cell is not None:
         coverage.cells.add(cell)
     return coverage
+
+
+Seen = list[tuple[str, Vector, bool]]
+"""Per condition evaluated on one situation: its key, its atoms' truth values and its outcome."""
+
+
+def _reference_vectors(
+    table: Mapping[str, Condition], atoms: Mapping[str, tuple[Condition, ...]], situation: Mapping[str, Any]
+) -> Seen:
+    """Every condition's vector and outcome, one evaluation at a time: the plain reference."""
+    seen: Seen = []
+    for key, condition in table.items():
+        try:
+            vector = tuple(atom.evaluate(situation) for atom in atoms[key])
+            outcome = condition.evaluate(situation)
+        except Exception:  # an out-of-domain value the monitor reports; coverage skips the tick
+            continue
+        seen.append((key, vector, outcome))
+    return seen
+
+
+class _Scanner:
+    """All conditions of a table on one situation at once: the fast path of `_reference_vectors`.
+
+    The values are converted once, every variable any atom or condition reads is checked by one
+    generated function (`compile_check`, the semantics of ``check_values``) and every distinct atom
+    and condition evaluated by one generated scan (`compile_scan`, the code ``evaluate`` runs). When
+    the check or the scan raises, ``vectors`` returns ``None`` and the caller takes the reference,
+    which finds out condition by condition which ones to skip. Agreement test:
+    ``tests/property_tests/test_coverage.py``.
+    """
+
+    def __init__(self, table: Mapping[str, Condition], atoms: Mapping[str, tuple[Condition, ...]]) -> None:
+        distinct: dict[Condition, int] = {}
+        variables: dict[str, Any] = {}
+        self._layout: list[tuple[str, tuple[int, ...], int]] = []
+        for key, condition in table.items():
+            for node in (*atoms[key], condition):
+                distinct.setdefault(node, len(distinct))
+                for variable in node.variables():
+                    variables.setdefault(variable.name, variable)
+            indices = tuple(distinct[atom] for atom in atoms[key])
+            self._layout.append((key, indices, distinct[condition]))
+        self._size = len(distinct)
+        self._check: CompiledCheck = compile_check(variables.values())
+        self._scan: CompiledScan = compile_scan(tuple(distinct))
+
+    def vectors(self, situation: Mapping[str, Any]) -> Seen | None:
+        """Every condition's vector and outcome on ``situation``, or ``None`` if one cannot be read."""
+        raw = getattr(situation, "_values", None)
+        values = plain_values(raw if isinstance(raw, dict) else situation)
+        try:
+            self._check(values)
+            held = self._scan(values)
+        except Exception:
+            return None
+        truth = [False] * self._size
+        for index in held:
+            truth[index] = True
+        layout = self._layout
+        return [(key, tuple([truth[i] for i in atoms]), truth[outcome]) for key, atoms, outcome in layout]
