@@ -9,6 +9,7 @@ way, are left out: a stop is never blamed for being hit from behind (as in RSS).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -18,14 +19,16 @@ import shapely
 from shapely.geometry.base import BaseGeometry
 
 from scenario_library.geometry import FloatArray
-from scenario_library.world import World
+from scenario_library.world import IntArray, World
 
 __all__ = [
     "FOLLOWER_HEADING",
     "PREDICTION_STEP",
     "PREFILTER_INSTANTS",
+    "SWEEP_MARGIN",
     "PathObject",
     "objects_on_path",
+    "objects_on_path_reference",
 ]
 
 PREDICTION_STEP = 0.25
@@ -51,24 +54,50 @@ class PathObject:
     along_speed: float
 
 
-_BANDS: dict[tuple[int, float], tuple[FloatArray, shapely.LineString, BaseGeometry]] = {}
+@dataclass(frozen=True, slots=True)
+class _Band:
+    """A reference line with its band and what every query reads off them, computed once."""
+
+    reference: FloatArray
+    line: shapely.LineString
+    band: BaseGeometry
+    bounds: tuple[float, float, float, float]
+    length: float
+    tangent: FloatArray
+    ends: FloatArray
+
+
+_BANDS: dict[tuple[int, float], _Band] = {}
 """Bands by reference line: a corridor keeps its (frozen) reference over many ticks."""
 
 
-def _band(reference: FloatArray, half_width: float) -> tuple[shapely.LineString, BaseGeometry]:
-    """The reference as a line and the band ``half_width`` either side of it, prepared (cached)."""
+def _band(reference: FloatArray, half_width: float) -> _Band:
+    """The reference as a line, the band ``half_width`` either side of it (prepared), its bounds,
+    length, segment directions and segment end stations; cached for a frozen reference."""
     key = (id(reference), half_width)
     found = _BANDS.get(key)
-    if found is not None and found[0] is reference:
-        return found[1], found[2]
+    if found is not None and found.reference is reference:
+        return found
     line = shapely.LineString(reference)
     band = line.buffer(half_width, cap_style="flat")
     shapely.prepare(band)
+    tangent = np.diff(reference, axis=0)
+    ends = np.cumsum(np.hypot(tangent[:, 0], tangent[:, 1]))
+    lo_x, lo_y, hi_x, hi_y = line.bounds
+    made = _Band(reference, line, band, (lo_x, lo_y, hi_x, hi_y), float(line.length), tangent, ends)
     if len(_BANDS) > 64:
         _BANDS.clear()
     if not reference.flags.writeable:  # only a frozen line can be recognised by identity
-        _BANDS[key] = (reference, line, band)
-    return line, band
+        _BANDS[key] = made
+    return made
+
+
+@functools.lru_cache(maxsize=16)
+def _times(horizon: float) -> FloatArray:
+    """The instants (s) at which predicted boxes are checked (read-only)."""
+    times = np.arange(0.0, horizon + 1e-9, PREDICTION_STEP)
+    times.flags.writeable = False
+    return times
 
 
 def _corners(
@@ -83,35 +112,16 @@ def _corners(
     return np.stack([cx, cy], axis=-1)
 
 
-def objects_on_path(
-    world: World,
-    reference: FloatArray,
-    half_width: float,
-    horizon: float,
-    *,
-    skip: npt.NDArray[np.bool_] | None = None,
-) -> list[PathObject]:
-    """The objects whose predicted box touches the band ``half_width`` either side of ``reference``
-    within ``horizon`` seconds, closest station first.
-
-    ``reference`` starts at the ego; a box reaching no further along it than the ego's front (or a
-    follower's) does not count. ``skip`` marks objects the caller has accounted for already.
-    """
+def _in_bounds(
+    world: World, band: _Band, half_width: float, horizon: float, skip: npt.NDArray[np.bool_] | None
+) -> IntArray:
+    """The objects whose centre's straight sweep over the horizon, widened by their size and the band's
+    half width, overlaps the line's bounding box (and that ``skip`` does not mark)."""
     objects = world.objects
-    if len(objects) == 0 or len(reference) < 2 or not horizon > 0:
-        return []
-    ego = world.ego
-    line, band = _band(reference, half_width)
-    length = float(line.length)
-    # A sound pre-filter: an object's centre is checked against the line at a few instants; between
-    # two of them it moves ``speed * step`` straight, so it comes no closer than half that less.
-    speed = np.abs(objects.velocity)
     size = 0.5 * np.hypot(objects.length, objects.width)
     vx = objects.velocity * np.cos(objects.heading)
     vy = objects.velocity * np.sin(objects.heading)
-    # First the bounding boxes: the box an object sweeps over the horizon (its centre moves on a
-    # straight segment) against the band's; an object outside it cannot touch the band.
-    lo_x, lo_y, hi_x, hi_y = line.bounds
+    lo_x, lo_y, hi_x, hi_y = band.bounds
     end_x, end_y = objects.x + vx * horizon, objects.y + vy * horizon
     reach = size + half_width
     boxed = (
@@ -122,24 +132,24 @@ def objects_on_path(
     )
     if skip is not None:
         boxed &= ~skip
-    rows = np.flatnonzero(boxed)
-    if len(rows) == 0:
-        return []
-    instants = np.linspace(0.0, horizon, PREFILTER_INSTANTS)
-    px = objects.x[rows, None] + vx[rows, None] * instants[None, :]
-    py = objects.y[rows, None] + vy[rows, None] * instants[None, :]
-    closest = shapely.distance(line, shapely.points(px, py)).min(axis=1)
-    slack = 0.5 * speed[rows] * (horizon / (PREFILTER_INSTANTS - 1))
-    rows = rows[closest <= size[rows] + half_width + slack]
-    if len(rows) == 0:
-        return []
+    return np.flatnonzero(boxed)
+
+
+def _not_followers(world: World, rows: IntArray) -> IntArray:
+    """``rows`` without the followers: behind the ego and heading its way."""
+    objects, ego = world.objects, world.ego
     cos_e, sin_e = math.cos(ego.heading), math.sin(ego.heading)
     behind = (objects.x[rows] - ego.x) * cos_e + (objects.y[rows] - ego.y) * sin_e < 0.0
     same_way = np.cos(objects.heading[rows] - ego.heading) > math.cos(FOLLOWER_HEADING)
-    rows = rows[~(behind & same_way)]
-    if len(rows) == 0:
-        return []
-    times = np.arange(0.0, horizon + 1e-9, PREDICTION_STEP)
+    kept: IntArray = rows[~(behind & same_way)]
+    return kept
+
+
+def _meeting(world: World, band: _Band, rows: IntArray, horizon: float) -> list[PathObject]:
+    """Of ``rows``, the objects whose predicted box touches the band, where and when they first do,
+    closest station first: the exact check both the reference and the fast path end with."""
+    objects = world.objects
+    times = _times(horizon)
     heading = objects.heading[rows][:, None]
     v = objects.velocity[rows][:, None]
     x = objects.x[rows][:, None] + v * np.cos(heading) * times[None, :]
@@ -153,11 +163,10 @@ def objects_on_path(
         np.broadcast_to(objects.width[rows][:, None], shape),
     )
     boxes = shapely.polygons(corners)
-    touching = np.asarray(shapely.intersects(band, boxes), dtype=bool)
-    front = 0.5 * ego.length
+    touching = np.asarray(shapely.intersects(band.band, boxes), dtype=bool)
+    front = 0.5 * world.ego.length
     found: list[PathObject] = []
-    tangent = np.diff(reference, axis=0)
-    ends = np.cumsum(np.hypot(tangent[:, 0], tangent[:, 1]))
+    tangent, ends, line, length = band.tangent, band.ends, band.line, band.length
     for position, (row, hits) in enumerate(zip(rows, touching, strict=True)):
         k_hits = np.flatnonzero(hits)
         if len(k_hits) == 0:
@@ -173,3 +182,121 @@ def objects_on_path(
         found.append(PathObject(int(row), int(objects.ids[row]), float(times[k]), station, along))
     found.sort(key=lambda o: o.station)
     return found
+
+
+def objects_on_path(
+    world: World,
+    reference: FloatArray,
+    half_width: float,
+    horizon: float,
+    *,
+    skip: npt.NDArray[np.bool_] | None = None,
+) -> list[PathObject]:
+    """The objects whose predicted box touches the band ``half_width`` either side of ``reference``
+    within ``horizon`` seconds, closest station first.
+
+    ``reference`` starts at the ego; a box reaching no further along it than the ego's front (or a
+    follower's) does not count. ``skip`` marks objects the caller has accounted for already.
+
+    The fast path of `objects_on_path_reference`, with the same result: its pre-filter is the box an
+    object sweeps over the horizon (one polygon per object instead of one per instant), tested
+    against the band itself. Objects with a non-finite pose, speed or size go the reference's way.
+    """
+    objects = world.objects
+    if len(objects) == 0 or len(reference) < 2 or not horizon > 0:
+        return []
+    band = _band(reference, half_width)
+    rows = _in_bounds(world, band, half_width, horizon, skip)
+    if len(rows) == 0:
+        return []
+    rows = _not_followers(world, rows)
+    if len(rows) == 0:
+        return []
+    sweep = _sweeps(world, rows, _times(horizon)[-1])
+    if sweep is None:
+        return objects_on_path_reference(world, reference, half_width, horizon, skip=skip)
+    rows = rows[np.asarray(shapely.intersects(band.band, sweep), dtype=bool)]
+    if len(rows) == 0:
+        return []
+    return _meeting(world, band, rows, horizon)
+
+
+SWEEP_MARGIN = 1e-6
+"""How much (m) the swept box is widened each way: far above the rounding of any box's corners."""
+
+
+def _sweeps(world: World, rows: IntArray, last: float) -> npt.NDArray[np.object_] | None:
+    """Per row the box its object sweeps from now to ``last`` s (widened by `SWEEP_MARGIN`), or
+    ``None`` when a value is not finite.
+
+    An object moves along its heading at constant speed, so every predicted box is the box now shifted
+    along the heading: all of them lie in the one box spanning the shift, which is a sound pre-filter.
+    A few objects a call: plain floats are quicker here than array operations.
+    """
+    objects = world.objects
+    corners: list[list[tuple[float, float]]] = []
+    for x, y, heading, v, length, width in zip(
+        objects.x[rows].tolist(),
+        objects.y[rows].tolist(),
+        objects.heading[rows].tolist(),
+        objects.velocity[rows].tolist(),
+        objects.length[rows].tolist(),
+        objects.width[rows].tolist(),
+        strict=True,
+    ):
+        if not math.isfinite(x + y + heading + v + length + width):
+            return None
+        shift = v * last
+        half = 0.5 * abs(length) + SWEEP_MARGIN
+        ahead, back = max(shift, 0.0) + half, min(shift, 0.0) - half
+        side = 0.5 * abs(width) + SWEEP_MARGIN
+        c, s = math.cos(heading), math.sin(heading)
+        ax, ay, bx, by = ahead * c, ahead * s, back * c, back * s
+        sx, sy = side * s, side * c
+        corners.append(
+            [
+                (x + ax - sx, y + ay + sy),
+                (x + bx - sx, y + by + sy),
+                (x + bx + sx, y + by - sy),
+                (x + ax + sx, y + ay - sy),
+            ]
+        )
+    sweeps: npt.NDArray[np.object_] = np.asarray(shapely.polygons(np.array(corners)), dtype=object)
+    return sweeps
+
+
+def objects_on_path_reference(
+    world: World,
+    reference: FloatArray,
+    half_width: float,
+    horizon: float,
+    *,
+    skip: npt.NDArray[np.bool_] | None = None,
+) -> list[PathObject]:
+    """`objects_on_path`, plainly: a few instants' centre distances to the line pre-filter the objects,
+    then every predicted box of the rest is checked (agreement test: ``tests/behaviors``)."""
+    objects = world.objects
+    if len(objects) == 0 or len(reference) < 2 or not horizon > 0:
+        return []
+    band = _band(reference, half_width)
+    rows = _in_bounds(world, band, half_width, horizon, skip)
+    if len(rows) == 0:
+        return []
+    # A sound pre-filter: an object's centre is checked against the line at a few instants; between
+    # two of them it moves ``speed * step`` straight, so it comes no closer than half that less.
+    speed = np.abs(objects.velocity)
+    size = 0.5 * np.hypot(objects.length, objects.width)
+    vx = objects.velocity * np.cos(objects.heading)
+    vy = objects.velocity * np.sin(objects.heading)
+    instants = np.linspace(0.0, horizon, PREFILTER_INSTANTS)
+    px = objects.x[rows, None] + vx[rows, None] * instants[None, :]
+    py = objects.y[rows, None] + vy[rows, None] * instants[None, :]
+    closest = shapely.distance(band.line, shapely.points(px, py)).min(axis=1)
+    slack = 0.5 * speed[rows] * (horizon / (PREFILTER_INSTANTS - 1))
+    rows = rows[closest <= size[rows] + half_width + slack]
+    if len(rows) == 0:
+        return []
+    rows = _not_followers(world, rows)
+    if len(rows) == 0:
+        return []
+    return _meeting(world, band, rows, horizon)
