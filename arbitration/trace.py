@@ -223,6 +223,12 @@ class Trace:
     def _active_index(self, arbitrator: Arbitrator) -> int | None:
         return self._prestate.get(id(arbitrator))
 
+    @property
+    def failed(self) -> bool:
+        """Whether some node's ``error`` is set (a command or verifier failed this tick), read off the
+        attempt log without building the tree: a campaign asks it of every tick."""
+        return any(attempt.error is not None for attempt in self._tick.attempts.values())
+
     def node(self, name: str) -> TraceNode:
         """The trace node of the option called ``name``."""
         for node in self.tree.walk():

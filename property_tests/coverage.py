@@ -11,6 +11,7 @@ of strings and tuples, merged with `Coverage.merge` and saved as JSON.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -156,7 +157,7 @@ def coverage_of_run(
     table = condition_table(root)
     atoms = {key: condition.atoms() for key, condition in table.items()}
     coverage = Coverage(atoms={key: tuple(str(a) for a in found) for key, found in atoms.items()})
-    scanner = _Scanner(table, atoms)
+    scanner = _scanner(tuple(table.items()))
     previous = ""
     for path, situation in zip(paths, situations, strict=True):
         leaf = path[-1] if path else ""
@@ -194,6 +195,13 @@ def _reference_vectors(
             continue
         seen.append((key, vector, outcome))
     return seen
+
+
+@functools.lru_cache(maxsize=16)
+def _scanner(table: tuple[tuple[str, Condition], ...]) -> _Scanner:
+    """The scanner of a condition table, generated once per distinct table: a campaign builds a fresh
+    graph per run, with the same conditions."""
+    return _Scanner(dict(table), {key: condition.atoms() for key, condition in table})
 
 
 class _Scanner:

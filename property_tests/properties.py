@@ -195,7 +195,7 @@ def no_command_failure(run: RunResult, preconditions: Mapping[str, Condition] | 
     stated = preconditions or {}
     for record in run.ticks:
         decision = record.decision
-        if decision is None:
+        if decision is None or not decision.trace.failed:  # no failure: the tree need not be built
             continue
         for node in decision.trace.tree.walk():
             if node.error is None or node.kind != "behavior":

@@ -21,6 +21,7 @@ from typing import Any, Literal, Protocol
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from arbitration import Decision, Situation, UndefinedStateError
 from scenario_library.commands import CorridorCommand, TrajectoryCommand
@@ -198,6 +199,22 @@ def _within(value: float, interval: float | Interval | None, angle: bool = False
     return abs(value - interval) < 1e-6
 
 
+_GOAL_SHAPES: dict[int, tuple[object, BaseGeometry]] = {}
+"""Goal shapes as polygons, by shape object: a run asks about the same goal every tick."""
+
+
+def _goal_shape(position: Any) -> BaseGeometry:
+    """``position.geometry()``, built once per (immutable) goal shape."""
+    found = _GOAL_SHAPES.get(id(position))
+    if found is not None and found[0] is position:
+        return found[1]
+    geometry: BaseGeometry = position.geometry()
+    if len(_GOAL_SHAPES) > 64:
+        _GOAL_SHAPES.clear()
+    _GOAL_SHAPES[id(position)] = (position, geometry)
+    return geometry
+
+
 def goal_reached(problem: PlanningProblem, world: World) -> bool:
     """Whether the ego satisfies every condition of some goal state (CommonRoad's rule).
 
@@ -218,7 +235,7 @@ def goal_reached(problem: PlanningProblem, world: World) -> bool:
         elif isinstance(position, np.ndarray):
             if math.hypot(ego.x - float(position[0]), ego.y - float(position[1])) > 0.5:
                 continue
-        elif position is not None and not position.geometry().covers(shapely.Point(ego.x, ego.y)):
+        elif position is not None and not _goal_shape(position).covers(shapely.Point(ego.x, ego.y)):
             continue
         if not _within(ego.heading, goal.orientation, angle=True):
             continue

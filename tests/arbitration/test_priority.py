@@ -59,6 +59,8 @@ def test_raising_command_falls_through_and_shows_in_the_trace() -> None:
     node = decision.trace.node("High")
     assert node.attempted and not node.chosen
     assert node.error == "RuntimeError: High failed on purpose"
+    assert decision.trace.failed
+    assert not root.tick(situation(high, low, stop, invocable=("Low",))).trace.failed
 
 
 def test_failing_committed_option_loses_the_tick_to_the_next() -> None:
@@ -100,6 +102,7 @@ def test_raising_verifier_rejects_and_is_recorded() -> None:
     decision = root.tick(situation(high, low, invocable=("High", "Low")))
     assert decision.path == ("ROOT", "Low")
     assert decision.trace.node("High").error == "verifier raised ValueError: bad command"
+    assert decision.trace.failed
 
 
 def test_undefined_state_raises_with_the_trace() -> None:
@@ -120,6 +123,7 @@ def test_undefined_state_when_every_command_fails() -> None:
     with pytest.raises(UndefinedStateError) as caught:
         root.tick(situation(high, low, stop, invocable=("High", "Low", "SafeStop")))
     assert all(node.error for node in caught.value.trace.tree.children)
+    assert caught.value.trace.failed
 
 
 def test_gain_and_lose_control_counts_are_exact() -> None:
