@@ -1047,8 +1047,11 @@ class _Codegen:
 CompiledScan: TypeAlias = Callable[[Mapping[str, Value]], list[int]]
 
 
+@lru_cache(maxsize=1024)
 def compile_scan(conditions: tuple[Condition, ...]) -> CompiledScan:
     """One function ``values -> [indices of the conditions that hold]``, in order.
+
+    Cached by the conditions (values): every graph built with the same ones shares the function.
 
     Cost and random arbitrators need every option's invocation each tick; evaluating them inline in one
     generated function saves a call per option.

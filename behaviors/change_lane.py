@@ -7,6 +7,7 @@ Z3 that they imply the RSS safe longitudinal distance to both the leader and the
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 from typing import Any
 
@@ -43,12 +44,14 @@ __all__ = [
 ]
 
 
+@functools.lru_cache(maxsize=64)
 def safe_gap(lane: SideLane, *, headway_ahead: float = p.T_GAP_AHEAD) -> Condition:
     """The target lane has a gap the ego can change into (paper: d_min and TTC_min, ahead and behind).
 
     Besides the constant minimum gaps and TTCs, each gap must exceed a braking distance of the rear car
     minus that of the front car: ``d + T v_rear + v_rear^2 / (2 b) - v_front^2 / (2 b_front)``. Each
     side binds only when its object is there, and a TTC only when the rear car closes in (`situation`).
+    Conditions are immutable values, so every graph built shares the one made per lane (cached).
     """
     v = EGO_VELOCITY
     v_ahead, v_behind = lane.velocity_ahead, lane.velocity_behind

@@ -226,19 +226,10 @@ class LaneFrame:
         widen = (np.maximum(self.half_widths[seg], self.half_widths[seg + 1]) + _BOX_SLACK)[:, None]
         low = np.minimum(self._seg_start, end) - widen
         high = np.maximum(self._seg_start, end) + widen
-        self._segment_table: list[_SegmentRow] = [
-            (x0, y0, x1, y1, sx, sy, dx, dy, length2, k, lane)
-            for (x0, y0), (x1, y1), (sx, sy), (dx, dy), length2, k, lane in zip(
-                low.tolist(),
-                high.tolist(),
-                self._seg_start.tolist(),
-                self._seg_delta.tolist(),
-                self._seg_len2.tolist(),
-                seg.tolist(),
-                self.segment_lane[seg].tolist(),
-                strict=True,
-            )
-        ]
+        columns = (*low.T, *high.T, *self._seg_start.T, *self._seg_delta.T, self._seg_len2, seg)
+        self._segment_table: list[_SegmentRow] = list(
+            zip(*(column.tolist() for column in columns), self.segment_lane[seg].tolist(), strict=True)
+        )
         self._half_list: list[float] = self.half_widths.tolist()
         self._length_list: list[float] = self.segment_length.tolist()
         self._heading_list: list[float] = self.segment_heading.tolist()
