@@ -10,7 +10,7 @@ tracking controller executes them.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Literal, TypeAlias
 
 import numpy as np
@@ -66,22 +66,35 @@ def _array(values: npt.ArrayLike, name: str, shape: tuple[int | None, ...]) -> F
     return array
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _fits(got: tuple[int, ...], shape: tuple[int | None, ...]) -> bool:
+    """Whether an array shape ``got`` is ``shape`` (``None``: any size), unrolled for one or two axes."""
+    if len(got) != len(shape):
+        return False
+    if len(shape) == 1:
+        return shape[0] is None or got[0] == shape[0]
+    if len(shape) == 2:
+        return (shape[0] is None or got[0] == shape[0]) and (shape[1] is None or got[1] == shape[1])
+    return all(want is None or size == want for size, want in zip(got, shape, strict=True))
+
+
 def _checked(values: object, name: str, shape: tuple[int | None, ...]) -> FloatArray:
     """``values`` if it is a read-only float64 array of ``shape`` (as `_array` returns), else an error.
 
     The constructors of the command types take checked arrays only; their ``of`` class methods build
-    them from anything array-like.
+    them from anything array-like. (Every command a tick builds passes here several times.)
     """
-    if not (
+    if (
         isinstance(values, np.ndarray)
-        and values.dtype == np.float64
+        and (values.dtype is _FLOAT64 or values.dtype == np.float64)
         and not values.flags.writeable
-        and values.ndim == len(shape)
-        and all(want is None or got == want for got, want in zip(values.shape, shape, strict=True))
+        and _fits(values.shape, shape)
     ):
-        got: object = values.shape if isinstance(values, np.ndarray) else type(values).__name__
-        raise CommandError(f"{name}: needs a read-only float64 array of shape {shape}, got {got} (see .of)")
-    return values
+        return values
+    found: object = values.shape if isinstance(values, np.ndarray) else type(values).__name__
+    raise CommandError(f"{name}: needs a read-only float64 array of shape {shape}, got {found} (see .of)")
 
 
 _NO_STATIONS: FloatArray = np.empty(0)
@@ -309,12 +322,18 @@ class CorridorCommand:
             objectives = _array(velocities, "velocities", (len(self.reference),))
             if np.any(objectives < 0):
                 raise CommandError("velocities: velocity objectives must not be negative")
-        return replace(
-            self,
-            velocities=objectives,
-            objects=self.objects if objects is None else tuple(objects),
-            stops=self.stops if stops is None else tuple(stops),
-            variant=self.variant if variant is None else variant,
+        return type(self)(  # the constructor, not dataclasses.replace: a tick derives several
+            self.left_bound,
+            self.right_bound,
+            self.reference,
+            objectives,
+            self.objects if objects is None else tuple(objects),
+            self.stops if stops is None else tuple(stops),
+            self.variant if variant is None else variant,
+            self.lanelet_ids,
+            self.open_end,
+            self.max_deceleration,
+            self._stations,
         )
 
     @property
