@@ -223,22 +223,29 @@ class Objects:
         together: a corridor command takes the few closest each tick. ``acc[k]`` flags the k-th."""
         times = self.prediction_times(horizon, step)
         rows = [int(i) for i in indices]
-        headings = [float(self.heading[i]) for i in rows]
-        speeds = [float(self.velocity[i]) for i in rows]
-        starts = np.array([[[float(self.x[i]), float(self.y[i])]] for i in rows])
-        velocities = np.array(
-            [[[v * math.cos(h), v * math.sin(h)]] for v, h in zip(speeds, headings, strict=True)]
-        )
-        positions = starts + velocities * times[:, None]  # (n, k, 2), in as few array operations as can be
+        # Plain floats read one by one (``item``: the same values, without numpy scalars); the few
+        # objects a command takes cost more in array calls than in arithmetic.
+        x_of, y_of, heading_of, speed_of = self.x.item, self.y.item, self.heading.item, self.velocity.item
+        xs, ys = [x_of(i) for i in rows], [y_of(i) for i in rows]
+        headings, speeds = [heading_of(i) for i in rows], [speed_of(i) for i in rows]
+        lengths, widths = [self.length.item(i) for i in rows], [self.width.item(i) for i in rows]
+        ids = [self.ids.item(i) for i in rows]
+        motion = np.array(
+            [
+                [x, y, v * math.cos(h), v * math.sin(h)]
+                for x, y, v, h in zip(xs, ys, speeds, headings, strict=True)
+            ]
+        ).reshape(len(rows), 1, 4)
+        positions = motion[:, :, :2] + motion[:, :, 2:] * times[:, None]  # (n, k, 2)
         held = np.repeat(np.array([headings, speeds])[:, :, None], len(times), axis=2)
         positions.flags.writeable = False  # each object's rows are read-only views
         held.flags.writeable = False
         heading_rows, speed_rows = held[0], held[1]
         found: list[PredictedObject] = []
         for n, i in enumerate(rows):
-            length, width = float(self.length[i]), float(self.width[i])
+            length, width = lengths[n], widths[n]
             fields = (
-                int(self.ids[i]),
+                ids[n],
                 self.obstacle_types[i],
                 length,
                 width,
@@ -249,7 +256,7 @@ class Objects:
                 role,
                 n < len(acc) and acc[n],
             )
-            ok = math.isfinite(float(self.x[i]) + float(self.y[i]) + headings[n] + speeds[n])
+            ok = math.isfinite(xs[n] + ys[n] + headings[n] + speeds[n])
             if ok and length > 0 and width > 0:
                 found.append(PredictedObject(*fields))
             else:
