@@ -62,6 +62,7 @@ class _Band:
     line: shapely.LineString
     band: BaseGeometry
     bounds: tuple[float, float, float, float]
+    band_bounds: tuple[float, float, float, float]
     length: float
     tangent: FloatArray
     ends: FloatArray
@@ -84,7 +85,17 @@ def _band(reference: FloatArray, half_width: float) -> _Band:
     tangent = np.diff(reference, axis=0)
     ends = np.cumsum(np.hypot(tangent[:, 0], tangent[:, 1]))
     lo_x, lo_y, hi_x, hi_y = line.bounds
-    made = _Band(reference, line, band, (lo_x, lo_y, hi_x, hi_y), float(line.length), tangent, ends)
+    b_lo_x, b_lo_y, b_hi_x, b_hi_y = band.bounds
+    made = _Band(
+        reference,
+        line,
+        band,
+        (lo_x, lo_y, hi_x, hi_y),
+        (b_lo_x, b_lo_y, b_hi_x, b_hi_y),
+        float(line.length),
+        tangent,
+        ends,
+    )
     if len(_BANDS) > 64:
         _BANDS.clear()
     if not reference.flags.writeable:  # only a frozen line can be recognised by identity
@@ -212,10 +223,13 @@ def objects_on_path(
     rows = _not_followers(world, rows)
     if len(rows) == 0:
         return []
-    sweep = _sweeps(world, rows, _times(horizon)[-1])
-    if sweep is None:
+    swept = _sweeps(world, rows, _times(horizon)[-1], band.band_bounds)
+    if swept is None:
         return objects_on_path_reference(world, reference, half_width, horizon, skip=skip)
-    rows = rows[np.asarray(shapely.intersects(band.band, sweep), dtype=bool)]
+    rows, sweeps = swept
+    if len(rows) == 0:
+        return []
+    rows = rows[np.asarray(shapely.intersects(band.band, sweeps), dtype=bool)]
     if len(rows) == 0:
         return []
     return _meeting(world, band, rows, horizon)
@@ -225,25 +239,24 @@ SWEEP_MARGIN = 1e-6
 """How much (m) the swept box is widened each way: far above the rounding of any box's corners."""
 
 
-def _sweeps(world: World, rows: IntArray, last: float) -> npt.NDArray[np.object_] | None:
-    """Per row the box its object sweeps from now to ``last`` s (widened by `SWEEP_MARGIN`), or
-    ``None`` when a value is not finite.
+def _sweeps(
+    world: World, rows: IntArray, last: float, bounds: tuple[float, float, float, float]
+) -> tuple[IntArray, npt.NDArray[np.object_]] | None:
+    """The rows whose swept box (from now to ``last`` s, widened by `SWEEP_MARGIN`) overlaps the
+    band's bounding box ``bounds``, with those boxes; ``None`` when a value is not finite.
 
     An object moves along its heading at constant speed, so every predicted box is the box now shifted
-    along the heading: all of them lie in the one box spanning the shift, which is a sound pre-filter.
+    along the heading: all of them lie in the one box spanning the shift, which is a sound pre-filter;
+    a box whose corners all lie beyond one side of the band's bounding box cannot touch the band.
     A few objects a call: plain floats are quicker here than array operations.
     """
     objects = world.objects
+    lo_x, lo_y, hi_x, hi_y = bounds
+    kept: list[int] = []
     corners: list[list[tuple[float, float]]] = []
-    for x, y, heading, v, length, width in zip(
-        objects.x[rows].tolist(),
-        objects.y[rows].tolist(),
-        objects.heading[rows].tolist(),
-        objects.velocity[rows].tolist(),
-        objects.length[rows].tolist(),
-        objects.width[rows].tolist(),
-        strict=True,
-    ):
+    for row in rows.tolist():
+        x, y, heading = objects.x.item(row), objects.y.item(row), objects.heading.item(row)
+        v, length, width = objects.velocity.item(row), objects.length.item(row), objects.width.item(row)
         if not math.isfinite(x + y + heading + v + length + width):
             return None
         shift = v * last
@@ -253,16 +266,21 @@ def _sweeps(world: World, rows: IntArray, last: float) -> npt.NDArray[np.object_
         c, s = math.cos(heading), math.sin(heading)
         ax, ay, bx, by = ahead * c, ahead * s, back * c, back * s
         sx, sy = side * s, side * c
-        corners.append(
-            [
-                (x + ax - sx, y + ay + sy),
-                (x + bx - sx, y + by + sy),
-                (x + bx + sx, y + by - sy),
-                (x + ax + sx, y + ay - sy),
-            ]
-        )
+        box = [
+            (x + ax - sx, y + ay + sy),
+            (x + bx - sx, y + by + sy),
+            (x + bx + sx, y + by - sy),
+            (x + ax + sx, y + ay - sy),
+        ]
+        xs, ys = [p[0] for p in box], [p[1] for p in box]
+        if max(xs) < lo_x or min(xs) > hi_x or max(ys) < lo_y or min(ys) > hi_y:
+            continue
+        kept.append(row)
+        corners.append(box)
+    if not kept:
+        return np.zeros(0, dtype=np.int64), np.zeros(0, dtype=object)
     sweeps: npt.NDArray[np.object_] = np.asarray(shapely.polygons(np.array(corners)), dtype=object)
-    return sweeps
+    return np.array(kept, dtype=np.int64), sweeps
 
 
 def objects_on_path_reference(

@@ -195,11 +195,19 @@ class Replay:
 
     def boxes(self, time: float) -> tuple[FloatArray, FloatArray, FloatArray, BoolArray]:
         """Box centres (reference position plus the shape's offset) and headings at ``time``."""
-        x, y, heading, _, present = self.at(time)
+        cx, cy, heading, _, present = self.moving_boxes(time)
+        return cx, cy, heading, present
+
+    def moving_boxes(
+        self, time: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+        """`boxes` with the velocities of `at` beside them, from one interpolation (the simulator's
+        objects need both every step)."""
+        x, y, heading, velocity, present = self.at(time)
         h = np.where(present, heading, 0.0)
         cx = x + self.offset[:, 0] * np.cos(h) - self.offset[:, 1] * np.sin(h)
         cy = y + self.offset[:, 0] * np.sin(h) + self.offset[:, 1] * np.cos(h)
-        return cx, cy, heading, present
+        return cx, cy, heading, velocity, present
 
 
 def _fill_headings(xy: FloatArray, heading: list[float | None]) -> FloatArray:

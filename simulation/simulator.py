@@ -367,10 +367,9 @@ class Simulator:
             return parts[0]
         replay = self.replay
         if len(replay):
-            rx, ry, rh, present = replay.boxes(self.time)
+            rx, ry, rh, rv, present = replay.moving_boxes(self.time)
             keep = np.nonzero(present)[0]
             if len(keep):
-                _, _, _, rv, _ = replay.at(self.time)
                 parts.append(
                     Objects(
                         replay.ids[keep],

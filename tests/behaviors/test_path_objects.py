@@ -86,8 +86,9 @@ def test_the_fast_path_agrees_with_the_reference(
     skip = np.array(data.draw(st.lists(st.booleans(), min_size=len(found), max_size=len(found))), dtype=bool)
     reference = _line(bend, frozen)
     for marks in (None, skip):
-        fast = objects_on_path(world, reference, half_width, horizon, skip=marks)
-        plain = objects_on_path_reference(world, reference, half_width, horizon, skip=marks)
+        with np.errstate(invalid="ignore", over="ignore"):
+            fast = _outcome(objects_on_path, world, reference, half_width, horizon, marks)
+            plain = _outcome(objects_on_path_reference, world, reference, half_width, horizon, marks)
         assert fast == plain
 
 
@@ -148,14 +149,21 @@ def test_non_finite_objects_take_the_reference_path() -> None:
         )
         world = dataclasses.replace(_base(), objects=found)
         with np.errstate(invalid="ignore"):
-            fast = _outcome(objects_on_path, world, reference)
-            assert fast == _outcome(objects_on_path_reference, world, reference)
+            fast = _outcome(objects_on_path, world, reference, 1.2, 3.0)
+            assert fast == _outcome(objects_on_path_reference, world, reference, 1.2, 3.0)
         assert isinstance(fast, str) or 2 in [o.object_id for o in fast]
 
 
-def _outcome(function: object, world: World, reference: np.ndarray) -> list[PathObject] | str:
+def _outcome(
+    function: object,
+    world: World,
+    reference: np.ndarray,
+    half_width: float,
+    horizon: float,
+    skip: np.ndarray | None = None,
+) -> list[PathObject] | str:
     """What a call returns, or the name of what it raised (a box of infinite size has no polygon)."""
     try:
-        return function(world, reference, 1.2, 3.0)  # type: ignore[operator,no-any-return]
+        return function(world, reference, half_width, horizon, skip=skip)  # type: ignore[operator,no-any-return]
     except Exception as error:
         return type(error).__name__
