@@ -8,7 +8,9 @@ every property's verdict and the coverage cells), so the campaign's fast paths a
 
 Run ``python benchmarks/fingerprint.py`` to print the digests, ``--write FILE`` to store them as
 JSON, ``--check FILE`` to compare against stored ones (exit 1 naming every mismatch). Not a
-benchmark: it times nothing.
+benchmark: it times nothing. ``benchmarks/fingerprint.json`` holds the digests of the code before
+the closed-loop speed work (``--check benchmarks/fingerprint.json``); a deliberate change of
+behaviour writes new ones.
 """
 
 from __future__ import annotations

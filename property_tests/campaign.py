@@ -383,6 +383,10 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
     reports it is recorded as an infrastructure failure (retried on resume), the unfinished others go
     to a fresh pool."""
     pending = parts
+    if pending:
+        # Load the graph here once: forked workers inherit its modules and the caches its build
+        # fills, instead of each importing them before its first run.
+        work.loader(work.spec)
     while pending:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [(pool.submit(run_batch, *work.submit_args(part)), part) for part in pending]
