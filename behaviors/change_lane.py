@@ -8,7 +8,7 @@ Z3 that they imply the RSS safe longitudinal distance to both the leader and the
 from __future__ import annotations
 
 import functools
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -44,37 +44,67 @@ __all__ = [
 ]
 
 
-@functools.lru_cache(maxsize=64)
-def safe_gap(lane: SideLane, *, headway_ahead: float = p.T_GAP_AHEAD) -> Condition:
+def safe_gap(lane: SideLane, *, headway_ahead: float | None = None) -> Condition:
     """The target lane has a gap the ego can change into (paper: d_min and TTC_min, ahead and behind).
 
     Besides the constant minimum gaps and TTCs, each gap must exceed a braking distance of the rear car
     minus that of the front car: ``d + T v_rear + v_rear^2 / (2 b) - v_front^2 / (2 b_front)``. Each
     side binds only when its object is there, and a TTC only when the rear car closes in (`situation`).
-    Conditions are immutable values, so every graph built shares the one made per lane (cached).
+    ``headway_ahead`` is ``T`` ahead (default `T_GAP_AHEAD`). The parameters are read when the
+    condition is built; conditions are immutable values, so graphs built with the same parameters
+    share one per lane (cached by lane and parameter values).
     """
+    headway = p.T_GAP_AHEAD if headway_ahead is None else headway_ahead
+    return _safe_gap(lane, headway, _GapParameters.now())
+
+
+@dataclass(frozen=True, slots=True)
+class _GapParameters:
+    d_min_ahead: float
+    d_min_behind: float
+    ttc_min_ahead: float
+    ttc_min_behind: float
+    t_gap_behind: float
+    b_gap: float
+    b_front: float
+
+    @staticmethod
+    def now() -> _GapParameters:
+        return _GapParameters(
+            p.D_MIN_AHEAD,
+            p.D_MIN_BEHIND,
+            p.TTC_MIN_AHEAD,
+            p.TTC_MIN_BEHIND,
+            p.T_GAP_BEHIND,
+            p.B_GAP,
+            p.B_FRONT,
+        )
+
+
+@functools.lru_cache(maxsize=64)
+def _safe_gap(lane: SideLane, headway_ahead: float, g: _GapParameters) -> Condition:
     v = EGO_VELOCITY
     v_ahead, v_behind = lane.velocity_ahead, lane.velocity_behind
     braking_ahead = (
-        p.D_MIN_AHEAD
+        g.d_min_ahead
         + headway_ahead * v
-        + v * v * (1.0 / (2.0 * p.B_GAP))
-        - v_ahead * v_ahead * (1.0 / (2.0 * p.B_FRONT))
+        + v * v * (1.0 / (2.0 * g.b_gap))
+        - v_ahead * v_ahead * (1.0 / (2.0 * g.b_front))
     )
     braking_behind = (
-        p.D_MIN_BEHIND
-        + p.T_GAP_BEHIND * v_behind
-        + v_behind * v_behind * (1.0 / (2.0 * p.B_GAP))
-        - v * v * (1.0 / (2.0 * p.B_FRONT))
+        g.d_min_behind
+        + g.t_gap_behind * v_behind
+        + v_behind * v_behind * (1.0 / (2.0 * g.b_gap))
+        - v * v * (1.0 / (2.0 * g.b_front))
     )
     ahead = (
-        (lane.gap_ahead >= p.D_MIN_AHEAD)
-        & lane.ahead_closing.implies(lane.ttc_ahead >= p.TTC_MIN_AHEAD)
+        (lane.gap_ahead >= g.d_min_ahead)
+        & lane.ahead_closing.implies(lane.ttc_ahead >= g.ttc_min_ahead)
         & (lane.gap_ahead >= braking_ahead)
     )
     behind = (
-        (lane.gap_behind >= p.D_MIN_BEHIND)
-        & lane.behind_closing.implies(lane.ttc_behind >= p.TTC_MIN_BEHIND)
+        (lane.gap_behind >= g.d_min_behind)
+        & lane.behind_closing.implies(lane.ttc_behind >= g.ttc_min_behind)
         & (lane.gap_behind >= braking_behind)
     )
     return lane.available & lane.ahead_present.implies(ahead) & lane.behind_present.implies(behind)

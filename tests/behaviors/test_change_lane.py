@@ -119,3 +119,16 @@ def test_lemma_fails_for_a_looser_threshold() -> None:
 
 def test_left_and_right_are_mirror_images() -> None:
     assert str(safe_gap(LEFT)).replace("left.", "right.") == str(safe_gap(RIGHT))
+
+
+def test_safe_gap_reads_the_parameters_when_it_is_built(monkeypatch: pytest.MonkeyPatch) -> None:
+    from behaviors import parameters
+
+    before = safe_gap(RIGHT)
+    assert safe_gap(RIGHT) is before, "one condition per lane and parameters"
+    monkeypatch.setattr(parameters, "D_MIN_BEHIND", 0.01)
+    monkeypatch.setattr(parameters, "T_GAP_AHEAD", 0.01)
+    changed = safe_gap(RIGHT)
+    assert changed is not before and str(changed) != str(before)
+    monkeypatch.undo()
+    assert safe_gap(RIGHT) is before
