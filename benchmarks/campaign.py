@@ -5,7 +5,9 @@ Each run is a seeded scenario of the default ODD, 20 s simulated under the full
 exactly what ``arbiter fuzz`` does, including starting the worker processes (each pays its imports
 once per campaign, not per run). Both pool sizes run the same seeds. Run
 ``python benchmarks/campaign.py [--runs N]``; the last line reads
-``campaign: N runs per minute per core, speed-up S on 2 workers``. A benchmark: it asserts nothing.
+``campaign: N runs per minute per core, speed-up S on 2 workers``. The 1-minute load average before
+and after is recorded beside the figures (other processes share the machine). A benchmark: it
+asserts nothing.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -25,6 +28,10 @@ from benchmarks._results import write_results  # noqa: E402
 from property_tests.campaign import run_campaign  # noqa: E402
 
 GRAPH = "behaviors.graphs:automated_driving"
+GOAL_PER_CORE = 200.0
+"""Generated-scenario runs per minute on one worker the campaign is meant to reach."""
+GOAL_SPEEDUP = 1.8
+"""Speed-up on 2 workers it is meant to keep."""
 
 
 def runs_per_minute(runs: int, workers: int, seed: int) -> float:
@@ -39,11 +46,38 @@ def runs_per_minute(runs: int, workers: int, seed: int) -> float:
     return 60.0 * summary.runs / elapsed
 
 
+def readme_markdown(figures: dict[str, Any]) -> str:
+    """The README table of these figures (``benchmarks/readme.py`` calls it)."""
+    from benchmarks.readme import machine_line, number, table
+
+    one, two, speedup = figures["one_worker"], figures["two_workers"], figures["speedup"]
+
+    def verdict(holds: bool) -> str:
+        return "holds" if holds else "does not hold"
+
+    rows = [
+        ["1 worker", number(one), f"{GOAL_PER_CORE:g} per core", verdict(one >= GOAL_PER_CORE)],
+        ["2 workers", number(two), "", ""],
+        ["speed-up, 2 workers", f"{speedup:.2f}x", f">= {GOAL_SPEEDUP:g}x", verdict(speedup >= GOAL_SPEEDUP)],
+    ]
+    header = ["campaign, full graph", "runs per minute", "goal", "verdict"]
+    lines = [
+        table(header, rows, [False, True, False, False]),
+        "",
+        f"{figures['runs']} generated runs of {figures['seconds_simulated']:g} simulated seconds each, "
+        "every property judged, coverage recorded, stored in SQLite; worker start-up included.",
+        "",
+        machine_line(figures),
+    ]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=24, help="runs per measurement (default 24)")
     parser.add_argument("--seed", type=int, default=1, help="base seed (default 1)")
     args = parser.parse_args(argv)
+    load_before = os.getloadavg()[0]
     one = runs_per_minute(args.runs, 1, args.seed)
     two = runs_per_minute(args.runs, 2, args.seed)
     speedup = two / one
@@ -57,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
             "one_worker": one,
             "two_workers": two,
             "speedup": speedup,
+            "load_average": [load_before, os.getloadavg()[0]],
         },
     )
     print(f"campaign: {one:.0f} runs per minute per core, speed-up {speedup:.2f} on 2 workers")
