@@ -178,15 +178,15 @@ def coverage_of_run(
     return coverage
 
 
-Seen = list[tuple[str, Vector, bool]]
+_Seen = list[tuple[str, Vector, bool]]
 """Per condition evaluated on one situation: its key, its atoms' truth values and its outcome."""
 
 
 def _reference_vectors(
     table: Mapping[str, Condition], atoms: Mapping[str, tuple[Condition, ...]], situation: Mapping[str, Any]
-) -> Seen:
+) -> _Seen:
     """Every condition's vector and outcome, one evaluation at a time: the plain reference."""
-    seen: Seen = []
+    seen: _Seen = []
     for key, condition in table.items():
         try:
             vector = tuple(atom.evaluate(situation) for atom in atoms[key])
@@ -230,7 +230,7 @@ class _Scanner:
         self._check: CompiledCheck = compile_check(variables.values())
         self._scan: CompiledScan = compile_scan(tuple(distinct))
 
-    def vectors(self, situation: Mapping[str, Any]) -> Seen | None:
+    def vectors(self, situation: Mapping[str, Any]) -> _Seen | None:
         """Every condition's vector and outcome on ``situation``, or ``None`` if one cannot be read."""
         raw = getattr(situation, "_values", None)
         values = plain_values(raw if isinstance(raw, dict) else situation)
