@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -34,16 +35,24 @@ GOAL_SPEEDUP = 1.8
 """Speed-up on 2 workers it is meant to keep."""
 
 
-def runs_per_minute(runs: int, workers: int, seed: int) -> float:
-    """Stored runs per wall minute of a fresh campaign of ``runs`` runs on ``workers`` processes."""
+def runs_per_minute(runs: int, workers: int, seed: int) -> tuple[float, float]:
+    """Stored runs per wall minute of a fresh campaign of ``runs`` runs on ``workers`` processes, and
+    per CPU minute of this process and its workers together (the cross-check less moved by other
+    processes on a shared machine; the workers' time counts once the pool has shut down)."""
     with tempfile.TemporaryDirectory() as folder:
         db = Path(folder) / "bench.sqlite"
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), _cpu()
         summary = run_campaign(
             GRAPH, load_experiment, runs, db, seed=seed, workers=workers, batch=2, progress=False
         )
-        elapsed = time.perf_counter() - started
-    return 60.0 * summary.runs / elapsed
+        elapsed, used = time.perf_counter() - started, _cpu() - cpu
+    return 60.0 * summary.runs / elapsed, 60.0 * summary.runs / used
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its children that have ended."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def readme_markdown(figures: dict[str, Any]) -> str:
@@ -55,17 +64,19 @@ def readme_markdown(figures: dict[str, Any]) -> str:
     def verdict(holds: bool) -> str:
         return "holds" if holds else "does not hold"
 
+    one_cpu, two_cpu = figures.get("one_worker_cpu"), figures.get("two_workers_cpu")
     rows = [
-        ["1 worker", number(one), f"{GOAL_PER_CORE:g} per core", verdict(one >= GOAL_PER_CORE)],
-        ["2 workers", number(two), "", ""],
-        ["speed-up, 2 workers", f"{speedup:.2f}x", f">= {GOAL_SPEEDUP:g}x", verdict(speedup >= GOAL_SPEEDUP)],
+        ["1 worker", number(one), number(one_cpu), f"{GOAL_PER_CORE:g}", verdict(one >= GOAL_PER_CORE)],
+        ["2 workers", number(two), number(two_cpu), "", ""],
+        ["2-worker speed-up", f"{speedup:.2f}x", "", f"{GOAL_SPEEDUP:g}x", verdict(speedup >= GOAL_SPEEDUP)],
     ]
-    header = ["campaign, full graph", "runs per minute", "goal", "verdict"]
+    header = ["campaign, full graph", "runs per wall minute", "per CPU minute", "goal (at least)", "verdict"]
     lines = [
-        table(header, rows, [False, True, False, False]),
+        table(header, rows, [False, True, True, False, False]),
         "",
         f"{figures['runs']} generated runs of {figures['seconds_simulated']:g} simulated seconds each, "
-        "every property judged, coverage recorded, stored in SQLite; worker start-up included.",
+        "every property judged, coverage recorded, stored in SQLite; worker start-up included. "
+        "Per CPU minute: of the benchmark and its workers together.",
         "",
         machine_line(figures),
     ]
@@ -78,11 +89,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1, help="base seed (default 1)")
     args = parser.parse_args(argv)
     load_before = os.getloadavg()[0]
-    one = runs_per_minute(args.runs, 1, args.seed)
-    two = runs_per_minute(args.runs, 2, args.seed)
+    one, one_cpu = runs_per_minute(args.runs, 1, args.seed)
+    two, two_cpu = runs_per_minute(args.runs, 2, args.seed)
     speedup = two / one
-    print(f"1 worker : {one:7.1f} runs per minute")
-    print(f"2 workers: {two:7.1f} runs per minute ({os.cpu_count()} cores)")
+    print(f"1 worker : {one:7.1f} runs per minute ({one_cpu:.1f} per CPU minute)")
+    print(f"2 workers: {two:7.1f} runs per minute ({os.cpu_count()} cores; {two_cpu:.1f} per CPU minute)")
     write_results(
         "campaign",
         {
@@ -91,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
             "one_worker": one,
             "two_workers": two,
             "speedup": speedup,
+            "one_worker_cpu": one_cpu,
+            "two_workers_cpu": two_cpu,
             "load_average": [load_before, os.getloadavg()[0]],
         },
     )

@@ -142,3 +142,23 @@ def test_a_benchmark_may_render_its_own_section(tmp_path: Path) -> None:
     text, rendered, _ = _render(tmp_path)
     assert rendered == ["tick", "load"]
     assert "<!-- benchmark:load -->\ncustom 5.5x\n<!-- /benchmark:load -->" in text
+
+
+def test_the_campaign_table_states_its_goals() -> None:
+    render = readme.renderer_for("campaign")
+    figures = {
+        "benchmark": "campaign",
+        "machine": MACHINE,
+        "runs": 24,
+        "seconds_simulated": 20.0,
+        "one_worker": 210.0,
+        "two_workers": 300.0,
+        "speedup": 300.0 / 210.0,
+        "one_worker_cpu": 215.0,
+        "two_workers_cpu": 200.0,
+        "load_average": [0.5, 0.7],
+    }
+    text = render(figures)
+    assert "| 1 worker | 210 | 215 | 200 | holds |" in text
+    assert "| 2-worker speed-up | 1.43x |  | 1.8x | does not hold |" in text
+    assert "load average 0.5 before and 0.7 after" in text
