@@ -223,11 +223,19 @@ def no_command_failure(run: RunResult, preconditions: Mapping[str, Condition] | 
 def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
     """The first tick and object of a collision the ego is at fault for, else ``None``.
 
-    At fault: the object's centre lies ahead of the ego's front half (a rear-end collision), the ego
-    straddled two lanes while the object did not come from behind (changing into occupied space), or
-    the object is a pedestrian (visible: it is in the world the ego saw).
+    At fault: the object's centre lies ahead of the ego's front half (a rear-end collision) unless it
+    became the ego's lead less than RSS's response time before (it cut in: RSS blames the car that
+    cuts in too close), the ego straddled two lanes while the object did not come from behind
+    (changing into occupied space), or the object is a pedestrian (visible: it is in the world the
+    ego saw).
     """
+    lead_since: dict[int, float] = {}
     for index, record in enumerate(run.ticks):
+        lead = record.metrics.lead_id
+        if lead is not None and lead not in lead_since:
+            lead_since = {lead: record.t}
+        elif lead is None:
+            lead_since = {}
         if not record.metrics.collision:
             continue
         objects = run.objects[index] if index < len(run.objects) else None
@@ -243,7 +251,8 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
             if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
                 return record, object_id
             ahead = (float(objects.x[k]) - ego.x) * c + (float(objects.y[k]) - ego.y) * s
-            if ahead > 0.0 and ego.velocity >= 0.0:
+            cut_in = object_id in lead_since and record.t - lead_since[object_id] < RSS.response_time
+            if ahead > 0.0 and ego.velocity >= 0.0 and not cut_in:
                 return record, object_id
             if record.metrics.within_lanelet is None and ahead > -ego.length / 2:
                 return record, object_id

@@ -112,7 +112,8 @@ class Actor:
 
     ``vehicle`` is driven by IDM/MOBIL; ``stopped`` stands; ``braking`` drives at ``speed`` and
     brakes at ``deceleration`` from ``start`` seconds to a standstill; ``cut_in`` changes from its
-    lane into ``target_lane`` from ``start`` seconds; a ``pedestrian`` crosses the road from the
+    lane into ``target_lane`` from ``start`` seconds (starting far enough ahead to be the gap ahead of
+    the ego then, however fast the ego went); a ``pedestrian`` crosses the road from the
     right edge at ``station`` from ``start`` seconds; an ``emerging`` vehicle waits out of sight
     beside the road (a hidden driveway) and from ``start`` seconds stands in lane ``lane`` at
     ``station``, at least ``gap`` seconds ahead of the ego at the speed it drives then (the
@@ -270,7 +271,9 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
             gap = float(draws.integer(5, 40))
             speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
             start = round(draws.real(0.5, odd.duration / 2), 1)
-            actors.append(Actor("cut_in", lane, EGO_STATION + gap, speed, start, target_lane=ego_lane))
+            # ``gap`` bumper to bumper when it starts, ahead of the furthest the ego can be by then
+            station = EGO_STATION + _VEHICLE_LENGTH + gap + max(max(ego_speed, limit) - speed, 0.0) * start
+            actors.append(Actor("cut_in", lane, station, speed, start, target_lane=ego_lane))
     for _ in range(_count(draws, odd, odd.crossing_pedestrians)):
         station = float(draws.integer(int(EGO_STATION) + 30, int(usable)))
         start = round(draws.real(0.0, odd.duration / 2), 1)

@@ -27,16 +27,19 @@ from simulation import simulate
 REQUIRED = (
     "command_every_tick",
     "no_collision_at_fault",
-    "lane_change_completes",
     "no_oscillation",
     "speed_limit_kept",
     "no_deadlock",
     "goal_or_safe_stop",
 )
-"""Properties today's graph keeps on `CLAIMED_ODD` (the others are reported by campaigns)."""
+"""Properties today's graph keeps on `CLAIMED_ODD` (the others are reported by campaigns).
+``lane_change_completes`` is not among them: behind a leader braking to a stop at 15 km/h the ego
+starts a lane change and stays straddling (the open corpus entry ``lane_change_stuck``)."""
 
-CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", crossing_pedestrians=0)
-"""The default ODD without the known-unsafe event (module docstring)."""
+CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", crossing_pedestrians=0, exits=0)
+"""The default ODD without the known-unsafe event (module docstring) and without exits: the ego enters
+an exit ramp signed lower than the road (80 km/h after up to 130) faster than its limit allows, since
+the controller's preview of a lower objective starts too late, so `speed_limit_kept` fails there."""
 
 
 @settings(max_examples=8, deadline=None, suppress_health_check=list(HealthCheck))

@@ -65,6 +65,14 @@ def test_rear_ending_is_the_egos_fault_being_rear_ended_is_not() -> None:
     assert p.no_collision_at_fault(behind).holds
 
 
+def test_a_car_that_cuts_in_and_is_hit_within_the_response_time_is_not_the_egos_fault() -> None:
+    rows = [Row(lead_id=3), Row(lead_id=7), Row(lead_id=7, collision=(7,))]  # 7 cut in 0.1 s before
+    cut_in = run_of(rows, objects=[objects_at(5.0)] * 3)
+    assert p.no_collision_at_fault(cut_in).holds
+    followed = [Row(lead_id=7) for _ in range(6)] + [Row(lead_id=7, collision=(7,))]  # 0.6 s as lead
+    assert not p.no_collision_at_fault(run_of(followed, objects=[objects_at(5.0)] * 7)).holds
+
+
 def test_hitting_a_pedestrian_is_always_the_egos_fault() -> None:
     walker = run_of([Row(collision=(7,))], objects=[objects_at(-1.0, "pedestrian")])
     assert not p.no_collision_at_fault(walker).holds
