@@ -14,11 +14,12 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import cast
 
 from property_tests.campaign import RunRecord
 from property_tests.corpus import save
 from property_tests.odd import OperationalDesignDomain
-from property_tests.properties import check_all
+from property_tests.properties import Verdict, check_all
 from property_tests.strategies import (
     Draws,
     GeneratedScenario,
@@ -46,43 +47,35 @@ class ChoiceDraws:
     counts: list[int] = field(default_factory=list)
     """Indices of the choices that were counts of objects."""
 
-    def _next(
-        self, low: int | float, high: int | float, fresh: Callable[[], _Choice], optional: bool
-    ) -> _Choice:
+    def _replayed(self, low: int | float, high: int | float, optional: bool) -> _Choice:
+        """The next recorded choice clamped into ``[low, high]``; past the end, the lower bound."""
         index = len(self.used)
-        if self.source is not None:
-            value = fresh()
-        elif index < len(self.choices):
-            value = self.choices[index]
-            if value is None and not optional:
-                value = low
-            elif value is not None:
-                value = min(max(value, low), high)
-        else:
-            value = None if optional else low
-        self.lows.append(None if optional else low)
+        value = self.choices[index] if index < len(self.choices) else None
+        if value is None:
+            return None if optional else low
+        return min(max(value, low), high)
+
+    def _noted(self, value: _Choice, low: _Choice) -> _Choice:
+        self.lows.append(low)
         self.used.append(value)
         return value
 
     def integer(self, low: int, high: int) -> int:
-        source = self.source
-        value = self._next(low, high, lambda: source.integer(low, high) if source else low, False)
-        return int(value) if value is not None else low
+        value = self.source.integer(low, high) if self.source else self._replayed(low, high, False)
+        return int(cast(int, self._noted(value, low)))
 
     def real(self, low: float, high: float) -> float:
-        source = self.source
-        value = self._next(low, high, lambda: source.real(low, high) if source else low, False)
-        return float(value) if value is not None else low
+        value = self.source.real(low, high) if self.source else self._replayed(low, high, False)
+        return float(cast(float, self._noted(value, low)))
 
     def count(self, low: int, high: int) -> int:
         self.counts.append(len(self.used))
-        source = self.source
-        value = self._next(low, high, lambda: source.count(low, high) if source else low, False)
-        return int(value) if value is not None else low
+        value = self.source.count(low, high) if self.source else self._replayed(low, high, False)
+        return int(cast(int, self._noted(value, low)))
 
     def optional_integer(self, low: int, high: int) -> int | None:
-        source = self.source
-        value = self._next(low, high, lambda: source.optional_integer(low, high) if source else None, True)
+        value = self.source.optional_integer(low, high) if self.source else self._replayed(low, high, True)
+        self._noted(value, None)
         return None if value is None else int(value)
 
 
@@ -94,9 +87,12 @@ def generate(draws: Draws, odd: OperationalDesignDomain) -> GeneratedScenario:
 
 def recorded_choices(seed: int, odd: OperationalDesignDomain) -> list[_Choice]:
     """The choices run ``seed`` makes: replaying them gives `seeded_scenario` (``seed``, ``odd``)."""
+    return _recorded(seed, odd)[0].used
+
+
+def _recorded(seed: int, odd: OperationalDesignDomain) -> tuple[ChoiceDraws, GeneratedScenario]:
     recorder = ChoiceDraws(source=SeededDraws.of(seed))
-    generate(recorder, odd)
-    return recorder.used
+    return recorder, generate(recorder, odd)
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,58 +115,54 @@ def shrink_seed(
     count one lower and that object's choices removed), and when none can go, lower each choice as
     long as that keeps ``holds``; until a pass changes nothing or ``max_evaluations`` calls are
     spent."""
-    choices = recorded_choices(seed, odd)
-    best = generate(ChoiceDraws(list(choices)), odd)
+    current, best = _recorded(seed, odd)  # ``current`` holds the best's choices, ranges and counts
     evaluations = 1
     if not holds(best):
         raise ValueError(f"seed {seed}: the predicate does not hold of its scenario, nothing to shrink")
     changed = True
     while changed and evaluations < max_evaluations:
         changed = False
-        for trial in _deletions(choices, odd):
+        for trial in _deletions(current):
             if evaluations >= max_evaluations:
                 break
             drawn = ChoiceDraws(trial)
             generated = generate(drawn, odd)
             evaluations += 1
             if holds(generated):
-                choices, best, changed = drawn.used, generated, True
+                current, best, changed = drawn, generated, True
                 break
         if changed:
             continue  # fewer objects first, then simpler values
         index = 0
-        while index < len(choices) and evaluations < max_evaluations:
-            replay = ChoiceDraws(list(choices))
-            generate(replay, odd)
+        while index < len(current.used) and evaluations < max_evaluations:
             improved = False
-            for candidate in _simpler(choices[index], replay.lows[index]):
-                trial = list(choices)
+            for candidate in _simpler(current.used[index], current.lows[index]):
+                trial = list(current.used)
                 trial[index] = candidate
                 drawn = ChoiceDraws(trial)
                 generated = generate(drawn, odd)
-                if drawn.used == choices:
+                if drawn.used == current.used:
                     continue  # clamping undid the edit: the same scenario
                 evaluations += 1
                 if holds(generated):
-                    choices, best, changed, improved = drawn.used, generated, True, True
+                    current, best, changed, improved = drawn, generated, True, True
                     break
                 if evaluations >= max_evaluations:
                     break
             if not improved:
                 index += 1  # else try the same choice again from its new value
-    return Shrunk(best, tuple(choices), evaluations)
+    return Shrunk(best, tuple(current.used), evaluations)
 
 
-def _deletions(choices: list[_Choice], odd: OperationalDesignDomain) -> list[list[_Choice]]:
+def _deletions(current: ChoiceDraws) -> list[list[_Choice]]:
     """Choice lists with one object fewer: a count lowered by one and one of its objects' choices
     removed (the objects of a count are drawn alike, so its choices after it split evenly; a count
-    whose objects draw nothing loses only its last)."""
-    replay = ChoiceDraws(list(choices))
-    generate(replay, odd)
-    ends = [*replay.counts[1:], len(choices)]
+    whose objects draw nothing loses only its last). ``current`` is a finished replay."""
+    choices = current.used
+    ends = [*current.counts[1:], len(choices)]
     trials: list[list[_Choice]] = []
-    for index, end in zip(replay.counts, ends, strict=True):
-        value, low = choices[index], replay.lows[index]
+    for index, end in zip(current.counts, ends, strict=True):
+        value, low = choices[index], current.lows[index]
         if not isinstance(value, int) or not isinstance(low, int) or value <= low:
             continue
         span = end - index - 1
@@ -218,16 +210,18 @@ def keep_failures(
             first.setdefault(name, record)
     kept = []
     for name, record in sorted(first.items()):
+        failing: list[Verdict] = []  # the last failing verdict: the shrunk scenario's, as each is kept
 
-        def fails(generated: GeneratedScenario, name: str = name) -> bool:
+        def fails(generated: GeneratedScenario, name: str = name, failing: list[Verdict] = failing) -> bool:
             experiment = loader(graph)
             run = simulate(generated.scenario, experiment.graph, experiment.situation, duration=duration)
-            return any(v.property == name and not v.holds for v in check_all(run))
+            verdict = next(v for v in check_all(run) if v.property == name)
+            if not verdict.holds:
+                failing.append(verdict)
+            return not verdict.holds
 
         shrunk = shrink_seed(record.seed, odd, fails, max_evaluations=budget)
-        experiment = loader(graph)
-        run = simulate(shrunk.generated.scenario, experiment.graph, experiment.situation, duration=duration)
-        verdict = next(v for v in check_all(run) if v.property == name)
+        verdict = failing[-1]
         entry_name = f"campaign_{name}_seed{record.seed}"
         save(
             shrunk.generated.scenario,
