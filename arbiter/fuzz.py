@@ -107,6 +107,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     if args.baseline is not None:
         return _against_baseline(args)
+    if args.keep is not None and not _made(args.keep):
+        return 2  # checked before the run, so a bad --keep loses no campaign
     try:
         summary = run_campaign(
             args.graph,
@@ -126,8 +128,6 @@ def run(args: argparse.Namespace) -> int:
     print(summary.table(args.graph, DEFAULT_ODD))
     print(f"  database: {args.db}")
     if args.keep is not None and summary.failed:
-        if not _made(args.keep):
-            return 2
         for path in _kept_failures(args):
             print(f"  kept {path}  (arbiter replay {path})")
     return 1 if summary.failed else 0

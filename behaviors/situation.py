@@ -329,11 +329,10 @@ def _intersections(world: World) -> _Intersections:
             for lanelet_id in incoming.incoming_lanelets:
                 if lanelet_id not in network:
                     continue
-                if _has_sign(world, lanelet_id, _YIELD_SIGNS):
+                codes = _sign_codes(world, lanelet_id)
+                if codes & _YIELD_SIGNS:
                     yielding.add(lanelet_id)
-                if _has_sign(world, lanelet_id, _YIELD_SIGNS | _PRIORITY_SIGNS):
-                    regulated = True
-                if network.lanelet(lanelet_id).traffic_lights:
+                if codes & (_YIELD_SIGNS | _PRIORITY_SIGNS) or network.lanelet(lanelet_id).traffic_lights:
                     regulated = True
         members = {m for m in members if m in network}
         inside.update(members)
@@ -349,15 +348,15 @@ def _intersections(world: World) -> _Intersections:
     return facts
 
 
-def _has_sign(world: World, lanelet_id: int, codes: frozenset[str]) -> bool:
+def _sign_codes(world: World, lanelet_id: int) -> set[str]:
+    """The element codes of the traffic signs a lanelet refers to."""
     signs = world.scenario.traffic_signs
-    for sign_id in world.network.lanelet(lanelet_id).traffic_signs:
-        sign = signs.get(sign_id)
-        if sign is None:
-            continue
-        if any(e.traffic_sign_element_id in codes for e in sign.traffic_sign_elements):
-            return True
-    return False
+    return {
+        element.traffic_sign_element_id
+        for sign_id in world.network.lanelet(lanelet_id).traffic_signs
+        if (sign := signs.get(sign_id)) is not None
+        for element in sign.traffic_sign_elements
+    }
 
 
 def lanes_ahead(world: World, horizon: float = p.CORRIDOR_HORIZON) -> list[tuple[int, float]]:

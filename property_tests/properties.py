@@ -229,13 +229,10 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
     (changing into occupied space), or the object is a pedestrian (visible: it is in the world the
     ego saw).
     """
-    lead_since: dict[int, float] = {}
+    lead, lead_since = None, 0.0  # the current lead and when it became the lead
     for index, record in enumerate(run.ticks):
-        lead = record.metrics.lead_id
-        if lead is not None and lead not in lead_since:
-            lead_since = {lead: record.t}
-        elif lead is None:
-            lead_since = {}
+        if record.metrics.lead_id != lead:
+            lead, lead_since = record.metrics.lead_id, record.t
         if not record.metrics.collision:
             continue
         objects = run.objects[index] if index < len(run.objects) else None
@@ -251,7 +248,7 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
             if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
                 return record, object_id
             ahead = (float(objects.x[k]) - ego.x) * c + (float(objects.y[k]) - ego.y) * s
-            cut_in = object_id in lead_since and record.t - lead_since[object_id] < RSS.response_time
+            cut_in = object_id == lead and record.t - lead_since < RSS.response_time
             if ahead > 0.0 and ego.velocity >= 0.0 and not cut_in:
                 return record, object_id
             if record.metrics.within_lanelet is None and ahead > -ego.length / 2:

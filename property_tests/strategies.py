@@ -246,6 +246,7 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     ego_lane = draws.integer(0, road.lanes - 1)
     share = draws.real(odd.ego_speed.low, odd.ego_speed.high)
     ego_speed = limit * share
+    reach = max(ego_speed, limit)  # the ego goes no faster: events placed by it stay ahead of the ego
     density = draws.real(odd.density.low, odd.density.high)
     count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
     actors: list[Actor] = []
@@ -272,7 +273,7 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
             speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
             start = round(draws.real(0.5, odd.duration / 2), 1)
             # ``gap`` bumper to bumper when it starts, ahead of the furthest the ego can be by then
-            station = EGO_STATION + _VEHICLE_LENGTH + gap + max(max(ego_speed, limit) - speed, 0.0) * start
+            station = EGO_STATION + _VEHICLE_LENGTH + gap + max(reach - speed, 0.0) * start
             actors.append(Actor("cut_in", lane, station, speed, start, target_lane=ego_lane))
     for _ in range(_count(draws, odd, odd.crossing_pedestrians)):
         station = float(draws.integer(int(EGO_STATION) + 30, int(usable)))
@@ -281,7 +282,6 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     for _ in range(_count(draws, odd, odd.emerging_vehicles)):
         start = round(draws.real(0.5, odd.duration / 2), 1)
         gap = round(draws.real(odd.emerging_gap.low, odd.emerging_gap.high), 2)
-        reach = max(ego_speed, limit)  # no faster than this: the appearance is a lower bound on the gap
         station = round(EGO_STATION + _VEHICLE_LENGTH + reach * (start + gap), 2)
         if station < usable:
             actors.append(Actor("emerging", 0, station, 0.0, start, gap=gap))

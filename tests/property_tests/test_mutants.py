@@ -36,20 +36,9 @@ CAUGHT: frozenset[str] = frozenset(
 """Mutants the default budget catches today."""
 
 
-def first_catch(mutant: Mutant) -> tuple[int, list[str]] | None:
-    """The first seed whose run breaks a property the mutant should break while the reference keeps
-    it, with what broke."""
-    for seed in range(BUDGET):
-        generated = seeded_scenario(seed, mutant.odd)
-        run = simulate(generated.scenario, mutant.build(), situation, duration=mutant.odd.duration)
-        broken = [v.property for v in check_all(run) if not v.holds]
-        if not any(name in mutant.caught_by for name in broken):
-            continue
-        reference = simulate(generated.scenario, mutant.reference(), situation, duration=mutant.odd.duration)
-        kept = {v.property for v in check_all(reference) if v.holds}
-        if any(name in mutant.caught_by and name in kept for name in broken):
-            return seed, broken
-    return None
+def first_catch(mutant: Mutant) -> int | None:
+    """The first seed whose run breaks a property the mutant should break while the reference keeps it."""
+    return next((seed for seed in range(BUDGET) if _catches(mutant, seeded_scenario(seed, mutant.odd))), None)
 
 
 @pytest.mark.parametrize("mutant", [m for m in MUTANTS if m.name in CAUGHT], ids=lambda m: m.name)
@@ -84,9 +73,9 @@ def _catches(mutant: Mutant, generated: GeneratedScenario) -> bool:
 
 def shrunk(mutant: Mutant) -> Shrunk:
     """The first catching seed's scenario, shrunk while it still catches the mutant."""
-    caught = first_catch(mutant)
-    assert caught is not None, f"{mutant.name} is not caught"
-    return shrink_seed(caught[0], mutant.odd, lambda generated: _catches(mutant, generated), 80)
+    seed = first_catch(mutant)
+    assert seed is not None, f"{mutant.name} is not caught"
+    return shrink_seed(seed, mutant.odd, lambda generated: _catches(mutant, generated), 80)
 
 
 @pytest.mark.slow
