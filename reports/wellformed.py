@@ -95,22 +95,16 @@ def check(argument: Argument) -> tuple[Violation, ...]:
         names = ", ".join(roots) or "none"
         found.append(Violation("W04", roots[1] if roots else "-", f"{len(roots)} root goals: {names}"))
     for node in nodes.values():
-        for target in node.supported_by:
-            child = nodes.get(target)
-            if child is None:
-                continue
-            if node.type not in _ARGUING or child.type not in _SUPPORTING:
-                found.append(
-                    Violation("W05", node.id, f"supportedBy {target} links a {node.type} to a {child.type}")
-                )
-        for target in node.in_context_of:
-            child = nodes.get(target)
-            if child is None:
-                continue
-            if node.type not in _ARGUING or child.type not in _CONTEXTUAL:
-                found.append(
-                    Violation("W06", node.id, f"inContextOf {target} links a {node.type} to a {child.type}")
-                )
+        for rule, kind, links, allowed in (
+            ("W05", "supportedBy", node.supported_by, _SUPPORTING),
+            ("W06", "inContextOf", node.in_context_of, _CONTEXTUAL),
+        ):
+            for target in links:
+                child = nodes.get(target)
+                if child is not None and (node.type not in _ARGUING or child.type not in allowed):
+                    found.append(
+                        Violation(rule, node.id, f"{kind} {target} links a {node.type} to a {child.type}")
+                    )
     for node in nodes.values():
         if node.type not in _ARGUING and (node.supported_by or node.in_context_of):
             found.append(Violation("W07", node.id, f"a {node.type} has links of its own"))
