@@ -7,20 +7,21 @@ A target is one of three kinds:
   never truncates what was already printed.
 - ``stream``: an existing non-regular file (a FIFO, a terminal). It is opened and written directly;
   a FIFO without a reader is an error, not a hang.
-- ``file``: a regular file or a new name. `atomic_output` writes a temporary file in the same
-  directory and renames it over the target, so readers never see half a file; an existing file
-  keeps its mode, a new one gets ``0o666`` less the umask. A file with several hard links is
-  written in place instead, so that every name keeps seeing one file. `streaming_output` writes in
-  place like the shell's ``>``: every flushed line is on disk at once (a trace survives any
-  interruption).
+- ``file``: a regular file or a new name. `atomic_output` writes it with
+  `scenario_library.temporary_files.replace_atomically`, the project's one atomic writer: a
+  temporary file in the same directory, synced and renamed over the target, so readers never see
+  half a file; an existing file keeps its mode, a new one gets ``0o666`` less the umask; a file
+  with several hard links is rewritten in place once complete, so that every name keeps seeing one
+  file. `streaming_output` writes in place like the shell's ``>``: every flushed line is on disk at
+  once (a trace survives any interruption).
 
 A symlink is followed, so the link stays and its target is written. A target that is the same file
 (the same inode: the path, a hard link or a symlink to it) as an input of the run is refused. Every
 check raises `OutputError`, a `UsageError` (exit code 2) whose one line names the option and path.
 
-Temporary files are named ``.NAME.PID.RANDOM.tmp`` and removed in a ``finally`` after any exception
-or handled signal. Only SIGKILL (or a power cut) can leave one behind; the next write to the same
-target removes those of processes that no longer run.
+Temporary files are nameless while written where the system allows, else named
+``.NAME.PID.RANDOM.tmp`` and removed in a ``finally`` after any exception or handled signal; the
+next write to the same target removes those a killed process left.
 """
 
 from __future__ import annotations
@@ -31,13 +32,13 @@ import stat
 import sys
 import time
 from collections.abc import Collection, Iterator, Sequence
-from contextlib import AbstractContextManager, contextmanager, suppress
+from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, Literal, cast, overload
 
 from arbiter.errors import UsageError
-from scenario_library.temporary_files import temporary_beside
+from scenario_library.temporary_files import replace_atomically
 
 __all__ = [
     "FIFO_WAIT",
@@ -185,27 +186,6 @@ def _stdout(binary: bool) -> IO[str] | IO[bytes]:
     return sys.stdout.buffer if binary else sys.stdout
 
 
-def _links(path: Path) -> int:
-    try:
-        return os.stat(path).st_nlink
-    except FileNotFoundError:
-        return 0
-
-
-def _temporary(path: Path) -> tuple[int, Path]:
-    """A new temporary file beside ``path`` with ``path``'s mode (or the umask's default)."""
-    temporary = temporary_beside(path)
-    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o666)
-    try:
-        with suppress(FileNotFoundError):
-            os.chmod(fd, stat.S_IMODE(os.stat(path).st_mode))
-    except BaseException:
-        os.close(fd)
-        temporary.unlink(missing_ok=True)
-        raise
-    return fd, temporary
-
-
 @overload
 def atomic_output(
     target: OutputTarget, *, binary: Literal[False] = False
@@ -228,19 +208,8 @@ def _atomic_output(target: OutputTarget, binary: bool) -> Iterator[IO[Any]]:
         with _open_stream(target, binary) as stream:
             yield stream
         return
-    if _links(target.path) > 1:
-        with open(target.path, "wb" if binary else "w", encoding=None if binary else "utf-8") as linked:
-            yield linked
-        return
-    fd, temporary = _temporary(target.path)
-    try:
-        with os.fdopen(fd, "wb" if binary else "w", encoding=None if binary else "utf-8") as handle:
-            yield handle
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, target.path)
-    finally:
-        temporary.unlink(missing_ok=True)
+    with replace_atomically(target.path, encoding=None if binary else "utf-8") as handle:
+        yield handle
 
 
 @contextmanager

@@ -11,7 +11,6 @@ to a temporary name and renamed, so an interrupted save leaves no half entry.
 from __future__ import annotations
 
 import json
-import os
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Any, Literal
 
 from property_tests.errors import PropertyTestError
 from scenario_library.commonroad import Scenario, read, write
-from scenario_library.temporary_files import temporary_beside
+from scenario_library.temporary_files import replace_atomically
 
 __all__ = [
     "CORPUS_DIR",
@@ -65,18 +64,6 @@ class CorpusEntry:
         return asdict(self)
 
 
-def _write_json(path: Path, data: bytes) -> None:
-    """The JSON beside an entry's scenario, through a temporary file and a rename."""
-    temporary = temporary_beside(path)
-    try:
-        with os.fdopen(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644), "wb") as stream:
-            stream.write(data)
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-
-
 def save(
     scenario: Scenario,
     *,
@@ -97,7 +84,8 @@ def save(
     entry = CorpusEntry(name, property, graph, seed, message, tick, time, status, duration, f"{name}.xml")
     write(scenario, folder / entry.scenario_file)  # the project's writer: atomic for regular files
     text = json.dumps(entry.to_dict(), indent=2, sort_keys=True) + "\n"
-    _write_json(folder / f"{name}.json", text.encode())
+    with replace_atomically(folder / f"{name}.json", mode=0o644, encoding="utf-8") as stream:
+        stream.write(text)  # 0o644: package data, readable by all whatever the umask
     return entry
 
 

@@ -7,20 +7,11 @@ Numbers are written in the shortest positional form that reads back to the same 
 read back before it is returned or written, and what cannot be expressed (a control character, a
 non-finite number, a time step that is not positive) is a ``ScenarioWriteError`` naming the element.
 
-How ``write`` treats its target:
-
-- a regular file (or none yet) is replaced atomically: the document goes to a temporary file in the
-  same directory, which then takes the target's name, so an interrupted write leaves the old file
-  intact; the new file keeps the old one's permissions (a new one gets the default of the umask);
-- a symlink is followed: the file it points to is replaced, the link stays;
-- a regular file with several hard links is rewritten in place, so that every name sees the new
-  content (not atomically);
-- anything else (a FIFO, a character device, ``/dev/stdout``) is opened and written directly.
-
-The temporary file has no name while it is written (``O_TMPFILE`` where the system has it), so even
-a killed process leaves none behind; elsewhere a named one is removed whatever the exception, and
-one a killed writer left is removed by the next write to the same target
-(`scenario_library.temporary_files`).
+``write`` replaces its target with `scenario_library.temporary_files.replace_atomically`: a regular
+file atomically through a temporary file that keeps its permissions (nameless while written where
+the system allows, so even a killed process leaves none behind), a symlink's target with the link
+kept, a hard-linked file in place, a FIFO or device directly; a directory is refused. A path naming
+an open descriptor (``/dev/stdout``, ``/dev/fd/N``) is written through that descriptor.
 """
 
 from __future__ import annotations
@@ -29,10 +20,8 @@ import contextlib
 import math
 import os
 import re
-import stat
 from collections.abc import Iterator
 from decimal import Decimal
-from pathlib import Path
 
 import numpy as np
 from lxml import etree
@@ -66,7 +55,7 @@ from scenario_library.commonroad.model import (
     Vertices,
 )
 from scenario_library.commonroad.reader import read_bytes
-from scenario_library.temporary_files import temporary_beside
+from scenario_library.temporary_files import replace_atomically
 
 __all__ = [
     "decimal_text",
@@ -141,25 +130,8 @@ def write(scenario: Scenario, path: str | os.PathLike[str], *, pretty: bool = Tr
     if descriptor is not None:
         _write_all(descriptor, data)
         return
-    target = Path(os.path.realpath(name))
-    try:
-        info: os.stat_result | None = target.stat()
-    except FileNotFoundError:
-        info = None
-    if info is not None and stat.S_ISDIR(info.st_mode):
-        raise IsADirectoryError(f"cannot write a scenario to the directory {name!r}")
-    if info is not None and not stat.S_ISREG(info.st_mode):
-        with open(target, "wb") as handle:  # a FIFO or a device: written as it is
-            handle.write(data)
-        return
-    if info is not None and info.st_nlink > 1:
-        with open(target, "r+b") as handle:  # every hard link sees the new content
-            handle.truncate(0)
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        return
-    _replace_atomically(target, data, info)
+    with replace_atomically(name) as handle:
+        handle.write(data)
 
 
 _DESCRIPTOR_PATH = re.compile(r"/(?:dev/fd|proc/self/fd)/(\d+)|/dev/(stdout|stderr)")
@@ -183,60 +155,6 @@ def _write_all(descriptor: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
         view = view[os.write(descriptor, view) :]
-
-
-def _replace_atomically(target: Path, data: bytes, info: os.stat_result | None) -> None:
-    """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``."""
-    temporary = temporary_beside(target)
-    try:
-        if not _link_anonymous(temporary, data, info):
-            flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
-            _fill(os.open(temporary, flags, 0o666), data, info)
-        os.replace(temporary, target)
-    finally:
-        temporary.unlink(missing_ok=True)
-
-
-def _fill(descriptor: int, data: bytes, info: os.stat_result | None, *, keep_open: bool = False) -> None:
-    """Write ``data`` to the new file, give it the permissions (and, if allowed, the owner) of the
-    file it replaces, sync it and close it (unless ``keep_open``)."""
-    try:
-        if info is not None:
-            os.fchmod(descriptor, stat.S_IMODE(info.st_mode))
-            with contextlib.suppress(PermissionError):
-                os.fchown(descriptor, info.st_uid, info.st_gid)
-        _write_all(descriptor, data)
-        os.fsync(descriptor)
-    finally:
-        if not keep_open:
-            os.close(descriptor)
-
-
-_ANONYMOUS = {"works": hasattr(os, "O_TMPFILE") and os.path.isdir("/proc/self/fd")}
-"""Whether nameless files can be given a name here; set to false by the first failure (some
-sandboxes refuse the link through ``/proc``), so that no later write is made twice."""
-
-
-def _link_anonymous(temporary: Path, data: bytes, info: os.stat_result | None) -> bool:
-    """Write ``data`` to a nameless file (Linux ``O_TMPFILE``) and only then give it the name
-    ``temporary``; ``False`` where the system or the file system cannot, and nothing is left."""
-    flag = getattr(os, "O_TMPFILE", None)
-    if flag is None or not _ANONYMOUS["works"]:
-        return False
-    try:
-        descriptor = os.open(temporary.parent, flag | os.O_WRONLY, 0o666)
-    except OSError:
-        return False
-    try:
-        _fill(descriptor, data, info, keep_open=True)
-        try:
-            os.link(f"/proc/self/fd/{descriptor}", temporary, follow_symlinks=True)
-        except OSError:  # e.g. EXDEV where /proc's link leads to another mount
-            _ANONYMOUS["works"] = False
-            return False
-    finally:
-        os.close(descriptor)
-    return True
 
 
 def to_bytes(scenario: Scenario, *, pretty: bool = True) -> bytes:

@@ -304,36 +304,28 @@ def test_a_directory_is_refused(tmp_path: Path) -> None:
     assert os.listdir(tmp_path) == []
 
 
-def test_no_temporary_file_is_left_when_writing_fails(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+@pytest.mark.parametrize(
+    "failure",
+    [OSError(28, "No space left on device"), KeyboardInterrupt()],
+    ids=["disk full", "interrupt"],
+)
+@pytest.mark.parametrize("existing", [True, False], ids=["replacing", "new"])
+def test_a_failed_or_interrupted_write_leaves_the_old_file_and_no_temporary(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, failure: BaseException, existing: bool
 ) -> None:
     path = tmp_path / "scenario.xml"
-    path.write_bytes(b"old content")
+    if existing:
+        path.write_bytes(b"old content")
 
-    def full(descriptor: int, data: object) -> int:
-        raise OSError(28, "No space left on device")
+    def fail(descriptor: int) -> None:
+        raise failure
 
-    monkeypatch.setattr(writer_module.os, "write", full)
-    with pytest.raises(OSError, match="No space left"):
+    monkeypatch.setattr(writer_module.os, "fsync", fail)
+    with pytest.raises(type(failure)):
         write(_scenario(), path)
     monkeypatch.undo()
-    assert path.read_bytes() == b"old content"
-    assert os.listdir(tmp_path) == ["scenario.xml"]
-
-
-def test_an_interrupt_while_writing_leaves_no_temporary_file(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    path = tmp_path / "scenario.xml"
-
-    def interrupted(descriptor: int) -> None:
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(writer_module.os, "fsync", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        write(_scenario(), path)
-    monkeypatch.undo()
-    assert os.listdir(tmp_path) == []
+    assert os.listdir(tmp_path) == (["scenario.xml"] if existing else [])
+    assert not existing or path.read_bytes() == b"old content"
 
 
 def _nameless_files_can_be_linked(directory: Path) -> bool:
