@@ -16,14 +16,13 @@ the domain facts). Exit codes, the worst verdict deciding:
 from __future__ import annotations
 
 import argparse
-import importlib
-import inspect
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from arbiter.errors import ArbiterError
+from arbiter.errors import UsageError
+from arbiter.resolve import call_factory, resolve
 from arbitration.arbitrator import Arbitrator
 from arbitration.domain import Domain
 from verification.errors import VerificationError
@@ -39,7 +38,6 @@ __all__ = [
     "load_target",
     "parse_steps",
     "register",
-    "resolve",
     "run",
 ]
 
@@ -48,8 +46,9 @@ DEFAULT_TIMEOUT_S = 60.0
 DEFAULT_K = 3
 
 
-class GraphSpecError(ArbiterError, ValueError):
-    """A ``module:attr`` argument that does not name an importable graph or domain."""
+class GraphSpecError(UsageError, ValueError):
+    """A ``--graph`` or ``--domain`` that names no graph or domain, or a bad ``--step`` or ``--timeout``
+    (resolving ``module:attr`` itself fails with the shared resolver's `UsageError`)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
             k=args.k if args.k > 0 else None,
             steps=steps,
         )
-    except (GraphSpecError, VerificationError) as error:
+    except (UsageError, VerificationError) as error:
         print(f"arbiter verify: {_one_line(error)}", file=sys.stderr)
         return BAD_INPUT
     print(report.table())
@@ -152,35 +151,11 @@ def run(args: argparse.Namespace) -> int:
     return report.exit_code
 
 
-def resolve(spec: str) -> Any:
-    """The object ``module:attr`` names (``attr`` may be dotted)."""
-    module_name, colon, attribute = spec.partition(":")
-    if not colon or not module_name or not attribute:
-        raise GraphSpecError(f"expected module:attr, got {spec!r}")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as error:
-        raise GraphSpecError(f"cannot import module {module_name!r}: {error}") from None
-    except SyntaxError as error:
-        raise GraphSpecError(
-            f"module {module_name!r} has a syntax error: {error.filename}, line {error.lineno}: {error.msg}"
-        ) from None
-    except Exception as error:  # the module's own code raised while importing
-        raise GraphSpecError(f"importing module {module_name!r} raised {_described(error)}") from None
-    value: Any = module
-    for part in attribute.split("."):
-        try:
-            value = getattr(value, part)
-        except AttributeError:
-            raise GraphSpecError(f"module {module_name!r} has no attribute {attribute!r}") from None
-    return value
-
-
 def load_target(graph: str, domain: str | None = None) -> Target:
     """Resolve ``--graph`` (and ``--domain``) into what to verify."""
-    value = resolve(graph)
+    value = resolve(graph, "--graph")
     if callable(value) and not isinstance(value, Arbitrator):
-        value = _called(graph, value)
+        value = call_factory(value, graph, "--graph")
     root: Any
     found_domain: Any = None
     steps: Mapping[str, float] = {}
@@ -198,36 +173,14 @@ def load_target(graph: str, domain: str | None = None) -> Target:
     if not isinstance(root, Arbitrator):
         raise GraphSpecError(f"{graph} gives {type(root).__name__} as root, not an arbitrator")
     if domain is not None:
-        found_domain = resolve(domain)
+        found_domain = resolve(domain, "--domain")
         if callable(found_domain) and not isinstance(found_domain, Domain):
-            found_domain = _called(domain, found_domain)
+            found_domain = call_factory(found_domain, domain, "--domain")
     if found_domain is not None and not isinstance(found_domain, Domain):
         raise GraphSpecError(f"the domain is {type(found_domain).__name__}, not a Domain")
     if found_domain is None:
         found_domain = root.domain  # a root built with its domain proves under it
     return Target(root, found_domain, steps, invariants)
-
-
-def _called(spec: str, factory: Any) -> Any:
-    """``factory()``, its failure turned into a :class:`GraphSpecError` naming ``spec``."""
-    try:
-        signature = inspect.signature(factory)
-    except (TypeError, ValueError):
-        signature = None
-    if signature is not None:
-        try:
-            signature.bind()
-        except TypeError as error:
-            raise GraphSpecError(f"{spec} must take no arguments: {error}") from None
-    try:
-        return factory()
-    except Exception as error:
-        raise GraphSpecError(f"{spec} raised {_described(error)}") from None
-
-
-def _described(error: BaseException) -> str:
-    text = str(error).strip()
-    return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
 def _one_line(error: BaseException) -> str:

@@ -35,14 +35,19 @@ def test_a_module_with_a_syntax_error_is_a_usage_error(
 ) -> None:
     (tmp_path / "broken_graph_module.py").write_text("def graph(:\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    with pytest.raises(UsageError, match="SyntaxError"):
+    with pytest.raises(UsageError, match=r"module 'broken_graph_module' has a syntax error: .*line 1"):
         resolve("broken_graph_module:graph")
     sys.modules.pop("broken_graph_module", None)
 
 
-def test_a_factory_that_raises_is_a_usage_error() -> None:
+def test_a_factory_that_raises_or_needs_arguments_is_a_usage_error() -> None:
     def factory() -> None:
         raise RuntimeError("no map")
 
-    with pytest.raises(UsageError, match=r"building it failed \(RuntimeError: no map\)"):
+    def needy(size: int) -> None:
+        raise AssertionError("never called")
+
+    with pytest.raises(UsageError, match=r"--graph 'm:factory': building it raised RuntimeError: no map"):
         call_factory(factory, "m:factory")
+    with pytest.raises(UsageError, match=r"--domain 'm:needy': a factory must take no arguments"):
+        call_factory(needy, "m:needy", "--domain")

@@ -6,22 +6,13 @@ from pathlib import Path
 
 import pytest
 
-from arbiter.resolve import call_factory, resolve
+from arbiter.simulate import load_experiment
 from property_tests import check_all
 from property_tests.corpus import CORPUS_DIR, CorpusEntry, CorpusError, entries, save
 from scenario_library.commonroad import read
-from simulation import Experiment, simulate
+from simulation import simulate
 
 ENTRIES = list(entries())
-
-
-def _graph(spec: str) -> tuple[object, object]:
-    target = resolve(spec)
-    graph = call_factory(target, spec) if callable(target) and not hasattr(target, "tick") else target
-    if isinstance(graph, Experiment):
-        return graph.graph, graph.situation
-    module = resolve(spec.partition(":")[0] + ":situation")
-    return graph, module
 
 
 def test_the_corpus_is_not_empty() -> None:
@@ -30,8 +21,10 @@ def test_the_corpus_is_not_empty() -> None:
 
 @pytest.mark.parametrize("entry", ENTRIES, ids=[e.name for e in ENTRIES])
 def test_each_entry_replays_as_recorded(entry: CorpusEntry) -> None:
-    graph, extract = _graph(entry.graph)
-    run = simulate(entry.scenario(), graph, extract, duration=entry.duration, seed=entry.seed)  # type: ignore[arg-type]
+    experiment = load_experiment(entry.graph)
+    run = simulate(
+        entry.scenario(), experiment.graph, experiment.situation, duration=entry.duration, seed=entry.seed
+    )
     verdict = next(v for v in check_all(run) if v.property == entry.property)
     if entry.status == "fixed":
         assert verdict.holds, verdict.to_dict()
