@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from arbiter.output import silence_stdout
 
@@ -19,6 +20,7 @@ __all__ = [
     "COMMANDS",
     "EXIT_BROKEN_PIPE",
     "EXIT_INTERRUPTED",
+    "add_command",
     "build_parser",
     "main",
 ]
@@ -27,6 +29,21 @@ COMMANDS: tuple[str, ...] = ("demo", "verify", "simulate", "fuzz", "replay", "re
 
 EXIT_INTERRUPTED = 130
 EXIT_BROKEN_PIPE = 141
+
+
+def add_command(
+    subparsers: Any, name: str, *, help: str, doc: str | None, run: Callable[[argparse.Namespace], int]
+) -> argparse.ArgumentParser:
+    """Add the sub-command ``name``: listed with ``help``, described by ``doc`` (its module's
+    docstring) past the first paragraph as written, running ``run``."""
+    parser: argparse.ArgumentParser = subparsers.add_parser(
+        name,
+        help=help,
+        description=doc.split("\n\n", 1)[1] if doc else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.set_defaults(func=run)
+    return parser
 
 
 def build_parser() -> argparse.ArgumentParser:

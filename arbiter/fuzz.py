@@ -21,7 +21,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from arbiter.cli import add_command
 from arbiter.errors import UsageError
+from arbiter.simulate import DEFAULT_GRAPH
 
 __all__ = ["DEFAULT_DB", "DEFAULT_KEEP", "register", "run"]
 
@@ -35,13 +37,8 @@ shrinks and keeps failures only when ``--keep`` is given."""
 
 def register(subparsers: Any) -> None:
     """Add the ``fuzz`` sub-command."""
-    from arbiter.simulate import DEFAULT_GRAPH
-
-    parser = subparsers.add_parser(
-        "fuzz",
-        help="run a property campaign of generated traffic",
-        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    parser = add_command(
+        subparsers, "fuzz", help="run a property campaign of generated traffic", doc=__doc__, run=run
     )
     parser.add_argument(
         "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
@@ -72,7 +69,6 @@ def register(subparsers: Any) -> None:
         f" (with --baseline default {DEFAULT_KEEP})",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    parser.set_defaults(func=run)
 
 
 def _check(args: argparse.Namespace) -> None:

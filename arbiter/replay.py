@@ -11,20 +11,21 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from arbiter.cli import add_command
 from arbiter.errors import UsageError
+from arbiter.simulate import DEFAULT_GRAPH
 
 __all__ = ["register", "run"]
 
 
 def register(subparsers: Any) -> None:
     """Add the ``replay`` sub-command."""
-    from arbiter.simulate import DEFAULT_GRAPH
-
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "replay",
         help="re-run a kept failure (corpus entry or campaign seed)",
-        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        doc=__doc__,
+        run=run,
     )
     parser.add_argument("file", nargs="?", type=Path, metavar="FILE", help="corpus entry (.json or .xml)")
     parser.add_argument(
@@ -37,12 +38,10 @@ def register(subparsers: Any) -> None:
         "--trace", default=None, metavar="OUT.jsonl", help="per-tick JSON lines ('-': stdout)"
     )
     parser.add_argument("--plot", default=None, metavar="OUT.png", help="behavior and top-down plot")
-    parser.set_defaults(func=run)
 
 
 def _target(args: argparse.Namespace) -> tuple[Any, str, float, int]:
     """The scenario, graph spec, duration and seed to replay."""
-    from arbiter.simulate import DEFAULT_GRAPH
     from property_tests import DEFAULT_ODD
     from property_tests.corpus import CorpusError, read_entry
     from property_tests.strategies import seeded_scenario

@@ -15,6 +15,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from arbiter.cli import add_command
 from arbiter.errors import UsageError
 
 __all__ = ["register", "run", "write"]
@@ -22,11 +23,8 @@ __all__ = ["register", "run", "write"]
 
 def register(subparsers: Any) -> None:
     """Add the ``report`` sub-command."""
-    parser = subparsers.add_parser(
-        "report",
-        help="write the safety-case report of an evidence bundle",
-        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+    parser = add_command(
+        subparsers, "report", help="write the safety-case report of an evidence bundle", doc=__doc__, run=run
     )
     parser.add_argument(
         "evidence",
@@ -38,7 +36,6 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--graph", default=None, metavar="MODULE:ATTR", help="the current graph, to detect stale proofs"
     )
-    parser.set_defaults(func=run)
 
 
 def write(evidence: Any, out: Path, graph: str | None = None) -> int:

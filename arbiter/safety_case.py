@@ -18,7 +18,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from arbiter.cli import add_command
 from arbiter.errors import UsageError
+from arbiter.simulate import DEFAULT_GRAPH
 
 __all__ = ["DEFAULT_EXAMPLES", "register", "run"]
 
@@ -27,13 +29,12 @@ DEFAULT_EXAMPLES = 32
 
 def register(subparsers: Any) -> None:
     """Add the ``safety-case`` sub-command."""
-    from arbiter.simulate import DEFAULT_GRAPH
-
-    parser = subparsers.add_parser(
+    parser = add_command(
+        subparsers,
         "safety-case",
         help="collect evidence (proofs, scenarios, campaign) and write the safety-case report",
-        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        doc=__doc__,
+        run=run,
     )
     parser.add_argument(
         "--graph", default=DEFAULT_GRAPH, metavar="MODULE:ATTR", help=f"default: {DEFAULT_GRAPH}"
@@ -56,7 +57,6 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
     parser.add_argument("--timeout", type=float, default=30.0, metavar="S", help="Z3 budget per property")
     parser.add_argument("-o", "--out", type=Path, required=True, metavar="OUT_DIR", help="output directory")
-    parser.set_defaults(func=run)
 
 
 def _readable(path: Path) -> None:
