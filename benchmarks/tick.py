@@ -77,21 +77,18 @@ def all_invocable_thresholds() -> list[float]:
     return [float(index % 50) for index in range(FLAT)]
 
 
+def _numbered(index: int, threshold: float) -> Behavior:
+    """Behavior ``B{index}``: invocable above ``threshold``, committed, commanding its index."""
+    return Behavior(f"B{index}", invocation=x_var > threshold, commitment=COMMITTED, command=constant(index))
+
+
 def ours_cost_graph() -> PriorityArbitrator:
     def costs(candidates: Sequence[Candidate], context: Any) -> list[float]:
         return [float(candidate.command) for candidate in candidates]
 
     urban = CostArbitrator("URBAN_DRIVING", costs, hysteresis=1.0)
     for index, threshold in enumerate(cost_thresholds()):
-        urban.add(
-            Behavior(
-                f"B{index}",
-                invocation=x_var > threshold,
-                commitment=COMMITTED,
-                command=constant(index),
-            ),
-            interruptable=True,
-        )
+        urban.add(_numbered(index, threshold), interruptable=True)
     root = PriorityArbitrator("ROOT")
     root.add(urban)
     root.add(Behavior("SafeStop", invocation=True, command=lambda c: -1), fallback=True)
@@ -101,14 +98,7 @@ def ours_cost_graph() -> PriorityArbitrator:
 def ours_flat_graph(thresholds: list[float]) -> PriorityArbitrator:
     root = PriorityArbitrator("ROOT")
     for index, threshold in enumerate(thresholds):
-        root.add(
-            Behavior(
-                f"B{index}",
-                invocation=x_var > threshold,
-                commitment=COMMITTED,
-                command=constant(index),
-            )
-        )
+        root.add(_numbered(index, threshold))
     return root
 
 

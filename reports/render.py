@@ -196,34 +196,34 @@ def _heat_pairs(axes: Sequence[Mapping[str, Any]]) -> list[tuple[str, str]]:
     return pairs or ([(names[0], names[1])] if len(names) >= 2 else [])
 
 
+def _minima(evidence: Evidence, margins: list[Any], metric: str) -> list[Any]:
+    """A metric's minimum per run: the scenario runs', then the campaign's."""
+    return [r.metrics.get(metric) for r in evidence.scenarios] + [m[metric] for m in margins]
+
+
 def figures(evidence: Evidence) -> dict[str, dict[str, str]]:
     """Every figure's SVG by file name (``figures/...``), in groups: ``graph``, ``margins``, ``odd``
     and ``timelines`` (the built-in and file scenario runs, then the worst campaign runs)."""
     order = [str(n["name"]) for n in evidence.structure if n["kind"] == "behavior"]
     campaign = evidence.campaign
     margins = campaign["margins"] if campaign is not None else []
-    ttc = [r.metrics.get("min_ttc") for r in evidence.scenarios] + [m["min_ttc"] for m in margins]
-    thw = [r.metrics.get("min_headway") for r in evidence.scenarios] + [m["min_headway"] for m in margins]
     runs = f"{len(evidence.scenarios)} scenario runs" + (
         f" and {len(margins)} campaign runs" if campaign else ""
     )
     groups: dict[str, dict[str, str]] = {
         "graph": {"figures/graph.svg": graph_figure(evidence.structure, evidence.selections)},
         "margins": {
-            "figures/ttc.svg": histogram(
-                [float(v) for v in ttc if v is not None],
-                f"minimum TTC per run ({runs})",
+            f"figures/{name}.svg": histogram(
+                [float(v) for v in minima if v is not None],
+                f"minimum {what} per run ({runs})",
                 "s",
-                threshold=TTC_THRESHOLD,
-                high=10.0,
-            ),
-            "figures/thw.svg": histogram(
-                [float(v) for v in thw if v is not None],
-                f"minimum time headway per run ({runs})",
-                "s",
-                threshold=THW_THRESHOLD,
-                high=4.0,
-            ),
+                threshold=threshold,
+                high=high,
+            )
+            for name, what, threshold, high, minima in (
+                ("ttc", "TTC", TTC_THRESHOLD, 10.0, _minima(evidence, margins, "min_ttc")),
+                ("thw", "time headway", THW_THRESHOLD, 4.0, _minima(evidence, margins, "min_headway")),
+            )
         },
         "odd": {},
         "timelines": {},
