@@ -20,7 +20,7 @@ import contextlib
 import math
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from decimal import Decimal
 
 import numpy as np
@@ -281,6 +281,11 @@ def _ref(parent: _Element, tag: str, ref: int) -> None:
     _sub(parent, tag).set("ref", str(ref))
 
 
+def _refs(parent: _Element, tag: str, refs: Iterable[int]) -> None:
+    for ref in refs:
+        _ref(parent, tag, ref)
+
+
 def _value(parent: _Element, tag: str, value: ExactOrInterval) -> None:
     element = _sub(parent, tag)
     if isinstance(value, Interval):
@@ -343,8 +348,7 @@ def _position(parent: _Element, position: Position) -> None:
     if isinstance(position, np.ndarray):
         _point(element, "point", position)
     elif isinstance(position, LaneletSet):
-        for ref in position.lanelet_ids:
-            _ref(element, "lanelet", ref)
+        _refs(element, "lanelet", position.lanelet_ids)
     else:
         _shapes(element, position)
 
@@ -420,20 +424,16 @@ def _stop_line(parent: _Element, stop_line: StopLine) -> None:
         _point(element, "point", stop_line.start)
         _point(element, "point", stop_line.end)
     _text(element, "lineMarking", stop_line.line_marking)
-    for ref in stop_line.traffic_sign_refs:
-        _ref(element, "trafficSignRef", ref)
-    for ref in stop_line.traffic_light_refs:
-        _ref(element, "trafficLightRef", ref)
+    _refs(element, "trafficSignRef", stop_line.traffic_sign_refs)
+    _refs(element, "trafficLightRef", stop_line.traffic_light_refs)
 
 
 def _lanelet(element: _Element, lanelet: Lanelet) -> None:
     element.set("id", str(lanelet.lanelet_id))
     _bound(element, "leftBound", lanelet.left_vertices, lanelet.line_marking_left_vertices)
     _bound(element, "rightBound", lanelet.right_vertices, lanelet.line_marking_right_vertices)
-    for ref in lanelet.predecessors:
-        _ref(element, "predecessor", ref)
-    for ref in lanelet.successors:
-        _ref(element, "successor", ref)
+    _refs(element, "predecessor", lanelet.predecessors)
+    _refs(element, "successor", lanelet.successors)
     for tag, neighbour, same in (
         ("adjacentLeft", lanelet.adjacent_left, lanelet.adjacent_left_same_direction),
         ("adjacentRight", lanelet.adjacent_right, lanelet.adjacent_right_same_direction),
@@ -450,10 +450,8 @@ def _lanelet(element: _Element, lanelet: Lanelet) -> None:
         _text(element, "userOneWay", user)
     for user in lanelet.user_bidirectional:
         _text(element, "userBidirectional", user)
-    for ref in lanelet.traffic_signs:
-        _ref(element, "trafficSignRef", ref)
-    for ref in lanelet.traffic_lights:
-        _ref(element, "trafficLightRef", ref)
+    _refs(element, "trafficSignRef", lanelet.traffic_signs)
+    _refs(element, "trafficLightRef", lanelet.traffic_lights)
 
 
 def _traffic_sign(element: _Element, sign: TrafficSign) -> None:
@@ -494,14 +492,12 @@ def _intersection(element: _Element, intersection: Intersection) -> None:
             ("successorsStraight", incoming.successors_straight),
             ("successorsLeft", incoming.successors_left),
         ):
-            for ref in refs:
-                _ref(part, tag, ref)
+            _refs(part, tag, refs)
         if incoming.left_of is not None:
             _ref(part, "isLeftOf", incoming.left_of)
     if intersection.crossings:
         crossing = _sub(element, "crossing")
-        for ref in intersection.crossings:
-            _ref(crossing, "crossingLanelet", ref)
+        _refs(crossing, "crossingLanelet", intersection.crossings)
 
 
 def _occupancies(parent: _Element, occupancies: tuple[Occupancy, ...]) -> None:

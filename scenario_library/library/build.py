@@ -138,6 +138,12 @@ def _around(heading: float, tolerance: float) -> Interval:
     return Interval(round(heading - tolerance, 6), round(heading + tolerance, 6))
 
 
+def _parking_problem(start: Pose, spot: Pose, last_step: int) -> PlanningProblem:
+    """Start at rest at ``start``, park in ``spot`` (facing its way within 25 degrees) by ``last_step``."""
+    goal = _rect_goal(spot, 5.0, SPOT_PITCH)
+    return _problem(1, start, 0.0, goal, (1, last_step), _around(spot.heading, math.radians(25.0)))
+
+
 def _turn(
     b: MapBuilder,
     section: Section,
@@ -253,14 +259,7 @@ def paper_route() -> Scenario:
     goal_spot = spots[7]
     parked = [_parked_car(900 + i, spot) for i, spot in enumerate(spots) if i in (0, 2, 4, 6, 9)]
     start = campus.pose(1, 10.0)
-    problem = _problem(
-        1,
-        start,
-        0.0,
-        _rect_goal(goal_spot, 5.0, SPOT_PITCH),
-        (1, 6000),
-        _around(goal_spot.heading, math.radians(25.0)),
-    )
+    problem = _parking_problem(start, goal_spot, 6000)
     return _scenario(
         "paper_route",
         b,
@@ -599,14 +598,7 @@ def emergency_in_parking() -> Scenario:
     walker = _facing(points, speeds, aisle.heading + math.pi / 2)
     pedestrian = vehicle(800, walker, obstacle_type="pedestrian", length=0.6, width=0.6)
     start = access.pose(0, 52.0)
-    problem = _problem(
-        1,
-        start,
-        0.0,
-        _rect_goal(goal_spot, 5.0, SPOT_PITCH),
-        (1, 1200),
-        _around(goal_spot.heading, math.radians(25.0)),
-    )
+    problem = _parking_problem(start, goal_spot, 1200)
     return _scenario(
         "emergency_in_parking",
         b,

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import pytest
 
-from arbitration import CostArbitrator, iter_options
+from arbitration import Arbitrator, CostArbitrator, iter_options
 from arbitration.graph import leaves
 from behaviors import parameters as p
 from behaviors.costs import CostInputs, ManeuverCost, maneuver_cost
@@ -40,17 +41,31 @@ PAPER_BEHAVIORS = {
 }
 
 
+@pytest.mark.parametrize(
+    ("factory", "ranked"),
+    [
+        (
+            automated_driving,
+            [
+                "OutOfDomainStop",
+                "AVOID_COLLISION_IN_LAST_RESORT",
+                "PARKING",
+                "CrossIntersection",
+                "URBAN_DRIVING",
+                "HIGHWAY_DRIVING",
+                "SafeStop",
+            ],
+        ),
+        (paper_experiment, ["OutOfDomainStop", "ParkNearGoal", "URBAN_DRIVING", "SafeStop"]),
+    ],
+    ids=["automated_driving (Section III-D)", "paper_experiment (Fig. 5)"],
+)
+def test_the_roots_options_in_priority_order(factory: Callable[[], Arbitrator], ranked: list[str]) -> None:
+    assert [placement.option.name for placement in factory().options] == ranked
+
+
 def test_automated_driving_composes_section_iii_d() -> None:
     root = automated_driving()
-    assert [placement.option.name for placement in root.options] == [
-        "OutOfDomainStop",
-        "AVOID_COLLISION_IN_LAST_RESORT",
-        "PARKING",
-        "CrossIntersection",
-        "URBAN_DRIVING",
-        "HIGHWAY_DRIVING",
-        "SafeStop",
-    ]
     assert all(placement.interruptable for placement in root.options)  # the emergency branch can take over
     assert root.options[-1].fallback
     kinds = {option.name: option.kind for option in iter_options(root)}
@@ -62,14 +77,7 @@ def test_automated_driving_composes_section_iii_d() -> None:
 
 
 def test_paper_experiment_is_fig_5() -> None:
-    root = paper_experiment()
-    assert [placement.option.name for placement in root.options] == [
-        "OutOfDomainStop",
-        "ParkNearGoal",
-        "URBAN_DRIVING",
-        "SafeStop",
-    ]
-    urban = root.options[2].option
+    urban = paper_experiment().options[2].option
     assert isinstance(urban, CostArbitrator)
     assert [placement.option.name for placement in urban.options] == [
         "FollowEgoLane",

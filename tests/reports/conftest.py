@@ -8,9 +8,11 @@ from typing import Any
 
 import pytest
 
-from reports.evidence import Evidence
+from arbitration import PriorityArbitrator
+from reports.evidence import Evidence, structure
 from reports.runs import file_sha256
 from scenario_library import library
+from tests.reports.support import leaf
 
 SHA = "0" * 64
 REAL_FILE = Path(__file__).resolve().parents[1] / "data" / "commonroad" / "USA_US101-3_3_T-1.xml"
@@ -86,18 +88,11 @@ def passing_data() -> dict[str, Any]:
     cut_in, crossing = library.path("cut_in"), library.path("pedestrian_crossing")
     return {
         "schema_version": "2",
-        "structure": [
-            {
-                "name": "ROOT",
-                "kind": "priority",
-                "options": [
-                    {"name": "FollowEgoLane", "interruptable": True, "fallback": False},
-                    {"name": "SafeStop", "interruptable": True, "fallback": True},
-                ],
-            },
-            {"name": "FollowEgoLane", "kind": "behavior"},
-            {"name": "SafeStop", "kind": "behavior"},
-        ],
+        "structure": structure(
+            PriorityArbitrator("ROOT")
+            .add(leaf("FollowEgoLane"), interruptable=True)
+            .add(leaf("SafeStop"), interruptable=True, fallback=True)
+        ),
         "configuration": {
             "graph": "ROOT",
             "spec": "tests:graph",

@@ -6,9 +6,12 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
+from arbitration import CostArbitrator, PriorityArbitrator
+from reports.evidence import structure
 from reports.figures import heat_map, histogram
 from reports.graph_figure import NEVER, graph_figure, shade, shares
 from reports.timeline import NO_DECISION, timeline
+from tests.reports.support import leaf
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -94,27 +97,11 @@ def test_timeline_rows_follow_the_graph_and_bars_the_time() -> None:
     assert bars[0].get("y") == bars[3].get("y")
 
 
-_STRUCTURE = [
-    {
-        "name": "ROOT",
-        "kind": "priority",
-        "options": [
-            {"name": "INNER", "interruptable": True, "fallback": False},
-            {"name": "Stop", "interruptable": False, "fallback": True},
-        ],
-    },
-    {
-        "name": "INNER",
-        "kind": "cost",
-        "options": [
-            {"name": "A", "interruptable": True, "fallback": False},
-            {"name": "B", "interruptable": True, "fallback": False},
-        ],
-    },
-    {"name": "A", "kind": "behavior"},
-    {"name": "B", "kind": "behavior"},
-    {"name": "Stop", "kind": "behavior"},
-]
+_INNER = CostArbitrator("INNER", lambda candidates, context: [0.0] * len(candidates))
+_INNER.add(leaf("A"), interruptable=True).add(leaf("B"), interruptable=True)
+_STRUCTURE = structure(
+    PriorityArbitrator("ROOT").add(_INNER, interruptable=True).add(leaf("Stop"), fallback=True)
+)
 
 
 def test_graph_shares_sum_up_the_tree() -> None:

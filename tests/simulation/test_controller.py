@@ -36,13 +36,17 @@ from simulation.idm import equilibrium_gap
 DT = 0.1
 
 
-def straight(length: float = 2000.0, speed: float = 20.0, open_end: bool = True) -> CorridorCommand:
+def straight(
+    length: float = 2000.0, speed: float = 20.0, open_end: bool = True, stop: float | None = None
+) -> CorridorCommand:
+    """A straight 3.5 m lane along x, with a virtual stop line at x = ``stop`` if given."""
     xs = np.linspace(0.0, length, 41)
     return CorridorCommand.of(
         left_bound=np.column_stack([xs, np.full_like(xs, 1.75)]),
         right_bound=np.column_stack([xs, np.full_like(xs, -1.75)]),
         reference=np.column_stack([xs, np.zeros_like(xs)]),
         velocities=np.full_like(xs, speed),
+        stops=() if stop is None else (VirtualStop(stop, "stop line"),),
         open_end=open_end,
     )
 
@@ -103,16 +107,8 @@ def test_acc_holds_the_idm_gap_to_a_slower_leader() -> None:
 @pytest.mark.parametrize("v0", [5.0, 14.0, 25.0])
 def test_a_virtual_stop_is_not_passed(v0: float) -> None:
     controller = TrackingController()
-    base = straight(speed=v0)
     stop_at = 120.0
-    command = CorridorCommand.of(
-        base.left_bound,
-        base.right_bound,
-        base.reference,
-        base.velocities,
-        stops=(VirtualStop(stop_at, "stop line"),),
-        open_end=True,
-    )
+    command = straight(speed=v0, stop=stop_at)
     state = state_from_center(0.0, 0.0, 0.0, v0, BMW_320I)
     for _ in range(600):
         c = controller.control(state, command, DT)
@@ -216,15 +212,7 @@ def test_a_reachable_virtual_stop_is_never_passed(v0: float, margin: float) -> N
     front0 = 0.5 * BMW_320I.length
     distance = v0 * v0 / (2.0 * 8.0) + margin
     stop = front0 + distance
-    base = straight(speed=max(v0, 1.0))
-    command = CorridorCommand.of(
-        base.left_bound,
-        base.right_bound,
-        base.reference,
-        base.velocities,
-        stops=(VirtualStop(stop, "stop line"),),
-        open_end=True,
-    )
+    command = straight(speed=max(v0, 1.0), stop=stop)
     state = state_from_center(0.0, 0.0, 0.0, v0, BMW_320I)
     for _ in range(int(10.0 / DT) + int(distance / max(v0, 1.0) / DT) + 50):
         c = controller.control(state, command, DT)
