@@ -31,6 +31,7 @@ from arbitration.conditions import (
     evaluate_term,
     evaluate_unchecked,
 )
+from tests.arbitration.comparisons import OPS, compare
 
 V = real("ego.velocity", unit="m/s", low=0.0, high=60.0)
 D = real("parking.distance", unit="m", low=0.0)
@@ -319,20 +320,6 @@ ROUNDING = [
     X * 0.1 * Y - Y * X * 0.1,
     X + Y + 0.1,
 ]
-OPS = ["<", "<=", ">", ">=", "==", "!="]
-
-
-def _compare(left: object, op: str, right: object) -> Comparison:
-    made = {
-        "<": lambda a, b: a < b,
-        "<=": lambda a, b: a <= b,
-        ">": lambda a, b: a > b,
-        ">=": lambda a, b: a >= b,
-        "==": lambda a, b: a.eq(b),
-        "!=": lambda a, b: a.ne(b),
-    }[op](left, right)
-    assert isinstance(made, Comparison)
-    return made
 
 
 @given(
@@ -361,7 +348,7 @@ def test_fast_path_agrees_with_the_exact_reference_at_the_boundary(
     for _ in range(abs(steps)):
         rounded = math.nextafter(rounded, math.inf if steps > 0 else -math.inf)
     assume(math.isfinite(rounded))
-    condition = _compare(term, op, rounded)
+    condition = compare(term, op, rounded)
     assert compile_condition(condition)(values) == evaluate_unchecked(condition, values)  # type: ignore[arg-type]
     assert condition.evaluate(values) == evaluate_unchecked(condition, values)  # type: ignore[arg-type]
 

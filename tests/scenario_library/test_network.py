@@ -3,17 +3,15 @@
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 import shapely
 
-from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.library.build import build
 from scenario_library.network import EmptyNetworkError, RoadNetwork, UnknownLaneletError
-from tests.scenario_library.commonroad.support import shared_file_params
+from tests.scenario_library.conftest import MappedProblems
 from tests.scenario_library.roads import W, exit_lane_network, straight_lane
 
 
@@ -110,15 +108,11 @@ def test_speed_limits_come_from_signs() -> None:
     assert not net.is_drivable(net.ids_of_type("parking")[0])
 
 
-@pytest.mark.parametrize("path", shared_file_params(planning_problem=True, lanelets=True))
-def test_initial_states_of_shared_files_lie_on_their_lanelets(path: Path) -> None:
-    scenario = read(path)
-    assert scenario.lanelets and scenario.planning_problems
-    net = RoadNetwork.from_scenario(scenario)
-    for problem in scenario.planning_problems.values():
+def test_initial_states_of_shared_files_lie_on_their_lanelets(mapped_problems: MappedProblems) -> None:
+    net = mapped_problems.net
+    for problem in mapped_problems.problems:
         point = problem.initial_state.point
         assert point is not None
         located = net.locate(float(point[0]), float(point[1]))
         assert located.lanelet_id in net
-        if "intersection_traffic_sign" not in path.name:  # a synthetic problem placed off the map
-            assert located.inside
+        assert located.inside or mapped_problems.off_map

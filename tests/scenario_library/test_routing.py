@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Interval, LaneletSet, PlanningProblem, Rectangle, State
 from scenario_library.library.build import build
 from scenario_library.network import RoadNetwork
@@ -19,7 +17,7 @@ from scenario_library.routing import (
     plan_route,
     route_for_problem,
 )
-from tests.scenario_library.commonroad.support import shared_file_params
+from tests.scenario_library.conftest import MappedProblems
 from tests.scenario_library.roads import exit_lane_network, straight_lane
 
 
@@ -151,13 +149,10 @@ def test_point_e_of_the_paper() -> None:
     assert route.lane_changes_due(right, s, horizon=243.0) == 0
 
 
-@pytest.mark.parametrize("path", shared_file_params(planning_problem=True, lanelets=True))
-def test_routes_on_shared_files(path: Path) -> None:
-    scenario = read(path)
-    assert scenario.lanelets and scenario.planning_problems
-    net = RoadNetwork.from_scenario(scenario)
-    for problem in scenario.planning_problems.values():
-        if "intersection_traffic_sign" in path.name:
+def test_routes_on_shared_files(mapped_problems: MappedProblems) -> None:
+    net = mapped_problems.net
+    for problem in mapped_problems.problems:
+        if mapped_problems.off_map:
             with pytest.raises(RoutingError, match="planning problem 4000"):
                 route_for_problem(net, problem)
             continue

@@ -22,6 +22,7 @@ from arbitration import (
     real,
 )
 from arbitration.conditions import Condition, Not, Variable, all_of, any_of
+from tests.arbitration.comparisons import compare
 
 XS = [real(f"x{i}", low=-4.0, high=4.0) for i in range(3)]
 N = integer("n", low=0, high=3)
@@ -52,8 +53,7 @@ def atoms(draw: Any) -> Condition:
         if kind == "sum":
             term = term + draw(st.sampled_from(XS))
         bound = draw(st.sampled_from(GRID))
-    made: Condition = {"<": term < bound, "<=": term <= bound, ">": term > bound, ">=": term >= bound}[op]
-    return made
+    return compare(term, op, bound)
 
 
 @st.composite

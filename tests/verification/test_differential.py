@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import random
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Iterator, Mapping
 from fractions import Fraction
 from typing import Any
 
@@ -29,6 +29,7 @@ from arbitration import (
 )
 from arbitration.conditions import Comparison, Condition, EnumVariable, Term, evaluate_term, variables_of
 from arbitration.graph import leaves
+from tests.arbitration.comparisons import OPS, compare
 from tests.verification.graphs import XS, atoms, domain, graphs, random_situation, random_state
 from verification import active, bounded, invariant, no_dead_behavior, no_undefined_state, selected
 from verification.compile import Compiler, rational
@@ -244,21 +245,9 @@ def _z3_truth(condition: Condition, values: dict[str, Any]) -> bool:
     return bool(z3.is_true(answer))
 
 
-def _atom(term: Term, op: str, bound: float) -> Condition:
-    made: Callable[[Term, float], Condition] = {
-        "<": lambda a, b: a < b,
-        "<=": lambda a, b: a <= b,
-        ">": lambda a, b: a > b,
-        ">=": lambda a, b: a >= b,
-        "==": lambda a, b: a.eq(b),
-        "!=": lambda a, b: a.ne(b),
-    }[op]
-    return made(term, bound)
-
-
 @given(
     st.sampled_from(FORMS),
-    st.sampled_from(["<", "<=", ">", ">=", "==", "!="]),
+    st.sampled_from(OPS),
     st.booleans(),
     st.integers(0, 2**32 - 1),
 )
@@ -271,7 +260,7 @@ def test_atoms_agree_with_z3_next_to_their_boundary(term: Term, op: str, at_exac
         bound = float(exact)
     assume(isinstance(bound, float) and math.isfinite(bound))
     assert isinstance(bound, float)
-    condition = _atom(term, op, _nudged(bound, rng))
+    condition = compare(term, op, _nudged(bound, rng))
     assert condition.evaluate(values) == _z3_truth(condition, values), (condition, values)
 
 

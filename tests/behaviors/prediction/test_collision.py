@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from behaviors.prediction import collision as c
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, ego_path
+from scenario_library.commonroad import Scenario
 from scenario_library.lane_frame import LaneFrame
 from scenario_library.library import load
 from scenario_library.network import RoadNetwork
@@ -171,48 +172,51 @@ def test_something_driving_into_a_standing_ego_is_imminent_and_not_evadable() ->
     assert a.impact_speed_stop == pytest.approx(10.0)
 
 
+def in_bend(radius: float, degrees: float, speed: float, *, oncoming: bool = False) -> ew.Row:
+    """Car 7 ``degrees`` into the left bend of radius ``radius`` that starts at x = 20 (the roads of
+    ``ew.curved_road`` and ``ew.two_way_curve``): on the ego's lane, or on the inner lane facing it."""
+    th = math.radians(degrees)
+    distance = radius - 3.5 if oncoming else radius  # from the bend's centre (20, radius)
+    x, y = 20.0 + distance * math.sin(th), radius - distance * math.cos(th)
+    return (7, "car", x, y, th + math.pi if oncoming else th, speed)
+
+
+def assess_in_bend(road: Scenario, speed: float, row: ew.Row, framed: bool = False) -> CollisionAssessment:
+    """The assessment for an ego at x = 5 on ``road`` driving ``speed`` with ``row`` about."""
+    return assess_collision(ew.world(road, (5.0, 0.0, 0.0, speed), [row], framed=framed))
+
+
 def test_the_prediction_follows_a_curved_lane() -> None:
     road = ew.curved_road(40.0)
-    angle = math.radians(35.0)
-    on_curve = (7, "car", 20.0 + 40.0 * math.sin(angle), 40.0 * (1.0 - math.cos(angle)), angle, 0.0)
-    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [on_curve]))
+    a = assess_in_bend(road, 12.0, in_bend(40.0, 35.0, 0.0))
     assert a.collision_predicted and a.object_id == 7
     # A car straight ahead, beside the bend: a straight-line prediction would hit it, the lane does not.
-    beside = (8, "car", 50.0, 0.0, 0.0, 0.0)
-    assert not assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [beside])).collision_predicted
+    assert not assess_in_bend(road, 12.0, (8, "car", 50.0, 0.0, 0.0, 0.0)).collision_predicted
 
 
 @pytest.mark.parametrize("angle", [10.0, 20.0, 35.0])
 def test_oncoming_traffic_in_a_bend_keeps_to_its_lane(angle: float) -> None:
     # Leaving the bend towards the ego, its straight-line prediction would cut across the ego's lane.
-    road = ew.two_way_curve(40.0)
-    th = math.radians(angle)
-    inner = 40.0 - 3.5
-    car = (7, "car", 20.0 + inner * math.sin(th), 40.0 - inner * math.cos(th), th + math.pi, 12.0)
-    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 12.0), [car]))
+    a = assess_in_bend(ew.two_way_curve(40.0), 12.0, in_bend(40.0, angle, 12.0, oncoming=True))
     assert not a.collision_predicted and not a.imminent
 
 
-def test_a_slow_car_in_the_bend_ahead_is_predicted_along_the_lane() -> None:
-    road = ew.two_way_curve(40.0)
-    th = math.radians(30.0)
-    car = (7, "car", 20.0 + 40.0 * math.sin(th), 40.0 * (1.0 - math.cos(th)), th, 2.0)
-    a = assess_collision(ew.world(road, (5.0, 0.0, 0.0, 14.0), [car]))
-    assert a.collision_predicted and a.object_id == 7
-    assert a.time_to_collision == pytest.approx((40.0 * th + 15.0 - 4.5) / 12.0, abs=0.3)
-
-
 @pytest.mark.parametrize("framed", [False, True], ids=["map", "lane frame"])
-@pytest.mark.parametrize(("radius", "angle"), [(15.0, 20.0), (15.0, 60.0), (25.0, 45.0)])
-def test_a_slower_car_ahead_in_a_tight_bend_is_caught_up_with_along_its_lane(
-    radius: float, angle: float, framed: bool
+@pytest.mark.parametrize(
+    ("radius", "angle", "speed"),
+    [(40.0, 30.0, 2.0), (15.0, 20.0, 6.0), (15.0, 60.0, 6.0), (25.0, 45.0, 6.0)],
+)
+def test_a_slower_car_ahead_in_a_bend_is_caught_up_with_along_its_lane(
+    radius: float, angle: float, speed: float, framed: bool
 ) -> None:
-    # Its straight line leaves the bend long before the ego gets there: only along the lane do they meet.
-    th = math.radians(angle)
-    car = (7, "car", 20.0 + radius * math.sin(th), radius * (1.0 - math.cos(th)), th, 6.0)
-    a = assess_collision(ew.world(ew.two_way_curve(radius), (5.0, 0.0, 0.0, 14.0), [car], framed=framed))
+    # In a tight bend its straight line leaves the bend long before the ego gets there: only along
+    # the lane do they meet.
+    a = assess_in_bend(ew.two_way_curve(radius), 14.0, in_bend(radius, angle, speed), framed)
     assert a.collision_predicted and a.object_id == 7
-    assert a.time_to_collision == pytest.approx((15.0 + radius * th - 4.5) / 8.0, abs=0.3)
+    closing = 14.0 - speed
+    assert a.time_to_collision == pytest.approx(
+        (15.0 + radius * math.radians(angle) - 4.5) / closing, abs=0.3
+    )
 
 
 def test_off_the_road_the_prediction_runs_straight_ahead() -> None:

@@ -11,6 +11,7 @@ import pytest
 import shapely
 
 from scenario_library import library
+from scenario_library.commonroad import Obstacle, Scenario, State
 from scenario_library.commonroad.writer import to_bytes
 from scenario_library.library.build import BUILDERS, build
 from scenario_library.network import RoadNetwork
@@ -186,12 +187,18 @@ def _lane_of(net: RoadNetwork, point: np.ndarray) -> int:
     return net.locate(float(point[0]), float(point[1])).lanelet_id
 
 
-def test_cut_in_ends_ahead_of_ego_in_its_lane() -> None:
-    scenario = build("cut_in")
+def _encounter(name: str) -> tuple[Scenario, RoadNetwork, State, Obstacle, int]:
+    """A built-in scenario with one other road user: the scenario, its network, the ego's initial
+    state, the other road user and the ego's lanelet."""
+    scenario = build(name)
     net = RoadNetwork.from_scenario(scenario)
     ego = next(iter(scenario.planning_problems.values())).initial_state
-    cutter = next(iter(scenario.obstacles.values()))
-    ego_lane = _lane_of(net, ego.point)
+    other = next(iter(scenario.obstacles.values()))
+    return scenario, net, ego, other, _lane_of(net, ego.point)
+
+
+def test_cut_in_ends_ahead_of_ego_in_its_lane() -> None:
+    _, net, ego, cutter, ego_lane = _encounter("cut_in")
     assert _lane_of(net, cutter.initial_state.point) != ego_lane
     at_4s = cutter.state_at_time(40)
     assert at_4s is not None and _lane_of(net, at_4s.point) == ego_lane
@@ -201,10 +208,7 @@ def test_cut_in_ends_ahead_of_ego_in_its_lane() -> None:
 
 
 def test_pedestrian_crosses_the_ego_lane() -> None:
-    scenario = build("pedestrian_crossing")
-    net = RoadNetwork.from_scenario(scenario)
-    ego_lane = _lane_of(net, next(iter(scenario.planning_problems.values())).initial_state.point)
-    walker = next(iter(scenario.obstacles.values()))
+    _, net, _, walker, ego_lane = _encounter("pedestrian_crossing")
     assert walker.obstacle_type == "pedestrian"
     points = [s.point for s in walker.trajectory]
     inside = [net.polygon(ego_lane).contains(shapely.Point(p)) for p in points]
@@ -213,11 +217,7 @@ def test_pedestrian_crosses_the_ego_lane() -> None:
 
 
 def test_unavoidable_obstacle_needs_emergency_braking() -> None:
-    scenario = build("unavoidable_obstacle")
-    net = RoadNetwork.from_scenario(scenario)
-    ego = next(iter(scenario.planning_problems.values())).initial_state
-    car = next(iter(scenario.obstacles.values()))
-    ego_lane = _lane_of(net, ego.point)
+    scenario, net, ego, car, ego_lane = _encounter("unavoidable_obstacle")
     moving = next(s for s in car.trajectory if s.velocity and s.velocity > 0)
     final = car.trajectory[-1]
     assert net.polygon(ego_lane).contains(shapely.Point(final.point))
