@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -15,9 +14,10 @@ from behaviors import parameters as p
 from behaviors.last_resort import safe_stop_command
 from behaviors.safe_stop import SafeStop
 from scenario_library.commands import CorridorCommand, TrajectoryCommand
-from scenario_library.commonroad.model import Interval, LaneletSet, PlanningProblem, Scenario, State
+from scenario_library.commonroad.model import Interval, LaneletSet, Scenario, State
 from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, Section, vehicle
 from simulation.closed_loop import RunResult, simulate
+from tests import worlds
 from tests.behaviors.planning import emergency_worlds as ew
 
 DT = 0.1
@@ -45,25 +45,13 @@ def _world(
     for k in range(steps):
         pose = section.pose(ego_lane, start + object_speed * k * DT)
         samples.append((pose.x, pose.y, pose.heading, object_speed))
-    lanelets, signs, intersections = b.freeze()
     ego = section.pose(ego_lane, EGO_S)
-    initial = State(
-        time_step=0,
-        position=np.array([ego.x, ego.y]),
-        orientation=ego.heading,
-        velocity=speed,
-        yaw_rate=0.0,
-        slip_angle=0.0,
-    )
-    goal = State(time_step=Interval(1, 100000), position=LaneletSet((section[ego_lane],)))
-    scenario = Scenario(
-        time_step=DT,
+    scenario = worlds.scenario(
+        worlds.Map(*b.freeze()),
+        [vehicle(800, samples, length=CAR_LENGTH)],
+        ego=(ego.x, ego.y, speed, ego.heading),
+        goal=State(time_step=Interval(1, 100000), position=LaneletSet((section[ego_lane],))),
         benchmark_id="ZAM_SafeStop-1_1_T-1",
-        lanelets=lanelets,
-        traffic_signs=signs,
-        intersections=intersections,
-        obstacles={800: vehicle(800, samples, length=CAR_LENGTH)},
-        planning_problems={1: PlanningProblem(1, initial, (goal,))},
     )
     return scenario, section
 
