@@ -1,9 +1,13 @@
-"""Small road networks shared by the network, routing and corridor tests, drawn by `tests.worlds`."""
+"""Road networks shared by the network, routing and corridor tests: small ones drawn by `tests.worlds`,
+and the real files' maps with their planning problems."""
 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
 
+from scenario_library.commonroad import PlanningProblem, read
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.network import RoadNetwork
 from tests import worlds
@@ -22,3 +26,26 @@ def exit_lane_network() -> RoadNetwork:
     From the right lane two lane changes reach the exit lane: the paper's double lane change.
     """
     return RoadNetwork(worlds.exit_lane_road().lanelets)
+
+
+@dataclass(frozen=True)
+class MappedProblems:
+    """A real CommonRoad file with a map and planning problems, read and made a road network."""
+
+    path: Path
+    net: RoadNetwork
+    problems: tuple[PlanningProblem, ...]
+
+    @property
+    def off_map(self) -> bool:
+        """Whether the file's problem is synthetic and starts off its map (commonroad-io's test of
+        intersection traffic signs)."""
+        return "intersection_traffic_sign" in self.path.name
+
+
+def mapped_problems(path: Path) -> MappedProblems:
+    """The file at ``path``, which must have lanelets and planning problems, with its network."""
+    scenario = read(path)
+    assert scenario.lanelets and scenario.planning_problems
+    net = RoadNetwork.from_scenario(scenario)
+    return MappedProblems(path, net, tuple(scenario.planning_problems.values()))

@@ -11,8 +11,7 @@ import shapely
 from scenario_library.commonroad.model import Lanelet
 from scenario_library.library.build import build
 from scenario_library.network import EmptyNetworkError, RoadNetwork, UnknownLaneletError
-from tests.scenario_library.conftest import MappedProblems
-from tests.scenario_library.roads import W, exit_lane_network, straight_lane
+from tests.scenario_library.roads import MappedProblems, W, exit_lane_network, straight_lane
 
 
 def test_graph_links_and_lengths() -> None:
@@ -108,11 +107,11 @@ def test_speed_limits_come_from_signs() -> None:
     assert not net.is_drivable(net.ids_of_type("parking")[0])
 
 
-def test_initial_states_of_shared_files_lie_on_their_lanelets(mapped_problems: MappedProblems) -> None:
-    net = mapped_problems.net
-    for problem in mapped_problems.problems:
+def test_initial_states_of_shared_files_lie_on_their_lanelets(mapped_file: MappedProblems) -> None:
+    net = mapped_file.net
+    for problem in mapped_file.problems:
         point = problem.initial_state.point
         assert point is not None
         located = net.locate(float(point[0]), float(point[1]))
         assert located.lanelet_id in net
-        assert located.inside or mapped_problems.off_map
+        assert located.inside or mapped_file.off_map

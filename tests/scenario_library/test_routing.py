@@ -17,8 +17,7 @@ from scenario_library.routing import (
     plan_route,
     route_for_problem,
 )
-from tests.scenario_library.conftest import MappedProblems
-from tests.scenario_library.roads import exit_lane_network, straight_lane
+from tests.scenario_library.roads import MappedProblems, exit_lane_network, straight_lane
 
 
 @dataclass
@@ -149,10 +148,10 @@ def test_point_e_of_the_paper() -> None:
     assert route.lane_changes_due(right, s, horizon=243.0) == 0
 
 
-def test_routes_on_shared_files(mapped_problems: MappedProblems) -> None:
-    net = mapped_problems.net
-    for problem in mapped_problems.problems:
-        if mapped_problems.off_map:
+def test_routes_on_shared_files(mapped_file: MappedProblems) -> None:
+    net = mapped_file.net
+    for problem in mapped_file.problems:
+        if mapped_file.off_map:
             with pytest.raises(RoutingError, match="planning problem 4000"):
                 route_for_problem(net, problem)
             continue
