@@ -43,7 +43,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from typing import Literal, NoReturn, TypeAlias
+from typing import Any, Literal, NoReturn, TypeAlias
 
 from arbitration import _filter
 from arbitration.errors import ExpressionError, MissingVariableError, VariableTypeError
@@ -400,6 +400,15 @@ class Arithmetic(Term):
     op: ArithmeticOp
     left: Term
     right: Term
+
+    def combine(self, left: Any, right: Any) -> Any:
+        """``left op right`` on already evaluated operands: doubles, Fractions or Z3 terms alike, so
+        the runtime and the prover share one reading of ``op``."""
+        if self.op == "+":
+            return left + right
+        if self.op == "-":
+            return left - right
+        return left * right
 
 
 @dataclass(frozen=True, slots=True, repr=False)
@@ -855,11 +864,8 @@ def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | 
         right = _eval_term(term.right, values, exact)
         if isinstance(left, str | bool) or isinstance(right, str | bool):
             raise ExpressionError(f"arithmetic on non-numbers in {term}")
-        if term.op == "+":
-            return left + right
-        if term.op == "-":
-            return left - right
-        return left * right
+        combined: int | float | Fraction = term.combine(left, right)
+        return combined
     raise ExpressionError(f"unknown term {term!r}")
 
 

@@ -7,6 +7,7 @@ light green for other applicable options. Behaviors have round corners, arbitrat
 from __future__ import annotations
 
 import re
+from collections.abc import Iterator
 
 from arbitration.arbitrator import Arbitrator, iter_options
 from arbitration.option import Option
@@ -69,14 +70,19 @@ def to_dot(root: Arbitrator, trace: Trace | None = None) -> str:
             f'  {_dot_id(option.name)} [shape=box, style="{style}", fillcolor="{fill}", '
             f'fontcolor="{font}", label="{label}"];'
         )
+    for parent, child, edge in _edges(root):
+        attributes = f' [label="{edge}"]' if edge else ""
+        lines.append(f"  {_dot_id(parent)} -> {_dot_id(child)}{attributes};")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def _edges(root: Arbitrator) -> Iterator[tuple[str, str, str]]:
+    """Every arbitrator-to-option edge of the graph: parent name, option name, edge label."""
     for option in iter_options(root):
         if isinstance(option, Arbitrator):
             for index, placement in enumerate(option.options):
-                edge = _edge_label(option, index)
-                attributes = f' [label="{edge}"]' if edge else ""
-                lines.append(f"  {_dot_id(option.name)} -> {_dot_id(placement.option.name)}{attributes};")
-    lines.append("}")
-    return "\n".join(lines) + "\n"
+                yield option.name, placement.option.name, _edge_label(option, index)
 
 
 def _mermaid_id(name: str, used: dict[str, str]) -> str:
@@ -99,12 +105,9 @@ def to_mermaid(root: Arbitrator, trace: Trace | None = None) -> str:
         ident = _mermaid_id(option.name, ids)
         text = _label(option).replace("\\n", "<br/>").replace('"', "#quot;")
         lines.append(f'  {ident}["{text}"]' if isinstance(option, Arbitrator) else f'  {ident}("{text}")')
-    for option in iter_options(root):
-        if isinstance(option, Arbitrator):
-            for index, placement in enumerate(option.options):
-                edge = _edge_label(option, index)
-                arrow = f" -->|{edge}| " if edge else " --> "
-                lines.append(f"  {ids[option.name]}{arrow}{ids[placement.option.name]}")
+    for parent, child, edge in _edges(root):
+        arrow = f" -->|{edge}| " if edge else " --> "
+        lines.append(f"  {ids[parent]}{arrow}{ids[child]}")
     if trace is not None:
         for option in iter_options(root):
             fill = _fill(facts.get(option.name))

@@ -359,17 +359,29 @@ def _closing_speed(distance: float, ttc: float) -> float:
 def lane_change_completes(run: RunResult) -> Verdict:
     """A started lane change ends, in the target lane or back in its own, within `LANE_CHANGE_TIME`."""
     make = _verdict("lane_change_completes", "no straddling of two lanes", f"<= {LANE_CHANGE_TIME} s", "s")
-    longest, straddling, failing = 0.0, 0.0, None
+    longest, failing = _longest_spell(
+        run,
+        lambda record: record.metrics.within_lanelet is None and record.metrics.on_road,
+        LANE_CHANGE_TIME,
+    )
+    return make(round(longest, 3), failing)
+
+
+def _longest_spell(
+    run: RunResult, during: Callable[[TickRecord], bool], allowed: float
+) -> tuple[float, TickRecord | None]:
+    """The longest spell (s) of consecutive ticks for which ``during`` holds, and the first tick at
+    which a spell outlasts ``allowed``."""
+    longest, spell, failing = 0.0, 0.0, None
     for record in run.ticks:
-        if record.metrics.within_lanelet is None and record.metrics.on_road:
-            straddling += run.dt
-            if straddling > longest:
-                longest = straddling
-            if straddling > LANE_CHANGE_TIME and failing is None:
+        if during(record):
+            spell += run.dt
+            longest = max(longest, spell)
+            if spell > allowed and failing is None:
                 failing = record
         else:
-            straddling = 0.0
-    return make(round(longest, 3), failing)
+            spell = 0.0
+    return longest, failing
 
 
 def no_oscillation(run: RunResult) -> Verdict:
@@ -417,23 +429,19 @@ def no_deadlock(run: RunResult) -> Verdict:
     A stop at the goal, in a parking area, or behind a standing lead (a queue) is no deadlock.
     """
     make = _verdict("no_deadlock", "no standing in a live lane", f"<= {DEADLOCK_TIME} s", "s")
-    longest, standing, failing = 0.0, 0.0, None
-    for record in run.ticks:
+
+    def stuck(record: TickRecord) -> bool:
         situation = record.situation or {}
         queued = record.metrics.lead_id is not None and record.metrics.lead_distance < 15.0
         at_end = float(situation.get("route.distance_to_end", math.inf) or math.inf) < 5.0
         parked = bool(situation.get("ego.in_parking_area", False))
-        if (
+        return (
             abs(record.ego.velocity) < STANDSTILL
             and record.metrics.on_road
             and not (queued or at_end or parked)
-        ):
-            standing += run.dt
-            longest = max(longest, standing)
-            if standing > DEADLOCK_TIME and failing is None:
-                failing = record
-        else:
-            standing = 0.0
+        )
+
+    longest, failing = _longest_spell(run, stuck, DEADLOCK_TIME)
     return make(round(longest, 3), failing)
 
 

@@ -120,12 +120,7 @@ class Compiler:
                 return z3.IntVal(value)
             return rational(value)
         if isinstance(term, Arithmetic):
-            left, right = self.term(term.left), self.term(term.right)
-            if term.op == "+":
-                return left + right
-            if term.op == "-":
-                return left - right
-            return left * right
+            return term.combine(self.term(term.left), self.term(term.right))
         raise UnsupportedExpressionError(f"cannot compile term {term!r} to Z3")
 
     def condition(self, condition: Condition, atoms: AtomHook | None = None) -> Any:

@@ -6,7 +6,7 @@ dominates the time to build them, so these take Z3 booleans only and skip it.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import z3
@@ -30,36 +30,30 @@ def _array(items: list[Any]) -> Any:
     return array
 
 
-def conj(items: Iterable[Any]) -> Any:
-    """And of Z3 booleans (TRUE for none)."""
+def _fold(items: Iterable[Any], absorbing: Any, identity: Any, make: Callable[..., Any]) -> Any:
+    """``make`` (Z3's n-ary and/or) over ``items``: ``absorbing`` if one is, ``identity`` dropped."""
     kept = []
     for item in items:
-        if item is FALSE:
-            return FALSE
-        if item is not TRUE:
+        if item is absorbing:
+            return absorbing
+        if item is not identity:
             kept.append(item)
     if not kept:
-        return TRUE
+        return identity
     if len(kept) == 1:
         return kept[0]
     ctx = kept[0].ctx
-    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(kept), _array(kept)), ctx)
+    return z3.BoolRef(make(ctx.ref(), len(kept), _array(kept)), ctx)
+
+
+def conj(items: Iterable[Any]) -> Any:
+    """And of Z3 booleans (TRUE for none)."""
+    return _fold(items, FALSE, TRUE, z3.Z3_mk_and)
 
 
 def disj(items: Iterable[Any]) -> Any:
     """Or of Z3 booleans (FALSE for none)."""
-    kept = []
-    for item in items:
-        if item is TRUE:
-            return TRUE
-        if item is not FALSE:
-            kept.append(item)
-    if not kept:
-        return FALSE
-    if len(kept) == 1:
-        return kept[0]
-    ctx = kept[0].ctx
-    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(kept), _array(kept)), ctx)
+    return _fold(items, TRUE, FALSE, z3.Z3_mk_or)
 
 
 def neg(item: Any) -> Any:
