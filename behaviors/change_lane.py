@@ -16,6 +16,7 @@ import numpy as np
 from arbitration import Condition
 from behaviors import parameters as p
 from behaviors.maneuvers import (
+    ENTERING_MARGIN,
     CorridorBehavior,
     NoCorridorError,
     Side,
@@ -28,6 +29,9 @@ from behaviors.situation import (
     EGO_ON_ROAD,
     EGO_VELOCITY,
     LANES,
+    LEAD_DISTANCE,
+    LEAD_PRESENT,
+    LEAD_VELOCITY,
     ON_HIGHWAY,
     ON_ROUTE,
     SideLane,
@@ -38,7 +42,11 @@ from scenario_library.world import World
 __all__ = [
     "LANE_CHANGE_MIN_LENGTH",
     "LANE_CHANGE_TIME",
+    "PULL_OUT_FRACTION",
+    "PULL_OUT_STOP_GAP",
     "ChangeLane",
+    "clears_lead",
+    "room_to_pull_out",
     "safe_gap",
     "smooth_lane_change",
 ]
@@ -117,6 +125,77 @@ LANE_CHANGE_MIN_LENGTH = 25.0
 the pursuit steer so sharply that the car overshoots the lane."""
 
 
+PULL_OUT_FRACTION = 0.6
+"""Share of a lane change's length (`LANE_CHANGE_TIME` at the ego's speed, at least
+`LANE_CHANGE_MIN_LENGTH`) the ego drives before its shape has cleared a car ahead in its own lane: the
+smoothstep has moved 60 % of a 3.5 m lane, 2.1 m (two half widths of 1.8 m cars and a margin), at 0.57
+of the length."""
+PULL_OUT_STOP_GAP = 2.0
+"""The bumper gap (m) the ego keeps when it stops behind a car (the ACC's standstill gap)."""
+
+
+def room_to_pull_out() -> Condition:
+    """The car ahead in the ego's lane leaves room for a lane change to clear it, even if it brakes.
+
+    Where that car would stop braking at `B_FRONT` (the front car's braking of the gap conditions),
+    less the ego's standstill gap, must lie beyond `PULL_OUT_FRACTION` of the change's length; else the
+    ego, following it, stops half across the boundary (the ``lane_change_stuck`` regression).
+    """
+    return _room_to_pull_out(p.B_FRONT)
+
+
+@functools.lru_cache(maxsize=8)
+def _room_to_pull_out(b_front: float) -> Condition:
+    room = LEAD_DISTANCE + LEAD_VELOCITY * LEAD_VELOCITY * (1.0 / (2.0 * b_front)) - PULL_OUT_STOP_GAP
+    shortest = PULL_OUT_FRACTION * LANE_CHANGE_MIN_LENGTH
+    per_speed = PULL_OUT_FRACTION * LANE_CHANGE_TIME
+    return ~LEAD_PRESENT | ((room >= shortest) & (room >= EGO_VELOCITY * per_speed))
+
+
+def clears_lead(world: World, reference: np.ndarray) -> bool:
+    """Whether the ego, driving ``reference``, gets its shape past the car ahead in its lane before it
+    would have to stop behind it (that car braking at `B_FRONT`); true without such a car.
+
+    The ego must stop `PULL_OUT_STOP_GAP` short of where the car stops; the reference's offset from
+    the car's centre line there must exceed the two half widths and `ENTERING_MARGIN`.
+    """
+    lead = world.lead
+    if lead is None or len(reference) < 2:
+        return True
+    try:
+        index = world.objects.index_of(lead.object_id)
+    except (KeyError, ValueError):
+        return True
+    objects, ego = world.objects, world.ego
+    heading = float(objects.heading[index])
+    along, across = (
+        np.array([np.cos(heading), np.sin(heading)]),
+        np.array([-np.sin(heading), np.cos(heading)]),
+    )
+    centre = np.array([float(objects.x[index]), float(objects.y[index])])
+    needed = 0.5 * (ego.width + float(objects.width[index])) + ENTERING_MARGIN
+    if abs(float((np.array([ego.x, ego.y]) - centre) @ across)) >= needed:
+        return True
+    speed = max(float(lead.velocity), 0.0)
+    room = lead.distance + speed * speed / (2.0 * p.B_FRONT) - PULL_OUT_STOP_GAP
+    if room <= 0.0:
+        return False
+    here = np.array([ego.x, ego.y]) - centre
+    relative = reference - centre
+    longitudinal, lateral = relative @ along, relative @ across
+    # From the ego on: the line's points behind it (its first point lies on the target lane) are past.
+    start = float(here @ along)
+    ahead = np.flatnonzero(longitudinal > start)
+    longitudinal = np.concatenate([[start], longitudinal[ahead]])
+    lateral = np.concatenate([[float(here @ across)], lateral[ahead]])
+    turning = np.flatnonzero(np.diff(longitudinal) <= 0.0)
+    end = int(turning[0]) + 1 if len(turning) else len(longitudinal)
+    there = start + room
+    if end < 2 or longitudinal[end - 1] < there:
+        return True  # the line bends away from the car's heading before there: nothing to judge by
+    return bool(abs(float(np.interp(there, longitudinal[:end], lateral[:end]))) >= needed)
+
+
 def smooth_lane_change(world: World, corridor: Corridor) -> Corridor:
     """The lane-change corridor with its reference line blended from the ego's position onto the
     target lane's centre line (a smoothstep over `LANE_CHANGE_TIME` or `LANE_CHANGE_MIN_LENGTH`)."""
@@ -147,8 +226,11 @@ class ChangeLane(CorridorBehavior):
     Whether the change pays is URBAN_DRIVING's cost, where the route enters (``n_LCNeeded``): a change
     the route needs, or overtaking a slow leader, not a change away from the route.
 
-    Committed until the full ego shape is within one lane again: the target lane (done) or, when the gap
-    closes during the change, the starting lane (properly aborted: the command then steers back).
+    Not invocable where the car ahead in the ego's lane leaves no room to pull out past it
+    (`room_to_pull_out`). Committed until the full ego shape is within one lane again: the target lane
+    (done) or the starting lane (aborted: the command then steers back) when the change cannot complete,
+    because the gap closes or because the car ahead slows so that the ego would have to stop behind it
+    before it has cleared it (`clears_lead`, then the abort holds until the ego is back in its lane).
     """
 
     def __init__(
@@ -162,7 +244,7 @@ class ChangeLane(CorridorBehavior):
         self.direction: Side = direction
         lane = LANES[direction]
         if invocation is None:
-            invocation = ON_ROUTE & ~ON_HIGHWAY & safe_gap(lane)
+            invocation = ON_ROUTE & ~ON_HIGHWAY & safe_gap(lane) & room_to_pull_out()
         super().__init__(
             name or f"ChangeLane{direction.capitalize()}",
             invocation=invocation,
@@ -171,11 +253,15 @@ class ChangeLane(CorridorBehavior):
         self.variant_name = f"change_{direction}"
         self._safe_gap = safe_gap(lane)
         self._start: int | None = None
+        self._blocked = False
 
     def aborting(self, world: World) -> bool:
-        """Whether the change must be aborted: its centre is still in the starting lane and the gap closed."""
+        """Whether the change must be aborted: its centre is still in the starting lane and the gap
+        closed, or the car ahead blocks it (see `clears_lead`)."""
         return (
-            self._start is not None and world.ego_lanelet == self._start and not holds(self._safe_gap, world)
+            self._start is not None
+            and world.ego_lanelet == self._start
+            and (self._blocked or not holds(self._safe_gap, world))
         )
 
     def crossed(self, world: World) -> bool:
@@ -237,11 +323,23 @@ class ChangeLane(CorridorBehavior):
     def command(self, context: World) -> Any:
         if self._start is not None and not holds(EGO_BETWEEN_LANES, context):
             self._start = context.ego_lanelet  # one change is done; a next one starts from here
+            self._blocked = False
+        built = self._built
+        if (
+            not self._blocked
+            and self._start is not None
+            and context.ego_lanelet == self._start
+            and built is not None
+            and built.command.variant.is_lane_change
+        ):
+            self._blocked = not clears_lead(context, built.command.reference)
         return super().command(context)
 
     def gain_control(self, context: Any) -> None:
         self._start = context.ego_lanelet if isinstance(context, World) else None
+        self._blocked = False
 
     def lose_control(self, context: Any) -> None:
         super().lose_control(context)
         self._start = None
+        self._blocked = False
