@@ -44,6 +44,7 @@ __all__ = [
     "TTC_MIN_BEHIND",
     "T_GAP_AHEAD",
     "T_GAP_BEHIND",
+    "T_INDICATE",
     "URBAN_DEFAULT_SPEED",
     "URBAN_HYSTERESIS",
     "V_MAX_PARKING",
@@ -96,6 +97,10 @@ B_GAP = 4.0
 """Braking (m/s^2) of the rear car assumed by the quadratic part of the gap conditions."""
 B_FRONT = 8.0
 """Braking (m/s^2) credited to the front car by the quadratic part of the gap conditions."""
+
+T_INDICATE = 3.0
+"""IndicateIntention keeps the turn signal on this long (s) before MergeIntoGap may merge: the usual
+rule of thumb for signalling a lane change (about five flashes)."""
 
 # --- parking (paper III-C ParkNearGoal) ----------------------------------------------------------
 V_MAX_PARKING = 0.3

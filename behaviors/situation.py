@@ -103,6 +103,7 @@ class SideLane:
     velocity_ahead: NumericVariable
     velocity_behind: NumericVariable
     helps_route: BooleanVariable
+    signalled: NumericVariable
 
     def variables(self) -> tuple[Variable, ...]:
         return (
@@ -118,6 +119,7 @@ class SideLane:
             self.velocity_ahead,
             self.velocity_behind,
             self.helps_route,
+            self.signalled,
         )
 
     def assumptions(self) -> tuple[Condition, ...]:
@@ -160,6 +162,13 @@ def _side(side: Side) -> SideLane:
             f"{side}.velocity_behind", unit="m/s", low=0.0, high=60.0, description="its follower's speed"
         ),
         helps_route=boolean(f"{side}.helps_route", description="changing there reduces lane changes needed"),
+        signalled=real(
+            f"{side}.signalled",
+            unit="s",
+            low=0.0,
+            high=1e5,
+            description=f"how long the ego's turn signal has flashed to the {side} (0: not)",
+        ),
     )
 
 
@@ -593,6 +602,7 @@ def situation(world: World) -> Situation:
             and target in route
             and _lane_changes(world, target) < needed
         )
+        values[f"{side}.signalled"] = float(world.turn_signal.time_on(side))
     values["route.exit_ahead"] = bool(values["route.on_highway"]) and _exit_ahead(world, ahead)
 
     junction = _intersection_facts(world, ahead)

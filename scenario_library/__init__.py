@@ -90,7 +90,7 @@ from scenario_library.vehicle import (
     state_from_center,
     step,
 )
-from scenario_library.world import EgoState, Gap, Lead, Objects, TrackedObject, World
+from scenario_library.world import EgoState, Gap, Lead, Objects, TrackedObject, TurnSignal, World
 
 __all__ = [
     "BMW_320I",
@@ -130,6 +130,7 @@ __all__ = [
     "ScenarioWriteError",
     "TrackedObject",
     "TrajectoryCommand",
+    "TurnSignal",
     "UnknownLaneletError",
     "UnknownScenarioError",
     "VehicleLimitError",

@@ -222,6 +222,16 @@ class ManeuverVariant:
         """Whether the maneuver moves the ego into a neighbouring lane."""
         return self.name in ("change_left", "change_right")
 
+    @property
+    def signal(self) -> Literal["left", "right"] | None:
+        """The side the turn signal flashes on during this maneuver (``None``: off): while indicating
+        an intention (``indicate_*``) and through a lane change."""
+        if self.name in ("indicate_left", "change_left"):
+            return "left"
+        if self.name in ("indicate_right", "change_right"):
+            return "right"
+        return None
+
 
 @dataclass(frozen=True, slots=True, eq=False)
 class CorridorCommand:

@@ -38,6 +38,7 @@ __all__ = [
     "Lead",
     "Objects",
     "TrackedObject",
+    "TurnSignal",
     "World",
 ]
 
@@ -291,6 +292,31 @@ class Gap:
     behind: Lead | None
 
 
+@dataclass(frozen=True, slots=True)
+class TurnSignal:
+    """The ego's turn signal: the side it flashes on (``None``: off) and for how long it has (s).
+
+    The vehicle keeps it from step to step (`after`); the world of a tick shows it as the commands
+    so far have set it, so a behavior can tell how long it has indicated.
+    """
+
+    side: Literal["left", "right"] | None = None
+    duration: float = 0.0
+
+    def after(self, side: Literal["left", "right"] | None, dt: float) -> TurnSignal:
+        """The signal one step of ``dt`` later, ``side`` being what this step's command asks for."""
+        if side is None:
+            return _SIGNAL_OFF
+        return TurnSignal(side, self.duration + dt if side == self.side else dt)
+
+    def time_on(self, side: Literal["left", "right"]) -> float:
+        """How long (s) it has flashed on ``side`` (0 when it is off or on the other side)."""
+        return self.duration if side == self.side else 0.0
+
+
+_SIGNAL_OFF = TurnSignal()
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class World:
     """The environment model at one tick (paper III-A).
@@ -298,7 +324,8 @@ class World:
     ``lane_position`` locates the ego's centre on the map; ``lead`` is the closest object ahead in
     its lane (``None`` on a free lane). ``lanes`` lays the lanes on one station axis,
     ``object_lanes`` places every object on it (point ``i`` is ``objects[i]``; an object may lie on
-    two lanes) and ``ego_lane`` is the ego's ``(lane, station)``; `gap` uses them. `slot` gives each
+    two lanes) and ``ego_lane`` is the ego's ``(lane, station)``; `gap` uses them. ``turn_signal`` is
+    the ego's indicator as the commands so far have set it. `slot` gives each
     package typed per-tick storage of its own: features computed for the situation can be reused by
     the commands.
     """
@@ -318,6 +345,7 @@ class World:
     lanes: LaneFrame | None = None
     object_lanes: LanePoints | None = None
     ego_lane: tuple[int, float] | None = None
+    turn_signal: TurnSignal = _SIGNAL_OFF
     # Not an argument: a world derived with dataclasses.replace starts with empty slots of its own.
     _slots: dict[type[Any], Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 

@@ -316,6 +316,7 @@ def _world(sim: Simulator, scenario: Scenario, network: RoadNetwork, route: Rout
         lanes=sim.frame,
         object_lanes=observed.object_lanes(),
         ego_lane=observed.ego_lane,
+        turn_signal=sim.turn_signal,
     )
 
 

@@ -27,7 +27,7 @@ from scenario_library.vehicle import (
     state_from_center,
     step,
 )
-from scenario_library.world import EgoState, Lead, Objects
+from scenario_library.world import EgoState, Lead, Objects, TurnSignal
 from simulation.agents import Occupants, Traffic
 from simulation.controller import Control, TrackingController
 from simulation.errors import SimulationError
@@ -190,6 +190,7 @@ class Simulator:
         self.time = 0.0
         self.steps = 0
         self.last_control = Control(0.0, 0.0)
+        self.turn_signal = TurnSignal()
         self._observation: Observation | None = None
         self._types_cache: tuple[IntArray, tuple[str, ...], tuple[str, ...]] | None = None
         self._split_obstacles()
@@ -595,9 +596,10 @@ class Simulator:
         self.last_control = control
 
     def execute(self, command: DrivingCommand) -> Control:
-        """Track ``command`` for one step; returns the inputs applied."""
+        """Track ``command`` for one step (its maneuver sets the turn signal); returns the inputs."""
         control = self.controller.control(self.ego, command, self.dt)
         self.apply(control)
+        self.turn_signal = self.turn_signal.after(command.variant.signal, self.dt)
         return control
 
 

@@ -60,6 +60,7 @@ for _side in ("left", "right"):
             f"{_side}.velocity_ahead": 13.0,
             f"{_side}.velocity_behind": 13.0,
             f"{_side}.helps_route": False,
+            f"{_side}.signalled": 0.0,
         }
     )
 

@@ -62,7 +62,12 @@ def test_merge_into_lane_phases() -> None:
     assert not merge.invocation.evaluate(situation(**level))
     open_gap = {**level, "right__gap_ahead": 80.0, "right__gap_behind": 80.0, "right__ttc_ahead": p.TTC_CAP}
     assert merge.invocation.evaluate(situation(**open_gap))
-    assert not indicate.commitment.evaluate(situation(**open_gap))
+    # Indicating goes on until the signal has been on long enough, however safe the gap already is.
+    assert indicate.commitment.evaluate(situation(**open_gap))
+    assert indicate.commitment.evaluate(situation(**open_gap, right__signalled=p.T_INDICATE - 0.1))
+    assert not indicate.commitment.evaluate(situation(**open_gap, right__signalled=p.T_INDICATE))
+    assert indicate.commitment.evaluate(situation(**level, right__signalled=p.T_INDICATE))  # unsafe gap
+    assert not indicate.commitment.evaluate(situation(**{**open_gap, "merge__aligned": False}))
 
 
 def test_highway_behaviors() -> None:

@@ -15,6 +15,7 @@ from typing import Any
 import pytest
 
 from arbitration.graph import leaves
+from behaviors import parameters as p
 from behaviors.graphs import automated_driving, situation
 from scenario_library.library import load, names
 from scenario_library.network import RoadNetwork
@@ -170,6 +171,30 @@ def test_right_before_left_lets_the_car_from_the_right_go_first() -> None:
     entered = next(t for t in ticks if t.ego.x + front >= 100.0)
     assert not entered.situation["intersection.conflict_right"]
     assert entered.t > max(t.t for t in yielding)
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_a_dense_merge_indicates_before_it_merges(side: str) -> None:
+    """Approach the gap, indicate with the turn signal on for `T_INDICATE`, then merge (paper III-C)."""
+    result = run(f"merge_dense_{side}")
+    ticks = [t for t in result.ticks if t.situation is not None]
+    names = [t.behavior for t in ticks]
+    indicate, merge = f"IndicateIntention{side.capitalize()}", f"MergeIntoGap{side.capitalize()}"
+    first_merge = names.index(merge)
+    indicating = [t for t in ticks[:first_merge] if t.behavior == indicate]
+    assert len(indicating) > 1
+    assert ticks[first_merge - 1].behavior == indicate, "the merge follows the indication at once"
+    assert all(t.command == f"corridor:indicate_{side}" for t in indicating)
+    assert indicating[0].situation[f"{side}.signalled"] == 0.0  # the signal goes on with the indication
+    assert [t.situation[f"{side}.signalled"] for t in indicating[1:]] == pytest.approx(
+        [k * result.dt for k in range(1, len(indicating))]
+    )
+    assert ticks[first_merge].situation[f"{side}.signalled"] >= p.T_INDICATE
+    assert len(indicating) * result.dt == pytest.approx(p.T_INDICATE, abs=result.dt)
+    other = "right" if side == "left" else "left"
+    assert all(t.situation[f"{other}.signalled"] == 0.0 for t in ticks)
+    after = [t for t in ticks[first_merge:] if t.behavior == "FollowEgoLane"]
+    assert after and after[-1].situation[f"{side}.signalled"] == 0.0, "the signal goes off after the merge"
 
 
 def test_the_built_in_scenarios_select_all_twenty_behaviors() -> None:

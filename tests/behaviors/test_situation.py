@@ -24,7 +24,7 @@ from behaviors.situation import (
     situation,
     variable_table,
 )
-from scenario_library.world import Lead
+from scenario_library.world import Lead, TurnSignal
 from tests.behaviors import support
 from tests.behaviors.planning import emergency_worlds as ew
 from tests.behaviors.support import CRUISE
@@ -60,6 +60,14 @@ ROAD = ew.straight_road(2)
 def extracted(ego: tuple[float, float, float, float], lead: Lead | None = None) -> Situation:
     """The situation of the ego on the two-lane road, with ``lead`` as the world's lead."""
     return situation(replace(ew.world(ROAD, ego), lead=lead))
+
+
+def test_the_turn_signal_is_reported_per_side() -> None:
+    off = extracted((20.0, 1.75, 0.0, 10.0))
+    assert off["left.signalled"] == off["right.signalled"] == 0.0
+    world = replace(ew.world(ROAD, (20.0, 1.75, 0.0, 10.0)), turn_signal=TurnSignal("left", 1.5))
+    values = situation(world)
+    assert values["left.signalled"] == 1.5 and values["right.signalled"] == 0.0
 
 
 @pytest.mark.parametrize("speed", [75.0, -12.0, math.nan, math.inf])
@@ -217,5 +225,10 @@ def test_an_unguarded_condition_is_caught() -> None:
 
 def test_every_number_with_a_meaning_only_when_present_is_guarded() -> None:
     numbers = {variable.name for variable in VARIABLES if variable.kind == "real"}
-    meaningful_alone = {"ego.velocity", "route.distance_left", "route.distance_to_end"}
+    meaningful_alone = {
+        "ego.velocity",
+        "route.distance_left",
+        "route.distance_to_end",
+        *(lane.signalled.name for lane in (LEFT, RIGHT)),  # 0 when off: no placeholder
+    }
     assert {name for names in GUARDED.values() for name in names} == numbers - meaningful_alone

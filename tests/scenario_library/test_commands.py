@@ -153,3 +153,20 @@ def test_derived_velocities_are_checked_as_of_checks_them_and_keep_the_geometry(
         command.derive(velocities=[10.0, -1.0, 5.0])
     with pytest.raises(CommandError, match="velocities: expected shape"):
         command.derive(velocities=[10.0, 5.0])
+
+
+@pytest.mark.parametrize(
+    ("name", "side"),
+    [
+        ("indicate_left", "left"),
+        ("change_left", "left"),
+        ("indicate_right", "right"),
+        ("change_right", "right"),
+        ("follow_lane", None),
+        ("approach_gap_left", None),
+        ("evade_left", None),
+        ("safe_stop", None),
+    ],
+)
+def test_a_maneuver_says_which_turn_signal_it_sets(name: str, side: str | None) -> None:
+    assert ManeuverVariant(name).signal == side

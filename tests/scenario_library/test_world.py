@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import shapely
 
-from scenario_library.world import EgoState, Objects
+from scenario_library.world import EgoState, Objects, TurnSignal
 
 
 def objects() -> Objects:
@@ -79,3 +79,11 @@ def test_the_ego_outline_is_built_from_its_values_and_the_state_stays_immutable(
     assert ego.polygon() is EgoState(1.0, 2.0, 0.3, 4.0).polygon()
     with pytest.raises(dataclasses.FrozenInstanceError):
         ego.x = 3.0  # type: ignore[misc]
+
+
+def test_the_turn_signal_counts_how_long_it_has_flashed_on_one_side() -> None:
+    on = TurnSignal().after("left", 0.1).after("left", 0.1)
+    assert on.side == "left" and on.duration == pytest.approx(0.2)
+    assert on.time_on("left") == pytest.approx(0.2) and on.time_on("right") == 0.0
+    assert on.after("right", 0.1) == TurnSignal("right", 0.1)  # the other side starts afresh
+    assert on.after(None, 0.1) == TurnSignal() and TurnSignal().time_on("left") == 0.0
