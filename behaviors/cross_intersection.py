@@ -1,5 +1,5 @@
 """CrossIntersection (paper III-C/D): clear intersections, yielding where a sign, a light or the rule of
-the right says so."""
+the right says so, and to pedestrians crossing its way."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from behaviors.situation import (
     INTERSECTION_CONFLICT_RIGHT,
     INTERSECTION_DISTANCE,
     INTERSECTION_INSIDE,
+    INTERSECTION_PEDESTRIAN,
     INTERSECTION_RED_LIGHT,
     INTERSECTION_RIGHT_BEFORE_LEFT,
     INTERSECTION_YIELD,
@@ -26,6 +27,7 @@ from behaviors.situation import (
 )
 from scenario_library.commands import CorridorCommand, VirtualStop
 from scenario_library.corridor import Corridor
+from scenario_library.geometry import project
 from scenario_library.world import World
 
 __all__ = [
@@ -42,9 +44,11 @@ class CrossIntersection(CorridorBehavior):
     through it, and inside one; committed until the intersection is cleared. The corridor follows the
     route; a virtual stop holds it at the intersection's entry while the light there shows red or yellow
     (`behaviors.intersection_facts`), when the ego must yield by a sign and another vehicle is about
-    to enter, and at an intersection without signs or lights when a vehicle from the ego's right is
-    about to enter (right before left). It has clear priority over URBAN_DRIVING so no lane is
-    changed inside."""
+    to enter, at an intersection without signs or lights when a vehicle from the ego's right is
+    about to enter (right before left), and whatever the light or sign while a pedestrian is on the
+    ego's way across or about to walk onto it (``intersection.pedestrian``). Inside, the ACC objects
+    of the corridor stop it for a pedestrian stepping into its path. It has clear priority over
+    URBAN_DRIVING so no lane is changed inside."""
 
     def __init__(self, name: str = "CrossIntersection") -> None:
         approaching = (
@@ -66,9 +70,15 @@ class CrossIntersection(CorridorBehavior):
         stops: tuple[VirtualStop, ...] = ()
         situation = situation_of(context)
         if situation and holds(~INTERSECTION_INSIDE, context):
-            distance = max(float(situation["intersection.distance"]) - STOP_MARGIN, 0.0)
+            # The stop's station counts along the reference line, which starts where the corridor was
+            # built (up to `REBUILD_DISTANCE` behind); the distance counts from the ego.
+            ego = context.ego
+            here = project(built.command.reference, [[ego.x, ego.y]], stations=built.command.stations)
+            distance = float(here.s[0]) + max(float(situation["intersection.distance"]) - STOP_MARGIN, 0.0)
             if holds(INTERSECTION_RED_LIGHT, context):
                 stops = (VirtualStop(distance, "red light"),)
+            elif holds(INTERSECTION_PEDESTRIAN, context):
+                stops = (VirtualStop(distance, "pedestrian crossing"),)
             elif holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT, context):
                 stops = (VirtualStop(distance, "yield at intersection"),)
             elif holds(INTERSECTION_RIGHT_BEFORE_LEFT & INTERSECTION_CONFLICT_RIGHT, context):

@@ -26,6 +26,8 @@ __all__ = [
     "J_LC_NEEDED",
     "KMH",
     "LANE_CHANGES_ROUTE_LOST",
+    "PEDESTRIAN_HORIZON",
+    "PEDESTRIAN_MARGIN",
     "ROUTE_END_DISTANCE",
     "RSS_ACCEL_MAX",
     "RSS_BRAKE_MAX",
@@ -119,6 +121,10 @@ ROUTE_END_DISTANCE = 8.0
 """The ego counts as at the end of its route within this distance (m)."""
 D_INTERSECTION = 40.0
 """CrossIntersection takes over this far (m) before an intersection."""
+PEDESTRIAN_HORIZON = 5.0
+"""CrossIntersection waits at the entry for a pedestrian who walks onto its way across within this (s)."""
+PEDESTRIAN_MARGIN = 0.5
+"""...that way being the route's lanelets through the intersection widened by this (m) each side."""
 
 # --- highway ------------------------------------------------------------------------------------------
 D_EXIT = 400.0

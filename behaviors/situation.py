@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+import shapely
 
 from arbitration import Condition, Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable, Value
@@ -33,7 +34,7 @@ from behaviors.merge_gaps import merge_facts
 from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
-from scenario_library.world import Lead, World
+from scenario_library.world import DEFAULT_PREDICTION_STEP, Lead, World
 
 Side = Literal["left", "right"]
 SIDES: tuple[Side, Side] = ("left", "right")
@@ -196,6 +197,13 @@ INTERSECTION_CONFLICT_RIGHT = boolean(
     "intersection.conflict_right",
     description="a vehicle crossing from the ego's right is about to enter the next intersection",
 )
+INTERSECTION_PEDESTRIAN = boolean(
+    "intersection.pedestrian",
+    description=(
+        f"a pedestrian is on the ego's way through the next intersection or walks onto it within "
+        f"{p.PEDESTRIAN_HORIZON:g} s"
+    ),
+)
 # --- traffic lights (behaviors.intersection_facts) ---
 INTERSECTION_RED_LIGHT = boolean(
     "intersection.red_light", description="the light before the next intersection shows red or yellow"
@@ -259,6 +267,7 @@ VARIABLES: tuple[Variable, ...] = (
     INTERSECTION_CONFLICT,
     INTERSECTION_RIGHT_BEFORE_LEFT,
     INTERSECTION_CONFLICT_RIGHT,
+    INTERSECTION_PEDESTRIAN,
     PARKING_GOAL,
     INTERSECTION_RED_LIGHT,
     PARKING_DISTANCE,
@@ -452,6 +461,25 @@ class _NextIntersection:
     conflict: bool
     right_before_left: bool
     conflict_right: bool
+    pedestrian: bool
+
+
+def _pedestrian_on_way(world: World, way: list[int]) -> bool:
+    """Whether a pedestrian stands on the lanelets ``way`` (the ego's way through an intersection)
+    or, walking at constant velocity, steps onto them within `PEDESTRIAN_HORIZON`."""
+    objects = world.objects
+    walking = [k for k, kind in enumerate(objects.obstacle_types) if kind == "pedestrian"]
+    if not walking or not way:
+        return False
+    area = shapely.union_all([world.network.polygon(lid) for lid in way]).buffer(p.PEDESTRIAN_MARGIN)
+    times = objects.prediction_times(p.PEDESTRIAN_HORIZON, DEFAULT_PREDICTION_STEP)
+    for k in walking:
+        heading, speed = float(objects.heading[k]), float(objects.velocity[k])
+        x = float(objects.x[k]) + speed * math.cos(heading) * times
+        y = float(objects.y[k]) + speed * math.sin(heading) * times
+        if bool(np.any(shapely.contains_xy(area, x, y))):
+            return True
+    return False
 
 
 def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> _NextIntersection:
@@ -464,14 +492,19 @@ def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> _NextIn
     distance = ABSENT_GAP
     must_yield = right_before_left = False
     next_members: frozenset[int] | None = None
+    way: list[int] = []
     if ahead:
         previous: int | None = None
-        for lid, start in ahead:
+        for index, (lid, start) in enumerate(ahead):
             if lid in facts.inside and start >= 0.0:
                 found, distance = True, float(start)
                 must_yield = previous is not None and previous in facts.must_yield
                 right_before_left = lid in facts.unregulated
                 next_members = next((m for m, _, _ in facts.centres if lid in m), None)
+                for following, _ in ahead[index:]:
+                    if following not in facts.inside:
+                        break
+                    way.append(following)
                 break
             previous = lid
     conflict = conflict_right = False
@@ -491,7 +524,10 @@ def _intersection_facts(world: World, ahead: list[tuple[int, float]]) -> _NextIn
             right = (np.cos(h) * (objects.y - centre[2]) - np.sin(h) * (objects.x - centre[1])) < 0.0
             crossing = np.abs(np.cos(objects.heading - h)) < 0.5
             conflict_right = bool(np.any(entering & right & crossing))
-    return _NextIntersection(found, distance, inside, must_yield, conflict, right_before_left, conflict_right)
+    pedestrian = _pedestrian_on_way(world, way) if found else False
+    return _NextIntersection(
+        found, distance, inside, must_yield, conflict, right_before_left, conflict_right, pedestrian
+    )
 
 
 def _parking_facts(world: World) -> tuple[bool, float, bool, bool, bool]:
@@ -613,6 +649,7 @@ def situation(world: World) -> Situation:
     values["intersection.conflict"] = junction.conflict
     values["intersection.right_before_left"] = junction.right_before_left
     values["intersection.conflict_right"] = junction.conflict_right
+    values["intersection.pedestrian"] = junction.pedestrian
     values["intersection.red_light"] = red_light(world, ahead, _intersections(world).inside)
 
     goal_exists, parking_distance, free, reached, in_area = _parking_facts(world)
@@ -689,6 +726,7 @@ __all__ = [
     "INTERSECTION_CONFLICT_RIGHT",
     "INTERSECTION_DISTANCE",
     "INTERSECTION_INSIDE",
+    "INTERSECTION_PEDESTRIAN",
     "INTERSECTION_RED_LIGHT",
     "INTERSECTION_RIGHT_BEFORE_LEFT",
     "INTERSECTION_YIELD",

@@ -32,6 +32,7 @@ CRUISE: dict[str, Any] = {
     "intersection.conflict": False,
     "intersection.right_before_left": False,
     "intersection.conflict_right": False,
+    "intersection.pedestrian": False,
     "parking.goal_exists": True,
     "intersection.red_light": False,
     "parking.distance": 900.0,
