@@ -26,6 +26,8 @@ __all__ = [
     "J_LC_NEEDED",
     "KMH",
     "LANE_CHANGES_ROUTE_LOST",
+    "PEDESTRIAN_HORIZON",
+    "PEDESTRIAN_MARGIN",
     "ROUTE_END_DISTANCE",
     "RSS_ACCEL_MAX",
     "RSS_BRAKE_MAX",
@@ -44,6 +46,7 @@ __all__ = [
     "TTC_MIN_BEHIND",
     "T_GAP_AHEAD",
     "T_GAP_BEHIND",
+    "T_INDICATE",
     "URBAN_DEFAULT_SPEED",
     "URBAN_HYSTERESIS",
     "V_MAX_PARKING",
@@ -97,6 +100,10 @@ B_GAP = 4.0
 B_FRONT = 8.0
 """Braking (m/s^2) credited to the front car by the quadratic part of the gap conditions."""
 
+T_INDICATE = 3.0
+"""IndicateIntention keeps the turn signal on this long (s) before MergeIntoGap may merge: the usual
+rule of thumb for signalling a lane change (about five flashes)."""
+
 # --- parking (paper III-C ParkNearGoal) ----------------------------------------------------------
 V_MAX_PARKING = 0.3
 """ParkNearGoal needs the ego near standstill: below this speed (m/s)."""
@@ -114,6 +121,10 @@ ROUTE_END_DISTANCE = 8.0
 """The ego counts as at the end of its route within this distance (m)."""
 D_INTERSECTION = 40.0
 """CrossIntersection takes over this far (m) before an intersection."""
+PEDESTRIAN_HORIZON = 5.0
+"""CrossIntersection waits at the entry for a pedestrian who walks onto its way across within this (s)."""
+PEDESTRIAN_MARGIN = 0.5
+"""...that way being the route's lanelets through the intersection widened by this (m) each side."""
 
 # --- highway ------------------------------------------------------------------------------------------
 D_EXIT = 400.0

@@ -32,6 +32,7 @@ CRUISE: dict[str, Any] = {
     "intersection.conflict": False,
     "intersection.right_before_left": False,
     "intersection.conflict_right": False,
+    "intersection.pedestrian": False,
     "parking.goal_exists": True,
     "intersection.red_light": False,
     "parking.distance": 900.0,
@@ -60,6 +61,7 @@ for _side in ("left", "right"):
             f"{_side}.velocity_ahead": 13.0,
             f"{_side}.velocity_behind": 13.0,
             f"{_side}.helps_route": False,
+            f"{_side}.signalled": 0.0,
         }
     )
 
