@@ -138,7 +138,7 @@ SWITCH_WINDOW = 5.0
 """Window (s) for the oscillation check."""
 
 MAX_SWITCHES = 4
-"""At most this many changes of the leaf behavior inside any window."""
+"""At most this many switches between the same two leaf behaviors inside any window."""
 
 
 def rss_safe_distance(rear_speed: float, front_speed: float, rss: RSSParameters = RSS) -> float:
@@ -385,27 +385,31 @@ def _longest_spell(
 
 
 def no_oscillation(run: RunResult) -> Verdict:
-    """The leaf behavior changes at most `MAX_SWITCHES` times in any `SWITCH_WINDOW` seconds."""
+    """The leaf behavior switches at most `MAX_SWITCHES` times between the same two behaviors in any
+    `SWITCH_WINDOW` seconds.
+
+    Flip-flopping is going back and forth between two options. A chain of different reactions to
+    different events (a lane change aborted for a car coming up alongside, then an emergency stop for
+    a braking leader) switches often without oscillating, so switches are counted per pair.
+    """
     make = _verdict(
         "no_oscillation",
-        "no flip-flopping between behaviors",
-        f"<= {MAX_SWITCHES} per {SWITCH_WINDOW} s",
+        "no flip-flopping between two behaviors",
+        f"<= {MAX_SWITCHES} per pair in {SWITCH_WINDOW} s",
         "switches",
     )
-    switches = [
-        record
-        for previous, record in zip(run.ticks, run.ticks[1:], strict=False)
-        if previous.behavior != record.behavior
-    ]
+    times: dict[frozenset[str], list[float]] = {}
     worst, failing = 0, None
-    start = 0
-    for end, record in enumerate(switches):
-        while record.t - switches[start].t > SWITCH_WINDOW:
-            start += 1
-        count = end - start + 1
-        if count > worst:
-            worst = count
-        if count > MAX_SWITCHES and failing is None:
+    for previous, record in zip(run.ticks, run.ticks[1:], strict=False):
+        if previous.behavior == record.behavior:
+            continue
+        seen = times.setdefault(frozenset((previous.behavior, record.behavior)), [])
+        seen.append(record.t)
+        while record.t - seen[0] > SWITCH_WINDOW:
+            seen.pop(0)
+        if len(seen) > worst:
+            worst = len(seen)
+        if len(seen) > MAX_SWITCHES and failing is None:
             failing = record
     return make(float(worst), failing)
 

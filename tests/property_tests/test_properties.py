@@ -165,6 +165,18 @@ def test_oscillation_between_two_behaviors_is_found() -> None:
     flapping = [Row(behavior="A" if k % 4 < 2 else "B") for k in range(40)]
     verdict = p.no_oscillation(run_of(flapping))
     assert not verdict.holds and verdict.actual > p.MAX_SWITCHES
+    assert verdict.tick == 10  # the fifth switch between A and B
+
+
+def test_a_chain_of_reactions_is_no_oscillation_but_a_pair_flapping_inside_it_is() -> None:
+    """Six switches in 1.8 s through five behaviors (a found run: a lane change started, aborted for
+    a car alongside, started again, an emergency stop, the change again) hold; the same switches
+    between two behaviors fail."""
+    chain = "A" * 3 + "B" * 3 + "A" * 3 + "B" * 3 + "C" * 3 + "D" * 3 + "E" * 3
+    assert p.no_oscillation(run_of([Row(behavior=b) for b in chain])).holds
+    pair = "A" * 3 + "B" * 3 + "A" * 3 + "B" * 3 + "A" * 3 + "B" * 3
+    verdict = p.no_oscillation(run_of([Row(behavior=b) for b in pair]))
+    assert not verdict.holds and verdict.actual == 5.0 and verdict.tick == 15
 
 
 def test_speeding_beyond_the_tolerance_fails() -> None:
