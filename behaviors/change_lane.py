@@ -45,6 +45,7 @@ __all__ = [
     "PULL_OUT_FRACTION",
     "PULL_OUT_STOP_GAP",
     "ChangeLane",
+    "begun_or_between_lanes",
     "clears_lead",
     "room_to_pull_out",
     "safe_gap",
@@ -152,6 +153,17 @@ def _room_to_pull_out(b_front: float) -> Condition:
     return ~LEAD_PRESENT | ((room >= shortest) & (room >= EGO_VELOCITY * per_speed))
 
 
+def begun_or_between_lanes(lane: SideLane) -> Condition:
+    """ChangeLane's commitment: on the road, and either straddling the boundary or just begun (its
+    signal on for at most `LANE_CHANGE_START`) with the gap kept to `T_GAP_AHEAD_KEEP`.
+
+    Straddling alone is false on the ticks before the shape reaches the boundary, so a change started
+    at the edge of its gap condition would be dropped and started again tick by tick (a found
+    four-lane highway run flip-flopped so behind a stopped car)."""
+    begun = (lane.signalled > 0.0) & (lane.signalled <= p.LANE_CHANGE_START)
+    return EGO_ON_ROAD & (EGO_BETWEEN_LANES | (begun & safe_gap(lane, headway_ahead=p.T_GAP_AHEAD_KEEP)))
+
+
 def clears_lead(world: World, reference: np.ndarray) -> bool:
     """Whether the ego, driving ``reference``, gets its shape past the car ahead in its lane before it
     would have to stop behind it (that car braking at `B_FRONT`); true without such a car.
@@ -227,7 +239,8 @@ class ChangeLane(CorridorBehavior):
     the route needs, or overtaking a slow leader, not a change away from the route.
 
     Not invocable where the car ahead in the ego's lane leaves no room to pull out past it
-    (`room_to_pull_out`). Committed until the full ego shape is within one lane again: the target lane
+    (`room_to_pull_out`). Committed from its start (`begun_or_between_lanes`) until the full ego shape is
+    within one lane again: the target lane
     (done) or the starting lane (aborted: the command then steers back) when the change cannot complete,
     because the gap closes or because the car ahead slows so that the ego would have to stop behind it
     before it has cleared it (`clears_lead`, then the abort holds until the ego is back in its lane).
@@ -248,10 +261,10 @@ class ChangeLane(CorridorBehavior):
         super().__init__(
             name or f"ChangeLane{direction.capitalize()}",
             invocation=invocation,
-            commitment=EGO_ON_ROAD & EGO_BETWEEN_LANES if commitment is None else commitment,
+            commitment=begun_or_between_lanes(lane) if commitment is None else commitment,
         )
         self.variant_name = f"change_{direction}"
-        self._safe_gap = safe_gap(lane)
+        self._safe_gap = safe_gap(lane, headway_ahead=p.T_GAP_AHEAD_KEEP)
         self._start: int | None = None
         self._blocked = False
 

@@ -26,6 +26,7 @@ __all__ = [
     "J_LC_NEEDED",
     "KMH",
     "LANE_CHANGES_ROUTE_LOST",
+    "LANE_CHANGE_START",
     "PEDESTRIAN_HORIZON",
     "PEDESTRIAN_MARGIN",
     "ROUTE_END_DISTANCE",
@@ -45,6 +46,7 @@ __all__ = [
     "TTC_MIN_AHEAD",
     "TTC_MIN_BEHIND",
     "T_GAP_AHEAD",
+    "T_GAP_AHEAD_KEEP",
     "T_GAP_BEHIND",
     "T_INDICATE",
     "URBAN_DEFAULT_SPEED",
@@ -93,6 +95,13 @@ TTC_MIN_BEHIND = 3.0
 """Minimum time to collision (s) with the follower in the target lane."""
 T_GAP_AHEAD = 2.0
 """Speed-dependent part of the gap ahead: metres per m/s of ego speed."""
+T_GAP_AHEAD_KEEP = 1.5
+"""The gap ahead a started lane change keeps to (metres per m/s of ego speed): below `T_GAP_AHEAD`, so
+that the gap condition has a hysteresis and an ego speed wobbling at its boundary neither starts and
+drops a change tick by tick nor aborts it."""
+LANE_CHANGE_START = 1.5
+"""A lane change counts as begun (committed) this long (s) after its turn signal comes on, before its
+shape reaches the lane boundary."""
 T_GAP_BEHIND = 4.0
 """Speed-dependent part of the gap behind: metres per m/s of the follower's speed."""
 B_GAP = 4.0

@@ -28,13 +28,14 @@ REQUIRED = (
     "command_every_tick",
     "no_collision_at_fault",
     "no_oscillation",
+    "lane_change_completes",
     "speed_limit_kept",
     "no_deadlock",
     "goal_or_safe_stop",
 )
 """Properties today's graph keeps on `CLAIMED_ODD` (the others are reported by campaigns).
-``lane_change_completes`` is not among them: behind a leader braking to a stop at 15 km/h the ego
-starts a lane change and stays straddling (the open corpus entry ``lane_change_stuck``)."""
+``lane_change_completes`` is among them since a lane change that cannot clear the car ahead aborts
+back (the fixed corpus entry ``lane_change_stuck``)."""
 
 CLAIMED_ODD = replace(DEFAULT_ODD, name="claimed", crossing_pedestrians=0, exits=0)
 """The default ODD without the known-unsafe event (module docstring) and without exits: the ego enters
