@@ -26,7 +26,7 @@ from arbitration.arbitrator import (
     describe_exception,
     new_selection,
 )
-from arbitration.conditions import Term, compile_term
+from arbitration.conditions import CompiledScan, Term, compile_scan, compile_term
 from arbitration.cost_value import is_finite_cost as _finite
 from arbitration.cost_value import ordered_cost
 from arbitration.errors import GraphError
@@ -93,6 +93,7 @@ class CostArbitrator(Arbitrator):
             raise GraphError(name, f"{name!r}: hysteresis must be a finite number >= 0, got {hysteresis!r}")
         self.estimator = estimator
         self.hysteresis = float(hysteresis)
+        self._cost_hot: tuple[int, CompiledScan, tuple[Option, ...], tuple[bool, ...]] | None = None
 
     def _check_placement(self, option: Option, cost: Term | None) -> None:
         if self.estimator is None and cost is None:
@@ -112,6 +113,118 @@ class CostArbitrator(Arbitrator):
         return costs
 
     def select(self, tick: TickState) -> Selection | None:
+        """The fast path of a tick (estimator, no verifier); :meth:`_select_reference` otherwise.
+
+        Same choice, trace facts and exceptions as the reference (agreement test: test_cost.py): the
+        applicable options' commands are asked in order, the estimator once, and when every cost is a
+        finite double the lowest is found by ``min`` instead of the per-cost loop.
+        """
+        if self.estimator is None or self.verifier is not None:
+            return self._select_reference(tick)
+        values = tick.values
+        active = self.active_index
+        placements = self._placements
+        kept = -1
+        if active is not None:  # try_kept, inlined
+            placement = placements[active]
+            if not placement.interruptable and placement.option.committed(values):
+                selection = self.try_option(tick, active)
+                if selection is not None:
+                    return selection
+                kept = active
+        hot = self._cost_hot
+        if hot is None or hot[0] != STRUCTURE["version"]:
+            hot = self._refresh_cost_hot()
+        options, nested = hot[2], hot[3]
+        applicable = hot[1](values)
+        if active is not None:
+            if active == kept:
+                if active in applicable:
+                    applicable.remove(active)
+            elif active not in applicable and options[active].committed(values):
+                insort(applicable, active)
+        context = tick.context
+        candidates: list[Candidate] = []
+        indices: list[int] = []
+        belows: dict[int, Selection] | None = None
+        active_position = -1
+        for index in applicable:
+            option = options[index]
+            if nested[index]:
+                ok, command, below = self.command_of(tick, index)
+                if not ok:
+                    continue
+                if belows is None:
+                    belows = {}
+                belows[len(candidates)] = below  # type: ignore[assignment]
+            else:
+                try:
+                    command = option.run_command(context)  # type: ignore[attr-defined]
+                except Exception as error:
+                    tick.tried.append(id(option))
+                    tick.attempt(option).error = describe_exception(error)
+                    continue
+            if index == active:
+                active_position = len(candidates)
+                candidates.append(_new_candidate(Candidate, (option, command, True)))
+            else:
+                candidates.append(_new_candidate(Candidate, (option, command, False)))
+            indices.append(index)
+        if not candidates:
+            return None
+        try:
+            estimated = self.estimator(candidates, context)
+            costs = estimated if type(estimated) is list else estimated_costs(estimated)
+        except Exception as error:
+            tick.tried.extend(id(candidate.option) for candidate in candidates)
+            tick.attempt(self).error = f"cost estimation raised {describe_exception(error)}"
+            return None
+        if costs is None or len(costs) != len(candidates):
+            self._record_bad_costs(tick, candidates, estimated, costs)
+            return None
+        tick.costs[id(self)] = (indices, costs)
+        best = _lowest_double(costs)
+        if best >= 0:
+            if active_position >= 0 and best != active_position:
+                best_cost, active_cost = costs[best], costs[active_position]
+                rounded = active_cost - self.hysteresis  # type: ignore[operator]
+                if best_cost != rounded and type(rounded) is float:  # beats(), inlined for doubles
+                    if not best_cost < rounded:  # type: ignore[operator]
+                        best = active_position
+                elif not beats(best_cost, active_cost, self.hysteresis):  # type: ignore[arg-type]
+                    best = active_position
+        else:
+            best, best_cost, active_position, active_cost = _lowest(costs, indices, active)
+            if best < 0:
+                return None
+            if active_position >= 0 and not beats(best_cost, active_cost, self.hysteresis):
+                best = active_position
+        below = None if belows is None else belows.get(best)
+        return new_selection(Selection, (self, indices[best], candidates[best][1], below))
+
+    def _refresh_cost_hot(self) -> tuple[int, CompiledScan, tuple[Option, ...], tuple[bool, ...]]:
+        """The invocation scan, the options and which of them are arbitrators, per structure version."""
+        version = STRUCTURE["version"]
+        options = tuple(placement.option for placement in self._placements)
+        scan = compile_scan(tuple(option.invocation for option in options))
+        hot = self._cost_hot = (version, scan, options, tuple(option.is_arbitrator for option in options))
+        return hot
+
+    def _record_bad_costs(
+        self, tick: TickState, candidates: list[Candidate], estimated: object, costs: list[object] | None
+    ) -> None:
+        """The estimator failed: its result is not a sequence of one cost per candidate."""
+        tick.tried.extend(id(candidate.option) for candidate in candidates)
+        tick.attempt(self).error = (
+            f"cost estimator of {self.name!r} returned a {type(estimated).__name__}, not a sequence "
+            f"of {len(candidates)} costs (one per candidate)"
+            if costs is None
+            else f"cost estimator of {self.name!r} returned {len(costs)} costs for {len(candidates)} "
+            "candidates"
+        )
+
+    def _select_reference(self, tick: TickState) -> Selection | None:
+        """The plain policy, for every configuration (the fast path :meth:`select` agrees with it)."""
         values = tick.values
         active = self.active_index
         selection, kept = self.try_kept(tick)
@@ -175,17 +288,7 @@ class CostArbitrator(Arbitrator):
             )
             return None
         tick.costs[id(self)] = (indices, costs)
-        best, active_position = -1, -1
-        best_cost: float | Fraction = math.inf
-        active_cost: float | Fraction = math.inf
-        for position, cost in enumerate(costs):
-            value = cost if type(cost) is float else ordered_cost(cost)
-            if value is None or value - value != 0.0:  # not a number, NaN or infinite: rejected
-                continue
-            if value < best_cost:
-                best, best_cost = position, value
-            if indices[position] == active:
-                active_position, active_cost = position, value
+        best, best_cost, active_position, active_cost = _lowest(costs, indices, active)
         if best < 0:
             return None
         if active_position >= 0 and not beats(best_cost, active_cost, self.hysteresis):
@@ -211,6 +314,40 @@ def estimated_costs(result: object) -> list[object] | None:
     if isinstance(result, Sequence) or getattr(result, "ndim", None) == 1:
         return list(cast("Iterable[object]", result))
     return None
+
+
+def _lowest(
+    costs: list[object], indices: list[int], active: int | None
+) -> tuple[int, float | Fraction, int, float | Fraction]:
+    """``(best, best cost, active's position, active's cost)``: the first lowest of the costs that may
+    compete, and the active option's (-1 and infinity when it has none that may)."""
+    best, active_position = -1, -1
+    best_cost: float | Fraction = math.inf
+    active_cost: float | Fraction = math.inf
+    for position, cost in enumerate(costs):
+        value = cost if type(cost) is float else ordered_cost(cost)
+        if value is None or value - value != 0.0:  # not a number, NaN or infinite: rejected
+            continue
+        if value < best_cost:
+            best, best_cost = position, value
+        if indices[position] == active:
+            active_position, active_cost = position, value
+    return best, best_cost, active_position, active_cost
+
+
+def _lowest_double(costs: list[object]) -> int:
+    """The position of the first lowest cost when every cost is a finite double, else -1.
+
+    A shortcut of :func:`_lowest`: a sum of doubles is finite only when each of them is (a NaN or an
+    infinity stays in the sum; an overflowing sum merely sends the costs to :func:`_lowest`).
+    """
+    for cost in costs:
+        if type(cost) is not float:
+            return -1
+    total = sum(costs)  # type: ignore[arg-type]
+    if total - total != 0.0:
+        return -1
+    return costs.index(min(costs))  # type: ignore[type-var]
 
 
 def beats(best: float | Fraction, active: float | Fraction, hysteresis: float) -> bool:
