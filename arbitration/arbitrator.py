@@ -462,7 +462,11 @@ class Arbitrator(Option):
         if not isinstance(situation, Situation):
             situation = Situation(situation)
         values = situation._values
-        checker = self._checker()
+        cache = self._check_cache  # _checker, inlined for the hot path
+        if cache is not None and cache[0] == STRUCTURE["version"] and cache[1] is self.domain:
+            checker = cache[2]
+        else:
+            checker = self._checker()
         if situation._checked is not checker:
             checker(values)
             situation._checked = checker
@@ -472,17 +476,25 @@ class Arbitrator(Option):
             found = domain.violated(values)
             if found:
                 violations = tuple(str(condition) for condition in found)
-        prestate = self._snapshot()
+        prestate: dict[int, int] = {}  # the active path before the tick (all else is inactive)
+        node: Option = self
+        index = self.active_index
+        while index is not None:
+            prestate[id(node)] = index
+            node = node._placements[index].option  # type: ignore[attr-defined]
+            if not node.is_arbitrator:
+                break
+            index = node.active_index  # type: ignore[attr-defined]
         state = TickState(values, context)
         selection = self.select(state)
         trace = Trace(self, situation, prestate, state, selection)
         if selection is None:
             raise UndefinedStateError(self.name, trace)
         path = [self.name]
-        node: Selection | None = selection
-        while node is not None:
+        step: Selection | None = selection
+        while step is not None:
             # Commit along the chosen path: control changes hands only where the choice changed.
-            arbitrator, new = node[0], node[1]
+            arbitrator, new = step[0], step[1]
             old = arbitrator.active_index
             option = arbitrator._placements[new].option
             path.append(option.name)
@@ -492,20 +504,8 @@ class Arbitrator(Option):
                 arbitrator.active_index = new
                 if not option.is_arbitrator:
                     option.gain_control(context)  # type: ignore[attr-defined]
-            node = node[3]
+            step = step[3]
         return new_decision(Decision, (selection[2], tuple(path), trace, violations))
-
-    def _snapshot(self) -> dict[int, int]:
-        """Active indices along the active path (all other arbitrators are inactive by construction)."""
-        state: dict[int, int] = {}
-        node: Option = self
-        while node.is_arbitrator:
-            index = node.active_index  # type: ignore[attr-defined]
-            if index is None:
-                break
-            state[id(node)] = index
-            node = node._placements[index].option  # type: ignore[attr-defined]
-        return state
 
     def reset(self, context: Any = None) -> None:
         """Return the whole graph to its initial state, releasing whatever is in control (waits for a

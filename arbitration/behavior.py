@@ -113,9 +113,14 @@ class Behavior(Option):
         # Fast path of a tick: the compiled conditions and the user's command are called directly.
         self.invocable = self._invoke  # type: ignore[method-assign, assignment]
         self.committed = self._commit  # type: ignore[method-assign, assignment]
+        # The wrapper run_command starts as and the command it wraps: a tick that finds run_command
+        # still this wrapper may call the command itself and test for None inline (one call less).
+        self._own_run: tuple[CommandFunction, CommandFunction] | None = None
         if time_budget is None:
             direct = command if command is not None else self.command
-            self.run_command = _yielding(name, direct)  # type: ignore[method-assign, assignment]
+            run = _yielding(name, direct)
+            self.run_command = run  # type: ignore[method-assign, assignment]
+            self._own_run = (run, direct)
 
     @property
     def invocation(self) -> Condition:

@@ -26,6 +26,7 @@ from arbitration.arbitrator import (
     describe_exception,
     new_selection,
 )
+from arbitration.behavior import Behavior, CommandReturnedNothing
 from arbitration.conditions import CompiledScan, Term, compile_scan, compile_term
 from arbitration.cost_value import is_finite_cost as _finite
 from arbitration.cost_value import ordered_cost
@@ -53,6 +54,8 @@ class Candidate(NamedTuple):
 _new_candidate = tuple.__new__  # skips NamedTuple's Python-level __new__ on the hot path
 
 Estimator = Callable[[Sequence[Candidate], Any], Sequence[float]]
+_CostEntry = tuple[Option, bool, Callable[[Any], Any] | None, Callable[[Any], Any] | None]
+_CostHot = tuple[int, CompiledScan, tuple[_CostEntry, ...]]
 
 
 class CostArbitrator(Arbitrator):
@@ -93,7 +96,7 @@ class CostArbitrator(Arbitrator):
             raise GraphError(name, f"{name!r}: hysteresis must be a finite number >= 0, got {hysteresis!r}")
         self.estimator = estimator
         self.hysteresis = float(hysteresis)
-        self._cost_hot: tuple[int, CompiledScan, tuple[Option, ...], tuple[bool, ...]] | None = None
+        self._cost_hot: _CostHot | None = None
 
     def _check_placement(self, option: Option, cost: Term | None) -> None:
         if self.estimator is None and cost is None:
@@ -135,13 +138,13 @@ class CostArbitrator(Arbitrator):
         hot = self._cost_hot
         if hot is None or hot[0] != STRUCTURE["version"]:
             hot = self._refresh_cost_hot()
-        options, nested = hot[2], hot[3]
+        entries = hot[2]
         applicable = hot[1](values)
         if active is not None:
             if active == kept:
                 if active in applicable:
                     applicable.remove(active)
-            elif active not in applicable and options[active].committed(values):
+            elif active not in applicable and entries[active][0].committed(values):
                 insort(applicable, active)
         context = tick.context
         candidates: list[Candidate] = []
@@ -149,8 +152,8 @@ class CostArbitrator(Arbitrator):
         belows: dict[int, Selection] | None = None
         active_position = -1
         for index in applicable:
-            option = options[index]
-            if nested[index]:
+            option, nested, wrapper, direct = entries[index]
+            if nested:
                 ok, command, below = self.command_of(tick, index)
                 if not ok:
                     continue
@@ -159,7 +162,13 @@ class CostArbitrator(Arbitrator):
                 belows[len(candidates)] = below  # type: ignore[assignment]
             else:
                 try:
-                    command = option.run_command(context)  # type: ignore[attr-defined]
+                    run = option.run_command  # type: ignore[attr-defined]
+                    if run is wrapper:  # the behavior's own wrapper: its check for None, inlined
+                        command = direct(context)  # type: ignore[misc]
+                        if command is None:
+                            raise CommandReturnedNothing(f"command of {option.name!r} returned None")
+                    else:
+                        command = run(context)
                 except Exception as error:
                     tick.tried.append(id(option))
                     tick.attempt(option).error = describe_exception(error)
@@ -202,12 +211,16 @@ class CostArbitrator(Arbitrator):
         below = None if belows is None else belows.get(best)
         return new_selection(Selection, (self, indices[best], candidates[best][1], below))
 
-    def _refresh_cost_hot(self) -> tuple[int, CompiledScan, tuple[Option, ...], tuple[bool, ...]]:
-        """The invocation scan, the options and which of them are arbitrators, per structure version."""
-        version = STRUCTURE["version"]
-        options = tuple(placement.option for placement in self._placements)
-        scan = compile_scan(tuple(option.invocation for option in options))
-        hot = self._cost_hot = (version, scan, options, tuple(option.is_arbitrator for option in options))
+    def _refresh_cost_hot(self) -> _CostHot:
+        """Per structure version: the invocation scan and, per option, ``(option, is an arbitrator,
+        the wrapper its run_command started as, the command it wraps)`` (None, None when it has none)."""
+        entries: list[_CostEntry] = []
+        for placement in self._placements:
+            option = placement.option
+            own = option._own_run if isinstance(option, Behavior) else None
+            entries.append((option, option.is_arbitrator, *(own or (None, None))))
+        scan = compile_scan(tuple(placement.option.invocation for placement in self._placements))
+        hot = self._cost_hot = (STRUCTURE["version"], scan, tuple(entries))
         return hot
 
     def _record_bad_costs(
