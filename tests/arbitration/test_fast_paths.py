@@ -304,3 +304,28 @@ def test_hysteresis_of_the_fast_path_is_exact(active: float, hysteresis: float, 
         values["A.cost"], values["B.cost"] = active, rival
         switches = Fraction(rival) < Fraction(active) - Fraction(hysteresis)
         assert root.tick(Situation(values), context=values).path == ("COST", "B" if switches else "A")
+
+
+def test_a_replaced_run_command_is_what_the_fast_path_runs() -> None:
+    """The direct call is taken only while ``run_command`` is still the behavior's own wrapper: a stand-in
+    installed later (as the verification replay does) is called instead, as the reference calls it."""
+    values: dict[str, Any] = {"COST.result": "list", "A.cost": 0.1, "B.cost": 2.0, "C.cost": 0.5}
+    for name in ("A", "B", "C"):
+        values |= {f"{name}.invocation": True, f"{name}.commitment": False, f"{name}.command": "ok"}
+    shown = []
+    for make in (lambda root: root, as_reference):
+        arbitrator = make(CostArbitrator("COST", estimator_of("COST")))
+        leaves = [Leaf(name, reads_speed=False) for name in ("A", "B", "C")]
+        for leaf in leaves:
+            arbitrator.add(leaf)
+        ticks = [outcome(arbitrator, values)]
+        leaves[0].run_command = lambda context: "stand-in"  # type: ignore[method-assign]
+        leaves[2].run_command = leaves[2].command  # type: ignore[method-assign]
+        ticks.append(outcome(arbitrator, values))
+        del leaves[0].run_command  # the class's run_command: timed, and None is a failure
+        values["A.command"] = "none"
+        ticks.append(outcome(arbitrator, values))
+        values["A.command"] = "ok"
+        shown.append(ticks)
+    assert [tick[0] for tick in shown[0]] == ["A", "stand-in", "C"]
+    assert same(shown[0], shown[1])
