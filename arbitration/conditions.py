@@ -1047,6 +1047,13 @@ class _Codegen:
 CompiledScan: TypeAlias = Callable[[Mapping[str, Value]], list[int]]
 
 
+def _inline_conditions(conditions: tuple[Condition, ...]) -> tuple[list[str], dict[str, object]]:
+    """Each condition as one Python expression over ``v``, and the constants they read: for generated
+    code that evaluates conditions inline, as :func:`compile_scan` does."""
+    generator = _Codegen()
+    return [generator.condition(condition) for condition in conditions], generator.constants
+
+
 @lru_cache(maxsize=1024)
 def compile_scan(conditions: tuple[Condition, ...]) -> CompiledScan:
     """One function ``values -> [indices of the conditions that hold]``, in order.

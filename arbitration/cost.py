@@ -27,7 +27,7 @@ from arbitration.arbitrator import (
     new_selection,
 )
 from arbitration.behavior import Behavior, CommandReturnedNothing
-from arbitration.conditions import CompiledScan, Term, compile_scan, compile_term
+from arbitration.conditions import Term, _inline_conditions, compile_term
 from arbitration.cost_value import is_finite_cost as _finite
 from arbitration.cost_value import ordered_cost
 from arbitration.errors import GraphError
@@ -54,8 +54,8 @@ class Candidate(NamedTuple):
 _new_candidate = tuple.__new__  # skips NamedTuple's Python-level __new__ on the hot path
 
 Estimator = Callable[[Sequence[Candidate], Any], Sequence[float]]
-_CostEntry = tuple[Option, bool, Callable[[Any], Any] | None, Callable[[Any], Any] | None]
-_CostHot = tuple[int, CompiledScan, tuple[_CostEntry, ...]]
+_Gathered = tuple[list[Candidate], list[int], dict[int, Selection] | None, int]
+_CostHot = tuple[int, Callable[..., _Gathered]]
 
 
 class CostArbitrator(Arbitrator):
@@ -118,9 +118,10 @@ class CostArbitrator(Arbitrator):
     def select(self, tick: TickState) -> Selection | None:
         """The fast path of a tick (estimator, no verifier); :meth:`_select_reference` otherwise.
 
-        Same choice, trace facts and exceptions as the reference (agreement test: test_cost.py): the
-        applicable options' commands are asked in order, the estimator once, and when every cost is a
-        finite double the lowest is found by ``min`` instead of the per-cost loop.
+        Same choice, trace facts and exceptions as the reference (agreement test: test_fast_paths.py):
+        the applicable options' commands are asked in order by one generated loop (see
+        :meth:`_refresh_cost_hot`), the estimator once, and when every cost is a finite double the lowest
+        is found by ``min`` instead of the per-cost loop.
         """
         if self.estimator is None or self.verifier is not None:
             return self._select_reference(tick)
@@ -138,47 +139,10 @@ class CostArbitrator(Arbitrator):
         hot = self._cost_hot
         if hot is None or hot[0] != STRUCTURE["version"]:
             hot = self._refresh_cost_hot()
-        entries = hot[2]
-        applicable = hot[1](values)
-        if active is not None:
-            if active == kept:
-                if active in applicable:
-                    applicable.remove(active)
-            elif active not in applicable and entries[active][0].committed(values):
-                insort(applicable, active)
         context = tick.context
-        candidates: list[Candidate] = []
-        indices: list[int] = []
-        belows: dict[int, Selection] | None = None
-        active_position = -1
-        for index in applicable:
-            option, nested, wrapper, direct = entries[index]
-            if nested:
-                ok, command, below = self.command_of(tick, index)
-                if not ok:
-                    continue
-                if belows is None:
-                    belows = {}
-                belows[len(candidates)] = below  # type: ignore[assignment]
-            else:
-                try:
-                    run = option.run_command  # type: ignore[attr-defined]
-                    if run is wrapper:  # the behavior's own wrapper: its check for None, inlined
-                        command = direct(context)  # type: ignore[misc]
-                        if command is None:
-                            raise CommandReturnedNothing(f"command of {option.name!r} returned None")
-                    else:
-                        command = run(context)
-                except Exception as error:
-                    tick.tried.append(id(option))
-                    tick.attempt(option).error = describe_exception(error)
-                    continue
-            if index == active:
-                active_position = len(candidates)
-                candidates.append(_new_candidate(Candidate, (option, command, True)))
-            else:
-                candidates.append(_new_candidate(Candidate, (option, command, False)))
-            indices.append(index)
+        candidates, indices, belows, active_position = hot[1](
+            values, context, active, kept, tick, self.command_of
+        )
         if not candidates:
             return None
         try:
@@ -212,15 +176,74 @@ class CostArbitrator(Arbitrator):
         return new_selection(Selection, (self, indices[best], candidates[best][1], below))
 
     def _refresh_cost_hot(self) -> _CostHot:
-        """Per structure version: the invocation scan and, per option, ``(option, is an arbitrator,
-        the wrapper its run_command started as, the command it wraps)`` (None, None when it has none)."""
-        entries: list[_CostEntry] = []
-        for placement in self._placements:
-            option = placement.option
-            own = option._own_run if isinstance(option, Behavior) else None
-            entries.append((option, option.is_arbitrator, *(own or (None, None))))
-        scan = compile_scan(tuple(placement.option.invocation for placement in self._placements))
-        hot = self._cost_hot = (STRUCTURE["version"], scan, tuple(entries))
+        """The candidate loop of this structure version, generated as one function.
+
+        ``gather(v, context, active, kept, tick, command_of)`` returns ``(candidates, their indices,
+        selections below by candidate position or None, the active option's position or -1)``. Per
+        option in order, skipping ``kept``: when it is applicable (its invocation inline, or it is the
+        active option and committed) its command is asked; a behavior's failure is recorded as the
+        reference records it, a nested arbitrator is asked through ``command_of``. A behavior whose
+        ``run_command`` is still its own None-checking wrapper has its command called directly and the
+        check inlined (same error); a replaced ``run_command`` is called as is.
+        """
+        options = tuple(placement.option for placement in self._placements)
+        expressions, namespace = _inline_conditions(tuple(option.invocation for option in options))
+        namespace.update(
+            {"_new": _new_candidate, "_Candidate": Candidate, "_Nothing": CommandReturnedNothing}
+        )
+        namespace["_describe"] = describe_exception
+        lines = [
+            "def gather(v, context, active, kept, tick, command_of):",
+            "    candidates = []",
+            "    indices = []",
+            "    belows = None",
+            "    position = -1",
+        ]
+        for index, (option, invocation) in enumerate(zip(options, expressions, strict=True)):
+            namespace[f"_o{index}"] = option
+            applicable = f"{invocation} or (active == {index} and _o{index}.committed(v))"
+            lines.append(f"    if kept != {index} and ({applicable}):")
+            if option.is_arbitrator:
+                lines += [
+                    f"        ok, command, below = command_of(tick, {index})",
+                    "        if ok:",
+                    "            if belows is None:",
+                    "                belows = {}",
+                    "            belows[len(candidates)] = below",
+                ]
+            else:
+                own = option._own_run if isinstance(option, Behavior) else None
+                wrapper, direct = own or (None, None)
+                namespace[f"_w{index}"] = wrapper
+                namespace[f"_d{index}"] = direct
+                namespace[f"_m{index}"] = f"command of {option.name!r} returned None"
+                lines += [
+                    "        try:",
+                    f"            run = _o{index}.run_command",
+                    f"            if run is _w{index}:",
+                    f"                command = _d{index}(context)",
+                    "                if command is None:",
+                    f"                    raise _Nothing(_m{index})",
+                    "            else:",
+                    "                command = run(context)",
+                    "        except Exception as error:",
+                    f"            tick.tried.append({id(option)})",
+                    f"            tick.attempt(_o{index}).error = _describe(error)",
+                    "            ok = False",
+                    "        else:",
+                    "            ok = True",
+                ]
+            lines += [
+                "        if ok:",
+                f"            if active == {index}:",
+                "                position = len(candidates)",
+                f"            candidates.append(_new(_Candidate, (_o{index}, command, active == {index})))",
+                f"            indices.append({index})",
+            ]
+        lines.append("    return candidates, indices, belows, position")
+        exec("\n".join(lines), namespace)
+        gather = cast("Callable[..., _Gathered]", namespace["gather"])
+        hot = self._cost_hot = (STRUCTURE["version"], gather)
         return hot
 
     def _record_bad_costs(
