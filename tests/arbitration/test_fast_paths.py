@@ -97,7 +97,7 @@ def specs() -> st.SearchStrategy[Spec]:
 
 class Leaf(Behavior):
     """Reads ``N.invocation``/``N.commitment`` (and, for some, the speed); its command does what the
-    context says for ``N.command``; it counts its hook calls."""
+    context says for ``N.command``; it logs its command and hook calls."""
 
     def __init__(self, name: str, reads_speed: bool) -> None:
         invocation = boolean(f"{name}.invocation")
@@ -109,6 +109,7 @@ class Leaf(Behavior):
         self.hooks: list[str] = []
 
     def command(self, context: Any) -> Any:
+        self.hooks.append("command")
         mode = context[f"{self.name}.command"]
         if mode == "raise":
             raise RuntimeError("fails on purpose")
