@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from itertools import repeat
-from typing import Any, cast
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from lxml import etree
@@ -334,15 +334,110 @@ def _centers(table: _Table, center: tuple[int, int] | None) -> Iterable[np.ndarr
     return table.points(*center)
 
 
-def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:
-    """Tag and number of children of each element, in document order: for the descendants of a
-    trajectory this describes the trees of all states in full, boundaries included (the numbers of
-    children tell where each subtree ends), so equal to the first state's repeated means uniform."""
-    return [(element.tag, len(element)) for element in elements]
-
-
 _MIN_STATES = 8
 """Fewer states than this are left to the reference, which reads a handful as quickly."""
+
+
+class _Plan(NamedTuple):
+    """How to read every state of one element structure: compiled once per structure."""
+
+    builders: dict[str, Builder]
+    leaves: int
+    """Leaf elements (texts) per state."""
+    elements: int
+    """Elements per state, the state included."""
+    openings: tuple[bytes, ...]
+    """The distinct opening tags (``b"<time>"``) of a state."""
+
+
+_PLANS: dict[bytes, _Plan | None] = {}
+"""Plans by the skeleton of a state (see ``trajectory``); cleared when it grows past ``_MAX_PLANS``."""
+_MAX_PLANS = 256
+
+
+def _skeleton(element: _Element) -> tuple[bytes, bytes]:
+    """The element serialized (no tail) and its skeleton: the serialization less every character
+    a number may hold, which leaves the tags and their order and, of every leaf, ``<x></x>`` for
+    a number (an empty leaf serializes as ``<x/>``)."""
+    xml = etree.tostring(element, with_tail=False)
+    return xml, xml.translate(None, DECIMAL_CHARACTERS)
+
+
+def _plan(state: _Element) -> _Plan | None:
+    """Compile the first state: its quantities into column builders, ``None`` if any element is
+    one the fast path does not read."""
+    compiler = _Compiler()
+    builders: dict[str, Builder] = {}
+    for child in state:
+        tag = child.tag
+        if tag in builders or (tag in _STATE_FIELDS and _STATE_FIELDS[str(tag)] in builders):
+            return None
+        if tag == "time":
+            builder = compiler.value(child, integer=True)
+        elif tag == "position":
+            builder = compiler.position(child)
+        elif tag in _STATE_FIELDS:
+            builder = compiler.value(child, integer=False)
+            tag = _STATE_FIELDS[str(tag)]
+        else:
+            return None
+        if builder is None:
+            return None
+        builders[str(tag)] = builder
+    if "time" not in builders or "position" not in builders:
+        return None
+    tags = [str(element.tag) for element in state.iter()]
+    openings = tuple(f"<{tag}>".encode() for tag in dict.fromkeys(tags))
+    return _Plan(builders, compiler.leaves, len(tags), openings)
+
+
+def _regular(element: _Element) -> _Plan | None:
+    """The plan of a trajectory whose states all share the first one's structure, else ``None``.
+
+    The structure is checked on the serialization, not element by element (which costs a Python
+    object per element). The trajectory's skeleton (``_skeleton``) must be the first state's
+    repeated: the serialization of the trajectory's children parses uniquely into elements, so
+    every state then has the first one's tags in the same nesting and order, each leaf holding
+    only number characters, modulo those characters in tag names; the number of opening tags
+    that are exactly the first state's (``<x>``, no attribute) then shows that no tag differs in
+    such characters. Texts outside the leaves are left to the caller's count of texts.
+    """
+    n = len(element)
+    if n < _MIN_STATES:
+        return None
+    first = element[0]
+    if first.tag != "state":
+        return None
+    xml, skeleton = _skeleton(element)
+    state = _skeleton(first)[1]
+    if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
+        return None
+    if state not in _PLANS:
+        if len(_PLANS) >= _MAX_PLANS:
+            _PLANS.clear()
+        _PLANS[state] = _plan(first)
+    plan = _PLANS[state]
+    if plan is None or sum(map(xml.count, plan.openings)) != n * plan.elements:
+        return None
+    return plan
+
+
+def _build(plan: _Plan, texts: list[str], numbers: np.ndarray, n: int) -> list[State] | None:
+    """The ``n`` states of a regular trajectory from its texts and their values, in document
+    order; ``None`` if a value is one the reference would refuse or warn about."""
+    table = _Table(texts, numbers.reshape(n, plan.leaves), n, plan.leaves)
+    columns = {name: builder(table) for name, builder in plan.builders.items()}
+    if any(column is None for column in columns.values()):
+        return None
+    absent = repeat(None)
+    return unchecked(
+        State,
+        n,
+        cast(Column, columns["time"]),
+        cast(Column, columns["position"]),
+        *(cast(Column, columns.get(name, absent)) for name in _FIELD_ORDER),
+        repeat(()),
+    )
 
 
 def trajectory(element: _Element) -> list[State] | None:
@@ -361,54 +456,14 @@ def trajectory(element: _Element) -> list[State] | None:
         value that the state-by-state reader would refuse or warn about (the time steps' order is
         the reader's to check).
     """
+    plan = _regular(element)
+    return None if plan is None else _read(element, plan)
+
+
+def _read(element: _Element, plan: _Plan) -> list[State] | None:
     n = len(element)
-    if n < _MIN_STATES:
-        return None
-    first = element[0]
-    if first.tag != "state":
-        return None
-    shape = _structure(first.iter())
-    if _structure(element.iterdescendants()) != shape * n:
-        return None
-
-    compiler = _Compiler()
-    builders: dict[str, Builder] = {}
-    for child in first:
-        tag = child.tag
-        if tag in builders or (tag in _STATE_FIELDS and _STATE_FIELDS[str(tag)] in builders):
-            return None
-        if tag == "time":
-            builder = compiler.value(child, integer=True)
-        elif tag == "position":
-            builder = compiler.position(child)
-        elif tag in _STATE_FIELDS:
-            builder = compiler.value(child, integer=False)
-            tag = _STATE_FIELDS[str(tag)]
-        else:
-            return None
-        if builder is None:
-            return None
-        builders[str(tag)] = builder
-    if "time" not in builders or "position" not in builders:
-        return None
-
-    k = compiler.leaves
     texts = cast(list[str], _TEXTS(element))
-    if len(texts) != n * k:
+    if len(texts) != n * plan.leaves:  # a text outside a leaf
         return None
     numbers = decimals(texts)
-    if numbers is None:
-        return None
-    table = _Table(texts, numbers.reshape(n, k), n, k)
-    columns = {name: builder(table) for name, builder in builders.items()}
-    if any(column is None for column in columns.values()):
-        return None
-    absent = repeat(None)
-    return unchecked(
-        State,
-        n,
-        cast(Column, columns["time"]),
-        cast(Column, columns["position"]),
-        *(cast(Column, columns.get(name, absent)) for name in _FIELD_ORDER),
-        repeat(()),
-    )
+    return None if numbers is None else _build(plan, texts, numbers, n)

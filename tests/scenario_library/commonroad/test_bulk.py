@@ -143,8 +143,26 @@ def test_trajectory_steps_aside_for_what_the_reference_must_judge() -> None:
         state(10, 3e7),
         state(-2, 3.0),
         state(10, 3.0).replace("<velocity>", "<junk/><velocity>"),
+        state(10, 3.0).replace("<x>3.0</x>", "<x1>3.0</x1>"),  # the same skeleton less digits
+        state(10, 3.0).replace("<velocity>", "<velo-city>").replace("</velocity>", "</velo-city>"),
+        state(10, 3.0).replace("</x>", "</x>7"),  # a text outside a leaf
+        state(10, 3.0).replace("<x>3.0</x>", "<x/>"),
+        state(10, 3.0).replace("<state>", '<state id="1">'),
     ):
         assert _bulk.trajectory(_trajectory(irregular)) is None, irregular
+
+
+def test_trajectory_with_a_tag_differing_in_number_characters_agrees_with_the_reference() -> None:
+    states = "".join(state(step, float(step)) for step in range(1, 10))
+    renamed = state(10, 3.0).replace("<velocity>", "<velocity1>").replace("</velocity>", "</velocity1>")
+    data = doc(
+        lanelet(1),
+        planning_problem(),
+        dynamic_obstacle(trajectory=f"<trajectory>{states}{renamed}</trajectory>"),
+    )
+    fast = _outcome(lambda: read_bytes(data, source="test.xml"))
+    assert fast == _outcome(lambda: _reference(data))
+    assert fast[0] == "scenario" and any("velocity1" in w for w in fast[2])  # type: ignore[index]
 
 
 def test_a_handful_of_states_is_left_to_the_reference() -> None:
