@@ -12,8 +12,9 @@ What each side builds inside the timed region:
 - ours: ``read(path)`` (with every plausibility and lexical check), then the same geometry: each
   lanelet's ``polygon`` (``lanelet_polygons``, all at once, invalid ones made valid), a
   ``shapely.STRtree`` over them, the ``geometry()`` of every polygon obstacle shape and polygon
-  occupancy, a ``shapely.Point`` per rectangle and circle occupancy centre (ours builds geometry
-  lazily, so here it is forced).
+  occupancy (``polygon_geometries``, all at once), a shapely point per rectangle and circle
+  occupancy centre (``shapely.points``, all at once); ours builds geometry lazily, so here it is
+  forced.
 
 Files are grouped by kind, classified by content and printed with the file: ``2018b`` (declared
 version), ``set-based`` (a 2020a file with occupancy sets), ``obstacles`` (more elements in
@@ -41,6 +42,7 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "tests" / "data" / "commonroad"
 sys.path.insert(0, str(REPO))
 
+import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 from lxml import etree  # noqa: E402
 
@@ -51,6 +53,7 @@ from scenario_library.commonroad import (  # noqa: E402
     ScenarioFormatError,
     ShapeGroup,
     lanelet_polygons,
+    polygon_geometries,
     read,
 )
 
@@ -70,17 +73,23 @@ def kind_of(path: Path) -> str:
 
 
 def build_geometry(scenario: Scenario) -> shapely.STRtree:
-    """What commonroad-io builds at load time and ours lazily (see the module docstring)."""
+    """What commonroad-io builds at load time and ours lazily (see the module docstring), each
+    kind of geometry in one vectorised call."""
+    polygons: list[Polygon] = []
+    centers: list[np.ndarray] = []
     for obstacle in scenario.obstacles.values():
         for occupancy in obstacle.occupancy_set:
             shape = occupancy.shape
             for part in shape.shapes if isinstance(shape, ShapeGroup) else (shape,):
                 if isinstance(part, Polygon):
-                    part.geometry()
+                    polygons.append(part)
                 else:
-                    shapely.Point(part.center)
+                    centers.append(part.center)
         if isinstance(obstacle.shape, Polygon):
-            obstacle.shape.geometry()
+            polygons.append(obstacle.shape)
+    polygon_geometries(polygons)
+    if centers:
+        shapely.points(np.array(centers))
     return shapely.STRtree(lanelet_polygons(scenario.lanelets.values()))
 
 

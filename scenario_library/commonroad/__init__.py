@@ -34,6 +34,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     lanelet_polygons,
+    polygon_geometries,
 )
 from scenario_library.commonroad.reader import MAX_FILE_SIZE, read, read_bytes
 from scenario_library.commonroad.writer import to_bytes, write
@@ -71,6 +72,7 @@ __all__ = [
     "TrafficSign",
     "TrafficSignElement",
     "lanelet_polygons",
+    "polygon_geometries",
     "read",
     "read_bytes",
     "to_bytes",

@@ -58,6 +58,7 @@ __all__ = [
     "Vertices",
     "as_vertices",
     "lanelet_polygons",
+    "polygon_geometries",
     "unchecked",
 ]
 
@@ -549,6 +550,17 @@ class Lanelet(_Value):
         return cached
 
 
+def _polygons(outlines: list[Vertices]) -> list[BaseGeometry]:
+    """A shapely polygon per outline, all built in two shapely calls."""
+    if not outlines:
+        return []
+    sizes = [len(outline) for outline in outlines]
+    rings = shapely.linearrings(np.concatenate(outlines), indices=np.repeat(np.arange(len(sizes)), sizes))
+    polygons: npt.NDArray[np.object_] = np.asarray(shapely.polygons(rings), dtype=object)
+    built: list[BaseGeometry] = polygons.tolist()
+    return built
+
+
 def lanelet_polygons(lanelets: Iterable[Lanelet]) -> list[BaseGeometry]:
     """Each lanelet's ``polygon``, built for all lanelets in one pass (the same polygons, valid
     ones as they are, invalid ones made valid) and cached in each, as a network's spatial index
@@ -564,13 +576,24 @@ def lanelet_polygons(lanelets: Iterable[Lanelet]) -> list[BaseGeometry]:
     missing = [lanelet for lanelet in lanelets if lanelet._polygon is None]
     if missing:
         outlines = [np.concatenate([each.left_vertices, each.right_vertices[::-1]]) for each in missing]
-        sizes = [len(outline) for outline in outlines]
-        rings = shapely.linearrings(np.concatenate(outlines), indices=np.repeat(np.arange(len(sizes)), sizes))
-        polygons: npt.NDArray[np.object_] = np.asarray(shapely.polygons(rings), dtype=object)
-        validity: npt.NDArray[np.bool_] = np.asarray(shapely.is_valid(polygons))
-        for lanelet, polygon, valid in zip(missing, polygons.tolist(), validity.tolist(), strict=True):
+        polygons = _polygons(outlines)
+        validity: list[bool] = shapely.is_valid(polygons).tolist()
+        for lanelet, polygon, valid in zip(missing, polygons, validity, strict=True):
             _complete(lanelet, _polygon=polygon if valid else shapely.make_valid(polygon))
     return [lanelet.polygon for lanelet in lanelets]
+
+
+def polygon_geometries(polygons: Iterable[Polygon]) -> list[BaseGeometry]:
+    """Each polygon's ``geometry()``, built for all at once (obstacle shapes and occupancies of a
+    scenario: one shapely call for all instead of one each).
+
+    Examples
+    --------
+    >>> triangle = Polygon([[0, 0], [2, 0], [0, 2]])
+    >>> polygon_geometries([triangle])[0].equals(triangle.geometry())
+    True
+    """
+    return _polygons([polygon.vertices for polygon in polygons])
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -26,7 +26,13 @@ from scenario_library.commonroad import (
     TrafficSignElement,
     read,
 )
-from scenario_library.commonroad.model import STATE_QUANTITIES, FrozenMap, lanelet_polygons, unchecked
+from scenario_library.commonroad.model import (
+    STATE_QUANTITIES,
+    FrozenMap,
+    lanelet_polygons,
+    polygon_geometries,
+    unchecked,
+)
 
 from .support import shared_file_params
 
@@ -140,6 +146,32 @@ def test_state_quantities_follow_the_state_fields() -> None:
     names = [f.name for f in fields(State)]
     assert names[2 : 2 + len(STATE_QUANTITIES)] == [name for name, _ in STATE_QUANTITIES]
     assert names[2 + len(STATE_QUANTITIES) :] == ["extra"]
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_polygon_geometries_at_once_equal_each_polygons_geometry(path: Path) -> None:
+    scenario = read(path)
+    polygons = [
+        part
+        for obstacle in scenario.obstacles.values()
+        for shape in (obstacle.shape, *(occupancy.shape for occupancy in obstacle.occupancy_set))
+        for part in (shape.shapes if isinstance(shape, ShapeGroup) else (shape,))
+        if isinstance(part, Polygon)
+    ]
+    built = polygon_geometries(polygons)
+    assert len(built) == len(polygons)
+    for fast, polygon in zip(built, polygons, strict=True):
+        assert fast.equals_exact(polygon.geometry(), 0.0)
+
+
+def test_polygon_geometries_close_the_ring_once() -> None:
+    closed = Polygon([[0, 0], [2, 0], [0, 2], [0, 0]])
+    open_ = Polygon([[0, 0], [2, 0], [0, 2]])
+    assert [p.wkt for p in polygon_geometries([closed, open_])] == [
+        closed.geometry().wkt,
+        open_.geometry().wkt,
+    ]
+    assert polygon_geometries([]) == []
 
 
 @pytest.mark.parametrize("path", shared_file_params(lanelets=True))
