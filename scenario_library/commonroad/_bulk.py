@@ -344,10 +344,6 @@ class _Plan(NamedTuple):
     builders: dict[str, Builder]
     leaves: int
     """Leaf elements (texts) per state."""
-    elements: int
-    """Elements per state, the state included."""
-    openings: tuple[bytes, ...]
-    """The distinct opening tags (``b"<time>"``) of a state."""
 
 
 _PLANS: dict[bytes, _Plan | None] = {}
@@ -386,40 +382,7 @@ def _plan(state: _Element) -> _Plan | None:
         builders[str(tag)] = builder
     if "time" not in builders or "position" not in builders:
         return None
-    tags = [str(element.tag) for element in state.iter()]
-    openings = tuple(f"<{tag}>".encode() for tag in dict.fromkeys(tags))
-    return _Plan(builders, compiler.leaves, len(tags), openings)
-
-
-def _regular(element: _Element) -> _Plan | None:
-    """The plan of a trajectory whose states all share the first one's structure, else ``None``.
-
-    The structure is checked on the serialization, not element by element (which costs a Python
-    object per element). The trajectory's skeleton (``_skeleton``) must be the first state's
-    repeated: the serialization of the trajectory's children parses uniquely into elements, so
-    every state then has the first one's tags in the same nesting and order, each leaf holding
-    only number characters, modulo those characters in tag names; the number of opening tags
-    that are exactly the first state's (``<x>``, no attribute) then shows that no tag differs in
-    such characters. Texts outside the leaves are left to the caller's count of texts.
-    """
-    n = len(element)
-    if n < _MIN_STATES:
-        return None
-    first = element[0]
-    if first.tag != "state":
-        return None
-    xml, skeleton = _skeleton(element)
-    state = _skeleton(first)[1]
-    if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
-        return None
-    if state not in _PLANS:
-        if len(_PLANS) >= _MAX_PLANS:
-            _PLANS.clear()
-        _PLANS[state] = _plan(first)
-    plan = _PLANS[state]
-    if plan is None or sum(map(xml.count, plan.openings)) != n * plan.elements:
-        return None
-    return plan
+    return _Plan(builders, compiler.leaves)
 
 
 def _build(plan: _Plan, texts: list[str], numbers: np.ndarray, n: int) -> list[State] | None:
@@ -455,15 +418,34 @@ def trajectory(element: _Element) -> list[State] | None:
         hold anything but exact or interval quantities, a point or shapes as position, or any
         value that the state-by-state reader would refuse or warn about (the time steps' order is
         the reader's to check).
+
+    How: the structure is checked on the serialization, not element by element (which costs a
+    Python object per element). The trajectory's skeleton (``_skeleton``) must be the first
+    state's repeated: the serialization of the trajectory's children parses uniquely into
+    elements, so every state then has the first one's tags in the same nesting and order, each
+    leaf holding only number characters, modulo such characters in tag names. The texts are then
+    collected at once: their number shows that none lies outside a leaf, and their length that
+    the characters taken out of the serialization were all theirs (so none was in a tag name).
     """
-    plan = _regular(element)
-    return None if plan is None else _read(element, plan)
-
-
-def _read(element: _Element, plan: _Plan) -> list[State] | None:
     n = len(element)
-    texts = cast(list[str], _TEXTS(element))
-    if len(texts) != n * plan.leaves:  # a text outside a leaf
+    if n < _MIN_STATES:
         return None
-    numbers = decimals(texts)
+    first = element[0]
+    if first.tag != "state":
+        return None
+    xml, skeleton = _skeleton(element)
+    state = _skeleton(first)[1]
+    if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
+        return None
+    if state not in _PLANS:
+        if len(_PLANS) >= _MAX_PLANS:
+            _PLANS.clear()
+        _PLANS[state] = _plan(first)
+    plan = _PLANS[state]
+    if plan is None:
+        return None
+    texts = cast(list[str], _TEXTS(element))
+    if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
+        return None
+    numbers = decimals(texts)  # every text ASCII: its length is that of its serialization
     return None if numbers is None else _build(plan, texts, numbers, n)
