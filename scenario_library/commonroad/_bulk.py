@@ -15,6 +15,7 @@ the value objects are built column by column (``model.unchecked``).
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterable
 from itertools import repeat
 from typing import Any, NamedTuple, cast
@@ -45,7 +46,8 @@ Builder = Callable[["_Table"], Column | None]
 
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
-_TEXTS = etree.XPath("state//text()", smart_strings=False)
+_TEXT_RUNS = re.compile(">([^<]+)<")
+"""The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
 _X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _CROWDED = etree.XPath("boolean(point/*[3])")
@@ -424,8 +426,10 @@ def trajectory(element: _Element) -> list[State] | None:
     state's repeated: the serialization of the trajectory's children parses uniquely into
     elements, so every state then has the first one's tags in the same nesting and order, each
     leaf holding only number characters, modulo such characters in tag names. The texts are then
-    collected at once: their number shows that none lies outside a leaf, and their length that
-    the characters taken out of the serialization were all theirs (so none was in a tag name).
+    the runs of text between tags of the serialization (linear in its length; an XPath over the
+    states' texts takes time quadratic in their number): their number shows that none lies
+    outside a leaf, and their length that the characters taken out of the serialization were all
+    theirs (so none was in a tag name).
     """
     n = len(element)
     if n < _MIN_STATES:
@@ -444,8 +448,8 @@ def trajectory(element: _Element) -> list[State] | None:
     plan = _PLANS[state]
     if plan is None:
         return None
-    texts = cast(list[str], _TEXTS(element))
+    texts = _TEXT_RUNS.findall(xml.decode("ascii"))
     if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
         return None
-    numbers = decimals(texts)  # every text ASCII: its length is that of its serialization
+    numbers = decimals(texts)
     return None if numbers is None else _build(plan, texts, numbers, n)
