@@ -7,10 +7,12 @@ The reader then reads that element with the reference, which reports the exact p
 agreement test (``tests/scenario_library/commonroad/test_bulk.py``) compares the two on every real
 file and on mutated documents.
 
-How: XPath collects the texts of a whole element at once, one check covers their characters
-(``lexical.only_characters``) and one numpy call converts them. A trajectory whose states all have
-the first state's element structure is a table (row = state, column = leaf element), from which
-the value objects are built column by column (``model.unchecked``).
+How: XPath collects the texts of bounds and polygons at once, one check covers their characters
+(``lexical.only_characters``) and one numpy call converts them. A trajectory is checked and read
+on its serialization instead (``trajectory``: no Python object per element, and linear where an
+XPath over its texts is quadratic); when its states all have the first state's element structure
+it is a table (row = state, column = leaf element), from which the value objects are built column
+by column (``model.unchecked``), with the columns' reading compiled once per state structure.
 """
 
 from __future__ import annotations
