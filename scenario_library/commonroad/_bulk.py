@@ -7,17 +7,20 @@ The reader then reads that element with the reference, which reports the exact p
 agreement test (``tests/scenario_library/commonroad/test_bulk.py``) compares the two on every real
 file and on mutated documents.
 
-How: XPath collects the texts of a whole element at once, one check covers their characters
-(``lexical.only_characters``) and one numpy call converts them. A trajectory whose states all have
-the first state's element structure is a table (row = state, column = leaf element), from which
-the value objects are built column by column (``model.unchecked``).
+How: XPath collects the texts of bounds and polygons at once, one check covers their characters
+(``lexical.only_characters``) and one numpy call converts them. A trajectory is checked and read
+on its serialization instead (``trajectory``: no Python object per element, and linear where an
+XPath over its texts is quadratic); when its states all have the first state's element structure
+it is a table (row = state, column = leaf element), from which the value objects are built column
+by column (``model.unchecked``), with the columns' reading compiled once per state structure.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Iterable
 from itertools import repeat
-from typing import Any, cast
+from typing import Any, NamedTuple, cast
 
 import numpy as np
 from lxml import etree
@@ -45,7 +48,8 @@ Builder = Callable[["_Table"], Column | None]
 
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
-_TEXTS = etree.XPath("state//text()", smart_strings=False)
+_TEXT_RUNS = re.compile(">([^<]+)<")
+"""The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
 _X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _CROWDED = etree.XPath("boolean(point/*[3])")
@@ -334,46 +338,37 @@ def _centers(table: _Table, center: tuple[int, int] | None) -> Iterable[np.ndarr
     return table.points(*center)
 
 
-def _structure(elements: Iterable[_Element]) -> list[tuple[object, int]]:
-    """Tag and number of children of each element, in document order: for the descendants of a
-    trajectory this describes the trees of all states in full, boundaries included (the numbers of
-    children tell where each subtree ends), so equal to the first state's repeated means uniform."""
-    return [(element.tag, len(element)) for element in elements]
-
-
 _MIN_STATES = 8
 """Fewer states than this are left to the reference, which reads a handful as quickly."""
 
 
-def trajectory(element: _Element) -> list[State] | None:
-    """The states of a ``<trajectory>`` whose states all share one structure, else ``None``.
+class _Plan(NamedTuple):
+    """How to read every state of one element structure: compiled once per structure."""
 
-    Parameters
-    ----------
-    element:
-        The ``<trajectory>`` element.
+    builders: dict[str, Builder]
+    leaves: int
+    """Leaf elements (texts) per state."""
 
-    Returns
-    -------
-    list of State or None
-        ``None`` for fewer than ``_MIN_STATES`` states, when the states differ in structure,
-        hold anything but exact or interval quantities, a point or shapes as position, or any
-        value that the state-by-state reader would refuse or warn about (the time steps' order is
-        the reader's to check).
-    """
-    n = len(element)
-    if n < _MIN_STATES:
-        return None
-    first = element[0]
-    if first.tag != "state":
-        return None
-    shape = _structure(first.iter())
-    if _structure(element.iterdescendants()) != shape * n:
-        return None
 
+_PLANS: dict[bytes, _Plan | None] = {}
+"""Plans by the skeleton of a state (see ``trajectory``); cleared when it grows past ``_MAX_PLANS``."""
+_MAX_PLANS = 256
+
+
+def _skeleton(element: _Element) -> tuple[bytes, bytes]:
+    """The element serialized (no tail) and its skeleton: the serialization less every character
+    a number may hold, which leaves the tags and their order and, of every leaf, ``<x></x>`` for
+    a number (an empty leaf serializes as ``<x/>``)."""
+    xml = etree.tostring(element, with_tail=False)
+    return xml, xml.translate(None, DECIMAL_CHARACTERS)
+
+
+def _plan(state: _Element) -> _Plan | None:
+    """Compile the first state: its quantities into column builders, ``None`` if any element is
+    one the fast path does not read."""
     compiler = _Compiler()
     builders: dict[str, Builder] = {}
-    for child in first:
+    for child in state:
         tag = child.tag
         if tag in builders or (tag in _STATE_FIELDS and _STATE_FIELDS[str(tag)] in builders):
             return None
@@ -391,16 +386,14 @@ def trajectory(element: _Element) -> list[State] | None:
         builders[str(tag)] = builder
     if "time" not in builders or "position" not in builders:
         return None
+    return _Plan(builders, compiler.leaves)
 
-    k = compiler.leaves
-    texts = cast(list[str], _TEXTS(element))
-    if len(texts) != n * k:
-        return None
-    numbers = decimals(texts)
-    if numbers is None:
-        return None
-    table = _Table(texts, numbers.reshape(n, k), n, k)
-    columns = {name: builder(table) for name, builder in builders.items()}
+
+def _build(plan: _Plan, texts: list[str], numbers: np.ndarray, n: int) -> list[State] | None:
+    """The ``n`` states of a regular trajectory from its texts and their values, in document
+    order; ``None`` if a value is one the reference would refuse or warn about."""
+    table = _Table(texts, numbers.reshape(n, plan.leaves), n, plan.leaves)
+    columns = {name: builder(table) for name, builder in plan.builders.items()}
     if any(column is None for column in columns.values()):
         return None
     absent = repeat(None)
@@ -412,3 +405,53 @@ def trajectory(element: _Element) -> list[State] | None:
         *(cast(Column, columns.get(name, absent)) for name in _FIELD_ORDER),
         repeat(()),
     )
+
+
+def trajectory(element: _Element) -> list[State] | None:
+    """The states of a ``<trajectory>`` whose states all share one structure, else ``None``.
+
+    Parameters
+    ----------
+    element:
+        The ``<trajectory>`` element.
+
+    Returns
+    -------
+    list of State or None
+        ``None`` for fewer than ``_MIN_STATES`` states, when the states differ in structure,
+        hold anything but exact or interval quantities, a point or shapes as position, or any
+        value that the state-by-state reader would refuse or warn about (the time steps' order is
+        the reader's to check).
+
+    How: the structure is checked on the serialization, not element by element (which costs a
+    Python object per element). The trajectory's skeleton (``_skeleton``) must be the first
+    state's repeated: the serialization of the trajectory's children parses uniquely into
+    elements, so every state then has the first one's tags in the same nesting and order, each
+    leaf holding only number characters, modulo such characters in tag names. The texts are then
+    the runs of text between tags of the serialization (linear in its length; an XPath over the
+    states' texts takes time quadratic in their number): their number shows that none lies
+    outside a leaf, and their length that the characters taken out of the serialization were all
+    theirs (so none was in a tag name).
+    """
+    n = len(element)
+    if n < _MIN_STATES:
+        return None
+    first = element[0]
+    if first.tag != "state":
+        return None
+    xml, skeleton = _skeleton(element)
+    state = _skeleton(first)[1]
+    if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
+        return None
+    if state not in _PLANS:
+        if len(_PLANS) >= _MAX_PLANS:
+            _PLANS.clear()
+        _PLANS[state] = _plan(first)
+    plan = _PLANS[state]
+    if plan is None:
+        return None
+    texts = _TEXT_RUNS.findall(xml.decode("ascii"))
+    if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
+        return None
+    numbers = decimals(texts)
+    return None if numbers is None else _build(plan, texts, numbers, n)
