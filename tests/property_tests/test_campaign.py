@@ -137,6 +137,20 @@ def test_clopper_pearson_bounds() -> None:
     assert clopper_pearson(10, 10)[1] == 1.0
 
 
+@pytest.mark.parametrize("confidence", [0.95, 0.99, 0.5])
+def test_clopper_pearson_is_the_beta_quantiles_of_scipy_stats(confidence: float) -> None:
+    """`clopper_pearson` inverts the incomplete beta function directly; it must give exactly the
+    textbook form's Beta quantiles (``scipy.stats.beta.ppf``), bit for bit."""
+    from scipy.stats import beta
+
+    alpha = 1.0 - confidence
+    for runs in [*range(1, 61), 97, 250, 1000, 4096]:
+        for failures in sorted({0, 1, 2, runs // 3, runs // 2, runs - 1, runs} & set(range(runs + 1))):
+            low = 0.0 if failures == 0 else float(beta.ppf(alpha / 2, failures, runs - failures + 1))
+            high = 1.0 if failures == runs else float(beta.ppf(1 - alpha / 2, failures + 1, runs - failures))
+            assert clopper_pearson(failures, runs, confidence) == (low, high), (failures, runs)
+
+
 def test_the_summary_counts_failures_per_property_and_ranks_by_ttc(tmp_path: Path) -> None:
     db = tmp_path / "s.sqlite"
     summary = run_campaign(LANE_KEEPING, load_experiment, 3, db, duration=2.0, progress=False)
