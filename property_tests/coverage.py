@@ -155,9 +155,12 @@ def coverage_of_run(
     evaluation (`_reference_vectors`), which skips exactly the conditions that cannot be evaluated.
     """
     table = condition_table(root)
-    atoms = {key: condition.atoms() for key, condition in table.items()}
-    coverage = Coverage(atoms={key: tuple(str(a) for a in found) for key, found in atoms.items()})
     scanner = _scanner(tuple(table.items()))
+    atoms = scanner.atoms
+    coverage = Coverage(atoms=dict(scanner.atom_names))
+    # The vectors follow from which atoms and conditions hold; a run repeats few of those sets, and
+    # one already recorded adds nothing new.
+    recorded: set[tuple[int, ...]] = set()
     previous = ""
     for path, situation in zip(paths, situations, strict=True):
         leaf = path[-1] if path else ""
@@ -168,9 +171,14 @@ def coverage_of_run(
             previous = leaf
         if situation is None:
             continue
-        seen = scanner.vectors(situation)
-        if seen is None:
+        held = scanner.held(situation)
+        if held is None:
             seen = _reference_vectors(table, atoms, situation)
+        elif held in recorded:
+            continue
+        else:
+            recorded.add(held)
+            seen = scanner.expand(held)
         for key, vector, outcome in seen:
             coverage.vectors.setdefault(key, set()).add((vector, outcome))
     if cell is not None:
@@ -216,6 +224,9 @@ class _Scanner:
     """
 
     def __init__(self, table: Mapping[str, Condition], atoms: Mapping[str, tuple[Condition, ...]]) -> None:
+        self.atoms = dict(atoms)
+        #: Per condition, its atoms as text (what `Coverage.atoms` holds).
+        self.atom_names = {key: tuple(str(a) for a in found) for key, found in atoms.items()}
         distinct: dict[Condition, int] = {}
         variables: dict[str, Any] = {}
         self._layout: list[tuple[str, tuple[int, ...], int]] = []
@@ -232,13 +243,22 @@ class _Scanner:
 
     def vectors(self, situation: Mapping[str, Any]) -> _Seen | None:
         """Every condition's vector and outcome on ``situation``, or ``None`` if one cannot be read."""
+        held = self.held(situation)
+        return None if held is None else self.expand(held)
+
+    def held(self, situation: Mapping[str, Any]) -> tuple[int, ...] | None:
+        """The indices of the distinct atoms and conditions that hold on ``situation`` (in order), or
+        ``None`` if one cannot be read."""
         raw = getattr(situation, "_values", None)
         values = plain_values(raw if isinstance(raw, dict) else situation)
         try:
             self._check(values)
-            held = self._scan(values)
+            return tuple(self._scan(values))
         except Exception:
             return None
+
+    def expand(self, held: tuple[int, ...]) -> _Seen:
+        """Every condition's vector and outcome when exactly the ``held`` indices hold."""
         truth = [False] * self._size
         for index in held:
             truth[index] = True

@@ -17,6 +17,7 @@ import math
 import random
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from typing import Literal, Protocol
 
 import numpy as np
@@ -33,6 +34,7 @@ from scenario_library.commonroad.model import (
     Rectangle,
     Scenario,
     State,
+    unchecked,
 )
 from scenario_library.geometry import FloatArray, arc_lengths
 from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, Section, kmh
@@ -409,10 +411,39 @@ def _state(step: int, x: float, y: float, heading: float, speed: float) -> State
     )
 
 
+def _states(rows: Sequence[tuple[float, float, float, float]]) -> list[State]:
+    """``[_state(k, *row) for k, row in enumerate(rows)]``, built a field at a time without the
+    per-state checks (`unchecked`): the points are made read-only ``(2,)`` float arrays here, the
+    quantities are rounded floats, so there is nothing to check. A recorded actor has a state per
+    time step. Agreement test: ``tests/property_tests/test_strategies.py``."""
+    n = len(rows)
+    points = []
+    for x, y, _, _ in rows:
+        point = np.array([round(x, 6), round(y, 6)])
+        point.flags.writeable = False
+        points.append(point)
+    absent = repeat(None)
+    return unchecked(
+        State,
+        n,
+        range(n),
+        points,
+        [round(heading, 6) for _, _, heading, _ in rows],
+        [round(speed, 6) for _, _, _, speed in rows],
+        absent,
+        absent,
+        absent,
+        absent,
+        absent,
+        absent,
+        repeat(()),
+    )
+
+
 def _recorded(
     obstacle_id: int, kind: str, size: tuple[float, float], rows: Sequence[tuple[float, float, float, float]]
 ) -> Obstacle:
-    states = [_state(k, *row) for k, row in enumerate(rows)]
+    states = _states(rows)
     return Obstacle(
         obstacle_id=obstacle_id,
         kind="dynamic",

@@ -106,13 +106,16 @@ def _shape(where: str, shape: Shape | None) -> Iterator[str]:
             break
 
 
+_QUANTITIES = ("orientation", "velocity", "acceleration", "yaw_rate", "steering_angle")
+
+
 def _state(where: str, state: State) -> Iterator[str]:
     position = state.position
     if isinstance(position, np.ndarray):
         yield from _coordinates(f"{where} position", position)
     elif position is not None and not isinstance(position, LaneletSet):
         yield from _shape(f"{where} position", position)
-    for name in ("orientation", "velocity", "acceleration", "yaw_rate", "steering_angle"):
+    for name in _QUANTITIES:
         for value in _quantity(getattr(state, name, None)):
             if not math.isfinite(value):
                 yield f"{where} {name}: {value}"
@@ -120,6 +123,41 @@ def _state(where: str, state: State) -> Iterator[str]:
             if name == "velocity" and abs(value) > SPEED_BOUND:
                 yield f"{where} velocity {value:g} m/s beyond +-{SPEED_BOUND:g} m/s"
                 break
+
+
+def _plain_states_plausible(states: tuple[State, ...]) -> bool:
+    """Whether `_state` finds nothing in any of ``states``, decided for a whole trajectory at once.
+
+    Only for the usual states, a point and exact quantities: ``False`` for any other (or for one
+    that fails) sends the caller to `_state` state by state, which names the reasons. A recorded
+    trajectory holds hundreds of states, checked at every set-up. Agreement test:
+    ``tests/simulation/test_plausibility.py``.
+    """
+    points: list[np.ndarray] = []
+    numbers: list[float] = []
+    speeds: list[float] = []
+    for state in states:
+        position = state.position
+        if position is not None:
+            if not (isinstance(position, np.ndarray) and position.shape == (2,)):
+                return False
+            points.append(position)
+        for name in _QUANTITIES:
+            value = getattr(state, name, None)
+            if value is None:
+                continue
+            if type(value) is not float:
+                return False
+            numbers.append(value)
+            if name == "velocity":
+                speeds.append(value)
+    if points:
+        stacked = np.array(points, dtype=float)
+        if not np.isfinite(stacked).all() or float(np.abs(stacked).max()) > COORDINATE_BOUND:
+            return False
+    if numbers and not np.isfinite(np.array(numbers)).all():
+        return False
+    return not speeds or max(map(abs, speeds)) <= SPEED_BOUND
 
 
 def _time_step(name: str, value: float) -> Iterator[str]:
@@ -157,8 +195,9 @@ def implausibilities(scenario: Scenario, problem: PlanningProblem | None, dt: fl
         yield from _shape(f"obstacle {oid} shape", obstacle.shape)
         if obstacle.initial_state is not None:
             yield from _state(f"obstacle {oid} initial state", obstacle.initial_state)
-        for state in obstacle.trajectory:
-            yield from _state(f"obstacle {oid} state at time step {state.time_step}", state)
+        if not _plain_states_plausible(obstacle.trajectory):
+            for state in obstacle.trajectory:
+                yield from _state(f"obstacle {oid} state at time step {state.time_step}", state)
     problems = [problem] if problem is not None else list(scenario.planning_problems.values())
     for planning in problems:
         pid = planning.planning_problem_id

@@ -3,8 +3,10 @@ and shrink toward simple roads with few, slow objects."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, assume, find, given, settings
+from hypothesis import strategies as st
 from lxml import etree
 
 from property_tests import (
@@ -15,6 +17,7 @@ from property_tests import (
     generated_scenarios,
     roads,
 )
+from property_tests.strategies import _state, _states
 from scenario_library.commonroad import read_bytes, to_bytes
 from scenario_library.commonroad.model import LaneletSet
 from scenario_library.network import RoadNetwork
@@ -135,3 +138,23 @@ def test_an_emerging_vehicle_is_out_of_sight_then_stands_in_the_lane(generated: 
     assert all(not net.locate(float(s.point[0]), float(s.point[1])).inside for s in hidden)
     assert all(net.locate(float(s.point[0]), float(s.point[1])).inside for s in seen)
     assert all(s.velocity == 0.0 for s in states)
+
+
+_COORDINATE = st.floats(-1e4, 1e4, allow_nan=False) | st.floats(-1e4, 1e4).map(np.float64)
+
+
+@given(st.lists(st.tuples(_COORDINATE, _COORDINATE, st.floats(-4.0, 4.0), st.floats(0.0, 60.0)), max_size=8))
+def test_states_built_at_once_equal_the_states_built_one_by_one(
+    rows: list[tuple[float, float, float, float]],
+) -> None:
+    """The recorded actors' states come from `_states`, which skips the per-state checks; they must
+    be the states `_state` builds, field for field, with read-only points."""
+    fast = _states(rows)
+    reference = [_state(k, *row) for k, row in enumerate(rows)]
+    assert fast == reference
+    for built, expected in zip(fast, reference, strict=True):
+        assert built.position is not None and isinstance(built.position, np.ndarray)
+        assert not built.position.flags.writeable and built.position.dtype == np.float64
+        assert type(built.orientation) is type(expected.orientation)
+        assert type(built.velocity) is type(expected.velocity)
+        assert repr(built) == repr(expected)

@@ -7,13 +7,26 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from scenario_library.commonroad.model import Lanelet, Obstacle, PlanningProblem, Rectangle, Scenario, State
+from scenario_library.commonroad.model import (
+    Interval,
+    Lanelet,
+    LaneletSet,
+    Obstacle,
+    PlanningProblem,
+    Rectangle,
+    Scenario,
+    State,
+)
 from simulation.plausibility import (
     COORDINATE_BOUND,
     SPEED_BOUND,
     TIME_STEP_RANGE,
     ImplausibleWorldError,
+    _plain_states_plausible,
+    _state,
     check_world,
     implausibilities,
 )
@@ -99,3 +112,84 @@ def test_many_reasons_are_cut_short() -> None:
     world = _with_vertex(dataclasses.replace(scenario(), time_step=math.nan), math.nan)
     with pytest.raises(ImplausibleWorldError, match=r"\(and more\)$"):
         check_world(world, None, math.inf)
+
+
+_QUANTITY_VALUES = [
+    0.0,
+    -3.5,
+    SPEED_BOUND,
+    -SPEED_BOUND,
+    math.nextafter(SPEED_BOUND, math.inf),
+    math.nan,
+    math.inf,
+    -math.inf,
+    None,
+    Interval(0.0, 1.0),
+    Interval(0.0, math.inf),
+    np.float64(2.0),
+]
+_POSITIONS = [
+    np.array([1.0, 2.0]),
+    np.array([COORDINATE_BOUND, -COORDINATE_BOUND]),
+    np.array([math.nextafter(COORDINATE_BOUND, math.inf), 0.0]),
+    np.array([math.nan, 0.0]),
+    np.array([0.0, -math.inf]),
+    None,
+    Rectangle(4.0, 2.0, np.array([1.0, 1.0])),
+    Rectangle(4.0, 2.0, np.array([math.inf, 1.0])),
+    LaneletSet((2,)),
+]
+
+
+@given(
+    st.lists(
+        st.tuples(
+            st.sampled_from(range(len(_POSITIONS))),
+            *(st.sampled_from(range(len(_QUANTITY_VALUES))) for _ in range(5)),
+        ),
+        max_size=6,
+    )
+)
+@settings(max_examples=300, deadline=None)
+def test_a_trajectory_checked_at_once_agrees_with_its_states_one_by_one(
+    rows: list[tuple[int, int, int, int, int, int]],
+) -> None:
+    """The whole-trajectory check passes exactly the trajectories of plain states in which the
+    per-state check finds nothing, and declines (sends to the per-state check) all others."""
+    states = tuple(
+        State(
+            time_step=k + 1,
+            position=_POSITIONS[p],
+            orientation=_QUANTITY_VALUES[o],
+            velocity=_QUANTITY_VALUES[v],
+            acceleration=_QUANTITY_VALUES[a],
+            yaw_rate=_QUANTITY_VALUES[y],
+            steering_angle=_QUANTITY_VALUES[s],
+        )
+        for k, (p, o, v, a, y, s) in enumerate(rows)
+    )
+    reasons = [reason for state in states for reason in _state("state", state)]
+    plain = all(
+        (state.position is None or isinstance(state.position, np.ndarray))
+        and all(
+            type(getattr(state, name)) is float or getattr(state, name) is None
+            for name in ("orientation", "velocity", "acceleration", "yaw_rate", "steering_angle")
+        )
+        for state in states
+    )
+    assert _plain_states_plausible(states) == (plain and not reasons)
+
+
+@pytest.mark.parametrize(
+    "field", ["position", "orientation", "velocity", "acceleration", "yaw_rate", "steering_angle"]
+)
+def test_each_odd_value_in_one_state_of_a_plain_trajectory_is_declined(field: str) -> None:
+    """Every value the per-state check refuses, or that is not plain, in one state among plain
+    ones: the whole-trajectory check declines; every other value passes."""
+    plain = State(1, position=np.array([1.0, 2.0]), orientation=0.1, velocity=10.0)
+    for value in _POSITIONS if field == "position" else _QUANTITY_VALUES:
+        odd = dataclasses.replace(plain, time_step=2, **{field: value})  # type: ignore[arg-type]
+        states = (plain, odd, dataclasses.replace(plain, time_step=3))
+        refused = bool(list(_state("state", odd)))
+        is_plain = value is None or type(value) is float or isinstance(value, np.ndarray)
+        assert _plain_states_plausible(states) == (is_plain and not refused), (field, value)
