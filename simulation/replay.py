@@ -198,15 +198,15 @@ class Replay:
         cx, cy, heading, _, present = self.moving_boxes(time)
         return cx, cy, heading, present
 
-    def moving_boxes(
-        self, time: float
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+    def moving_boxes(self, time: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
         """`boxes` with the velocities of `at` beside them, from one interpolation (the simulator's
         objects need both every step)."""
         x, y, heading, velocity, present = self.at(time)
         h = np.where(present, heading, 0.0)
-        cx = x + self.offset[:, 0] * np.cos(h) - self.offset[:, 1] * np.sin(h)
-        cy = y + self.offset[:, 0] * np.sin(h) + self.offset[:, 1] * np.cos(h)
+        cos, sin = np.cos(h), np.sin(h)
+        along, across = self.offset[:, 0], self.offset[:, 1]
+        cx = x + along * cos - across * sin
+        cy = y + along * sin + across * cos
         return cx, cy, heading, velocity, present
 
 

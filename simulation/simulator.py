@@ -192,6 +192,7 @@ class Simulator:
         self.last_control = Control(0.0, 0.0)
         self._observation: Observation | None = None
         self._types_cache: tuple[IntArray, tuple[str, ...], tuple[str, ...]] | None = None
+        self._fixed_cache: tuple[_FixedKey, _FixedColumns] | None = None
         self._split_obstacles()
         # Replayed, static and walking road users (fixed in number): objects beyond the agents.
         self._non_agents = bool(len(self.replay) or len(self.statics) or len(self.walkers))
@@ -351,6 +352,98 @@ class Simulator:
         """Every other road user now (box centres): agents, replayed, static, walkers, in that order."""
         traffic = self.traffic
         ax, ay, ah = traffic.poses()
+        kinds, types = self._traffic_kinds_and_types()
+        if not self._non_agents:
+            return Objects(
+                traffic.ids, kinds, types, ax, ay, ah, traffic.velocity, traffic.length, traffic.width
+            )
+        xs, ys, headings, velocities = [ax], [ay], [ah], [traffic.velocity]
+        replay = self.replay
+        keep: IntArray | None = None
+        if len(replay):
+            rx, ry, rh, rv, present = replay.moving_boxes(self.time)
+            if present.all():
+                xs.append(rx)
+                ys.append(ry)
+                headings.append(rh)
+                velocities.append(rv)
+            else:
+                keep = np.nonzero(present)[0]
+                xs.append(rx[keep])
+                ys.append(ry[keep])
+                headings.append(rh[keep])
+                velocities.append(rv[keep])
+        statics = self.statics
+        if len(statics):
+            xs.append(statics.x)
+            ys.append(statics.y)
+            headings.append(statics.heading)
+            velocities.append(statics.velocity)
+        w = self.walkers
+        if len(w):
+            xs.append(w.x)
+            ys.append(w.y)
+            headings.append(w.heading)
+            velocities.append(w.velocity(self.time))
+        ids, all_kinds, all_types, length, width = self._fixed_columns(kinds, types, keep)
+        return Objects(
+            ids,
+            all_kinds,
+            all_types,
+            np.concatenate(xs),
+            np.concatenate(ys),
+            np.concatenate(headings),
+            np.concatenate(velocities),
+            length,
+            width,
+        )
+
+    def _fixed_columns(
+        self, kinds: tuple[str, ...], types: tuple[str, ...], keep: IntArray | None
+    ) -> tuple[IntArray, tuple[str, ...], tuple[str, ...], FloatArray, FloatArray]:
+        """Ids, kinds, types, lengths and widths of `objects` beyond the agents included: they change
+        only when the agents do (`Traffic` then replaces its arrays) or a replayed obstacle appears or
+        leaves (``keep``, the present ones; ``None``: all), so they are joined once for many steps.
+        They are read-only: every step's objects share them."""
+        traffic = self.traffic
+        key = (traffic.ids, traffic.length, traffic.width, None if keep is None else keep.tobytes())
+        cached = self._fixed_cache
+        if cached is not None and _same_key(cached[0], key):
+            return cached[1]
+        replay, statics, w = self.replay, self.statics, self.walkers
+        chosen = np.arange(len(replay)) if keep is None else keep
+        parts = [
+            (traffic.ids, kinds, types, traffic.length, traffic.width),
+            (
+                replay.ids[chosen],
+                ("replay",) * len(chosen),
+                tuple(replay.obstacle_types[i] for i in chosen),
+                replay.length[chosen],
+                replay.width[chosen],
+            ),
+            (statics.ids, statics.kinds, statics.obstacle_types, statics.length, statics.width),
+            (w.ids, ("pedestrian",) * len(w), w.obstacle_types, w.length, w.width),
+        ]
+        ids = np.concatenate([part[0] for part in parts])
+        length = np.concatenate([part[3] for part in parts])
+        width = np.concatenate([part[4] for part in parts])
+        for array in (ids, length, width):
+            array.flags.writeable = False
+        columns = (
+            ids,
+            tuple(k for part in parts for k in part[1]),
+            tuple(t for part in parts for t in part[2]),
+            length,
+            width,
+        )
+        self._fixed_cache = (key, columns)
+        return columns
+
+    def _plain_objects(self) -> Objects:
+        """`objects` the plain way, every column joined anew each step: the reference of its fast
+        path (`_fixed_columns`). Agreement test: ``tests/simulation/test_simulator.py``."""
+        traffic = self.traffic
+        ax, ay, ah = traffic.poses()
         parts = [
             Objects(
                 traffic.ids,
@@ -363,8 +456,6 @@ class Simulator:
                 traffic.width,
             )
         ]
-        if not self._non_agents:
-            return parts[0]
         replay = self.replay
         if len(replay):
             rx, ry, rh, rv, present = replay.moving_boxes(self.time)
@@ -599,6 +690,15 @@ class Simulator:
         control = self.controller.control(self.ego, command, self.dt)
         self.apply(control)
         return control
+
+
+_FixedKey = tuple[IntArray, FloatArray, FloatArray, bytes | None]
+_FixedColumns = tuple[IntArray, tuple[str, ...], tuple[str, ...], FloatArray, FloatArray]
+
+
+def _same_key(a: _FixedKey, b: _FixedKey) -> bool:
+    """The same agents' arrays (by identity: `Traffic` replaces them on change) and replayed ones."""
+    return a[0] is b[0] and a[1] is b[1] and a[2] is b[2] and a[3] == b[3]
 
 
 def _drivable(scenario: Scenario, network: RoadNetwork) -> Mapping[int, Lanelet]:

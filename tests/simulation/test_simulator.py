@@ -11,6 +11,7 @@ import pytest
 from scenario_library.commonroad import read
 from scenario_library.commonroad.model import Circle, Obstacle, Scenario, State
 from scenario_library.vehicle import BMW_320I
+from scenario_library.world import Objects
 from simulation import SimulationConfig, SimulationError, Simulator
 from simulation.controller import Control
 from simulation.plausibility import ImplausibleWorldError
@@ -169,3 +170,59 @@ def test_an_ego_off_the_road_is_a_warning() -> None:
     assert Simulator(scenario()).warnings == ()
     warnings = Simulator(scenario(ego=(20.0, 40.0, 0.0))).warnings
     assert len(warnings) == 1 and "off the road at (20.0, 40.0)" in warnings[0]
+
+
+def _same_objects(fast: Objects, plain: Objects) -> None:
+    assert fast.kinds == plain.kinds and fast.obstacle_types == plain.obstacle_types
+    for name in ("ids", "x", "y", "heading", "velocity", "length", "width"):
+        a, b = getattr(fast, name), getattr(plain, name)
+        assert a.dtype == b.dtype and a.tobytes() == b.tobytes(), name
+
+
+@pytest.mark.parametrize("world", ["recorded", "mixed", "walkers", "agents only"])
+def test_objects_join_their_fixed_columns_once_and_equal_the_plain_join(world: str) -> None:
+    """`objects` keeps the ids, kinds, types and sizes while the agents and the replayed ones
+    present stay the same; each step it must equal the plain join bit for bit, through recorded
+    obstacles appearing and leaving, agents leaving the road, walkers and static obstacles."""
+    if world == "recorded":
+        sim = Simulator(read(commonroad_file("USA_US101-3_3_T-1.xml")))
+    elif world == "mixed":
+        rows = [
+            (9, "static", "parkedVehicle", 300.0, 5.25, 0.0, 0.0),
+            (100, "dynamic", "car", 60.0, 1.75, 0.0, 15.0),
+        ]
+        base = scenario(rows, length=2000.0)
+        late = Obstacle(  # recorded from 0.5 s to 4 s only
+            60,
+            "dynamic",
+            "car",
+            base.obstacles[100].shape,
+            State(5, position=np.array([80.0, 5.25]), orientation=0.0, velocity=10.0),
+            tuple(
+                State(k, position=np.array([80.0 + (k - 5), 5.25]), orientation=0.0, velocity=10.0)
+                for k in range(6, 41)
+            ),
+        )
+        sim = Simulator(dataclasses.replace(base, obstacles={**base.obstacles, 60: late}))
+        assert len(sim.replay) and len(sim.statics) and len(sim.traffic)
+    elif world == "walkers":
+        rows = [
+            (8, "dynamic", "pedestrian", 60.0, -2.0, math.pi / 2, 1.5),
+            (9, "static", "parkedVehicle", 300.0, 5.25, 0.0, 0.0),
+            (100, "dynamic", "car", 40.0, 1.75, 0.0, 25.0),
+        ]
+        sim = Simulator(scenario(rows, length=120.0))
+    else:
+        sim = Simulator(traffic_scenario())
+    sizes, presence = set(), set()
+    for _ in range(120):
+        fast = sim.objects()
+        _same_objects(fast, sim._plain_objects())
+        assert not fast.ids.flags.writeable or not sim._non_agents
+        sizes.add(len(sim.traffic))
+        presence.add(len(fast) - len(sim.traffic))
+        sim.apply(IDLE)
+    if world == "walkers":
+        assert len(sizes) > 1  # the car drove off the short road
+    if world in ("recorded", "mixed"):
+        assert len(presence) > 1  # recorded obstacles appeared or left
