@@ -199,20 +199,32 @@ def _within(value: float, interval: float | Interval | None, angle: bool = False
     return abs(value - interval) < 1e-6
 
 
-_GOAL_SHAPES: dict[int, tuple[object, BaseGeometry]] = {}
-"""Goal shapes as polygons, by shape object: a run asks about the same goal every tick."""
+_GOAL_SHAPES: dict[int, tuple[object, BaseGeometry, tuple[float, float, float, float]]] = {}
+"""Goal shapes as polygons with their bounds, by shape object: a run asks about the same goal every
+tick."""
 
 
-def _goal_shape(position: Any) -> BaseGeometry:
-    """``position.geometry()``, built once per (immutable) goal shape."""
+def _goal_shape(position: Any) -> tuple[BaseGeometry, tuple[float, float, float, float]]:
+    """``position.geometry()`` and its bounds, built once per (immutable) goal shape."""
     found = _GOAL_SHAPES.get(id(position))
     if found is not None and found[0] is position:
-        return found[1]
+        return found[1], found[2]
     geometry: BaseGeometry = position.geometry()
+    x0, y0, x1, y1 = geometry.bounds
+    bounds = (float(x0), float(y0), float(x1), float(y1))
     if len(_GOAL_SHAPES) > 64:
         _GOAL_SHAPES.clear()
-    _GOAL_SHAPES[id(position)] = (position, geometry)
-    return geometry
+    _GOAL_SHAPES[id(position)] = (position, geometry, bounds)
+    return geometry, bounds
+
+
+def _covers_point(position: Any, x: float, y: float) -> bool:
+    """Whether the goal shape covers the point; a point outside its bounds is not covered, which
+    spares building a point geometry on most ticks (the goal lies far ahead)."""
+    geometry, (x0, y0, x1, y1) = _goal_shape(position)
+    if not (x0 <= x <= x1 and y0 <= y <= y1):
+        return False
+    return bool(geometry.covers(shapely.Point(x, y)))
 
 
 def goal_reached(problem: PlanningProblem, world: World) -> bool:
@@ -235,7 +247,7 @@ def goal_reached(problem: PlanningProblem, world: World) -> bool:
         elif isinstance(position, np.ndarray):
             if math.hypot(ego.x - float(position[0]), ego.y - float(position[1])) > 0.5:
                 continue
-        elif position is not None and not _goal_shape(position).covers(shapely.Point(ego.x, ego.y)):
+        elif position is not None and not _covers_point(position, ego.x, ego.y):
             continue
         if not _within(ego.heading, goal.orientation, angle=True):
             continue

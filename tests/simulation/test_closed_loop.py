@@ -7,13 +7,22 @@ from typing import Any
 
 import numpy as np
 import pytest
+import shapely
 
 from arbitration import Behavior, PriorityArbitrator, Situation, boolean
 from behaviors.lane_keeping import lane_keeping_graph, situation
 from scenario_library.commands import CorridorCommand
-from scenario_library.commonroad.model import Interval, LaneletSet, State
+from scenario_library.commonroad.model import (
+    Circle,
+    Interval,
+    LaneletSet,
+    Polygon,
+    Rectangle,
+    ShapeGroup,
+    State,
+)
 from scenario_library.world import World
-from simulation.closed_loop import Experiment, goal_reached, simulate
+from simulation.closed_loop import Experiment, _covers_point, goal_reached, simulate
 
 from .roads import scenario
 
@@ -233,3 +242,25 @@ def test_an_ego_off_the_road_is_warned_about_in_the_result() -> None:
     result = simulate(scenario(ego=(20.0, 40.0, 0.0)), lane_keeping_graph(), situation, duration=0.5)
     assert len(result.warnings) == 1 and "off the road" in result.summary()
     assert simulate(scenario(), lane_keeping_graph(), situation, duration=0.5).warnings == ()
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        Rectangle(4.0, 2.0, np.array([10.0, 1.75]), 0.3),
+        Rectangle(6.0, 3.5, np.array([0.0, 0.0])),
+        Circle(1.5, np.array([-3.0, 2.0])),
+        Polygon(np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 1.0], [1.0, 1.0], [1.0, 4.0], [0.0, 4.0]])),
+        ShapeGroup((Rectangle(2.0, 2.0, np.array([0.0, 0.0])), Circle(1.0, np.array([5.0, 0.0])))),
+    ],
+)
+def test_a_goal_shape_covers_a_point_as_its_geometry_does(shape: Any) -> None:
+    """The goal test skips the point geometry outside the shape's bounds; on every point of a grid
+    through the shape, its bounds, corners and edges, it must answer as ``covers`` does."""
+    geometry = shape.geometry()
+    x0, y0, x1, y1 = geometry.bounds
+    xs = sorted({*np.linspace(x0 - 1.0, x1 + 1.0, 23).tolist(), x0, x1, math.nextafter(x0, -math.inf)})
+    ys = sorted({*np.linspace(y0 - 1.0, y1 + 1.0, 23).tolist(), y0, y1, math.nextafter(y1, math.inf)})
+    corners = [(float(x), float(y)) for x, y in shapely.get_coordinates(geometry.boundary)]
+    for x, y in [*((x, y) for x in xs for y in ys), *corners, (math.nan, 0.0)]:
+        assert _covers_point(shape, x, y) == geometry.covers(shapely.Point(x, y)), (x, y)
