@@ -6,7 +6,7 @@ quantities with 0.0, gives 2018b speed limits one sign per lanelet under fresh i
 reference to an undefined sign (ours drops it with a warning), knows no sign ids outside the file's
 country (and maps a maximum-speed sign to the country's own id), reports every sign as not virtual
 with an invented position, resets the yaw rate and slip angle of a planning problem's initial state
-to 0.0, and keeps no offset of an obstacle's rectangle or circle from its
+to 0.0, and (from 2025 on) keeps no offset of an obstacle's rectangle or circle from its
 reference point.
 """
 
@@ -318,15 +318,32 @@ def _compare_intersections(ours: Scenario, network: Any) -> None:
         for incoming in mine.incomings:
             their = incomings[incoming.incoming_id]
             assert set(incoming.incoming_lanelets) == set(their.incoming_lanelets)
-            assert set(incoming.successors_right) == set(their.outgoing_right or ())
-            assert set(incoming.successors_straight) == set(their.outgoing_straight or ())
-            assert set(incoming.successors_left) == set(their.outgoing_left or ())
-        their_crossings = {lanelet for group in other.crossings or () for lanelet in group.crossing_lanelets}
+            assert set(incoming.successors_right) == _outgoing(their, "right")
+            assert set(incoming.successors_straight) == _outgoing(their, "straight")
+            assert set(incoming.successors_left) == _outgoing(their, "left")
+        their_crossings = {
+            lanelet
+            for group in other.crossings or ()
+            # commonroad-io 2025 and later group crossings; 2024.3 lists their lanelet ids
+            for lanelet in (group.crossing_lanelets if hasattr(group, "crossing_lanelets") else (group,))
+        }
         assert set(mine.crossings) == their_crossings
 
 
+def _outgoing(incoming: Any, direction: str) -> set[int]:
+    """An incoming's successors in one direction: ``outgoing_*`` from commonroad-io 2025 on,
+    ``successors_*`` in 2024.3 (which commonroad-crime pins)."""
+    found = getattr(incoming, f"outgoing_{direction}", None)
+    if found is None and not hasattr(incoming, f"outgoing_{direction}"):
+        found = getattr(incoming, f"successors_{direction}")
+    return set(found or ())
+
+
 def _occupancies(prediction: Any) -> dict[Any, Any]:
-    occupancies = prediction.occupancies if prediction is not None else {}
+    if prediction is None:
+        return {}
+    # ``occupancies`` from commonroad-io 2025 on, ``occupancy_set`` in 2024.3
+    occupancies = prediction.occupancies if hasattr(prediction, "occupancies") else prediction.occupancy_set
     if isinstance(occupancies, dict):
         return occupancies
     return {o.time_step: o.shape for o in occupancies}
@@ -349,15 +366,20 @@ def _compare_obstacles(ours: Scenario, scenario: Any) -> None:
             if kind != "phantom":
                 assert obstacle.obstacle_type == _enum(other.obstacle_type), where
             if kind in ("static", "dynamic"):
+                # commonroad-io 2025 and later keep no offset (``*ObstacleShape``); earlier ones (2024.3,
+                # which commonroad-crime pins) keep the plain shape, offset included.
+                dropped = type(other.obstacle_shape).__name__.endswith("ObstacleShape")
                 _assert_close(
-                    _ours_obstacle_shape(obstacle.shape),
+                    _ours_obstacle_shape(obstacle.shape) if dropped else _ours_shape(obstacle.shape),
                     _theirs_obstacle_shape(other.obstacle_shape),
                     f"{where}.shape",
                 )
                 assert obstacle.initial_state is not None
                 _assert_state(obstacle.initial_state, other.initial_state, where, defaults_allowed=True)
             if kind == "environment":
-                _assert_close(_ours_shape(obstacle.shape), _theirs_occupancy(other.occupancy), where)
+                # ``occupancy`` from commonroad-io 2025 on, ``obstacle_shape`` in 2024.3
+                shape = other.occupancy if hasattr(other, "occupancy") else other.obstacle_shape
+                _assert_close(_ours_shape(obstacle.shape), _theirs_occupancy(shape), where)
             prediction = getattr(other, "prediction", None)
             if obstacle.trajectory:
                 states = prediction.trajectory.state_list
