@@ -7,42 +7,49 @@ speed of the two lane-projected velocities (constant velocity, s; 0 once the box
 lane, ``inf`` when not closing); ``headway``, the gap over the ego's lane-projected speed (s). The
 crime 0.4.5 measures nearest in meaning are HW, TTC and THW. Both sides read one CommonRoad scenario:
 a real file of ``tests/data/commonroad`` whose recorded ego the simulator replays pose by pose, or a
-closed-loop run of our simulator written as CommonRoad XML, the ego a dynamic obstacle and every other
-road user as the simulator observed it.
+closed-loop run of our simulator written as CommonRoad XML, the ego a dynamic obstacle and the leads
+as the simulator observed them.
 
-How crime's definitions differ from ours, precisely, and what is asserted:
+How crime's definitions differ from ours, precisely, and what is asserted (a lane is *straight* where
+the lane headings under both vehicles differ by at most `STRAIGHT`, *along +x* where both are within
+`STRAIGHT` of 0):
 
-- HW (``measure.distance.hw``): the lead's rear minus the ego's front along crime's curvilinear frame
-  (the corner-cut, resampled centre line of the ego's initial lanelet with two predecessors and
-  successors), rounded to 0.01 m, ``inf`` when negative. It finds the fronts by adding half a length to
-  *both* Cartesian coordinates of the centres (``position + length / 2``), which is a shift along the
-  lane only on a lane along +x: on a straight lane of heading ``h`` it is ours plus
-  ``(L_ego + L_lead) / 2 * (1 - cos h - sin h)``. Asserted: that value within `HW_TOLERANCE` on
-  straight lanes of any heading (ours unchanged along +x, four metres more on US101's -41 degree lanes),
-  and ``inf`` where that value is negative.
+- HW (``measure.distance.hw``): the lead's rear minus the ego's front along crime's curvilinear frame,
+  which is fixed by the ego's *initial* lanelet (its corner-cut, resampled centre line with two
+  predecessors and successors; a ramp's ego is not followed onto the main road), rounded to 0.01 m,
+  ``inf`` when negative. It finds the fronts by adding half a length to *both* Cartesian coordinates
+  of the centres (``position + length / 2``), a shift along the lane only on lanes along +x: where the
+  lane under a vehicle has heading ``h`` that vehicle's end lies ``L / 2 * (1 - cos h - sin h)``
+  farther than ours. Asserted on straight lanes: crime's HW is our gap plus both offsets, within
+  `HW_TOLERANCE` (`REAL_LANES` on US101's real -41 degree lanes, where the offsets add about four
+  metres), and ``inf`` where that sum is negative.
 - TTC (``measure.time.ttc``): HW over the closing speed, each speed being the vehicle's speed times the
-  cosine of the lane's *absolute* orientation (not of its angle to the lane, so only lanes along +x give
-  the speed along the lane). With accelerations from central differences of the recorded speeds
-  (``numpy.gradient``) it keeps the constant-velocity model only while ``|a_lead| - a_ego`` is within
-  0.1 m/s^2 and otherwise solves constant acceleration; it drops the sign of the lead's acceleration
-  (a braking lead counts as accelerating), and where that difference is a rounding error below zero it
-  returns astronomically large finite values (about 1e8 s and up) instead of ``inf``. Rounded to
-  0.01 s. Asserted on lanes along +x: where ``|a_lead| - a_ego`` is within `CV_ACCELERATION` (below
-  crime's switch) crime's equals ours within ``0.01 s + HW_TOLERANCE / closing speed``; where ours is
-  ``inf`` and that difference is not negative, crime's is ``inf`` (or beyond `NEVER`).
+  cosine of the lane's *absolute* orientation, not of the vehicle's angle to the lane (so only on lanes
+  along +x, and for vehicles heading along them, is it the speed along the lane). With accelerations
+  from central differences of the recorded speeds (``numpy.gradient``) it keeps the constant-velocity
+  model only while ``|a_lead| - a_ego`` is within 0.1 m/s^2 and otherwise solves constant
+  acceleration; it drops the sign of the lead's acceleration (a braking lead counts as accelerating),
+  and where that difference is a rounding error below zero it returns astronomically large finite
+  values (1e8 s and up) instead of ``inf``. Rounded to 0.01 s. Asserted on lanes along +x with both
+  vehicles heading along them within `STRAIGHT`: where ``|a_lead| - a_ego`` is within `CV_ACCELERATION`
+  (below crime's switch) crime's equals ours within ``TTC_ROUNDING + HW_TOLERANCE / closing speed``
+  plus the share of what is left of the two projections' difference; where ours is ``inf`` and that
+  acceleration difference is not negative, crime's is ``inf`` (or beyond `NEVER`).
 - THW (``measure.time.thw``): the time the ego's *recorded future* takes until its front passes the
   lead's rear as it is now, in whole time steps (the first step beyond), along the curvilinear frame
   with proper half-length shifts; ``inf`` when the recording ends first or the fronts already overlap.
-  Ours divides the gap by the current speed. Asserted on every road geometry: crime's step is the first
-  by which the ego's recorded path covers our gap (within `PATH_TOLERANCE`), it lies between our gap
-  over the highest and over the lowest ego speed of that stretch plus one step (so for an ego at
-  constant speed it is our headway plus at most one step), and it is ``inf`` exactly where the rest of
-  the recording does not cover our gap or our gap is negative.
+  Ours divides the gap by the current speed along the lane. Asserted on every road geometry (lanes
+  along +x, a 90 degree curve, US101): crime's step is the first by which the ego's recorded advance
+  along its lane covers our gap (within `PATH_TOLERANCE`); crime's lies between our gap over the
+  highest and over the lowest ego speed of that stretch, plus one step; crime's minus ours lies within
+  that spread of the two (plus one step), so at constant speed crime's is ours plus 0 to one step; and
+  crime's is ``inf`` exactly where the rest of the recording does not cover our gap or our gap is
+  negative.
 - PET and crime's other measures (reachable sets, required decelerations, potentials, indices) have no
   counterpart in what the project reports, so nothing is compared for them; nor is the RSS distance of
   the properties a crime measure.
 
-Every check returns how many ticks it compared, and each test asserts enough of them.
+Every check returns how many ticks it compared, and each test asserts at least a stated number.
 """
 
 from __future__ import annotations
@@ -437,6 +444,10 @@ def check_headway(shared: Shared) -> tuple[int, int]:
         low = gap / max(speeds) - TTC_ROUNDING
         high = gap / max(min(speeds), 1e-9) + shared.dt + TTC_ROUNDING
         assert low <= theirs <= high, (*where, low, high)
+        # ours is the gap over a speed of that stretch too: at constant speed crime's is ours plus 0..dt
+        spread = gap / max(min(speeds), 1e-9) - gap / max(speeds)
+        late = theirs - tick.metrics.headway
+        assert -spread - TTC_ROUNDING <= late <= spread + shared.dt + TTC_ROUNDING, where
         finite += 1
     return finite, infinite
 
