@@ -17,7 +17,8 @@ the lane headings under both vehicles differ by at most `STRAIGHT`, *along +x* w
 - HW (``measure.distance.hw``): the lead's rear minus the ego's front along crime's curvilinear frame,
   which is fixed by the ego's *initial* lanelet (its corner-cut, resampled centre line with two
   predecessors and successors; a ramp's ego is not followed onto the main road), rounded to 0.01 m,
-  ``inf`` when negative. It finds the fronts by adding half a length to *both* Cartesian coordinates
+  ``inf`` when negative or when the lead occupies none of the ego's lanelets and their neighbours
+  along the road. It finds the fronts by adding half a length to *both* Cartesian coordinates
   of the centres (``position + length / 2``), a shift along the lane only on lanes along +x: where the
   lane under a vehicle has heading ``h`` that vehicle's end lies ``L / 2 * (1 - cos h - sin h)``
   farther than ours. Asserted on straight lanes: crime's HW is our gap plus both offsets, within
