@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from arbitration import Condition
 from behaviors import parameters as p
-from behaviors.change_lane import ChangeLane, safe_gap, smooth_lane_change
+from behaviors.change_lane import ChangeLane, safe_gap
 from behaviors.maneuvers import NoCorridorError, Side
 from behaviors.situation import (
     DISTANCE_LEFT,
@@ -15,7 +15,7 @@ from behaviors.situation import (
     ON_ROUTE,
     SideLane,
 )
-from scenario_library.corridor import Corridor, lane_change_corridor
+from scenario_library.corridor import Corridor
 from scenario_library.world import World
 
 __all__ = [
@@ -58,15 +58,4 @@ class ChangeHighwayLane(ChangeLane):
         route = world.route
         target = world.network.neighbour(where.lanelet_id, self.direction)
         on_corridor = route is not None and target is not None and target in route
-        return smooth_lane_change(
-            world,
-            lane_change_corridor(
-                world.network,
-                where,
-                self.direction,
-                route if on_corridor else None,
-                d_max_lane_change=p.D_MAX_LANE_CHANGE * 2.0,
-                horizon=p.CORRIDOR_HORIZON,
-                default_speed=self.default_speed,
-            ),
-        )
+        return self.change_corridor(world, where, route if on_corridor else None, p.D_MAX_LANE_CHANGE * 2.0)

@@ -37,6 +37,8 @@ from behaviors.situation import (
     SideLane,
 )
 from scenario_library.corridor import Corridor, follow_lane_corridor, lane_change_corridor
+from scenario_library.network import LanePosition
+from scenario_library.routing import Route
 from scenario_library.world import World
 
 __all__ = [
@@ -320,14 +322,20 @@ class ChangeLane(CorridorBehavior):
             return follow_lane_corridor(
                 world.network, where, route, horizon=p.CORRIDOR_HORIZON, default_speed=self.default_speed
             )
+        return self.change_corridor(world, where, world.route, p.D_MAX_LANE_CHANGE)
+
+    def change_corridor(
+        self, world: World, where: LanePosition, route: Route | None, d_max_lane_change: float
+    ) -> Corridor:
+        """The smoothed corridor from ``where`` into the adjacent lane, along ``route`` if given."""
         return smooth_lane_change(
             world,
             lane_change_corridor(
                 world.network,
                 where,
                 self.direction,
-                world.route,
-                d_max_lane_change=p.D_MAX_LANE_CHANGE,
+                route,
+                d_max_lane_change=d_max_lane_change,
                 horizon=p.CORRIDOR_HORIZON,
                 default_speed=self.default_speed,
             ),
