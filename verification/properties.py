@@ -27,7 +27,7 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick
-from verification.doubles import nearest_double, solver_check
+from verification.doubles import nearest_double, refine, runtime_reals, solver_check
 from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
 from verification.model import TickModel
@@ -701,11 +701,13 @@ class _Local:
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
+        self._reals = runtime_reals([self.compiler])
+        #: Per key, the literal and its implication (literal -> formula). A question loads only the
+        #: implications of its own literals, in a scope of its own: the base level holds the domain
+        #: alone, so the solver's arithmetic never grows with the graph (every option's invocation
+        #: loaded at once made each of the thousands of small questions pay for all of them).
         self.literals: dict[tuple[str, ...], Any] = {}
-        #: Implications of new literals not yet asserted: shared ones (one per option, reused by every
-        #: question) go to the base level once, a question's own (cost comparisons) into its scope.
-        self._shared: list[Any] = []
-        self._scoped: list[Any] = []
+        self.implication: dict[int, Any] = {}
         self._count = 0
         self.words: dict[int, tuple[str, str]] = {}
         #: The core of the last clear_path that found no situation, as (kind, text).
@@ -715,13 +717,14 @@ class _Local:
         self.blocked: dict[tuple[str, bool], list[tuple[str, str]] | None] = {}
 
     def literal(self, key: tuple[str, ...], expression: Any, words: tuple[str, str] = ("", "")) -> Any:
-        """A boolean that implies ``expression`` in the current question, asserted once. ``words``
-        (kind, text) say what it stands for when it appears in an unsat core."""
+        """A boolean that implies ``expression`` in the questions that assume it (built once per key,
+        loaded only into those questions). ``words`` (kind, text) say what it stands for when it appears
+        in an unsat core."""
         found = self.literals.get(key)
         if found is None:
             self._count += 1
             found = self.literals[key] = z3.Bool(f"local-literal#{self._count}")
-            (self._shared if key[0] in _SHARED else self._scoped).append(disj([neg(found), expression]))
+            self.implication[found.get_id()] = disj([neg(found), expression])
             self.words[found.get_id()] = words
         return found
 
@@ -744,6 +747,19 @@ class _Local:
         # No refinement into doubles: an unsat answer over the reals holds for the doubles, and a sat
         # answer is only a proposal, rounded to doubles and confirmed (or not) by the runtime's tick.
         return solver_check(self.solver)(*assumptions)
+
+    def _on_doubles(self, used: list[Any], rounded: dict[str, Any]) -> dict[str, Any]:
+        """The situation of the last model refined onto doubles (``rounded``, the model's values each
+        rounded to the nearest double, when no refinement is found). The rounded one lies next to the
+        question's boundaries, where rounding often leaves them; a run the runtime does not confirm
+        costs a full-model query later, a refinement only a few small checks here."""
+        try:
+            answer = refine(self.solver, self._reals, lambda *more: self._check(*used, *more))
+        except z3.Z3Exception:
+            return rounded
+        if answer != "sat":
+            return rounded
+        return dict(self.compiler.values(self.solver.model()))
 
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
@@ -876,14 +892,11 @@ class _Local:
                         for s in siblings[: slot.index]
                     )
             name = arbitrator.name
-        if self._shared:
-            self.solver.add(conj(self._shared))  # at the base level: kept for later questions
-            self._shared.clear()
         self.solver.push()  # this question's own literals, dropped afterwards
         try:
-            if self._scoped:
-                self.solver.add(conj(self._scoped))
-            answer = self._check(*constraints)
+            used = list({marker.get_id(): marker for marker in constraints}.values())
+            self.solver.add(conj([self.implication[marker.get_id()] for marker in used]))
+            answer = self._check(*used)
             self.core = self._core() if answer == "unsat" else []
             if answer != "sat":
                 return None
@@ -892,16 +905,20 @@ class _Local:
                 key: nearest_double(value) if isinstance(value, Fraction) else value
                 for key, value in values.items()
             }
+            if situation != values:
+                situation = self._on_doubles(used, situation)
         finally:
             self.solver.pop()
-            self._scoped.clear()
             for key in [k for k in self.literals if k[0] not in _SHARED]:
-                self.words.pop(self.literals.pop(key).get_id(), None)
+                dropped = self.literals.pop(key).get_id()
+                self.words.pop(dropped, None)
+                self.implication.pop(dropped, None)
         return Tick(situation, state, expected=None, costs=costs, draws=draws), first
 
 
 #: Literal kinds that stand for one option's fact (invoked, not invoked, commitment ended): shared by
-#: every clear-path question, so their (often large) formulas are loaded into the solver once.
+#: every clear-path question, so their literals and implications are built once and kept; the others
+#: (cost comparisons) are a question's own and dropped after it.
 _SHARED = frozenset({"invoked", "idle", "ended"})
 
 
