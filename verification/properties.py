@@ -34,7 +34,7 @@ from verification.model import TickModel
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
 from verification.sampling import boundary_constants, samples
-from verification.session import Budget, Session, SessionPool, session_for
+from verification.session import Answer, Budget, Session, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
 __all__ = [
@@ -738,7 +738,7 @@ class _Local:
                 found.append(self.words[item.get_id()])
         return found
 
-    def _check(self, *assumptions: Any) -> str:
+    def _check(self, *assumptions: Any) -> Answer:
         remaining = self.session.budget.remaining_ms()
         if remaining <= 0:
             self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
