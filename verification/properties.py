@@ -708,6 +708,8 @@ class _Local:
         #: loaded at once made each of the thousands of small questions pay for all of them).
         self.literals: dict[tuple[str, ...], Any] = {}
         self.implication: dict[int, Any] = {}
+        #: The literal ids of each scope loaded above the domain (see _load).
+        self._loaded: list[tuple[int, ...]] = []
         self._count = 0
         self.words: dict[int, tuple[str, str]] = {}
         #: The core of the last clear_path that found no situation, as (kind, text).
@@ -765,6 +767,7 @@ class _Local:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
         parts = _conjuncts(leaf.invocation)
         markers: dict[str, str] = {}
+        self._unload()
         self.solver.push()
         try:
             for number, part in enumerate(parts):
@@ -829,7 +832,10 @@ class _Local:
 
     def _clear_path(self, tick: Any, target: str, unranked: bool) -> tuple[Tick, Behavior | None] | None:
         """The clear-path question for the option ``target`` (a leaf or an arbitrator)."""
-        constraints = [self.literal(("invoked", target), tick.invocation[target])]
+        # The question's literals level by level, from the target up: each level's (rivals ruled out
+        # in one arbitrator) are the same for every option below it, so they are loaded in scopes the
+        # next question, usually about a sibling or a cousin, can keep (see _load).
+        levels: list[list[Any]] = [[self.literal(("invoked", target), tick.invocation[target])]]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
         costs: dict[str, Fraction] = {}
@@ -840,6 +846,8 @@ class _Local:
             slot = tick.slots[name]
             arbitrator = slot.arbitrator
             siblings = [p.option.name for p in arbitrator.options]
+            constraints: list[Any] = []
+            levels.append(constraints)
             if isinstance(arbitrator, SequenceArbitrator):
                 if slot.index != 0 and not pivot:
                     before = arbitrator.options[slot.index - 1].option
@@ -892,34 +900,41 @@ class _Local:
                         for s in siblings[: slot.index]
                     )
             name = arbitrator.name
-        self.solver.push()  # this question's own literals, dropped afterwards
-        try:
-            used = list({marker.get_id(): marker for marker in constraints}.values())
-            self.solver.add(conj([self.implication[marker.get_id()] for marker in used]))
-            answer = self._check(*used)
-            self.core = self._core() if answer == "unsat" else []
-            if answer != "sat":
-                return None
-            values = self.compiler.values(self.solver.model())
-            situation = {
-                key: nearest_double(value) if isinstance(value, Fraction) else value
-                for key, value in values.items()
-            }
-            if situation != values:
-                situation = self._on_doubles(used, situation)
-        finally:
-            self.solver.pop()
-            for key in [k for k in self.literals if k[0] not in _SHARED]:
-                dropped = self.literals.pop(key).get_id()
-                self.words.pop(dropped, None)
-                self.implication.pop(dropped, None)
+        used = [marker for level in levels for marker in level]
+        self._load([tuple(level) for level in reversed(levels) if level])
+        answer = self._check(*used)
+        self.core = self._core() if answer == "unsat" else []
+        if answer != "sat":
+            return None
+        values = self.compiler.values(self.solver.model())
+        situation = {
+            key: nearest_double(value) if isinstance(value, Fraction) else value
+            for key, value in values.items()
+        }
+        if situation != values:
+            situation = self._on_doubles(used, situation)
         return Tick(situation, state, expected=None, costs=costs, draws=draws), first
 
+    def _load(self, frames: list[tuple[Any, ...]]) -> None:
+        """Make the solver's scopes hold exactly the implications of ``frames`` (one scope each, root
+        level first), keeping the scopes the last question loaded as far as they agree: consecutive
+        questions walk the graph depth first and share their upper levels, which then stay loaded
+        (with what the solver learnt about them) instead of being asserted again."""
+        keys = [tuple(marker.get_id() for marker in frame) for frame in frames]
+        common = 0
+        while common < min(len(keys), len(self._loaded)) and keys[common] == self._loaded[common]:
+            common += 1
+        self._unload(common)
+        for key, frame in zip(keys[common:], frames[common:], strict=True):
+            self.solver.push()
+            self.solver.add(conj([self.implication[marker.get_id()] for marker in frame]))
+            self._loaded.append(key)
 
-#: Literal kinds that stand for one option's fact (invoked, not invoked, commitment ended): shared by
-#: every clear-path question, so their literals and implications are built once and kept; the others
-#: (cost comparisons) are a question's own and dropped after it.
-_SHARED = frozenset({"invoked", "idle", "ended"})
+    def _unload(self, keep: int = 0) -> None:
+        """Pop the loaded scopes down to the first ``keep``."""
+        while len(self._loaded) > keep:
+            self.solver.pop()
+            self._loaded.pop()
 
 
 def _descend(option: Any, state: dict[str, str]) -> Behavior:
