@@ -541,12 +541,17 @@ class _Liveness:
                 if ranked == "":
                     self.unconditional.add(leaf)
 
-    def fixpoint(self, candidates: list[Behavior]) -> tuple[list[str], list[str]]:
+    def fixpoint(self, candidates: list[Behavior], *, cheap: bool = True) -> tuple[list[str], list[str]]:
         """Extend the runs until no state reached selects a leaf of ``candidates``; (dead, disagreed).
 
         Every sat answer names a leaf and the reached state it is selected from; that state's run plus
         the model's situation (first rounded to doubles, else as the model refined onto doubles) is
         confirmed by the runtime. An unsat answer closes the fixpoint.
+
+        ``cheap=False`` is the plain reference: full-model queries only, without the neighbouring
+        situations and the cheap runs retried after each answer. The reached leaves are a least
+        fixpoint (the states reached are fixed by the leaves reached), so both find the same dead
+        leaves; the agreement test checks it.
         """
         session = self.session
         tick = session.tick
@@ -560,12 +565,12 @@ class _Liveness:
                 session.solver.add(disj([tick.selected[n] for n in remaining]))
                 answer = session.check()
                 if answer == "sat":
-                    target = self._extend(session.solver.model())
+                    target = self._extend(session.solver.model(), cheap)
                     if target not in self.alive:
                         model = concrete_model(
                             session.solver, session.solver.model(), [session.compiler], [tick]
                         )
-                        target = self._extend(model)
+                        target = self._extend(model, cheap)
             finally:
                 session.solver.pop()
             if answer == "unsat":
@@ -574,7 +579,8 @@ class _Liveness:
                 return [], disagreed
             if target not in self.alive:
                 disagreed.append(target)
-            self._retry(remaining)
+            if cheap:
+                self._retry(remaining)
             remaining = [n for n in remaining if n not in self.alive and n not in disagreed]
         return [], disagreed
 
@@ -588,7 +594,7 @@ class _Liveness:
                 assert isinstance(leaf, Behavior)
                 self.run_to(leaf)
 
-    def _extend(self, model: Any) -> str:
+    def _extend(self, model: Any, neighbours: bool = True) -> str:
         """Confirm the run the model describes (a reached state's run plus one tick); the leaf it selects."""
         tick = self.session.tick
         step = tick_of(tick, self.session.compiler, model)
@@ -597,7 +603,8 @@ class _Liveness:
         start = _active_leaf(tick, step.active)
         prefix = [] if start is None else self.runs[start]
         self.confirm([*prefix, step])
-        self._neighbours(prefix, step, NEIGHBOURS)
+        if neighbours:
+            self._neighbours(prefix, step, NEIGHBOURS)
         return step.expected[-1] if step.expected else ""
 
     def _neighbours(self, prefix: list[Tick], step: Tick, count: int) -> None:
