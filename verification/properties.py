@@ -709,6 +709,7 @@ class _Local:
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
         self._reals = runtime_reals([self.compiler])
+        self._margins: dict[tuple[int, bool], Any] = {}
         #: Per key, the literal and its implication (literal -> formula). A question loads only the
         #: implications of its own literals, in a scope of its own: the base level holds the domain
         #: alone, so the solver's arithmetic never grows with the graph (every option's invocation
@@ -758,10 +759,28 @@ class _Local:
         return solver_check(self.solver)(*assumptions)
 
     def _on_doubles(self, used: list[Any], rounded: dict[str, Any]) -> dict[str, Any]:
-        """The situation of the last model refined onto doubles (``rounded``, the model's values each
-        rounded to the nearest double, when no refinement is found). The rounded one lies next to the
-        question's boundaries, where rounding often leaves them; a run the runtime does not confirm
-        costs a full-model query later, a refinement only a few small checks here."""
+        """The situation of the last model moved onto doubles (``rounded``, the model's values each
+        rounded to the nearest double, when none is found). A model often lies on its question's
+        boundaries, where rounding leaves them; a run the runtime does not confirm costs a full-model
+        query later, this one or a few small checks here.
+
+        First the question is asked again with every real comparison given a margin of
+        :data:`_MARGIN` on the side the question needs (:meth:`_margined`): a model of that is a
+        situation the nearest doubles keep inside; else the model is refined onto doubles. Either
+        is a proposal only, which the runtime then confirms or not.
+        """
+        self.solver.push()
+        try:
+            self.solver.add(conj([self._margined(self.implication[marker.get_id()]) for marker in used]))
+            answer = self._check(*used)
+            if answer == "sat":
+                values = self.compiler.values(self.solver.model())
+                return {
+                    key: nearest_double(value) if isinstance(value, Fraction) else value
+                    for key, value in values.items()
+                }
+        finally:
+            self.solver.pop()
         try:
             answer = refine(self.solver, self._reals, lambda *more: self._check(*used, *more))
         except z3.Z3Exception:
@@ -769,6 +788,26 @@ class _Local:
         if answer != "sat":
             return rounded
         return dict(self.compiler.values(self.solver.model()))
+
+    def _margined(self, expression: Any, positive: bool = True) -> Any:
+        """``expression`` with each comparison of reals moved :data:`_MARGIN` into the side it must
+        hold on: strengthened where it occurs positively, weakened under a negation (so that its
+        negation is strengthened); equalities keep no margin. It implies ``expression``."""
+        key = (expression.get_id(), positive)
+        found = self._margins.get(key)
+        if found is not None:
+            return found
+        if z3.is_and(expression) or z3.is_or(expression):
+            parts = [self._margined(child, positive) for child in expression.children()]
+            found = conj(parts) if z3.is_and(expression) else disj(parts)
+        elif z3.is_not(expression):
+            found = neg(self._margined(expression.arg(0), not positive))
+        elif expression.num_args() == 2 and z3.is_real(expression.arg(0)):
+            found = _with_margin(expression, positive)
+        else:
+            found = expression
+        self._margins[key] = found
+        return found
 
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
@@ -942,6 +981,24 @@ class _Local:
         while len(self._loaded) > keep:
             self.solver.pop()
             self._loaded.pop()
+
+
+#: How far inside its boundary a proposed situation keeps each real comparison (see _Local._margined).
+_MARGIN = z3.RealVal("1/1048576")
+
+
+def _with_margin(atom: Any, positive: bool) -> Any:
+    """The comparison ``atom`` of two reals with the margin: strengthened (``positive``) or weakened."""
+    left, right = atom.arg(0), atom.arg(1)
+    if z3.is_le(atom) or z3.is_lt(atom):
+        return left + _MARGIN <= right if positive else left < right + _MARGIN
+    if z3.is_ge(atom) or z3.is_gt(atom):
+        return left >= right + _MARGIN if positive else left > right - _MARGIN
+    if z3.is_eq(atom):
+        return atom if positive else z3.And(left < right + _MARGIN, left > right - _MARGIN)
+    if z3.is_distinct(atom):
+        return z3.Or(left + _MARGIN <= right, left >= right + _MARGIN) if positive else atom
+    return atom
 
 
 def _descend(option: Any, state: dict[str, str]) -> Behavior:
