@@ -530,6 +530,9 @@ class _Liveness:
         """Tick ``run`` from the initial state through the runtime; record every leaf it selects."""
         ranked = ""
         assert self.stage is not None, "confirm runs inside Liveness.staging()"
+        domain = self.session.domain
+        if any(domain.violated(runtime_values(step.situation)) for step in run):
+            return  # a proposal rounded out of the domain witnesses nothing about it
         for index, (path, here) in enumerate(run_paths(self.root, self.stage, run, self._estimators)):
             if path is None:
                 return
@@ -709,13 +712,14 @@ class _Local:
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
         self._reals = runtime_reals([self.compiler])
-        self._margins: dict[tuple[int, bool], Any] = {}
-        #: Per key, the literal and its implication (literal -> formula). A question loads only the
-        #: implications of its own literals, in a scope of its own: the base level holds the domain
-        #: alone, so the solver's arithmetic never grows with the graph (every option's invocation
-        #: loaded at once made each of the thousands of small questions pay for all of them).
+        #: The literal of each key, and by literal id its implication (literal -> formula). A question
+        #: loads only the implications of its own literals, in scopes above the domain (see _load), so
+        #: the solver's arithmetic never grows with the graph (every option's invocation loaded at once
+        #: made each of the thousands of small questions pay for all of them).
         self.literals: dict[tuple[str, ...], Any] = {}
         self.implication: dict[int, Any] = {}
+        #: Margined formulas by (id, polarity), see _margined.
+        self._margins: dict[tuple[int, bool], Any] = {}
         #: The literal ids of each scope loaded above the domain (see _load).
         self._loaded: list[tuple[int, ...]] = []
         self._count = 0
@@ -765,9 +769,10 @@ class _Local:
         query later, this one or a few small checks here.
 
         First the question is asked again with every real comparison given a margin of
-        :data:`_MARGIN` on the side the question needs (:meth:`_margined`): a model of that is a
-        situation the nearest doubles keep inside; else the model is refined onto doubles. Either
-        is a proposal only, which the runtime then confirms or not.
+        :data:`_MARGIN` on the side the question needs (:meth:`_margined`): the nearest doubles of
+        its model keep every comparison on its side unless the values are so large that rounding
+        moves a term by the margin; when no such model exists, the model is refined onto doubles.
+        Either is a proposal only, which the runtime then confirms or not.
         """
         self.solver.push()
         try:

@@ -40,3 +40,20 @@ def test_the_search_and_the_plain_fixpoint_find_the_same_dead_leaves(root: Arbit
 def test_the_same_dead_leaves_on_synthetic_graphs(seed: int, atoms: tuple[int, int]) -> None:
     root, checked = synthetic(40, seed=seed, atoms=atoms)
     _agree(root, checked)
+
+
+def test_a_run_through_a_situation_outside_the_domain_witnesses_nothing() -> None:
+    from arbitration import TRUE, Behavior, PriorityArbitrator, real
+    from verification import Tick
+
+    x, y = real("x", low=0.0, high=1.0), real("y", low=0.0, high=1.0)
+    checked = Domain([x, y], assumptions=[x + y <= 1.0])
+    root = PriorityArbitrator("ROOT", domain=checked)
+    root.add(Behavior("Both", (x >= 0.9) & (y >= 0.9), command=lambda context: "both"))
+    root.add(Behavior("SafeStop", TRUE, command=lambda context: "stop"), fallback=True)
+    search = _Liveness(open_session(root, checked, Budget(60.0)))
+    with search.staging():
+        search.confirm([Tick({"x": 0.95, "y": 0.95}, {}, None)])
+        search.confirm([Tick({"x": 0.5, "y": 0.25}, {}, None)])
+    assert set(search.alive) == {"SafeStop"}
+    assert no_dead_behavior(root, checked).details["dead"] == ["Both"]
