@@ -27,14 +27,14 @@ from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
 from verification.counterexample import Counterexample, Tick
-from verification.doubles import nearest_double, solver_check
+from verification.doubles import nearest_double, refine, runtime_reals, solver_check
 from verification.explain import because
 from verification.fast import TRUE, conj, disj, neg
 from verification.model import TickModel
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
 from verification.sampling import boundary_constants, samples
-from verification.session import Budget, Session, SessionPool, session_for
+from verification.session import Answer, Budget, Session, SessionPool, session_for
 from verification.witness import concrete_model, replayed, tick_of, undefined_summary
 
 __all__ = [
@@ -530,6 +530,9 @@ class _Liveness:
         """Tick ``run`` from the initial state through the runtime; record every leaf it selects."""
         ranked = ""
         assert self.stage is not None, "confirm runs inside Liveness.staging()"
+        domain = self.session.domain
+        if any(domain.violated(runtime_values(step.situation)) for step in run):
+            return  # a proposal rounded out of the domain witnesses nothing about it
         for index, (path, here) in enumerate(run_paths(self.root, self.stage, run, self._estimators)):
             if path is None:
                 return
@@ -541,12 +544,17 @@ class _Liveness:
                 if ranked == "":
                     self.unconditional.add(leaf)
 
-    def fixpoint(self, candidates: list[Behavior]) -> tuple[list[str], list[str]]:
+    def fixpoint(self, candidates: list[Behavior], *, cheap: bool = True) -> tuple[list[str], list[str]]:
         """Extend the runs until no state reached selects a leaf of ``candidates``; (dead, disagreed).
 
         Every sat answer names a leaf and the reached state it is selected from; that state's run plus
         the model's situation (first rounded to doubles, else as the model refined onto doubles) is
         confirmed by the runtime. An unsat answer closes the fixpoint.
+
+        ``cheap=False`` is the plain reference: full-model queries only, without the neighbouring
+        situations and the cheap runs retried after each answer. The reached leaves are a least
+        fixpoint (the states reached are fixed by the leaves reached), so both find the same dead
+        leaves; the agreement test checks it.
         """
         session = self.session
         tick = session.tick
@@ -560,12 +568,12 @@ class _Liveness:
                 session.solver.add(disj([tick.selected[n] for n in remaining]))
                 answer = session.check()
                 if answer == "sat":
-                    target = self._extend(session.solver.model())
+                    target = self._extend(session.solver.model(), cheap)
                     if target not in self.alive:
                         model = concrete_model(
                             session.solver, session.solver.model(), [session.compiler], [tick]
                         )
-                        target = self._extend(model)
+                        target = self._extend(model, cheap)
             finally:
                 session.solver.pop()
             if answer == "unsat":
@@ -574,7 +582,8 @@ class _Liveness:
                 return [], disagreed
             if target not in self.alive:
                 disagreed.append(target)
-            self._retry(remaining)
+            if cheap:
+                self._retry(remaining)
             remaining = [n for n in remaining if n not in self.alive and n not in disagreed]
         return [], disagreed
 
@@ -588,7 +597,7 @@ class _Liveness:
                 assert isinstance(leaf, Behavior)
                 self.run_to(leaf)
 
-    def _extend(self, model: Any) -> str:
+    def _extend(self, model: Any, neighbours: bool = True) -> str:
         """Confirm the run the model describes (a reached state's run plus one tick); the leaf it selects."""
         tick = self.session.tick
         step = tick_of(tick, self.session.compiler, model)
@@ -597,7 +606,8 @@ class _Liveness:
         start = _active_leaf(tick, step.active)
         prefix = [] if start is None else self.runs[start]
         self.confirm([*prefix, step])
-        self._neighbours(prefix, step, NEIGHBOURS)
+        if neighbours:
+            self._neighbours(prefix, step, NEIGHBOURS)
         return step.expected[-1] if step.expected else ""
 
     def _neighbours(self, prefix: list[Tick], step: Tick, count: int) -> None:
@@ -701,11 +711,17 @@ class _Local:
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
+        self._reals = runtime_reals([self.compiler])
+        #: The literal of each key, and by literal id its implication (literal -> formula). A question
+        #: loads only the implications of its own literals, in scopes above the domain (see _load), so
+        #: the solver's arithmetic never grows with the graph (every option's invocation loaded at once
+        #: made each of the thousands of small questions pay for all of them).
         self.literals: dict[tuple[str, ...], Any] = {}
-        #: Implications of new literals not yet asserted: shared ones (one per option, reused by every
-        #: question) go to the base level once, a question's own (cost comparisons) into its scope.
-        self._shared: list[Any] = []
-        self._scoped: list[Any] = []
+        self.implication: dict[int, Any] = {}
+        #: Margined formulas by (id, polarity), see _margined.
+        self._margins: dict[tuple[int, bool], Any] = {}
+        #: The literal ids of each scope loaded above the domain (see _load).
+        self._loaded: list[tuple[int, ...]] = []
         self._count = 0
         self.words: dict[int, tuple[str, str]] = {}
         #: The core of the last clear_path that found no situation, as (kind, text).
@@ -715,13 +731,14 @@ class _Local:
         self.blocked: dict[tuple[str, bool], list[tuple[str, str]] | None] = {}
 
     def literal(self, key: tuple[str, ...], expression: Any, words: tuple[str, str] = ("", "")) -> Any:
-        """A boolean that implies ``expression`` in the current question, asserted once. ``words``
-        (kind, text) say what it stands for when it appears in an unsat core."""
+        """A boolean that implies ``expression`` in the questions that assume it (built once per key,
+        loaded only into those questions). ``words`` (kind, text) say what it stands for when it appears
+        in an unsat core."""
         found = self.literals.get(key)
         if found is None:
             self._count += 1
             found = self.literals[key] = z3.Bool(f"local-literal#{self._count}")
-            (self._shared if key[0] in _SHARED else self._scoped).append(disj([neg(found), expression]))
+            self.implication[found.get_id()] = disj([neg(found), expression])
             self.words[found.get_id()] = words
         return found
 
@@ -735,7 +752,7 @@ class _Local:
                 found.append(self.words[item.get_id()])
         return found
 
-    def _check(self, *assumptions: Any) -> str:
+    def _check(self, *assumptions: Any) -> Answer:
         remaining = self.session.budget.remaining_ms()
         if remaining <= 0:
             self.session.reason = f"timeout after {self.session.budget.timeout_s:g} s"
@@ -745,10 +762,63 @@ class _Local:
         # answer is only a proposal, rounded to doubles and confirmed (or not) by the runtime's tick.
         return solver_check(self.solver)(*assumptions)
 
+    def _on_doubles(self, used: list[Any], rounded: dict[str, Any]) -> dict[str, Any]:
+        """The situation of the last model moved onto doubles (``rounded``, the model's values each
+        rounded to the nearest double, when none is found). A model often lies on its question's
+        boundaries, where rounding leaves them; a run the runtime does not confirm costs a full-model
+        query later, this one or a few small checks here.
+
+        First the question is asked again with every real comparison given a margin of
+        :data:`_MARGIN` on the side the question needs (:meth:`_margined`): the nearest doubles of
+        its model keep every comparison on its side unless the values are so large that rounding
+        moves a term by the margin; when no such model exists, the model is refined onto doubles.
+        Either is a proposal only, which the runtime then confirms or not.
+        """
+        self.solver.push()
+        try:
+            self.solver.add(conj([self._margined(self.implication[marker.get_id()]) for marker in used]))
+            answer = self._check(*used)
+            if answer == "sat":
+                values = self.compiler.values(self.solver.model())
+                return {
+                    key: nearest_double(value) if isinstance(value, Fraction) else value
+                    for key, value in values.items()
+                }
+        finally:
+            self.solver.pop()
+        try:
+            answer = refine(self.solver, self._reals, lambda *more: self._check(*used, *more))
+        except z3.Z3Exception:
+            return rounded
+        if answer != "sat":
+            return rounded
+        return dict(self.compiler.values(self.solver.model()))
+
+    def _margined(self, expression: Any, positive: bool = True) -> Any:
+        """``expression`` with each comparison of reals moved :data:`_MARGIN` into the side it must
+        hold on: strengthened where it occurs positively, weakened under a negation (so that its
+        negation is strengthened); equalities keep no margin. It implies ``expression``."""
+        key = (expression.get_id(), positive)
+        found = self._margins.get(key)
+        if found is not None:
+            return found
+        if z3.is_and(expression) or z3.is_or(expression):
+            parts = [self._margined(child, positive) for child in expression.children()]
+            found = conj(parts) if z3.is_and(expression) else disj(parts)
+        elif z3.is_not(expression):
+            found = neg(self._margined(expression.arg(0), not positive))
+        elif expression.num_args() == 2 and z3.is_real(expression.arg(0)):
+            found = _with_margin(expression, positive)
+        else:
+            found = expression
+        self._margins[key] = found
+        return found
+
     def invocation(self, leaf: Behavior) -> tuple[str, tuple[str, list[str]] | None]:
         """Can the invocation hold under the domain? If not, the core in the graph's words."""
         parts = _conjuncts(leaf.invocation)
         markers: dict[str, str] = {}
+        self._unload()
         self.solver.push()
         try:
             for number, part in enumerate(parts):
@@ -813,7 +883,10 @@ class _Local:
 
     def _clear_path(self, tick: Any, target: str, unranked: bool) -> tuple[Tick, Behavior | None] | None:
         """The clear-path question for the option ``target`` (a leaf or an arbitrator)."""
-        constraints = [self.literal(("invoked", target), tick.invocation[target])]
+        # The question's literals level by level, from the target up: each level's (rivals ruled out
+        # in one arbitrator) are the same for every option below it, so they are loaded in scopes the
+        # next question, usually about a sibling or a cousin, can keep (see _load).
+        levels: list[list[Any]] = [[self.literal(("invoked", target), tick.invocation[target])]]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
         costs: dict[str, Fraction] = {}
@@ -824,6 +897,8 @@ class _Local:
             slot = tick.slots[name]
             arbitrator = slot.arbitrator
             siblings = [p.option.name for p in arbitrator.options]
+            constraints: list[Any] = []
+            levels.append(constraints)
             if isinstance(arbitrator, SequenceArbitrator):
                 if slot.index != 0 and not pivot:
                     before = arbitrator.options[slot.index - 1].option
@@ -876,33 +951,59 @@ class _Local:
                         for s in siblings[: slot.index]
                     )
             name = arbitrator.name
-        if self._shared:
-            self.solver.add(conj(self._shared))  # at the base level: kept for later questions
-            self._shared.clear()
-        self.solver.push()  # this question's own literals, dropped afterwards
-        try:
-            if self._scoped:
-                self.solver.add(conj(self._scoped))
-            answer = self._check(*constraints)
-            self.core = self._core() if answer == "unsat" else []
-            if answer != "sat":
-                return None
-            values = self.compiler.values(self.solver.model())
-            situation = {
-                key: nearest_double(value) if isinstance(value, Fraction) else value
-                for key, value in values.items()
-            }
-        finally:
-            self.solver.pop()
-            self._scoped.clear()
-            for key in [k for k in self.literals if k[0] not in _SHARED]:
-                self.words.pop(self.literals.pop(key).get_id(), None)
+        used = [marker for level in levels for marker in level]
+        self._load([tuple(level) for level in reversed(levels) if level])
+        answer = self._check(*used)
+        self.core = self._core() if answer == "unsat" else []
+        if answer != "sat":
+            return None
+        values = self.compiler.values(self.solver.model())
+        situation = {
+            key: nearest_double(value) if isinstance(value, Fraction) else value
+            for key, value in values.items()
+        }
+        if situation != values:
+            situation = self._on_doubles(used, situation)
         return Tick(situation, state, expected=None, costs=costs, draws=draws), first
 
+    def _load(self, frames: list[tuple[Any, ...]]) -> None:
+        """Make the solver's scopes hold exactly the implications of ``frames`` (one scope each, root
+        level first), keeping the scopes the last question loaded as far as they agree: consecutive
+        questions walk the graph depth first and share their upper levels, which then stay loaded
+        (with what the solver learnt about them) instead of being asserted again."""
+        keys = [tuple(marker.get_id() for marker in frame) for frame in frames]
+        common = 0
+        while common < min(len(keys), len(self._loaded)) and keys[common] == self._loaded[common]:
+            common += 1
+        self._unload(common)
+        for key, frame in zip(keys[common:], frames[common:], strict=True):
+            self.solver.push()
+            self.solver.add(conj([self.implication[marker.get_id()] for marker in frame]))
+            self._loaded.append(key)
 
-#: Literal kinds that stand for one option's fact (invoked, not invoked, commitment ended): shared by
-#: every clear-path question, so their (often large) formulas are loaded into the solver once.
-_SHARED = frozenset({"invoked", "idle", "ended"})
+    def _unload(self, keep: int = 0) -> None:
+        """Pop the loaded scopes down to the first ``keep``."""
+        while len(self._loaded) > keep:
+            self.solver.pop()
+            self._loaded.pop()
+
+
+#: How far inside its boundary a proposed situation keeps each real comparison (see _Local._margined).
+_MARGIN = z3.RealVal("1/1048576")
+
+
+def _with_margin(atom: Any, positive: bool) -> Any:
+    """The comparison ``atom`` of two reals with the margin: strengthened (``positive``) or weakened."""
+    left, right = atom.arg(0), atom.arg(1)
+    if z3.is_le(atom) or z3.is_lt(atom):
+        return left + _MARGIN <= right if positive else left < right + _MARGIN
+    if z3.is_ge(atom) or z3.is_gt(atom):
+        return left >= right + _MARGIN if positive else left > right - _MARGIN
+    if z3.is_eq(atom):
+        return atom if positive else z3.And(left < right + _MARGIN, left > right - _MARGIN)
+    if z3.is_distinct(atom):
+        return z3.Or(left + _MARGIN <= right, left >= right + _MARGIN) if positive else atom
+    return atom
 
 
 def _descend(option: Any, state: dict[str, str]) -> Behavior:
