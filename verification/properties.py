@@ -74,6 +74,25 @@ def _unbuilt(name: str, started: float, timeout_s: float) -> Result:
     )
 
 
+def _opened(
+    name: str,
+    started: float,
+    root: Arbitrator,
+    domain: Domain | None,
+    budget: Budget,
+    robust: bool,
+    pool: SessionPool | None,
+) -> Session | Result:
+    """The session a property asks its questions in, or the property's result when there is none to
+    ask: the budget ran out while the formulas were built, or no situation satisfies the domain."""
+    session = session_for(root, domain, budget, robust, pool)
+    if session is None:
+        return _unbuilt(name, started, budget.timeout_s)
+    if session.empty_domain:
+        return _vacuous(name, started, session)
+    return session
+
+
 def _vacuous(name: str, started: float, session: Session) -> Result:
     """The result of every property under a domain no situation satisfies."""
     return Result(
@@ -120,11 +139,10 @@ def no_undefined_state(
     """
     name = "no_undefined_state" + (" (robust)" if robust else "")
     started = time.perf_counter()
-    session = session_for(root, domain, Budget(timeout_s), robust, pool)
-    if session is None:
-        return _unbuilt(name, started, timeout_s)
-    if session.empty_domain:
-        return _vacuous(name, started, session)
+    opened = _opened(name, started, root, domain, Budget(timeout_s), robust, pool)
+    if isinstance(opened, Result):
+        return opened
+    session = opened
     goal = z3.Not(session.tick.yields[root.name])
     answer, commands, domain_core = session.prove(goal)
     if answer == "unknown":
@@ -172,11 +190,10 @@ def fallback_reachable(
     """
     name = "fallback_reachable"
     started = time.perf_counter()
-    session = session_for(root, domain, Budget(timeout_s), False, pool)
-    if session is None:
-        return _unbuilt(name, started, timeout_s)
-    if session.empty_domain:
-        return _vacuous(name, started, session)
+    opened = _opened(name, started, root, domain, Budget(timeout_s), False, pool)
+    if isinstance(opened, Result):
+        return opened
+    session = opened
     tick = session.tick
     fallbacks: list[tuple[Arbitrator, Placement]] = [
         (arbitrator, placement)
@@ -323,11 +340,10 @@ def no_dead_behavior(
     name = "no_dead_behavior"
     started = time.perf_counter()
     budget = Budget(timeout_s)
-    session = session_for(root, domain, budget, False, pool)
-    if session is None:
-        return _unbuilt(name, started, timeout_s)
-    if session.empty_domain:
-        return _vacuous(name, started, session)
+    opened = _opened(name, started, root, domain, budget, False, pool)
+    if isinstance(opened, Result):
+        return opened
+    session = opened
     tick = session.tick
     leaves = tick.leaves()
     search = _Liveness(session)
