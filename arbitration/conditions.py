@@ -419,6 +419,22 @@ class Comparison(Condition):
     left: Term
     right: Term
 
+    def decide(self, lhs: Any, rhs: Any) -> Any:
+        """``lhs op rhs`` on already evaluated sides: doubles, Fractions, enumerated values or Z3 terms
+        alike, so the runtime and the prover share one reading of ``op``."""
+        op = self.op
+        if op == "<":
+            return lhs < rhs
+        if op == "<=":
+            return lhs <= rhs
+        if op == ">":
+            return lhs > rhs
+        if op == ">=":
+            return lhs >= rhs
+        if op == "==":
+            return lhs == rhs
+        return lhs != rhs
+
 
 @dataclass(frozen=True, slots=True)
 class BoolConstant(Condition):
@@ -869,23 +885,11 @@ def _eval_term(term: Term, values: Mapping[str, Value], exact: bool) -> Value | 
     raise ExpressionError(f"unknown term {term!r}")
 
 
-def _compare(op: ComparisonOp, left: object, right: object) -> bool:
-    if op == "==":
-        return left == right
-    if op == "!=":
-        return left != right
-    if isinstance(left, str) or isinstance(right, str):
-        raise ExpressionError(f"ordering comparison {op} of enumerated values")
-    lhs: float | Fraction = left  # type: ignore[assignment]
-    rhs: float | Fraction = right  # type: ignore[assignment]
+def _compare(node: Comparison, left: object, right: object) -> bool:
+    if node.op not in ("==", "!=") and (isinstance(left, str) or isinstance(right, str)):
+        raise ExpressionError(f"ordering comparison {node.op} of enumerated values")
     # A NaN makes every ordering comparison false (IEEE 754).
-    if op == "<":
-        return lhs < rhs
-    if op == "<=":
-        return lhs <= rhs
-    if op == ">":
-        return lhs > rhs
-    return lhs >= rhs
+    return bool(node.decide(left, right))
 
 
 def _non_finite(term: Term, values: Mapping[str, Value]) -> bool:
@@ -905,7 +909,7 @@ def exact_term(term: Term, values: Mapping[str, Value]) -> Value | Fraction:
 def exact_comparison(node: Comparison, values: Mapping[str, Value]) -> bool:
     """The reference truth of one atom: exact on finite inputs, IEEE 754 when one is NaN or infinite."""
     exact = not (_non_finite(node.left, values) or _non_finite(node.right, values))
-    return _compare(node.op, _eval_term(node.left, values, exact), _eval_term(node.right, values, exact))
+    return _compare(node, _eval_term(node.left, values, exact), _eval_term(node.right, values, exact))
 
 
 def _eval_condition(node: Condition, values: Mapping[str, Value], exact: bool) -> bool:
@@ -916,7 +920,7 @@ def _eval_condition(node: Condition, values: Mapping[str, Value], exact: bool) -
     if isinstance(node, Comparison):
         if exact:
             return exact_comparison(node, values)
-        return _compare(node.op, _eval_term(node.left, values, False), _eval_term(node.right, values, False))
+        return _compare(node, _eval_term(node.left, values, False), _eval_term(node.right, values, False))
     if isinstance(node, And):
         return all(_eval_condition(item, values, exact) for item in node.items)
     if isinstance(node, Or):

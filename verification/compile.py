@@ -159,19 +159,7 @@ class Compiler:
         left, right = node.left, node.right
         if isinstance(left, EnumVariable) or isinstance(right, EnumVariable):
             return self._enum_comparison(node)
-        lhs, rhs = self.term(left), self.term(right)
-        op = node.op
-        if op == "<":
-            return lhs < rhs
-        if op == "<=":
-            return lhs <= rhs
-        if op == ">":
-            return lhs > rhs
-        if op == ">=":
-            return lhs >= rhs
-        if op == "==":
-            return lhs == rhs
-        return lhs != rhs
+        return node.decide(self.term(left), self.term(right))
 
     def _enum_comparison(self, node: Comparison) -> Any:
         enum_side = node.left if isinstance(node.left, EnumVariable) else node.right
