@@ -430,7 +430,9 @@ def speed_limit_kept(run: RunResult) -> Verdict:
 def no_deadlock(run: RunResult) -> Verdict:
     """The ego never stands in a live lane for more than `DEADLOCK_TIME` while its route goes on.
 
-    A stop at the goal, in a parking area, or behind a standing lead (a queue) is no deadlock.
+    A stop at the goal, in a parking area, or behind a standing lead (a queue) is no deadlock, nor is a
+    stop off the route (``route.on_route`` false): there the route does not go on, and stopping is the
+    fallback's designed reaction (the built-in ``lost_route``).
     """
     make = _verdict("no_deadlock", "no standing in a live lane", f"<= {DEADLOCK_TIME} s", "s")
 
@@ -439,10 +441,11 @@ def no_deadlock(run: RunResult) -> Verdict:
         queued = record.metrics.lead_id is not None and record.metrics.lead_distance < 15.0
         at_end = float(situation.get("route.distance_to_end", math.inf) or math.inf) < 5.0
         parked = bool(situation.get("ego.in_parking_area", False))
+        lost = not bool(situation.get("route.on_route", True))
         return (
             abs(record.ego.velocity) < STANDSTILL
             and record.metrics.on_road
-            and not (queued or at_end or parked)
+            and not (queued or at_end or parked or lost)
         )
 
     longest, failing = _longest_spell(run, stuck, DEADLOCK_TIME)

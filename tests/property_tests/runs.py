@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from scenario_library.world import EgoState, Objects
 from simulation import RunResult, StepMetrics, TickRecord
@@ -29,6 +30,7 @@ class Row:
     collision: tuple[int, ...] = ()
     violations: tuple[str, ...] = ()
     x: float = 0.0
+    situation: Mapping[str, Any] | None = None
 
 
 def run_of(rows: Sequence[Row], outcome: Outcome = "duration", objects: Sequence[Objects] = ()) -> RunResult:
@@ -50,5 +52,9 @@ def run_of(rows: Sequence[Row], outcome: Outcome = "duration", objects: Sequence
         )
         ego = EgoState(row.x, 0.0, 0.0, row.velocity, acceleration=row.acceleration)
         path = ("ROOT", row.behavior) if row.behavior else ()
-        ticks.append(TickRecord(step * DT, step, path, metrics, ego, domain_violations=row.violations))
+        ticks.append(
+            TickRecord(
+                step * DT, step, path, metrics, ego, domain_violations=row.violations, situation=row.situation
+            )
+        )
     return RunResult("constructed", outcome, "constructed run", tuple(ticks), DT, 0.0, objects=tuple(objects))

@@ -193,6 +193,14 @@ def test_standing_in_a_live_lane_is_a_deadlock_a_queue_is_not() -> None:
     assert p.no_deadlock(run_of(queued)).holds
 
 
+def test_a_stop_off_the_route_is_no_deadlock_on_the_route_it_is() -> None:
+    lost = [Row(velocity=0.0, situation={"route.on_route": False})] * 150
+    assert p.no_deadlock(run_of(lost)).holds
+    on_route = [Row(velocity=0.0, situation={"route.on_route": True, "route.distance_to_end": 300.0})] * 150
+    verdict = p.no_deadlock(run_of(on_route))
+    assert not verdict.holds and verdict.actual == pytest.approx(15.0)
+
+
 @pytest.mark.parametrize(("outcome", "holds"), [("goal", True), ("standstill", True), ("collision", False)])
 def test_goal_or_safe_stop(outcome: str, holds: bool) -> None:
     assert p.goal_or_safe_stop(run_of([Row()], outcome=outcome)).holds is holds  # type: ignore[arg-type]
