@@ -127,15 +127,9 @@ class CostArbitrator(Arbitrator):
             return self._select_reference(tick)
         values = tick.values
         active = self.active_index
-        placements = self._placements
-        kept = -1
-        if active is not None:  # try_kept, inlined
-            placement = placements[active]
-            if not placement.interruptable and placement.option.committed(values):
-                selection = self.try_option(tick, active)
-                if selection is not None:
-                    return selection
-                kept = active
+        selection, kept = self.try_kept(tick)
+        if selection is not None:
+            return selection
         hot = self._cost_hot
         if hot is None or hot[0] != STRUCTURE["version"]:
             hot = self._refresh_cost_hot()
@@ -149,11 +143,10 @@ class CostArbitrator(Arbitrator):
             estimated = self.estimator(candidates, context)
             costs = estimated if type(estimated) is list else estimated_costs(estimated)
         except Exception as error:
-            tick.tried.extend(id(candidate.option) for candidate in candidates)
-            tick.attempt(self).error = f"cost estimation raised {describe_exception(error)}"
+            self._costing_failed(tick, candidates, f"cost estimation raised {describe_exception(error)}")
             return None
         if costs is None or len(costs) != len(candidates):
-            self._record_bad_costs(tick, candidates, estimated, costs)
+            self._costing_failed(tick, candidates, self._bad_costs(candidates, estimated, costs))
             return None
         tick.costs[id(self)] = (indices, costs)
         best = _lowest_double(costs)
@@ -246,18 +239,19 @@ class CostArbitrator(Arbitrator):
         hot = self._cost_hot = (STRUCTURE["version"], gather)
         return hot
 
-    def _record_bad_costs(
-        self, tick: TickState, candidates: list[Candidate], estimated: object, costs: list[object] | None
-    ) -> None:
-        """The estimator failed: its result is not a sequence of one cost per candidate."""
+    def _costing_failed(self, tick: TickState, candidates: list[Candidate], error: str) -> None:
+        """Costing failed: every candidate counts as tried, and this arbitrator's attempt says why."""
         tick.tried.extend(id(candidate.option) for candidate in candidates)
-        tick.attempt(self).error = (
-            f"cost estimator of {self.name!r} returned a {type(estimated).__name__}, not a sequence "
-            f"of {len(candidates)} costs (one per candidate)"
-            if costs is None
-            else f"cost estimator of {self.name!r} returned {len(costs)} costs for {len(candidates)} "
-            "candidates"
-        )
+        tick.attempt(self).error = error
+
+    def _bad_costs(self, candidates: list[Candidate], estimated: object, costs: list[object] | None) -> str:
+        """Why the estimator's result is not a sequence of one cost per candidate."""
+        if costs is None:
+            return (
+                f"cost estimator of {self.name!r} returned a {type(estimated).__name__}, not a sequence "
+                f"of {len(candidates)} costs (one per candidate)"
+            )
+        return f"cost estimator of {self.name!r} returned {len(costs)} costs for {len(candidates)} candidates"
 
     def _select_reference(self, tick: TickState) -> Selection | None:
         """The plain policy, for every configuration (the fast path :meth:`select` agrees with it)."""
@@ -310,18 +304,10 @@ class CostArbitrator(Arbitrator):
             else:
                 costs = self._costs(tick, candidates, indices)
         except Exception as error:
-            tick.tried.extend(id(candidate.option) for candidate in candidates)
-            tick.attempt(self).error = f"cost estimation raised {describe_exception(error)}"
+            self._costing_failed(tick, candidates, f"cost estimation raised {describe_exception(error)}")
             return None
         if costs is None or len(costs) != len(candidates):
-            tick.tried.extend(id(candidate.option) for candidate in candidates)
-            tick.attempt(self).error = (
-                f"cost estimator of {self.name!r} returned a {type(estimated).__name__}, not a sequence "
-                f"of {len(candidates)} costs (one per candidate)"
-                if costs is None
-                else f"cost estimator of {self.name!r} returned {len(costs)} costs for {len(candidates)} "
-                "candidates"
-            )
+            self._costing_failed(tick, candidates, self._bad_costs(candidates, estimated, costs))
             return None
         tick.costs[id(self)] = (indices, costs)
         best, best_cost, active_position, active_cost = _lowest(costs, indices, active)

@@ -39,21 +39,16 @@ class PriorityArbitrator(Arbitrator):
         """The fast path of a tick (no verifier); :meth:`_select_reference` otherwise.
 
         Same choice, trace facts and exceptions as the reference (agreement test: test_fast_paths.py):
-        ``try_kept``, ``try_option`` and ``command_of`` are inlined, and a nested arbitrator's invocation
+        ``try_option`` and ``command_of`` are inlined, and a nested arbitrator's invocation
         is its compiled condition, called without the per-call cache check.
         """
         if self.verifier is not None:
             return self._select_reference(tick)
         values = tick.values
         active = self.active_index
-        kept = -1
-        if active is not None:  # try_kept, inlined
-            placement = self._placements[active]
-            if not placement.interruptable and placement.option.committed(values):
-                selection = self.try_option(tick, active)
-                if selection is not None:
-                    return selection
-                kept = active
+        selection, kept = self.try_kept(tick)
+        if selection is not None:
+            return selection
         hot = self._priority_hot
         if hot is None or hot[0] != STRUCTURE["version"]:
             hot = self._refresh_priority_hot()
