@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-import threading
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -382,19 +381,6 @@ class _Work:
         return (self.loader, self.spec, part, self.odd, self.duration)
 
 
-def _import_summary_modules() -> None:
-    """Import what `summarise` needs (`clopper_pearson`'s scipy), which takes a good second."""
-    import scipy.special  # noqa: F401
-
-
-def _summary_modules_meanwhile() -> threading.Thread:
-    """Start importing the summary's modules in a thread of this process: it only waits for the
-    workers' records, so the import is done by the time the last one arrives instead of after it."""
-    thread = threading.Thread(target=_import_summary_modules, name="campaign-summary-imports", daemon=True)
-    thread.start()
-    return thread
-
-
 def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> None:
     """Run the batches on a process pool. When a worker dies the pool is lost: the first batch that
     reports it is recorded as an infrastructure failure (retried on resume), the unfinished others go
@@ -404,16 +390,9 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
         # Load the graph here once: forked workers inherit its modules and the caches its build
         # fills, instead of each importing them before its first run.
         work.loader(work.spec)
-    importing: threading.Thread | None = None
     while pending:
-        if importing is not None:
-            importing.join()  # a fresh pool forks: no thread may be inside an import then
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [(pool.submit(run_batch, *work.submit_args(part)), part) for part in pending]
-            if importing is None:
-                # The pool forked its workers at the first submit (the fork start method), so a
-                # thread started now is not copied into any of them.
-                importing = _summary_modules_meanwhile()
             pending = []
             broken = False
             for future, part in futures:
@@ -442,7 +421,6 @@ def _infrastructure(work: _Work, part: list[tuple[int, int]], reason: str) -> No
 def _on_dask(scheduler: str, work: _Work, parts: list[list[tuple[int, int]]]) -> None:
     from distributed import Client, as_completed
 
-    _summary_modules_meanwhile()
     with Client(scheduler, timeout=30) as client:  # type: ignore[no-untyped-call]
         futures = {client.submit(run_batch, *work.submit_args(part), pure=False): part for part in parts}
         for future in as_completed(list(futures)):  # type: ignore[no-untyped-call]
