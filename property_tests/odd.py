@@ -80,6 +80,19 @@ class OperationalDesignDomain:
     the domain claims avoidable events only, as RSS does. With ``exits`` a road may end in
     an exit: an exit lane opens on the right after ``road_length`` metres and the goal lies on its
     ramp, so the route needs lane changes to the right through the traffic.
+
+    Road features, each allowed up to its count (a road has at most one of each, 0 forbids it):
+    a road starts plain, with an ``on_ramps`` on-ramp (a ramp from the right into an acceleration
+    lane of ``on_ramp_length`` that ends; the ego may start on the ramp and must merge) or with a
+    ``junctions`` junction ``junction_distance`` ahead of the ego (a crossing road, regulated by a
+    yield sign or by right before left, with up to ``crossing_vehicles`` vehicles at
+    ``crossing_speed`` and up to ``junction_pedestrians`` pedestrians crossing the ego's way); it
+    ends plain, in an exit or at a ``parking_lots`` parking lot (a low-speed access lane signed
+    ``parking_speed_limit`` into a lot of ten spots, up to ``parked_vehicles`` of them taken and
+    ``lot_pedestrians`` walking across its aisle; the goal is a free spot, the ego may start on the
+    access). Junctions and lots are urban (limits below 80 km/h), as the graph's CrossIntersection
+    and parking branch are. Without features (the default of a narrow ODD) the draws are those of
+    a plain road, so shrinking goes toward none of them.
     """
 
     name: str = "highway-and-arterial"
@@ -101,8 +114,22 @@ class OperationalDesignDomain:
     emerging_vehicles: int = 1
     emerging_gap: Range = Range(2.5, 4.0, "s at the ego's speed", 2)
     exits: int = 1
+    on_ramps: int = 1
+    on_ramp_length: Range = Range(100.0, 250.0, "m", 2)
+    junctions: int = 1
+    junction_distance: Range = Range(60.0, 200.0, "m from the ego's start", 2)
+    crossing_vehicles: int = 2
+    crossing_speed: Range = Range(20.0, 50.0, "km/h", 2)
+    junction_pedestrians: int = 1
+    parking_lots: int = 1
+    parking_speed_limit: Range = Range(10.0, 30.0, "km/h", 2)
+    parked_vehicles: int = 6
+    lot_pedestrians: int = 1
     every_event: bool = False
     """Each event the domain allows happens at least once (an exit included): for focused slices."""
+    every_feature: bool = False
+    """Each road feature the domain allows is there (an on-ramp before a junction, a parking lot
+    where the road has no exit), with the ego starting on the ramp or at the lot: for focused slices."""
     duration: float = 20.0
 
     def __post_init__(self) -> None:
@@ -118,9 +145,22 @@ class OperationalDesignDomain:
             "crossing_pedestrians",
             "emerging_vehicles",
             "exits",
+            "crossing_vehicles",
+            "junction_pedestrians",
+            "parked_vehicles",
+            "lot_pedestrians",
         ):
             if getattr(self, name) < 0:
                 raise OddError(f"{name} must be >= 0, got {getattr(self, name)}")
+        for name in ("on_ramps", "junctions", "parking_lots"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise OddError(f"{name} must be 0 or 1 (one per road at most), got {getattr(self, name)}")
+        if self.parked_vehicles > 9:
+            raise OddError(f"parked_vehicles must be <= 9 (a lot has ten spots), got {self.parked_vehicles}")
+        if self.parking_speed_limit.low <= 0:
+            raise OddError(f"parking_speed_limit must be positive, got {self.parking_speed_limit.low} km/h")
+        if self.crossing_speed.low <= 0:
+            raise OddError(f"crossing_speed must be positive, got {self.crossing_speed.low} km/h")
         if not (math.isfinite(self.duration) and self.duration > 0):
             raise OddError(f"duration must be finite and positive, got {self.duration}")
 

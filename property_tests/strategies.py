@@ -1,11 +1,13 @@
 """Hypothesis strategies for random traffic scenarios inside an operational design domain.
 
-`roads` draws a road (lanes, length, an optional bend, a speed limit), `traffic` the road users on
-it (IDM/MOBIL vehicles, and the ODD's events: cut-ins, hard-braking leaders, stopped vehicles,
-crossing pedestrians) and the ego, `scenarios` both, built into the project's CommonRoad `Scenario`
+`roads` draws a road (lanes, length, an optional bend, a speed limit, and the road features: an
+on-ramp or a junction at its start, an exit or a parking lot at its end), `traffic` the road users
+on it (IDM/MOBIL vehicles, the ODD's events: cut-ins, hard-braking leaders, stopped vehicles,
+crossing pedestrians; vehicles and pedestrians crossing at a junction, parked cars and walkers in a
+lot) and the ego, `scenarios` both, built into the project's CommonRoad `Scenario`
 model with a planning problem, so every generated scenario can be written as XML, read back equal
 and replayed by anyone. Draws are ordered so that Hypothesis shrinks toward simple cases: one lane,
-a straight road, the lowest limit, few and slow objects, no events.
+a straight road, the lowest limit, few and slow objects, no events, no road features.
 
 Vehicles with a one-state trajectory are driven by IDM/MOBIL in the simulator; events are recorded
 trajectories, replayed as they are (a cut-in does not wait for the ego).
@@ -40,11 +42,14 @@ from scenario_library.geometry import FloatArray, arc_lengths
 from scenario_library.library.authoring import LANE_WIDTH, MapBuilder, Pose, RoadPath, Section, kmh
 
 __all__ = [
+    "ACCESS_STATION",
     "EGO_STATION",
+    "RAMP_STATION",
     "TIME_STEP",
     "Actor",
     "ActorKind",
     "Draws",
+    "EgoStart",
     "GeneratedScenario",
     "RoadSpec",
     "SeededDraws",
@@ -78,7 +83,32 @@ _EXIT_RAMP_LIMIT = 80.0
 _HIDDEN_OFFSET = 30.0
 """How far (m) right of the road an emerging vehicle waits, out of sight, before it comes into view."""
 
-ActorKind = Literal["vehicle", "stopped", "braking", "cut_in", "pedestrian", "emerging"]
+_RAMP_BEFORE = 100.0
+"""Length (m) of the through road before an on-ramp's acceleration lane (traffic coming from behind)."""
+_RAMP_STRAIGHT, _RAMP_RADIUS, _RAMP_DEGREES = 80.0, 400.0, 12.0
+"""The on-ramp: a straight at ``_RAMP_DEGREES`` to the road, then a bend of ``_RAMP_RADIUS`` onto it
+(the built-in ``highway_merge``'s ramp)."""
+_RAMP_LIMIT = 80.0
+"""Speed limit (km/h) of an on-ramp, or the road's if that is lower."""
+RAMP_STATION = 20.0
+"""Where an ego starting on an on-ramp starts along it (m)."""
+_BOX = 2 * LANE_WIDTH
+"""Length (m) of a junction's box along the road: the crossing road's two lanes."""
+_CROSS_APPROACH = 150.0
+"""Length (m) of the crossing road's arms on either side of a junction."""
+_ACCESS = 60.0
+"""Length (m) of a parking lot's access lane (it continues the road's right lane)."""
+ACCESS_STATION = 15.0
+"""Where an ego starting on a parking lot's access lane starts along it (m)."""
+_LOT_DEPTH, _LOT_HALF, _SPOT_PITCH, _SPOTS_PER_ROW = 30.0, 18.0, 3.0, 5
+"""A lot as the built-in ``paper_route``'s: 30 m deep, 36 m wide, two rows of five 3 m spots either
+side of an 8 m aisle that continues the access lane."""
+_LOT_WALK_SPEED = 1.2
+
+ActorKind = Literal[
+    "vehicle", "stopped", "braking", "cut_in", "pedestrian", "emerging", "crossing", "parked", "walker"
+]
+EgoStart = Literal["road", "ramp", "access"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,6 +118,19 @@ class RoadSpec:
 
     With ``exit`` an exit lane opens on the right at ``length`` and runs beside the road for a taper
     before it leaves on a ramp, where the goal is; the road goes on past the taper.
+
+    Before those ``length`` metres the road may have an ``on_ramp``: after `_RAMP_BEFORE` metres a
+    ramp joins from the right into an acceleration lane of ``on_ramp`` metres that ends (lanelet
+    type ``accessRamp`` with the road's right lane as its left neighbour, as in the built-in
+    ``highway_merge``); or a ``junction``: ``junction`` metres ahead of the ego's start the road
+    crosses a two-way road of one lane each way signed as the road (the simulator's speed-limit
+    metric takes the lowest limit of every lanelet the ego overlaps, so inside the box a lower
+    crossing limit would bind the ego too), a CommonRoad intersection whose incomings are the
+    road's lanes and the crossing road's arms, the ego's incoming signed yield (205, the crossing
+    road priority, 306) or, with ``right_before_left``, neither (the built-in ``urban_intersection``
+    and ``right_before_left``). With ``parking_limit`` (km/h) the road's right lane goes on into an
+    access lane of `_ACCESS` metres signed so, ending at a parking lot (a lanelet of type
+    ``parking`` not linked by successors, as the built-in ``paper_route``'s); the other lanes end.
     """
 
     lanes: int
@@ -96,11 +139,35 @@ class RoadSpec:
     radius: float | None = None
     bend: float = 0.0
     exit: bool = False
+    on_ramp: float | None = None
+    junction: float | None = None
+    right_before_left: bool = False
+    parking_limit: float | None = None
+
+    @property
+    def prefix(self) -> float:
+        """Length (m) of the through road before its ``length`` metres: an on-ramp's, a junction's."""
+        if self.on_ramp is not None:
+            return _RAMP_BEFORE + self.on_ramp
+        if self.junction is not None:
+            return self.junction_station + _BOX
+        return 0.0
+
+    @property
+    def junction_station(self) -> float:
+        """Where (m along the road) a junction's box begins."""
+        return EGO_STATION + (self.junction or 0.0)
+
+    @property
+    def shift(self) -> int:
+        """Lane offset of the road's right lane: 1 where an exit or acceleration lane lies at 0."""
+        return 1 if self.exit or self.on_ramp is not None else 0
 
     @property
     def total_length(self) -> float:
-        """Length (m) of the through road: with an exit, the taper and the road after it too."""
-        return self.length + (_EXIT_TAPER + _EXIT_AFTER if self.exit else 0.0)
+        """Length (m) of the through road: before it an on-ramp's or junction's part, with an exit
+        the taper and the road after it too (a parking lot's access is not part of it)."""
+        return self.prefix + self.length + (_EXIT_TAPER + _EXIT_AFTER if self.exit else 0.0)
 
     @property
     def highway(self) -> bool:
@@ -119,7 +186,10 @@ class Actor:
     right edge at ``station`` from ``start`` seconds; an ``emerging`` vehicle waits out of sight
     beside the road (a hidden driveway) and from ``start`` seconds stands in lane ``lane`` at
     ``station``, at least ``gap`` seconds ahead of the ego at the speed it drives then (the
-    station assumes the ego went at the limit, or its initial speed if faster).
+    station assumes the ego went at the limit, or its initial speed if faster). At a junction a
+    ``crossing`` vehicle drives the crossing road from the ego's right (``lane`` 0) or left (1) at
+    ``speed`` from ``station`` along its arm; in a parking lot a ``parked`` car stands in spot
+    ``lane`` and a ``walker`` crosses the aisle level with spot ``lane`` from ``start`` seconds.
     """
 
     kind: ActorKind
@@ -142,6 +212,12 @@ class TrafficSpec:
     actors: tuple[Actor, ...] = ()
     ego_share: float | None = None
     """The share of the limit ``ego_speed`` was drawn as (the ODD parameter), if drawn so."""
+    ego_start: EgoStart = "road"
+    """Where the ego starts: in lane ``ego_lane`` of the road, on its on-ramp (`RAMP_STATION`) or on
+    its parking lot's access lane (`ACCESS_STATION`); off the road, ``ego_lane`` is the right lane,
+    where the events are placed."""
+    goal_spot: int | None = None
+    """On a road ending at a parking lot, the spot (0-9) the goal lies in."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -238,7 +314,27 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
         if bend == 0.0:
             radius = None
     with_exit = odd.exits > 0 and draws.integer(1 if odd.every_event else 0, 1) == 1
-    return RoadSpec(lanes, length, limit, radius, bend, with_exit)
+    # The road features: every draw is behind its ODD switch, so an ODD without them draws exactly
+    # a plain road's choices, and each draw shrinks toward no feature.
+    least = 1 if odd.every_feature else 0
+    urban = limit < 80.0
+    on_ramp: float | None = None
+    junction: float | None = None
+    right_before_left = False
+    parking: float | None = None
+    if odd.on_ramps > 0 and draws.integer(least, 1) == 1:
+        r = odd.on_ramp_length
+        on_ramp = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
+    if on_ramp is None and urban and odd.junctions > 0 and draws.integer(least, 1) == 1:
+        r = odd.junction_distance
+        junction = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
+        right_before_left = draws.integer(0, 1) == 1
+    if not with_exit and urban and odd.parking_lots > 0 and draws.integer(least, 1) == 1:
+        r = odd.parking_speed_limit
+        parking = 5.0 * draws.integer(math.ceil(r.low / 5), int(r.high // 5))
+    return RoadSpec(
+        lanes, length, limit, radius, bend, with_exit, on_ramp, junction, right_before_left, parking
+    )
 
 
 def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DEFAULT_ODD) -> TrafficSpec:
@@ -246,8 +342,17 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     limit = kmh(road.speed_limit)
     usable = road.total_length - 60.0
     ego_lane = draws.integer(0, road.lanes - 1)
+    least = 1 if odd.every_feature else 0
+    ego_start: EgoStart = "road"
+    own_limit = limit  # the limit where the ego starts
+    if road.on_ramp is not None and draws.integer(least, 1) == 1:
+        ego_start, own_limit = "ramp", kmh(min(road.speed_limit, _RAMP_LIMIT))
+    if road.parking_limit is not None and draws.integer(least, 1) == 1:
+        ego_start, own_limit = "access", kmh(road.parking_limit)
+    if ego_start != "road":
+        ego_lane = 0  # the lane the ego merges into, or the one the lot continues
     share = draws.real(odd.ego_speed.low, odd.ego_speed.high)
-    ego_speed = limit * share
+    ego_speed = own_limit * share
     reach = max(ego_speed, limit)  # the ego goes no faster: events placed by it stay ahead of the ego
     density = draws.real(odd.density.low, odd.density.high)
     count = min(odd.max_vehicles, int(density * road.lanes * usable / 100.0))
@@ -287,7 +392,57 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         station = round(EGO_STATION + _VEHICLE_LENGTH + reach * (start + gap), 2)
         if station < usable:
             actors.append(Actor("emerging", 0, station, 0.0, start, gap=gap))
-    return TrafficSpec(ego_lane, ego_speed, tuple(_apart(actors, ego_lane, ego_speed)), share)
+    actors.extend(_junction_traffic(draws, road, odd, ego_speed, limit))
+    goal_spot: int | None = None
+    if road.parking_limit is not None:
+        goal_spot = draws.integer(0, 2 * _SPOTS_PER_ROW - 1)
+        actors.extend(_lot_traffic(draws, odd, goal_spot))
+    # Off the road the ego overlaps no lane's actors; its lane's RSS rule is for an ego in the lane.
+    kept = _apart(actors, ego_lane if ego_start == "road" else -1, ego_speed)
+    return TrafficSpec(ego_lane, ego_speed, tuple(kept), share, ego_start, goal_spot)
+
+
+def _junction_traffic(
+    draws: Draws, road: RoadSpec, odd: OperationalDesignDomain, ego_speed: float, limit: float
+) -> list[Actor]:
+    """Vehicles on a junction's crossing road, timed to arrive about when the ego does (from the
+    right only where the right goes first: one from the left would not yield either), and
+    pedestrians crossing the road in the junction's box."""
+    if road.junction is None:
+        return []
+    actors: list[Actor] = []
+    least = 1 if odd.every_feature else 0
+    arrival = road.junction / max(0.5 * (ego_speed + limit), 1.0)  # the ego's, roughly
+    centre = _CROSS_APPROACH + 0.5 * road.lanes * LANE_WIDTH  # along an arm, to the road's middle
+    for _ in range(draws.count(least if odd.crossing_vehicles > 0 else 0, odd.crossing_vehicles)):
+        side = 0 if road.right_before_left else draws.integer(0, 1)
+        drawn = draws.integer(math.ceil(odd.crossing_speed.low), int(odd.crossing_speed.high))
+        speed = kmh(min(float(drawn), road.speed_limit))  # within the crossing road's limit
+        lag = round(draws.real(-4.0, 4.0), 1)
+        station = round(min(max(centre - speed * (arrival + lag), 0.0), _CROSS_APPROACH - 10.0), 2)
+        actors.append(Actor("crossing", side, station, round(speed, 6)))
+    for _ in range(draws.count(least if odd.junction_pedestrians > 0 else 0, odd.junction_pedestrians)):
+        start = round(draws.real(0.0, odd.duration / 2), 1)
+        actors.append(Actor("pedestrian", 0, road.junction_station + 1.0, _PEDESTRIAN_SPEED, start))
+    return actors
+
+
+def _lot_traffic(draws: Draws, odd: OperationalDesignDomain, goal_spot: int) -> list[Actor]:
+    """Parked cars in spots other than the goal's (a spot drawn twice stays one car), and walkers
+    crossing the lot's aisle."""
+    actors: list[Actor] = []
+    taken = {goal_spot}
+    for _ in range(draws.count(0, odd.parked_vehicles)):
+        spot = draws.integer(0, 2 * _SPOTS_PER_ROW - 1)
+        if spot not in taken:
+            taken.add(spot)
+            actors.append(Actor("parked", spot, 0.0, 0.0))
+    least = 1 if odd.every_feature else 0
+    for _ in range(draws.count(least if odd.lot_pedestrians > 0 else 0, odd.lot_pedestrians)):
+        spot = draws.integer(0, _SPOTS_PER_ROW - 1)
+        start = round(draws.real(0.0, odd.duration / 2), 1)
+        actors.append(Actor("walker", spot, 0.0, _LOT_WALK_SPEED, start))
+    return actors
 
 
 def roads(odd: OperationalDesignDomain = DEFAULT_ODD) -> st.SearchStrategy[RoadSpec]:
@@ -330,8 +485,8 @@ def _apart(actors: list[Actor], ego_lane: int, ego_speed: float) -> list[Actor]:
     kept: list[Actor] = []
     taken = [(ego_lane, EGO_STATION)]
     for actor in actors:
-        if actor.kind == "emerging":
-            kept.append(actor)  # out of sight at the start; it comes into view by design
+        if actor.kind in ("emerging", "crossing", "parked", "walker"):
+            kept.append(actor)  # out of sight at the start, or off the road's lanes
             continue
         if actor.kind != "pedestrian" and any(
             lane == actor.lane and abs(station - actor.station) < _VEHICLE_LENGTH + 2.0
@@ -393,8 +548,9 @@ class _LaneLine:
         return x, y, np.arctan2(dy, dx)
 
 
-def _reference(road: RoadSpec) -> RoadPath:
-    path = RoadPath(Pose(0.0, 0.0, 0.0))
+def _reference(road: RoadSpec, start: Pose) -> RoadPath:
+    """The road's ``length`` metres from ``start``: straight, or with its bend in the middle."""
+    path = RoadPath(start)
     if road.radius is None or road.bend == 0.0:
         return path.straight(road.length, step=10.0)
     arc = math.radians(abs(road.bend)) * road.radius
@@ -475,8 +631,40 @@ def _profile(actor: Actor, steps: int) -> tuple[FloatArray, FloatArray]:
     return station, np.full(steps + 1, actor.speed, dtype=np.float64)
 
 
-def _obstacle(obstacle_id: int, actor: Actor, lines: list[_LaneLine], steps: int) -> Obstacle:
+def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Obstacle:
     size = (_VEHICLE_LENGTH, _VEHICLE_WIDTH)
+    lines = layout.lines
+    if actor.kind == "parked":
+        spot = layout.spots[actor.lane]
+        return Obstacle(
+            obstacle_id=obstacle_id,
+            kind="static",
+            obstacle_type="parkedVehicle",
+            shape=Rectangle(length=size[0], width=size[1]),
+            initial_state=_state(0, spot.x, spot.y, spot.heading, 0.0),
+        )
+    if actor.kind == "crossing":
+        line = layout.crossing[actor.lane]
+        end = float(line.stations[-1]) - _VEHICLE_LENGTH
+        count = min(steps, max(1, int((end - actor.station) / (actor.speed * TIME_STEP))))
+        stations = actor.station + actor.speed * TIME_STEP * np.arange(count + 1, dtype=np.float64)
+        x, y, h = line.at(stations)
+        rows = [(float(x[k]), float(y[k]), float(h[k]), actor.speed) for k in range(count + 1)]
+        return _recorded(obstacle_id, "car", size, rows)
+    if actor.kind == "walker":
+        aisle = layout.aisle
+        assert aisle is not None
+        walk = aisle.ahead(3.0 + (actor.lane + 0.5) * _SPOT_PITCH, -7.0)
+        heading = aisle.heading + math.pi / 2
+        rows = []
+        lateral = 0.0
+        for k in range(steps + 1):
+            moving = k * TIME_STEP >= actor.start and lateral < 14.0
+            point = walk.ahead(0.0, lateral)
+            rows.append((point.x, point.y, heading, actor.speed if moving else 0.0))
+            if moving:
+                lateral += actor.speed * TIME_STEP
+        return _recorded(obstacle_id, "pedestrian", (_PEDESTRIAN_SIZE, _PEDESTRIAN_SIZE), rows)
     if actor.kind in ("vehicle", "stopped"):
         x, y, h = lines[actor.lane].at(np.array([actor.station, actor.station + actor.speed * TIME_STEP]))
         if actor.kind == "stopped":
@@ -533,30 +721,190 @@ def _obstacle(obstacle_id: int, actor: Actor, lines: list[_LaneLine], steps: int
     return _recorded(obstacle_id, "car", size, rows)
 
 
+@dataclass(frozen=True, slots=True)
+class _Layout:
+    """Where a scenario's road users go: the road's lanes, the on-ramp, the crossing road's arms
+    (from the right, from the left), the lot's spots and aisle, and the goal."""
+
+    lines: list[_LaneLine]
+    goal: LaneletSet | Rectangle
+    ramp: _LaneLine | None = None
+    access: _LaneLine | None = None
+    crossing: tuple[_LaneLine, ...] = ()
+    spots: tuple[Pose, ...] = ()
+    aisle: Pose | None = None
+
+
+def _road(builder: MapBuilder, road: RoadSpec) -> _Layout:
+    """The road's lanelets (with its on-ramp or junction, its exit or parking lot) in ``builder``."""
+    kind = ("highway",) if road.highway else ("urban",)
+    lanes = [k + road.shift for k in range(road.lanes)]  # an exit or acceleration lane takes offset 0
+    limit = kmh(road.speed_limit)
+    sections: list[Section] = []
+    ramp: _LaneLine | None = None
+    crossing: tuple[_LaneLine, ...] = ()
+    start = Pose(0.0, 0.0, 0.0)
+    if road.on_ramp is not None:
+        ramp, sections = _on_ramp(builder, road, kind, lanes)
+    elif road.junction is not None:
+        crossing, sections = _junction(builder, road, kind, lanes)
+    if sections:
+        start = sections[-1].end
+        sign = builder.sign_of(sections[0][lanes[0]])
+        body = builder.section(_reference(road, start), lanes, kind, sign=sign)
+        builder.link(sections[-1], body, {k: k for k in lanes})
+    else:
+        body = builder.section(_reference(road, start), lanes, kind, speed=limit)
+    paths = [section.path for section in sections] + [body.path]
+    goal: LaneletSet | Rectangle | None = None
+    if road.exit:
+        exit_lanelet, after = _exit(builder, body, road, kind)
+        paths += after
+        goal = LaneletSet((exit_lanelet,))
+    lines = [_LaneLine.of(paths, lane) for lane in lanes]
+    if road.parking_limit is None:
+        return _Layout(lines, goal or _goal_area(lines, road.total_length), ramp, None, crossing)
+    right = lanes[0]
+    access = builder.section(
+        RoadPath(body.end).straight(_ACCESS, step=10.0), [right], kind, speed=kmh(road.parking_limit)
+    )
+    builder.link(body, access, {right: right})
+    aisle, spots = _lot(builder, access.end.ahead(0.0, right * LANE_WIDTH))
+    return _Layout(
+        lines, _rect_goal(spots[0]), ramp, _LaneLine.of([*paths, access.path], right), crossing, spots, aisle
+    )
+
+
+def _on_ramp(
+    builder: MapBuilder, road: RoadSpec, kind: tuple[str, ...], lanes: list[int]
+) -> tuple[_LaneLine, list[Section]]:
+    """The road before the acceleration lane, the lane beside it and the ramp into it: the ramp's
+    centre line on into the acceleration lane, and the road's sections."""
+    assert road.on_ramp is not None
+    ramp_types = (*kind, "accessRamp")
+    before = builder.section(
+        RoadPath(Pose(0.0, 0.0, 0.0)).straight(_RAMP_BEFORE, step=10.0),
+        lanes,
+        kind,
+        speed=kmh(road.speed_limit),
+    )
+    sign = builder.sign_of(before[lanes[0]])
+    merge = builder.section(
+        RoadPath(before.end).straight(road.on_ramp, step=10.0),
+        [0, *lanes],
+        kind,
+        sign=sign,
+        lane_types={0: ramp_types},
+    )
+    builder.link(before, merge, {k: k for k in lanes})
+    # The ramp ends where the acceleration lane begins: trace it from the origin, then move it there.
+    trial = RoadPath(Pose(0.0, 0.0, math.radians(_RAMP_DEGREES))).straight(_RAMP_STRAIGHT, step=10.0)
+    trial = trial.turn(_RAMP_RADIUS, -_RAMP_DEGREES, step=5.0)
+    join = before.end
+    origin = Pose(join.x - trial.end.x, join.y - trial.end.y, math.radians(_RAMP_DEGREES))
+    path = RoadPath(origin).straight(_RAMP_STRAIGHT, step=10.0).turn(_RAMP_RADIUS, -_RAMP_DEGREES, step=5.0)
+    ramp = builder.section(path, [0], ramp_types, speed=kmh(min(road.speed_limit, _RAMP_LIMIT)))
+    builder.connect(ramp[0], merge[0])
+    return _LaneLine.of([path, merge.path], 0), [before, merge]
+
+
+def _junction(
+    builder: MapBuilder, road: RoadSpec, kind: tuple[str, ...], lanes: list[int]
+) -> tuple[tuple[_LaneLine, ...], list[Section]]:
+    """The road up to the junction and through its box, and the crossing road's two one-lane arms
+    (from the ego's right and from its left, each in, through the box and out), as an intersection:
+    the arms' centre lines and the road's sections."""
+    limit = kmh(road.speed_limit)
+    approach = builder.section(
+        RoadPath(Pose(0.0, 0.0, 0.0)).straight(road.junction_station, step=10.0), lanes, kind, speed=limit
+    )
+    sign = builder.sign_of(approach[lanes[0]])
+    box = builder.section(RoadPath(approach.end).straight(_BOX), lanes, ("urban", "intersection"), sign=sign)
+    builder.link(approach, box, {k: k for k in lanes})
+    edge = approach.end.ahead(0.0, lanes[0] * LANE_WIDTH)  # the road's right edge at the box
+    width = road.lanes * LANE_WIDTH
+    arms: list[tuple[Section, Section, Section]] = []
+    right, left = edge.ahead(_BOX, -_CROSS_APPROACH), edge.ahead(0.0, width + _CROSS_APPROACH)
+    for origin in (
+        Pose(right.x, right.y, edge.heading + math.pi / 2),  # from the ego's right
+        Pose(left.x, left.y, edge.heading - math.pi / 2),  # from its left
+    ):
+        incoming = builder.section(RoadPath(origin).straight(_CROSS_APPROACH, step=10.0), [0], speed=limit)
+        cross_sign = builder.sign_of(incoming[0])
+        inside = builder.section(
+            RoadPath(incoming.end).straight(width), [0], ("urban", "intersection"), sign=cross_sign
+        )
+        outgoing = builder.section(
+            RoadPath(inside.end).straight(_CROSS_APPROACH, step=10.0), [0], sign=cross_sign
+        )
+        builder.link(incoming, inside, {0: 0})
+        builder.link(inside, outgoing, {0: 0})
+        arms.append((incoming, inside, outgoing))
+    if not road.right_before_left:
+        builder.sign(
+            "205", approach.end.ahead(-3.0, lanes[0] * LANE_WIDTH - 1.5).point, [approach[k] for k in lanes]
+        )
+        for incoming, _, _ in arms:
+            builder.sign("306", incoming.end.ahead(-3.0, -1.5).point, [incoming[0]])
+    builder.intersection(
+        [
+            {"incoming": [approach[k] for k in lanes], "straight": [box[k] for k in lanes]},
+            *({"incoming": [incoming[0]], "straight": [inside[0]]} for incoming, inside, _ in arms),
+        ]
+    )
+    lines = tuple(_LaneLine.of([a.path, b.path, c.path], 0) for a, b, c in arms)
+    return lines, [approach, box]
+
+
+def _lot(builder: MapBuilder, entrance: Pose) -> tuple[Pose, tuple[Pose, ...]]:
+    """A lot (lanelet type ``parking``) beyond ``entrance`` (the access lane's right edge at its
+    end), not linked by successors: the aisle's start pose and the ten spots (nose in from the
+    aisle, the right row first)."""
+    aisle = entrance.ahead(0.0, LANE_WIDTH / 2)
+    right_edge = aisle.ahead(0.0, -_LOT_HALF)
+    path = RoadPath(right_edge).straight(_LOT_DEPTH, step=_LOT_DEPTH)
+    builder.lanelet(path.points(2 * _LOT_HALF), path.points(0.0), ("parking",))
+    spots = []
+    for row, lateral in ((0, -(4.0 + 2.5)), (1, 4.0 + 2.5)):
+        for k in range(_SPOTS_PER_ROW):
+            spot = aisle.ahead(3.0 + _SPOT_PITCH / 2 + k * _SPOT_PITCH, lateral)
+            spots.append(Pose(spot.x, spot.y, aisle.heading + (-math.pi / 2 if row == 0 else math.pi / 2)))
+    return aisle, tuple(spots)
+
+
+def _rect_goal(spot: Pose) -> Rectangle:
+    return Rectangle(
+        length=5.0,
+        width=_SPOT_PITCH,
+        center=np.array([round(spot.x, 6), round(spot.y, 6)]),
+        orientation=round(spot.heading, 6),
+    )
+
+
 def build_scenario(
     road: RoadSpec, spec: TrafficSpec, odd: OperationalDesignDomain = DEFAULT_ODD
 ) -> GeneratedScenario:
     """The CommonRoad scenario of a drawn road and traffic, with its planning problem.
 
     The goal is the road's last 60 m in any lane, reachable within the ODD's duration plus half; on
-    a road with an exit it is the exit ramp.
+    a road with an exit it is the exit ramp; on a road ending at a parking lot it is the goal spot
+    (facing its way within 25 degrees), as in the built-in ``paper_route``.
     """
     builder = MapBuilder()
-    path = _reference(road)
-    kind = ("highway",) if road.highway else ("urban",)
-    shift = 1 if road.exit else 0  # an exit lane takes offset 0, the road's lanes move left by one
-    main = builder.section(path, [k + shift for k in range(road.lanes)], kind, speed=kmh(road.speed_limit))
-    paths = [path]
-    ramp_lanelet: int | None = None
-    if road.exit:
-        ramp_lanelet, paths = _exit(builder, main, road, kind)
-    lines = [_LaneLine.of(paths, lane + shift) for lane in range(road.lanes)]
+    layout = _road(builder, road)
+    lines = layout.lines
     steps = round(odd.duration / TIME_STEP)
     obstacles = {
-        _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, lines, steps)
+        _FIRST_OBSTACLE_ID + k: _obstacle(_FIRST_OBSTACLE_ID + k, actor, layout, steps)
         for k, actor in enumerate(spec.actors)
     }
-    x, y, h = lines[spec.ego_lane].at(np.array([EGO_STATION]))
+    line = lines[spec.ego_lane]
+    station = EGO_STATION
+    if spec.ego_start == "ramp" and layout.ramp is not None:
+        line, station = layout.ramp, RAMP_STATION
+    elif spec.ego_start == "access" and layout.access is not None:
+        line, station = layout.access, road.total_length + ACCESS_STATION
+    x, y, h = line.at(np.array([station]))
     initial = State(
         time_step=0,
         position=np.array([round(float(x[0]), 6), round(float(y[0]), 6)]),
@@ -565,10 +913,15 @@ def build_scenario(
         yaw_rate=0.0,
         slip_angle=0.0,
     )
-    goal = State(
-        time_step=Interval(1, round(1.5 * steps)),
-        position=_goal_area(lines, road.length) if ramp_lanelet is None else LaneletSet((ramp_lanelet,)),
-    )
+    position: LaneletSet | Rectangle = layout.goal
+    orientation: Interval | None = None
+    if road.parking_limit is not None and spec.goal_spot is not None:
+        spot = layout.spots[spec.goal_spot]
+        position = _rect_goal(spot)
+        orientation = Interval(
+            round(spot.heading - _SPOT_TOLERANCE, 6), round(spot.heading + _SPOT_TOLERANCE, 6)
+        )
+    goal = State(time_step=Interval(1, round(1.5 * steps)), position=position, orientation=orientation)
     lanelets, signs, intersections = builder.freeze()
     scenario = Scenario(
         time_step=TIME_STEP,
@@ -583,13 +936,24 @@ def build_scenario(
             "simulated",
             "highway" if road.highway else "urban",
             "multi_lane" if road.lanes > 1 else "single_lane",
-            *(("slip_road",) if road.exit else ()),
+            *(("slip_road",) if road.exit or road.on_ramp is not None else ()),
+            *(("merging_lanes",) if road.on_ramp is not None else ()),
+            *(("intersection",) if road.junction is not None else ()),
         ),
         author="arbitration-harness",
         affiliation="arbitration-harness property tests",
         source="generated by property_tests.strategies",
         date="2026-01-01",
     )
+    return GeneratedScenario(scenario, road, spec, _parameters(road, spec))
+
+
+_SPOT_TOLERANCE = math.radians(25.0)
+"""How far (rad) the goal's heading in a parking spot may be off the spot's."""
+
+
+def _parameters(road: RoadSpec, spec: TrafficSpec) -> dict[str, float]:
+    """The ODD parameters a scenario was drawn from (a feature's only where the road has it)."""
     parameters = {
         "lanes": float(road.lanes),
         "road_length": road.length,
@@ -604,14 +968,23 @@ def build_scenario(
     gaps = [actor.gap for actor in spec.actors if actor.kind == "emerging"]
     if gaps:
         parameters["emerging_gap"] = min(gaps)
-    return GeneratedScenario(scenario, road, spec, parameters)
+    if road.on_ramp is not None:
+        parameters["on_ramp_length"] = road.on_ramp
+    if road.junction is not None:
+        parameters["junction_distance"] = road.junction
+    crossing = [actor.speed for actor in spec.actors if actor.kind == "crossing"]
+    if crossing:
+        parameters["crossing_speed"] = round(min(crossing) * 3.6, 3)
+    if road.parking_limit is not None:
+        parameters["parking_speed_limit"] = road.parking_limit
+    return parameters
 
 
 def _exit(
     builder: MapBuilder, main: Section, road: RoadSpec, kind: tuple[str, ...]
 ) -> tuple[int, list[RoadPath]]:
     """The taper beside the road's end, the road after it and the exit ramp: the ramp's lanelet and
-    the through road's sections."""
+    the through road's sections after ``main``."""
     lanes = list(range(1, road.lanes + 1))
     sign = builder.sign_of(main[1])
     exit_types = (*kind, "exitRamp") if road.highway else kind
@@ -632,11 +1005,11 @@ def _exit(
     )
     ramp = builder.section(ramp_path, [0], exit_types, speed=kmh(min(road.speed_limit, _EXIT_RAMP_LIMIT)))
     builder.connect(taper[0], ramp[0])
-    return ramp[0], [main.path, taper.path, after.path]
+    return ramp[0], [taper.path, after.path]
 
 
 def _goal_area(lines: list[_LaneLine], length: float) -> LaneletSet | Rectangle:
-    """A rectangle over every lane's last 60 m (oriented with the road there)."""
+    """A rectangle over every lane's last 60 m before station ``length`` (oriented with the road there)."""
     first = lines[0].at(np.array([length - 30.0]))
     last = lines[-1].at(np.array([length - 30.0]))
     cx, cy = (float(first[0][0]) + float(last[0][0])) / 2, (float(first[1][0]) + float(last[1][0])) / 2
