@@ -315,7 +315,10 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
             radius = None
     with_exit = odd.exits > 0 and draws.integer(1 if odd.every_event else 0, 1) == 1
     # The road features: every draw is behind its ODD switch, so an ODD without them draws exactly
-    # a plain road's choices, and each draw shrinks toward no feature.
+    # a plain road's choices, and each draw shrinks toward no feature. A feature's switch is drawn
+    # whether the road can have it or not (a junction or lot only below 80 km/h, a junction only
+    # without an on-ramp, a lot only without an exit): the choices after it stay where they are
+    # while the limit shrinks.
     least = 1 if odd.every_feature else 0
     urban = limit < 80.0
     on_ramp: float | None = None
@@ -325,13 +328,17 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
     if odd.on_ramps > 0 and draws.integer(least, 1) == 1:
         r = odd.on_ramp_length
         on_ramp = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
-    if on_ramp is None and urban and odd.junctions > 0 and draws.integer(least, 1) == 1:
+    if odd.junctions > 0 and draws.integer(least, 1) == 1:
         r = odd.junction_distance
-        junction = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
-        right_before_left = draws.integer(0, 1) == 1
-    if not with_exit and urban and odd.parking_lots > 0 and draws.integer(least, 1) == 1:
+        drawn_distance = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
+        drawn_rule = draws.integer(0, 1) == 1
+        if urban and on_ramp is None:
+            junction, right_before_left = drawn_distance, drawn_rule
+    if odd.parking_lots > 0 and draws.integer(least, 1) == 1:
         r = odd.parking_speed_limit
-        parking = 5.0 * draws.integer(math.ceil(r.low / 5), int(r.high // 5))
+        drawn_limit = 5.0 * draws.integer(math.ceil(r.low / 5), int(r.high // 5))
+        if urban and not with_exit:
+            parking = drawn_limit
     return RoadSpec(
         lanes, length, limit, radius, bend, with_exit, on_ramp, junction, right_before_left, parking
     )
@@ -345,9 +352,11 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     least = 1 if odd.every_feature else 0
     ego_start: EgoStart = "road"
     own_limit = limit  # the limit where the ego starts
-    if road.on_ramp is not None and draws.integer(least, 1) == 1:
+    # Drawn whenever the ODD allows the feature, so the choices after them stay put while a
+    # road's feature shrinks away.
+    if odd.on_ramps > 0 and draws.integer(least, 1) == 1 and road.on_ramp is not None:
         ego_start, own_limit = "ramp", kmh(min(road.speed_limit, _RAMP_LIMIT))
-    if road.parking_limit is not None and draws.integer(least, 1) == 1:
+    if odd.parking_lots > 0 and draws.integer(least, 1) == 1 and road.parking_limit is not None:
         ego_start, own_limit = "access", kmh(road.parking_limit)
     if ego_start != "road":
         ego_lane = 0  # the lane the ego merges into, or the one the lot continues

@@ -1,0 +1,246 @@
+"""The ODD's road features (on-ramps, junctions, parking lots): generated as the built-ins model them,
+real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven by the default graph."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+from hypothesis import HealthCheck, Phase, find, given, settings
+from lxml import etree
+
+from behaviors.graphs import automated_driving, situation
+from property_tests import DEFAULT_ODD, GeneratedScenario, OperationalDesignDomain, Range, generated_scenarios
+from property_tests.shrink import ChoiceDraws, generate, shrink_seed
+from property_tests.strategies import seeded_scenario
+from scenario_library.commonroad import read_bytes, to_bytes
+from scenario_library.commonroad.model import Interval, Rectangle, Scenario
+from scenario_library.network import RoadNetwork
+from simulation import simulate
+from tests.scenario_library.commonroad.support import schema_2020a
+
+FAST = settings(max_examples=15, deadline=None, suppress_health_check=list(HealthCheck))
+_URBAN = Range(30.0, 75.0, "km/h", 4)
+
+RAMPS = replace(DEFAULT_ODD, every_feature=True, junctions=0, parking_lots=0, exits=0)
+"""Every road has an on-ramp and the ego starts on it."""
+JUNCTIONS = replace(DEFAULT_ODD, every_feature=True, on_ramps=0, parking_lots=0, exits=0, speed_limit=_URBAN)
+"""Every road crosses another at a junction with crossing traffic and a pedestrian."""
+LOTS = replace(DEFAULT_ODD, every_feature=True, on_ramps=0, junctions=0, exits=0, speed_limit=_URBAN)
+"""Every road ends at a parking lot, the ego starting on its access lane."""
+NONE = replace(DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0)
+
+FEATURES = {"on_ramp_length", "junction_distance", "crossing_speed", "parking_speed_limit"}
+
+
+def _round_trips(scenario: Scenario) -> None:
+    data = to_bytes(scenario)
+    assert read_bytes(data) == scenario
+    schema = schema_2020a()
+    assert schema.validate(etree.fromstring(data)), schema.error_log.last_error
+
+
+def _ego_lanelets(scenario: Scenario) -> tuple[RoadNetwork, tuple[int, ...]]:
+    net = RoadNetwork.from_scenario(scenario)
+    start = next(iter(scenario.planning_problems.values())).initial_state.point
+    assert start is not None
+    return net, tuple(net.lanelets_at(float(start[0]), float(start[1])))
+
+
+@FAST
+@given(generated_scenarios(RAMPS))
+def test_an_on_ramp_joins_an_acceleration_lane_that_ends_beside_the_right_lane(
+    generated: GeneratedScenario,
+) -> None:
+    road, scenario = generated.road, generated.scenario
+    assert road.on_ramp is not None and generated.traffic.ego_start == "ramp"
+    _round_trips(scenario)
+    accelerating = [
+        lanelet
+        for lanelet in scenario.lanelets.values()
+        if "accessRamp" in lanelet.lanelet_types and lanelet.adjacent_left is not None
+    ]
+    assert len(accelerating) == 1
+    lane = accelerating[0]
+    assert not lane.successors, "the acceleration lane ends"
+    assert lane.adjacent_left_same_direction
+    ramp = scenario.lanelets[lane.predecessors[0]]
+    assert "accessRamp" in ramp.lanelet_types and ramp.adjacent_left is None
+    assert "highway" in lane.lanelet_types if road.highway else "urban" in lane.lanelet_types
+    _, under = _ego_lanelets(scenario)
+    assert ramp.lanelet_id in under, "the ego starts on the ramp"
+    assert RAMPS.on_ramp_length.contains(generated.parameters["on_ramp_length"])
+    assert "merging_lanes" in scenario.tags
+
+
+@FAST
+@given(generated_scenarios(JUNCTIONS))
+def test_a_junction_is_an_intersection_with_crossing_traffic(generated: GeneratedScenario) -> None:
+    road, scenario = generated.road, generated.scenario
+    assert road.junction is not None
+    _round_trips(scenario)
+    (intersection,) = scenario.intersections.values()
+    assert len(intersection.incomings) == 3, "the road and the crossing road's two arms"
+    mine = intersection.incomings[0]
+    assert len(mine.incoming_lanelets) == road.lanes == len(mine.successors_straight)
+    assert all("intersection" in scenario.lanelets[k].lanelet_types for k in mine.successors_straight)
+    codes = {
+        element.traffic_sign_element_id
+        for sign in scenario.traffic_signs.values()
+        for element in sign.traffic_sign_elements
+    }
+    assert ("205" in codes and "306" in codes) != road.right_before_left
+    crossing = [a for a in generated.traffic.actors if a.kind == "crossing"]
+    assert crossing, "every_feature puts at least one vehicle on the crossing road"
+    if road.right_before_left:
+        assert all(a.lane == 0 for a in crossing), "only from the right where the right goes first"
+    assert any(a.kind == "pedestrian" for a in generated.traffic.actors)
+    assert JUNCTIONS.violations(generated.parameters) == []
+    assert {"junction_distance", "crossing_speed"} <= generated.parameters.keys()
+    assert "intersection" in scenario.tags
+
+
+@FAST
+@given(generated_scenarios(LOTS))
+def test_a_parking_lot_has_its_goal_in_a_free_spot(generated: GeneratedScenario) -> None:
+    road, scenario, spec = generated.road, generated.scenario, generated.traffic
+    assert road.parking_limit is not None and spec.goal_spot is not None
+    _round_trips(scenario)
+    net = RoadNetwork.from_scenario(scenario)
+    (lot,) = net.ids_of_type("parking")
+    area = net.polygon(lot)
+    goal = next(iter(scenario.planning_problems.values())).goal_states[0]
+    assert isinstance(goal.position, Rectangle) and isinstance(goal.orientation, Interval)
+    assert area.contains(goal.position.geometry())
+    parked = [scenario.obstacles[800 + k] for k, a in enumerate(spec.actors) if a.kind == "parked"]
+    assert len(parked) <= LOTS.parked_vehicles
+    assert all(o.obstacle_type == "parkedVehicle" and o.kind == "static" for o in parked)
+    centre = goal.position.center
+    for car in parked:
+        point, heading = car.initial_state.point, car.initial_state.orientation
+        assert point is not None and isinstance(heading, float) and isinstance(car.shape, Rectangle)
+        footprint = Rectangle(car.shape.length, car.shape.width, point, heading)
+        assert area.contains(footprint.geometry())
+        assert abs(point[0] - centre[0]) + abs(point[1] - centre[1]) > 1.0, "the goal spot is free"
+    _, under = _ego_lanelets(scenario)
+    assert spec.ego_start == "access" and any(net.speed_limit(k) == road.parking_limit / 3.6 for k in under)
+    assert LOTS.parking_speed_limit.contains(generated.parameters["parking_speed_limit"])
+
+
+@FAST
+@given(generated_scenarios())
+def test_feature_parameters_are_there_exactly_when_the_road_has_the_feature(
+    generated: GeneratedScenario,
+) -> None:
+    road, parameters = generated.road, generated.parameters
+    assert DEFAULT_ODD.violations(parameters) == []
+    assert ("on_ramp_length" in parameters) == (road.on_ramp is not None)
+    assert ("junction_distance" in parameters) == (road.junction is not None)
+    assert ("parking_speed_limit" in parameters) == (road.parking_limit is not None)
+    assert road.on_ramp is None or road.junction is None, "a road starts with one of them at most"
+    assert not (road.exit and road.parking_limit is not None), "and ends in one of them at most"
+    if road.highway:
+        assert road.junction is None and road.parking_limit is None
+
+
+def test_an_odd_without_features_draws_plain_roads() -> None:
+    for seed in range(30):
+        generated = seeded_scenario(seed, NONE)
+        assert generated.road.on_ramp is None and generated.road.junction is None
+        assert generated.road.parking_limit is None and generated.traffic.ego_start == "road"
+        assert not FEATURES & generated.parameters.keys()
+        assert not generated.scenario.intersections
+
+
+def test_the_default_odd_draws_every_feature_and_its_grid_counts_them() -> None:
+    names = [name for name, _ in DEFAULT_ODD.ranges()]
+    assert set(names) >= FEATURES
+    seen: dict[str, set[int]] = {name: set() for name in FEATURES}
+    for seed in range(200):
+        generated = seeded_scenario(seed, DEFAULT_ODD)
+        cell = DEFAULT_ODD.cell(generated.parameters)
+        for name in FEATURES:
+            seen[name].add(cell[names.index(name)])
+    for name in FEATURES:
+        r = dict(DEFAULT_ODD.ranges())[name]
+        assert seen[name] == {-1, *range(r.bins)}, (name, seen[name])
+
+
+def test_to_dict_lists_the_features() -> None:
+    described = DEFAULT_ODD.to_dict()
+    for name in ("on_ramps", "junctions", "parking_lots", "crossing_vehicles", "parked_vehicles"):
+        assert described[name] == getattr(DEFAULT_ODD, name)
+    assert described["on_ramp_length"]["unit"] == "m"
+    assert described["parking_speed_limit"]["high"] == 30.0
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [{"on_ramps": 2}, {"junctions": -1}, {"parked_vehicles": 10}, {"crossing_vehicles": -1}],
+)
+def test_feature_counts_out_of_bounds_are_refused(bad: dict[str, int]) -> None:
+    from property_tests import OddError
+
+    with pytest.raises(OddError):
+        OperationalDesignDomain(**bad)  # type: ignore[arg-type]
+
+
+_SHRINK = settings(max_examples=400, deadline=None, phases=[Phase.generate, Phase.shrink], database=None)
+
+
+def test_shrinking_drops_every_feature_the_predicate_does_not_need() -> None:
+    smallest = find(generated_scenarios(), lambda g: len(g.traffic.actors) >= 1, settings=_SHRINK)
+    road = smallest.road
+    assert road.on_ramp is None and road.junction is None and road.parking_limit is None
+    assert smallest.traffic.ego_start == "road"
+
+
+@pytest.mark.parametrize(
+    ("feature", "low"),
+    [("on_ramp", DEFAULT_ODD.on_ramp_length.low), ("junction", DEFAULT_ODD.junction_distance.low)],
+)
+def test_shrinking_keeps_a_needed_feature_at_its_simplest(feature: str, low: float) -> None:
+    smallest = find(generated_scenarios(), lambda g: getattr(g.road, feature) is not None, settings=_SHRINK)
+    assert getattr(smallest.road, feature) == low
+    assert smallest.traffic.actors == () and smallest.road.lanes == 1 and smallest.road.radius is None
+    other = {"on_ramp", "junction", "parking_limit"} - {feature}
+    assert all(getattr(smallest.road, name) is None for name in other) and not smallest.road.exit
+
+
+def test_a_seeded_failure_shrinks_its_features_away() -> None:
+    seed = next(
+        s
+        for s in range(100)
+        if seeded_scenario(s).road.on_ramp is not None and len(seeded_scenario(s).scenario.obstacles) >= 3
+    )
+    shrunk = shrink_seed(seed, DEFAULT_ODD, lambda g: len(g.scenario.obstacles) >= 2, max_evaluations=300)
+    road = shrunk.generated.road
+    assert road.on_ramp is None and road.junction is None and road.parking_limit is None
+    again = generate(ChoiceDraws(list(shrunk.choices)), DEFAULT_ODD)
+    assert again.scenario == shrunk.generated.scenario
+
+
+def _behaviors_in(odd: OperationalDesignDomain, seeds: range) -> set[str]:
+    seen: set[str] = set()
+    for seed in seeds:
+        generated = seeded_scenario(seed, odd)
+        run = simulate(generated.scenario, automated_driving(), situation, duration=odd.duration, seed=seed)
+        seen.update(run.behaviors())
+    return seen
+
+
+def test_the_default_graph_merges_from_generated_on_ramps() -> None:
+    highway = replace(RAMPS, speed_limit=Range(80.0, 130.0, "km/h"))
+    urban = replace(RAMPS, speed_limit=_URBAN)
+    assert "MergeOntoHighway" in _behaviors_in(highway, range(3))
+    seen = _behaviors_in(urban, range(4))
+    assert {"ChangeLaneLeft", "ApproachGapLeft"} & seen, seen
+
+
+def test_the_default_graph_crosses_generated_junctions() -> None:
+    assert "CrossIntersection" in _behaviors_in(JUNCTIONS, range(3))
+
+
+def test_the_default_graph_parks_in_generated_lots() -> None:
+    straight = replace(LOTS, curves=False)  # see the module's finding on lots at an angle
+    assert "ParkNearGoal" in _behaviors_in(straight, range(3))
