@@ -11,6 +11,11 @@ occasional collision at the ego's fault (one in 24 runs with every event: a pede
 four-lane 110 km/h road), so `CLAIMED_ODD` leaves them out; the corpus test shows both entries.
 (``rss_after_cut_in``, found the same way, is ``fixed`` since
 the ACC follows objects predicted to enter the ego's path.)
+
+The claimed ODD has the road features: on-ramps, junctions with crossing traffic and pedestrians,
+parking lots (``tests/property_tests/test_road_features.py`` drives each). In a lot met at an angle
+ParkNearGoal's command fails (the open corpus entry ``parking_lot_at_an_angle``); that is
+``no_command_failure``, which campaigns report and this test does not require.
 """
 
 from __future__ import annotations

@@ -1,5 +1,11 @@
 """The ODD's road features (on-ramps, junctions, parking lots): generated as the built-ins model them,
-real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven by the default graph."""
+real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven by the default graph.
+
+Finding: in a lot the road meets at an angle ParkNearGoal finds no path (``no_command_failure``, 7 of
+20 runs of the every-feature lot slice, each on a road with a bend); the corpus keeps it as the open
+entry ``parking_lot_at_an_angle``. The closed-loop parking test below uses straight roads, whose lots
+are axis-aligned like the built-ins'.
+"""
 
 from __future__ import annotations
 
@@ -242,5 +248,5 @@ def test_the_default_graph_crosses_generated_junctions() -> None:
 
 
 def test_the_default_graph_parks_in_generated_lots() -> None:
-    straight = replace(LOTS, curves=False)  # see the module's finding on lots at an angle
+    straight = replace(LOTS, curves=False)  # lots at an angle: the module's finding
     assert "ParkNearGoal" in _behaviors_in(straight, range(3))
