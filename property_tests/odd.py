@@ -128,8 +128,9 @@ class OperationalDesignDomain:
     every_event: bool = False
     """Each event the domain allows happens at least once (an exit included): for focused slices."""
     every_feature: bool = False
-    """Each road feature the domain allows is there (an on-ramp before a junction, a parking lot
-    where the road has no exit), with the ego starting on the ramp or at the lot: for focused slices."""
+    """Each road feature the domain allows is there where the road can have it (a junction on an
+    urban road, else an on-ramp; a parking lot on an urban road without an exit), the ego starting
+    on the ramp or at the lot: for focused slices."""
     duration: float = 20.0
 
     def __post_init__(self) -> None:

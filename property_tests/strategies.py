@@ -316,8 +316,8 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
     with_exit = odd.exits > 0 and draws.integer(1 if odd.every_event else 0, 1) == 1
     # The road features: every draw is behind its ODD switch, so an ODD without them draws exactly
     # a plain road's choices, and each draw shrinks toward no feature. A feature's switch is drawn
-    # whether the road can have it or not (a junction or lot only below 80 km/h, a junction only
-    # without an on-ramp, a lot only without an exit): the choices after it stay where they are
+    # whether the road can have it or not (a junction or lot only below 80 km/h, an on-ramp only
+    # without a junction, a lot only without an exit): the choices after it stay where they are
     # while the limit shrinks.
     least = 1 if odd.every_feature else 0
     urban = limit < 80.0
@@ -332,8 +332,8 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
         r = odd.junction_distance
         drawn_distance = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
         drawn_rule = draws.integer(0, 1) == 1
-        if urban and on_ramp is None:
-            junction, right_before_left = drawn_distance, drawn_rule
+        if urban:  # a junction goes first: an urban road has one where both were drawn
+            junction, right_before_left, on_ramp = drawn_distance, drawn_rule, None
     if odd.parking_lots > 0 and draws.integer(least, 1) == 1:
         r = odd.parking_speed_limit
         drawn_limit = 5.0 * draws.integer(math.ceil(r.low / 5), int(r.high // 5))
@@ -399,7 +399,7 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         start = round(draws.real(0.5, odd.duration / 2), 1)
         gap = round(draws.real(odd.emerging_gap.low, odd.emerging_gap.high), 2)
         station = round(EGO_STATION + _VEHICLE_LENGTH + reach * (start + gap), 2)
-        if station < usable:
+        if station < usable and not _at_junction(road, station):
             actors.append(Actor("emerging", 0, station, 0.0, start, gap=gap))
     actors.extend(_junction_traffic(draws, road, odd, ego_speed, limit))
     goal_spot: int | None = None
@@ -409,6 +409,13 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     # Off the road the ego overlaps no lane's actors; its lane's RSS rule is for an ego in the lane.
     kept = _apart(actors, ego_lane if ego_start == "road" else -1, ego_speed)
     return TrafficSpec(ego_lane, ego_speed, tuple(kept), share, ego_start, goal_spot)
+
+
+def _at_junction(road: RoadSpec, station: float, margin: float = 10.0) -> bool:
+    """Whether ``station`` lies within ``margin`` of a junction's box: an emerging vehicle waiting
+    there would wait on the crossing road, in sight."""
+    start = road.junction_station
+    return road.junction is not None and start - margin < station < start + _BOX + margin
 
 
 def _junction_traffic(
