@@ -126,7 +126,8 @@ class OperationalDesignDomain:
     parked_vehicles: int = 6
     lot_pedestrians: int = 1
     every_event: bool = False
-    """Each event the domain allows happens at least once (an exit included): for focused slices."""
+    """Each event the domain allows happens at least once (an exit included): for focused slices,
+    on plain roads unless ``every_feature`` asks for the road features too."""
     every_feature: bool = False
     """Each road feature the domain allows is there where the road can have it (a junction on an
     urban road, else an on-ramp; a parking lot on an urban road without an exit), the ego starting

@@ -325,16 +325,16 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
     junction: float | None = None
     right_before_left = False
     parking: float | None = None
-    if odd.on_ramps > 0 and draws.integer(least, 1) == 1:
+    if _feature(odd, odd.on_ramps) and draws.integer(least, 1) == 1:
         r = odd.on_ramp_length
         on_ramp = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
-    if odd.junctions > 0 and draws.integer(least, 1) == 1:
+    if _feature(odd, odd.junctions) and draws.integer(least, 1) == 1:
         r = odd.junction_distance
         drawn_distance = 10.0 * draws.integer(math.ceil(r.low / 10), int(r.high // 10))
         drawn_rule = draws.integer(0, 1) == 1
         if urban:  # a junction goes first: an urban road has one where both were drawn
             junction, right_before_left, on_ramp = drawn_distance, drawn_rule, None
-    if odd.parking_lots > 0 and draws.integer(least, 1) == 1:
+    if _feature(odd, odd.parking_lots) and draws.integer(least, 1) == 1:
         r = odd.parking_speed_limit
         drawn_limit = 5.0 * draws.integer(math.ceil(r.low / 5), int(r.high // 5))
         if urban and not with_exit:
@@ -354,9 +354,9 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
     own_limit = limit  # the limit where the ego starts
     # Drawn whenever the ODD allows the feature, so the choices after them stay put while a
     # road's feature shrinks away.
-    if odd.on_ramps > 0 and draws.integer(least, 1) == 1 and road.on_ramp is not None:
+    if _feature(odd, odd.on_ramps) and draws.integer(least, 1) == 1 and road.on_ramp is not None:
         ego_start, own_limit = "ramp", kmh(min(road.speed_limit, _RAMP_LIMIT))
-    if odd.parking_lots > 0 and draws.integer(least, 1) == 1 and road.parking_limit is not None:
+    if _feature(odd, odd.parking_lots) and draws.integer(least, 1) == 1 and road.parking_limit is not None:
         ego_start, own_limit = "access", kmh(road.parking_limit)
     if ego_start != "road":
         ego_lane = 0  # the lane the ego merges into, or the one the lot continues
@@ -482,6 +482,12 @@ def seeded_scenario(seed: int, odd: OperationalDesignDomain = DEFAULT_ODD) -> Ge
     draws = SeededDraws.of(seed)
     road = draw_road(draws, odd)
     return build_scenario(road, draw_traffic(draws, road, odd), odd)
+
+
+def _feature(odd: OperationalDesignDomain, most: int) -> bool:
+    """Whether ``odd`` lets a road have a feature it allows ``most`` of: a focused event slice
+    (``every_event``) keeps to plain roads unless it asks for the features too (``every_feature``)."""
+    return most > 0 and (odd.every_feature or not odd.every_event)
 
 
 def _count(draws: Draws, odd: OperationalDesignDomain, most: int) -> int:

@@ -250,3 +250,14 @@ def test_the_default_graph_crosses_generated_junctions() -> None:
 def test_the_default_graph_parks_in_generated_lots() -> None:
     straight = replace(LOTS, curves=False)  # lots at an angle: the module's finding
     assert "ParkNearGoal" in _behaviors_in(straight, range(3))
+
+
+def test_a_focused_event_slice_keeps_to_plain_roads_unless_it_asks_for_features() -> None:
+    events = replace(DEFAULT_ODD, every_event=True)
+    both = replace(events, every_feature=True, speed_limit=_URBAN)
+    for seed in range(20):
+        road = seeded_scenario(seed, events).road
+        assert road.on_ramp is None and road.junction is None and road.parking_limit is None
+        featured = seeded_scenario(seed, both).road
+        assert featured.junction is not None, "an urban road takes the junction"
+        assert featured.exit and featured.parking_limit is None, "every event: the exit, so no lot"
