@@ -7,11 +7,13 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from arbiter.simulate import load_experiment
+from property_tests import DEFAULT_ODD
 from property_tests.campaign import CampaignError, clopper_pearson, read_records, run_campaign, summarise
 from property_tests.strategies import seeded_scenario
 from tests.property_tests import crashing
@@ -89,17 +91,19 @@ def test_a_campaign_killed_midway_resumes_with_exactly_n_distinct_runs(tmp_path:
 
 def test_a_dead_worker_is_an_infrastructure_failure_never_a_verdict(tmp_path: Path) -> None:
     db = tmp_path / "crash.sqlite"
+    plain = replace(DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0)  # one-lanelet roads among them
     summary = run_campaign(
         "tests.property_tests.crashing:graph",
         load_experiment,
         6,
         db,
+        odd=plain,
         duration=1.0,
         batch=1,
         workers=1,
         progress=False,
     )
-    wide = [i for i in range(6) if crashing.wide(seeded_scenario(i).scenario)]
+    wide = [i for i in range(6) if crashing.wide(seeded_scenario(i, plain).scenario)]
     assert wide, "the seeds must include a wide map"
     assert len(wide) < 6, "and a narrow one"
     assert summary.infrastructure == len(wide), "only the runs on a dying worker, the others redone"
