@@ -749,7 +749,8 @@ class _Layout:
     (from the right, from the left), the lot's spots and aisle, and the goal."""
 
     lines: list[_LaneLine]
-    goal: LaneletSet | Rectangle
+    goal: LaneletSet | Rectangle | None
+    """The goal area, or ``None`` where the goal is a parking spot (the traffic picks which)."""
     ramp: _LaneLine | None = None
     access: _LaneLine | None = None
     crossing: tuple[_LaneLine, ...] = ()
@@ -792,9 +793,7 @@ def _road(builder: MapBuilder, road: RoadSpec) -> _Layout:
     )
     builder.link(body, access, {right: right})
     aisle, spots = _lot(builder, access.end.ahead(0.0, right * LANE_WIDTH))
-    return _Layout(
-        lines, _rect_goal(spots[0]), ramp, _LaneLine.of([*paths, access.path], right), crossing, spots, aisle
-    )
+    return _Layout(lines, None, ramp, _LaneLine.of([*paths, access.path], right), crossing, spots, aisle)
 
 
 def _on_ramp(
@@ -935,10 +934,10 @@ def build_scenario(
         yaw_rate=0.0,
         slip_angle=0.0,
     )
-    position: LaneletSet | Rectangle = layout.goal
+    position = layout.goal
     orientation: Interval | None = None
-    if road.parking_limit is not None and spec.goal_spot is not None:
-        spot = layout.spots[spec.goal_spot]
+    if position is None:
+        spot = layout.spots[spec.goal_spot or 0]
         position = _rect_goal(spot)
         orientation = Interval(
             round(spot.heading - _SPOT_TOLERANCE, 6), round(spot.heading + _SPOT_TOLERANCE, 6)
