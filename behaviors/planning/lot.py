@@ -179,6 +179,10 @@ def static_obstacles(world: World) -> BaseGeometry:
     return shapely.union_all(boxes)
 
 
+_CRACK = 1e-3
+"""The widest gap (m) between drivable parts that `drivable_area` closes: far below a cell."""
+
+
 def drivable_area(world: World, window: BaseGeometry, anchors: Sequence[Pose] = ()) -> BaseGeometry:
     """Where the ego may drive in ``window``: the parking lots, the route's lanelets and the
     drivable lanelets under the ego and the ``anchors`` (start and goal), so that a maneuver
@@ -196,7 +200,12 @@ def drivable_area(world: World, window: BaseGeometry, anchors: Sequence[Pose] = 
     lot = parking_lot(world)
     if lot is not None:
         parts.append(lot)
-    return shapely.union_all(parts) if parts else shapely.GeometryCollection()
+    if not parts:
+        return shapely.GeometryCollection()
+    # Lanelets that meet at an angle leave a rounding crack between them; a morphological closing
+    # by _CRACK (mitred, so corners stay put) removes it before the planner's raster would widen it.
+    area = shapely.union_all(parts)
+    return area.buffer(_CRACK, join_style="mitre").buffer(-_CRACK, join_style="mitre")
 
 
 def exit_goal(world: World) -> Pose | None:

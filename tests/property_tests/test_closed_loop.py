@@ -13,9 +13,8 @@ four-lane 110 km/h road), so `CLAIMED_ODD` leaves them out; the corpus test show
 the ACC follows objects predicted to enter the ego's path.)
 
 The claimed ODD has the road features: on-ramps, junctions with crossing traffic and pedestrians,
-parking lots (``tests/property_tests/test_road_features.py`` drives each). In a lot met at an angle
-ParkNearGoal's command fails (the open corpus entry ``parking_lot_at_an_angle``); that is
-``no_command_failure``, which campaigns report and this test does not require.
+parking lots (``tests/property_tests/test_road_features.py`` drives each; a lot met at an angle is
+the fixed corpus entry ``parking_lot_at_an_angle``).
 """
 
 from __future__ import annotations

@@ -1,10 +1,10 @@
 """The ODD's road features (on-ramps, junctions, parking lots): generated as the built-ins model them,
 real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven by the default graph.
 
-Finding: in a lot the road meets at an angle ParkNearGoal finds no path (``no_command_failure``, 7 of
-20 runs of the every-feature lot slice, each on a road with a bend); the corpus keeps it as the open
-entry ``parking_lot_at_an_angle``. The closed-loop parking test below uses straight roads, whose lots
-are axis-aligned like the built-ins'.
+Finding, fixed: in a lot the road meets at an angle ParkNearGoal found no path (``no_command_failure``,
+7 of 20 runs of the every-feature lot slice, each on a road with a bend): the rounding crack between
+access lane and lot, which the planner's drivable area now closes. The corpus keeps it as the fixed
+entry ``parking_lot_at_an_angle``; a test below parks in such a lot.
 """
 
 from __future__ import annotations
@@ -16,7 +16,14 @@ from hypothesis import HealthCheck, Phase, find, given, settings
 from lxml import etree
 
 from behaviors.graphs import automated_driving, situation
-from property_tests import DEFAULT_ODD, GeneratedScenario, OperationalDesignDomain, Range, generated_scenarios
+from property_tests import (
+    DEFAULT_ODD,
+    GeneratedScenario,
+    OperationalDesignDomain,
+    Range,
+    check_all,
+    generated_scenarios,
+)
 from property_tests.shrink import ChoiceDraws, generate, shrink_seed
 from property_tests.strategies import seeded_scenario
 from scenario_library.commonroad import read_bytes, to_bytes
@@ -159,7 +166,7 @@ def test_an_odd_without_features_draws_plain_roads() -> None:
 
 
 def test_the_default_odd_draws_every_feature_and_its_grid_counts_them() -> None:
-    names = [name for name, _ in DEFAULT_ODD.ranges()]
+    names = [name for name, _, _ in DEFAULT_ODD.axes()]
     assert set(names) >= FEATURES
     seen: dict[str, set[int]] = {name: set() for name in FEATURES}
     for seed in range(200):
@@ -248,8 +255,18 @@ def test_the_default_graph_crosses_generated_junctions() -> None:
 
 
 def test_the_default_graph_parks_in_generated_lots() -> None:
-    straight = replace(LOTS, curves=False)  # lots at an angle: the module's finding
+    straight = replace(LOTS, curves=False)
     assert "ParkNearGoal" in _behaviors_in(straight, range(3))
+
+
+def test_the_default_graph_parks_in_a_lot_met_at_an_angle() -> None:
+    """Seed 4 of the lot slice bends 5 degrees before its lot: the finding `parking_lot_at_an_angle`."""
+    generated = seeded_scenario(4, LOTS)
+    assert generated.road.radius is not None
+    run = simulate(generated.scenario, automated_driving(), situation, duration=LOTS.duration, seed=4)
+    assert "ParkNearGoal" in run.behaviors()
+    verdict = next(v for v in check_all(run) if v.property == "no_command_failure")
+    assert verdict.holds, verdict
 
 
 def test_a_focused_event_slice_keeps_to_plain_roads_unless_it_asks_for_features() -> None:
