@@ -275,7 +275,7 @@ class CampaignSummary:
         lines.append(f"{'property':<26} {'failed runs':>11}")
         for name, count in self.failures.items():
             lines.append(f"{name:<26} {count:>11}")
-        names = [name for name, _ in odd.ranges()]
+        names = [name for name, _, _ in odd.axes()]
         lines.append("failure rate per ODD cell (Clopper-Pearson 95%):")
         for cell, (runs, failed, low, high) in sorted(self.cells.items()):
             where = ", ".join(f"{n}#{c}" for n, c in zip(names, cell, strict=False) if c >= 0)

@@ -173,10 +173,27 @@ class OperationalDesignDomain:
             if isinstance(value, Range):
                 yield f.name, value
 
+    def axes(self) -> Iterator[tuple[str, Range, bool]]:
+        """The coverage grid's axes in cell order: each scenario-level range with its name and
+        whether a scenario may lack it (``-1`` in its cell: a straight road has no curve radius).
+        Ranges drawn per vehicle (`_PER_VEHICLE`) are no axes: a scenario has many values of them."""
+        for name, r in self.ranges():
+            if name not in _PER_VEHICLE:
+                yield name, r, name in _OPTIONAL
+
     def cell(self, parameters: Mapping[str, float]) -> tuple[int, ...]:
-        """The coverage cell of a scenario's parameters: one index per range, in declaration order,
-        ``-1`` where the scenario has no such parameter (a straight road has no curve radius)."""
-        return tuple(r.cell(parameters[name]) if name in parameters else -1 for name, r in self.ranges())
+        """The coverage cell of a scenario's parameters: one index per grid axis (`axes`), ``-1``
+        where the scenario has no such parameter."""
+        return tuple(r.cell(parameters[name]) if name in parameters else -1 for name, r, _ in self.axes())
+
+    def cell_count(self) -> int:
+        """How many cells the grid has: each axis's bins, and one more on an axis a scenario may
+        lack; an axis whose feature this ODD forbids has only its ``-1``."""
+        count = 1
+        for name, r, optional in self.axes():
+            allowed = all(getattr(self, switch) for switch in _OPTIONAL.get(name, ()))
+            count *= (r.bins if allowed else 0) + (1 if optional else 0)
+        return count
 
     def violations(self, parameters: Mapping[str, float]) -> list[str]:
         """Parameters of a scenario that lie outside this ODD, each as ``name=value not in [lo, hi]``."""
@@ -190,6 +207,19 @@ class OperationalDesignDomain:
         """JSON-ready description, for reports and campaign databases."""
         return asdict(self)
 
+
+_PER_VEHICLE = frozenset({"traffic_speed", "time_headway", "hard_braking"})
+"""Ranges each vehicle draws a value from: no coverage axes."""
+
+_OPTIONAL: Mapping[str, tuple[str, ...]] = {
+    "curve_radius": ("curves",),
+    "emerging_gap": ("emerging_vehicles",),
+    "on_ramp_length": ("on_ramps",),
+    "junction_distance": ("junctions",),
+    "crossing_speed": ("junctions", "crossing_vehicles"),
+    "parking_speed_limit": ("parking_lots",),
+}
+"""Grid axes a scenario may lack, each with the ODD switches that must allow it."""
 
 DEFAULT_ODD = OperationalDesignDomain()
 """The ODD the built-in campaigns and the README's examples use."""

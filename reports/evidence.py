@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import multiprocessing
 import subprocess
 import tempfile
@@ -290,7 +289,7 @@ def _axes(odd: Any) -> list[dict[str, Any]]:
     """The ODD grid's axes in cell order (a cell is one index per axis, ``-1`` where not applicable)."""
     return [
         {"name": name, "low": r.low, "high": r.high, "unit": r.unit, "bins": r.bins}
-        for name, r in odd.ranges()
+        for name, r, _ in odd.axes()
     ]
 
 
@@ -538,7 +537,7 @@ def collect(
         jsonable(proofs),
         runs,
         jsonable(campaign),
-        jsonable(coverage.summary(root, math.prod(r.bins for _, r in DEFAULT_ODD.ranges()))),
+        jsonable(coverage.summary(root, DEFAULT_ODD.cell_count())),
         indicators(runs, campaign),
         jsonable(known),
         {b.name: str(b.precondition) for b in iter_options(root) if isinstance(b, Behavior)},
