@@ -11,7 +11,7 @@ that runs out of choices takes lower bounds, so every edited sequence is a valid
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import cast
@@ -111,69 +111,160 @@ def shrink_seed(
     max_evaluations: int = 60,
 ) -> Shrunk:
     """Simplify run ``seed``'s scenario while ``holds`` stays true of it (``holds`` must be true of
-    the seed's own scenario; `ValueError` otherwise): greedy passes that first drop one object (a
-    count one lower and that object's choices removed), and when none can go, lower each choice as
-    long as that keeps ``holds``; until a pass changes nothing or ``max_evaluations`` calls are
-    spent."""
+    the seed's own scenario; `ValueError` otherwise): passes that first drop objects, delta-debugging
+    style (`_drop_objects`: halves, then quarters, down to one at a time), and when none can go,
+    lower each choice as long as that keeps ``holds``; until a pass changes nothing or
+    ``max_evaluations`` calls are spent.
+
+    Objects go in chunks because they depend on each other: traffic drives by IDM/MOBIL around the
+    others, so of a dense road's twenty vehicles few can go alone without the run changing, while
+    most can go together with the ones they interact with."""
     current, best = _recorded(seed, odd)  # ``current`` holds the best's choices, ranges and counts
-    evaluations = 1
     if not holds(best):
         raise ValueError(f"seed {seed}: the predicate does not hold of its scenario, nothing to shrink")
+    state = _Search(odd, holds, max_evaluations, current, best)
     changed = True
-    while changed and evaluations < max_evaluations:
-        changed = False
-        for trial in _deletions(current):
-            if evaluations >= max_evaluations:
-                break
-            drawn = ChoiceDraws(trial)
-            generated = generate(drawn, odd)
-            evaluations += 1
-            if holds(generated):
-                current, best, changed = drawn, generated, True
-                break
+    while changed and state.evaluations < max_evaluations:
+        changed = _drop_objects(state)
         if changed:
             continue  # fewer objects first, then simpler values
-        index = 0
-        while index < len(current.used) and evaluations < max_evaluations:
+        index, again = 0, 0
+        while index < len(state.current.used) and state.evaluations < max_evaluations:
             improved = False
-            for candidate in _simpler(current.used[index], current.lows[index]):
-                trial = list(current.used)
+            for candidate in _simpler(state.current.used[index], state.current.lows[index]):
+                trial = list(state.current.used)
                 trial[index] = candidate
-                drawn = ChoiceDraws(trial)
-                generated = generate(drawn, odd)
-                if drawn.used == current.used:
-                    continue  # clamping undid the edit: the same scenario
-                evaluations += 1
-                if holds(generated):
-                    current, best, changed, improved = drawn, generated, True, True
+                if state.attempt(trial):
+                    changed = improved = True
                     break
-                if evaluations >= max_evaluations:
+                if state.evaluations >= max_evaluations:
                     break
-            if not improved:
-                index += 1  # else try the same choice again from its new value
-    return Shrunk(best, tuple(current.used), evaluations)
+            if improved and again < _AGAIN:
+                again += 1  # the same choice again from its new value
+            else:
+                index, again = index + 1, 0
+    return Shrunk(state.best, tuple(state.current.used), state.evaluations)
 
 
-def _deletions(current: ChoiceDraws) -> list[list[_Choice]]:
-    """Choice lists with one object fewer: a count lowered by one and one of its objects' choices
-    removed (the objects of a count are drawn alike, so its choices after it split evenly; a count
-    whose objects draw nothing loses only its last). ``current`` is a finished replay."""
+_AGAIN = 2
+"""How many times in a row one choice is lowered again from a value it was just lowered to, before the
+pass goes on to the next (the next pass may go on with it): halving a real toward a bound it cannot
+reach would otherwise spend the budget on ever smaller steps."""
+
+
+@dataclass(slots=True)
+class _Search:
+    """A shrink in progress: the best replay so far and the predicate calls spent."""
+
+    odd: OperationalDesignDomain
+    holds: Callable[[GeneratedScenario], bool]
+    budget: int
+    current: ChoiceDraws
+    best: GeneratedScenario
+    evaluations: int = 1
+
+    def attempt(self, trial: list[_Choice]) -> bool | None:
+        """Replay ``trial``; keep it if ``holds``. ``None`` (no call spent) when clamping made it the
+        current scenario again."""
+        drawn = ChoiceDraws(trial)
+        generated = generate(drawn, self.odd)
+        if drawn.used == self.current.used:
+            return None
+        self.evaluations += 1
+        if self.holds(generated):
+            self.current, self.best = drawn, generated
+            return True
+        return False
+
+
+@dataclass(frozen=True, slots=True)
+class _Object:
+    """One object's choices in a finished replay: its count's index and its slice of choices."""
+
+    count: int
+    start: int
+    size: int
+
+
+def _objects(current: ChoiceDraws) -> list[_Object]:
+    """Every object a count drew, with the choices it took. The objects of a count are drawn alike,
+    so the choices between it and the next count split evenly among them; a count whose objects draw
+    nothing lists objects without choices (a deletion only lowers it)."""
     choices = current.used
     ends = [*current.counts[1:], len(choices)]
-    trials: list[list[_Choice]] = []
+    found: list[_Object] = []
     for index, end in zip(current.counts, ends, strict=True):
-        value, low = choices[index], current.lows[index]
-        if not isinstance(value, int) or not isinstance(low, int) or value <= low:
+        value = choices[index]
+        if not isinstance(value, int) or value <= 0:
             continue
         span = end - index - 1
-        size = span // value if value and span % value == 0 else 0
-        for item in range(value if size else 1):
-            trial = list(choices)
-            trial[index] = value - 1
-            start = index + 1 + item * size
-            del trial[start : start + size]
-            trials.append(trial)
-    return trials
+        size = span // value if span % value == 0 else -1
+        if size < 0:
+            continue  # not drawn alike: leave this count to the choice-by-choice pass
+        found += [_Object(index, index + 1 + item * size, size) for item in range(value)]
+    return found
+
+
+def _spare(current: ChoiceDraws, objects: Sequence[_Object]) -> list[_Object]:
+    """Those of ``objects`` that can go together: per count, no more than it lies above its lower
+    bound (the first ones beyond that stay)."""
+    left = {}
+    for index in {o.count for o in objects}:
+        value, low = current.used[index], current.lows[index]
+        left[index] = int(value) - int(low) if isinstance(value, int) and isinstance(low, int) else 0
+    kept = []
+    for item in objects:
+        if left[item.count] > 0:
+            left[item.count] -= 1
+            kept.append(item)
+    return kept
+
+
+def _without(current: ChoiceDraws, gone: Sequence[_Object]) -> list[_Choice]:
+    """``current``'s choices with the objects ``gone`` removed and their counts lowered (``gone``
+    as `_spare` leaves it)."""
+    trial = list(current.used)
+    for item in gone:
+        value = trial[item.count]
+        assert isinstance(value, int)
+        trial[item.count] = value - 1
+    for item in sorted(gone, key=lambda o: o.start, reverse=True):
+        if item.size:
+            del trial[item.start : item.start + item.size]
+    return trial
+
+
+def _drop_objects(state: _Search) -> bool:
+    """Delta debugging over the objects (ddmin's complement step): split them into ``n`` chunks and
+    drop each chunk in turn while the predicate holds; on a success go on with ``n - 1`` chunks of
+    what is left, else with ``2 n``, down to single objects. Whether any object went.
+
+    ddmin's other step, keeping only one chunk, is left out: a failure in traffic needs the few
+    vehicles around the ego at its moment, and a chunk of others alone seldom has them (on the
+    lane-change mutant it spent twice the calls for the same result)."""
+    dropped = False
+    chunks = 2
+    while state.evaluations < state.budget:
+        removable = [o for o in _objects(state.current) if _spare(state.current, [o])]
+        if not removable:
+            break
+        chunks = min(chunks, len(removable))
+        size = -(-len(removable) // chunks)
+        success = False
+        for start in range(0, len(removable), size):
+            if state.evaluations >= state.budget:
+                break
+            gone = _spare(state.current, removable[start : start + size])
+            if gone and state.attempt(_without(state.current, gone)):
+                dropped = success = True
+                break
+        if success:
+            chunks = max(chunks - 1, 2)
+        elif chunks < len(removable):
+            chunks = min(2 * chunks, len(removable))
+        else:
+            break
+    return dropped
 
 
 def _simpler(value: _Choice, low: _Choice) -> list[_Choice]:

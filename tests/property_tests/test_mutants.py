@@ -4,8 +4,21 @@ The default budget is the first `BUDGET` seeded scenarios of the mutant's ODD sl
 ``arbiter fuzz --examples 12`` runs on that slice). A catch counts only where the unbroken
 reference graph keeps the property on the same scenario: a property that fails on both says
 nothing about the mutant. `CAUGHT` names the mutants the budget catches; the others stay strict
-``xfail`` (under ``-m slow``) until it does: "cost without hysteresis" needs near-equal lane costs
-that the graph's own gap conditions almost never let arise in generated traffic.
+``xfail`` (under ``-m slow``) until it does.
+
+"cost without hysteresis" is live but safe: no safety property can tell it from the reference.
+In `automated_driving` every option of a cost arbitrator but the two lane followers is placed
+non-interruptable and, whenever it is applicable while active, committed (a lane change from its
+first signalled tick, EmergencyStop whenever invocable or moving, EvadeObject whenever a collision is
+predicted), so `Arbitrator.try_kept` holds it and no cost is compared against it. The hysteresis
+decides only when a lane follower is active: whether it is left for a maneuver whose cost is lower
+by at most the hysteresis (a speed gain between ``J_LC_MANEUVER`` and ``J_LC_MANEUVER`` plus the
+hysteresis); in AVOID_COLLISION_IN_LAST_RESORT it never decides. The mutant thus changes lanes a
+little more eagerly and never flip-flops: a follower left is left for a committed maneuver.
+`test_hysteresis_decides_only_while_a_lane_follower_is_active` and
+`test_without_hysteresis_only_when_a_follower_is_left_changes` check both halves of that argument
+on the budget; the baseline comparison (``arbiter fuzz --baseline``) shows the difference, the
+properties cannot without restating the hysteresis itself.
 """
 
 from __future__ import annotations
@@ -13,13 +26,14 @@ from __future__ import annotations
 import pytest
 from lxml import etree
 
-from behaviors.graphs import situation
+from behaviors.graphs import automated_driving, situation
 from property_tests import GeneratedScenario, check_all
+from property_tests.baseline import compare
 from property_tests.shrink import Shrunk, shrink_seed
 from property_tests.strategies import seeded_scenario
 from scenario_library.commonroad import read_bytes, to_bytes
-from simulation import simulate
-from tests.property_tests.mutants import MUTANTS, Mutant
+from simulation import Experiment, RunResult, simulate
+from tests.property_tests.mutants import _EMERGING, MUTANTS, Mutant, no_hysteresis
 from tests.scenario_library.commonroad.support import schema_2020a
 
 BUDGET = 12
@@ -88,3 +102,62 @@ def test_a_caught_mutant_shrinks_to_a_small_scenario_that_validates(mutant: Muta
     assert read_bytes(data) == smallest.scenario
     schema = schema_2020a()
     assert schema.validate(etree.fromstring(data)), schema.error_log.last_error
+
+
+def _no_hysteresis() -> Mutant:
+    return next(m for m in MUTANTS if m.name == "cost without hysteresis")
+
+
+def _hysteresis_decisions(run: RunResult) -> list[tuple[str, str, bool]]:
+    """Where the hysteresis decided a tick of ``run``: (cost arbitrator, its active option, whether
+    that option is interruptable) for each tick on which the active option was costed, a rival was
+    cheaper, and the active one was kept."""
+    found = []
+    for record in run.ticks:
+        assert record.decision is not None
+        for node in record.decision.trace.tree.walk():
+            if node.kind != "cost":
+                continue
+            costed = [child for child in node.children if child.cost is not None]
+            active = next((child for child in costed if child.active), None)
+            if active is None or active.cost is None or not active.chosen:
+                continue
+            if min(child.cost for child in costed if child.cost is not None) < active.cost:
+                found.append((node.name, active.name, active.interruptable))
+    return found
+
+
+@pytest.mark.slow
+def test_hysteresis_decides_only_while_a_lane_follower_is_active() -> None:
+    decided: list[tuple[str, str, bool]] = []
+    last_resort_ticks = 0
+    for odd in (_no_hysteresis().odd, _EMERGING):
+        for seed in range(BUDGET):
+            run = simulate(
+                seeded_scenario(seed, odd).scenario, automated_driving(), situation, duration=odd.duration
+            )
+            decided += _hysteresis_decisions(run)
+            last_resort_ticks += sum("AVOID_COLLISION_IN_LAST_RESORT" in record.path for record in run.ticks)
+    assert decided, "the hysteresis never decided: the check below would say nothing"
+    assert last_resort_ticks, "the last-resort branch never drove: its hysteresis was not exercised"
+    assert all(interruptable for _, _, interruptable in decided), sorted(set(decided))
+    assert not [d for d in decided if d[0] == "AVOID_COLLISION_IN_LAST_RESORT"]
+
+
+@pytest.mark.slow
+def test_without_hysteresis_only_when_a_follower_is_left_changes() -> None:
+    mutant = _no_hysteresis()
+    differences = []
+    for seed in range(BUDGET):
+        ours, theirs = Experiment(no_hysteresis(), situation), Experiment(automated_driving(), situation)
+        found = compare(
+            seeded_scenario(seed, mutant.odd).scenario, ours, theirs, mutant.odd.duration, seed=seed
+        )
+        if found is not None:
+            differences.append(found)
+    assert differences, "the mutant drove as the reference everywhere: it would be equivalent"
+    for found in differences:
+        assert not found.verdicts, found  # the same verdicts: no property can tell them apart
+        assert found.parted is not None
+        left = [name for name, start in found.theirs if start < found.parted][-1]
+        assert left in ("FollowEgoLane", "FollowHighwayLane"), found  # the mutant left a follower sooner
