@@ -42,6 +42,8 @@ class Mutant:
     """The unbroken graph: a catch counts only where the reference keeps the property."""
     odd: OperationalDesignDomain
     caught_by: tuple[str, ...]
+    shrinks_to: int = 3
+    """The most obstacles its shrunk scenario may keep."""
 
 
 def without_fallback() -> PriorityArbitrator:
@@ -183,6 +185,8 @@ MUTANTS: tuple[Mutant, ...] = (
         automated_driving,
         _EXIT_IN_TRAFFIC,
         ("no_collision_at_fault", "rss_gap_to_follower"),
+        5,  # the follower cut in front of, the slower car ahead that makes the ego brake, and the
+        # traffic that brings them there: no proper subset of the five keeps the catch
     ),
     Mutant(
         "emergency below a non-interruptable branch",

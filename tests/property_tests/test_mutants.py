@@ -6,22 +6,25 @@ reference graph keeps the property on the same scenario: a property that fails o
 nothing about the mutant. `CAUGHT` names the mutants the budget catches; the others stay strict
 ``xfail`` (under ``-m slow``) until it does.
 
-"cost without hysteresis" is live but safe: no safety property can tell it from the reference.
-In `automated_driving` every option of a cost arbitrator but the two lane followers is placed
-non-interruptable and, whenever it is applicable while active, committed (a lane change from its
-first signalled tick, EmergencyStop whenever invocable or moving, EvadeObject whenever a collision is
-predicted), so `Arbitrator.try_kept` holds it and no cost is compared against it. The hysteresis
-decides only when a lane follower is active: whether it is left for a maneuver whose cost is lower
-by at most the hysteresis (a speed gain between ``J_LC_MANEUVER`` and ``J_LC_MANEUVER`` plus the
-hysteresis); in AVOID_COLLISION_IN_LAST_RESORT it never decides. The mutant thus changes lanes a
-little more eagerly and never flip-flops: a follower left is left for a committed maneuver.
+"cost without hysteresis" is live but safe: no safety property tells it from the reference. In
+`automated_driving` every option of a cost arbitrator but the two lane followers is placed
+non-interruptable and commits from the tick after it is chosen (a lane change while its signal is fresh
+or it straddles the boundary, a merge phase while its gap lasts, EmergencyStop whenever invocable or
+moving, EvadeObject whenever a collision is predicted), so `Arbitrator.try_kept` holds it and no
+cost is compared against it until its maneuver is over. The hysteresis thus decides only while a
+lane follower is active: whether it is left for a maneuver cheaper by at most the hysteresis (a
+speed gain between ``J_LC_MANEUVER`` and ``J_LC_MANEUVER`` plus the hysteresis, 5 to 7 km/h in town,
+5 to 8 on the highway); in AVOID_COLLISION_IN_LAST_RESORT it never decides. The mutant changes lanes
+a little more eagerly and cannot flip-flop: what it leaves a follower for commits at once.
 `test_hysteresis_decides_only_while_a_lane_follower_is_active` and
-`test_without_hysteresis_only_when_a_follower_is_left_changes` check both halves of that argument
-on the budget; the baseline comparison (``arbiter fuzz --baseline``) shows the difference, the
-properties cannot without restating the hysteresis itself.
+`test_without_hysteresis_only_when_a_follower_is_left_changes` check both halves on the budget; the
+baseline comparison (``arbiter fuzz --baseline``) shows the difference, the properties could only by
+restating the hysteresis itself.
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import pytest
 from lxml import etree
@@ -30,7 +33,7 @@ from behaviors.graphs import automated_driving, situation
 from property_tests import GeneratedScenario, check_all
 from property_tests.baseline import compare
 from property_tests.shrink import Shrunk, shrink_seed
-from property_tests.strategies import seeded_scenario
+from property_tests.strategies import build_scenario, seeded_scenario
 from scenario_library.commonroad import read_bytes, to_bytes
 from simulation import Experiment, RunResult, simulate
 from tests.property_tests.mutants import _EMERGING, MUTANTS, Mutant, no_hysteresis
@@ -65,7 +68,10 @@ def test_the_default_budget_catches_the_mutant(mutant: Mutant) -> None:
     "mutant",
     [
         pytest.param(
-            m, marks=pytest.mark.xfail(strict=True, reason="the default budget does not catch it yet")
+            m,
+            marks=pytest.mark.xfail(
+                strict=True, reason="no property tells it apart: see the module docstring"
+            ),
         )
         for m in MUTANTS
         if m.name not in CAUGHT
@@ -96,8 +102,18 @@ def shrunk(mutant: Mutant) -> Shrunk:
 @pytest.mark.parametrize("mutant", [m for m in MUTANTS if m.name in CAUGHT], ids=lambda m: m.name)
 def test_a_caught_mutant_shrinks_to_a_small_scenario_that_validates(mutant: Mutant) -> None:
     smallest = shrunk(mutant).generated
-    assert len(smallest.scenario.obstacles) <= 3, smallest
+    sizes = (
+        f"{mutant.name}: {len(smallest.scenario.obstacles)} obstacles, {smallest.road.lanes} lanes, "
+        f"{smallest.road.total_length:.0f} m of road, {mutant.odd.duration:.0f} s"
+    )
+    print(sizes)
+    assert len(smallest.scenario.obstacles) <= mutant.shrinks_to, sizes
     assert smallest.road.lanes == mutant.odd.lanes.low, smallest
+    for index in range(len(smallest.traffic.actors)):  # no object can go alone: ddmin ran to the end
+        actors = smallest.traffic.actors[:index] + smallest.traffic.actors[index + 1 :]
+        fewer = build_scenario(smallest.road, replace(smallest.traffic, actors=actors), mutant.odd)
+        assert len(fewer.scenario.obstacles) < len(smallest.scenario.obstacles)
+        assert not _catches(mutant, fewer), f"{sizes}: actor {index} could go"
     data = to_bytes(smallest.scenario)
     assert read_bytes(data) == smallest.scenario
     schema = schema_2020a()
