@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
-from property_tests import DEFAULT_ODD, GeneratedScenario
+from property_tests import DEFAULT_ODD, GeneratedScenario, Range
 from property_tests.shrink import ChoiceDraws, generate, recorded_choices, shrink_seed
 from property_tests.strategies import seeded_scenario
 
@@ -50,3 +52,32 @@ def test_the_budget_bounds_the_evaluations() -> None:
 def test_a_predicate_false_of_the_seed_is_refused() -> None:
     with pytest.raises(ValueError, match="seed 4"):
         shrink_seed(4, DEFAULT_ODD, lambda generated: False)
+
+
+_CROWDED = replace(
+    DEFAULT_ODD,
+    lanes=Range(4, 4, "lanes"),
+    road_length=Range(900.0, 900.0, "m"),
+    density=Range(3.0, 3.0, "vehicles per lane and 100 m"),
+    max_vehicles=40,
+    cut_ins=0,
+    hard_braking_leaders=0,
+    stopped_vehicles=0,
+    crossing_pedestrians=0,
+    emerging_vehicles=0,
+)
+
+
+def test_objects_go_in_chunks_in_fewer_calls_than_there_are_objects() -> None:
+    crowded = [s for s in range(8) if len(seeded_scenario(s, _CROWDED).traffic.actors) >= 25]
+    assert crowded
+    for seed in crowded:
+        actors = seeded_scenario(seed, _CROWDED).traffic.actors
+        wanted = {actors[0], actors[-1]}  # the first and the last: any chunk between can go
+
+        def both(generated: GeneratedScenario, wanted: set[object] = wanted) -> bool:
+            return wanted <= set(generated.traffic.actors)
+
+        # one object at a time needs a call per object dropped: len(actors) - 2 at the very least
+        shrunk = shrink_seed(seed, _CROWDED, both, max_evaluations=len(actors) - 3)
+        assert set(shrunk.generated.traffic.actors) == wanted, (seed, len(actors))
