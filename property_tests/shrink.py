@@ -3,7 +3,8 @@
 A campaign names each run by its seed, and its scenario is whatever the seeded choices drew. To keep a
 failure small (a regression-corpus entry a person can read), `shrink_seed` records those choices, then
 replays edited copies while a predicate (the failure, or a difference between two graphs) still holds:
-each choice first to its lower bound, then halfway there. The generator draws so that lower means
+whole objects dropped in chunks (delta debugging), then each choice to its lower bound, or halfway
+there. The generator draws so that lower means
 simpler (one lane, a straight road, the lowest limit, fewer and slower objects), as Hypothesis's
 shrinking assumes. A replayed choice outside the range asked for is clamped into it, and a replay
 that runs out of choices takes lower bounds, so every edited sequence is a valid scenario of the ODD.

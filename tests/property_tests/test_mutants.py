@@ -102,9 +102,12 @@ def shrunk(mutant: Mutant) -> Shrunk:
 @pytest.mark.parametrize("mutant", [m for m in MUTANTS if m.name in CAUGHT], ids=lambda m: m.name)
 def test_a_caught_mutant_shrinks_to_a_small_scenario_that_validates(mutant: Mutant) -> None:
     smallest = shrunk(mutant).generated
+    run = simulate(smallest.scenario, mutant.build(), situation, duration=mutant.odd.duration)
+    failed = next(v for v in check_all(run) if v.property in mutant.caught_by and not v.holds)
     sizes = (
         f"{mutant.name}: {len(smallest.scenario.obstacles)} obstacles, {smallest.road.lanes} lanes, "
-        f"{smallest.road.total_length:.0f} m of road, {mutant.odd.duration:.0f} s"
+        f"{smallest.road.total_length:.0f} m of road, {mutant.odd.duration:.0f} s run, "
+        f"{failed.property} fails at t={failed.time} s"
     )
     print(sizes)
     assert len(smallest.scenario.obstacles) <= mutant.shrinks_to, sizes
