@@ -107,7 +107,7 @@ def test_a_caught_mutant_shrinks_to_a_small_scenario_that_validates(mutant: Muta
     sizes = (
         f"{mutant.name}: {len(smallest.scenario.obstacles)} obstacles, {smallest.road.lanes} lanes, "
         f"{smallest.road.total_length:.0f} m of road, {mutant.odd.duration:.0f} s run, "
-        f"{failed.property} fails at t={failed.time} s"
+        f"{failed.property} fails at t={failed.time or 0.0:.1f} s"
     )
     print(sizes)
     assert len(smallest.scenario.obstacles) <= mutant.shrinks_to, sizes
