@@ -25,7 +25,7 @@ from arbitration.sequence import SequenceArbitrator
 from verification.compile import Compiler, rational
 from verification.doubles import refined_check, runtime_reals
 from verification.errors import BadPropertyError
-from verification.fast import conj, neg
+from verification.fast import Logic, fresh
 from verification.model import TickModel, tick_model
 from verification.result import Result
 from verification.session import Budget, domain_name, graph_domain
@@ -58,6 +58,7 @@ class _Unrolling:
     solver: Any
     compilers: list[Compiler]
     ticks: list[TickModel]
+    logic: Logic
 
 
 def unroll(
@@ -65,11 +66,12 @@ def unroll(
 ) -> _Unrolling:
     """``count`` ticks of ``root`` chained by their active states (from the initial state if ``initial``),
     each situation in ``domain`` and changing at most ``steps`` per tick; commands trusted as facts."""
-    solver = z3.Solver()
+    logic = fresh()
+    solver = z3.Solver(ctx=logic.ctx)
     compilers: list[Compiler] = []
     ticks: list[TickModel] = []
     for t in range(count):
-        compiler = Compiler(suffix=f"@{t}")
+        compiler = Compiler(suffix=f"@{t}", logic=logic)
         solver.add([expression for _, expression in compiler.domain(domain)])
         active = ticks[-1].next_active() if ticks else None
         tick = tick_model(root, compiler, tag=f"@{t}", robust=robust, active=active)
@@ -82,10 +84,11 @@ def unroll(
             previous = compilers[-1]
             for name, step in steps.items():
                 change = compiler.constants[name] - previous.constants[name]
-                solver.add(change <= rational(step), change >= -rational(step))
+                bound = rational(step, logic.ctx)
+                solver.add(change <= bound, change >= -bound)
         compilers.append(compiler)
         ticks.append(tick)
-    return _Unrolling(solver, compilers, ticks)
+    return _Unrolling(solver, compilers, ticks, logic)
 
 
 def _oscillations(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
@@ -125,7 +128,10 @@ def _preemptions(ticks: Sequence[TickModel], t: int) -> list[tuple[str, Any]]:
     for name, option in tick.options.items():
         if option is tick.root or not _uninterruptable(tick, name):
             continue
-        broken = conj([tick.active[name], tick.commitment[name], tick.yields[root], neg(tick.selected[name])])
+        logic = tick.compiler.logic
+        broken = logic.conj(
+            [tick.active[name], tick.commitment[name], tick.yields[root], logic.neg(tick.selected[name])]
+        )
         what = (
             f"commitment {option.commitment}"
             if isinstance(option, Behavior)
@@ -179,8 +185,8 @@ _CHECKS: dict[str, _Check] = {
 }
 
 
-def _any(items: list[tuple[str, Any]]) -> Any:
-    return z3.Or([expression for _, expression in items]) if items else z3.BoolVal(False)
+def _any(items: list[tuple[str, Any]], logic: Logic) -> Any:
+    return z3.Or([expression for _, expression in items]) if items else logic.false
 
 
 def bounded(
@@ -287,8 +293,9 @@ def bounded(
             if step is None:
                 step = unroll(root, checked, k + 1, changes, robust, initial=False)
             last = k + 1 - check.width
-            earlier = [_any(check.violations(step.ticks, t)) for t in range(last)]
-            goal = z3.And(*[z3.Not(e) for e in earlier], _any(check.violations(step.ticks, last)))
+            earlier = [_any(check.violations(step.ticks, t), step.logic) for t in range(last)]
+            latest = _any(check.violations(step.ticks, last), step.logic)
+            goal = z3.And(*[z3.Not(e) for e in earlier], latest)
             induction_answer = _solve(step.solver, budget, goal, runtime_reals(step.compilers, step.ticks))
             step.solver.pop()
             unbounded = induction_answer == z3.unsat
@@ -361,7 +368,7 @@ def _counterexample(
 def _empty(domain: Domain, timeout_s: float) -> bool:
     """Whether no situation satisfies ``domain`` (then every bounded property is vacuous)."""
     compiler = Compiler()
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add([expression for _, expression in compiler.domain(domain)])
     solver.add(compiler.type_constraints())
     solver.set("timeout", Budget(timeout_s).remaining_ms())

@@ -37,7 +37,7 @@ from arbitration.domain import Domain
 from verification.claims import SelectionAtom
 from verification.doubles import is_double
 from verification.errors import UnsupportedExpressionError
-from verification.fast import FALSE, TRUE, conj, disj, neg
+from verification.fast import Logic, fresh
 
 __all__ = [
     "AtomHook",
@@ -57,19 +57,26 @@ def exact(value: float | int | Fraction) -> Fraction:
     return value if isinstance(value, Fraction) else Fraction(value)
 
 
-def rational(value: float | int | Fraction) -> Any:
-    """A Z3 real literal equal to ``value`` exactly."""
+def rational(value: float | int | Fraction, ctx: Any = None) -> Any:
+    """A Z3 real literal equal to ``value`` exactly, in ``ctx`` (Z3's main context when None)."""
     q = exact(value)
-    return z3.RealVal(f"{q.numerator}/{q.denominator}") if q.denominator != 1 else z3.RealVal(q.numerator)
+    text = f"{q.numerator}/{q.denominator}" if q.denominator != 1 else str(q.numerator)
+    return z3.RealVal(text, ctx)
 
 
 class Compiler:
     """Compiles expressions over one copy of the situation variables (``suffix`` tells copies apart).
 
     One compiler per tick of a bounded unrolling; the variable objects are shared, the Z3 constants not.
+    Everything is built in ``logic``'s Z3 context (by default a fresh one): the compilers of one check
+    share one.
     """
 
-    def __init__(self, variables: Iterable[Variable] = (), suffix: str = "") -> None:
+    def __init__(
+        self, variables: Iterable[Variable] = (), suffix: str = "", logic: Logic | None = None
+    ) -> None:
+        self.logic = fresh() if logic is None else logic
+        self.ctx = self.logic.ctx
         self.suffix = suffix
         self.declared: dict[str, Variable] = {}
         self.constants: dict[str, Any] = {}
@@ -87,11 +94,11 @@ class Compiler:
             return known
         name = variable.name + self.suffix
         if isinstance(variable, BooleanVariable):
-            constant = z3.Bool(name)
+            constant = z3.Bool(name, self.ctx)
         elif isinstance(variable, EnumVariable) or variable.kind == "int":
-            constant = z3.Int(name)
+            constant = z3.Int(name, self.ctx)
         else:
-            constant = z3.Real(name)
+            constant = z3.Real(name, self.ctx)
         self.declared[variable.name] = variable
         self.constants[variable.name] = constant
         return constant
@@ -117,8 +124,8 @@ class Compiler:
             if isinstance(value, bool | str):
                 raise UnsupportedExpressionError(f"constant {value!r} is not a number in {term}")
             if isinstance(value, int):
-                return z3.IntVal(value)
-            return rational(value)
+                return z3.IntVal(value, self.ctx)
+            return rational(value, self.ctx)
         if isinstance(term, Arithmetic):
             return term.combine(self.term(term.left), self.term(term.right))
         raise UnsupportedExpressionError(f"cannot compile term {term!r} to Z3")
@@ -133,6 +140,7 @@ class Compiler:
         return self._condition(condition, atoms)
 
     def _condition(self, node: Condition, atoms: AtomHook | None) -> Any:
+        logic = self.logic
         if isinstance(node, SelectionAtom):
             if atoms is None:
                 raise UnsupportedExpressionError(
@@ -142,17 +150,18 @@ class Compiler:
         if isinstance(node, BooleanVariable):
             return self.variable(node)
         if isinstance(node, BoolConstant):
-            return TRUE if node.value else FALSE
+            return logic.true if node.value else logic.false
         if isinstance(node, Comparison):
             return self._comparison(node)
         if isinstance(node, And):
-            return conj([self.condition(item, atoms) for item in node.items])
+            return logic.conj([self.condition(item, atoms) for item in node.items])
         if isinstance(node, Or):
-            return disj([self.condition(item, atoms) for item in node.items])
+            return logic.disj([self.condition(item, atoms) for item in node.items])
         if isinstance(node, Not):
-            return neg(self.condition(node.item, atoms))
+            return logic.neg(self.condition(node.item, atoms))
         if isinstance(node, Implies):
-            return disj([neg(self.condition(node.antecedent, atoms)), self.condition(node.consequent, atoms)])
+            antecedent = logic.neg(self.condition(node.antecedent, atoms))
+            return logic.disj([antecedent, self.condition(node.consequent, atoms)])
         raise UnsupportedExpressionError(f"cannot compile condition {node!r} to Z3")
 
     def _comparison(self, node: Comparison) -> Any:
@@ -170,13 +179,13 @@ class Compiler:
             equal = index == self.variable(other)
         elif isinstance(other, Constant) and isinstance(other.value, str):
             known = other.value in enum_side.values
-            equal = index == enum_side.values.index(other.value) if known else FALSE
+            equal = index == enum_side.values.index(other.value) if known else self.logic.false
         else:
             raise UnsupportedExpressionError(f"cannot compare enum {enum_side.name!r} with {other}")
         if node.op == "==":
             return equal
         if node.op == "!=":
-            return neg(equal)
+            return self.logic.neg(equal)
         raise UnsupportedExpressionError(f"enum {enum_side.name!r} only supports == and != in {node}")
 
     # ---------------------------------------------------------------------------------------------
@@ -238,11 +247,11 @@ def substitution(compiler: Compiler, values: Mapping[str, Value | Fraction]) -> 
             continue
         constant = compiler.constants[name]
         if isinstance(variable, BooleanVariable):
-            pinned.append(constant == z3.BoolVal(bool(value)))
+            pinned.append(constant == z3.BoolVal(bool(value), compiler.ctx))
         elif isinstance(variable, EnumVariable):
             pinned.append(constant == variable.values.index(str(value)))
         elif variable.kind == "int":
             pinned.append(constant == int(value))
         else:
-            pinned.append(constant == rational(value))  # type: ignore[arg-type]
+            pinned.append(constant == rational(value, compiler.ctx))  # type: ignore[arg-type]
     return pinned

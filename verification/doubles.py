@@ -86,12 +86,14 @@ class Binade:
 
     def contains(self, constant: Any) -> Any:
         """The Z3 condition that ``constant`` lies in the interval (None: unbounded on that side)."""
+        ctx = constant.ctx
         parts = []
         if self.low is not None:
-            parts.append(constant > _real(self.low) if self.open_low else constant >= _real(self.low))
+            low = _real(self.low, ctx)
+            parts.append(constant > low if self.open_low else constant >= low)
         if self.high is not None:
-            parts.append(constant < _real(self.high))
-        return z3.And(parts)
+            parts.append(constant < _real(self.high, ctx))
+        return z3.And(parts, ctx)
 
 
 def binade(value: Fraction) -> Binade:
@@ -112,8 +114,8 @@ def binade(value: Fraction) -> Binade:
     return Binade(-high, -low + step, step, open_low=True)
 
 
-def _real(value: Fraction) -> Any:
-    return z3.RealVal(f"{value.numerator}/{value.denominator}")
+def _real(value: Fraction, ctx: Any) -> Any:
+    return z3.RealVal(f"{value.numerator}/{value.denominator}", ctx)
 
 
 def fraction(value: Any) -> Fraction | None:
@@ -205,7 +207,7 @@ def refine(
     places = _places(solver.model(), constants)  # read now: a failed pinning below leaves no model
     if all(v is not None for v in values):
         pins = [
-            c == _real(Fraction(nearest_double(v)))
+            c == _real(Fraction(nearest_double(v)), c.ctx)
             for c, v in zip(constants, values, strict=True)
             if v is not None and not is_double(v)
         ]
@@ -221,7 +223,8 @@ def refine(
             answer, found = _in_binades(solver, constants, regions, check)
             if answer != "unsat":
                 break
-            solver.add(z3.Not(z3.And([r.contains(c) for c, r in zip(constants, regions, strict=True)])))
+            inside = [r.contains(c) for c, r in zip(constants, regions, strict=True)]
+            solver.add(z3.Not(z3.And(inside, solver.ctx)))
             answer = check()
             if answer != "sat":
                 break
@@ -235,7 +238,7 @@ def refine(
         solver.pop()
     if found is None:
         return answer
-    return check(*[c == _real(v) for c, v in zip(constants, found, strict=True) if v is not None])
+    return check(*[c == _real(v, c.ctx) for c, v in zip(constants, found, strict=True) if v is not None])
 
 
 def _in_binades(
@@ -248,8 +251,9 @@ def _in_binades(
     try:
         for index, (constant, region) in enumerate(zip(constants, regions, strict=True)):
             assert region.step is not None
-            multiple = z3.Int(f"double#{index}")
-            solver.add(region.contains(constant), constant == z3.ToReal(multiple) * _real(region.step))
+            multiple = z3.Int(f"double#{index}", constant.ctx)
+            step = _real(region.step, constant.ctx)
+            solver.add(region.contains(constant), constant == z3.ToReal(multiple) * step)
         answer = check()
         return answer, (_values(solver.model(), constants) if answer == "sat" else None)
     finally:

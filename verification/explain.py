@@ -6,7 +6,6 @@ from collections.abc import Sequence
 
 from arbitration.behavior import Behavior
 from arbitration.conditions import TRUE
-from verification.fast import neg
 from verification.session import Session
 
 __all__ = [
@@ -30,7 +29,7 @@ def because(session: Session, commands: Sequence[str], domain_core: Sequence[str
         success = "its command is assumed to succeed"
         if option.precondition is not TRUE:
             success += f" wherever its precondition {option.precondition} holds"
-        always = session.ask(neg(session.tick.invocation[name])) == "unsat"
+        always = session.ask(session.logic.neg(session.tick.invocation[name])) == "unsat"
         invocable = "is always invocable" if always else f"is invocable where {option.invocation}"
         parts.append(f"{name!r} {invocable} and {success}")
     if domain_core:

@@ -23,7 +23,6 @@ from arbitration.sequence import SequenceArbitrator
 from verification.claims import SelectionAtom
 from verification.compile import Compiler, rational, z3_fraction
 from verification.errors import ModelBuildTimeout, UnknownOptionError
-from verification.fast import FALSE, TRUE, conj, disj, neg
 
 __all__ = [
     "Slot",
@@ -105,11 +104,11 @@ class TickModel:
 
     def root_active(self) -> Any:
         """Some option of the root is active (the graph is not in its initial state)."""
-        return disj([self.active[p.option.name] for p in self.root.options])
+        return self.compiler.logic.disj([self.active[p.option.name] for p in self.root.options])
 
     def initial(self) -> Any:
         """Nothing is active: the state of a freshly reset graph."""
-        return neg(self.root_active())
+        return self.compiler.logic.neg(self.root_active())
 
     def next_active(self) -> dict[str, Any]:
         """The active state after this tick: the chosen path, or unchanged when the root yields nothing."""
@@ -195,6 +194,7 @@ def tick_model(
     (a budget's clock) is asked once per arbitrator: when it says so, :class:`ModelBuildTimeout`.
     """
     model = TickModel(root, compiler, tag, robust)
+    ctx, disj, conj = compiler.ctx, compiler.logic.disj, compiler.logic.conj
     for option in iter_options(root):
         model.options[option.name] = option
         if isinstance(option, Arbitrator):
@@ -202,7 +202,7 @@ def tick_model(
                 model.slots[placement.option.name] = Slot(option, index, placement)
     if active is None:
         for name in model.slots:
-            model.active[name] = z3.Bool(f"active[{name}]{tag}")
+            model.active[name] = z3.Bool(f"active[{name}]{tag}", ctx)
         for option in model.options.values():
             if isinstance(option, Arbitrator) and option.options:
                 children = [model.active[p.option.name] for p in option.options]
@@ -214,7 +214,7 @@ def tick_model(
         model.active.update(active)
     if suppressible:
         for name in model.slots:
-            model.enabled[name] = z3.Bool(f"enabled[{name}]{tag}")
+            model.enabled[name] = z3.Bool(f"enabled[{name}]{tag}", ctx)
     _conditions(model, root)
     _select(model, root, expired)
     model.selected[root.name] = model.yields[root.name]
@@ -229,6 +229,8 @@ def tick_model(
 def _conditions(model: TickModel, option: Option) -> None:
     """Invocation and commitment of ``option`` and everything below it (children first)."""
     compiler = model.compiler
+    logic = compiler.logic
+    conj, disj = logic.conj, logic.disj
     if isinstance(option, Behavior):
         model.invocation[option.name] = compiler.condition(option.invocation)
         model.commitment[option.name] = compiler.condition(option.commitment)
@@ -238,8 +240,8 @@ def _conditions(model: TickModel, option: Option) -> None:
     for child in children:
         _conditions(model, child)
     if not children:
-        model.invocation[option.name] = FALSE
-        model.commitment[option.name] = FALSE
+        model.invocation[option.name] = logic.false
+        model.commitment[option.name] = logic.false
         return
     active = [model.active[c.name] for c in children]
     committed = [model.commitment[c.name] for c in children]
@@ -262,7 +264,7 @@ def _select(model: TickModel, arbitrator: Arbitrator, expired: Callable[[], bool
         _Row.of(model, arbitrator, index, placement) for index, placement in enumerate(arbitrator.options)
     ]
     if not rows:
-        model.yields[arbitrator.name] = FALSE
+        model.yields[arbitrator.name] = model.compiler.logic.false
         return
     # Each policy also returns when it yields, in a form that does not repeat its ranking: some option
     # that could win succeeds (equal to "some option is chosen", and far smaller for the parent to read).
@@ -296,6 +298,8 @@ class _Row:
     def of(model: TickModel, arbitrator: Arbitrator, index: int, placement: Placement) -> _Row:
         option = placement.option
         name = option.name
+        logic, ctx = model.compiler.logic, model.compiler.ctx
+        conj, disj, neg = logic.conj, logic.disj, logic.neg
         active = model.active[name]
         invocation = model.invocation[name]
         commitment = model.commitment[name]
@@ -308,36 +312,39 @@ class _Row:
             assert isinstance(option, Behavior)
             trusted = placement.fallback or not model.robust
             if trusted:
-                trust = model.trust[name] = z3.Bool(f"trusts[{name}]{model.tag}")
+                trust = model.trust[name] = z3.Bool(f"trusts[{name}]{model.tag}", ctx)
             if trusted and option.precondition is TRUE_CONDITION:
                 parts.append(trust)  # assumed total: it succeeds exactly when trusted
             else:
-                fail = model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}")
+                fail = model.fail[name] = z3.Bool(f"fails[{name}]{model.tag}", ctx)
                 parts.append(neg(fail))
                 if trusted:
                     precondition = model.compiler.condition(option.precondition)
                     model.constraints.append(disj([neg(trust), neg(precondition), neg(fail)]))
         if name in model.enabled:
             parts.append(model.enabled[name])
-        succeeds = conj(parts) if parts else TRUE
-        rejected: Any = FALSE
+        succeeds = conj(parts) if parts else logic.true
+        rejected: Any = logic.false
         if model.robust and arbitrator.verifier is not None and not placement.fallback:
-            rejected = model.reject[name] = z3.Bool(f"rejected[{name}]{model.tag}")
+            rejected = model.reject[name] = z3.Bool(f"rejected[{name}]{model.tag}", ctx)
         good = conj([succeeds, neg(rejected)])
         model.good[name] = good
-        keeps = FALSE if placement.interruptable else conj([active, commitment])
+        keeps = logic.false if placement.interruptable else conj([active, commitment])
         return _Row(name, index, active, invocation, commitment, applicable, succeeds, rejected, good, keeps)
 
 
 def _kept(model: TickModel, rows: list[_Row]) -> tuple[list[Any], Any]:
     """The keep-control rule: a committed, non-interruptable active option is tried first."""
-    kept = [conj([row.keeps, row.good]) for row in rows]
-    return kept, disj(kept)
+    logic = model.compiler.logic
+    kept = [logic.conj([row.keeps, row.good]) for row in rows]
+    return kept, logic.disj(kept)
 
 
 def _priority(model: TickModel, rows: list[_Row]) -> Any:
+    logic = model.compiler.logic
+    conj, disj, neg = logic.conj, logic.disj, logic.neg
     kept, any_kept = _kept(model, rows)
-    none_before: Any = TRUE
+    none_before: Any = logic.true
     for row, keep in zip(rows, kept, strict=True):
         wins = conj([row.applicable, row.good])
         model.chosen[row.name] = disj([keep, conj([neg(any_kept), wins, none_before])])
@@ -346,6 +353,8 @@ def _priority(model: TickModel, rows: list[_Row]) -> Any:
 
 
 def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any:
+    logic, ctx = model.compiler.logic, model.compiler.ctx
+    conj, disj, neg = logic.conj, logic.disj, logic.neg
     kept, any_kept = _kept(model, rows)
     costs: list[Any] = []
     ranked: list[Any] = []
@@ -353,18 +362,18 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
         if arbitrator.estimator is None:
             assert placement.cost is not None
             cost = model.compiler.term(placement.cost)
-            valid: Any = TRUE
+            valid: Any = logic.true
         else:
-            cost = model.free_cost[row.name] = z3.Real(f"cost[{row.name}]{model.tag}")
-            valid = TRUE
+            cost = model.free_cost[row.name] = z3.Real(f"cost[{row.name}]{model.tag}", ctx)
+            valid = logic.true
             if model.robust:
-                model.invalid[row.name] = z3.Bool(f"cost_invalid[{row.name}]{model.tag}")
+                model.invalid[row.name] = z3.Bool(f"cost_invalid[{row.name}]{model.tag}", ctx)
                 valid = neg(model.invalid[row.name])
         model.cost[row.name] = cost
         costs.append(cost)
         ranked.append(conj([row.applicable, row.succeeds, neg(row.keeps), valid]))
     accepted = [conj([rank, neg(row.rejected)]) for rank, row in zip(ranked, rows, strict=True)]
-    hysteresis = rational(arbitrator.hysteresis)
+    hysteresis = rational(arbitrator.hysteresis, ctx)
     # Linear in the options, not quadratic: the lowest cost among the ranked (and among the accepted)
     # options is a fresh real pinned by constraints, so "no rival is cheaper" is one comparison.
     lowest_ranked = _lowest(model, f"{arbitrator.name}:ranked", ranked, costs)
@@ -381,7 +390,7 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
     ]
     holds_accepted = disj([conj([h, neg(row.rejected)]) for h, row in zip(holds, rows, strict=True)])
     # The runtime scans in order and keeps the first of equal lowest costs.
-    tied_before: Any = FALSE
+    tied_before: Any = logic.false
     for i, row in enumerate(rows):
         tied = conj([accepted[i], costs[i] == lowest_accepted])
         lowest = conj([neg(holds_accepted), tied, neg(tied_before)])
@@ -393,7 +402,9 @@ def _cost(model: TickModel, arbitrator: CostArbitrator, rows: list[_Row]) -> Any
 
 def _lowest(model: TickModel, label: str, members: list[Any], costs: list[Any]) -> Any:
     """A real equal to the lowest of ``costs`` whose ``members`` flag holds (free when none does)."""
-    lowest = z3.Real(f"lowest[{label}]{model.tag}")
+    logic = model.compiler.logic
+    conj, disj, neg = logic.conj, logic.disj, logic.neg
+    lowest = z3.Real(f"lowest[{label}]{model.tag}", model.compiler.ctx)
     model.constraints.extend(disj([neg(m), lowest <= c]) for m, c in zip(members, costs, strict=True))
     model.constraints.append(
         disj([neg(disj(members)), *(conj([m, lowest == c]) for m, c in zip(members, costs, strict=True))])
@@ -404,14 +415,16 @@ def _lowest(model: TickModel, label: str, members: list[Any], costs: list[Any]) 
 def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) -> Any:
     """Any candidate may be drawn: free ``pick`` flags choose the first picked candidate, or the first
     candidate when none is picked, so every candidate is reachable and the choice is always defined."""
+    logic, ctx = model.compiler.logic, model.compiler.ctx
+    conj, disj, neg = logic.conj, logic.disj, logic.neg
     kept, any_kept = _kept(model, rows)
     candidates = [conj([row.applicable, neg(row.keeps), row.good]) for row in rows]
-    picks = [z3.Bool(f"draw[{arbitrator.name}={row.name}]{model.tag}") for row in rows]
+    picks = [z3.Bool(f"draw[{arbitrator.name}={row.name}]{model.tag}", ctx) for row in rows]
     model.choice[arbitrator.name] = picks
     picked = [conj([c, p]) for c, p in zip(candidates, picks, strict=True)]
     none_picked = neg(disj(picked))
-    no_pick_before: Any = TRUE
-    no_candidate_before: Any = TRUE
+    no_pick_before: Any = logic.true
+    no_candidate_before: Any = logic.true
     for row, keep, candidate, pick in zip(rows, kept, candidates, picked, strict=True):
         drawn = disj([conj([pick, no_pick_before]), conj([candidate, none_picked, no_candidate_before])])
         model.chosen[row.name] = disj([keep, conj([neg(any_kept), drawn])])
@@ -421,6 +434,8 @@ def _random(model: TickModel, arbitrator: RandomArbitrator, rows: list[_Row]) ->
 
 
 def _sequence(model: TickModel, arbitrator: SequenceArbitrator, rows: list[_Row]) -> Any:
+    logic = model.compiler.logic
+    conj, disj, neg = logic.conj, logic.disj, logic.neg
     last = rows[-1]
     idle = neg(disj([row.active for row in rows]))
     finished = conj([last.active, neg(last.commitment)])

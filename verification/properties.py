@@ -26,10 +26,10 @@ from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
+from verification.compile import rational
 from verification.counterexample import Counterexample, Tick
 from verification.doubles import nearest_double, refine, runtime_reals, solver_check
 from verification.explain import because
-from verification.fast import TRUE, conj, disj, neg
 from verification.model import TickModel
 from verification.replay import runtime_values, set_active, staged
 from verification.result import Result, Status, combine
@@ -260,7 +260,7 @@ def _one_fallback(
         session.solver.pop()
 
     others = [tick.applicable[p.option.name] for p in arbitrator.options if p.option is not option]
-    nothing_else = z3.Not(z3.Or(others)) if others else z3.BoolVal(True)
+    nothing_else = z3.Not(z3.Or(others)) if others else session.logic.true
     answer = _ask_witness(session, z3.And(nothing_else, z3.Not(tick.chosen[name])))
     try:
         if answer == "sat":
@@ -580,8 +580,8 @@ class _Liveness:
             reached = [tick.initial(), *(tick.active[n] for n in self.runs)]
             session.solver.push()
             try:
-                session.solver.add(disj(reached))
-                session.solver.add(disj([tick.selected[n] for n in remaining]))
+                session.solver.add(session.logic.disj(reached))
+                session.solver.add(session.logic.disj([tick.selected[n] for n in remaining]))
                 answer = session.check()
                 if answer == "sat":
                     target = self._extend(session.solver.model(), cheap)
@@ -720,10 +720,11 @@ class _Local:
     def __init__(self, session: Session) -> None:
         self.session = session
         self.compiler = session.compiler
-        self.solver = z3.Solver()
+        self.logic = session.logic
+        self.solver = z3.Solver(ctx=self.compiler.ctx)
         self.tracked: dict[str, str] = {}
         for number, (label, expression) in enumerate(self.compiler.domain(session.domain)):
-            marker = z3.Bool(f"local#{number}")
+            marker = z3.Bool(f"local#{number}", self.compiler.ctx)
             self.tracked[str(marker)] = label
             self.solver.assert_and_track(expression, marker)
         self.solver.add(self.compiler.type_constraints())
@@ -736,6 +737,7 @@ class _Local:
         self.implication: dict[int, Any] = {}
         #: Margined formulas by (id, polarity), see _margined.
         self._margins: dict[tuple[int, bool], Any] = {}
+        self._margin = rational(_MARGIN, self.compiler.ctx)
         #: The literal ids of each scope loaded above the domain (see _load).
         self._loaded: list[tuple[int, ...]] = []
         self._count = 0
@@ -753,8 +755,8 @@ class _Local:
         found = self.literals.get(key)
         if found is None:
             self._count += 1
-            found = self.literals[key] = z3.Bool(f"local-literal#{self._count}")
-            self.implication[found.get_id()] = disj([neg(found), expression])
+            found = self.literals[key] = z3.Bool(f"local-literal#{self._count}", self.compiler.ctx)
+            self.implication[found.get_id()] = self.logic.disj([self.logic.neg(found), expression])
             self.words[found.get_id()] = words
         return found
 
@@ -792,7 +794,8 @@ class _Local:
         """
         self.solver.push()
         try:
-            self.solver.add(conj([self._margined(self.implication[marker.get_id()]) for marker in used]))
+            margined = [self._margined(self.implication[marker.get_id()]) for marker in used]
+            self.solver.add(self.logic.conj(margined))
             answer = self._check(*used)
             if answer == "sat":
                 values = self.compiler.values(self.solver.model())
@@ -820,11 +823,11 @@ class _Local:
             return found
         if z3.is_and(expression) or z3.is_or(expression):
             parts = [self._margined(child, positive) for child in expression.children()]
-            found = conj(parts) if z3.is_and(expression) else disj(parts)
+            found = self.logic.conj(parts) if z3.is_and(expression) else self.logic.disj(parts)
         elif z3.is_not(expression):
-            found = neg(self._margined(expression.arg(0), not positive))
+            found = self.logic.neg(self._margined(expression.arg(0), not positive))
         elif expression.num_args() == 2 and z3.is_real(expression.arg(0)):
-            found = _with_margin(expression, positive)
+            found = _with_margin(expression, positive, self._margin)
         else:
             found = expression
         self._margins[key] = found
@@ -838,7 +841,7 @@ class _Local:
         self.solver.push()
         try:
             for number, part in enumerate(parts):
-                marker = z3.Bool(f"invocation#{leaf.name}#{number}")
+                marker = z3.Bool(f"invocation#{leaf.name}#{number}", self.compiler.ctx)
                 markers[str(marker)] = f"invocation of {leaf.name}: {part}"
                 self.solver.assert_and_track(self.compiler.condition(part), marker)
             answer = self._check()
@@ -902,6 +905,7 @@ class _Local:
         # The question's literals level by level, from the target up: each level's (rivals ruled out
         # in one arbitrator) are the same for every option below it, so they are loaded in scopes the
         # next question, usually about a sibling or a cousin, can keep (see _load).
+        disj, neg = self.logic.disj, self.logic.neg
         levels: list[list[Any]] = [[self.literal(("invoked", target), tick.invocation[target])]]
         state: dict[str, str] = {}
         draws: dict[str, str] = {}
@@ -994,7 +998,7 @@ class _Local:
         self._unload(common)
         for key, frame in zip(keys[common:], frames[common:], strict=True):
             self.solver.push()
-            self.solver.add(conj([self.implication[marker.get_id()] for marker in frame]))
+            self.solver.add(self.logic.conj([self.implication[marker.get_id()] for marker in frame]))
             self._loaded.append(key)
 
     def _unload(self, keep: int = 0) -> None:
@@ -1005,20 +1009,21 @@ class _Local:
 
 
 #: How far inside its boundary a proposed situation keeps each real comparison (see _Local._margined).
-_MARGIN = z3.RealVal("1/1048576")
+_MARGIN = Fraction(1, 1048576)
 
 
-def _with_margin(atom: Any, positive: bool) -> Any:
-    """The comparison ``atom`` of two reals with the margin: strengthened (``positive``) or weakened."""
+def _with_margin(atom: Any, positive: bool, margin: Any) -> Any:
+    """The comparison ``atom`` of two reals with the ``margin`` (a Z3 real of the atom's context):
+    strengthened (``positive``) or weakened."""
     left, right = atom.arg(0), atom.arg(1)
     if z3.is_le(atom) or z3.is_lt(atom):
-        return left + _MARGIN <= right if positive else left < right + _MARGIN
+        return left + margin <= right if positive else left < right + margin
     if z3.is_ge(atom) or z3.is_gt(atom):
-        return left >= right + _MARGIN if positive else left > right - _MARGIN
+        return left >= right + margin if positive else left > right - margin
     if z3.is_eq(atom):
-        return atom if positive else z3.And(left < right + _MARGIN, left > right - _MARGIN)
+        return atom if positive else z3.And(left < right + margin, left > right - margin)
     if z3.is_distinct(atom):
-        return z3.Or(left + _MARGIN <= right, left >= right + _MARGIN) if positive else atom
+        return z3.Or(left + margin <= right, left >= right + margin) if positive else atom
     return atom
 
 
@@ -1046,9 +1051,10 @@ def _shadowing_witness(session: Session, leaf: Behavior) -> Counterexample | Non
     The initial state (nothing active) is preferred, as the easiest to read.
     """
     tick = session.tick
-    goal = conj([tick.invocation[leaf.name], neg(tick.active[leaf.name])])
-    for extra in (tick.initial(), TRUE):
-        answer = _ask_witness(session, conj([goal, extra]))
+    logic = session.logic
+    goal = logic.conj([tick.invocation[leaf.name], logic.neg(tick.active[leaf.name])])
+    for extra in (tick.initial(), logic.true):
+        answer = _ask_witness(session, logic.conj([goal, extra]))
         try:
             if answer == "sat":
                 path = tick.path(session.solver.model())

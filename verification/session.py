@@ -24,6 +24,7 @@ from verification.errors import (
     ModelBuildTimeout,
     UndeclaredGraphVariableError,
 )
+from verification.fast import Logic
 from verification.model import TickModel, tick_model
 
 __all__ = [
@@ -126,6 +127,11 @@ class Session:
     domain_answer: Answer = "sat"
 
     @property
+    def logic(self) -> Logic:
+        """The Z3 context of this session's formulas, with its connectives."""
+        return self.compiler.logic
+
+    @property
     def domain_name(self) -> str:
         """How results name the domain they hold under."""
         return domain_name(self.root, self.domain)
@@ -212,12 +218,12 @@ def open_session(
     compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
     model = tick_model(root, compiler, robust=robust, suppressible=suppressible, expired=budget.expired)
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     if minimize_cores:
         solver.set("core.minimize", True)
     tracked: dict[str, str] = {}
     for number, (label, expression) in enumerate(assumptions):
-        marker = z3.Bool(f"domain#{number}")
+        marker = z3.Bool(f"domain#{number}", compiler.ctx)
         tracked[str(marker)] = label
         solver.assert_and_track(expression, marker)
     solver.add(compiler.type_constraints())
@@ -232,7 +238,7 @@ def open_session(
 
 def _domain_answer(compiler: Compiler, assumptions: list[tuple[str, Any]], budget: Budget) -> Answer:
     """Whether some situation satisfies the domain at all (an empty domain makes every claim vacuous)."""
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add([expression for _, expression in assumptions])
     solver.add(compiler.type_constraints())
     remaining = budget.remaining_ms()

@@ -19,7 +19,7 @@ def test_compiled_condition_agrees_with_exact_evaluation(condition: Condition, s
     compiler = Compiler(DOMAIN_VARIABLES)
     compiled = compiler.condition(condition)
     situation = random_situation(random.Random(seed))
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add(substitution(compiler, situation))
     solver.add(compiler.type_constraints())
     expected = evaluate_unchecked(condition, situation, exact=True)
@@ -32,7 +32,7 @@ def test_float_constants_enter_exactly() -> None:
 
     x = real("x")
     compiler = Compiler([x])
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add(compiler.condition(x.eq(0.1)))
     assert solver.check() == z3.sat
     assert compiler.values(solver.model())["x"] == Fraction(0.1)
@@ -43,7 +43,7 @@ def test_enum_values_round_trip() -> None:
 
     mode = enum("mode", ("urban", "highway"))
     compiler = Compiler([mode])
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add(compiler.type_constraints())
     solver.add(compiler.condition(mode.ne("urban")))
     assert solver.check() == z3.sat

@@ -239,7 +239,7 @@ def _z3_truth(condition: Condition, values: dict[str, Any]) -> bool:
     """The truth Z3 gives ``condition`` with every variable fixed to the exact value of its double."""
     compiler = Compiler()
     expression = compiler.condition(condition)
-    pins = [(compiler.constants[name], rational(values[name])) for name in compiler.constants]
+    pins = [(compiler.constants[name], rational(values[name], compiler.ctx)) for name in compiler.constants]
     answer = z3.simplify(z3.substitute(expression, *pins))
     assert z3.is_true(answer) or z3.is_false(answer), answer
     return bool(z3.is_true(answer))
@@ -325,7 +325,9 @@ def _hysteresis_graph(hysteresis: float, cost_a: Term) -> PriorityArbitrator:
 def _z3_takes_over(root: PriorityArbitrator, values: dict[str, float]) -> bool:
     session = open_session(root, root.domain, Budget(30))
     tick = session.tick
-    pins = z3.And([session.compiler.constants[n] == rational(v) for n, v in values.items()])
+    pins = z3.And(
+        [session.compiler.constants[n] == rational(v, session.compiler.ctx) for n, v in values.items()]
+    )
     goal = z3.And(pins, tick.active["ARB"], tick.active["A"])
     can_b = session.ask(z3.And(goal, tick.selected["B"]))
     can_a = session.ask(z3.And(goal, tick.selected["A"]))

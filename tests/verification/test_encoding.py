@@ -21,7 +21,6 @@ from arbitration.situation import Situation
 from tests.verification.graphs import domain, graphs, random_situation, random_state
 from verification.compile import substitution
 from verification.counterexample import Tick
-from verification.fast import conj, neg
 from verification.replay import set_active, staged
 from verification.session import Budget, Session, open_session
 
@@ -29,6 +28,7 @@ from verification.session import Budget, Session, open_session
 def _pins(session: Session, situation: dict[str, Any], state: dict[str, str]) -> list[Any]:
     tick = session.tick
     pins = substitution(session.compiler, situation)
+    neg = session.logic.neg
     for name, slot in tick.slots.items():
         on = state.get(slot.arbitrator.name) == name
         pins.append(tick.active[name] if on else neg(tick.active[name]))
@@ -48,6 +48,7 @@ def _runtime(root: Arbitrator, situation: dict[str, Any], state: dict[str, str])
 def _agree(root: Arbitrator, dom: Domain, samples: list[tuple[dict[str, Any], dict[str, str]]]) -> None:
     session = open_session(root, dom, Budget(30))
     tick = session.tick
+    conj, neg = session.logic.conj, session.logic.neg
     free = any(
         isinstance(o, RandomArbitrator) or (isinstance(o, CostArbitrator) and o.estimator is not None)
         for o in iter_options(root)
