@@ -26,7 +26,7 @@ from arbitration.option import Placement
 from arbitration.random_arbitrator import RandomArbitrator
 from arbitration.sequence import SequenceArbitrator
 from arbitration.situation import Situation
-from verification.compile import rational
+from verification.compile import rational, substitution
 from verification.counterexample import Counterexample, Tick
 from verification.doubles import nearest_double, refine, runtime_reals, solver_check
 from verification.explain import because
@@ -786,12 +786,16 @@ class _Local:
         boundaries, where rounding leaves them; a run the runtime does not confirm costs a full-model
         query later, this one or a few small checks here.
 
-        First the question is asked again with every real comparison given a margin of
-        :data:`_MARGIN` on the side the question needs (:meth:`_margined`): the nearest doubles of
-        its model keep every comparison on its side unless the values are so large that rounding
-        moves a term by the margin; when no such model exists, the model is refined onto doubles.
-        Either is a proposal only, which the runtime then confirms or not.
+        First ``rounded`` itself is tried: the question with every variable pinned to it, a check
+        that is mostly propagation (most rounded models, about two in three, still answer it). Else
+        the question is asked again with every real comparison given a margin of :data:`_MARGIN` on
+        the side the question needs (:meth:`_margined`): the nearest doubles of its model keep every
+        comparison on its side unless the values are so large that rounding moves a term by the
+        margin; when no such model exists, the model is refined onto doubles. Each is a proposal
+        only, which the runtime then confirms or not.
         """
+        if self._check(*used, *substitution(self.compiler, rounded)) == "sat":
+            return rounded
         self.solver.push()
         try:
             margined = [self._margined(self.implication[marker.get_id()]) for marker in used]
