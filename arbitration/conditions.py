@@ -43,6 +43,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
+from types import CodeType
 from typing import Any, Literal, NoReturn, TypeAlias
 
 from arbitration import _filter
@@ -1000,9 +1001,16 @@ def _filtered_atom(node: Comparison) -> CompiledCondition:
         lines.append(f"    if {guard}:")
         lines += builder.lines
     lines.append("    return _exact(v)")
-    exec("\n".join(lines), namespace)
+    exec(_atom_code("\n".join(lines)), namespace)
     function: CompiledCondition = namespace["atom"]  # type: ignore[assignment]
     return function
+
+
+@lru_cache(maxsize=4096)
+def _atom_code(source: str) -> CodeType:
+    """The compiled source of an atom's function, shared by every atom of the same shape (the source
+    names only variables and constant slots; each atom binds its own constants when it is run)."""
+    return compile(source, "<atom>", "exec")
 
 
 def _exact_reader(node: Comparison) -> CompiledCondition:

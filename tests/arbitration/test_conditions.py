@@ -371,3 +371,13 @@ def test_far_from_the_boundary_the_filter_decides_alone(monkeypatch: pytest.Monk
     assert compile_condition((X + Y) - X > 0.5)({"x": 1e16, "y": 1.0})
     assert not compile_condition(exact_sum)({"p": 0.1, "q": 0.2})
     assert calls[-1] == exact_sum
+
+
+def test_atoms_of_one_shape_share_their_code_and_keep_their_constants() -> None:
+    x, y = real("x"), real("y")
+    arbitration.conditions._atom_code.cache_clear()
+    near, far = compile_condition(x + y * 2.0 < -3.0), compile_condition(x + y * 2.0 < -5.0)
+    assert arbitration.conditions._atom_code.cache_info().hits >= 1
+    between = {"x": -4.0, "y": 0.0}
+    assert near(between) and not far(between)
+    assert near(between) == evaluate_unchecked(x + y * 2.0 < -3.0, between)
