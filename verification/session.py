@@ -212,8 +212,9 @@ def open_session(
     minimize_cores: bool = False,
     compiler: Compiler | None = None,
 ) -> Session:
-    """Load the domain (tracked) and one tick of ``root`` into a fresh solver; building the formulas
-    counts against ``budget`` (:class:`ModelBuildTimeout` when it runs out)."""
+    """Load the domain (tracked) and one tick of ``root`` into a fresh solver, in ``compiler``'s Z3
+    context (without one, a new compiler's fresh context); building the formulas counts against
+    ``budget`` (:class:`ModelBuildTimeout` when it runs out)."""
     checked = graph_domain(root, domain)
     compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
@@ -252,7 +253,8 @@ def _domain_answer(compiler: Compiler, assumptions: list[tuple[str, Any]], budge
 class SessionPool:
     """Loaded solvers shared by the properties of one check, one nominal and one robust.
 
-    Properties leave a session as they found it (push/pop), so loading the graph once is enough.
+    Properties leave a session as they found it (push/pop), so loading the graph once is enough. Both
+    share one compiler, so the check's formulas live in one Z3 context of its own, dropped with the pool.
     """
 
     def __init__(self, root: Arbitrator, domain: Domain | None) -> None:
