@@ -24,6 +24,7 @@ from verification.errors import (
     ModelBuildTimeout,
     UndeclaredGraphVariableError,
 )
+from verification.fast import Logic
 from verification.model import TickModel, tick_model
 
 __all__ = [
@@ -126,6 +127,11 @@ class Session:
     domain_answer: Answer = "sat"
 
     @property
+    def logic(self) -> Logic:
+        """The Z3 context of this session's formulas, with its connectives."""
+        return self.compiler.logic
+
+    @property
     def domain_name(self) -> str:
         """How results name the domain they hold under."""
         return domain_name(self.root, self.domain)
@@ -206,18 +212,19 @@ def open_session(
     minimize_cores: bool = False,
     compiler: Compiler | None = None,
 ) -> Session:
-    """Load the domain (tracked) and one tick of ``root`` into a fresh solver; building the formulas
-    counts against ``budget`` (:class:`ModelBuildTimeout` when it runs out)."""
+    """Load the domain (tracked) and one tick of ``root`` into a fresh solver, in ``compiler``'s Z3
+    context (without one, a new compiler's fresh context); building the formulas counts against
+    ``budget`` (:class:`ModelBuildTimeout` when it runs out)."""
     checked = graph_domain(root, domain)
     compiler = Compiler() if compiler is None else compiler
     assumptions = compiler.domain(checked)
     model = tick_model(root, compiler, robust=robust, suppressible=suppressible, expired=budget.expired)
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     if minimize_cores:
         solver.set("core.minimize", True)
     tracked: dict[str, str] = {}
     for number, (label, expression) in enumerate(assumptions):
-        marker = z3.Bool(f"domain#{number}")
+        marker = z3.Bool(f"domain#{number}", compiler.ctx)
         tracked[str(marker)] = label
         solver.assert_and_track(expression, marker)
     solver.add(compiler.type_constraints())
@@ -232,7 +239,7 @@ def open_session(
 
 def _domain_answer(compiler: Compiler, assumptions: list[tuple[str, Any]], budget: Budget) -> Answer:
     """Whether some situation satisfies the domain at all (an empty domain makes every claim vacuous)."""
-    solver = z3.Solver()
+    solver = z3.Solver(ctx=compiler.ctx)
     solver.add([expression for _, expression in assumptions])
     solver.add(compiler.type_constraints())
     remaining = budget.remaining_ms()
@@ -246,7 +253,8 @@ def _domain_answer(compiler: Compiler, assumptions: list[tuple[str, Any]], budge
 class SessionPool:
     """Loaded solvers shared by the properties of one check, one nominal and one robust.
 
-    Properties leave a session as they found it (push/pop), so loading the graph once is enough.
+    Properties leave a session as they found it (push/pop), so loading the graph once is enough. Both
+    share one compiler, so the check's formulas live in one Z3 context of its own, dropped with the pool.
     """
 
     def __init__(self, root: Arbitrator, domain: Domain | None) -> None:
