@@ -53,6 +53,7 @@ class ControllerParameters:
     lookahead_max: float = 40.0
     speed_gain: float = 1.5
     comfort_acceleration: float = 2.0
+    preview_share: float = 0.75
     acc: IDMParameters = ACC_IDM
     stop: IDMParameters = STOP_IDM
     stop_margin: float = 0.3
@@ -119,7 +120,7 @@ class TrackingController:
         half_length = 0.5 * self.vehicle.length
         station_center = station_rear + 0.5 * self.vehicle.wheelbase
         station_front = station_center + half_length
-        objective = line.velocity_at(station_front)
+        objective = line.lowest_velocity(station_center - half_length, station_front)
         acceleration = self._cruise(v, station_front, objective, line, command.max_deceleration)
         for obj in command.acc_objects:
             position = obj.position
@@ -151,17 +152,26 @@ class TrackingController:
     def _cruise(
         self, v: float, station_front: float, objective: float, line: _Line, max_deceleration: float
     ) -> float:
-        """Speed control towards the objective, previewing lower objectives ahead."""
+        """Speed control towards the objective, previewing lower objectives ahead.
+
+        A lower objective ahead is approached along the braking curve of ``preview_share`` of the
+        command's deceleration, with that deceleration fed forward: a proportional loop alone
+        trails the curve by ``deceleration / speed_gain`` (2 m/s at 3 m/s^2) and would reach the
+        lower limit that much too fast; the rest of the deceleration is left for correction.
+        """
         p = self.parameters
         wanted = objective
         # Objectives ahead of the front, each as the speed from which it is reachable braking.
         stations, speeds = line.stations, line.speeds
-        braking = 2.0 * max_deceleration
+        deceleration = p.preview_share * max_deceleration
+        braking = 2.0 * deceleration
+        feed_forward = 0.0
         for k in range(bisect.bisect_right(stations, station_front), len(stations)):
             reachable = math.sqrt(speeds[k] * speeds[k] + braking * (stations[k] - station_front))
             if reachable < wanted:
                 wanted = reachable
-        accel = p.speed_gain * (wanted - v)
+                feed_forward = -deceleration
+        accel = p.speed_gain * (wanted - v) + feed_forward
         return min(max(accel, -max_deceleration), p.comfort_acceleration)
 
     def _stop_acceleration(self, v: float, gap: float, command: CorridorCommand) -> float:
@@ -291,6 +301,16 @@ class _Line:
     def velocity_at(self, station: float) -> float:
         """The velocity objective at an arc length (clamped at the ends), as the command's."""
         return _interp(station, self.stations, self.speeds)
+
+    def lowest_velocity(self, start: float, end: float) -> float:
+        """The lowest velocity objective of the points around the vehicle, ``start`` (rear) to
+        ``end`` (front), the points just outside included: the speed-limit metric takes the lowest
+        limit the ego overlaps, so a limit is kept until the rear has left it, and a rise between
+        two points (a lanelet of a higher limit beginning) is not driven into early."""
+        stations, speeds = self.stations, self.speeds
+        first = max(bisect.bisect_right(stations, start) - 1, 0)
+        last = min(bisect.bisect_left(stations, end), len(stations) - 1)
+        return min(speeds[first : last + 1])
 
 
 def _interp(x: float, xp: list[float], fp: list[float]) -> float:

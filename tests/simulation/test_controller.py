@@ -90,6 +90,47 @@ def test_speed_objective_is_reached_and_held() -> None:
     assert state.heading == pytest.approx(0.0, abs=0.01)
 
 
+def _stepped(low_from: float, low_to: float, high: float, low: float) -> CorridorCommand:
+    """A straight lane at ``high`` m/s with ``low`` m/s objectives on ``[low_from, low_to]`` (x)."""
+    xs = np.linspace(0.0, 1000.0, 201)
+    speeds = np.where((xs >= low_from) & (xs <= low_to), low, high)
+    return CorridorCommand.of(
+        left_bound=np.column_stack([xs, np.full_like(xs, 1.75)]),
+        right_bound=np.column_stack([xs, np.full_like(xs, -1.75)]),
+        reference=np.column_stack([xs, np.zeros_like(xs)]),
+        velocities=speeds,
+        open_end=True,
+    )
+
+
+def _drive(command: CorridorCommand, v0: float, seconds: float) -> list[tuple[float, float, float]]:
+    """(rear x, front x, speed) each tick of a straight drive from x = 0 at ``v0``."""
+    controller = TrackingController()
+    state = state_from_center(0.0, 0.0, 0.0, v0, BMW_320I)
+    rows = []
+    for _ in range(int(seconds / DT)):
+        c = controller.control(state, command, DT)
+        state = step(state, c.acceleration, c.steering_rate, DT, reverse=c.reverse)
+        x = state.x + 0.5 * BMW_320I.wheelbase  # the centre of the box
+        rows.append((x - 0.5 * BMW_320I.length, x + 0.5 * BMW_320I.length, state.velocity))
+    return rows
+
+
+@pytest.mark.parametrize("high", [15.0, 25.0, 36.0])
+def test_a_lower_objective_ahead_is_reached_by_the_front_in_time(high: float) -> None:
+    """The braking curve is fed forward: a proportional loop alone arrives 2 m/s too fast."""
+    rows = _drive(_stepped(600.0, 1000.0, high, 8.0), high, 60.0)
+    over = max(v - 8.0 for _, front, v in rows if front >= 600.0)
+    assert over <= 0.6, "half the speed-limit property's tolerance"
+
+
+def test_a_limit_is_kept_until_the_rear_has_left_it() -> None:
+    rows = _drive(_stepped(0.0, 100.0, 14.0, 8.0), 8.0, 20.0)
+    inside = [v for rear, _, v in rows if rear <= 100.0]
+    assert inside and max(inside) <= 8.0 + 0.05
+    assert rows[-1][2] == pytest.approx(14.0, abs=0.1)
+
+
 def test_acc_holds_the_idm_gap_to_a_slower_leader() -> None:
     controller = TrackingController()
     state = state_from_center(0.0, 0.0, 0.0, 20.0, BMW_320I)
