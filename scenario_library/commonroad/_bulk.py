@@ -39,7 +39,7 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["bound", "bounds", "decimals", "polygon", "trajectory"]
+__all__ = ["Bounds", "bound", "bounds", "decimals", "polygon", "trajectory"]
 
 _Element = etree._Element
 Column = list[Any]
@@ -92,56 +92,109 @@ def bound(element: _Element) -> Vertices | None:
     return _points(element, n) if n >= 2 else None
 
 
-_BOUNDS = "lanelet/*[self::leftBound or self::rightBound]"
-_DOCUMENT_BOUNDS = etree.XPath(_BOUNDS)
-_DOCUMENT_XS = etree.XPath(f"{_BOUNDS}/point/x/text()", smart_strings=False)
-_DOCUMENT_YS = etree.XPath(f"{_BOUNDS}/point/y/text()", smart_strings=False)
-_DOCUMENT_POINTS_CROWDED = etree.XPath(f"boolean({_BOUNDS}/point/*[3]) or boolean({_BOUNDS}/point/*/*)")
+_SIDES = tuple(
+    (
+        etree.XPath(f"lanelet/{side}"),
+        etree.XPath(f"lanelet/{side}/point/x/text()", smart_strings=False),
+        etree.XPath(f"lanelet/{side}/point/y/text()", smart_strings=False),
+    )
+    for side in ("leftBound", "rightBound")
+)
+_DOCUMENT_POINTS_CROWDED = etree.XPath(
+    "boolean(lanelet/leftBound/point/*[3] | lanelet/rightBound/point/*[3]"
+    " | lanelet/leftBound/point/*/* | lanelet/rightBound/point/*/*)"
+)
+_LANELET_COUNT = etree.XPath("count(lanelet)")
 
 
-def bounds(root: _Element) -> dict[_Element, Vertices] | None:
+class Bounds(NamedTuple):
+    """The bounds of a document's lanelets, read at once (``bounds``)."""
+
+    vertices: dict[_Element, Vertices]
+    """The points of every bound, by bound element (left bounds first, each side in document
+    order)."""
+    centers: dict[_Element, Vertices]
+    """Each lanelet's centre line (``left * 0.5 + right * 0.5``, what ``Lanelet`` derives), by
+    lanelet element, when every lanelet has exactly one bound of each side, each pair of equally
+    many points; else empty."""
+
+
+_NO_BOUNDS = Bounds({}, {})
+
+
+def bounds(root: _Element) -> Bounds | None:
     """The points of every lanelet bound of the document ``root``, by bound element, if every bound
     is regular (two or more points, then at most a ``lineMarking``), no point has a third child or
     a coordinate with children, and all numbers are plain; else ``None``.
 
-    Three queries over the whole document instead of some per bound. The coordinates are taken by
-    name, the x and the y texts apart, in document order, and each bound's share is its number of
+    Queries over the whole document instead of some per bound, each side (left, right) apart and
+    without predicates (which cost libxml2 a test per node). The coordinates are taken by name,
+    the x and the y texts apart, in document order, and each bound's share is its number of
     children (less a last line marking): an unknown child, a lost, renamed or moved coordinate then
     changes a count; swapped ones are still read right; a coordinate moved into another point gives
     that one a third child. Left unseen: errors that cancel out, one point's ``y`` renamed ``x`` and
     another's ``x`` renamed ``y``.
     """
     if root.find("lanelet") is None:
-        return {}
+        return _NO_BOUNDS
     if _DOCUMENT_POINTS_CROWDED(root):
         return None
-    xs = cast(list[str], _DOCUMENT_XS(root))
-    ys = cast(list[str], _DOCUMENT_YS(root))
-    if len(xs) != len(ys):
-        return None
-    found: dict[_Element, Vertices] = {}
-    counts: list[tuple[_Element, int]] = []
-    total = 0
-    for element in cast(list[_Element], _DOCUMENT_BOUNDS(root)):
-        n = len(element)
-        if n and element[n - 1].tag == "lineMarking":
-            n -= 1
-        if n < 2:
+    texts: list[str] = []
+    sides: list[tuple[list[_Element], list[int], int]] = []
+    for elements_query, xs_query, ys_query in _SIDES:
+        elements = cast(list[_Element], elements_query(root))
+        counts: list[int] = []
+        for element in elements:
+            n = len(element)
+            if n and element[n - 1].tag == "lineMarking":
+                n -= 1
+            if n < 2:
+                return None
+            counts.append(n)
+        total = sum(counts)
+        xs = cast(list[str], xs_query(root))
+        ys = cast(list[str], ys_query(root))
+        if len(xs) != total or len(ys) != total:
             return None
-        counts.append((element, n))
-        total += n
-    if total != len(xs):
-        return None
-    numbers = decimals(xs + ys)
+        texts += xs
+        texts += ys
+        sides.append((elements, counts, total))
+    numbers = decimals(texts)
     if numbers is None:
         return None
-    table = numbers.reshape(2, -1).T.copy()
-    table.setflags(write=False)
+    found: dict[_Element, Vertices] = {}
+    tables: list[np.ndarray] = []
     start = 0
-    for element, n in counts:
-        found[element] = table[start : start + n]
-        start += n
-    return found
+    for elements, counts, total in sides:
+        table = numbers[start : start + 2 * total].reshape(2, total).T.copy()
+        table.setflags(write=False)
+        tables.append(table)
+        start += 2 * total
+        offset = 0
+        for element, n in zip(elements, counts, strict=True):
+            found[element] = table[offset : offset + n]
+            offset += n
+    return Bounds(found, _center_lines(root, sides, tables))
+
+
+def _center_lines(
+    root: _Element, sides: list[tuple[list[_Element], list[int], int]], tables: list[np.ndarray]
+) -> dict[_Element, Vertices]:
+    """Every lanelet's centre line at once, if the bounds pair up (see ``Bounds.centers``)."""
+    (lefts, left_counts, _), (rights, right_counts, _) = sides
+    if left_counts != right_counts or len(lefts) != len(rights) or _LANELET_COUNT(root) != len(lefts):
+        return {}
+    table = tables[0] * 0.5 + tables[1] * 0.5  # as Lanelet derives it, halved first
+    table.setflags(write=False)
+    centers: dict[_Element, Vertices] = {}
+    offset = 0
+    for left, right, n in zip(lefts, rights, left_counts, strict=True):
+        parent = left.getparent()
+        if parent is None or right.getparent() is not parent:
+            return {}
+        centers[parent] = table[offset : offset + n]
+        offset += n
+    return centers
 
 
 def polygon(element: _Element) -> Vertices | None:

@@ -369,7 +369,7 @@ class _Reader:
         self.path = path
         self.strict = strict
         self.fast = fast  # offer bounds, polygons and trajectories to ``_bulk`` first
-        self.bounds: dict[_Element, Vertices] = {}  # all of the document's, if ``_bulk`` could
+        self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -703,7 +703,7 @@ class _Reader:
 
     def bound(self, element: _Element) -> tuple[Vertices, str | None]:
         """A bound's points and its line marking, if any."""
-        vertices = self.bounds.get(element)
+        vertices = self.bounds.vertices.get(element)
         if vertices is None and self.fast:
             vertices = _bulk.bound(element)
         if vertices is not None:  # a regular bound: a line marking can only be its last child
@@ -815,6 +815,9 @@ class _Reader:
             if not declared_2018b:
                 self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
             types.append("unknown")
+        center = self.bounds.centers.get(element)
+        if center is not None:  # what Lanelet derives from these bounds, all lanelets' at once
+            fields["center_vertices"] = center
         fields["predecessors"] = tuple(predecessors)
         fields["successors"] = tuple(successors)
         fields["lanelet_types"] = tuple(types)
@@ -1123,7 +1126,7 @@ class _Reader:
             version = "2020a"
         self.version = version
         if self.fast:
-            self.bounds = _bulk.bounds(root) or {}
+            self.bounds = _bulk.bounds(root) or self.bounds
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")

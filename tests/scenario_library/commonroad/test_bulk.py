@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from lxml import etree
 
-from scenario_library.commonroad import Scenario, ScenarioFormatError, _bulk, read_bytes
+from scenario_library.commonroad import Lanelet, Scenario, ScenarioFormatError, _bulk, read_bytes
 from scenario_library.commonroad import reader as reader_module
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 from scenario_library.commonroad.safe_xml import parse_safely
@@ -65,7 +65,8 @@ def test_regular_files_take_the_fast_paths(name: str) -> None:
     assert bounds and trajectories
     assert all(_bulk.bound(bound) is not None for bound in bounds)
     document = _bulk.bounds(root)
-    assert document is not None and set(document) == set(bounds)
+    assert document is not None and set(document.vertices) == set(bounds)
+    assert set(document.centers) == set(root.iterchildren("lanelet"))
     assert all(_bulk.trajectory(trajectory) is not None for trajectory in trajectories)
 
 
@@ -103,9 +104,10 @@ def test_bound_reads_a_regular_bound_and_steps_aside_otherwise() -> None:
 def test_document_bounds_step_aside_when_one_bound_is_irregular() -> None:
     regular = doc(lanelet(1), lanelet(2, left=((10, 3), (20, 3)), right=((10, 0), (20, 0))))
     root = parse_safely(regular, "test.xml")
-    found = _bulk.bounds(root)
-    assert found is not None and len(found) == 4
-    assert [v.tolist() for v in found.values()][2] == [[10.0, 3.0], [20.0, 3.0]]
+    document = _bulk.bounds(root)
+    assert document is not None and len(document.vertices) == 4 and len(document.centers) == 2
+    found = document.vertices
+    assert found[root.xpath("lanelet[2]/leftBound")[0]].tolist() == [[10.0, 3.0], [20.0, 3.0]]
     for irregular in (
         regular.replace(b"<leftBound>", b"<leftBound><junk/>", 1),
         regular.replace(b"<x>10</x><y>3</y>", b"<x>10</x><y>3</y><y>3</y>", 1),
@@ -117,9 +119,31 @@ def test_document_bounds_step_aside_when_one_bound_is_irregular() -> None:
     ):
         assert _bulk.bounds(parse_safely(irregular, "test.xml")) is None, irregular
     swapped = _bulk.bounds(parse_safely(regular.replace(b"<x>10</x><y>3</y>", b"<y>3</y><x>10</x>", 1), "t"))
-    assert swapped is not None and [v.tolist() for v in swapped.values()] == [
+    assert swapped is not None and [v.tolist() for v in swapped.vertices.values()] == [
         v.tolist() for v in found.values()
     ]
+
+
+def test_centre_lines_are_the_lanelets_own_and_only_for_bounds_that_pair_up() -> None:
+    regular = doc(lanelet(1), lanelet(2, left=((10, 3), (20, 3)), right=((10, 1), (20, -1))))
+    root = parse_safely(regular, "test.xml")
+    document = _bulk.bounds(root)
+    assert document is not None
+    for element in root.iterchildren("lanelet"):
+        derived = Lanelet(1, document.vertices[element[0]], document.vertices[element[1]]).center_vertices
+        assert document.centers[element].tolist() == derived.tolist()
+        assert not document.centers[element].flags.writeable
+    unpaired = (
+        doc(lanelet(1, right=((0, 0), (5, 0), (10, 0)))),  # bounds of unequal length
+        regular.replace(b"<rightBound>", b"<rightBound><point><x>0</x><y>0</y></point>", 1),
+        doc(
+            lanelet(1),
+            lanelet(2).replace("<rightBound>", "<leftBound>").replace("</rightBound>", "</leftBound>"),
+        ),
+    )
+    for data in unpaired:
+        found = _bulk.bounds(parse_safely(data, "test.xml"))
+        assert found is not None and found.vertices and not found.centers, data
 
 
 def test_polygon_needs_three_plain_points() -> None:
