@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Iterable
+from dataclasses import fields
 from itertools import repeat
 from typing import Any, NamedTuple, cast
 
@@ -30,6 +31,7 @@ from scenario_library.commonroad.model import (
     STATE_QUANTITIES,
     Circle,
     Interval,
+    Lanelet,
     Polygon,
     Rectangle,
     ShapeGroup,
@@ -39,13 +41,14 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["Bounds", "bound", "bounds", "decimals", "polygon", "trajectory"]
+__all__ = ["Bounds", "bound", "bounds", "decimals", "lanelets", "polygon", "trajectory"]
 
 _Element = etree._Element
 Column = list[Any]
 """One quantity of all states, in state order."""
 Builder = Callable[["_Table"], Column | None]
 
+_LANELET_FIELDS = tuple((each.name, each.default) for each in fields(Lanelet))
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
 _TEXT_RUNS = re.compile(">([^<]+)<")
@@ -195,6 +198,24 @@ def _center_lines(
         centers[parent] = table[offset : offset + n]
         offset += n
     return centers
+
+
+def lanelets(read: list[dict[str, Any]]) -> list[Lanelet]:
+    """The lanelets of the reader's fields (``Lanelet``'s keyword arguments), built field by field
+    for all at once (``model.unchecked``) instead of one ``__init__`` each.
+
+    The reader has already made sure of what ``Lanelet.__post_init__`` checks and normalises: both
+    bounds are read-only float arrays of shape ``(n, 2)``, ``n >= 2``, the same ``n`` on both sides
+    (``reader.bound``, ``reader.points``, ``_bulk.bounds``); a centre line not given (``Bounds``)
+    is derived here as ``Lanelet`` derives it.
+    """
+    for each in read:
+        if each.get("center_vertices") is None:
+            center = each["left_vertices"] * 0.5 + each["right_vertices"] * 0.5
+            center.flags.writeable = False
+            each["center_vertices"] = center
+    columns = [[each.get(name, default) for each in read] for name, default in _LANELET_FIELDS]
+    return unchecked(Lanelet, len(read), *columns)
 
 
 def polygon(element: _Element) -> Vertices | None:

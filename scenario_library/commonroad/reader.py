@@ -528,7 +528,11 @@ class _Reader:
         return Interval(low, high)
 
     def reference(self, element: _Element, kind: str) -> int:
-        ref = self.attribute_int(element, "ref")
+        text = element.get("ref")
+        if text is not None and text.isdigit() and text.isascii():  # as attribute_int's common case
+            ref = int(text)
+        else:
+            ref = self.attribute_int(element, "ref")
         self.refs.append((element, kind, ref))
         return ref
 
@@ -1258,7 +1262,6 @@ class _Reader:
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
-        lanelets: dict[int, Lanelet] = {}
         for _, fields, text in pending:
             if dangling:
                 _drop_dangling(fields, dangling)
@@ -1275,8 +1278,9 @@ class _Reader:
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
-            lanelets[fields["lanelet_id"]] = Lanelet(**fields)
-        built = list(lanelets.values())
+        every = [fields for _, fields, _ in pending]
+        built = _bulk.lanelets(every) if self.fast else [Lanelet(**fields) for fields in every]
+        lanelets = {lanelet.lanelet_id: lanelet for lanelet in built}
         crossings = crossing_segments([b.left_vertices for b in built], [b.right_vertices for b in built])
         flat = zero_lengths([b.center_vertices for b in built])
         for (element, _, _), lanelet, crossing, zero in zip(pending, built, crossings, flat, strict=True):

@@ -223,3 +223,20 @@ def test_a_far_point_in_one_bound_warns_in_that_bound_only() -> None:
     assert warning.element == "x" and "40000000.0" in warning.message
     assert np.asarray(scenario.lanelets[2].left_vertices)[1, 0] == 4e7
     assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
+
+
+def test_lanelets_built_at_once_equal_those_built_one_by_one() -> None:
+    left, right = np.array([[0.0, 3.0], [10.0, 3.0]]), np.array([[0.0, 0.0], [10.0, 1.0]])
+    for array in (left, right):
+        array.flags.writeable = False
+    read = [
+        {"lanelet_id": 1, "left_vertices": left, "right_vertices": right, "successors": (2,)},
+        {"lanelet_id": 2, "left_vertices": left, "right_vertices": right, "speed_limit": 13.9},
+        {"lanelet_id": 3, "left_vertices": left, "right_vertices": right, "center_vertices": left},
+    ]
+    expected = [Lanelet(**fields) for fields in read]
+    built = _bulk.lanelets([dict(fields) for fields in read])
+    assert built == expected
+    for one, other in zip(built, expected, strict=True):
+        assert repr(one) == repr(other) and one.center_vertices.tolist() == other.center_vertices.tolist()
+        assert not one.center_vertices.flags.writeable and one._polygon is None
