@@ -550,11 +550,13 @@ class Lanelet(_Value):
         return cached
 
 
-def _polygons(outlines: list[Vertices]) -> list[BaseGeometry]:
-    """A shapely polygon per outline, all built in two shapely calls."""
+def _polygons(outlines: list[Vertices], sizes: list[int] | None = None) -> list[BaseGeometry]:
+    """A shapely polygon per outline, all built in two shapely calls; the outlines may be given
+    as consecutive parts (``sizes`` then holds each outline's number of points)."""
     if not outlines:
         return []
-    sizes = [len(outline) for outline in outlines]
+    if sizes is None:
+        sizes = [len(outline) for outline in outlines]
     rings = shapely.linearrings(np.concatenate(outlines), indices=np.repeat(np.arange(len(sizes)), sizes))
     polygons: npt.NDArray[np.object_] = np.asarray(shapely.polygons(rings), dtype=object)
     built: list[BaseGeometry] = polygons.tolist()
@@ -575,8 +577,8 @@ def lanelet_polygons(lanelets: Iterable[Lanelet]) -> list[BaseGeometry]:
     lanelets = list(lanelets)
     missing = [lanelet for lanelet in lanelets if lanelet._polygon is None]
     if missing:
-        outlines = [np.concatenate([each.left_vertices, each.right_vertices[::-1]]) for each in missing]
-        polygons = _polygons(outlines)
+        parts = [part for each in missing for part in (each.left_vertices, each.right_vertices[::-1])]
+        polygons = _polygons(parts, [2 * len(each.left_vertices) for each in missing])
         validity: list[bool] = shapely.is_valid(polygons).tolist()
         for lanelet, polygon, valid in zip(missing, polygons, validity, strict=True):
             _complete(lanelet, _polygon=polygon if valid else shapely.make_valid(polygon))
