@@ -209,6 +209,8 @@ def lanelets(read: list[dict[str, Any]]) -> list[Lanelet]:
     (``reader.bound``, ``reader.points``, ``_bulk.bounds``); a centre line not given (``Bounds``)
     is derived here as ``Lanelet`` derives it.
     """
+    if not read:
+        return []
     for each in read:
         if each.get("center_vertices") is None:
             center = each["left_vertices"] * 0.5 + each["right_vertices"] * 0.5

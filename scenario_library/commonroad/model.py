@@ -12,7 +12,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from itertools import repeat
-from typing import Any, Literal, TypeAlias, TypeVar
+from typing import Any, Literal, TypeAlias, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -247,6 +247,11 @@ class FrozenMap(Mapping[K, V]):
 
 
 def _freeze_map(value: Mapping[K, V]) -> FrozenMap[K, V]:
+    kind = type(value)  # the common cases first, without the abstract base class's isinstance
+    if kind is FrozenMap:
+        return cast(FrozenMap[K, V], value)
+    if kind is dict:
+        return FrozenMap(value)
     return value if isinstance(value, FrozenMap) else FrozenMap(value)
 
 
