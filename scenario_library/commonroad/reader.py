@@ -1259,6 +1259,8 @@ class _Reader:
         the lanelet references, so the limit survives writing as 2020a. Then the geometry of all
         lanelets is checked at once (``plausibility``).
         """
+        if not pending:
+            return {}
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
