@@ -193,7 +193,7 @@ def _center_lines(
     offset = 0
     for left, right, n in zip(lefts, rights, left_counts, strict=True):
         parent = left.getparent()
-        if parent is None or right.getparent() is not parent:
+        if parent is None or right.getparent() is not parent or parent in centers:
             return {}
         centers[parent] = table[offset : offset + n]
         offset += n

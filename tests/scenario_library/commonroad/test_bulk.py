@@ -140,6 +140,7 @@ def test_centre_lines_are_the_lanelets_own_and_only_for_bounds_that_pair_up() ->
             lanelet(1),
             lanelet(2).replace("<rightBound>", "<leftBound>").replace("</rightBound>", "</leftBound>"),
         ),
+        doc(lanelet(1).replace("</lanelet>", lanelet(1)[len('<lanelet id="1">') :]), '<lanelet id="2"/>'),
     )
     for data in unpaired:
         found = _bulk.bounds(parse_safely(data, "test.xml"))
