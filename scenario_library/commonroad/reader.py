@@ -369,7 +369,7 @@ class _Reader:
         self.path = path
         self.strict = strict
         self.fast = fast  # offer bounds, polygons and trajectories to ``_bulk`` first
-        self.bounds: dict[_Element, Vertices] = {}  # all of the document's, if ``_bulk`` could
+        self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -528,7 +528,11 @@ class _Reader:
         return Interval(low, high)
 
     def reference(self, element: _Element, kind: str) -> int:
-        ref = self.attribute_int(element, "ref")
+        text = element.get("ref")
+        if text is not None and text.isdigit() and text.isascii():  # as attribute_int's common case
+            ref = int(text)
+        else:
+            ref = self.attribute_int(element, "ref")
         self.refs.append((element, kind, ref))
         return ref
 
@@ -703,7 +707,7 @@ class _Reader:
 
     def bound(self, element: _Element) -> tuple[Vertices, str | None]:
         """A bound's points and its line marking, if any."""
-        vertices = self.bounds.get(element)
+        vertices = self.bounds.vertices.get(element)
         if vertices is None and self.fast:
             vertices = _bulk.bound(element)
         if vertices is not None:  # a regular bound: a line marking can only be its last child
@@ -815,6 +819,9 @@ class _Reader:
             if not declared_2018b:
                 self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
             types.append("unknown")
+        center = self.bounds.centers.get(element)
+        if center is not None:  # what Lanelet derives from these bounds, all lanelets' at once
+            fields["center_vertices"] = center
         fields["predecessors"] = tuple(predecessors)
         fields["successors"] = tuple(successors)
         fields["lanelet_types"] = tuple(types)
@@ -1123,7 +1130,7 @@ class _Reader:
             version = "2020a"
         self.version = version
         if self.fast:
-            self.bounds = _bulk.bounds(root) or {}
+            self.bounds = _bulk.bounds(root) or self.bounds
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")
@@ -1252,10 +1259,11 @@ class _Reader:
         the lanelet references, so the limit survives writing as 2020a. Then the geometry of all
         lanelets is checked at once (``plausibility``).
         """
+        if not pending:
+            return {}
         next_id = max(self.ids, default=0) + 1
         limit_signs: dict[str, int] = {}
         max_speeds = {sign_id: sign.max_speed for sign_id, sign in signs.items()}
-        lanelets: dict[int, Lanelet] = {}
         for _, fields, text in pending:
             if dangling:
                 _drop_dangling(fields, dangling)
@@ -1272,8 +1280,9 @@ class _Reader:
                 ]
                 if limits:
                     fields["speed_limit"] = min(limits)
-            lanelets[fields["lanelet_id"]] = Lanelet(**fields)
-        built = list(lanelets.values())
+        every = [fields for _, fields, _ in pending]
+        built = _bulk.lanelets(every) if self.fast else [Lanelet(**fields) for fields in every]
+        lanelets = {lanelet.lanelet_id: lanelet for lanelet in built}
         crossings = crossing_segments([b.left_vertices for b in built], [b.right_vertices for b in built])
         flat = zero_lengths([b.center_vertices for b in built])
         for (element, _, _), lanelet, crossing, zero in zip(pending, built, crossings, flat, strict=True):
