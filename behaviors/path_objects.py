@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -211,22 +211,18 @@ def objects_on_path(
 
     The fast path of `objects_on_path_reference`, with the same result: its pre-filter is the box an
     object sweeps over the horizon (one polygon per object instead of one per instant), tested
-    against the band itself. Objects with a non-finite pose, speed or size go the reference's way.
+    against the band itself, and the reference's own pre-filters run in one pass over the tick's
+    objects in plain floats (`_swept`). Objects with a non-finite pose, speed or size go the
+    reference's way.
     """
     objects = world.objects
     if len(objects) == 0 or len(reference) < 2 or not horizon > 0:
         return []
-    band = _band(reference, half_width)
-    rows = _in_bounds(world, band, half_width, horizon, skip)
-    if len(rows) == 0:
-        return []
-    rows = _not_followers(world, rows)
-    if len(rows) == 0:
-        return []
-    swept = _sweeps(world, rows, _times(horizon)[-1], band.band_bounds)
-    if swept is None:
+    movers = _movers(world)
+    if not movers.finite:
         return objects_on_path_reference(world, reference, half_width, horizon, skip=skip)
-    rows, sweeps = swept
+    band = _band(reference, half_width)
+    rows, sweeps = _swept(world, movers, band, half_width, horizon, skip)
     if len(rows) == 0:
         return []
     rows = rows[np.asarray(shapely.intersects(band.band, sweeps), dtype=bool)]
@@ -239,31 +235,104 @@ SWEEP_MARGIN = 1e-6
 """How much (m) the swept box is widened each way: far above the rounding of any box's corners."""
 
 
-def _sweeps(
-    world: World, rows: IntArray, last: float, bounds: tuple[float, float, float, float]
-) -> tuple[IntArray, npt.NDArray[np.object_]] | None:
-    """The rows whose swept box (from now to ``last`` s, widened by `SWEEP_MARGIN`) overlaps the
-    band's bounding box ``bounds``, with those boxes; ``None`` when a value is not finite.
+_BOUNDS_MARGIN = 1e-9
+"""How much (m) `_swept` widens the reach of `_in_bounds`: its plain-float sizes and directions may
+differ from the array functions' in the last bit, and a pre-filter may keep more, never fewer."""
 
-    An object moves along its heading at constant speed, so every predicted box is the box now shifted
-    along the heading: all of them lie in the one box spanning the shift, which is a sound pre-filter;
-    a box whose corners all lie beyond one side of the band's bounding box cannot touch the band.
-    A few objects a call: plain floats are quicker here than array operations.
+_FOLLOWER_COS = math.cos(FOLLOWER_HEADING)
+
+
+@dataclass(slots=True)
+class _Movers:
+    """This module's per-tick slot of a world: the objects' columns as plain floats, read by every
+    `objects_on_path` call of the tick, and whether all of them are finite."""
+
+    ready: bool = False
+    finite: bool = True
+    x: list[float] = field(default_factory=list)
+    y: list[float] = field(default_factory=list)
+    heading: list[float] = field(default_factory=list)
+    velocity: list[float] = field(default_factory=list)
+    length: list[float] = field(default_factory=list)
+    width: list[float] = field(default_factory=list)
+
+
+def _movers(world: World) -> _Movers:
+    """The tick's `_Movers`, made on first use."""
+    found = world.slot(_Movers)
+    if not found.ready:
+        objects = world.objects
+        found.x, found.y = objects.x.tolist(), objects.y.tolist()
+        found.heading, found.velocity = objects.heading.tolist(), objects.velocity.tolist()
+        found.length, found.width = objects.length.tolist(), objects.width.tolist()
+        found.finite = math.isfinite(
+            sum(found.x)
+            + sum(found.y)
+            + sum(found.heading)
+            + sum(found.velocity)
+            + sum(found.length)
+            + sum(found.width)
+        )
+        found.ready = True
+    return found
+
+
+def _same_way(heading: float, ego_heading: float) -> bool:
+    """`_not_followers`'s heading test of one object, as its array cosine decides it."""
+    cos = math.cos(heading - ego_heading)
+    if abs(cos - _FOLLOWER_COS) > 1e-12:  # far from the threshold both cosines agree on the side
+        return cos > _FOLLOWER_COS
+    return bool(np.cos(np.array([heading]) - ego_heading)[0] > _FOLLOWER_COS)
+
+
+def _swept(
+    world: World,
+    movers: _Movers,
+    band: _Band,
+    half_width: float,
+    horizon: float,
+    skip: npt.NDArray[np.bool_] | None,
+) -> tuple[IntArray, npt.NDArray[np.object_]]:
+    """The rows `_in_bounds` keeps (a few more within `_BOUNDS_MARGIN`) that are no followers
+    (`_not_followers`) and whose swept box overlaps the band's bounding box, with those boxes as
+    polygons. All values must be finite.
+
+    An object moves along its heading at constant speed, so every predicted box is the box now
+    shifted along the heading: all of them lie in the one box spanning the shift (widened by
+    `SWEEP_MARGIN`), which is a sound pre-filter; a box whose corners all lie beyond one side of the
+    band's bounding box cannot touch the band. A few objects a call: plain floats are quicker here
+    than array operations.
     """
-    objects = world.objects
-    lo_x, lo_y, hi_x, hi_y = bounds
+    lo_x, lo_y, hi_x, hi_y = band.bounds
+    b_lo_x, b_lo_y, b_hi_x, b_hi_y = band.band_bounds
+    last = float(_times(horizon)[-1])
+    ego = world.ego
+    ego_x, ego_y, ego_heading = ego.x, ego.y, ego.heading
+    cos_e, sin_e = math.cos(ego_heading), math.sin(ego_heading)
+    skipped = skip.tolist() if skip is not None else None
     kept: list[int] = []
     corners: list[list[tuple[float, float]]] = []
-    for row in rows.tolist():
-        x, y, heading = objects.x.item(row), objects.y.item(row), objects.heading.item(row)
-        v, length, width = objects.velocity.item(row), objects.length.item(row), objects.width.item(row)
-        if not math.isfinite(x + y + heading + v + length + width):
-            return None
+    for row, (x, y, heading, v, length, width) in enumerate(
+        zip(movers.x, movers.y, movers.heading, movers.velocity, movers.length, movers.width, strict=True)
+    ):
+        if skipped is not None and skipped[row]:
+            continue
+        c, s = math.cos(heading), math.sin(heading)
+        end_x, end_y = x + v * c * horizon, y + v * s * horizon
+        reach = 0.5 * math.hypot(length, width) + half_width + _BOUNDS_MARGIN
+        if (
+            max(x, end_x) + reach < lo_x
+            or min(x, end_x) - reach > hi_x
+            or max(y, end_y) + reach < lo_y
+            or min(y, end_y) - reach > hi_y
+        ):
+            continue
+        if (x - ego_x) * cos_e + (y - ego_y) * sin_e < 0.0 and _same_way(heading, ego_heading):
+            continue  # a follower
         shift = v * last
         half = 0.5 * abs(length) + SWEEP_MARGIN
         ahead, back = max(shift, 0.0) + half, min(shift, 0.0) - half
         side = 0.5 * abs(width) + SWEEP_MARGIN
-        c, s = math.cos(heading), math.sin(heading)
         ax, ay, bx, by = ahead * c, ahead * s, back * c, back * s
         sx, sy = side * s, side * c
         box = [
@@ -273,7 +342,7 @@ def _sweeps(
             (x + ax + sx, y + ay - sy),
         ]
         xs, ys = [p[0] for p in box], [p[1] for p in box]
-        if max(xs) < lo_x or min(xs) > hi_x or max(ys) < lo_y or min(ys) > hi_y:
+        if max(xs) < b_lo_x or min(xs) > b_hi_x or max(ys) < b_lo_y or min(ys) > b_hi_y:
             continue
         kept.append(row)
         corners.append(box)

@@ -135,6 +135,73 @@ def test_the_paths_agree_on_every_call_of_a_closed_loop_run(monkeypatch: pytest.
     assert path_objects.SWEEP_MARGIN > 0
 
 
+def test_followers_at_the_heading_threshold_agree() -> None:
+    """Objects behind the ego heading exactly `FOLLOWER_HEADING` off it, and a bit either side: the
+    plain-float follower test decides as the reference's array cosine does, and so do the paths."""
+    limit = path_objects.FOLLOWER_HEADING
+    headings = [
+        sign * angle
+        for sign in (1.0, -1.0)
+        for angle in (
+            limit,
+            math.nextafter(limit, 0.0),
+            math.nextafter(limit, 4.0),
+            limit - 1e-9,
+            limit + 1e-9,
+        )
+    ]
+    for ego_heading in (0.0, 0.3, -2.9):
+        for offset in headings:
+            heading = ego_heading + offset
+            expected = bool(np.cos(np.array([heading]) - ego_heading)[0] > math.cos(limit))
+            assert path_objects._same_way(heading, ego_heading) == expected
+    n = len(headings)
+    found = Objects(
+        np.arange(1, n + 1, dtype=np.int64),
+        ("agent",) * n,
+        ("car",) * n,
+        np.full(n, 12.0),  # behind the ego at 20 m
+        np.full(n, -12.0),  # on its right: heading up to the left, they cross its path ahead
+        np.array(headings),
+        np.full(n, 30.0),  # fast enough to reach the ego's path within the horizon
+        np.full(n, 4.5),
+        np.full(n, 1.8),
+    )
+    world = dataclasses.replace(_base(), objects=found)
+    reference = _line(0.0, True)
+    fast = objects_on_path(world, reference, 1.2, 3.0)
+    assert fast == objects_on_path_reference(world, reference, 1.2, 3.0)
+    assert fast, "objects that are no followers must meet the path"
+
+
+def test_a_box_at_the_bounds_is_kept_by_the_pre_filter() -> None:
+    """A box whose reach ends exactly at the line's bounding box (the tie the reference keeps) and
+    ones a hair beyond: both paths answer alike (the swept box, tighter, rules all of them out)."""
+    base = _base()
+    reference = _line(0.0, True)
+    half_width, length, width = 1.2, 4.0, 3.0
+    reach = 0.5 * math.hypot(length, width) + half_width
+    band = path_objects._band(reference, half_width)
+    top = band.bounds[3]
+    ys = [top + reach, math.nextafter(top + reach, 99.0), top + reach + 1e-6]
+    found = Objects(
+        np.arange(1, 4, dtype=np.int64),
+        ("agent",) * 3,
+        ("car",) * 3,
+        np.full(3, 60.0),
+        np.array(ys),
+        np.zeros(3),
+        np.zeros(3),
+        np.full(3, length),
+        np.full(3, width),
+    )
+    world = dataclasses.replace(base, objects=found)
+    assert path_objects._in_bounds(world, band, half_width, 3.0, None).tolist() == [0]
+    assert objects_on_path(world, reference, half_width, 3.0) == objects_on_path_reference(
+        world, reference, half_width, 3.0
+    )
+
+
 def test_non_finite_objects_take_the_reference_path() -> None:
     """A box of infinite length or speed passes the bounds test; the fast path hands it over whole."""
     reference = _line(0.0, True)
