@@ -39,6 +39,7 @@ from scenario_library.world import Objects, World
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+IntArray = npt.NDArray[np.int64]
 _Boxes = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
 """Boxes over time: ``x, y, heading`` ``(n, k)`` and ``length, width`` ``(n,)``."""
 Side = Literal["left", "right"]
@@ -608,7 +609,7 @@ def _may_touch(
     """Which objects the ego at ``ego_poses`` (``x, y, heading`` at ``times``) may touch, ``(n,)``.
 
     A sound pre-test for the cruise check, which then needs the exact predictions of these only.
-    Each object is taken on its straight line; `_deviation` bounds how far (``shift``) and how much
+    Each object is taken on its straight line; `_deviations` bounds how far (``shift``) and how much
     turned (``turn``) its exact prediction can be from there. So the exact box lies within the
     straight one grown by ``shift + turn * r`` (``r`` its half diagonal: a box turned by ``turn``
     about its centre moves its points at most ``turn * r``), and its bounding circle within the
@@ -616,9 +617,10 @@ def _may_touch(
     """
     objects = world.objects
     touch = np.zeros(len(objects), dtype=bool)
-    shift, turn = _deviation(world, float(times[-1]))
-    if not math.isfinite(shift):
+    bounds = _deviations(world, float(times[-1]))
+    if bounds is None:
         return ~touch
+    shift, turn = bounds
     x, y = _straight_on(objects, None, times)
     ex, ey, eh = ego_poses
     half_diagonal = 0.5 * np.hypot(objects.length, objects.width)
@@ -627,13 +629,75 @@ def _may_touch(
     i, j = np.nonzero(dx * dx + dy * dy <= (reach * reach)[:, None])
     if len(i) == 0:
         return touch
-    grow = 2.0 * (shift + turn * half_diagonal[i] + _ROUNDING)
+    grow = 2.0 * (shift[i] + turn[i] * half_diagonal[i] + _ROUNDING)
     overlap = boxes_overlap(
         (ex[j], ey[j], eh[j], ego_size[0], ego_size[1]),
         (x[i, j], y[i, j], objects.heading[i], objects.length[i] + grow, objects.width[i] + grow),
     )
     touch[i[overlap]] = True
     return touch
+
+
+_TURN_SLACK = 1e-9
+"""Added (rad) to a lane's turn taken as a difference of running sums: far above their rounding."""
+
+_STATION_SLACK = 1e-6
+"""Added (m) to how far along its lane a prediction can get: far above the rounding of its stations."""
+
+
+def _deviations(world: World, horizon: float) -> tuple[FloatArray, FloatArray] | None:
+    """`_deviation` per object, ``(n,)`` each: the same bound, but each object's own, over the
+    segments its prediction can reach within ``horizon``; ``None`` without a lane frame or where a
+    bound is not finite (no bound).
+
+    Objects `_predicted` takes straight on (walkers, standing ones) deviate by nothing. A vehicle
+    keeps to one of its lanes of the frame at most: its bound is the worst over its lane points.
+    On a lane point at station ``s`` its prediction's station stays within ``|v| * horizon`` of
+    ``s``, so only the turns between the segments there count (`_deviation` takes the lane's whole
+    turn): the same argument, on the part of the lane it can drive.
+    """
+    frame, on = world.lanes, world.object_lanes
+    if frame is None or on is None:
+        return None
+    objects = world.objects
+    shift = np.zeros(len(objects))
+    turn = np.zeros(len(objects))
+    if len(on.point) == 0:
+        return shift, turn
+    point, lane, station, offset = on.point, on.lane, on.station, on.offset
+    start_x, start_y, _ = frame.pose(station, lane, offset)
+    off_start = np.hypot(start_x - objects.x[point], start_y - objects.y[point])
+    travel = np.abs(objects.velocity[point]) * horizon
+    running, tail, first, last = _turn_sums(frame)
+    lo = tail.searchsorted(station - travel - _STATION_SLACK, side="right")
+    hi = tail.searchsorted(station + travel + _STATION_SLACK, side="right")
+    lo = np.minimum(np.maximum(lo, first[lane]), last[lane])
+    hi = np.minimum(np.maximum(hi, first[lane]), last[lane])
+    turned = running[hi] - running[lo] + _TURN_SLACK
+    bound = off_start + (np.abs(offset) + 2.0 * travel) * turned
+    if not math.isfinite(float(bound.sum())):
+        return None  # as `_deviation`'s bound: not finite, so nothing is ruled out
+    np.maximum.at(shift, point, bound)
+    np.maximum.at(turn, point, turned)
+    follows = _may_follow_lanes(objects.obstacle_types, objects.velocity)
+    shift *= follows
+    turn *= follows
+    return shift, turn
+
+
+@functools.lru_cache(maxsize=64)
+def _turn_sums(frame: LaneFrame) -> tuple[FloatArray, FloatArray, IntArray, IntArray]:
+    """The frame's running sum of the absolute heading changes from segment to segment (entry ``k``:
+    up to segment ``k``), its stations without the first (for `LaneFrame.pose`'s segment look-up),
+    and each lane's first and last segment (read-only)."""
+    change = np.abs((np.diff(frame.segment_heading) + math.pi) % (2.0 * math.pi) - math.pi)
+    running = np.concatenate(([0.0], np.cumsum(change)))
+    tail = np.ascontiguousarray(frame.stations[1:])
+    first = frame.lane_first_vertex.copy()
+    last = frame.lane_last_vertex - 1
+    for array in (running, tail, first, last):
+        array.flags.writeable = False
+    return running, tail, first, last
 
 
 def _deviation(world: World, horizon: float) -> tuple[float, float]:

@@ -442,9 +442,18 @@ def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
     exact = c._predicted(w, index, times, 5.0)
     x_straight, y_straight = c._straight_on(w.objects, index, times)
     shift, turn = c._deviation(w, 5.0)
-    assert np.all(np.hypot(exact.x - x_straight, exact.y - y_straight) <= shift + 1e-9)
+    away = np.hypot(exact.x - x_straight, exact.y - y_straight)
+    assert np.all(away <= shift + 1e-9)
     turned = (exact.heading - w.objects.heading[index, None] + math.pi) % (2.0 * math.pi) - math.pi
     assert np.all(np.abs(turned) <= turn + 1e-9)
+    # Each object's own bound (what the pre-test uses) holds too, and is never looser (but for its
+    # slack against rounding).
+    bounds = c._deviations(w, 5.0)
+    assert bounds is not None
+    shifts, turns = bounds
+    assert np.all(away <= shifts[:, None] + 1e-9)
+    assert np.all(np.abs(turned) <= turns[:, None] + 1e-9)
+    assert np.all(shifts <= shift + 1e-6) and np.all(turns <= turn + 1e-6)
 
 
 @pytest.mark.slow  # a long campaign: run with -m slow
@@ -470,3 +479,27 @@ def test_the_cruise_pre_test_changes_no_assessment(
     everyone = dataclasses.replace(w)  # a cache of its own
     with mock.patch.object(c, "_may_touch", lambda world, *_: np.ones(len(world.objects), dtype=bool)):
         assert assess_collision(everyone) == assess_collision(w)
+
+
+def test_the_pre_test_changes_no_assessment_of_generated_runs() -> None:
+    """Every tick of a few generated campaign scenarios (bends, lanes, traffic of every kind),
+    assessed with the per-object pre-test and with none."""
+    from behaviors.graphs import automated_driving, situation
+    from property_tests.strategies import seeded_scenario
+    from simulation import simulate
+
+    assessed: list[bool] = []
+    real = c._assess
+
+    def both(world: World, horizon: float, step: float, vehicle: object) -> CollisionAssessment:
+        found = real(world, horizon, step, vehicle)  # type: ignore[arg-type]
+        with mock.patch.object(c, "_may_touch", lambda w, *_: np.ones(len(w.objects), dtype=bool)):
+            assert real(world, horizon, step, vehicle) == found  # type: ignore[arg-type]
+        assessed.append(found.collision_predicted)
+        return found
+
+    with mock.patch.object(c, "_assess", both):
+        for seed in (3, 1_000_004, 1_000_011):
+            generated = seeded_scenario(seed)
+            simulate(generated.scenario, automated_driving(), situation, duration=8.0, seed=seed)
+    assert len(assessed) > 200 and any(assessed), "the runs must predict some contact"
