@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 from shapely.geometry.base import BaseGeometry
 
@@ -23,6 +24,7 @@ from behaviors.situation import SituationSlot
 from scenario_library.commands import CorridorCommand, ManeuverVariant, PredictedObject, corridor_command
 from scenario_library.commonroad.model import Interval
 from scenario_library.corridor import Corridor, CorridorError, follow_lane_corridor
+from scenario_library.geometry import FloatArray
 from scenario_library.routing import RoutingError
 from scenario_library.world import World
 
@@ -99,13 +101,10 @@ def objects_in(
     if len(objects) == 0:
         return ()
     inside = objects.inside(area)
-    ego = world.ego
-    ahead = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(ego.heading)
-    chosen = np.flatnonzero(inside & (ahead > 0.0))
-    closest = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]].tolist()
+    closest, nearest = _closest(world, inside)
     acc = [k == 0 for k in range(len(closest))]
     if reference is not None and len(reference) >= 2:
-        half_width = 0.5 * ego.width + ENTERING_MARGIN
+        half_width = 0.5 * world.ego.width + ENTERING_MARGIN
         # In the corridor already: of those the closest is the one to follow.
         for meets in objects_on_path(world, reference, half_width, ENTERING_HORIZON, skip=inside):
             if len(closest) < 2 * RELEVANT_OBJECTS:
@@ -114,9 +113,59 @@ def objects_in(
     found = objects.predictions(closest, role=role, acc=acc) if closest else ()
     if not followers:
         return found
-    behind = np.flatnonzero(inside & (ahead <= 0.0))
-    nearest = behind[np.argsort(-ahead[behind])[:RELEVANT_OBJECTS]].tolist()
     return found + (objects.predictions(nearest, role="following") if nearest else ())
+
+
+@dataclass(slots=True)
+class _AheadSlot:
+    """This module's per-tick slot of a world: each object's distance ahead of the ego along its
+    heading, as plain floats (`_closest_reference`'s numbers), once every command of the tick."""
+
+    ahead: list[float] | None = None
+
+
+def _closest(world: World, inside: npt.NDArray[np.bool_]) -> tuple[list[int], list[int]]:
+    """`_closest_reference` in plain floats: the few objects a command takes are sorted quicker so.
+
+    Python's sort is stable; so is the reference's only without ties, so a tie of distances takes
+    the reference's way.
+    """
+    slot = world.slot(_AheadSlot)
+    ahead = slot.ahead
+    if ahead is None:
+        ahead = slot.ahead = _ahead(world).tolist()
+    inside_list = inside.tolist()
+    front = [
+        k for k, (there, along) in enumerate(zip(inside_list, ahead, strict=True)) if there and along > 0.0
+    ]
+    back = [
+        k for k, (there, along) in enumerate(zip(inside_list, ahead, strict=True)) if there and along <= 0.0
+    ]
+    if len({ahead[k] for k in front}) < len(front) or len({ahead[k] for k in back}) < len(back):
+        return _closest_reference(world, inside)
+    front.sort(key=ahead.__getitem__)
+    back.sort(key=lambda k: -ahead[k])
+    return front[:RELEVANT_OBJECTS], back[:RELEVANT_OBJECTS]
+
+
+def _ahead(world: World) -> FloatArray:
+    """Each object's distance ahead of the ego along its heading (negative: behind)."""
+    objects, ego = world.objects, world.ego
+    ahead: FloatArray = (objects.x - ego.x) * math.cos(ego.heading) + (objects.y - ego.y) * math.sin(
+        ego.heading
+    )
+    return ahead
+
+
+def _closest_reference(world: World, inside: npt.NDArray[np.bool_]) -> tuple[list[int], list[int]]:
+    """The closest objects whose centre is inside (``inside``) ahead of the ego, nearest first, and
+    the closest behind it (distance ahead not positive), at most `RELEVANT_OBJECTS` of each."""
+    ahead = _ahead(world)
+    chosen = np.flatnonzero(inside & (ahead > 0.0))
+    closest: list[int] = chosen[np.argsort(ahead[chosen])[:RELEVANT_OBJECTS]].tolist()
+    behind = np.flatnonzero(inside & (ahead <= 0.0))
+    nearest: list[int] = behind[np.argsort(-ahead[behind])[:RELEVANT_OBJECTS]].tolist()
+    return closest, nearest
 
 
 def lane_changes_after(

@@ -595,9 +595,16 @@ def _straight_on(
 
 def _may_follow_lanes(types: tuple[str, ...], speed: FloatArray) -> BoolArray:
     """Which objects `_predicted` tries to keep to a lane: vehicles that move (the rest go straight)."""
-    vehicle = np.array([t not in WALKERS for t in types], dtype=bool)
-    moving: BoolArray = (np.abs(speed) > _LANE_SPEED) & vehicle
+    moving: BoolArray = (np.abs(speed) > _LANE_SPEED) & _vehicles(types)
     return moving
+
+
+@functools.lru_cache(maxsize=256)
+def _vehicles(types: tuple[str, ...]) -> BoolArray:
+    """Which of ``types`` are no walkers (read-only): the simulator keeps one tuple for many ticks."""
+    vehicle = np.array([t not in WALKERS for t in types], dtype=bool)
+    vehicle.flags.writeable = False
+    return vehicle
 
 
 def _may_touch(

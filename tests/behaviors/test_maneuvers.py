@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 
+from behaviors import maneuvers
 from behaviors.maneuvers import objects_in
+from scenario_library.world import EgoState, Objects
 from tests.behaviors.planning import emergency_worlds as ew
 
 EGO = (20.0, 1.75, 0.0, 15.0)
@@ -53,3 +58,42 @@ def test_a_lane_change_keeps_the_target_lanes_follower() -> None:
     assert objects_in(world, both_lanes) == ()
     kept = objects_in(world, both_lanes, followers=True)
     assert [(o.object_id, o.role, o.acc) for o in kept] == [(6, "following", False)]
+
+
+_ALONG = st.one_of(
+    st.sampled_from([0.0, -0.0, 5.0, -5.0, 30.0, math.nan, math.inf, -math.inf]), st.floats(-80.0, 80.0)
+)
+
+
+@given(
+    st.lists(st.tuples(_ALONG, st.floats(-4.0, 4.0), st.booleans()), max_size=14),
+    st.floats(-math.pi, math.pi),
+)
+def test_the_closest_objects_in_plain_floats_agree_with_the_reference(
+    placed: list[tuple[float, float, bool]], yaw: float
+) -> None:
+    """Ahead and behind, ties (equal distances, zero of either sign), non-finite distances, more
+    objects than a command takes: the same rows in the same order both ways."""
+    n = len(placed)
+    along = np.array([a for a, _, _ in placed], dtype=float)
+    across = np.array([d for _, d, _ in placed], dtype=float)
+    c, s = math.cos(yaw), math.sin(yaw)
+    found = Objects(
+        np.arange(1, n + 1, dtype=np.int64),
+        ("agent",) * n,
+        ("car",) * n,
+        20.0 + along * c - across * s,
+        1.75 + along * s + across * c,
+        np.zeros(n),
+        np.zeros(n),
+        np.full(n, 4.5),
+        np.full(n, 1.8),
+    )
+    world = dataclasses.replace(
+        ew.world(ew.straight_road(2), EGO), objects=found, ego=EgoState(20.0, 1.75, yaw, 15.0)
+    )
+    inside = np.array([there for _, _, there in placed], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        assert maneuvers._closest(world, inside) == maneuvers._closest_reference(world, inside)
+        # A second command of the tick reads the slot.
+        assert maneuvers._closest(world, ~inside) == maneuvers._closest_reference(world, ~inside)
