@@ -128,8 +128,22 @@ def parking_goal(world: World) -> Pose | None:
     slot = world.slot(_GoalSlot)
     if slot.known:
         return slot.pose
-    pose = goal_of_problem(world.problem)
+    pose = _goal_of(world.problem)
     slot.known, slot.pose = True, pose
+    return pose
+
+
+_LAST_GOAL: list[tuple[PlanningProblem | None, Pose | None]] = []
+"""The last problem looked up with its goal pose: a run asks about one (frozen) problem every tick."""
+
+
+def _goal_of(problem: PlanningProblem | None) -> Pose | None:
+    """`goal_of_problem`, kept for the last problem asked about (recognised by identity: the entry
+    holds the problem, so its id cannot be reused while it is kept)."""
+    if _LAST_GOAL and _LAST_GOAL[0][0] is problem:
+        return _LAST_GOAL[0][1]
+    pose = goal_of_problem(problem)
+    _LAST_GOAL[:] = [(problem, pose)]
     return pose
 
 

@@ -141,3 +141,14 @@ def test_a_group_of_spots_gives_its_first_spot() -> None:
     )
     goal = goal_of_problem(PlanningProblem(1, initial, (State(time_step=Interval(0, 9), position=spots),)))
     assert goal is not None and (goal.x, goal.y, goal.heading) == (1.0, 2.0, 0.5)
+
+
+def test_the_goal_kept_for_the_last_problem_is_each_problems_own() -> None:
+    """Asked about problems in turn (again, another, back, none), the kept goal pose is always the
+    one `goal_of_problem` gives for the problem asked about."""
+    from behaviors.planning import lot as lot_module
+
+    spots = [perpendicular_lot(backwards=True), perpendicular_lot(backwards=False), garage_lot()[0]]
+    problems = [next(iter(spot.scenario.planning_problems.values())) for spot in spots]
+    for problem in (problems[0], problems[0], problems[1], problems[0], None, problems[2], problems[2]):
+        assert lot_module._goal_of(problem) == goal_of_problem(problem)
