@@ -236,8 +236,9 @@ SWEEP_MARGIN = 1e-6
 
 
 _BOUNDS_MARGIN = 1e-9
-"""How much (m) `_swept` widens the reach of `_in_bounds`: its plain-float sizes and directions may
-differ from the array functions' in the last bit, and a pre-filter may keep more, never fewer."""
+"""How much `_swept` widens the reach of `_in_bounds`, per metre of the coordinates, travel and size
+involved (and 1e-9 m at least): its plain-float sizes and directions may differ from the array
+functions' in the last bit, and a pre-filter may keep more, never fewer."""
 
 _FOLLOWER_COS = math.cos(FOLLOWER_HEADING)
 
@@ -319,7 +320,10 @@ def _swept(
             continue
         c, s = math.cos(heading), math.sin(heading)
         end_x, end_y = x + v * c * horizon, y + v * s * horizon
-        reach = 0.5 * math.hypot(length, width) + half_width + _BOUNDS_MARGIN
+        size = 0.5 * math.hypot(length, width)
+        travel = abs(v) * horizon
+        # Relative too: the last bit of a far position or a long travel is more than a nanometre.
+        reach = size + half_width + _BOUNDS_MARGIN * (1.0 + abs(x) + abs(y) + travel + size)
         if (
             max(x, end_x) + reach < lo_x
             or min(x, end_x) - reach > hi_x

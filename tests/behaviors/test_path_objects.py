@@ -202,6 +202,28 @@ def test_a_box_at_the_bounds_is_kept_by_the_pre_filter() -> None:
     )
 
 
+def test_absurdly_fast_and_far_objects_agree() -> None:
+    """Speeds and distances where the last bit of a position is far above a nanometre: the
+    pre-filter's margin grows with them, so both paths still answer alike."""
+    rows = [
+        (-3.0e7, 1.75, 0.0, 1.0e7),  # from far behind, through the band within the horizon
+        (60.0, 1.0e9, -math.pi / 2, 4.0e8),  # from far to the left, across the band
+        (60.0, 1.0e9, math.pi / 2, 4.0e8),  # away from it
+        (2.0e8, 9.0, math.pi, 6.0e7),  # oncoming, passing just beside the band
+    ]
+    table = np.array([(x, y, h, v, 4.5, 1.8) for x, y, h, v in rows])
+    found = Objects(
+        np.arange(1, len(rows) + 1, dtype=np.int64),
+        ("agent",) * len(rows),
+        ("car",) * len(rows),
+        *(np.ascontiguousarray(table[:, k]) for k in range(6)),
+    )
+    world = dataclasses.replace(_base(), objects=found)
+    for horizon in (3.0, 10.0):
+        fast = objects_on_path(world, _line(0.0, True), 1.2, horizon)
+        assert fast == objects_on_path_reference(world, _line(0.0, True), 1.2, horizon)
+
+
 def test_non_finite_objects_take_the_reference_path() -> None:
     """A box of infinite length or speed passes the bounds test; the fast path hands it over whole."""
     reference = _line(0.0, True)
