@@ -130,6 +130,9 @@ _QUIET = replace(
     crossing_pedestrians=0,
     emerging_vehicles=0,
     exits=0,
+    on_ramps=0,
+    junctions=0,
+    parking_lots=0,
 )
 """No traffic and no events: each slice below switches on what its mutant's mistake needs."""
 _FAST = {"speed_limit": Range(100.0, 130.0, "km/h"), "ego_speed": Range(0.8, 1.0, "share of the limit")}
