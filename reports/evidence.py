@@ -10,12 +10,13 @@ selection frequency, behavior timelines) are drawn from the bundle alone.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import multiprocessing
 import subprocess
 import tempfile
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from importlib import metadata, resources
@@ -40,6 +41,7 @@ __all__ = [
     "graph_fingerprint",
     "indicators",
     "load",
+    "odd_pairs",
     "schema",
     "structure",
     "validate",
@@ -288,9 +290,23 @@ def indicators(runs: Sequence[ScenarioRun], campaign: Mapping[str, Any] | None) 
 def _axes(odd: Any) -> list[dict[str, Any]]:
     """The ODD grid's axes in cell order (a cell is one index per axis, ``-1`` where not applicable)."""
     return [
-        {"name": name, "low": r.low, "high": r.high, "unit": r.unit, "bins": r.bins}
-        for name, r, _ in odd.axes()
+        {"name": name, "low": r.low, "high": r.high, "unit": r.unit, "bins": r.bins, "optional": optional}
+        for name, r, optional in odd.axes()
     ]
+
+
+def odd_pairs(cells: Iterable[Sequence[int]], axes: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+    """Pairwise (2-way combinatorial) coverage of the ODD grid: of every two axes, each pair of
+    their values (a bin, or ``-1`` on an axis a scenario may lack) that some reached cell shows.
+    The full grid has far more cells than any campaign runs; every pair of values is within reach."""
+    sizes = [int(a["bins"]) + (1 if a.get("optional") else 0) for a in axes]
+    total = sum(sizes[i] * sizes[j] for i, j in itertools.combinations(range(len(sizes)), 2))
+    seen = {
+        (i, j, cell[i], cell[j])
+        for cell in cells
+        for i, j in itertools.combinations(range(min(len(cell), len(sizes))), 2)
+    }
+    return {"reached": len(seen), "total": total}
 
 
 def _campaign(
@@ -532,12 +548,15 @@ def collect(
         scenario_files={r.name: r.sha256 for r in runs},
         odd=jsonable(DEFAULT_ODD.to_dict()),
     )
+    covered = jsonable(coverage.summary(root, DEFAULT_ODD.cell_count()))
+    if campaign is not None:
+        covered["odd_pairs"] = odd_pairs((c["cell"] for c in campaign["cells"]), campaign["axes"])
     return Evidence(
         configuration,
         jsonable(proofs),
         runs,
         jsonable(campaign),
-        jsonable(coverage.summary(root, DEFAULT_ODD.cell_count())),
+        covered,
         indicators(runs, campaign),
         jsonable(known),
         {b.name: str(b.precondition) for b in iter_options(root) if isinstance(b, Behavior)},

@@ -379,6 +379,15 @@ def argue(
             f"{cells.get('reached')}/{cells.get('total')} cells reached",
         ),
     ]
+    pairs = coverage.get("odd_pairs")
+    if pairs is not None:
+        claims.append(
+            (
+                "Every pair of values of two ODD parameters was reached (2-way coverage)",
+                pairs["reached"] == pairs["total"],
+                f"{pairs['reached']}/{pairs['total']} pairs reached",
+            )
+        )
     coverage_goals = []
     for text, complete, gap in claims:
         if complete:

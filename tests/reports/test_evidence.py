@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from arbitration import TRUE, Behavior, Domain, PriorityArbitrator, real
-from reports.evidence import Evidence, EvidenceError, graph_fingerprint, load, schema, validate
+from reports.evidence import Evidence, EvidenceError, graph_fingerprint, load, odd_pairs, schema, validate
 from tests.reports.conftest import passing_data
 
 
@@ -88,3 +88,19 @@ def test_command_failure_rate_counts_only_traced_ticks() -> None:
     assert found["command_failure_rate"] == 0.2
     assert found["domain_violation_rate"] == 0.09
     assert found["ticks"] == 100.0 and found["min_ttc"] == 1.0 and found["min_headway"] is None
+
+
+def test_pairwise_odd_coverage_counts_each_pair_of_values_once() -> None:
+    axes = [
+        {"name": "lanes", "bins": 2},
+        {"name": "speed_limit", "bins": 2},
+        {"name": "curve_radius", "bins": 1, "optional": True},
+    ]
+    # Pairs in all: lanes x limit 4, lanes x radius 2 * 2, limit x radius 2 * 2.
+    assert odd_pairs([], axes) == {"reached": 0, "total": 12}
+    one = odd_pairs([(0, 1, -1)], axes)
+    assert one == {"reached": 3, "total": 12}
+    # A second cell sharing one pair with the first adds only its two new pairs.
+    assert odd_pairs([(0, 1, -1), (0, 1, 0)], axes)["reached"] == 5
+    every = [(a, b, c) for a in (0, 1) for b in (0, 1) for c in (-1, 0)]
+    assert odd_pairs(every, axes) == {"reached": 12, "total": 12}
