@@ -317,6 +317,8 @@ class LaneFrame:
             pp, col = self._candidates(px, py, margin)
             return self._locate_pairs(px, py, margin, pp, col)
         pairs, cols = self._grid_pairs(xs, ys)
+        if len(pairs) > _SMALL:
+            pairs, cols = self._boxed_pairs(xs, ys, reach, pairs, cols)
         if len(pairs) <= _SMALL:
             return self._locate_few(xs, ys, reach, pairs, cols)
         return self._locate_pairs(
@@ -363,6 +365,24 @@ class LaneFrame:
         return LanePoints(
             point.astype(np.int64), lane.astype(np.int64), station, offset, self.segment_heading[k]
         )
+
+    def _boxed_pairs(
+        self, xs: list[float], ys: list[float], reach: list[float], pairs: list[int], cols: list[int]
+    ) -> tuple[list[int], list[int]]:
+        """Of the candidate pairs, those whose point lies in the segment's widened box plus its reach:
+        `_locate_few`'s own pre-filter, so a grid cell crowded with segments (a junction) leaves few
+        pairs for the exact test. The dropped pairs are no hits in `_locate_pairs` either."""
+        table = self._segment_table
+        kept_pairs: list[int] = []
+        kept_cols: list[int] = []
+        for p, c in zip(pairs, cols, strict=True):
+            row = table[c]
+            x, y, margin = xs[p], ys[p], reach[p]
+            # Kept only when inside (a NaN reach keeps nothing, as `_locate_pairs` finds nothing).
+            if row[0] - margin <= x <= row[2] + margin and row[1] - margin <= y <= row[3] + margin:
+                kept_pairs.append(p)
+                kept_cols.append(c)
+        return kept_pairs, kept_cols
 
     def _locate_few(
         self, px: list[float], py: list[float], margin: list[float], pp: list[int], cols: list[int]

@@ -122,6 +122,37 @@ def test_locating_agrees_with_testing_every_segment(points: list[tuple[float, fl
                 assert getattr(found, name).tolist() == pytest.approx(getattr(expected, name).tolist())
 
 
+@given(
+    st.lists(
+        st.tuples(st.floats(-30.0, 430.0), st.floats(-5.0, 15.0), st.sampled_from([0.0, 0.8, 2.5, np.nan])),
+        min_size=9,
+        max_size=24,
+    )
+)
+def test_crowded_cells_are_located_as_every_candidate_pair_says(
+    points: list[tuple[float, float, float]],
+) -> None:
+    # Many candidate pairs (more than `_locate_few` takes at once) are cut down by the segments'
+    # boxes first; the result must be exactly the exact test's on all of the grid's pairs.
+    frame = LaneFrame(lanes(count=3, length=400.0))
+    xs, ys, reach = (list(column) for column in zip(*points, strict=True))
+    pairs, cols = frame._grid_pairs(xs, ys)
+    expected = frame._locate_pairs(
+        np.array(xs), np.array(ys), np.array(reach), np.array(pairs, dtype=np.int64), np.array(cols)
+    )
+    found = frame.locate_floats(xs, ys, reach)
+    for name in ("point", "lane", "station", "offset", "heading"):
+        assert getattr(found, name).tolist() == getattr(expected, name).tolist()
+
+
+def test_crowded_cells_take_the_box_filter() -> None:
+    frame = LaneFrame(lanes(count=3, length=400.0))
+    xs, ys = [float(x) for x in np.linspace(0.0, 30.0, 12)], [1.75] * 12
+    pairs, cols = frame._grid_pairs(xs, ys)
+    kept, _ = frame._boxed_pairs(xs, ys, [0.0] * 12, pairs, cols)
+    assert len(pairs) > 48 >= len(kept) > 0
+
+
 @pytest.mark.parametrize("far", [4.0e4, 1.0e15, 1.0e300])
 def test_one_absurd_vertex_costs_no_grid_walk(far: float) -> None:
     road = _typo_lanes()
