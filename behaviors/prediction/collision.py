@@ -19,6 +19,7 @@ only objects that pass are predicted exactly; beyond the horizon only once a con
 
 from __future__ import annotations
 
+import bisect
 import functools
 import math
 from collections.abc import Mapping
@@ -652,7 +653,79 @@ _STATION_SLACK = 1e-6
 """Added (m) to how far along its lane a prediction can get: far above the rounding of its stations."""
 
 
+_FEW_LANE_POINTS = 32
+"""Up to this many located lane points, `_deviations` works in plain floats (cheaper than numpy)."""
+
+
 def _deviations(world: World, horizon: float) -> tuple[FloatArray, FloatArray] | None:
+    """`_deviations_reference` for the few lane points of a tick, in plain floats: the same
+    arithmetic element by element (and numpy's ``hypot`` in one call), so the same bounds.
+    Agreement test: ``tests/behaviors/prediction/test_collision.py``."""
+    frame, on = world.lanes, world.object_lanes
+    if frame is None or on is None:
+        return None
+    count = len(on.point)
+    if count == 0 or count > _FEW_LANE_POINTS:
+        return _deviations_reference(world, horizon)
+    objects = world.objects
+    stations, xs, ys, cos_k, sin_k, tail, first, last, running = _frame_lists(frame)
+    points, lanes = on.point.tolist(), on.lane.tolist()
+    located, offsets = on.station.tolist(), on.offset.tolist()
+    ox, oy, velocity = objects.x.tolist(), objects.y.tolist(), objects.velocity.tolist()
+    dx: list[float] = []
+    dy: list[float] = []
+    spans: list[tuple[float, float]] = []
+    for p, lane, station, offset in zip(points, lanes, located, offsets, strict=True):
+        low, high = first[lane], last[lane]
+        k = min(max(bisect.bisect_right(tail, station), low), high)
+        along = station - stations[k]
+        dx.append(xs[k] + along * cos_k[k] - offset * sin_k[k] - ox[p])
+        dy.append(ys[k] + along * sin_k[k] + offset * cos_k[k] - oy[p])
+        travel = abs(velocity[p]) * horizon
+        lo = min(max(bisect.bisect_right(tail, station - travel - _STATION_SLACK), low), high)
+        hi = min(max(bisect.bisect_right(tail, station + travel + _STATION_SLACK), low), high)
+        spans.append((running[hi] - running[lo] + _TURN_SLACK, abs(offset) + 2.0 * travel))
+    off_start = np.hypot(np.array(dx), np.array(dy)).tolist()
+    bounds = [start + reach * turned for start, (turned, reach) in zip(off_start, spans, strict=True)]
+    if not math.isfinite(sum(bounds)):  # none is negative: finite exactly when all are
+        return None  # as `_deviation`'s bound: not finite, so nothing is ruled out
+    shift = [0.0] * len(objects)
+    turn = [0.0] * len(objects)
+    for p, bound, (turned, _) in zip(points, bounds, spans, strict=True):
+        if bound > shift[p]:
+            shift[p] = bound
+        if turned > turn[p]:
+            turn[p] = turned
+    follows = _may_follow_lanes(objects.obstacle_types, objects.velocity).tolist()
+    return (
+        np.array([value if kept else 0.0 for value, kept in zip(shift, follows, strict=True)]),
+        np.array([value if kept else 0.0 for value, kept in zip(turn, follows, strict=True)]),
+    )
+
+
+_Floats = list[float]
+_FrameLists = tuple[_Floats, _Floats, _Floats, _Floats, _Floats, _Floats, list[int], list[int], _Floats]
+
+
+@functools.lru_cache(maxsize=64)
+def _frame_lists(frame: LaneFrame) -> _FrameLists:
+    """The frame's columns `_deviations` reads, as plain lists: stations, segment start points,
+    their cosines and sines (numpy's), and `_turn_sums`."""
+    running, tail, first, last = _turn_sums(frame)
+    return (
+        frame.stations.tolist(),
+        frame.points[:, 0].tolist(),
+        frame.points[:, 1].tolist(),
+        np.cos(frame.segment_heading).tolist(),  # as `LaneFrame.pose` has them
+        np.sin(frame.segment_heading).tolist(),
+        tail.tolist(),
+        first.tolist(),
+        last.tolist(),
+        running.tolist(),
+    )
+
+
+def _deviations_reference(world: World, horizon: float) -> tuple[FloatArray, FloatArray] | None:
     """`_deviation` per object, ``(n,)`` each: the same bound, but each object's own, over the
     segments its prediction can reach within ``horizon``; ``None`` without a lane frame or where a
     bound is not finite (no bound).

@@ -456,6 +456,29 @@ def test_lane_frame_predictions_keep_within_the_bound_of_their_straight_line(
     assert np.all(shifts <= shift + 1e-6) and np.all(turns <= turn + 1e-6)
 
 
+@settings(deadline=None, max_examples=60)
+@given(
+    road=st.sampled_from(sorted(_FRAMED_ROADS)),
+    placed=st.lists(_ON_A_LANE, max_size=8),
+    walker=st.booleans(),
+    horizon=st.sampled_from([0.0, 3.0, 5.0]),
+)
+def test_per_object_deviations_in_plain_floats_agree_with_the_arrays(
+    road: str, placed: list[tuple[int, float, float, float, bool, float]], walker: bool, horizon: float
+) -> None:
+    scenario = _FRAMED_ROADS[road]()
+    states = _on_lanes(ew.frame_of(scenario), placed)
+    rows = [(10 + i, "car", x, y, h, v) for i, (x, y, h, v) in enumerate(states)]
+    if walker and rows:
+        rows[0] = (10, "pedestrian", *states[0][:3], min(abs(states[0][3]), 2.0))
+    w = ew.world(scenario, (0.0, 0.0, 0.0, 10.0), rows, framed=True)
+    found, expected = c._deviations(w, horizon), c._deviations_reference(w, horizon)
+    assert (found is None) == (expected is None)
+    if found is not None and expected is not None:
+        for mine, theirs in zip(found, expected, strict=True):
+            assert mine.tolist() == theirs.tolist()
+
+
 @pytest.mark.slow  # a long campaign: run with -m slow
 @settings(deadline=None, max_examples=400)
 @given(
