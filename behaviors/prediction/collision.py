@@ -677,13 +677,13 @@ def _deviations(world: World, horizon: float) -> tuple[FloatArray, FloatArray] |
     spans: list[tuple[float, float]] = []
     for p, lane, station, offset in zip(points, lanes, located, offsets, strict=True):
         low, high = first[lane], last[lane]
-        k = min(max(bisect.bisect_right(tail, station), low), high)
+        k = bisect.bisect_right(tail, station, low, high)  # clamped to the lane's segments
         along = station - stations[k]
         dx.append(xs[k] + along * cos_k[k] - offset * sin_k[k] - ox[p])
         dy.append(ys[k] + along * sin_k[k] + offset * cos_k[k] - oy[p])
         travel = abs(velocity[p]) * horizon
-        lo = min(max(bisect.bisect_right(tail, station - travel - _STATION_SLACK), low), high)
-        hi = min(max(bisect.bisect_right(tail, station + travel + _STATION_SLACK), low), high)
+        lo = bisect.bisect_right(tail, station - travel - _STATION_SLACK, low, high)
+        hi = bisect.bisect_right(tail, station + travel + _STATION_SLACK, low, high)
         spans.append((running[hi] - running[lo] + _TURN_SLACK, abs(offset) + 2.0 * travel))
     off_start = np.hypot(np.array(dx), np.array(dy)).tolist()
     bounds = [start + reach * turned for start, (turned, reach) in zip(off_start, spans, strict=True)]
