@@ -25,6 +25,7 @@ from typing import Literal
 
 import numpy as np
 import shapely
+from shapely.geometry.base import BaseGeometry
 
 from arbitration import Condition, Domain, Situation, Variable, boolean, integer, real
 from arbitration.conditions import BooleanVariable, NumericVariable, Value
@@ -464,6 +465,34 @@ class _NextIntersection:
     pedestrian: bool
 
 
+_WAY_AREAS: dict[tuple[int, tuple[int, ...]], tuple[object, BaseGeometry]] = {}
+"""`_way_area` by network and way: a way through an intersection is asked about many ticks in a row."""
+
+
+def _way_area(world: World, way: tuple[int, ...]) -> BaseGeometry:
+    """The lanelets of ``way`` united and grown by `PEDESTRIAN_MARGIN <behaviors.parameters>`
+    (prepared): the map is frozen, so the same way is built once, not every tick."""
+    network = world.network
+    key = (id(network), way)
+    cached = _WAY_AREAS.get(key)
+    if cached is not None and cached[0] is network:
+        return cached[1]
+    area = _way_area_reference(world, way)
+    shapely.prepare(area)
+    if len(_WAY_AREAS) > 256:
+        _WAY_AREAS.clear()
+    _WAY_AREAS[key] = (network, area)
+    return area
+
+
+def _way_area_reference(world: World, way: tuple[int, ...]) -> BaseGeometry:
+    """`_way_area` built anew: the union of the way's lanelets, buffered."""
+    area: BaseGeometry = shapely.union_all([world.network.polygon(lid) for lid in way]).buffer(
+        p.PEDESTRIAN_MARGIN
+    )
+    return area
+
+
 def _pedestrian_on_way(world: World, way: list[int]) -> bool:
     """Whether a pedestrian stands on the lanelets ``way`` (the ego's way through an intersection)
     or, walking at constant velocity, steps onto them within `PEDESTRIAN_HORIZON`."""
@@ -471,7 +500,7 @@ def _pedestrian_on_way(world: World, way: list[int]) -> bool:
     walking = [k for k, kind in enumerate(objects.obstacle_types) if kind == "pedestrian"]
     if not walking or not way:
         return False
-    area = shapely.union_all([world.network.polygon(lid) for lid in way]).buffer(p.PEDESTRIAN_MARGIN)
+    area = _way_area(world, tuple(way))
     times = objects.prediction_times(p.PEDESTRIAN_HORIZON, DEFAULT_PREDICTION_STEP)
     for k in walking:
         heading, speed = float(objects.heading[k]), float(objects.velocity[k])

@@ -7,7 +7,11 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+import numpy as np
 import pytest
+import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 
 import tests.worlds as tw
 from behaviors.graphs import automated_driving, situation
@@ -81,3 +85,19 @@ def test_the_red_light_stop_lies_at_the_line() -> None:
     closest = max(t.ego.x + front for t in red)
     assert ENTRY - 4.0 < closest < ENTRY  # it rolled up to the line (the stop lies 1 m before it)
     assert abs(red[-1].ego.velocity) < 0.5  # nearly stopped there when the light turned green
+
+
+@given(st.lists(st.tuples(st.floats(80.0, 125.0), st.floats(-20.0, 25.0)), min_size=1, max_size=30))
+def test_the_kept_way_area_holds_the_points_a_fresh_one_holds(points: list[tuple[float, float]]) -> None:
+    # The way's area is built once per network and way (and prepared); it must be the fresh union.
+    from behaviors.situation import _way_area, _way_area_reference
+
+    seen = world(_crossing(6.0, -math.pi / 2), Pose(60.0, 1.75, 0.0), velocity=8.0)
+    ways = [(lid,) for lid in seen.network.ids] + [tuple(sorted(seen.network.ids))]
+    x, y = (np.array(column) for column in zip(*points, strict=True))
+    for way in ways:
+        kept = _way_area(seen, way)
+        assert _way_area(seen, way) is kept
+        fresh = _way_area_reference(seen, way)
+        assert kept.equals_exact(fresh, 0.0)
+        assert shapely.contains_xy(kept, x, y).tolist() == shapely.contains_xy(fresh, x, y).tolist()
