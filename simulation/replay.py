@@ -159,6 +159,8 @@ class Replay:
             self._heading[i, dense] = np.interp(dense, steps, np.unwrap(filled))
             self._velocity[i, dense] = np.interp(dense, steps, speeds)
 
+        self._table: tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray] | None = None
+
     def __len__(self) -> int:
         return len(self.ids)
 
@@ -200,7 +202,47 @@ class Replay:
 
     def moving_boxes(self, time: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
         """`boxes` with the velocities of `at` beside them, from one interpolation (the simulator's
-        objects need both every step)."""
+        objects need both every step).
+
+        At a recorded step (no blending: the simulator's step is the scenario's, the usual case) the
+        columns come from `_step_table`, computed once for every recorded step; elsewhere from
+        `_moving_boxes_reference`. Agreement test: ``tests/simulation/test_replay.py``.
+        """
+        n, size = self._x.shape
+        if n and size:
+            tau = time / self.scenario_dt - self.first_step
+            lower = math.floor(tau + 1e-9)
+            fraction = min(max(tau - lower, 0.0), 1.0) if lower < tau else 0.0
+            if 0 <= lower < size and (fraction == 0.0 or lower + 1 >= size):
+                cx, cy, heading, velocity, present = self._step_table()
+                return (
+                    cx[:, lower].copy(),
+                    cy[:, lower].copy(),
+                    heading[:, lower].copy(),
+                    velocity[:, lower].copy(),
+                    present[:, lower].copy(),
+                )
+        return self._moving_boxes_reference(time)
+
+    def _step_table(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+        """`_moving_boxes_reference` at every recorded step at once, ``(n, steps)`` each: the same
+        element-wise arithmetic on the whole grid, made on first use (the grid is fixed)."""
+        table = self._table
+        if table is None:
+            x, y = self._x, self._y
+            present = np.isfinite(x) & np.isfinite(y)
+            h = np.where(present, self._heading, 0.0)
+            cos, sin = np.cos(h), np.sin(h)
+            along, across = self.offset[:, 0:1], self.offset[:, 1:2]
+            cx = x + along * cos - across * sin
+            cy = y + along * sin + across * cos
+            table = self._table = (cx, cy, self._heading, self._velocity, present)
+        return table
+
+    def _moving_boxes_reference(
+        self, time: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, BoolArray]:
+        """`moving_boxes` from `at` at each call: the plain way."""
         x, y, heading, velocity, present = self.at(time)
         h = np.where(present, heading, 0.0)
         cos, sin = np.cos(h), np.sin(h)

@@ -88,3 +88,19 @@ def test_between_samples_positions_are_interpolated() -> None:
     assert present[0]
     assert x[0] == pytest.approx(0.5 * (a.point[0] + b.point[0]))
     assert y[0] == pytest.approx(0.5 * (a.point[1] + b.point[1]))
+
+
+@pytest.mark.parametrize("path", WITH_TRAJECTORIES[:6], ids=lambda p: p.stem)
+def test_the_step_table_gives_the_plain_boxes(path: Path) -> None:
+    # Every recorded step (and times between, before and after them) as `at` and the box offset give.
+    scenario = read(path)
+    replay = Replay(recorded(scenario), scenario.time_step)
+    dt = scenario.time_step
+    size = replay._x.shape[1]
+    times = [(replay.first_step + k) * dt for k in range(-2, size + 2)]
+    times += [(replay.first_step + k + 0.37) * dt for k in range(-1, size + 1, 7)]
+    for time in times:
+        found, expected = replay.moving_boxes(time), replay._moving_boxes_reference(time)
+        for mine, theirs in zip(found, expected, strict=True):
+            assert mine.dtype == theirs.dtype and mine.flags.writeable
+            np.testing.assert_array_equal(mine, theirs)
