@@ -12,6 +12,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, fields
 from itertools import repeat
+from operator import call
 from typing import Any, Literal, TypeAlias, TypeVar, cast
 
 import numpy as np
@@ -60,6 +61,7 @@ __all__ = [
     "lanelet_polygons",
     "polygon_geometries",
     "unchecked",
+    "unchecked_one",
 ]
 
 Vertices: TypeAlias = npt.NDArray[np.float64]
@@ -433,7 +435,7 @@ _consume: Callable[[Iterable[object]], None] = deque[object](maxlen=0).extend
 
 def unchecked(cls: type[_T], n: int, *columns: Iterable[object]) -> list[_T]:
     """``n`` instances of the value type ``cls`` built from one column of values per field, in
-    field order, without ``__init__`` or ``__post_init__``: the one way to build a value unchecked.
+    field order, without ``__init__`` or ``__post_init__`` (``unchecked_one`` builds a single one).
 
     For readers that have validated whole columns at once (finite numbers, read-only ``(2,)``
     float arrays as points, ordered intervals, positive sizes); each column holds at least ``n``
@@ -453,6 +455,27 @@ def unchecked(cls: type[_T], n: int, *columns: Iterable[object]) -> list[_T]:
     for setter, column in zip(setters, columns, strict=True):
         _consume(map(setter, instances, column))
     return instances
+
+
+def unchecked_one(cls: type[_T], *values: object) -> _T:
+    """One instance of the value type ``cls`` from its field values in field order, unchecked as
+    by ``unchecked``: for a reader that builds values one at a time and has already made sure of
+    what ``__post_init__`` checks and normalises (a frozen value's ``__init__`` costs a call per
+    field; this, one pass over the fields).
+
+    Examples
+    --------
+    >>> unchecked_one(Interval, 0.0, 1.0)
+    Interval(start=0.0, end=1.0)
+    """
+    setters = _SETTERS.get(cls)
+    if setters is None:
+        setters = _SETTERS[cls] = tuple(getattr(cls, f.name).__set__ for f in fields(cls))  # type: ignore[arg-type]
+    if len(values) != len(setters):
+        raise TypeError(f"{cls.__name__} has {len(setters)} fields, got {len(values)} values")
+    instance: _T = object.__new__(cls)
+    _consume(map(call, setters, repeat(instance), values))
+    return instance
 
 
 @dataclass(frozen=True, slots=True, eq=False)

@@ -32,7 +32,7 @@ from lxml import etree
 
 from scenario_library.commonroad import _bulk
 from scenario_library.commonroad.errors import ScenarioFormatError, ScenarioWarning
-from scenario_library.commonroad.lexical import is_decimal, is_integer
+from scenario_library.commonroad.lexical import DECIMAL_CHARACTERS, is_decimal, is_integer
 from scenario_library.commonroad.model import (
     PLACEHOLDER_DATE,
     SCENARIO_TAGS,
@@ -66,6 +66,7 @@ from scenario_library.commonroad.model import (
     TrafficSign,
     TrafficSignElement,
     Vertices,
+    unchecked_one,
 )
 from scenario_library.commonroad.plausibility import (
     MAX_COORDINATE,
@@ -87,6 +88,8 @@ SUPPORTED_VERSIONS = ("2018b", "2020a")
 _Element = etree._Element
 
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
+_QUANTITY_FIELDS = tuple(name for name, _ in STATE_QUANTITIES)
+"""``State``'s quantity fields in field order (between ``position`` and ``extra``)."""
 _STATE_EXTRA = frozenset(
     {
         "rollAngle",
@@ -192,6 +195,10 @@ _BOOLEANS = {"true": True, "1": True, "false": False, "0": False}
 
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
+_DECIMAL_TEXT = DECIMAL_CHARACTERS.decode("ascii")
+"""Stripping these leaves nothing of a text made of them alone: one C call instead of the regular
+expression for the common case (``lexical.only_characters``)."""
+_isfinite = math.isfinite
 
 
 def read(path: str | os.PathLike[str], strict: bool = False, *, max_size: int = MAX_FILE_SIZE) -> Scenario:
@@ -369,6 +376,9 @@ class _Reader:
         self.path = path
         self.strict = strict
         self.fast = fast  # offer bounds, polygons and trajectories to ``_bulk`` first
+        # Values whose fields the reader has checked are built unchecked; the reference reading
+        # builds them with their checking constructors (the agreement tests compare the two).
+        self.make: Callable[..., Any] = unchecked_one if fast else _checked
         self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
@@ -410,9 +420,10 @@ class _Reader:
 
     def text(self, element: _Element) -> str:
         text = element.text
-        if text is None or not text.strip():
+        stripped = text.strip() if text is not None else ""
+        if not stripped:
             self.error(element, "missing text")
-        return text.strip()
+        return stripped
 
     def number(self, element: _Element) -> float:
         text = element.text
@@ -422,10 +433,10 @@ class _Reader:
             value = float(text)
         except ValueError:
             self.error(element, f"not a number: {text.strip()[:40]!r}")
-        if not math.isfinite(value):
+        if not _isfinite(value):
             self.error(element, f"non-finite number {text.strip()[:40]!r}")
-        if not is_decimal(text):
-            self.lexical(element, text, "decimal")
+        if text.strip(_DECIMAL_TEXT) and not is_decimal(text):  # within these characters, what
+            self.lexical(element, text, "decimal")  # ``float`` accepts is an xs:decimal (lexical)
         return value
 
     def lexical(self, element: _Element, text: str, kind: str) -> None:
@@ -507,7 +518,8 @@ class _Reader:
         low, high = self.number(start), self.number(end)
         if low > high:
             self.error(element, f"interval start {low} exceeds end {high}")
-        return Interval(low, high)
+        interval: Interval = self.make(Interval, low, high)
+        return interval
 
     def time(self, element: _Element) -> TimeStep:
         parts = _children(element)
@@ -525,7 +537,8 @@ class _Reader:
             self.error(start, f"negative time step {low}")
         if low > high:
             self.error(element, f"interval start {low} exceeds end {high}")
-        return Interval(low, high)
+        interval: Interval = self.make(Interval, low, high)
+        return interval
 
     def reference(self, element: _Element, kind: str) -> int:
         text = element.get("ref")
@@ -574,7 +587,8 @@ class _Reader:
 
     def polygon(self, element: _Element) -> Polygon:
         vertices = _bulk.polygon(element) if self.fast else None
-        return Polygon(vertices if vertices is not None else self.points(element, 3))
+        polygon: Polygon = self.make(Polygon, vertices if vertices is not None else self.points(element, 3))
+        return polygon
 
     def points(self, element: _Element, minimum: int) -> Vertices:
         rows = [self.point(p) for p in element.iterchildren("point")]
@@ -594,20 +608,24 @@ class _Reader:
         parts = _children(element)
         center = parts.get("center")
         orientation = parts.get("orientation")
-        return Rectangle(
+        rectangle: Rectangle = self.make(
+            Rectangle,
             self.positive(self.required(element, parts, "length")),
             self.positive(self.required(element, parts, "width")),
             self.point(center) if center is not None else _ORIGIN,
             self.number(orientation) if orientation is not None else 0.0,
         )
+        return rectangle
 
     def circle(self, element: _Element) -> Circle:
         parts = _children(element)
         center = parts.get("center")
-        return Circle(
+        circle: Circle = self.make(
+            Circle,
             self.positive(self.required(element, parts, "radius")),
             self.point(center) if center is not None else _ORIGIN,
         )
+        return circle
 
     def simple_shape(self, element: _Element) -> Rectangle | Circle | Polygon | None:
         tag = element.tag
@@ -670,7 +688,9 @@ class _Reader:
                 self.warn(child, f"unknown state element <{tag}> ignored", once="state")
         if time is None:
             self.error(element, "missing <time>")
-        return State(time, position, **values, extra=tuple(extra))
+        # the position is a read-only (2,) float array (``point``), a shape or lanelets
+        state: State = self.make(State, time, position, *map(values.get, _QUANTITY_FIELDS), tuple(extra))
+        return state
 
     def signal_state(self, element: _Element) -> SignalState:
         time: TimeStep | None = None
@@ -694,7 +714,8 @@ class _Reader:
                 self.warn(occupancy, f"unknown element <{occupancy.tag}> ignored")
                 continue
             result.append(
-                Occupancy(
+                self.make(
+                    Occupancy,
                     self.time(self.child(occupancy, "time")),
                     self.shape(self.child(occupancy, "shape")),
                 )
@@ -1321,6 +1342,11 @@ class _Reader:
             else:
                 self.error(element, f"reference to undefined {kind} {ref}")
         return dangling
+
+
+def _checked(cls: Callable[..., Any], *values: object) -> Any:
+    """The value built by its own constructor, with every check (the reference reading)."""
+    return cls(*values)
 
 
 def _drop_dangling(fields: dict[str, Any], dangling: set[tuple[str, int]]) -> None:
