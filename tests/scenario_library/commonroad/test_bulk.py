@@ -3,6 +3,7 @@ documents, they are the ones taken on regular files, and they step aside for any
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +43,44 @@ def test_fast_and_reference_reading_agree_on_real_files(path: Path) -> None:
     reference = _outcome(lambda: _reference(data))
     assert fast == reference
     assert fast[0] == "scenario"
+
+
+def _values(value: object) -> list[object]:
+    """Every value object in ``value`` (a model value, a tuple or a mapping of them), nested ones
+    included."""
+    found: list[object] = []
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        found.append(value)
+        for each in dataclasses.fields(value):
+            found += _values(getattr(value, each.name))
+    elif isinstance(value, tuple | list):
+        for each in value:
+            found += _values(each)
+    elif hasattr(value, "values") and not isinstance(value, np.ndarray):
+        for each in value.values():  # type: ignore[attr-defined]
+            found += _values(each)
+    return found
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_values_built_unchecked_are_as_their_constructors_leave_them(path: Path) -> None:
+    """The reader builds checked values without ``__init__`` (``model.unchecked``, ``unchecked_one``): built
+    again by the constructor, each is equal and keeps its very arrays (already read-only float
+    arrays of the right shape, which ``__post_init__`` would otherwise have made)."""
+    scenario = read_bytes(path.read_bytes(), source="test.xml")
+    values = _values(
+        tuple(scenario.lanelets.values())
+        + tuple(scenario.obstacles.values())
+        + tuple(scenario.planning_problems.values())
+    )
+    assert values
+    for value in values:
+        rebuilt = dataclasses.replace(value)  # type: ignore[type-var]
+        assert rebuilt == value
+        for each in dataclasses.fields(value):  # type: ignore[arg-type]
+            given = getattr(value, each.name)
+            if isinstance(given, np.ndarray):
+                assert getattr(rebuilt, each.name) is given and not given.flags.writeable
 
 
 @settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

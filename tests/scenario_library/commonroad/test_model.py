@@ -32,6 +32,7 @@ from scenario_library.commonroad.model import (
     lanelet_polygons,
     polygon_geometries,
     unchecked,
+    unchecked_one,
 )
 
 from .support import shared_file_params
@@ -118,6 +119,17 @@ def test_unchecked_equals_checked_constructors() -> None:
 def test_unchecked_needs_one_column_per_field() -> None:
     with pytest.raises(TypeError, match="Interval has 2 fields, got 1 columns"):
         unchecked(Interval, 1, [0.0])
+
+
+def test_unchecked_one_equals_checked_constructors() -> None:
+    point = np.array([1.0, 2.0])
+    point.flags.writeable = False
+    nones = [None] * (len(STATE_QUANTITIES) - 1)
+    assert unchecked_one(State, 3, point, 0.5, *nones, ()) == State(3, point, orientation=0.5)
+    assert unchecked_one(Interval, 0.0, 1.0) == Interval(0.0, 1.0)
+    assert repr(unchecked_one(Rectangle, 4.0, 2.0, point, 0.1)) == repr(Rectangle(4.0, 2.0, point, 0.1))
+    with pytest.raises(TypeError, match="Interval has 2 fields, got 1 values"):
+        unchecked_one(Interval, 0.0)
 
 
 def test_obstacle_state_lookup() -> None:
