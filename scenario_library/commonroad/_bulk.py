@@ -431,12 +431,17 @@ _PLANS: dict[bytes, _Plan | None] = {}
 _MAX_PLANS = 256
 
 
-def _skeleton(element: _Element) -> tuple[bytes, bytes]:
+def _skeleton(element: _Element) -> tuple[str, bytes] | None:
     """The element serialized (no tail) and its skeleton: the serialization less every character
     a number may hold, which leaves the tags and their order and, of every leaf, ``<x></x>`` for
-    a number (an empty leaf serializes as ``<x/>``)."""
-    xml = etree.tostring(element, with_tail=False)
-    return xml, xml.translate(None, DECIMAL_CHARACTERS)
+    a number (an empty leaf serializes as ``<x/>``); ``None`` if the serialization is not ASCII.
+
+    Serialized to a ``str`` (quicker than to ASCII bytes and decoding those), which for an ASCII
+    document is the same text; anything else is left to the reference."""
+    xml = etree.tostring(element, with_tail=False, encoding="unicode")
+    if not xml.isascii():
+        return None
+    return xml, xml.encode("ascii").translate(None, DECIMAL_CHARACTERS)
 
 
 def _plan(state: _Element) -> _Plan | None:
@@ -515,8 +520,11 @@ def trajectory(element: _Element) -> list[State] | None:
     first = element[0]
     if first.tag != "state":
         return None
-    xml, skeleton = _skeleton(element)
-    state = _skeleton(first)[1]
+    serialized, first_serialized = _skeleton(element), _skeleton(first)
+    if serialized is None or first_serialized is None:
+        return None
+    xml, skeleton = serialized
+    state = first_serialized[1]
     if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
         return None
     if state not in _PLANS:
@@ -526,7 +534,7 @@ def trajectory(element: _Element) -> list[State] | None:
     plan = _PLANS[state]
     if plan is None:
         return None
-    texts = _TEXT_RUNS.findall(xml.decode("ascii"))
+    texts = _TEXT_RUNS.findall(xml)
     if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
         return None
     numbers = decimals(texts)

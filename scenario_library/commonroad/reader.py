@@ -829,13 +829,13 @@ class _Reader:
                 element,
                 f"left bound has {len(left)} points, right bound {len(right)}; they must match",
             )
-        for name, refs in (("successor", successors), ("predecessor", predecessors)):
-            if identifier in refs:
-                self.warn(element, f"lanelet {identifier} is its own {name}", once="self-reference")
-        for side in ("left", "right"):
-            if fields.get(f"adjacent_{side}") == identifier:
-                reason = f"lanelet {identifier} is adjacent to itself ({side})"
-                self.warn(element, reason, once="self-reference")
+        if (
+            identifier in successors
+            or identifier in predecessors
+            or fields.get("adjacent_left") == identifier
+            or fields.get("adjacent_right") == identifier
+        ):
+            self.self_references(element, fields, successors, predecessors)
         if not types:
             if not declared_2018b:
                 self.warn(element, "lanelet without <laneletType>; taken as unknown", once="type")
@@ -851,6 +851,19 @@ class _Reader:
         fields["traffic_signs"] = tuple(signs)
         fields["traffic_lights"] = tuple(lights)
         return _PendingLanelet(element, fields, speed_limit_text)
+
+    def self_references(
+        self, element: _Element, fields: dict[str, Any], successors: list[int], predecessors: list[int]
+    ) -> None:
+        """Warn about a lanelet that refers to itself (the rare case, checked apart)."""
+        identifier = fields["lanelet_id"]
+        for name, refs in (("successor", successors), ("predecessor", predecessors)):
+            if identifier in refs:
+                self.warn(element, f"lanelet {identifier} is its own {name}", once="self-reference")
+        for side in ("left", "right"):
+            if fields.get(f"adjacent_{side}") == identifier:
+                reason = f"lanelet {identifier} is adjacent to itself ({side})"
+                self.warn(element, reason, once="self-reference")
 
     def traffic_sign(self, element: _Element) -> TrafficSign:
         identifier = self.identifier(element, "trafficSign")
