@@ -41,7 +41,7 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["Bounds", "bound", "bounds", "decimals", "lanelets", "polygon", "trajectory"]
+__all__ = ["Bounds", "bound", "bounds", "decimals", "lanelets", "polygon", "polygons", "trajectory"]
 
 _Element = etree._Element
 Column = list[Any]
@@ -55,7 +55,9 @@ _TEXT_RUNS = re.compile(">([^<]+)<")
 """The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
 _X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
-_CROWDED = etree.XPath("boolean(point/*[3])")
+_CROWDED = etree.XPath("boolean(point/*[3] | point/x[2] | point/y[2])")
+"""A point with a third child, or with two ``x`` or two ``y`` (two of one in one point and two of
+the other in another would leave the counts of ``x`` and ``y`` texts right)."""
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
 
@@ -224,6 +226,58 @@ def polygon(element: _Element) -> Vertices | None:
     """A ``polygon`` of three or more points and nothing else."""
     n = len(element)
     return _points(element, n) if n >= 3 else None
+
+
+_POLYGONS = "*/shape/polygon | */occupancySet/occupancy/shape/polygon"
+"""The polygons of obstacle shapes and occupancies, where a document has most of its polygons."""
+_POLYGON_ELEMENTS = etree.XPath(_POLYGONS)
+_POLYGON_XS = etree.XPath(" | ".join(f"{path}/point/x/text()" for path in _POLYGONS.split(" | ")))
+_POLYGON_YS = etree.XPath(" | ".join(f"{path}/point/y/text()" for path in _POLYGONS.split(" | ")))
+_POLYGONS_IRREGULAR = etree.XPath(
+    "boolean("
+    + " | ".join(
+        f"{path}/*[not(self::point)] | {path}/point/*[3] | {path}/point/x[2] | {path}/point/y[2]"
+        f" | {path}/point/*/* | {path}/point/*/node()[2]"
+        for path in _POLYGONS.split(" | ")
+    )
+    + ")"
+)
+
+
+def polygons(root: _Element) -> dict[_Element, Vertices]:
+    """The vertices of every obstacle shape and occupancy polygon of the document ``root`` (as
+    ``polygon`` reads one), by polygon element, in three queries for all of them instead of three
+    per polygon; empty if there is none or any is irregular (each is then read on its own).
+
+    Regular: every polygon has three or more children, all of them points; no point has a third
+    child, a second ``x`` or a second ``y``; no coordinate has an element child or a second node.
+    Then as many ``x`` texts as points (and as many ``y`` texts) means that every point holds
+    exactly one ``x`` and one ``y``, each with one text, so that each polygon's share of the texts,
+    in document order, is its number of children. (A union's nodes come in document order, and a
+    polygon is never inside another one.)
+    """
+    elements = cast(list[_Element], _POLYGON_ELEMENTS(root))
+    if not elements:
+        return {}
+    counts = [len(element) for element in elements]
+    if min(counts) < 3 or _POLYGONS_IRREGULAR(root):
+        return {}
+    total = sum(counts)
+    xs = cast(list[str], _POLYGON_XS(root))
+    ys = cast(list[str], _POLYGON_YS(root))
+    if len(xs) != total or len(ys) != total:
+        return {}
+    numbers = decimals(xs + ys)
+    if numbers is None:
+        return {}
+    table = numbers.reshape(2, total).T.copy()
+    table.setflags(write=False)
+    found: dict[_Element, Vertices] = {}
+    offset = 0
+    for element, n in zip(elements, counts, strict=True):
+        found[element] = table[offset : offset + n]
+        offset += n
+    return found
 
 
 class _Table:

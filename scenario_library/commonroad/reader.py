@@ -380,6 +380,7 @@ class _Reader:
         # builds them with their checking constructors (the agreement tests compare the two).
         self.make: Callable[..., Any] = unchecked_one if fast else _checked
         self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
+        self.polygons: dict[_Element, Vertices] = {}  # obstacles' and occupancies', likewise
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -586,7 +587,9 @@ class _Reader:
         return array
 
     def polygon(self, element: _Element) -> Polygon:
-        vertices = _bulk.polygon(element) if self.fast else None
+        vertices = self.polygons.get(element)
+        if vertices is None and self.fast:
+            vertices = _bulk.polygon(element)
         polygon: Polygon = self.make(Polygon, vertices if vertices is not None else self.points(element, 3))
         return polygon
 
@@ -1165,6 +1168,7 @@ class _Reader:
         self.version = version
         if self.fast:
             self.bounds = _bulk.bounds(root) or self.bounds
+            self.polygons = _bulk.polygons(root)
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")

@@ -193,6 +193,56 @@ def test_polygon_needs_three_plain_points() -> None:
     assert _bulk.polygon(etree.fromstring(f"<polygon>{point(0, 0)}{point(1, 0)}</polygon>")) is None
 
 
+def _static_polygon(obstacle_id: int, points: str) -> str:
+    return (
+        f'<staticObstacle id="{obstacle_id}"><type>parkedVehicle</type><shape><polygon>{points}</polygon>'
+        "</shape>" + state(0, tag="initialState") + "</staticObstacle>"
+    )
+
+
+_TRIANGLE = point(0, 0) + point(4, 0) + point(4, 2)
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_document_polygons_are_those_read_one_by_one(path: Path) -> None:
+    root = parse_safely(path.read_bytes(), path.name)
+    found = _bulk.polygons(root)
+    assert set(found) <= set(root.xpath(_bulk._POLYGONS))
+    for element, vertices in found.items():
+        alone = _bulk.polygon(element)
+        assert alone is not None and alone.tolist() == vertices.tolist() and not vertices.flags.writeable
+    if path.name == "ZAM_Loading_Bay-1_1_T.xml":
+        assert len(found) == 67
+
+
+@pytest.mark.parametrize(
+    "irregular",
+    [
+        point(0, 0) + point(4, 0),  # two points
+        _TRIANGLE + "<junk/>",
+        _TRIANGLE.replace("<y>2</y>", "<y>2</y><z>1</z>"),
+        _TRIANGLE.replace("<x>0</x><y>0</y>", "<x>0</x><x>0</x>"),
+        # two x in one point, two y in the next: the counts cancel out
+        _TRIANGLE.replace("<x>0</x><y>0</y>", "<x>0</x><x>0</x>").replace(
+            "<x>4</x><y>0</y>", "<y>4</y><y>0</y>"
+        ),
+        _TRIANGLE.replace("<x>4</x>", "<x>4<b/></x>"),
+        _TRIANGLE.replace("<x>4</x>", "<x/>"),
+        _TRIANGLE.replace("<x>4</x>", "<x>1e3</x>"),
+        _TRIANGLE.replace("<x>4</x>", f"<x>{MAX_COORDINATE * 2}</x>"),
+    ],
+)
+def test_document_polygons_step_aside_when_one_is_irregular(irregular: str) -> None:
+    data = doc(lanelet(1), _static_polygon(20, _TRIANGLE), _static_polygon(21, irregular), planning_problem())
+    root = parse_safely(data, "test.xml")
+    assert _bulk.polygons(root) == {}
+    assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
+    regular = doc(
+        lanelet(1), _static_polygon(20, _TRIANGLE), _static_polygon(21, _TRIANGLE), planning_problem()
+    )
+    assert len(_bulk.polygons(parse_safely(regular, "test.xml"))) == 2
+
+
 def _trajectory(*last: str) -> etree._Element:
     """A trajectory of regular states at 1 ... 9, then ``last``."""
     regular = "".join(state(step, float(step)) for step in range(1, 10))
