@@ -879,7 +879,7 @@ class _Reader:
             if tag == "trafficSignElement":
                 sign_id = self.text(self.child(child, "trafficSignID"))
                 values = tuple((v.text or "").strip() for v in child.iterchildren("additionalValue"))
-                elements.append(TrafficSignElement(sign_id, values))
+                elements.append(self.make(TrafficSignElement, sign_id, values))
             elif tag == "position":
                 position = self.point(self.child(child, "point"))
             elif tag == "virtual":
@@ -890,7 +890,8 @@ class _Reader:
                 self.warn(child, f"unknown traffic sign element <{tag}> ignored", once="sign")
         if not elements:
             self.error(element, "missing <trafficSignElement>")
-        return TrafficSign(identifier, tuple(elements), position, virtual)
+        sign: TrafficSign = self.make(TrafficSign, identifier, tuple(elements), position, virtual)
+        return sign
 
     def traffic_light(self, element: _Element) -> TrafficLight:
         identifier = self.identifier(element, "trafficLight")
@@ -1030,7 +1031,8 @@ class _Reader:
             if "signalSeries" in parts
             else ()
         )
-        return Obstacle(
+        obstacle: Obstacle = self.make(
+            Obstacle,
             identifier,
             kind,
             obstacle_type,
@@ -1041,6 +1043,7 @@ class _Reader:
             initial_signal,
             series,
         )
+        return obstacle
 
     def trajectory(self, element: _Element, identifier: int, initial: State | None) -> tuple[State, ...]:
         states = _bulk.trajectory(element) if self.fast else None

@@ -70,6 +70,7 @@ def test_values_built_unchecked_are_as_their_constructors_leave_them(path: Path)
     scenario = read_bytes(path.read_bytes(), source="test.xml")
     values = _values(
         tuple(scenario.lanelets.values())
+        + tuple(scenario.traffic_signs.values())
         + tuple(scenario.obstacles.values())
         + tuple(scenario.planning_problems.values())
     )
