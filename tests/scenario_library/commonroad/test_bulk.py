@@ -3,6 +3,7 @@ documents, they are the ones taken on regular files, and they step aside for any
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +43,45 @@ def test_fast_and_reference_reading_agree_on_real_files(path: Path) -> None:
     reference = _outcome(lambda: _reference(data))
     assert fast == reference
     assert fast[0] == "scenario"
+
+
+def _values(value: object) -> list[object]:
+    """Every value object in ``value`` (a model value, a tuple or a mapping of them), nested ones
+    included."""
+    found: list[object] = []
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        found.append(value)
+        for each in dataclasses.fields(value):
+            found += _values(getattr(value, each.name))
+    elif isinstance(value, tuple | list):
+        for each in value:
+            found += _values(each)
+    elif hasattr(value, "values") and not isinstance(value, np.ndarray):
+        for each in value.values():  # type: ignore[attr-defined]
+            found += _values(each)
+    return found
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_values_built_unchecked_are_as_their_constructors_leave_them(path: Path) -> None:
+    """The reader builds checked values without ``__init__`` (``model.unchecked``, ``unchecked_one``): built
+    again by the constructor, each is equal and keeps its very arrays (already read-only float
+    arrays of the right shape, which ``__post_init__`` would otherwise have made)."""
+    scenario = read_bytes(path.read_bytes(), source="test.xml")
+    values = _values(
+        tuple(scenario.lanelets.values())
+        + tuple(scenario.traffic_signs.values())
+        + tuple(scenario.obstacles.values())
+        + tuple(scenario.planning_problems.values())
+    )
+    assert values
+    for value in values:
+        rebuilt = dataclasses.replace(value)  # type: ignore[type-var]
+        assert rebuilt == value
+        for each in dataclasses.fields(value):  # type: ignore[arg-type]
+            given = getattr(value, each.name)
+            if isinstance(given, np.ndarray):
+                assert getattr(rebuilt, each.name) is given and not given.flags.writeable
 
 
 @settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
@@ -152,6 +192,56 @@ def test_polygon_needs_three_plain_points() -> None:
     vertices = _bulk.polygon(square)
     assert vertices is not None and vertices.shape == (3, 2)
     assert _bulk.polygon(etree.fromstring(f"<polygon>{point(0, 0)}{point(1, 0)}</polygon>")) is None
+
+
+def _static_polygon(obstacle_id: int, points: str) -> str:
+    return (
+        f'<staticObstacle id="{obstacle_id}"><type>parkedVehicle</type><shape><polygon>{points}</polygon>'
+        "</shape>" + state(0, tag="initialState") + "</staticObstacle>"
+    )
+
+
+_TRIANGLE = point(0, 0) + point(4, 0) + point(4, 2)
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_document_polygons_are_those_read_one_by_one(path: Path) -> None:
+    root = parse_safely(path.read_bytes(), path.name)
+    found = _bulk.polygons(root)
+    assert set(found) <= set(root.xpath(_bulk._POLYGONS))
+    for element, vertices in found.items():
+        alone = _bulk.polygon(element)
+        assert alone is not None and alone.tolist() == vertices.tolist() and not vertices.flags.writeable
+    if path.name == "ZAM_Loading_Bay-1_1_T.xml":
+        assert len(found) == 67
+
+
+@pytest.mark.parametrize(
+    "irregular",
+    [
+        point(0, 0) + point(4, 0),  # two points
+        _TRIANGLE + "<junk/>",
+        _TRIANGLE.replace("<y>2</y>", "<y>2</y><z>1</z>"),
+        _TRIANGLE.replace("<x>0</x><y>0</y>", "<x>0</x><x>0</x>"),
+        # two x in one point, two y in the next: the counts cancel out
+        _TRIANGLE.replace("<x>0</x><y>0</y>", "<x>0</x><x>0</x>").replace(
+            "<x>4</x><y>0</y>", "<y>4</y><y>0</y>"
+        ),
+        _TRIANGLE.replace("<x>4</x>", "<x>4<b/></x>"),
+        _TRIANGLE.replace("<x>4</x>", "<x/>"),
+        _TRIANGLE.replace("<x>4</x>", "<x>1e3</x>"),
+        _TRIANGLE.replace("<x>4</x>", f"<x>{MAX_COORDINATE * 2}</x>"),
+    ],
+)
+def test_document_polygons_step_aside_when_one_is_irregular(irregular: str) -> None:
+    data = doc(lanelet(1), _static_polygon(20, _TRIANGLE), _static_polygon(21, irregular), planning_problem())
+    root = parse_safely(data, "test.xml")
+    assert _bulk.polygons(root) == {}
+    assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
+    regular = doc(
+        lanelet(1), _static_polygon(20, _TRIANGLE), _static_polygon(21, _TRIANGLE), planning_problem()
+    )
+    assert len(_bulk.polygons(parse_safely(regular, "test.xml"))) == 2
 
 
 def _trajectory(*last: str) -> etree._Element:
