@@ -9,6 +9,7 @@ from behaviors.maneuvers import (
     holds,
     lane_follow_open_end,
     objects_in,
+    occupied_limit,
     situation_of,
 )
 from behaviors.situation import (
@@ -84,4 +85,4 @@ class CrossIntersection(CorridorBehavior):
             elif holds(INTERSECTION_RIGHT_BEFORE_LEFT & INTERSECTION_CONFLICT_RIGHT, context):
                 stops = (VirtualStop(distance, "right before left"),)
         objects = objects_in(context, built.area, reference=built.command.reference)
-        return built.command.derive(objects=objects, stops=stops)
+        return built.command.derive(objects=objects, stops=stops, occupied_limit=occupied_limit(context))

@@ -43,6 +43,7 @@ __all__ = [
     "lane_changes_after",
     "lane_follow_open_end",
     "objects_in",
+    "occupied_limit",
     "situation_of",
     "stops_at_route_end",
 ]
@@ -287,10 +288,27 @@ class CorridorBehavior(Behavior):
             reference=built.command.reference,
             followers=built.command.variant.is_lane_change,
         )
-        return built.command.derive(objects=objects)
+        return built.command.derive(objects=objects, occupied_limit=occupied_limit(context))
 
     def lose_control(self, context: Any) -> None:
         self._built = None
+
+
+@dataclass(slots=True)
+class _OccupiedSlot:
+    limit: float | None = None
+
+
+def occupied_limit(world: World) -> float:
+    """The speed limit that binds the ego where it is (m/s, inf where none is known): the lowest of
+    the lanelets its shape overlaps that run along it (`RoadNetwork.binding_speed_limit`, as the
+    speed-limit metric reads it), once per world."""
+    slot = world.slot(_OccupiedSlot)
+    if slot.limit is None:
+        network, ego = world.network, world.ego
+        overlapped = network.lanelets_intersecting(ego.polygon())
+        slot.limit = network.binding_speed_limit(overlapped, ego.x, ego.y, ego.heading)
+    return slot.limit
 
 
 def lane_follow_open_end(world: World, corridor: Corridor) -> bool:

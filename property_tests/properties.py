@@ -415,7 +415,8 @@ def no_oscillation(run: RunResult) -> Verdict:
 
 
 def speed_limit_kept(run: RunResult) -> Verdict:
-    """The ego's speed stays within `SPEED_TOLERANCE` of the lowest limit of the lanelets it is on."""
+    """The ego's speed stays within `SPEED_TOLERANCE` of the limit binding it: the lowest of the
+    lanelets it is on that run along it (a crossing road's in a junction box does not bind it)."""
     make = _verdict("speed_limit_kept", "speed <= limit", f"<= {SPEED_TOLERANCE} m/s over", "m/s")
     worst, failing = 0.0, None
     for record in run.ticks:

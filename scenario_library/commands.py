@@ -241,6 +241,10 @@ class CorridorCommand:
     curvature). Unless ``open_end``, the end of the reference line acts as a virtual stop: the
     ego never drives out of its corridor. ``max_deceleration`` bounds the braking the controller
     uses for comfort; virtual stops and ACC objects may demand more, up to the vehicle's limit.
+    ``occupied_limit`` is the speed limit binding the ego where the command is given (m/s; inf
+    where none is known; `RoadNetwork.binding_speed_limit`): a corridor starts at the ego, so a
+    limit still under its rear, or in the lane a change leaves, is on no point of it; the
+    controller does not aim above it.
     """
 
     left_bound: FloatArray
@@ -254,8 +258,11 @@ class CorridorCommand:
     open_end: bool = False
     max_deceleration: float = 3.0
     _stations: FloatArray = field(default_factory=lambda: _NO_STATIONS, repr=False)
+    occupied_limit: float = math.inf
 
     def __post_init__(self) -> None:
+        if not self.occupied_limit >= 0:
+            raise CommandError(f"occupied_limit must be a speed >= 0, got {self.occupied_limit}")
         _checked(self.left_bound, "left_bound", (None, 2))
         _checked(self.right_bound, "right_bound", (None, 2))
         n = len(_checked(self.reference, "reference", (None, 2)))
@@ -321,9 +328,10 @@ class CorridorCommand:
         stops: tuple[VirtualStop, ...] | None = None,
         variant: ManeuverVariant | None = None,
         velocities: npt.ArrayLike | None = None,
+        occupied_limit: float | None = None,
     ) -> CorridorCommand:
-        """The same corridor with other objects, stops, variant or velocity objectives, sharing the
-        checked geometry (only new velocities are checked, as `of` checks them).
+        """The same corridor with other objects, stops, variant, velocity objectives or occupied
+        limit, sharing the checked geometry (only new velocities are checked, as `of` checks them).
 
         Behaviors that keep a corridor over several ticks refresh only what changes each tick.
         """
@@ -344,6 +352,7 @@ class CorridorCommand:
             self.open_end,
             self.max_deceleration,
             self._stations,
+            self.occupied_limit if occupied_limit is None else occupied_limit,
         )
 
     @property

@@ -8,6 +8,7 @@ since the simulator locates every vehicle at every step.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
@@ -18,7 +19,7 @@ from shapely.geometry.base import BaseGeometry
 
 from scenario_library.commonroad.model import Lanelet, Scenario, TrafficSign
 from scenario_library.errors import ScenarioLibraryError
-from scenario_library.geometry import FloatArray, arc_lengths
+from scenario_library.geometry import FloatArray, arc_lengths, project
 
 __all__ = [
     "DRIVABLE_EXCLUDED_TYPES",
@@ -33,6 +34,9 @@ DRIVABLE_EXCLUDED_TYPES: frozenset[str] = frozenset(
     {"sidewalk", "crosswalk", "bicycleLane", "parking", "border", "restricted", "restricted_area"}
 )
 """Lanelet types that a car does not route along (a parking lot is driven unstructured)."""
+
+_ALONG = math.pi / 4
+"""How far (rad) a lanelet's direction may turn from a vehicle's heading for its limit to bind it."""
 
 _COVER_TOLERANCE = 1e-6
 """Area (m^2) of a shape that may stick out of lanelets and still count as covered (slivers)."""
@@ -255,6 +259,25 @@ class RoadNetwork:
         """Speed limit (m/s) from the lanelet's max-speed signs or own value, else ``None``."""
         self._check(lanelet_id)
         return self._speed_limits[lanelet_id]
+
+    def binding_speed_limit(self, lanelet_ids: Iterable[int], x: float, y: float, heading: float) -> float:
+        """The lowest known speed limit (m/s; inf if none) of ``lanelet_ids`` (the lanelets a
+        vehicle overlaps) that run along ``heading`` at ``(x, y)``: within `_ALONG` of it, on the
+        centre line's nearest place. A crossing road's lanelets in a junction box, or an oncoming
+        lane, do not bind a vehicle; where none of them runs along, every one does.
+        """
+        known = [(lid, limit) for lid in lanelet_ids if (limit := self.speed_limit(lid)) is not None]
+        if not known:
+            return math.inf
+        lowest = min(limit for _, limit in known)
+        if all(limit == lowest for _, limit in known):
+            return lowest  # no direction to look at
+        along = [limit for lid, limit in known if self._runs_along(lid, x, y, heading)]
+        return min(along) if along else lowest
+
+    def _runs_along(self, lanelet_id: int, x: float, y: float, heading: float) -> bool:
+        tangent = float(project(self.center(lanelet_id), ((x, y),)).heading[0])
+        return math.cos(tangent - heading) >= math.cos(_ALONG)
 
     def types(self, lanelet_id: int) -> tuple[str, ...]:
         """The lanelet's CommonRoad types (``urban``, ``highway``, ``parking``, ...)."""

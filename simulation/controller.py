@@ -120,7 +120,9 @@ class TrackingController:
         half_length = 0.5 * self.vehicle.length
         station_center = station_rear + 0.5 * self.vehicle.wheelbase
         station_front = station_center + half_length
-        objective = line.lowest_velocity(station_center - half_length, station_front)
+        objective = min(
+            line.lowest_velocity(station_center - half_length, station_front), command.occupied_limit
+        )
         acceleration = self._cruise(v, station_front, objective, line, command.max_deceleration)
         for obj in command.acc_objects:
             position = obj.position

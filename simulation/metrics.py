@@ -81,11 +81,7 @@ def measure(
             within = lanelet_id
             break
     on_road = within is not None or (bool(lanelets) and network.is_covered(shape, lanelets))
-    limit = math.inf  # the lowest known limit of the overlapped lanelets
-    for lanelet_id in lanelets:
-        known = network.speed_limit(lanelet_id)
-        if known is not None and known < limit:
-            limit = known
+    limit = network.binding_speed_limit(lanelets, ego.x, ego.y, ego.heading)
     speed = abs(ego.velocity)
     return StepMetrics(
         collision=collision,

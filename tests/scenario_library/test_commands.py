@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -170,3 +172,13 @@ def test_derived_velocities_are_checked_as_of_checks_them_and_keep_the_geometry(
 )
 def test_a_maneuver_says_which_turn_signal_it_sets(name: str, side: str | None) -> None:
     assert ManeuverVariant(name).signal == side
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan])
+def test_an_occupied_limit_must_be_a_speed(bad: float) -> None:
+    command = CorridorCommand.of([[0, 1], [10, 1]], [[0, -1], [10, -1]], [[0, 0], [10, 0]], [5.0, 5.0])
+    assert command.occupied_limit == math.inf
+    assert command.derive(occupied_limit=7.0).occupied_limit == 7.0
+    assert command.derive(occupied_limit=7.0).derive(objects=()).occupied_limit == 7.0
+    with pytest.raises(CommandError, match="occupied_limit"):
+        command.derive(occupied_limit=bad)

@@ -115,3 +115,23 @@ def test_initial_states_of_shared_files_lie_on_their_lanelets(mapped_file: Mappe
         located = net.locate(float(point[0]), float(point[1]))
         assert located.lanelet_id in net
         assert located.inside or mapped_file.off_map
+
+
+def test_a_crossing_or_oncoming_lanelet_does_not_bind_a_vehicle_but_one_along_it_does() -> None:
+    import dataclasses
+
+    east = dataclasses.replace(straight_lane(1, 0, 100, 0), speed_limit=16.0)
+    ahead = dataclasses.replace(straight_lane(2, 100, 200, 0), speed_limit=8.0)
+    # A northbound crossing lanelet over x in [45, 48.5], and a westbound one beside the east lane.
+    north = Lanelet(3, [[45.0, -50.0], [45.0, 50.0]], [[48.5, -50.0], [48.5, 50.0]], speed_limit=10.0)
+    west = Lanelet(4, [[100.0, 0.0], [0.0, 0.0]], [[100.0, W], [0.0, W]], speed_limit=5.0)
+    net = RoadNetwork({1: east, 2: ahead, 3: north, 4: west})
+    # In the junction box, heading east: the crossing road's 10 m/s does not bind, nor the oncoming 5.
+    assert net.binding_speed_limit((1, 3, 4), 46.0, 1.75, 0.0) == 16.0
+    # Heading north on the crossing road, its own limit binds, the east lane's does not.
+    assert net.binding_speed_limit((1, 3), 46.75, 1.0, math.pi / 2) == 10.0
+    # The front in the next lanelet of the same lane: its lower limit binds at once.
+    assert net.binding_speed_limit((1, 2), 98.0, 1.75, 0.0) == 8.0
+    # Heading nowhere along any (across every lanelet): all of them bind.
+    assert net.binding_speed_limit((1, 4), 50.0, 1.75, math.pi / 2) == 5.0
+    assert net.binding_speed_limit((), 0.0, 0.0, 0.0) == math.inf

@@ -304,3 +304,9 @@ def test_the_line_in_plain_floats_agrees_with_the_array_functions() -> None:
         assert line.point_at(station) == tuple(_point_at(reference, command.stations, station).tolist())
     for point in ((-3.0, 0.5), (12.0, 3.0), (50.0, 4.0)):
         assert line.station(*point) == _station(reference, command.stations, np.array(point))
+
+
+def test_the_limit_under_the_ego_caps_the_objective() -> None:
+    command = straight(speed=14.0).derive(occupied_limit=8.0)
+    rows = _drive(command, 8.0, 10.0)
+    assert max(v for _, _, v in rows) <= 8.0 + 0.05
