@@ -107,7 +107,9 @@ _SIDES = tuple(
 )
 _DOCUMENT_POINTS_CROWDED = etree.XPath(
     "boolean(lanelet/leftBound/point/*[3] | lanelet/rightBound/point/*[3]"
-    " | lanelet/leftBound/point/*/* | lanelet/rightBound/point/*/*)"
+    " | lanelet/leftBound/point/*/* | lanelet/rightBound/point/*/*"
+    " | lanelet/leftBound/point/x[2] | lanelet/rightBound/point/x[2]"
+    " | lanelet/leftBound/point/y[2] | lanelet/rightBound/point/y[2])"
 )
 _LANELET_COUNT = etree.XPath("count(lanelet)")
 
@@ -137,8 +139,8 @@ def bounds(root: _Element) -> Bounds | None:
     the x and the y texts apart, in document order, and each bound's share is its number of
     children (less a last line marking): an unknown child, a lost, renamed or moved coordinate then
     changes a count; swapped ones are still read right; a coordinate moved into another point gives
-    that one a third child. Left unseen: errors that cancel out, one point's ``y`` renamed ``x`` and
-    another's ``x`` renamed ``y``.
+    that one a third child, a point with two ``x`` or two ``y`` is refused here (one point's ``y``
+    renamed ``x`` and another's ``x`` renamed ``y`` would keep every count).
     """
     if root.find("lanelet") is None:
         return _NO_BOUNDS

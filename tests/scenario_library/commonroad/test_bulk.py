@@ -156,6 +156,12 @@ def test_document_bounds_step_aside_when_one_bound_is_irregular() -> None:
         regular.replace(
             b"</leftBound>", b"<lineMarking>solid</lineMarking><point><x>1</x><y>2</y></point></leftBound>", 1
         ),
+        # two x in one point, two y in the next: every count is kept
+        regular.replace(
+            b"<point><x>10</x><y>3</y></point><point><x>20</x><y>3</y></point>",
+            b"<point><x>10</x><x>20</x></point><point><y>3</y><y>3</y></point>",
+            1,
+        ),
     ):
         assert _bulk.bounds(parse_safely(irregular, "test.xml")) is None, irregular
     swapped = _bulk.bounds(parse_safely(regular.replace(b"<x>10</x><y>3</y>", b"<y>3</y><x>10</x>", 1), "t"))
@@ -331,3 +337,18 @@ def test_lanelets_built_at_once_equal_those_built_one_by_one() -> None:
     for one, other in zip(built, expected, strict=True):
         assert repr(one) == repr(other) and one.center_vertices.tolist() == other.center_vertices.tolist()
         assert not one.center_vertices.flags.writeable and one._polygon is None
+
+
+def test_two_x_in_one_bound_point_and_two_y_in_the_next_are_refused_as_by_the_reference() -> None:
+    regular = doc(lanelet(1), lanelet(2, left=((10, 3), (20, 3)), right=((10, 0), (20, 0))))
+    cancelled = regular.replace(
+        b"<point><x>10</x><y>3</y></point><point><x>20</x><y>3</y></point>",
+        b"<point><x>10</x><x>20</x></point><point><y>3</y><y>3</y></point>",
+        1,
+    )
+    assert cancelled != regular
+    with pytest.raises(ScenarioFormatError) as fast:
+        read_bytes(cancelled, source="cancelled.xml")
+    with pytest.raises(ScenarioFormatError) as plain:
+        _reference(cancelled, "cancelled.xml")
+    assert str(fast.value) == str(plain.value)
