@@ -124,12 +124,13 @@ class RoadSpec:
     type ``accessRamp`` with the road's right lane as its left neighbour, as in the built-in
     ``highway_merge``); or a ``junction``: ``junction`` metres ahead of the ego's start the road
     crosses a two-way road of one lane each way signed as the road (a crossing road's own limit
-    would not bind the ego in the box: `RoadNetwork.binding_speed_limit`), a CommonRoad intersection whose incomings are the
-    road's lanes and the crossing road's arms, the ego's incoming signed yield (205, the crossing
-    road priority, 306) or, with ``right_before_left``, neither (the built-in ``urban_intersection``
-    and ``right_before_left``). With ``parking_limit`` (km/h) the road's right lane goes on into an
-    access lane of `_ACCESS` metres signed so, ending at a parking lot (a lanelet of type
-    ``parking`` not linked by successors, as the built-in ``paper_route``'s); the other lanes end.
+    would not bind the ego in the box: `RoadNetwork.binding_speed_limit`), a CommonRoad
+    intersection whose incomings are the road's lanes and the crossing road's arms, the ego's
+    incoming signed yield (205, the crossing road priority, 306) or, with ``right_before_left``,
+    neither (the built-in ``urban_intersection`` and ``right_before_left``). With ``parking_limit``
+    (km/h) the road's right lane goes on into an access lane of `_ACCESS` metres signed so,
+    ending at a parking lot (a lanelet of type ``parking`` not linked by successors, as the
+    built-in ``paper_route``'s); the other lanes end.
     """
 
     lanes: int
