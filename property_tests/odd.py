@@ -8,6 +8,7 @@ limits, which roads are signed in (km/h); `Range.kmh` is the one conversion.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, fields
@@ -17,6 +18,7 @@ from property_tests.errors import PropertyTestError
 
 __all__ = [
     "DEFAULT_ODD",
+    "URBAN_LIMIT",
     "OddError",
     "OperationalDesignDomain",
     "Range",
@@ -195,6 +197,40 @@ class OperationalDesignDomain:
             count *= (r.bins if allowed else 0) + (1 if optional else 0)
         return count
 
+    def values(self) -> list[tuple[str, tuple[int, ...]]]:
+        """Each grid axis with the values its cells can hold: its bins where this ODD allows the
+        axis, and ``-1`` where a scenario may lack it (the cell indices `cell` gives)."""
+        found = []
+        for name, r, optional in self.axes():
+            allowed = all(getattr(self, switch) for switch in _OPTIONAL.get(name, ()))
+            found.append((name, (*(range(r.bins) if allowed else ()), *((-1,) if optional else ()))))
+        return found
+
+    def compatible(self, first: str, a: int, second: str, b: int) -> bool:
+        """Whether a scenario can show value ``a`` on axis ``first`` beside ``b`` on ``second``: a
+        road starts with an on-ramp or a junction, not both, and junctions and lots are urban
+        (limits below `URBAN_LIMIT`), as the strategies draw them."""
+        present = {first: a, second: b}
+        if all(present.get(n, -1) >= 0 for n in ("on_ramp_length", "junction_distance")):
+            return False
+        if all(present.get(n, -1) >= 0 for n in ("on_ramp_length", "crossing_speed")):
+            return False
+        if "speed_limit" in present and any(present.get(n, -1) >= 0 for n in _URBAN_ONLY):
+            low = self.speed_limit.edges()[present["speed_limit"]]
+            return low < URBAN_LIMIT
+        return True
+
+    def pair_count(self) -> int:
+        """How many pairs of values of two grid axes a scenario of this ODD can show (2-way
+        combinatorial coverage's total): every pair `compatible` allows."""
+        axes = self.values()
+        return sum(
+            self.compatible(x, a, y, b)
+            for (x, xs), (y, ys) in itertools.combinations(axes, 2)
+            for a in xs
+            for b in ys
+        )
+
     def violations(self, parameters: Mapping[str, float]) -> list[str]:
         """Parameters of a scenario that lie outside this ODD, each as ``name=value not in [lo, hi]``."""
         found = []
@@ -207,6 +243,12 @@ class OperationalDesignDomain:
         """JSON-ready description, for reports and campaign databases."""
         return asdict(self)
 
+
+URBAN_LIMIT = 80.0
+"""Speed limit (km/h) below which a road is urban: only urban roads have junctions and lots."""
+
+_URBAN_ONLY = ("junction_distance", "crossing_speed", "parking_speed_limit")
+"""Grid axes only urban roads have."""
 
 _PER_VEHICLE = frozenset({"traffic_speed", "time_headway", "hard_braking"})
 """Ranges each vehicle draws a value from: no coverage axes."""

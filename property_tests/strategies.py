@@ -25,7 +25,7 @@ from typing import Literal, Protocol
 import numpy as np
 from hypothesis import strategies as st
 
-from property_tests.odd import DEFAULT_ODD, OperationalDesignDomain
+from property_tests.odd import DEFAULT_ODD, URBAN_LIMIT, OperationalDesignDomain
 from property_tests.properties import rss_safe_distance
 from scenario_library.commonroad.model import (
     Interval,
@@ -320,7 +320,7 @@ def draw_road(draws: Draws, odd: OperationalDesignDomain = DEFAULT_ODD) -> RoadS
     # without a junction, a lot only without an exit): the choices after it stay where they are
     # while the limit shrinks.
     least = 1 if odd.every_feature else 0
-    urban = limit < 80.0
+    urban = limit < URBAN_LIMIT
     on_ramp: float | None = None
     junction: float | None = None
     right_before_left = False

@@ -295,18 +295,18 @@ def _axes(odd: Any) -> list[dict[str, Any]]:
     ]
 
 
-def odd_pairs(cells: Iterable[Sequence[int]], axes: Sequence[Mapping[str, Any]]) -> dict[str, int]:
+def odd_pairs(cells: Iterable[Sequence[int]], odd: Any) -> dict[str, int]:
     """Pairwise (2-way combinatorial) coverage of the ODD grid: of every two axes, each pair of
-    their values (a bin, or ``-1`` on an axis a scenario may lack) that some reached cell shows.
-    The full grid has far more cells than any campaign runs; every pair of values is within reach."""
-    sizes = [int(a["bins"]) + (1 if a.get("optional") else 0) for a in axes]
-    total = sum(sizes[i] * sizes[j] for i, j in itertools.combinations(range(len(sizes)), 2))
+    their values (a bin, or ``-1`` on an axis a scenario may lack) that some reached cell shows,
+    out of the pairs a scenario of ``odd`` can show (`OperationalDesignDomain.pair_count`). The
+    full grid has far more cells than any campaign runs; every possible pair is within reach."""
+    size = len(odd.values())
     seen = {
         (i, j, cell[i], cell[j])
         for cell in cells
-        for i, j in itertools.combinations(range(min(len(cell), len(sizes))), 2)
+        for i, j in itertools.combinations(range(min(len(cell), size)), 2)
     }
-    return {"reached": len(seen), "total": total}
+    return {"reached": len(seen), "total": odd.pair_count()}
 
 
 def _campaign(
@@ -550,7 +550,7 @@ def collect(
     )
     covered = jsonable(coverage.summary(root, DEFAULT_ODD.cell_count()))
     if campaign is not None:
-        covered["odd_pairs"] = odd_pairs((c["cell"] for c in campaign["cells"]), campaign["axes"])
+        covered["odd_pairs"] = odd_pairs((c["cell"] for c in campaign["cells"]), DEFAULT_ODD)
     return Evidence(
         configuration,
         jsonable(proofs),

@@ -54,3 +54,26 @@ def test_the_default_grid_counts_the_absent_value_of_each_optional_axis() -> Non
     for _, r, optional in DEFAULT_ODD.axes():
         expected *= r.bins + (1 if optional else 0)
     assert DEFAULT_ODD.cell_count() == expected
+
+
+def test_every_pair_a_generated_scenario_shows_is_one_the_odd_calls_compatible() -> None:
+    values = DEFAULT_ODD.values()
+    for seed in range(150):
+        cell = DEFAULT_ODD.cell(seeded_scenario(seed, DEFAULT_ODD).parameters)
+        for (i, (x, xs)), (j, (y, ys)) in itertools.combinations(enumerate(values), 2):
+            assert cell[i] in xs and cell[j] in ys, (seed, x, y)
+            assert DEFAULT_ODD.compatible(x, cell[i], y, cell[j]), (seed, x, cell[i], y, cell[j])
+
+
+def test_pairs_no_road_can_show_are_not_counted() -> None:
+    assert not DEFAULT_ODD.compatible("on_ramp_length", 0, "junction_distance", 1)
+    assert DEFAULT_ODD.compatible("on_ramp_length", 0, "junction_distance", -1)
+    highway_bin = DEFAULT_ODD.speed_limit.cell(100.0)
+    assert not DEFAULT_ODD.compatible("speed_limit", highway_bin, "parking_speed_limit", 0)
+    assert DEFAULT_ODD.compatible("speed_limit", highway_bin, "parking_speed_limit", -1)
+    assert DEFAULT_ODD.compatible("speed_limit", 0, "junction_distance", 0)
+    every = sum(len(xs) * len(ys) for (_, xs), (_, ys) in itertools.combinations(DEFAULT_ODD.values(), 2))
+    assert 0 < DEFAULT_ODD.pair_count() < every
+    plain = OperationalDesignDomain(on_ramps=0, junctions=0, parking_lots=0)
+    plain_every = sum(len(xs) * len(ys) for (_, xs), (_, ys) in itertools.combinations(plain.values(), 2))
+    assert plain.pair_count() == plain_every, "without features every pair is possible"

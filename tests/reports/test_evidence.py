@@ -91,16 +91,28 @@ def test_command_failure_rate_counts_only_traced_ticks() -> None:
 
 
 def test_pairwise_odd_coverage_counts_each_pair_of_values_once() -> None:
-    axes = [
-        {"name": "lanes", "bins": 2},
-        {"name": "speed_limit", "bins": 2},
-        {"name": "curve_radius", "bins": 1, "optional": True},
-    ]
-    # Pairs in all: lanes x limit 4, lanes x radius 2 * 2, limit x radius 2 * 2.
-    assert odd_pairs([], axes) == {"reached": 0, "total": 12}
-    one = odd_pairs([(0, 1, -1)], axes)
-    assert one == {"reached": 3, "total": 12}
-    # A second cell sharing one pair with the first adds only its two new pairs.
-    assert odd_pairs([(0, 1, -1), (0, 1, 0)], axes)["reached"] == 5
-    every = [(a, b, c) for a in (0, 1) for b in (0, 1) for c in (-1, 0)]
-    assert odd_pairs(every, axes) == {"reached": 12, "total": 12}
+    from property_tests.odd import OperationalDesignDomain, Range
+
+    odd = OperationalDesignDomain(
+        lanes=Range(1, 2, "lanes", 2),
+        road_length=Range(300.0, 600.0, "m", 1),
+        speed_limit=Range(30.0, 60.0, "km/h", 2),
+        density=Range(0.0, 1.0, "", 1),
+        ego_speed=Range(0.5, 1.0, "", 1),
+        curve_radius=Range(200.0, 400.0, "m", 1),
+        emerging_vehicles=0,
+        on_ramps=0,
+        junctions=0,
+        parking_lots=0,
+    )
+    sizes = [len(values) for _, values in odd.values()]
+    total = sum(a * b for i, a in enumerate(sizes) for b in sizes[i + 1 :])
+    assert odd_pairs([], odd) == {"reached": 0, "total": total}
+    base = {"road_length": 400.0, "speed_limit": 40.0, "density": 0.5, "ego_speed": 0.7}
+    cell = odd.cell({"lanes": 1, **base})
+    one = odd_pairs([cell], odd)
+    n = len(cell)
+    assert one == {"reached": n * (n - 1) // 2, "total": total}
+    other = odd.cell({"lanes": 2, **base})
+    # The second cell differs on one axis: it adds the pairs of that axis's new value only.
+    assert odd_pairs([cell, other], odd)["reached"] == one["reached"] + (n - 1)
