@@ -105,15 +105,33 @@ class CostArbitrator(Arbitrator):
                 f"cost arbitrator {self.name!r} has no estimator, so {option.name!r} needs a cost= term",
             )
 
-    def _costs(self, tick: TickState, candidates: list[Candidate], indices: list[int]) -> list[object]:
-        if self.estimator is not None:
-            return list(self.estimator(candidates, tick.context))
-        costs: list[object] = []
-        for index in indices:
-            term = self._placements[index].cost
-            assert term is not None
-            costs.append(compile_term(term)(tick.values))
+    def _costed(
+        self, tick: TickState, candidates: list[Candidate], indices: list[int]
+    ) -> list[object] | None:
+        """The candidates' costs (the estimator's, else each placement's cost term), recorded in the
+        tick; ``None`` when costing raised or gave no sequence of one cost per candidate, which is
+        recorded as a failed costing. Both select paths cost through here."""
+        estimated: object = None
+        try:
+            costs: list[object] | None
+            if self.estimator is not None:
+                estimated = self.estimator(candidates, tick.context)
+                costs = estimated if type(estimated) is list else estimated_costs(estimated)
+            else:
+                costs = [compile_term(self._term(index))(tick.values) for index in indices]
+        except Exception as error:
+            self._costing_failed(tick, candidates, f"cost estimation raised {describe_exception(error)}")
+            return None
+        if costs is None or len(costs) != len(candidates):
+            self._costing_failed(tick, candidates, self._bad_costs(candidates, estimated, costs))
+            return None
+        tick.costs[id(self)] = (indices, costs)
         return costs
+
+    def _term(self, index: int) -> Any:
+        term = self._placements[index].cost
+        assert term is not None
+        return term
 
     def select(self, tick: TickState) -> Selection | None:
         """The fast path of a tick (estimator, no verifier); :meth:`_select_reference` otherwise.
@@ -139,16 +157,9 @@ class CostArbitrator(Arbitrator):
         )
         if not candidates:
             return None
-        try:
-            estimated = self.estimator(candidates, context)
-            costs = estimated if type(estimated) is list else estimated_costs(estimated)
-        except Exception as error:
-            self._costing_failed(tick, candidates, f"cost estimation raised {describe_exception(error)}")
+        costs = self._costed(tick, candidates, indices)
+        if costs is None:
             return None
-        if costs is None or len(costs) != len(candidates):
-            self._costing_failed(tick, candidates, self._bad_costs(candidates, estimated, costs))
-            return None
-        tick.costs[id(self)] = (indices, costs)
         best = _lowest_double(costs)
         if best >= 0:
             if active_position >= 0 and best != active_position:
@@ -296,20 +307,9 @@ class CostArbitrator(Arbitrator):
             indices.append(index)
         if not candidates:
             return None
-        try:
-            costs: list[object] | None
-            if self.estimator is not None:
-                estimated = self.estimator(candidates, context)
-                costs = estimated if type(estimated) is list else estimated_costs(estimated)
-            else:
-                costs = self._costs(tick, candidates, indices)
-        except Exception as error:
-            self._costing_failed(tick, candidates, f"cost estimation raised {describe_exception(error)}")
+        costs = self._costed(tick, candidates, indices)
+        if costs is None:
             return None
-        if costs is None or len(costs) != len(candidates):
-            self._costing_failed(tick, candidates, self._bad_costs(candidates, estimated, costs))
-            return None
-        tick.costs[id(self)] = (indices, costs)
         best, best_cost, active_position, active_cost = _lowest(costs, indices, active)
         if best < 0:
             return None
