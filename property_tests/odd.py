@@ -191,11 +191,7 @@ class OperationalDesignDomain:
     def cell_count(self) -> int:
         """How many cells the grid has: each axis's bins, and one more on an axis a scenario may
         lack; an axis whose feature this ODD forbids has only its ``-1``."""
-        count = 1
-        for name, r, optional in self.axes():
-            allowed = all(getattr(self, switch) for switch in _OPTIONAL.get(name, ()))
-            count *= (r.bins if allowed else 0) + (1 if optional else 0)
-        return count
+        return math.prod(len(values) for _, values in self.values())
 
     def values(self) -> list[tuple[str, tuple[int, ...]]]:
         """Each grid axis with the values its cells can hold: its bins where this ODD allows the

@@ -300,10 +300,6 @@ class _Line:
         beyond = station - stations[-1]
         return self.xs[-1] + self.tangent[0] * beyond, self.ys[-1] + self.tangent[1] * beyond
 
-    def velocity_at(self, station: float) -> float:
-        """The velocity objective at an arc length (clamped at the ends), as the command's."""
-        return _interp(station, self.stations, self.speeds)
-
     def lowest_velocity(self, start: float, end: float) -> float:
         """The lowest velocity objective of the points around the vehicle, ``start`` (rear) to
         ``end`` (front), the points just outside included: the speed-limit metric takes the lowest

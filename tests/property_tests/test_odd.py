@@ -23,29 +23,32 @@ def test_every_axis_of_a_generated_cell_is_filled_unless_the_axis_is_optional() 
         assert {n for n, c in zip(names, cell, strict=True) if c < 0} <= optional
 
 
+SMALL = OperationalDesignDomain(
+    lanes=Range(1, 2, "lanes", 2),
+    road_length=Range(300.0, 600.0, "m", 1),
+    speed_limit=Range(30.0, 60.0, "km/h", 1),
+    density=Range(0.0, 1.0, "", 1),
+    ego_speed=Range(0.5, 1.0, "", 1),
+    curve_radius=Range(200.0, 400.0, "m", 2),
+    emerging_vehicles=0,
+    on_ramps=0,
+    junctions=0,
+    parking_lots=0,
+)
+"""A grid small enough to enumerate: two lane counts, a bend of two bins or none, no features."""
+
+
 def test_the_cell_count_is_the_number_of_distinct_cells() -> None:
-    small = OperationalDesignDomain(
-        lanes=Range(1, 2, "lanes", 2),
-        road_length=Range(300.0, 600.0, "m", 1),
-        speed_limit=Range(30.0, 60.0, "km/h", 1),
-        density=Range(0.0, 1.0, "", 1),
-        ego_speed=Range(0.5, 1.0, "", 1),
-        curve_radius=Range(200.0, 400.0, "m", 2),
-        emerging_vehicles=0,
-        on_ramps=0,
-        junctions=0,
-        parking_lots=0,
-    )
     per_axis = []
-    for name, r, optional in small.axes():
+    for name, r, optional in SMALL.axes():
         values = [r.low + (k + 0.5) * (r.high - r.low) / r.bins for k in range(r.bins)]
         per_axis.append((name, [*values, None] if optional else values))
     cells = set()
     for choice in itertools.product(*(values for _, values in per_axis)):
         parameters = {name: v for (name, _), v in zip(per_axis, choice, strict=True) if v is not None}
-        cells.add(small.cell(parameters))
+        cells.add(SMALL.cell(parameters))
     # Forbidden features keep only their -1; curves give 2 bins plus a straight road.
-    assert small.cell_count() == 2 * 1 * 3 * 1 * 1 * 1 == 6
+    assert SMALL.cell_count() == 2 * 1 * 3 * 1 * 1 * 1 == 6
     assert len({c for c in cells if all(c[i] == -1 for i in range(6, len(c)))}) == 6
 
 

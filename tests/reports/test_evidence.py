@@ -91,20 +91,8 @@ def test_command_failure_rate_counts_only_traced_ticks() -> None:
 
 
 def test_pairwise_odd_coverage_counts_each_pair_of_values_once() -> None:
-    from property_tests.odd import OperationalDesignDomain, Range
+    from tests.property_tests.test_odd import SMALL as odd
 
-    odd = OperationalDesignDomain(
-        lanes=Range(1, 2, "lanes", 2),
-        road_length=Range(300.0, 600.0, "m", 1),
-        speed_limit=Range(30.0, 60.0, "km/h", 2),
-        density=Range(0.0, 1.0, "", 1),
-        ego_speed=Range(0.5, 1.0, "", 1),
-        curve_radius=Range(200.0, 400.0, "m", 1),
-        emerging_vehicles=0,
-        on_ramps=0,
-        junctions=0,
-        parking_lots=0,
-    )
     sizes = [len(values) for _, values in odd.values()]
     total = sum(a * b for i, a in enumerate(sizes) for b in sizes[i + 1 :])
     assert odd_pairs([], odd) == {"reached": 0, "total": total}
