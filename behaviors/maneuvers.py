@@ -305,9 +305,8 @@ def occupied_limit(world: World) -> float:
     speed-limit metric reads it), once per world."""
     slot = world.slot(_OccupiedSlot)
     if slot.limit is None:
-        network, ego = world.network, world.ego
-        overlapped = network.lanelets_intersecting(ego.polygon())
-        slot.limit = network.binding_speed_limit(overlapped, ego.x, ego.y, ego.heading)
+        ego = world.ego
+        slot.limit = world.network.binding_speed_limit(world.ego_lanelets(), ego.x, ego.y, ego.heading)
     return slot.limit
 
 

@@ -317,6 +317,11 @@ class TurnSignal:
 _SIGNAL_OFF = TurnSignal()
 
 
+@dataclass(slots=True)
+class _EgoLaneletsSlot:
+    lanelets: tuple[int, ...] | None = None
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class World:
     """The environment model at one tick (paper III-A).
@@ -371,6 +376,14 @@ class World:
         """The lanelet the ego's centre lies in, ``None`` off the road."""
         p = self.lane_position
         return p.lanelet_id if p is not None and p.inside else None
+
+    def ego_lanelets(self) -> tuple[int, ...]:
+        """The lanelets the ego's outline overlaps, looked up once per world: the behaviors' binding
+        speed limit and the step's metrics both read them."""
+        slot = self.slot(_EgoLaneletsSlot)
+        if slot.lanelets is None:
+            slot.lanelets = self.network.lanelets_intersecting(self.ego.polygon())
+        return slot.lanelets
 
     @property
     def on_route(self) -> bool:

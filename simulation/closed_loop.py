@@ -453,7 +453,7 @@ def simulate(
             break
         decision, situation, ending = _decide(graph, situation_fn, world)
         try:
-            metrics = measure(network, world.ego, collision, world.lead)
+            metrics = measure(network, world.ego, collision, world.lead, world.ego_lanelets())
         except Exception as error:
             ending = ending or _failed("measuring the metrics", sim.time, error)
             break

@@ -71,10 +71,13 @@ def measure(
     ego: EgoState,
     collision: tuple[int, ...],
     lead: Lead | None,
+    lanelets: tuple[int, ...] | None = None,
 ) -> StepMetrics:
-    """The metrics of one step from the ego state, its collisions and its lead object."""
+    """The metrics of one step from the ego state, its collisions and its lead object; ``lanelets``
+    are those the ego's outline overlaps where the caller has them (`World.ego_lanelets`)."""
     shape = ego.polygon()
-    lanelets = network.lanelets_intersecting(shape)
+    if lanelets is None:
+        lanelets = network.lanelets_intersecting(shape)
     within = None
     for lanelet_id in lanelets:
         if network.polygon(lanelet_id).covers(shape):

@@ -87,3 +87,13 @@ def test_the_turn_signal_counts_how_long_it_has_flashed_on_one_side() -> None:
     assert on.time_on("left") == pytest.approx(0.2) and on.time_on("right") == 0.0
     assert on.after("right", 0.1) == TurnSignal("right", 0.1)  # the other side starts afresh
     assert on.after(None, 0.1) == TurnSignal() and TurnSignal().time_on("left") == 0.0
+
+
+def test_the_ego_lanelets_are_those_its_outline_overlaps_looked_up_once() -> None:
+    from tests.behaviors.planning.emergency_worlds import straight_road, world
+
+    w = world(straight_road(2), (10.0, 3.5, 0.0, 5.0), [])  # on the line between the two lanes
+    found = w.ego_lanelets()
+    assert found == w.network.lanelets_intersecting(w.ego.polygon())
+    assert len(found) == 2
+    assert w.ego_lanelets() is found
