@@ -136,6 +136,7 @@ def _closest(world: World, inside: npt.NDArray[np.bool_]) -> tuple[list[int], li
     if ahead is None:
         ahead = slot.ahead = _ahead(world).tolist()
     inside_list = inside.tolist()
+    # Two tests, not one and its else: a NaN distance is neither ahead nor behind, as in the reference.
     front = [
         k for k, (there, along) in enumerate(zip(inside_list, ahead, strict=True)) if there and along > 0.0
     ]
