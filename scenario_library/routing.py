@@ -46,6 +46,7 @@ __all__ = [
     "Route",
     "RoutingError",
     "Transition",
+    "access_route",
     "goal_lanelets",
     "plan_route",
     "route_for_problem",
@@ -549,6 +550,37 @@ def start_lanelets(network: RoadNetwork, state: State) -> tuple[int, ...]:
     if ranked:
         return tuple(lid for _, lid in sorted(ranked))
     return (network.locate(x, y, heading).lanelet_id,)
+
+
+def access_route(
+    network: RoadNetwork,
+    problem: PlanningProblem,
+    *,
+    lane_change_cost: float = DEFAULT_LANE_CHANGE_COST,
+) -> Route | None:
+    """The route of a problem that starts on no drivable lanelet (parked in a garage or a lot), as
+    a navigation system plans it: from the nearest drivable lanelet within `GOAL_ACCESS_DISTANCE`
+    of the start from which the goal can be reached (the car is brought onto it unstructured);
+    ``None`` if there is none.
+
+    The nearest, not the cheapest: the cheapest start would be a lanelet further down the road,
+    nearer the goal, and a heading in a lot says nothing of the road's direction.
+    """
+    point = problem.initial_state.point
+    goals = goal_lanelets(network, problem)
+    drivable = [lid for lid in network.ids if network.is_drivable(lid)]
+    if point is None or not goals or not drivable:
+        return None
+    polygons = np.array([network.polygon(lid) for lid in drivable], dtype=object)
+    distances = shapely.distance(polygons, shapely.Point(float(point[0]), float(point[1])))
+    for index in np.argsort(distances, kind="stable"):
+        if not distances[index] <= GOAL_ACCESS_DISTANCE:
+            break
+        try:
+            return plan_route(network, (drivable[index],), goals, lane_change_cost=lane_change_cost)
+        except NoRouteError:
+            continue
+    return None
 
 
 def route_for_problem(

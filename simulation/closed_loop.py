@@ -33,7 +33,14 @@ from scenario_library.commonroad.model import (
 )
 from scenario_library.geometry import interpolate
 from scenario_library.network import LanePosition, RoadNetwork
-from scenario_library.routing import Route, RoutingError, goal_lanelets, plan_route, route_for_problem
+from scenario_library.routing import (
+    Route,
+    RoutingError,
+    access_route,
+    goal_lanelets,
+    plan_route,
+    route_for_problem,
+)
 from scenario_library.world import EgoState, Objects, World
 from simulation.metrics import StepMetrics, measure
 from simulation.simulator import SimulationConfig, Simulator
@@ -380,6 +387,12 @@ def _route(network: RoadNetwork, problem: PlanningProblem) -> Route | None:
         return route_for_problem(network, problem)
     except (RoutingError, ValueError):
         pass
+    try:
+        found = access_route(network, problem)
+    except (RoutingError, ValueError):
+        found = None
+    if found is not None:
+        return found
     try:
         goals = goal_lanelets(network, problem)
         return plan_route(network, sorted(goals), sorted(goals)) if goals else None

@@ -11,8 +11,10 @@ from scenario_library.commonroad.model import Interval, LaneletSet, PlanningProb
 from scenario_library.library.build import build
 from scenario_library.network import RoadNetwork
 from scenario_library.routing import (
+    GOAL_ACCESS_DISTANCE,
     NoRouteError,
     RoutingError,
+    access_route,
     goal_lanelets,
     plan_route,
     route_for_problem,
@@ -163,3 +165,42 @@ def test_routes_on_shared_files(mapped_file: MappedProblems) -> None:
                 assert nxt in net.successors(here)
             else:
                 assert net.neighbour(here, how) == nxt
+
+
+def _garage_before_a_road(lot_gap: float = 0.0) -> tuple[RoadNetwork, dict[str, int]]:
+    """A lot (type ``parking``) ``lot_gap`` metres before a road of two 40 m sections of two
+    lanes, the goal on the second section's left lane (within reach of the lot too)."""
+    from scenario_library.library.authoring import MapBuilder, Pose, RoadPath
+
+    builder = MapBuilder()
+    first = builder.section(RoadPath(Pose(0.0, 0.0, 0.0)).straight(40.0, step=10.0), [0, 1])
+    second = builder.section(RoadPath(first.end).straight(40.0, step=10.0), [0, 1])
+    builder.link(first, second, {0: 0, 1: 1})
+    lot_end = -lot_gap
+    xs = np.array([lot_end - 30.0, lot_end])
+    lot = builder.lanelet(
+        np.column_stack([xs, [12.0, 12.0]]), np.column_stack([xs, [-10.0, -10.0]]), ("parking",)
+    )
+    lanelets, _, _ = builder.freeze()
+    return RoadNetwork(lanelets), {"lot": lot, "first_right": first[0], "goal": second[1]}
+
+
+def _parked_problem(goal: int, x: float = -15.0) -> PlanningProblem:
+    initial = State(time_step=0, position=np.array([x, 1.75]), orientation=-np.pi / 2, velocity=0.0)
+    return PlanningProblem(1, initial, (State(time_step=Interval(0, 100), position=LaneletSet((goal,))),))
+
+
+def test_a_start_parked_in_a_lot_routes_from_the_nearest_lanelet_the_goal_is_reached_from() -> None:
+    network, ids = _garage_before_a_road()
+    problem = _parked_problem(ids["goal"])
+    with pytest.raises(RoutingError):
+        route_for_problem(network, problem)  # the lot is no lanelet a route can start from
+    found = access_route(network, problem)
+    assert found is not None
+    assert found.lanelet_ids[0] == ids["first_right"], "the nearest, not the cheapest (the goal's own)"
+    assert found.lanelet_ids[-1] == ids["goal"]
+
+
+def test_no_access_route_from_a_lot_farther_than_the_access_distance() -> None:
+    network, ids = _garage_before_a_road(lot_gap=GOAL_ACCESS_DISTANCE + 20.0)
+    assert access_route(network, _parked_problem(ids["goal"], x=-(GOAL_ACCESS_DISTANCE + 35.0))) is None
