@@ -33,6 +33,7 @@ from behaviors.planning.lot import (
 from behaviors.planning.occupancy import Footprint, OccupancyGrid, box_polygons
 from behaviors.planning.path import ParkingPath, SpeedProfile
 from behaviors.planning.pose import Pose, wrap_angle
+from behaviors.planning.yielding import yield_to_road_users
 from scenario_library.commands import TrajectoryCommand
 from scenario_library.vehicle import BMW_320I
 from scenario_library.world import World
@@ -277,7 +278,7 @@ def _drive(world: World, goal: Pose, variant: str, p: PlannerParameters) -> Traj
     if _arrived(world, goal, p):
         return _hold(world, goal, variant)
     plan = _current(world, goal, variant, p)
-    return plan.path.command(plan.leg, world.ego.x, world.ego.y)
+    return yield_to_road_users(world, plan.path.command(plan.leg, world.ego.x, world.ego.y))
 
 
 def parking_plan(
