@@ -227,7 +227,9 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
     became the ego's lead less than RSS's response time before (it cut in: RSS blames the car that
     cuts in too close), the ego straddled two lanes while the object did not come from behind
     (changing into occupied space), or the object is a pedestrian (visible: it is in the world the
-    ego saw).
+    ego saw). Never while the ego stands (below `STANDSTILL`): a standing car hits nothing, it is
+    hit (passive safety); a road user that walks or drives into it replays a recorded path that
+    does not react.
     """
     lead, lead_since = None, 0.0  # the current lead and when it became the lead
     for index, record in enumerate(run.ticks):
@@ -237,6 +239,8 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
             continue
         objects = run.objects[index] if index < len(run.objects) else None
         ego = record.ego
+        if abs(ego.velocity) < STANDSTILL:
+            continue
         c, s = math.cos(ego.heading), math.sin(ego.heading)
         for object_id in record.metrics.collision:
             if objects is None:

@@ -76,6 +76,22 @@ def test_a_car_that_cuts_in_and_is_hit_within_the_response_time_is_not_the_egos_
 def test_hitting_a_pedestrian_is_always_the_egos_fault() -> None:
     walker = run_of([Row(collision=(7,))], objects=[objects_at(-1.0, "pedestrian")])
     assert not p.no_collision_at_fault(walker).holds
+    crawling = run_of([Row(velocity=p.STANDSTILL, collision=(7,))], objects=[objects_at(-1.0, "pedestrian")])
+    assert not p.no_collision_at_fault(crawling).holds
+
+
+@pytest.mark.parametrize("obstacle_type", ["pedestrian", "car"])
+@pytest.mark.parametrize("velocity", [0.0, 0.05, -0.05])
+def test_a_standing_ego_that_is_walked_or_driven_into_is_not_at_fault(
+    obstacle_type: str, velocity: float
+) -> None:
+    """Found by garage starts: a walker crossing a lot's aisle on its recorded path walked into the
+    nose of an ego that had stopped for it."""
+    hit = run_of(
+        [Row(velocity=velocity), Row(velocity=velocity, collision=(7,))],
+        objects=[objects_at(3.0, obstacle_type)] * 2,
+    )
+    assert p.no_collision_at_fault(hit).holds
 
 
 def test_changing_into_occupied_space_is_the_egos_fault() -> None:
