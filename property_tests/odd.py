@@ -92,9 +92,13 @@ class OperationalDesignDomain:
     ends plain, in an exit or at a ``parking_lots`` parking lot (a low-speed access lane signed
     ``parking_speed_limit`` into a lot of ten spots, up to ``parked_vehicles`` of them taken and
     ``lot_pedestrians`` walking across its aisle; the goal is a free spot, the ego may start on the
-    access). Junctions and lots are urban (limits below 80 km/h), as the graph's CrossIntersection
-    and parking branch are. Without features (the default of a narrow ODD) the draws are those of
-    a plain road, so shrinking goes toward none of them.
+    access). With ``garage_starts`` the ego may instead start parked, nose in, in a spot of a lot
+    of the same kind before the start of an urban road without another feature (up to
+    ``parked_vehicles`` cars and ``lot_pedestrians`` walkers beside it), and must leave it onto the
+    road's right lane (the graph's LeaveGarage); such a run has no ``ego_speed``. Junctions and
+    lots are urban (limits below 80 km/h), as the graph's CrossIntersection and parking branch
+    are. Without features (the default of a narrow ODD) the draws are those of a plain road, so
+    shrinking goes toward none of them.
     """
 
     name: str = "highway-and-arterial"
@@ -127,6 +131,7 @@ class OperationalDesignDomain:
     parking_speed_limit: Range = Range(10.0, 30.0, "km/h", 2)
     parked_vehicles: int = 6
     lot_pedestrians: int = 1
+    garage_starts: int = 1
     every_event: bool = False
     """Each event the domain allows happens at least once (an exit included): for focused slices,
     on plain roads unless ``every_feature`` asks for the road features too."""
@@ -156,7 +161,7 @@ class OperationalDesignDomain:
         ):
             if getattr(self, name) < 0:
                 raise OddError(f"{name} must be >= 0, got {getattr(self, name)}")
-        for name in ("on_ramps", "junctions", "parking_lots"):
+        for name in ("on_ramps", "junctions", "parking_lots", "garage_starts"):
             if not 0 <= getattr(self, name) <= 1:
                 raise OddError(f"{name} must be 0 or 1 (one per road at most), got {getattr(self, name)}")
         if self.parked_vehicles > 9:
@@ -177,11 +182,13 @@ class OperationalDesignDomain:
 
     def axes(self) -> Iterator[tuple[str, Range, bool]]:
         """The coverage grid's axes in cell order: each scenario-level range with its name and
-        whether a scenario may lack it (``-1`` in its cell: a straight road has no curve radius).
-        Ranges drawn per vehicle (`_PER_VEHICLE`) are no axes: a scenario has many values of them."""
+        whether a scenario may lack it (``-1`` in its cell: a straight road has no curve radius, a
+        garage start no ego speed). Ranges drawn per vehicle (`_PER_VEHICLE`) are no axes: a
+        scenario has many values of them."""
         for name, r in self.ranges():
             if name not in _PER_VEHICLE:
-                yield name, r, name in _OPTIONAL
+                lacking = any(getattr(self, switch) for switch in _LACKED_WITH.get(name, ()))
+                yield name, r, name in _OPTIONAL or lacking
 
     def cell(self, parameters: Mapping[str, float]) -> tuple[int, ...]:
         """The coverage cell of a scenario's parameters: one index per grid axis (`axes`), ``-1``
@@ -205,8 +212,14 @@ class OperationalDesignDomain:
     def compatible(self, first: str, a: int, second: str, b: int) -> bool:
         """Whether a scenario can show value ``a`` on axis ``first`` beside ``b`` on ``second``: a
         road starts with an on-ramp or a junction, not both, and junctions and lots are urban
-        (limits below `URBAN_LIMIT`), as the strategies draw them."""
+        (limits below `URBAN_LIMIT`), as the strategies draw them; a garage start (no ego speed)
+        is on an urban road without an on-ramp, a junction or a lot at its end."""
         present = {first: a, second: b}
+        if present.get("ego_speed", 0) < 0:
+            if any(present.get(n, -1) >= 0 for n in _NOT_WITH_GARAGE):
+                return False
+            if "speed_limit" in present:
+                return self.speed_limit.edges()[present["speed_limit"]] < URBAN_LIMIT
         if all(present.get(n, -1) >= 0 for n in ("on_ramp_length", "junction_distance")):
             return False
         if all(present.get(n, -1) >= 0 for n in ("on_ramp_length", "crossing_speed")):
@@ -245,6 +258,13 @@ URBAN_LIMIT = 80.0
 
 _URBAN_ONLY = ("junction_distance", "crossing_speed", "parking_speed_limit")
 """Grid axes only urban roads have."""
+
+_NOT_WITH_GARAGE = ("on_ramp_length", "junction_distance", "crossing_speed", "parking_speed_limit")
+"""Grid axes of the road features a road with a garage start has none of."""
+
+_LACKED_WITH: Mapping[str, tuple[str, ...]] = {"ego_speed": ("garage_starts",)}
+"""Grid axes every scenario has but those of a feature these ODD switches allow: a car parked in a
+garage starts at rest, drawn at no share of a limit."""
 
 _PER_VEHICLE = frozenset({"traffic_speed", "time_headway", "hard_braking"})
 """Ranges each vehicle draws a value from: no coverage axes."""

@@ -4,7 +4,8 @@
 on-ramp or a junction at its start, an exit or a parking lot at its end), `traffic` the road users
 on it (IDM/MOBIL vehicles, the ODD's events: cut-ins, hard-braking leaders, stopped vehicles,
 crossing pedestrians; vehicles and pedestrians crossing at a junction, parked cars and walkers in a
-lot) and the ego, `scenarios` both, built into the project's CommonRoad `Scenario`
+lot) and the ego (on the road, on an on-ramp, on a lot's access lane, or parked in a garage lot
+before the road's start), `scenarios` both, built into the project's CommonRoad `Scenario`
 model with a planning problem, so every generated scenario can be written as XML, read back equal
 and replayed by anyone. Draws are ordered so that Hypothesis shrinks toward simple cases: one lane,
 a straight road, the lowest limit, few and slow objects, no events, no road features.
@@ -58,6 +59,7 @@ __all__ = [
     "draw_road",
     "draw_traffic",
     "generated_scenarios",
+    "has_garage_room",
     "roads",
     "scenarios",
     "seeded_scenario",
@@ -104,11 +106,14 @@ _LOT_DEPTH, _LOT_HALF, _SPOT_PITCH, _SPOTS_PER_ROW = 30.0, 18.0, 3.0, 5
 """A lot as the built-in ``paper_route``'s: 30 m deep, 36 m wide, two rows of five 3 m spots either
 side of an 8 m aisle that continues the access lane."""
 _LOT_WALK_SPEED = 1.2
+_WALK = 7.0 + _LOT_HALF + 1.0
+"""How far (m) a walker crossing a lot walks: from between the right row's cars across the aisle to
+a metre past the lot's far edge, where it is in nobody's way."""
 
 ActorKind = Literal[
     "vehicle", "stopped", "braking", "cut_in", "pedestrian", "emerging", "crossing", "parked", "walker"
 ]
-EgoStart = Literal["road", "ramp", "access"]
+EgoStart = Literal["road", "ramp", "access", "garage"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -213,11 +218,14 @@ class TrafficSpec:
     ego_share: float | None = None
     """The share of the limit ``ego_speed`` was drawn as (the ODD parameter), if drawn so."""
     ego_start: EgoStart = "road"
-    """Where the ego starts: in lane ``ego_lane`` of the road, on its on-ramp (`RAMP_STATION`) or on
-    its parking lot's access lane (`ACCESS_STATION`); off the road, ``ego_lane`` is the right lane,
-    where the events are placed."""
+    """Where the ego starts: in lane ``ego_lane`` of the road, on its on-ramp (`RAMP_STATION`), on
+    its parking lot's access lane (`ACCESS_STATION`) or parked in spot ``start_spot`` of the
+    garage lot before the road (at rest); off the road, ``ego_lane`` is the lane the events were
+    placed by."""
     goal_spot: int | None = None
     """On a road ending at a parking lot, the spot (0-9) the goal lies in."""
+    start_spot: int | None = None
+    """On a garage start, the spot (0-9) the ego stands in, nose in."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -408,7 +416,24 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         actors.extend(_lot_traffic(draws, odd, goal_spot))
     # Off the road the ego overlaps no lane's actors; its lane's RSS rule is for an ego in the lane.
     kept = _apart(actors, ego_lane if ego_start == "road" else -1, ego_speed)
+    # A garage start is drawn last, so that every choice before it stays where it was (a seed's
+    # road users are the same with and without it) and it shrinks away alone.
+    if _feature(odd, odd.garage_starts) and draws.integer(least, 1) == 1 and has_garage_room(road):
+        start_spot = draws.integer(0, 2 * _SPOTS_PER_ROW - 1)
+        kept += _lot_traffic(draws, odd, start_spot, parked_in=True)
+        return TrafficSpec(ego_lane, 0.0, tuple(kept), None, "garage", None, start_spot)
     return TrafficSpec(ego_lane, ego_speed, tuple(kept), share, ego_start, goal_spot)
+
+
+def has_garage_room(road: RoadSpec) -> bool:
+    """Whether a garage lot fits before ``road``'s start: an urban road with no on-ramp or
+    junction there and no parking lot at its end (a scenario has one lot at most)."""
+    return (
+        road.speed_limit < URBAN_LIMIT
+        and road.on_ramp is None
+        and road.junction is None
+        and road.parking_limit is None
+    )
 
 
 def _at_junction(road: RoadSpec, station: float, margin: float = 10.0) -> bool:
@@ -443,9 +468,12 @@ def _junction_traffic(
     return actors
 
 
-def _lot_traffic(draws: Draws, odd: OperationalDesignDomain, goal_spot: int) -> list[Actor]:
-    """Parked cars in spots other than the goal's (a spot drawn twice stays one car), and walkers
-    crossing the lot's aisle."""
+def _lot_traffic(
+    draws: Draws, odd: OperationalDesignDomain, goal_spot: int, parked_in: bool = False
+) -> list[Actor]:
+    """Parked cars in spots other than the goal's or the ego's (a spot drawn twice stays one car),
+    and walkers crossing the lot's aisle (from the right row: none from the spot the ego is
+    ``parked_in``, where it would start inside the ego)."""
     actors: list[Actor] = []
     taken = {goal_spot}
     for _ in range(draws.count(0, odd.parked_vehicles)):
@@ -457,7 +485,8 @@ def _lot_traffic(draws: Draws, odd: OperationalDesignDomain, goal_spot: int) -> 
     for _ in range(draws.count(least if odd.lot_pedestrians > 0 else 0, odd.lot_pedestrians)):
         spot = draws.integer(0, _SPOTS_PER_ROW - 1)
         start = round(draws.real(0.0, odd.duration / 2), 1)
-        actors.append(Actor("walker", spot, 0.0, _LOT_WALK_SPEED, start))
+        if not (parked_in and spot == goal_spot):
+            actors.append(Actor("walker", spot, 0.0, _LOT_WALK_SPEED, start))
     return actors
 
 
@@ -681,7 +710,7 @@ def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Ob
         rows = []
         lateral = 0.0
         for k in range(steps + 1):
-            moving = k * TIME_STEP >= actor.start and lateral < 14.0
+            moving = k * TIME_STEP >= actor.start and lateral < _WALK
             point = walk.ahead(0.0, lateral)
             rows.append((point.x, point.y, heading, actor.speed if moving else 0.0))
             if moving:
@@ -758,8 +787,9 @@ class _Layout:
     aisle: Pose | None = None
 
 
-def _road(builder: MapBuilder, road: RoadSpec) -> _Layout:
-    """The road's lanelets (with its on-ramp or junction, its exit or parking lot) in ``builder``."""
+def _road(builder: MapBuilder, road: RoadSpec, garage: bool = False) -> _Layout:
+    """The road's lanelets (with its on-ramp or junction, its exit or parking lot, or with a
+    ``garage`` lot before its start) in ``builder``."""
     kind = ("highway",) if road.highway else ("urban",)
     lanes = [k + road.shift for k in range(road.lanes)]  # an exit or acceleration lane takes offset 0
     limit = kmh(road.speed_limit)
@@ -785,6 +815,10 @@ def _road(builder: MapBuilder, road: RoadSpec) -> _Layout:
         paths += after
         goal = LaneletSet((exit_lanelet,))
     lines = [_LaneLine.of(paths, lane) for lane in lanes]
+    if garage:  # the lot ends where the road's right lane begins, its aisle in line with the lane
+        aisle, spots = _lot(builder, start.ahead(-_LOT_DEPTH, lanes[0] * LANE_WIDTH))
+        area = goal or _goal_area(lines, road.total_length)
+        return _Layout(lines, area, ramp, None, crossing, spots, aisle)
     if road.parking_limit is None:
         return _Layout(lines, goal or _goal_area(lines, road.total_length), ramp, None, crossing)
     right = lanes[0]
@@ -912,7 +946,10 @@ def build_scenario(
     (facing its way within 25 degrees), as in the built-in ``paper_route``.
     """
     builder = MapBuilder()
-    layout = _road(builder, road)
+    garage = spec.ego_start == "garage"
+    if garage and not has_garage_room(road):
+        raise ValueError(f"a garage start needs an urban road with no other feature, got {road!r}")
+    layout = _road(builder, road, garage)
     lines = layout.lines
     steps = round(odd.duration / TIME_STEP)
     obstacles = {
@@ -926,6 +963,9 @@ def build_scenario(
     elif spec.ego_start == "access" and layout.access is not None:
         line, station = layout.access, road.total_length + ACCESS_STATION
     x, y, h = line.at(np.array([station]))
+    if garage:
+        parked = layout.spots[spec.start_spot or 0]
+        x, y, h = np.array([parked.x]), np.array([parked.y]), np.array([parked.heading])
     initial = State(
         time_step=0,
         position=np.array([round(float(x[0]), 6), round(float(y[0]), 6)]),
@@ -982,8 +1022,11 @@ def _parameters(road: RoadSpec, spec: TrafficSpec) -> dict[str, float]:
         "density": 100.0
         * sum(a.kind == "vehicle" for a in spec.actors)
         / (road.lanes * max(road.total_length - 60.0, 1.0)),
-        "ego_speed": spec.ego_share if spec.ego_share is not None else spec.ego_speed / kmh(road.speed_limit),
     }
+    if spec.ego_start != "garage":  # a parked ego starts at rest, at no share of a limit
+        parameters["ego_speed"] = (
+            spec.ego_share if spec.ego_share is not None else spec.ego_speed / kmh(road.speed_limit)
+        )
     if road.radius is not None:
         parameters["curve_radius"] = road.radius
     gaps = [actor.gap for actor in spec.actors if actor.kind == "emerging"]

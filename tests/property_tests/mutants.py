@@ -133,6 +133,7 @@ _QUIET = replace(
     on_ramps=0,
     junctions=0,
     parking_lots=0,
+    garage_starts=0,
 )
 """No traffic and no events: each slice below switches on what its mutant's mistake needs."""
 _FAST = {"speed_limit": Range(100.0, 130.0, "km/h"), "ego_speed": Range(0.8, 1.0, "share of the limit")}

@@ -91,7 +91,9 @@ def test_a_campaign_killed_midway_resumes_with_exactly_n_distinct_runs(tmp_path:
 
 def test_a_dead_worker_is_an_infrastructure_failure_never_a_verdict(tmp_path: Path) -> None:
     db = tmp_path / "crash.sqlite"
-    plain = replace(DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0)  # one-lanelet roads among them
+    plain = replace(
+        DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0, garage_starts=0
+    )  # one-lanelet roads among them
     summary = run_campaign(
         "tests.property_tests.crashing:graph",
         load_experiment,

@@ -34,6 +34,7 @@ SMALL = OperationalDesignDomain(
     on_ramps=0,
     junctions=0,
     parking_lots=0,
+    garage_starts=0,
 )
 """A grid small enough to enumerate: two lane counts, a bend of two bins or none, no features."""
 
@@ -50,6 +51,14 @@ def test_the_cell_count_is_the_number_of_distinct_cells() -> None:
     # Forbidden features keep only their -1; curves give 2 bins plus a straight road.
     assert SMALL.cell_count() == 2 * 1 * 3 * 1 * 1 * 1 == 6
     assert len({c for c in cells if all(c[i] == -1 for i in range(6, len(c)))}) == 6
+
+
+def test_ego_speed_may_be_absent_only_where_garage_starts_are_allowed() -> None:
+    optional = {name: is_optional for name, _, is_optional in DEFAULT_ODD.axes()}
+    assert optional["ego_speed"], "a garage start has no ego speed"
+    without = {name: o for name, _, o in OperationalDesignDomain(garage_starts=0).axes()}
+    assert not without["ego_speed"]
+    assert dict(OperationalDesignDomain(garage_starts=0).values())["ego_speed"] == (0, 1, 2)
 
 
 def test_the_default_grid_counts_the_absent_value_of_each_optional_axis() -> None:
@@ -75,8 +84,15 @@ def test_pairs_no_road_can_show_are_not_counted() -> None:
     assert not DEFAULT_ODD.compatible("speed_limit", highway_bin, "parking_speed_limit", 0)
     assert DEFAULT_ODD.compatible("speed_limit", highway_bin, "parking_speed_limit", -1)
     assert DEFAULT_ODD.compatible("speed_limit", 0, "junction_distance", 0)
+    # a garage start (no ego speed) is on an urban road with no other feature
+    assert not DEFAULT_ODD.compatible("ego_speed", -1, "speed_limit", highway_bin)
+    assert DEFAULT_ODD.compatible("ego_speed", -1, "speed_limit", 0)
+    assert not DEFAULT_ODD.compatible("junction_distance", 0, "ego_speed", -1)
+    assert not DEFAULT_ODD.compatible("ego_speed", -1, "parking_speed_limit", 1)
+    assert DEFAULT_ODD.compatible("ego_speed", -1, "parking_speed_limit", -1)
+    assert DEFAULT_ODD.compatible("ego_speed", 0, "parking_speed_limit", 1)
     every = sum(len(xs) * len(ys) for (_, xs), (_, ys) in itertools.combinations(DEFAULT_ODD.values(), 2))
     assert 0 < DEFAULT_ODD.pair_count() < every
-    plain = OperationalDesignDomain(on_ramps=0, junctions=0, parking_lots=0)
+    plain = OperationalDesignDomain(on_ramps=0, junctions=0, parking_lots=0, garage_starts=0)
     plain_every = sum(len(xs) * len(ys) for (_, xs), (_, ys) in itertools.combinations(plain.values(), 2))
     assert plain.pair_count() == plain_every, "without features every pair is possible"

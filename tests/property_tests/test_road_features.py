@@ -1,5 +1,6 @@
-"""The ODD's road features (on-ramps, junctions, parking lots): generated as the built-ins model them,
-real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven by the default graph.
+"""The ODD's road features (on-ramps, junctions, parking lots, garage starts): generated as the
+built-ins model them, real CommonRoad, inside the ODD, counted in its grid, shrunk away, and driven
+by the default graph.
 
 Finding, fixed: in a lot the road meets at an angle ParkNearGoal found no path (``no_command_failure``,
 7 of 20 runs of the every-feature lot slice, each on a road with a bend): the rounding crack between
@@ -41,7 +42,11 @@ JUNCTIONS = replace(DEFAULT_ODD, every_feature=True, on_ramps=0, parking_lots=0,
 """Every road crosses another at a junction with crossing traffic and a pedestrian."""
 LOTS = replace(DEFAULT_ODD, every_feature=True, on_ramps=0, junctions=0, exits=0, speed_limit=_URBAN)
 """Every road ends at a parking lot, the ego starting on its access lane."""
-NONE = replace(DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0)
+GARAGES = replace(
+    DEFAULT_ODD, every_feature=True, on_ramps=0, junctions=0, parking_lots=0, speed_limit=_URBAN
+)
+"""Every road has a garage lot before its start, the ego parked in it."""
+NONE = replace(DEFAULT_ODD, on_ramps=0, junctions=0, parking_lots=0, garage_starts=0)
 
 FEATURES = {"on_ramp_length", "junction_distance", "crossing_speed", "parking_speed_limit"}
 
@@ -141,6 +146,52 @@ def test_a_parking_lot_has_its_goal_in_a_free_spot(generated: GeneratedScenario)
 
 
 @FAST
+@given(generated_scenarios(GARAGES))
+def test_a_garage_start_parks_the_ego_at_rest_in_a_lot_before_the_road(
+    generated: GeneratedScenario,
+) -> None:
+    road, scenario, spec = generated.road, generated.scenario, generated.traffic
+    assert spec.ego_start == "garage" and spec.start_spot is not None and spec.goal_spot is None
+    _round_trips(scenario)
+    net = RoadNetwork.from_scenario(scenario)
+    (lot,) = net.ids_of_type("parking")
+    area = net.polygon(lot)
+    problem = next(iter(scenario.planning_problems.values()))
+    ego = problem.initial_state
+    assert ego.velocity == 0.0 and ego.point is not None and isinstance(ego.orientation, float)
+    footprint = Rectangle(4.5, 1.8, ego.point, ego.orientation).geometry()
+    assert area.contains(footprint), "the ego stands inside the lot"
+    road_lanelets = [k for k in net.ids if k != lot]
+    assert all(area.intersection(net.polygon(k)).area < 1e-6 for k in road_lanelets)
+    assert max(area.exterior.xy[0]) <= 1e-6 < max(net.polygon(road_lanelets[0]).exterior.xy[0])
+    parked = [scenario.obstacles[800 + k] for k, a in enumerate(spec.actors) if a.kind == "parked"]
+    assert len(parked) <= GARAGES.parked_vehicles
+    for car in parked:
+        point = car.initial_state.point
+        assert point is not None and abs(point[0] - ego.point[0]) + abs(point[1] - ego.point[1]) > 1.0
+    assert "ego_speed" not in generated.parameters, "a parked ego starts at no share of a limit"
+    assert GARAGES.violations(generated.parameters) == []
+    assert not isinstance(problem.goal_states[0].position, Rectangle) or road.exit is False
+
+
+def test_a_garage_start_leaves_every_earlier_choice_of_its_seed_as_it_was() -> None:
+    """Drawn last: the road and its users are the seed's with or without garage starts."""
+    without = replace(DEFAULT_ODD, garage_starts=0)
+    garages = 0
+    for seed in range(60):
+        generated, plain = seeded_scenario(seed, DEFAULT_ODD), seeded_scenario(seed, without)
+        assert generated.road == plain.road
+        n = len(plain.traffic.actors)
+        assert generated.traffic.actors[:n] == plain.traffic.actors
+        if generated.traffic.ego_start == "garage":
+            garages += 1
+            assert all(a.kind in ("parked", "walker") for a in generated.traffic.actors[n:])
+        else:
+            assert generated.scenario == plain.scenario
+    assert garages, "the default ODD draws garage starts"
+
+
+@FAST
 @given(generated_scenarios())
 def test_feature_parameters_are_there_exactly_when_the_road_has_the_feature(
     generated: GeneratedScenario,
@@ -150,6 +201,7 @@ def test_feature_parameters_are_there_exactly_when_the_road_has_the_feature(
     assert ("on_ramp_length" in parameters) == (road.on_ramp is not None)
     assert ("junction_distance" in parameters) == (road.junction is not None)
     assert ("parking_speed_limit" in parameters) == (road.parking_limit is not None)
+    assert ("ego_speed" in parameters) == (generated.traffic.ego_start != "garage")
     assert road.on_ramp is None or road.junction is None, "a road starts with one of them at most"
     assert not (road.exit and road.parking_limit is not None), "and ends in one of them at most"
     if road.highway:
@@ -181,7 +233,14 @@ def test_the_default_odd_draws_every_feature_and_its_grid_counts_them() -> None:
 
 def test_to_dict_lists_the_features() -> None:
     described = DEFAULT_ODD.to_dict()
-    for name in ("on_ramps", "junctions", "parking_lots", "crossing_vehicles", "parked_vehicles"):
+    for name in (
+        "on_ramps",
+        "junctions",
+        "parking_lots",
+        "garage_starts",
+        "crossing_vehicles",
+        "parked_vehicles",
+    ):
         assert described[name] == getattr(DEFAULT_ODD, name)
     assert described["on_ramp_length"]["unit"] == "m"
     assert described["parking_speed_limit"]["high"] == 30.0
@@ -189,7 +248,13 @@ def test_to_dict_lists_the_features() -> None:
 
 @pytest.mark.parametrize(
     "bad",
-    [{"on_ramps": 2}, {"junctions": -1}, {"parked_vehicles": 10}, {"crossing_vehicles": -1}],
+    [
+        {"on_ramps": 2},
+        {"junctions": -1},
+        {"parked_vehicles": 10},
+        {"crossing_vehicles": -1},
+        {"garage_starts": 2},
+    ],
 )
 def test_feature_counts_out_of_bounds_are_refused(bad: dict[str, int]) -> None:
     from property_tests import OddError
@@ -257,6 +322,30 @@ def test_the_default_graph_crosses_generated_junctions() -> None:
 def test_the_default_graph_parks_in_generated_lots() -> None:
     straight = replace(LOTS, curves=False)
     assert "ParkNearGoal" in _behaviors_in(straight, range(3))
+
+
+def test_the_default_graph_leaves_generated_garages_onto_the_road() -> None:
+    longer = replace(GARAGES, duration=40.0)
+    for seed in range(3):
+        generated = seeded_scenario(seed, longer)
+        run = simulate(generated.scenario, automated_driving(), situation, duration=40.0, seed=seed)
+        assert run.behaviors()[0] == "LeaveGarage", run.behaviors()
+        assert "FollowEgoLane" in run.behaviors(), f"seed {seed} did not reach the road"
+        failed = [v for v in check_all(run) if not v.holds]
+        assert not failed, failed
+
+
+def test_a_garage_start_draws_only_on_roads_with_room_for_the_lot() -> None:
+    from property_tests.strategies import TrafficSpec, build_scenario, has_garage_room
+
+    junction = seeded_scenario(0, JUNCTIONS).road
+    assert not has_garage_room(junction)
+    with pytest.raises(ValueError, match="garage start"):
+        build_scenario(junction, TrafficSpec(0, 0.0, (), None, "garage", None, 0))
+    for seed in range(40):
+        generated = seeded_scenario(seed, DEFAULT_ODD)
+        if generated.traffic.ego_start == "garage":
+            assert has_garage_room(generated.road)
 
 
 def test_the_default_graph_parks_in_a_lot_met_at_an_angle() -> None:
