@@ -85,7 +85,8 @@ class OperationalDesignDomain:
 
     Road features, each allowed up to its count (a road has at most one of each, 0 forbids it):
     a road starts plain, with an ``on_ramps`` on-ramp (a ramp from the right into an acceleration
-    lane of ``on_ramp_length`` that ends; the ego may start on the ramp and must merge) or with a
+    lane of ``on_ramp_length`` that ends; the ego may start on the ramp and must merge, or drive
+    the road while up to ``ramp_vehicles`` vehicles come off the ramp into its right lane) or with a
     ``junctions`` junction ``junction_distance`` ahead of the ego (a crossing road, regulated by a
     yield sign or by right before left, with up to ``crossing_vehicles`` vehicles at
     ``crossing_speed`` and up to ``junction_pedestrians`` pedestrians crossing the ego's way); it
@@ -122,6 +123,7 @@ class OperationalDesignDomain:
     exits: int = 1
     on_ramps: int = 1
     on_ramp_length: Range = Range(100.0, 250.0, "m", 2)
+    ramp_vehicles: int = 1
     junctions: int = 1
     junction_distance: Range = Range(60.0, 200.0, "m from the ego's start", 2)
     crossing_vehicles: int = 2
@@ -156,6 +158,7 @@ class OperationalDesignDomain:
             "exits",
             "crossing_vehicles",
             "junction_pedestrians",
+            "ramp_vehicles",
             "parked_vehicles",
             "lot_pedestrians",
         ):

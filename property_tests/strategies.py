@@ -111,7 +111,16 @@ _WALK = 7.0 + _LOT_HALF + 1.0
 a metre past the lot's far edge, where it is in nobody's way."""
 
 ActorKind = Literal[
-    "vehicle", "stopped", "braking", "cut_in", "pedestrian", "emerging", "crossing", "parked", "walker"
+    "vehicle",
+    "stopped",
+    "braking",
+    "cut_in",
+    "pedestrian",
+    "emerging",
+    "crossing",
+    "parked",
+    "walker",
+    "merging",
 ]
 EgoStart = Literal["road", "ramp", "access", "garage"]
 
@@ -195,6 +204,9 @@ class Actor:
     ``crossing`` vehicle drives the crossing road from the ego's right (``lane`` 0) or left (1) at
     ``speed`` from ``station`` along its arm; in a parking lot a ``parked`` car stands in spot
     ``lane`` and a ``walker`` crosses the aisle level with spot ``lane`` from ``start`` seconds.
+    A ``merging`` vehicle comes up the on-ramp at ``speed`` and from ``start`` seconds changes
+    from the acceleration lane into the road's right lane (lane 0) at ``station`` along the road,
+    ahead of the furthest the ego can be by then (a cut-in from the ramp; it does not wait).
     """
 
     kind: ActorKind
@@ -389,16 +401,18 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         start = round(draws.real(0.5, odd.duration / 2), 1)
         safe = _VEHICLE_LENGTH + rss_safe_distance(ego_speed, speed) + 1.0
         actors.append(Actor("braking", ego_lane, EGO_STATION + safe + gap, speed, start, deceleration))
-    if road.lanes > 1:
-        for _ in range(_count(draws, odd, odd.cut_ins)):
-            sides = [k for k in range(road.lanes) if abs(k - ego_lane) == 1]
-            lane = sides[draws.integer(0, len(sides) - 1)]
-            gap = float(draws.integer(5, 40))
-            speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
-            start = round(draws.real(0.5, odd.duration / 2), 1)
-            # ``gap`` bumper to bumper when it starts, ahead of the furthest the ego can be by then
-            station = EGO_STATION + _VEHICLE_LENGTH + gap + max(reach - speed, 0.0) * start
-            actors.append(Actor("cut_in", lane, station, speed, start, target_lane=ego_lane))
+    # Counted on a single lane too, where none can cut in: the choices after it stay where they
+    # are while a road's lanes shrink to one.
+    cut_ins = _count(draws, odd, odd.cut_ins)
+    for _ in range(cut_ins if road.lanes > 1 else 0):
+        sides = [k for k in range(road.lanes) if abs(k - ego_lane) == 1]
+        lane = sides[draws.integer(0, len(sides) - 1)]
+        gap = float(draws.integer(5, 40))
+        speed = round(max(ego_speed, 1.0) * draws.real(1.0, 1.3), 2)
+        start = round(draws.real(0.5, odd.duration / 2), 1)
+        # ``gap`` bumper to bumper when it starts, ahead of the furthest the ego can be by then
+        station = EGO_STATION + _VEHICLE_LENGTH + gap + max(reach - speed, 0.0) * start
+        actors.append(Actor("cut_in", lane, station, speed, start, target_lane=ego_lane))
     for _ in range(_count(draws, odd, odd.crossing_pedestrians)):
         station = float(draws.integer(int(EGO_STATION) + 30, int(usable)))
         start = round(draws.real(0.0, odd.duration / 2), 1)
@@ -416,13 +430,53 @@ def draw_traffic(draws: Draws, road: RoadSpec, odd: OperationalDesignDomain = DE
         actors.extend(_lot_traffic(draws, odd, goal_spot))
     # Off the road the ego overlaps no lane's actors; its lane's RSS rule is for an ego in the lane.
     kept = _apart(actors, ego_lane if ego_start == "road" else -1, ego_speed)
-    # A garage start is drawn last, so that every choice before it stays where it was (a seed's
-    # road users are the same with and without it) and it shrinks away alone.
+    # A garage start and vehicles off an on-ramp are drawn last, so that every choice before them
+    # stays where it was (a seed's road users are the same with and without them) and they shrink
+    # away alone. A road has room for at most one of them.
     if _feature(odd, odd.garage_starts) and draws.integer(least, 1) == 1 and has_garage_room(road):
         start_spot = draws.integer(0, 2 * _SPOTS_PER_ROW - 1)
         kept += _lot_traffic(draws, odd, start_spot, parked_in=True)
         return TrafficSpec(ego_lane, 0.0, tuple(kept), None, "garage", None, start_spot)
+    if _feature(odd, odd.on_ramps) and road.on_ramp is not None and ego_start == "road":
+        kept += _apart_from(kept, _ramp_traffic(draws, road, odd, ego_speed, reach, limit))
     return TrafficSpec(ego_lane, ego_speed, tuple(kept), share, ego_start, goal_spot)
+
+
+def _ramp_traffic(
+    draws: Draws, road: RoadSpec, odd: OperationalDesignDomain, ego_speed: float, reach: float, limit: float
+) -> list[Actor]:
+    """Vehicles coming off the on-ramp into the road's right lane ahead of the ego, each at a
+    drawn station of the acceleration lane and gap, as fast as the ego or faster (up to the limit),
+    their change done 3 s later before the lane ends; one that cannot be so placed is left out."""
+    assert road.on_ramp is not None
+    ramp = _RAMP_STRAIGHT + _RAMP_RADIUS * math.radians(_RAMP_DEGREES)
+    actors: list[Actor] = []
+    for _ in range(draws.count(0, odd.ramp_vehicles)):
+        gap = float(draws.integer(5, 40))
+        speed = _down(min(max(ego_speed, 1.0) * draws.real(1.0, 1.3), limit))
+        last = int(_RAMP_BEFORE + road.on_ramp - _VEHICLE_LENGTH - _MERGE_TIME * speed)
+        first = int(_RAMP_BEFORE) + 10
+        at = float(draws.integer(first, max(first, last)))
+        start = round(max((at - EGO_STATION - _VEHICLE_LENGTH - gap) / max(reach, 1.0), 0.5), 1)
+        if last >= first and at - speed * start >= _RAMP_BEFORE - ramp + RAMP_STATION:
+            actors.append(Actor("merging", 0, at, speed, start))
+    return actors
+
+
+_MERGE_TIME = 3.0
+"""Seconds a vehicle takes to change lanes (a cut-in, one coming off the on-ramp)."""
+
+
+def _apart_from(kept: list[Actor], added: list[Actor]) -> list[Actor]:
+    """The ``added`` vehicles off the ramp that do not merge where another of them does (their
+    changes 10 m apart at least); the road's own users are on other lanelets until then."""
+    placed: list[float] = [a.station for a in kept if a.kind == "merging"]
+    chosen = []
+    for actor in added:
+        if all(abs(actor.station - other) >= 10.0 for other in placed):
+            placed.append(actor.station)
+            chosen.append(actor)
+    return chosen
 
 
 def has_garage_room(road: RoadSpec) -> bool:
@@ -756,12 +810,14 @@ def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Ob
             for d, walking in zip(offsets, moving, strict=True)
         ]
         return _recorded(obstacle_id, "pedestrian", (_PEDESTRIAN_SIZE, _PEDESTRIAN_SIZE), rows)
+    if actor.kind == "merging":
+        return _merging(obstacle_id, actor, layout, steps, size)
     station, speed = _profile(actor, steps)
     if actor.kind == "braking":
         x, y, h = lines[actor.lane].at(station)
     else:
         times = np.arange(steps + 1) * TIME_STEP
-        share = np.clip((times - actor.start) / 3.0, 0.0, 1.0)
+        share = np.clip((times - actor.start) / _MERGE_TIME, 0.0, 1.0)
         share = 0.5 - 0.5 * np.cos(math.pi * share)
         xa, ya, ha = lines[actor.lane].at(station)
         xb, yb, _ = lines[actor.target_lane].at(station)
@@ -769,6 +825,26 @@ def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Ob
         h = np.arctan2(np.gradient(y), np.gradient(x))
         h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
     rows = [(float(x[k]), float(y[k]), float(h[k]), float(speed[k])) for k in range(steps + 1)]
+    return _recorded(obstacle_id, "car", size, rows)
+
+
+def _merging(
+    obstacle_id: int, actor: Actor, layout: _Layout, steps: int, size: tuple[float, float]
+) -> Obstacle:
+    """A vehicle up the on-ramp at constant speed, from ``start`` seconds changing over
+    `_MERGE_TIME` from the acceleration lane into the road's right lane."""
+    ramp = layout.ramp
+    assert ramp is not None
+    times = np.arange(steps + 1) * TIME_STEP
+    along = np.asarray(actor.station + actor.speed * (times - actor.start), dtype=np.float64)
+    xa, ya, ha = ramp.at(np.asarray(along - _RAMP_BEFORE + layout.ramp_join, dtype=np.float64))
+    xb, yb, _ = layout.lines[0].at(along)
+    share = np.clip((times - actor.start) / _MERGE_TIME, 0.0, 1.0)
+    share = 0.5 - 0.5 * np.cos(math.pi * share)
+    x, y = xa + share * (xb - xa), ya + share * (yb - ya)
+    h = np.arctan2(np.gradient(y), np.gradient(x))
+    h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
+    rows = [(float(x[k]), float(y[k]), float(h[k]), actor.speed) for k in range(steps + 1)]
     return _recorded(obstacle_id, "car", size, rows)
 
 
@@ -785,6 +861,8 @@ class _Layout:
     crossing: tuple[_LaneLine, ...] = ()
     spots: tuple[Pose, ...] = ()
     aisle: Pose | None = None
+    ramp_join: float = 0.0
+    """Where along ``ramp`` the acceleration lane begins (road station `_RAMP_BEFORE`)."""
 
 
 def _road(builder: MapBuilder, road: RoadSpec, garage: bool = False) -> _Layout:
@@ -815,19 +893,22 @@ def _road(builder: MapBuilder, road: RoadSpec, garage: bool = False) -> _Layout:
         paths += after
         goal = LaneletSet((exit_lanelet,))
     lines = [_LaneLine.of(paths, lane) for lane in lanes]
+    join = float(ramp.stations[-1]) - road.on_ramp if ramp is not None and road.on_ramp is not None else 0.0
     if garage:  # the lot ends where the road's right lane begins, its aisle in line with the lane
         aisle, spots = _lot(builder, start.ahead(-_LOT_DEPTH, lanes[0] * LANE_WIDTH))
         area = goal or _goal_area(lines, road.total_length)
-        return _Layout(lines, area, ramp, None, crossing, spots, aisle)
+        return _Layout(lines, area, ramp, None, crossing, spots, aisle, join)
     if road.parking_limit is None:
-        return _Layout(lines, goal or _goal_area(lines, road.total_length), ramp, None, crossing)
+        area = goal or _goal_area(lines, road.total_length)
+        return _Layout(lines, area, ramp, None, crossing, ramp_join=join)
     right = lanes[0]
     access = builder.section(
         RoadPath(body.end).straight(_ACCESS, step=10.0), [right], kind, speed=kmh(road.parking_limit)
     )
     builder.link(body, access, {right: right})
     aisle, spots = _lot(builder, access.end.ahead(0.0, right * LANE_WIDTH))
-    return _Layout(lines, None, ramp, _LaneLine.of([*paths, access.path], right), crossing, spots, aisle)
+    access_line = _LaneLine.of([*paths, access.path], right)
+    return _Layout(lines, None, ramp, access_line, crossing, spots, aisle, join)
 
 
 def _on_ramp(

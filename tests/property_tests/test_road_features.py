@@ -175,20 +175,25 @@ def test_a_garage_start_parks_the_ego_at_rest_in_a_lot_before_the_road(
 
 
 def test_a_garage_start_leaves_every_earlier_choice_of_its_seed_as_it_was() -> None:
-    """Drawn last: the road and its users are the seed's with or without garage starts."""
-    without = replace(DEFAULT_ODD, garage_starts=0)
-    garages = 0
+    """Drawn last: the road and its users are the seed's with or without garage starts and
+    vehicles off on-ramps."""
+    without = replace(DEFAULT_ODD, garage_starts=0, ramp_vehicles=0)
+    garages = merging = 0
     for seed in range(60):
         generated, plain = seeded_scenario(seed, DEFAULT_ODD), seeded_scenario(seed, without)
         assert generated.road == plain.road
         n = len(plain.traffic.actors)
         assert generated.traffic.actors[:n] == plain.traffic.actors
+        added = {a.kind for a in generated.traffic.actors[n:]}
         if generated.traffic.ego_start == "garage":
             garages += 1
-            assert all(a.kind in ("parked", "walker") for a in generated.traffic.actors[n:])
+            assert added <= {"parked", "walker"}
         else:
-            assert generated.scenario == plain.scenario
-    assert garages, "the default ODD draws garage starts"
+            assert added <= {"merging"}
+            merging += bool(added)
+            if not added:
+                assert generated.scenario == plain.scenario
+    assert garages and merging, "the default ODD draws garage starts and vehicles off on-ramps"
 
 
 @FAST
@@ -254,6 +259,7 @@ def test_to_dict_lists_the_features() -> None:
         {"parked_vehicles": 10},
         {"crossing_vehicles": -1},
         {"garage_starts": 2},
+        {"ramp_vehicles": -1},
     ],
 )
 def test_feature_counts_out_of_bounds_are_refused(bad: dict[str, int]) -> None:
@@ -322,6 +328,73 @@ def test_the_default_graph_crosses_generated_junctions() -> None:
 def test_the_default_graph_parks_in_generated_lots() -> None:
     straight = replace(LOTS, curves=False)
     assert "ParkNearGoal" in _behaviors_in(straight, range(3))
+
+
+RAMP_TRAFFIC = replace(
+    DEFAULT_ODD, junctions=0, parking_lots=0, garage_starts=0, exits=0, speed_limit=Range(80.0, 130.0, "km/h")
+)
+"""Highways, half of them with an on-ramp, some with a vehicle coming off it."""
+
+
+def _merging_seeds(count: int) -> list[int]:
+    found = []
+    for seed in range(200):
+        if any(a.kind == "merging" for a in seeded_scenario(seed, RAMP_TRAFFIC).traffic.actors):
+            found.append(seed)
+            if len(found) == count:
+                break
+    return found
+
+
+def test_a_vehicle_off_the_ramp_changes_into_the_right_lane_before_the_acceleration_lane_ends() -> None:
+    seeds = _merging_seeds(4)
+    assert len(seeds) == 4
+    for seed in seeds:
+        generated = seeded_scenario(seed, RAMP_TRAFFIC)
+        scenario, spec = generated.scenario, generated.traffic
+        _round_trips(scenario)
+        assert spec.ego_start == "road"
+        net = RoadNetwork.from_scenario(scenario)
+        (accelerating,) = [
+            k
+            for k, ll in scenario.lanelets.items()
+            if "accessRamp" in ll.lanelet_types and ll.adjacent_left is not None
+        ]
+        right_lane = scenario.lanelets[accelerating].adjacent_left
+        assert right_lane is not None
+        for k, actor in enumerate(spec.actors):
+            if actor.kind != "merging":
+                continue
+            car = scenario.obstacles[800 + k]
+            assert car.trajectory is not None
+            states = car.trajectory
+            first, last = car.initial_state.point, states[-1].point
+            assert first is not None and last is not None
+            under_first = set(net.lanelets_at(float(first[0]), float(first[1])))
+            assert {k for k in under_first if "accessRamp" in net.types(k)}, "it starts up the ramp"
+            done = next(s for s in states if s.time_step * 0.1 >= actor.start + 3.0)
+            assert done.point is not None
+            under = set(net.lanelets_at(float(done.point[0]), float(done.point[1])))
+            assert accelerating not in under, "its change is done before the acceleration lane ends"
+            assert under, "on the road"
+
+
+def test_the_default_graph_lets_vehicles_off_the_ramp_in_without_fault() -> None:
+    """Each merging vehicle becomes the lead of an ego in the right lane, and no run has a
+    collision, a missing command or a failed command. The RSS distance right after such a
+    cut-in is not asserted: the ego may take up to a response time, then eases off a gap that
+    opens (seed 29 is 0.2 m short 0.6 s after the cut-in), which `rss_distance_kept` reports, as
+    on the built-in ``cut_in``."""
+    led = 0
+    for seed in _merging_seeds(4):
+        generated = seeded_scenario(seed, RAMP_TRAFFIC)
+        run = simulate(generated.scenario, automated_driving(), situation, duration=RAMP_TRAFFIC.duration)
+        verdicts = {v.property: v for v in check_all(run)}
+        for name in ("command_every_tick", "no_command_failure", "no_collision_at_fault"):
+            assert verdicts[name].holds, (seed, verdicts[name])
+        merging = {800 + k for k, a in enumerate(generated.traffic.actors) if a.kind == "merging"}
+        led += any(record.metrics.lead_id in merging for record in run.ticks)
+    assert led, "a merging vehicle cut in ahead of the ego"
 
 
 def test_the_default_graph_leaves_generated_garages_onto_the_road() -> None:
