@@ -12,7 +12,7 @@ that runs out of choices takes lower bounds, so every edited sequence is a valid
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import cast
@@ -135,7 +135,7 @@ def shrink_seed(
             for candidate in _simpler(state.current.used[index], state.current.lows[index]):
                 trial = list(state.current.used)
                 trial[index] = candidate
-                if state.attempt(trial):
+                if any(state.attempt(each) for each in _aligned(state, trial, index)):
                     changed = improved = True
                     break
                 if state.evaluations >= max_evaluations:
@@ -145,6 +145,38 @@ def shrink_seed(
             else:
                 index, again = index + 1, 0
     return Shrunk(state.best, tuple(state.current.used), state.evaluations)
+
+
+def _aligned(state: _Search, trial: list[_Choice], index: int) -> Iterator[list[_Choice]]:
+    """``trial`` (choice ``index`` lowered), then, if that is no improvement, the same without the
+    few choices right after ``index`` that its branch no longer takes: a switch lowered to "none"
+    (a straight road, no junction) skips its feature's own draws (the bend, the distance and rule),
+    and without them removed every later choice would be read a draw or two early, so that the
+    simpler road would come with other traffic. How many to remove is found by replaying without
+    generating a run: the number after which the later draws ask for the same ranges as before.
+    A count is left out: the objects it drops are its last, which `_drop_objects` handles."""
+    yield trial
+    if index in state.current.counts:
+        return
+    before = state.current.lows[index + 1 :]
+    best: tuple[int, list[_Choice]] | None = None
+    for skipped in range(1, _BRANCH + 1):
+        candidate = trial[: index + 1] + trial[index + 1 + skipped :]
+        drawn = ChoiceDraws(list(candidate))
+        generate(drawn, state.odd)
+        after = drawn.lows[index + 1 :]
+        same = next(
+            (k for k, (a, b) in enumerate(zip(after, before[skipped:], strict=False)) if a != b),
+            min(len(after), len(before) - skipped),
+        )
+        if best is None or same > best[0]:
+            best = (same, candidate)
+    if best is not None and best[0] > 0:
+        yield best[1]
+
+
+_BRANCH = 3
+"""The most choices a feature's own draws take (a junction: its distance and its rule)."""
 
 
 _AGAIN = 2

@@ -81,3 +81,17 @@ def test_objects_go_in_chunks_in_fewer_calls_than_there_are_objects() -> None:
         # one object at a time needs a call per object dropped: len(actors) - 2 at the very least
         shrunk = shrink_seed(seed, _CROWDED, both, max_evaluations=len(actors) - 3)
         assert set(shrunk.generated.traffic.actors) == wanted, (seed, len(actors))
+
+
+def test_a_switch_lowered_to_none_keeps_the_choices_after_its_own_in_place() -> None:
+    """A straight road draws no bend: without the bend's choice removed with the radius, every
+    later choice would be read one draw early and the same traffic could not stay."""
+    seed = next(
+        s
+        for s in range(100)
+        if seeded_scenario(s).road.radius is not None and len(seeded_scenario(s).traffic.actors) >= 3
+    )
+    actors = seeded_scenario(seed).traffic.actors
+    shrunk = shrink_seed(seed, DEFAULT_ODD, lambda g: g.traffic.actors == actors, max_evaluations=150)
+    assert shrunk.generated.road.radius is None
+    assert shrunk.generated.traffic.actors == actors
