@@ -278,12 +278,15 @@ def rss_distance_kept(run: RunResult, rss: RSSParameters = RSS) -> Verdict:
     """While following, the gap to the lead stays at least the RSS safe distance, except during a
     response time after the lead changes (a cut-in) and while the ego brakes at least ``brake_min``.
 
+    The lead's speed is its recorded speed along the ego's heading where the run keeps the
+    objects, else what the TTC implies (the ego's own speed for a gap that does not close: a lead
+    pulling away then counts as one keeping pace, which asks for more room than it needs).
     ``actual`` is the worst gap minus the safe distance (m); it must stay >= 0.
     """
     make = _verdict("rss_distance_kept", "gap >= RSS safe distance while following", ">= 0", "m")
     worst, failing = math.inf, None
     since, previous = 0.0, None
-    for record in run.ticks:
+    for index, record in enumerate(run.ticks):
         m = record.metrics
         if m.lead_id != previous:
             since, previous = 0.0, m.lead_id
@@ -291,7 +294,9 @@ def rss_distance_kept(run: RunResult, rss: RSSParameters = RSS) -> Verdict:
             since += run.dt
         if m.lead_id is None or not math.isfinite(m.lead_distance):
             continue
-        lead_speed = record.ego.velocity - _closing_speed(m.lead_distance, m.ttc)
+        lead_speed = _lead_speed(run, index, m.lead_id)
+        if lead_speed is None:
+            lead_speed = record.ego.velocity - _closing_speed(m.lead_distance, m.ttc)
         margin = m.lead_distance - rss_safe_distance(record.ego.velocity, lead_speed, rss)
         responding = since <= rss.response_time or record.ego.acceleration <= -rss.brake_min + 1e-9
         if margin < worst and not responding:
@@ -353,6 +358,19 @@ def _follower_margin(record: TickRecord, objects: Objects, rss: RSSParameters) -
         return None
     gap, speed = best
     return gap - rss_safe_distance(speed, ego.velocity, rss)
+
+
+def _lead_speed(run: RunResult, index: int, lead_id: int) -> float | None:
+    """The lead's recorded speed at tick ``index`` along the ego's heading, if the run has it."""
+    objects = run.objects[index] if index < len(run.objects) else None
+    if objects is None:
+        return None
+    found = [k for k, i in enumerate(objects.ids.tolist()) if i == lead_id]
+    if not found:
+        return None
+    k, heading = found[0], run.ticks[index].ego.heading
+    speed = float(objects.velocity[k]) * math.cos(float(objects.heading[k]) - heading)
+    return speed if math.isfinite(speed) else None
 
 
 def _closing_speed(distance: float, ttc: float) -> float:

@@ -159,6 +159,35 @@ def test_after_a_cut_in_the_ego_has_its_response_time_and_then_must_brake() -> N
     assert p.rss_distance_kept(run_of(braking)).holds, "the proper response: braking at brake_min"
 
 
+def _lead(speed: float, distance: float, heading: float = 0.0) -> Objects:
+    """Lead 9 ``distance`` metres ahead (bumper to bumper, a 4.5 m ego at x = 0) at ``speed``."""
+    return Objects(
+        np.array([9]),
+        ("agent",),
+        ("car",),
+        np.array([distance + 4.5]),
+        np.zeros(1),
+        np.array([heading]),
+        np.array([speed]),
+        np.full(1, 4.5),
+        np.full(1, 1.8),
+    )
+
+
+def test_a_lead_pulling_away_is_judged_at_its_recorded_speed() -> None:
+    """Without objects a gap that opens counts as one kept at the ego's speed; with them, a lead
+    at 28 m/s needs less room before an ego at 20 m/s (and a slower one more)."""
+    same, faster = rss_safe_distance(20.0, 20.0), rss_safe_distance(20.0, 28.0)
+    gap = 0.5 * (same + faster)
+    rows = [Row(velocity=20.0, lead_id=9, lead_distance=gap) for _ in range(10)]
+    assert not p.rss_distance_kept(run_of(rows)).holds
+    assert p.rss_distance_kept(run_of(rows, objects=[_lead(28.0, gap)] * 10)).holds
+    slower = run_of(rows, objects=[_lead(12.0, gap)] * 10)
+    assert p.rss_distance_kept(slower).actual == pytest.approx(gap - rss_safe_distance(20.0, 12.0))
+    across = run_of(rows, objects=[_lead(28.0, gap, heading=np.pi / 2)] * 10)  # crossing: no speed along
+    assert p.rss_distance_kept(across).actual == pytest.approx(gap - rss_safe_distance(20.0, 0.0), abs=1e-6)
+
+
 def test_rss_safe_distance_matches_the_formula() -> None:
     rho, a, b_min, b_max = 0.5, 2.0, 6.0, 8.0
     v_r, v_f = 25.0, 15.0
