@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from arbitration import Condition
-from scenario_library.world import Objects
+from scenario_library.world import EgoState, Objects
 from simulation import RunResult, TickRecord
 
 __all__ = [
@@ -255,7 +255,7 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
             cut_in = object_id == lead and record.t - lead_since < RSS.response_time
             if ahead > 0.0 and ego.velocity >= 0.0 and not cut_in:
                 return record, object_id
-            if record.metrics.within_lanelet is None and ahead > -ego.length / 2:
+            if record.metrics.within_lane is None and ahead > -ego.length / 2:
                 return record, object_id
     return None
 
@@ -311,37 +311,45 @@ def rss_gap_to_follower(run: RunResult, rss: RSSParameters = RSS_FOLLOWER) -> Ve
     behind the ego (with a human's response time): a follower forced to brake harder than RSS's
     ``brake_min`` fails it even without a collision.
 
-    A lane change ends at the tick the ego is within one lanelet again after straddling two. The
-    follower is the nearest road user behind whose centre lies within `FOLLOWER_LATERAL` of the
-    ego's centre line, heading the same way. ``actual`` is the worst gap minus the safe distance (m).
+    A lane change ends at the tick the ego is within one lane again after straddling two (a lanelet
+    with its predecessors and successors: `StepMetrics.within_lane`). The follower is the nearest
+    road user behind whose centre lies within `FOLLOWER_LATERAL` of the ego's centre line, heading
+    the same way, and that is new: one that was behind the ego in its own lane when the behavior
+    that changed lanes began, and changed lanes after it, is the old follower, which chose its gap
+    itself.
+    ``actual`` is the worst gap minus the safe distance (m).
     """
     make = _verdict("rss_gap_to_follower", "gap >= RSS safe distance to the new follower", ">= 0", "m")
     worst, failing = math.inf, None
-    straddled = False
+    began: int | None = None
     for index, record in enumerate(run.ticks):
-        within = record.metrics.within_lanelet
+        within = record.metrics.within_lane
         if within is None:
-            straddled = straddled or record.metrics.on_road
+            if began is None and record.metrics.on_road:
+                began = index
             continue
-        if not straddled:
+        if began is None:
             continue
-        straddled = False
+        start, began = _spell_start(run, began), None
         objects = run.objects[index] if index < len(run.objects) else None
         if objects is None:
             continue
-        margin = _follower_margin(record, objects, rss)
-        if margin is not None and margin < worst:
+        found = _follower(record.ego, objects)
+        if found is None or _behind_in_lane(run, start, found[0]):
+            continue
+        _, gap, speed = found
+        margin = gap - rss_safe_distance(speed, record.ego.velocity, rss)
+        if margin < worst:
             worst = margin
             if margin < 0.0 and failing is None:
                 failing = record
-    return make(worst if math.isfinite(worst) else "no lane change with a follower", failing)
+    return make(worst if math.isfinite(worst) else "no lane change with a new follower", failing)
 
 
-def _follower_margin(record: TickRecord, objects: Objects, rss: RSSParameters) -> float | None:
-    """Gap to the nearest follower in the ego's lane minus its RSS safe distance, if there is one."""
-    ego = record.ego
+def _follower(ego: EgoState, objects: Objects) -> tuple[int, float, float] | None:
+    """The nearest road user behind ``ego`` in its lane: id, bumper gap (m) and speed (m/s)."""
     c, s = math.cos(ego.heading), math.sin(ego.heading)
-    best: tuple[float, float] | None = None
+    best: tuple[int, float, float] | None = None
     for k in range(len(objects.ids)):
         if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
             continue
@@ -352,12 +360,31 @@ def _follower_margin(record: TickRecord, objects: Objects, rss: RSSParameters) -
         if math.cos(float(objects.heading[k]) - ego.heading) < 0.5:
             continue  # crossing or oncoming: not a follower
         gap = -ahead - ego.length / 2 - float(objects.length[k]) / 2
-        if best is None or gap < best[0]:
-            best = (gap, float(objects.velocity[k]))
-    if best is None:
-        return None
-    gap, speed = best
-    return gap - rss_safe_distance(speed, ego.velocity, rss)
+        if best is None or gap < best[1]:
+            best = (int(objects.ids[k]), gap, float(objects.velocity[k]))
+    return best
+
+
+def _spell_start(run: RunResult, index: int) -> int:
+    """The first tick of the run of ticks, up to ``index``, that the same behavior drove."""
+    behavior = run.ticks[index].behavior
+    while index > 0 and run.ticks[index - 1].behavior == behavior:
+        index -= 1
+    return index
+
+
+def _behind_in_lane(run: RunResult, index: int, object_id: int) -> bool:
+    """Whether ``object_id`` was behind the ego in the ego's own lane at tick ``index``."""
+    objects = run.objects[index] if index < len(run.objects) else None
+    if objects is None:
+        return False
+    ego = run.ticks[index].ego
+    for k in range(len(objects.ids)):
+        if int(objects.ids[k]) == object_id:
+            dx, dy = float(objects.x[k]) - ego.x, float(objects.y[k]) - ego.y
+            c, s = math.cos(ego.heading), math.sin(ego.heading)
+            return dx * c + dy * s < 0.0 and abs(-dx * s + dy * c) <= FOLLOWER_LATERAL
+    return False
 
 
 def _lead_speed(run: RunResult, index: int, lead_id: int) -> float | None:
@@ -383,7 +410,7 @@ def lane_change_completes(run: RunResult) -> Verdict:
     make = _verdict("lane_change_completes", "no straddling of two lanes", f"<= {LANE_CHANGE_TIME} s", "s")
     longest, failing = _longest_spell(
         run,
-        lambda record: record.metrics.within_lanelet is None and record.metrics.on_road,
+        lambda record: record.metrics.within_lane is None and record.metrics.on_road,
         LANE_CHANGE_TIME,
     )
     return make(round(longest, 3), failing)

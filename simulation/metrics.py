@@ -24,8 +24,10 @@ class StepMetrics:
     """Metrics of one step. Distances in m, times in s, speeds in m/s; ``inf`` where undefined.
 
     ``lanelets`` are the lanelets the ego's shape overlaps; ``within_lanelet`` is one lanelet that
-    alone contains the full shape (``None`` if none does); ``on_road`` whether the overlapped
-    lanelets together cover the shape.
+    alone contains the full shape (``None`` if none does); ``within_lane`` one that contains it
+    together with its predecessors and successors (``None`` while the ego straddles two lanes:
+    passing from a lanelet to its successor is no lane change); ``on_road`` whether the
+    overlapped lanelets together cover the shape.
     """
 
     collision: tuple[int, ...]
@@ -39,6 +41,7 @@ class StepMetrics:
     lanelets: tuple[int, ...]
     within_lanelet: int | None
     on_road: bool
+    within_lane: int | None
 
     @property
     def collided(self) -> bool:
@@ -63,6 +66,7 @@ class StepMetrics:
             "lanelets": list(self.lanelets),
             "within_lanelet": self.within_lanelet,
             "on_road": self.on_road,
+            "within_lane": self.within_lane,
         }
 
 
@@ -84,6 +88,16 @@ def measure(
             within = lanelet_id
             break
     on_road = within is not None or (bool(lanelets) and network.is_covered(shape, lanelets))
+    lane = within
+    if lane is None and on_road:
+        lane = next(
+            (
+                k
+                for k in lanelets
+                if network.is_covered(shape, (k, *network.successors(k), *network.predecessors(k)))
+            ),
+            None,
+        )
     limit = network.binding_speed_limit(lanelets, ego.x, ego.y, ego.heading)
     speed = abs(ego.velocity)
     return StepMetrics(
@@ -98,4 +112,5 @@ def measure(
         lanelets=lanelets,
         within_lanelet=within,
         on_road=on_road,
+        within_lane=lane,
     )

@@ -49,6 +49,7 @@ def run_of(rows: Sequence[Row], outcome: Outcome = "duration", objects: Sequence
             lanelets=(1,),
             within_lanelet=row.within_lanelet,
             on_road=row.on_road,
+            within_lane=row.within_lanelet,
         )
         ego = EgoState(row.x, 0.0, 0.0, row.velocity, acceleration=row.acceleration)
         path = ("ROOT", row.behavior) if row.behavior else ()

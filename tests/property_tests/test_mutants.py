@@ -20,6 +20,14 @@ a little more eagerly and cannot flip-flop: what it leaves a follower for commit
 `test_without_hysteresis_only_when_a_follower_is_left_changes` check both halves on the budget; the
 baseline comparison (``arbiter fuzz --baseline``) shows the difference, the properties could only by
 restating the hysteresis itself.
+
+"lane-change gaps near zero" is not caught by the budget either. Its earlier catch (seed 9 of its
+slice, `rss_gap_to_follower`) was the property's own mistake: the ego passed from a lanelet to its
+successor, its outline over both, which the property took for the end of a lane change (now
+`StepMetrics.within_lane`). On its slice the ego rarely changes lanes with anyone behind it in the
+target lane: traffic starts ahead of the ego but for the first 30 m of road, and the mutant's lane
+changes are those of the reference, sooner. A slice with traffic coming from behind in the lanes
+the route needs is what would show it.
 """
 
 from __future__ import annotations
@@ -45,7 +53,6 @@ BUDGET = 12
 CAUGHT: frozenset[str] = frozenset(
     {
         "fallback removed",
-        "lane-change gaps near zero",
         "emergency below a non-interruptable branch",
         "SafeStop's stop distance halved",
     }
@@ -69,9 +76,7 @@ def test_the_default_budget_catches_the_mutant(mutant: Mutant) -> None:
     [
         pytest.param(
             m,
-            marks=pytest.mark.xfail(
-                strict=True, reason="no property tells it apart: see the module docstring"
-            ),
+            marks=pytest.mark.xfail(strict=True, reason="not caught by the budget: see the module docstring"),
         )
         for m in MUTANTS
         if m.name not in CAUGHT

@@ -114,9 +114,22 @@ def _follower(gap: float, speed: float, lateral: float = 0.0, heading: float = 0
     )
 
 
-def _lane_change_onto(follower: Objects) -> tuple[list[Row], list[Objects]]:
+def _lane_change_onto(follower: Objects, beside: float = 3.0) -> tuple[list[Row], list[Objects]]:
+    """A lane change of the ego ending in ``follower``'s lane: while it begins the follower is
+    ``beside`` metres to its side (in the target lane), when it ends as ``follower`` says."""
     rows = [Row(velocity=20.0), Row(velocity=20.0, within_lanelet=None), Row(velocity=20.0, within_lanelet=2)]
-    return rows, [follower] * 3
+    before = Objects(
+        follower.ids,
+        follower.kinds,
+        follower.obstacle_types,
+        follower.x,
+        follower.y + beside,
+        follower.heading,
+        follower.velocity,
+        follower.length,
+        follower.width,
+    )
+    return rows, [before, before, follower]
 
 
 def test_rss_gap_to_follower_holds_with_room_and_fails_when_cutting_in_close() -> None:
@@ -129,6 +142,14 @@ def test_rss_gap_to_follower_holds_with_room_and_fails_when_cutting_in_close() -
     assert not broken.holds and broken.tick == 2 and broken.actual == pytest.approx(-0.5, abs=0.01)
 
 
+def test_the_old_follower_that_changes_lanes_behind_the_ego_is_no_new_follower() -> None:
+    """Found on the exit slice: a car that followed the ego in its lane changed into the exit lane
+    after it, 45 m behind; that gap was its own choice, not one the ego cut into."""
+    close = rss_safe_distance(25.0, 20.0, p.RSS_FOLLOWER) - 5.0
+    rows, objects = _lane_change_onto(_follower(close, 25.0), beside=0.0)
+    assert p.rss_gap_to_follower(run_of(rows, objects=objects)).holds
+
+
 def test_rss_gap_to_follower_ignores_other_lanes_oncoming_traffic_and_runs_without_a_change() -> None:
     close = rss_safe_distance(25.0, 20.0, p.RSS_FOLLOWER) - 5.0
     for follower in (_follower(close, 25.0, lateral=3.5), _follower(close, 25.0, heading=np.pi)):
@@ -136,7 +157,7 @@ def test_rss_gap_to_follower_ignores_other_lanes_oncoming_traffic_and_runs_witho
         assert p.rss_gap_to_follower(run_of(rows, objects=objects)).holds
     no_change = run_of([Row(velocity=20.0)] * 3, objects=[_follower(close, 25.0)] * 3)
     verdict = p.rss_gap_to_follower(no_change)
-    assert verdict.holds and verdict.actual == "no lane change with a follower"
+    assert verdict.holds and verdict.actual == "no lane change with a new follower"
 
 
 def test_rss_distance_kept_while_following_and_broken_when_closing_in() -> None:
