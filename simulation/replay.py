@@ -145,13 +145,20 @@ class Replay:
         self._y = np.full((n, size), np.nan)
         self._heading = np.full((n, size), np.nan)
         self._velocity = np.full((n, size), np.nan)
-        for i, (_, samples) in enumerate(tracks):
+        self.contradicted: list[tuple[int, int, int]] = []
+        """Obstacles whose recorded velocities their positions contradict: id, how many states, of how
+        many (`_motion_speeds`)."""
+        for i, (obstacle, samples) in enumerate(tracks):
             steps = np.array([k for k, _, _ in samples]) - first
             xy = np.array([p for _, _, p in samples])
             heading = [_value(s.orientation) for _, s, _ in samples]
             velocity = [_value(s.velocity) for _, s, _ in samples]
             filled = _fill_headings(xy, heading)
-            speeds = _fill_velocities(xy, velocity, steps, scenario_dt)
+            speeds, wrong = _motion_speeds(
+                xy, _fill_velocities(xy, velocity, steps, scenario_dt), steps, scenario_dt
+            )
+            if wrong:
+                self.contradicted.append((obstacle.obstacle_id, wrong, len(samples)))
             # Fill the gaps between samples linearly so the grid is dense between first and last.
             dense = np.arange(steps[0], steps[-1] + 1)
             self._x[i, dense] = np.interp(dense, steps, xy[:, 0])
@@ -273,3 +280,42 @@ def _fill_velocities(
     """Recorded velocities; where absent, the finite-difference speed."""
     speed = np.hypot(*np.gradient(xy, steps * dt, axis=0).T) if len(xy) > 1 else np.zeros(len(xy))
     return np.array([speed[k] if v is None else v for k, v in enumerate(velocity)])
+
+
+MOTION_TOLERANCE = 0.5
+"""How much slower (m/s, or half the speed if more) than its positions show an object may be recorded
+before the positions are believed."""
+
+_PLAUSIBLE_SPEED = 70.0
+"""Faster than this (m/s) between two states is a jump (a vehicle coming into view), not motion."""
+
+
+def _motion_speeds(
+    xy: FloatArray, speeds: FloatArray, steps: npt.NDArray[np.int64], dt: float
+) -> tuple[FloatArray, int]:
+    """``speeds`` with each one its positions show to be too slow replaced by the speed they show
+    (signed as recorded, forwards if recorded standing), and how many were.
+
+    A state's positions show a speed where the motion into it and out of it agree (within
+    `MOTION_TOLERANCE` of each other, below `_PLAUSIBLE_SPEED`). Only a recorded speed below that by
+    more than `MOTION_TOLERANCE` is replaced: a walker recorded as standing while it walks onto the
+    road is then predicted walking, as a tracker would see it; a speed recorded too high is the
+    cautious error and stays, as do a jump (a vehicle that comes into view) and the first and last
+    state.
+    """
+    if len(xy) < 3:
+        return speeds, 0
+    times = steps * dt
+    moved = np.hypot(*np.diff(xy, axis=0).T) / np.diff(times)
+    into, out = moved[:-1], moved[1:]
+    shown = 0.5 * (into + out)
+    tolerance = np.maximum(MOTION_TOLERANCE, 0.5 * shown)
+    smooth = (np.abs(into - out) <= tolerance) & (np.maximum(into, out) < _PLAUSIBLE_SPEED)
+    recorded = speeds[1:-1]
+    wrong = smooth & (shown - np.abs(recorded) > tolerance)
+    if not wrong.any():
+        return speeds, 0
+    corrected = speeds.copy()
+    sign = np.where(recorded < -0.1, -1.0, 1.0)
+    corrected[1:-1] = np.where(wrong, sign * shown, recorded)
+    return corrected, int(np.count_nonzero(wrong))

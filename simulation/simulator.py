@@ -203,11 +203,19 @@ class Simulator:
         self.warnings: tuple[str, ...] = self._start_warnings()
 
     def _start_warnings(self) -> tuple[str, ...]:
-        """What a run should be told about its start: an ego off every drivable lane."""
+        """What a run should be told about its start: an ego off every drivable lane, recorded
+        velocities that the recorded positions contradict."""
+        found = [
+            f"obstacle {obstacle_id}: the recorded velocity of {wrong} of its {total} states contradicts "
+            "its positions; the speed they show is used"
+            for obstacle_id, wrong, total in self.replay.contradicted
+        ]
         x, y = self.ego.center(self.vehicle)
-        if len(self.frame.locate_floats([x], [y], [0.0]).point):
-            return ()
-        return (f"the ego starts off the road at ({x:.1f}, {y:.1f}): no drivable lanelet contains it",)
+        if not len(self.frame.locate_floats([x], [y], [0.0]).point):
+            found.append(
+                f"the ego starts off the road at ({x:.1f}, {y:.1f}): no drivable lanelet contains it"
+            )
+        return tuple(found)
 
     # --- set-up -----------------------------------------------------------------------------
 

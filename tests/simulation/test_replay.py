@@ -104,3 +104,44 @@ def test_the_step_table_gives_the_plain_boxes(path: Path) -> None:
         for mine, theirs in zip(found, expected, strict=True):
             assert mine.dtype == theirs.dtype and mine.flags.writeable
             np.testing.assert_array_equal(mine, theirs)
+
+
+def _walker(speeds: list[float], xs: list[float]) -> Obstacle:
+    """A pedestrian walking along y = 0 through ``xs`` with the recorded ``speeds``, 0.1 s apart."""
+    from scenario_library.commonroad.model import Circle, State
+
+    states = [
+        State(time_step=k, position=np.array([x, 0.0]), orientation=0.0, velocity=v)
+        for k, (x, v) in enumerate(zip(xs, speeds, strict=True))
+    ]
+    return Obstacle(800, "dynamic", "pedestrian", Circle(0.3), states[0], trajectory=tuple(states[1:]))
+
+
+def test_a_walker_recorded_standing_while_it_walks_is_replayed_walking() -> None:
+    """The corpus entry ``pedestrian_crossing_hit``: a walker recorded at velocity 0 walked onto the
+    road and was hit, its prediction standing still."""
+    xs = [0.14 * k for k in range(20)]
+    replay = Replay([_walker([0.0] * 20, xs)], 0.1)
+    assert replay.contradicted == [(800, 18, 20)]  # all but the first and last state
+    _, _, _, velocity, _ = replay.at(1.0)
+    assert velocity[0] == pytest.approx(1.4)
+
+
+def test_a_speed_recorded_too_high_or_a_jump_into_view_is_replayed_as_recorded() -> None:
+    walking = Replay([_walker([3.0] * 20, [0.14 * k for k in range(20)])], 0.1)  # cautious: kept
+    assert walking.contradicted == []
+    assert walking.at(1.0)[3][0] == pytest.approx(3.0)
+    jump = [0.0] * 10 + [30.0] * 10  # standing out of sight, then standing in view
+    appearing = Replay([_walker([0.0] * 20, jump)], 0.1)
+    assert appearing.contradicted == []
+    assert appearing.at(1.0)[3][0] == 0.0
+
+
+def test_the_simulator_warns_of_recorded_speeds_the_positions_contradict() -> None:
+    scenario = read(
+        Path(__file__).resolve().parents[2] / "property_tests/regressions/pedestrian_crossing_hit.xml"
+    )
+    sim = Simulator(scenario)
+    assert any(
+        "obstacle 800" in warning and "contradicts its positions" in warning for warning in sim.warnings
+    )
