@@ -32,7 +32,7 @@ from arbitration.conditions import BooleanVariable, NumericVariable, Value
 from behaviors import parameters as p
 from behaviors.intersection_facts import red_light
 from behaviors.merge_gaps import merge_facts
-from behaviors.prediction.collision import CollisionAssessment, assess_collision, latest_assessment
+from behaviors.prediction.collision import CollisionAssessment, collision_outlook, latest_assessment
 from scenario_library.corridor import lane_sequence
 from scenario_library.routing import RoutingError
 from scenario_library.world import DEFAULT_PREDICTION_STEP, Lead, World
@@ -583,15 +583,9 @@ def _collision_facts(world: World) -> tuple[bool, bool, bool, float]:
     ego = world.ego
     if not all(math.isfinite(value) for value in (ego.x, ego.y, ego.heading, ego.velocity)):
         return True, True, False, math.nan
-    assessment = assess_collision(world)
-    ttc = assessment.time_to_collision
+    ttc, imminent, evadable = collision_outlook(world)  # the assessment's, evasion checked if imminent
     predicted = ttc != math.inf
-    return (
-        predicted,
-        bool(assessment.imminent),
-        bool(assessment.imminent and assessment.evadable),
-        float(ttc) if predicted else ABSENT_TTC,
-    )
+    return predicted, bool(imminent), bool(evadable), float(ttc) if predicted else ABSENT_TTC
 
 
 @dataclass(slots=True)

@@ -71,6 +71,7 @@ __all__ = [
     "EgoPath",
     "Side",
     "assess_collision",
+    "collision_outlook",
     "ego_path",
     "evasive_lateral",
     "evasive_length",
@@ -826,26 +827,39 @@ def _hits(ego: _Boxes, objects: _Boxes) -> BoolArray:
 
     Bounding circles first: the exact oriented-box test runs only where they meet.
     """
+    return _hits_among(ego, objects, _near(ego, objects))
+
+
+def _near(ego: _Boxes, objects: _Boxes) -> npt.NDArray[np.intp]:
+    """The objects `_hits` checks for the profiles ``ego``: with one profile all of them (the circle
+    test is cheaper than a box test before it), with more those that come near the box around all
+    ego poses of some step (the rest are done with)."""
+    x, y, _, length, width = ego
+    ox, oy, _, ol, ow = objects
+    some = np.arange(len(ol))
+    if x.shape[0] > 1 and len(ol):
+        grow = float((0.5 * np.hypot(length, width)).max())
+        lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
+        lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
+        r = (0.5 * np.hypot(ol, ow))[:, None]
+        near = (ox + r >= lo_x) & (ox - r <= hi_x) & (oy + r >= lo_y) & (oy - r <= hi_y)
+        some = np.nonzero(near.any(axis=1))[0]
+    return some
+
+
+def _hits_among(ego: _Boxes, objects: _Boxes, some: npt.NDArray[np.intp]) -> BoolArray:
+    """`_hits` of the objects ``some`` (every other one touches nothing). Each profile's row is
+    decided by its own poses alone, so rows of one set of profiles can be checked apart given the
+    same ``some`` (`_Pending` does)."""
     x, y, heading, length, width = ego
     ox, oy, oh, ol, ow = objects
     m, k = x.shape
     n = len(ol)
     result = np.zeros((m, n, k), dtype=bool)
-    if n == 0 or m == 0:
+    if n == 0 or m == 0 or len(some) == 0:
         return result
     ego_radius = 0.5 * np.hypot(length, width)
     radius = 0.5 * np.hypot(ol, ow)
-    some = np.arange(n)  # with one profile the circle test is cheaper than a box test before it
-    if m > 1:
-        # Objects that never come near the box around all ego poses of a step are done with.
-        grow = float(ego_radius.max())
-        lo_x, hi_x = x.min(axis=0) - grow, x.max(axis=0) + grow
-        lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
-        r = radius[:, None]
-        near = (ox + r >= lo_x) & (ox - r <= hi_x) & (oy + r >= lo_y) & (oy - r <= hi_y)
-        some = np.nonzero(near.any(axis=1))[0]
-        if len(some) == 0:
-            return result
     dx = ox[some][None, :, :] - x[:, None, :]
     dy = oy[some][None, :, :] - y[:, None, :]
     reach = ego_radius[:, None] + radius[some][None, :]
@@ -976,26 +990,63 @@ def assess_collision(
 
     The result is kept in the world's slot for the tick, so the situation and the commands share it.
     """
-    assessments = world.slot(_Assessments).by_parameters
+    slot = world.slot(_Assessments)
     key = (horizon, step, vehicle)
-    found = assessments.get(key)
+    found = slot.by_parameters.get(key)
     if found is None:
-        found = assessments[key] = _assess(world, horizon, step, vehicle)
+        started: CollisionAssessment | _Braked | None = slot.pending.pop(key, None)
+        if started is None:
+            started = _assess_braking(world, horizon, step, vehicle)
+        found = slot.by_parameters[key] = _finished(started)
     return found
+
+
+def collision_outlook(world: World) -> tuple[float, bool, bool]:
+    """The default assessment's time to collision (``inf``: none), whether the collision is
+    imminent, and whether it is imminent and evadable: what the situation reads every tick.
+
+    Whether a predicted collision can be evaded matters only once it is imminent, and most
+    predicted ones are not (a slower leader caught up with). So the evasive profiles are checked
+    only then, or when the whole assessment is asked for (`assess_collision`, `latest_assessment`):
+    the braking half waits in the tick's slot and is finished as it would have been at once.
+    """
+    slot = world.slot(_Assessments)
+    found = slot.by_parameters.get(_DEFAULT_KEY)
+    if found is None:
+        started: CollisionAssessment | _Braked | None = slot.pending.get(_DEFAULT_KEY)
+        if started is None:
+            started = _assess_braking(world, DEFAULT_HORIZON, ASSESSMENT_STEP, BMW_320I)
+        if isinstance(started, _Braked) and not started.verdict.imminent:
+            slot.pending[_DEFAULT_KEY] = started
+            return started.contact.ttc, False, False
+        slot.pending.pop(_DEFAULT_KEY, None)
+        found = slot.by_parameters[_DEFAULT_KEY] = _finished(started)
+    return found.time_to_collision, found.imminent, found.imminent and found.evadable
 
 
 @dataclass(slots=True)
 class _Assessments:
-    """This module's per-tick slot of a world: the assessments made, by their parameters."""
+    """This module's per-tick slot of a world: the assessments made, by their parameters, and those
+    whose evasion is still to be checked (`collision_outlook`)."""
 
     by_parameters: dict[tuple[float, float, VehicleParameters], CollisionAssessment] = field(
         default_factory=dict
     )
+    pending: dict[tuple[float, float, VehicleParameters], _Braked] = field(default_factory=dict)
+
+
+_DEFAULT_KEY = (DEFAULT_HORIZON, ASSESSMENT_STEP, BMW_320I)
 
 
 def latest_assessment(world: World) -> CollisionAssessment | None:
     """The assessment with the default parameters if this tick made one (the situation's)."""
-    return world.slot(_Assessments).by_parameters.get((DEFAULT_HORIZON, ASSESSMENT_STEP, BMW_320I))
+    slot = world.slot(_Assessments)
+    found = slot.by_parameters.get(_DEFAULT_KEY)
+    if found is None:
+        started = slot.pending.pop(_DEFAULT_KEY, None)
+        if started is not None:
+            found = slot.by_parameters[_DEFAULT_KEY] = _finished(started)
+    return found
 
 
 @functools.lru_cache(maxsize=16)
@@ -1004,7 +1055,29 @@ def _no_collision(horizon: float) -> CollisionAssessment:
     return CollisionAssessment(horizon=horizon)
 
 
-def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> CollisionAssessment:
+@dataclass(frozen=True, slots=True, eq=False)
+class _Contact:
+    """A contact predicted at constant speed (``ttc``, with ``obj``'s row ``who``) and the braking
+    profiles to check against ``obj``, one per deceleration of ``grid``."""
+
+    world: World
+    horizon: float
+    path: EgoPath
+    times: FloatArray
+    speed: float
+    ttc: float
+    who: int
+    obj: _Objects
+    grid: FloatArray
+    braking: _Boxes
+    velocity: FloatArray
+
+
+def _contact(
+    world: World, horizon: float, step: float, vehicle: VehicleParameters
+) -> CollisionAssessment | _Contact:
+    """Step 1 of the assessment and the profiles of step 2; the assessment itself where no contact
+    is predicted."""
     ego = world.ego
     speed = abs(ego.velocity)
     a_max = full_braking(vehicle)
@@ -1035,39 +1108,77 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     ttc = float(times[int(first[0])])
     who = int(near[partner[0]])  # its row in ``index``
     obj = _predicted(world, index, times, extent)
-    # 2. Braking at a grid of decelerations (full braking last), and 3. evading to either
-    # side at each offset braking moderately: one box check for all of them.
+    # 2. Braking at a grid of decelerations (full braking last).
     grid = np.array([a for a in BRAKING_GRID if a < a_max] + [a_max])
     travel, velocity = _braking(speed, grid, times)
     x, y, h = path.pose(travel, path.d0)
     lengths = np.full(len(grid), ego.length)
     widths = np.full(len(grid), ego.width)
-    forwards = ego.velocity >= 1e-3
-    candidates = _candidates(path, times, speed, ttc) if forwards else None
-    if candidates is not None:
-        x = np.vstack([x, candidates.x])
-        y = np.vstack([y, candidates.y])
-        h = np.vstack([h, candidates.heading])
-        velocity = np.vstack([velocity, candidates.velocity])
-        grown = len(candidates.offsets)
-        lengths = np.concatenate([lengths, np.full(grown, ego.length + 2.0 * EVADE_CLEARANCE)])
-        widths = np.concatenate([widths, np.full(grown, ego.width + 2.0 * EVADE_CLEARANCE)])
-    hits = _hits((x, y, h, lengths, widths), obj.boxes)
-    _, contact, impact, damage = _first_contact(hits, velocity, h, obj)
-    braking = contact[: len(grid)] >= 0
-    required = float(grid[np.argmin(braking)]) if not braking.all() else math.inf
-    imminent = required > IMMINENT_DECELERATION or ttc < IMMINENT_TTC
-    avoidable = not bool(braking[-1])
+    return _Contact(
+        world, horizon, path, times, speed, ttc, who, obj, grid, (x, y, h, lengths, widths), velocity
+    )
+
+
+def _profiles(contact: _Contact) -> tuple[_Boxes, FloatArray, _Candidates | None]:
+    """Every profile of steps 2 and 3 with its speeds: braking (the first rows), then, when
+    driving forwards, evading to either side at each offset braking moderately (`_candidates`)."""
+    if not contact.world.ego.velocity >= 1e-3:  # backwards, standing or not a number
+        return contact.braking, contact.velocity, None
+    ego = contact.world.ego
+    candidates = _candidates(contact.path, contact.times, contact.speed, contact.ttc)
+    x, y, h, lengths, widths = contact.braking
+    grown = len(candidates.offsets)
+    profiles = (
+        np.vstack([x, candidates.x]),
+        np.vstack([y, candidates.y]),
+        np.vstack([h, candidates.heading]),
+        np.concatenate([lengths, np.full(grown, ego.length + 2.0 * EVADE_CLEARANCE)]),
+        np.concatenate([widths, np.full(grown, ego.width + 2.0 * EVADE_CLEARANCE)]),
+    )
+    return profiles, np.vstack([contact.velocity, candidates.velocity]), candidates
+
+
+@dataclass(frozen=True, slots=True)
+class _Verdict:
+    """What braking achieves: the least deceleration of the grid that avoids every contact (``inf``:
+    none does), whether the collision is imminent, whether full braking avoids it."""
+
+    required: float
+    imminent: bool
+    avoidable: bool
+
+
+def _verdict(contact: _Contact, partners: npt.NDArray[np.intp]) -> _Verdict:
+    """The braking verdict from the braking profiles' partners (-1: no contact)."""
+    braking = partners[: len(contact.grid)] >= 0
+    required = float(contact.grid[np.argmin(braking)]) if not braking.all() else math.inf
+    imminent = required > IMMINENT_DECELERATION or contact.ttc < IMMINENT_TTC
+    return _Verdict(required, bool(imminent), not bool(braking[-1]))
+
+
+def _assessment(
+    contact: _Contact,
+    candidates: _Candidates | None,
+    partners: npt.NDArray[np.intp],
+    impact: FloatArray,
+    damage: FloatArray,
+) -> CollisionAssessment:
+    """The assessment from every profile's first-contact partner, impact speed and damage."""
+    verdict = _verdict(contact, partners)
+    obj, who, braked = contact.obj, contact.who, len(contact.grid)
     evade = _Evasion()
     if candidates is not None:
-        tail = slice(len(grid), None)
-        evade = _evasion(world, path, candidates, contact[tail], impact[tail], damage[tail], obj, who)
+        tail = slice(braked, None)
+        evade = _evasion(
+            contact.world, contact.path, candidates, partners[tail], impact[tail], damage[tail], obj, who
+        )
+    avoidable = verdict.avoidable
     return CollisionAssessment(
-        time_to_collision=ttc,
+        time_to_collision=contact.ttc,
         object_id=int(obj.ids[who]),
         obstacle_type=obj.types[who],
-        required_deceleration=required,
-        imminent=bool(imminent),
+        required_deceleration=verdict.required,
+        imminent=verdict.imminent,
         avoidable_by_braking=avoidable,
         evadable=evade.left or evade.right,
         evadable_left=evade.left,
@@ -1075,11 +1186,80 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
         evade_side=evade.side,
         evade_offset=evade.offset,
         evade_length=evade.length,
-        damage_stop=0.0 if avoidable else float(damage[len(grid) - 1]),
+        damage_stop=0.0 if avoidable else float(damage[braked - 1]),
         damage_evade=evade.damage,
-        impact_speed_stop=0.0 if avoidable else float(impact[len(grid) - 1]),
+        impact_speed_stop=0.0 if avoidable else float(impact[braked - 1]),
         impact_speed_evade=evade.impact,
-        horizon=horizon,
+        horizon=contact.horizon,
+    )
+
+
+def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> CollisionAssessment:
+    """The assessment the plain way, every profile checked in one box check: the reference of
+    `_assess_braking` and `_finished`. Agreement test: ``tests/behaviors/prediction``."""
+    contact = _contact(world, horizon, step, vehicle)
+    if isinstance(contact, CollisionAssessment):
+        return contact
+    profiles, velocity, candidates = _profiles(contact)
+    hits = _hits(profiles, contact.obj.boxes)
+    _, partners, impact, damage = _first_contact(hits, velocity, profiles[2], contact.obj)
+    return _assessment(contact, candidates, partners, impact, damage)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Braked:
+    """An assessment whose braking profiles are checked and whose evasive ones are not yet: the
+    braking rows' first contacts and their verdict."""
+
+    contact: _Contact
+    partners: npt.NDArray[np.intp]
+    impact: FloatArray
+    damage: FloatArray
+    verdict: _Verdict
+
+
+def _assess_braking(
+    world: World, horizon: float, step: float, vehicle: VehicleParameters
+) -> CollisionAssessment | _Braked:
+    """`_assess` up to the braking verdict; the evasive profiles wait for `_finished`.
+
+    A profile's row of `_hits` depends on its own poses and on which objects the pre-filter keeps
+    (`_near`) only. Here every object is checked (no pre-filter), which gives the rows `_assess`
+    gets: an object whose bounding circle meets a braking box at some step lies in `_near`'s box of
+    all profiles at that step with room to spare (that box is grown by the largest profile's
+    radius, an evasive box's, over half a metre more than a braking box's), so the reference checks
+    it exactly as here; any other object touches no braking box in either.
+    """
+    contact = _contact(world, horizon, step, vehicle)
+    if isinstance(contact, CollisionAssessment):
+        return contact
+    obj = contact.obj
+    hits = _hits_among(contact.braking, obj.boxes, np.arange(len(obj.ids)))
+    _, partners, impact, damage = _first_contact(hits, contact.velocity, contact.braking[2], obj)
+    return _Braked(contact, partners, impact, damage, _verdict(contact, partners))
+
+
+def _finished(started: CollisionAssessment | _Braked) -> CollisionAssessment:
+    """The whole assessment: the evasive profiles of a `_Braked` one checked, against the objects
+    `_near` keeps for all profiles, as `_assess` checks them."""
+    if isinstance(started, CollisionAssessment):
+        return started
+    contact = started.contact
+    profiles, velocity, candidates = _profiles(contact)
+    if candidates is None:
+        return _assessment(contact, None, started.partners, started.impact, started.damage)
+    boxes = contact.obj.boxes
+    evasive = slice(len(contact.grid), None)
+    x, y, h, lengths, widths = profiles
+    rows = (x[evasive], y[evasive], h[evasive], lengths[evasive], widths[evasive])
+    hits = _hits_among(rows, boxes, _near(profiles, boxes))
+    _, partners, impact, damage = _first_contact(hits, velocity[evasive], h[evasive], contact.obj)
+    return _assessment(
+        contact,
+        candidates,
+        np.concatenate([started.partners, partners]),
+        np.concatenate([started.impact, impact]),
+        np.concatenate([started.damage, damage]),
     )
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import Any
 from unittest import mock
 
 import numpy as np
@@ -17,7 +18,7 @@ from scenario_library.commonroad import Scenario
 from scenario_library.lane_frame import LaneFrame
 from scenario_library.library import load
 from scenario_library.network import RoadNetwork
-from scenario_library.vehicle import BMW_320I
+from scenario_library.vehicle import BMW_320I, VehicleParameters
 from scenario_library.world import EgoState, World
 from tests.behaviors.planning import emergency_worlds as ew
 
@@ -504,25 +505,77 @@ def test_the_cruise_pre_test_changes_no_assessment(
         assert assess_collision(everyone) == assess_collision(w)
 
 
-def test_the_pre_test_changes_no_assessment_of_generated_runs() -> None:
+def _agrees(
+    world: World, horizon: float, step: float, vehicle: VehicleParameters, braking: Any = c._assess_braking
+) -> CollisionAssessment:
+    """The reference assessment, after checking that the braking half and its finishing (the fast
+    path, ``braking``) give it, and that the per-object pre-test changes it in nothing."""
+    found = c._assess(world, horizon, step, vehicle)
+    assert c._finished(braking(world, horizon, step, vehicle)) == found
+    with mock.patch.object(c, "_may_touch", lambda w, *_: np.ones(len(w.objects), dtype=bool)):
+        assert c._assess(world, horizon, step, vehicle) == found
+    return found
+
+
+def test_the_pre_test_and_the_deferred_evasion_change_no_assessment_of_generated_runs() -> None:
     """Every tick of a few generated campaign scenarios (bends, lanes, traffic of every kind),
-    assessed with the per-object pre-test and with none."""
+    assessed with the per-object pre-test and with none, at once and with the evasion deferred."""
     from behaviors.graphs import automated_driving, situation
     from property_tests.strategies import seeded_scenario
     from simulation import simulate
 
-    assessed: list[bool] = []
-    real = c._assess
+    assessed: list[CollisionAssessment] = []
+    real = c._assess_braking
 
-    def both(world: World, horizon: float, step: float, vehicle: object) -> CollisionAssessment:
-        found = real(world, horizon, step, vehicle)  # type: ignore[arg-type]
-        with mock.patch.object(c, "_may_touch", lambda w, *_: np.ones(len(w.objects), dtype=bool)):
-            assert real(world, horizon, step, vehicle) == found  # type: ignore[arg-type]
-        assessed.append(found.collision_predicted)
-        return found
+    def both(world: World, horizon: float, step: float, vehicle: VehicleParameters) -> object:
+        assessed.append(_agrees(world, horizon, step, vehicle, real))
+        return real(world, horizon, step, vehicle)
 
-    with mock.patch.object(c, "_assess", both):
+    with mock.patch.object(c, "_assess_braking", both):
         for seed in (3, 1_000_004, 1_000_011):
             generated = seeded_scenario(seed)
-            simulate(generated.scenario, automated_driving(), situation, duration=8.0, seed=seed)
-    assert len(assessed) > 200 and any(assessed), "the runs must predict some contact"
+            run = simulate(generated.scenario, automated_driving(), situation, duration=8.0, seed=seed)
+            assert run.outcome != "error", run.message
+    assert len(assessed) > 200, "every tick is assessed"
+    predicted = [a for a in assessed if a.collision_predicted]
+    assert predicted and any(not a.imminent for a in predicted), "the runs must defer some evasion"
+
+
+_DEFERRED_CASES = {
+    "far standing car": (2, 1.75, 0.0, 15.0, [ahead(55.0)]),
+    "near standing car": (2, 1.75, 0.0, 15.0, [ahead(20.0)]),
+    "too close to brake": (2, 1.75, 0.0, 20.0, [ahead(8.0)]),
+    "alongside on the left": (2, 1.75, 0.0, 20.0, [ahead(18.0), (8, "car", EGO_X, 5.25, 0.0, 20.0)]),
+    "pedestrian": (2, 1.75, 0.0, 12.0, [ahead(14.0, kind="pedestrian")]),
+    "reversing": (2, 1.75, math.pi, -4.0, [(7, "car", EGO_X - 12.0, 1.75, 0.0, 0.0)]),
+    "slower leader": (2, 1.75, 0.0, 20.0, [(7, "car", FRONT + 30.0, 1.75, 0.0, 12.0)]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_DEFERRED_CASES))
+def test_the_outlook_and_the_deferred_assessment_are_the_reference(case: str) -> None:
+    lanes, y, heading, speed, rows = _DEFERRED_CASES[case]
+
+    def make() -> World:
+        return ew.world(ew.straight_road(lanes), (EGO_X, y, heading, speed), rows)
+
+    reference = c._assess(make(), c.DEFAULT_HORIZON, c.ASSESSMENT_STEP, BMW_320I)
+    w = make()
+    ttc, imminent, evadable = c.collision_outlook(w)
+    assert (ttc, imminent, evadable) == (
+        reference.time_to_collision,
+        reference.imminent,
+        reference.imminent and reference.evadable,
+    )
+    assert c.collision_outlook(w) == (ttc, imminent, evadable)  # asked again: the same
+    assert c.latest_assessment(w) == reference  # finished when asked for
+    assert assess_collision(w) is c.latest_assessment(w)
+    fresh = make()
+    c.collision_outlook(fresh)
+    assert assess_collision(fresh) == reference
+    other = assess_collision(make(), 4.0)  # other parameters are their own assessment
+    assert other == c._assess(make(), 4.0, c.ASSESSMENT_STEP, BMW_320I)
+
+
+def test_a_world_without_an_outlook_has_no_latest_assessment() -> None:
+    assert c.latest_assessment(ew.world(ew.straight_road(2), (EGO_X, 1.75, 0.0, 15.0), [ahead(20.0)])) is None
