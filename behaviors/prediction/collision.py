@@ -1016,7 +1016,7 @@ def collision_outlook(world: World) -> tuple[float, bool, bool]:
         started: CollisionAssessment | _Braked | None = slot.pending.get(_DEFAULT_KEY)
         if started is None:
             started = _assess_braking(world, DEFAULT_HORIZON, ASSESSMENT_STEP, BMW_320I)
-        if isinstance(started, _Braked) and not started.verdict.imminent:
+        if isinstance(started, _Braked) and started.calm:
             slot.pending[_DEFAULT_KEY] = started
             return started.contact.ttc, False, False
         slot.pending.pop(_DEFAULT_KEY, None)
@@ -1208,59 +1208,88 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
 
 @dataclass(frozen=True, slots=True, eq=False)
 class _Braked:
-    """An assessment whose braking profiles are checked and whose evasive ones are not yet: the
-    braking rows' first contacts and their verdict."""
+    """An assessment with a contact predicted whose profiles are checked only as far as imminence
+    needs: the braking rows ``checked`` (their first-contact partners, impact speeds and damages,
+    in that order); ``calm``: the collision is known not to be imminent, so the rest can wait
+    (false where it is imminent or that was not worked out)."""
 
     contact: _Contact
+    checked: tuple[int, ...]
     partners: npt.NDArray[np.intp]
     impact: FloatArray
     damage: FloatArray
-    verdict: _Verdict
+    calm: bool
+
+
+def _check_rows(contact: _Contact, rows: list[int]) -> tuple[npt.NDArray[np.intp], FloatArray, FloatArray]:
+    """First-contact partners, impact speeds and damages of the braking ``rows``, every object
+    checked (see `_assess_braking` for why that is what `_assess` finds)."""
+    x, y, h, lengths, widths = contact.braking
+    obj = contact.obj
+    boxes = (x[rows], y[rows], h[rows], lengths[rows], widths[rows])
+    hits = _hits_among(boxes, obj.boxes, np.arange(len(obj.ids)))
+    _, partners, impact, damage = _first_contact(hits, contact.velocity[rows], h[rows], obj)
+    return partners, impact, damage
 
 
 def _assess_braking(
     world: World, horizon: float, step: float, vehicle: VehicleParameters
 ) -> CollisionAssessment | _Braked:
-    """`_assess` up to the braking verdict; the evasive profiles wait for `_finished`.
+    """`_assess` as far as whether the collision is imminent; the rest waits for `_finished`.
+
+    Imminent means a time to collision below `IMMINENT_TTC` or no deceleration of the grid up to
+    `IMMINENT_DECELERATION` avoiding the contact, so the hardest of those is tried first, then the
+    others (most predicted contacts are avoided by it, and one profile decides).
 
     A profile's row of `_hits` depends on its own poses and on which objects the pre-filter keeps
     (`_near`) only. Here every object is checked (no pre-filter), which gives the rows `_assess`
     gets: an object whose bounding circle meets a braking box at some step lies in `_near`'s box of
     all profiles at that step with room to spare (that box is grown by the largest profile's
-    radius, an evasive box's, over half a metre more than a braking box's), so the reference checks
-    it exactly as here; any other object touches no braking box in either.
+    radius, an evasive box's, at least half a metre more than a braking box's), so the reference
+    checks it exactly as here; any other object touches no braking box in either. Without evasive
+    profiles (not driving forwards) there is no such room, and nothing is checked ahead.
     """
     contact = _contact(world, horizon, step, vehicle)
     if isinstance(contact, CollisionAssessment):
         return contact
-    obj = contact.obj
-    hits = _hits_among(contact.braking, obj.boxes, np.arange(len(obj.ids)))
-    _, partners, impact, damage = _first_contact(hits, contact.velocity, contact.braking[2], obj)
-    return _Braked(contact, partners, impact, damage, _verdict(contact, partners))
+    gentle = [row for row, a in enumerate(contact.grid.tolist()) if a <= IMMINENT_DECELERATION]
+    if not world.ego.velocity >= 1e-3 or contact.ttc < IMMINENT_TTC or not gentle:
+        return _Braked(contact, (), np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0), calm=False)
+    checked = [gentle[-1]]
+    partners, impact, damage = _check_rows(contact, checked)
+    if partners[0] >= 0 and len(gentle) > 1:
+        rest = gentle[:-1]
+        more_partners, more_impact, more_damage = _check_rows(contact, rest)
+        checked += rest
+        partners = np.concatenate([partners, more_partners])
+        impact = np.concatenate([impact, more_impact])
+        damage = np.concatenate([damage, more_damage])
+    calm = bool((partners < 0).any())
+    return _Braked(contact, tuple(checked), partners, impact, damage, calm)
 
 
 def _finished(started: CollisionAssessment | _Braked) -> CollisionAssessment:
-    """The whole assessment: the evasive profiles of a `_Braked` one checked, against the objects
-    `_near` keeps for all profiles, as `_assess` checks them."""
+    """The whole assessment: the profiles a `_Braked` one left unchecked are checked against the
+    objects `_near` keeps for all profiles, as `_assess` checks them."""
     if isinstance(started, CollisionAssessment):
         return started
     contact = started.contact
     profiles, velocity, candidates = _profiles(contact)
-    if candidates is None:
-        return _assessment(contact, None, started.partners, started.impact, started.damage)
-    boxes = contact.obj.boxes
-    evasive = slice(len(contact.grid), None)
-    x, y, h, lengths, widths = profiles
-    rows = (x[evasive], y[evasive], h[evasive], lengths[evasive], widths[evasive])
-    hits = _hits_among(rows, boxes, _near(profiles, boxes))
-    _, partners, impact, damage = _first_contact(hits, velocity[evasive], h[evasive], contact.obj)
-    return _assessment(
-        contact,
-        candidates,
-        np.concatenate([started.partners, partners]),
-        np.concatenate([started.impact, impact]),
-        np.concatenate([started.damage, damage]),
-    )
+    count = len(profiles[3])
+    done = set(started.checked)
+    rest = [row for row in range(count) if row not in done]
+    partners = np.empty(count, dtype=np.intp)
+    impact, damage = np.empty(count), np.empty(count)
+    checked = list(started.checked)
+    partners[checked], impact[checked], damage[checked] = started.partners, started.impact, started.damage
+    if rest:
+        x, y, h, lengths, widths = profiles
+        boxes = contact.obj.boxes
+        rows = (x[rest], y[rest], h[rest], lengths[rest], widths[rest])
+        hits = _hits_among(rows, boxes, _near(profiles, boxes))
+        _, found, hit_speed, harm = _first_contact(hits, velocity[rest], h[rest], contact.obj)
+        partners[rest], impact[rest], damage[rest] = found, hit_speed, harm
+    return _assessment(contact, candidates, partners, impact, damage)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
