@@ -511,7 +511,10 @@ def _agrees(
     """The reference assessment, after checking that the braking half and its finishing (the fast
     path, ``braking``) give it, and that the per-object pre-test changes it in nothing."""
     found = c._assess(world, horizon, step, vehicle)
-    assert c._finished(braking(world, horizon, step, vehicle)) == found
+    started = braking(world, horizon, step, vehicle)
+    assert c._finished(started) == found
+    if isinstance(started, c._Braked) and started.calm:  # its evasion may wait: not imminent
+        assert not found.imminent
     with mock.patch.object(c, "_may_touch", lambda w, *_: np.ones(len(w.objects), dtype=bool)):
         assert c._assess(world, horizon, step, vehicle) == found
     return found
