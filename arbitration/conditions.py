@@ -834,7 +834,7 @@ def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
             f"    if type(x) not in _t{index}: v[{variable.name!r}] = _slow(_v{index}, x)",
         ]
     lines.append("    return None")
-    exec("\n".join(lines), namespace)
+    exec(_generated_code("\n".join(lines)), namespace)
     function: CompiledCheck = namespace["check"]  # type: ignore[assignment]
     return function
 
@@ -1004,6 +1004,15 @@ def _filtered_atom(node: Comparison) -> CompiledCondition:
     exec(_atom_code("\n".join(lines)), namespace)
     function: CompiledCondition = namespace["atom"]  # type: ignore[assignment]
     return function
+
+
+@lru_cache(maxsize=1024)
+def _generated_code(source: str) -> CodeType:
+    """The compiled source of a generated function, shared by every function of the same text: the
+    text names only slots of the namespace it is run in, which holds what each one binds. A
+    campaign builds a fresh graph per run with the same variables and structure, and compiling
+    their generated checks anew took about 1% of a run."""
+    return compile(source, "<string>", "exec")
 
 
 @lru_cache(maxsize=4096)

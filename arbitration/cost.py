@@ -27,7 +27,7 @@ from arbitration.arbitrator import (
     new_selection,
 )
 from arbitration.behavior import Behavior, CommandReturnedNothing
-from arbitration.conditions import Term, _inline_conditions, compile_term
+from arbitration.conditions import Term, _generated_code, _inline_conditions, compile_term
 from arbitration.cost_value import is_finite_cost as _finite
 from arbitration.cost_value import ordered_cost
 from arbitration.errors import GraphError
@@ -221,6 +221,7 @@ class CostArbitrator(Arbitrator):
                 namespace[f"_w{index}"] = wrapper
                 namespace[f"_d{index}"] = direct
                 namespace[f"_m{index}"] = f"command of {option.name!r} returned None"
+                namespace[f"_i{index}"] = id(option)
                 lines += [
                     "        try:",
                     f"            run = _o{index}.run_command",
@@ -231,7 +232,7 @@ class CostArbitrator(Arbitrator):
                     "            else:",
                     "                command = run(context)",
                     "        except Exception as error:",
-                    f"            tick.tried.append({id(option)})",
+                    f"            tick.tried.append(_i{index})",
                     f"            tick.attempt(_o{index}).error = _describe(error)",
                     "            ok = False",
                     "        else:",
@@ -245,7 +246,7 @@ class CostArbitrator(Arbitrator):
                 f"            indices.append({index})",
             ]
         lines.append("    return candidates, indices, belows, position")
-        exec("\n".join(lines), namespace)
+        exec(_generated_code("\n".join(lines)), namespace)  # the same text for every graph of this shape
         gather = cast("Callable[..., _Gathered]", namespace["gather"])
         hot = self._cost_hot = (STRUCTURE["version"], gather)
         return hot

@@ -330,3 +330,23 @@ def test_a_replaced_run_command_is_what_the_fast_path_runs() -> None:
         shown.append(ticks)
     assert [tick[0] for tick in shown[0]] == ["A", "stand-in", "C"]
     assert same(shown[0], shown[1])
+
+
+def test_graphs_of_one_shape_share_the_generated_code_and_each_records_its_own_options() -> None:
+    """A campaign builds a fresh graph per run: the cost arbitrator's generated loop is compiled once
+    per text and shared, while each graph's failures are still recorded against its own options."""
+    values: dict[str, Any] = {"COST.result": "list", "A.cost": 0.1, "B.cost": 2.0}
+    values |= {"A.invocation": True, "A.commitment": False, "A.command": "raise"}
+    values |= {"B.invocation": True, "B.commitment": False, "B.command": "ok"}
+    shown, gathers = [], []
+    for make in (lambda root: root, lambda root: root, as_reference):
+        arbitrator = make(CostArbitrator("COST", estimator_of("COST")))
+        for name in ("A", "B"):
+            arbitrator.add(Leaf(name, reads_speed=False))
+        shown.append(outcome(arbitrator, values))
+        gathers.append(getattr(arbitrator, "_cost_hot", None))
+    first, second, reference = shown
+    assert first[0] == "B" and same(first, second) and same(first, reference)
+    assert "fails on purpose" in str(first[3])  # A's failure is in the trace
+    assert gathers[0] is not None and gathers[1] is not None and gathers[0][1] is not gathers[1][1]
+    assert gathers[0][1].__code__ is gathers[1][1].__code__
