@@ -43,7 +43,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from types import CodeType
+from types import CodeType, MappingProxyType
 from typing import Any, Literal, NoReturn, TypeAlias
 
 from arbitration import _filter
@@ -1074,11 +1074,15 @@ class _Codegen:
 CompiledScan: TypeAlias = Callable[[Mapping[str, Value]], list[int]]
 
 
-def _inline_conditions(conditions: tuple[Condition, ...]) -> tuple[list[str], dict[str, object]]:
-    """Each condition as one Python expression over ``v``, and the constants they read: for generated
-    code that evaluates conditions inline, as :func:`compile_scan` does."""
+@lru_cache(maxsize=256)
+def _inline_conditions(conditions: tuple[Condition, ...]) -> tuple[tuple[str, ...], Mapping[str, object]]:
+    """Each condition as one Python expression over ``v``, and the constants they read (read-only: copy
+    them into the namespace): for generated code that evaluates conditions inline, as
+    :func:`compile_scan` does. Cached by the conditions (values), as `compile_scan` is: a campaign
+    builds a fresh graph per run with the same ones."""
     generator = _Codegen()
-    return [generator.condition(condition) for condition in conditions], generator.constants
+    expressions = tuple(generator.condition(condition) for condition in conditions)
+    return expressions, MappingProxyType(generator.constants)
 
 
 @lru_cache(maxsize=1024)

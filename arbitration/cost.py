@@ -191,7 +191,8 @@ class CostArbitrator(Arbitrator):
         check inlined (same error); a replaced ``run_command`` is called as is.
         """
         options = tuple(placement.option for placement in self._placements)
-        expressions, namespace = _inline_conditions(tuple(option.invocation for option in options))
+        expressions, constants = _inline_conditions(tuple(option.invocation for option in options))
+        namespace = dict(constants)
         namespace.update(
             {"_new": _new_candidate, "_Candidate": Candidate, "_Nothing": CommandReturnedNothing}
         )
