@@ -11,12 +11,14 @@ an infrastructure failure of the batch it held (retried on resume), never as a v
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import sqlite3
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -133,9 +135,38 @@ def run_batch(
     """Run ``(index, seed)`` jobs in this process.
 
     A graph carries state between ticks, so each run gets a fresh one from the loader; the worker
-    processes live for the whole campaign, so imports are paid once per worker, not per run.
+    processes live for the whole campaign, so imports are paid once per worker, not per run. The
+    batch runs with fewer garbage collections (`_few_collections`).
     """
-    return [run_seed(loader(spec), index, seed, odd, duration) for index, seed in jobs]
+    with _few_collections():
+        return [run_seed(loader(spec), index, seed, odd, duration) for index, seed in jobs]
+
+
+_BATCH_THRESHOLDS = (10_000, 50, 100)
+"""Garbage-collector thresholds while a batch runs (Python's default: 700, 10, 10)."""
+
+
+@contextmanager
+def _few_collections() -> Iterator[None]:
+    """Run with what is alive now frozen (the modules, the map caches: never garbage) and the young
+    generation collected every `_BATCH_THRESHOLDS` allocations instead of every 700.
+
+    A run allocates many small objects that live until it ends (its ticks) and makes few cycles, so
+    the collector found little and took about 4% of a run; it takes under 1% so. Nothing a run
+    computes depends on when collections happen. The thresholds are restored and the objects
+    unfrozen afterwards, unless something else had frozen objects already (left as it was).
+    """
+    thresholds = gc.get_threshold()
+    freezing = gc.get_freeze_count() == 0
+    if freezing:
+        gc.freeze()
+    gc.set_threshold(*_BATCH_THRESHOLDS)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*thresholds)
+        if freezing:
+            gc.unfreeze()
 
 
 class CampaignStore:

@@ -162,3 +162,38 @@ def test_the_summary_counts_failures_per_property_and_ranks_by_ttc(tmp_path: Pat
     assert again.failures == summary.failures
     assert set(summary.failures) >= {"command_every_tick", "no_collision_at_fault"}
     assert sum(n for n, *_ in summary.cells.values()) == 3
+
+
+def test_a_batch_runs_with_few_collections_and_leaves_the_collector_as_it_was() -> None:
+    """The records of a batch are those of its runs one by one under the default collector, and the
+    collector's thresholds and frozen objects are as before afterwards (also when a run raises)."""
+    import gc
+
+    from property_tests import campaign
+
+    jobs = [(0, 5), (1, 6)]
+    before = gc.get_threshold(), gc.get_freeze_count()
+    seen: list[tuple[tuple[int, int, int], bool]] = []
+    real = campaign.run_seed
+
+    def watched(*args: object) -> campaign.RunRecord:
+        seen.append((gc.get_threshold(), gc.get_freeze_count() > 0))
+        return real(*args)  # type: ignore[arg-type]
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(campaign, "run_seed", watched)
+        batch = campaign.run_batch(load_experiment, LANE_KEEPING, jobs, DEFAULT_ODD, 2.0)
+    assert seen == [(campaign._BATCH_THRESHOLDS, True)] * 2
+    assert (gc.get_threshold(), gc.get_freeze_count()) == before
+    plain = [real(load_experiment(LANE_KEEPING), i, seed, DEFAULT_ODD, 2.0) for i, seed in jobs]
+    assert [replace(r, metrics={**r.metrics, "wall_time": 0.0}) for r in batch] == [
+        replace(r, metrics={**r.metrics, "wall_time": 0.0}) for r in plain
+    ]
+
+    def failing(*args: object) -> campaign.RunRecord:
+        raise RuntimeError("a run that fails")
+
+    with pytest.MonkeyPatch.context() as patch, pytest.raises(RuntimeError):
+        patch.setattr(campaign, "run_seed", failing)
+        campaign.run_batch(load_experiment, LANE_KEEPING, jobs, DEFAULT_ODD, 2.0)
+    assert (gc.get_threshold(), gc.get_freeze_count()) == before
