@@ -424,6 +424,7 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
     while pending:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [(pool.submit(run_batch, *work.submit_args(part)), part) for part in pending]
+            _import_summary()  # the workers are forked by now: nothing is inside an import then
             pending = []
             broken = False
             for future, part in futures:
@@ -437,6 +438,12 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
                         _infrastructure(work, part, f"worker died: {error}")
                     continue
                 _store(work, records)
+
+
+def _import_summary() -> None:
+    """Import what the summary needs (scipy's special functions, `clopper_pearson`) while the
+    workers run their first batches: about 0.2 s this process would otherwise spend at the end."""
+    import scipy.special  # noqa: F401
 
 
 def _store(work: _Work, records: list[RunRecord]) -> None:
@@ -454,6 +461,7 @@ def _on_dask(scheduler: str, work: _Work, parts: list[list[tuple[int, int]]]) ->
 
     with Client(scheduler, timeout=30) as client:  # type: ignore[no-untyped-call]
         futures = {client.submit(run_batch, *work.submit_args(part), pure=False): part for part in parts}
+        _import_summary()
         for future in as_completed(list(futures)):  # type: ignore[no-untyped-call]
             part = futures[future]
             try:
