@@ -24,7 +24,7 @@ import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -308,7 +308,7 @@ def _lane_path(world: World, reach: float) -> EgoPath:
     raw = np.arctan2(y[1:] - y[:-1], x[1:] - x[:-1])
     segment = np.empty(len(raw))
     segment[0] = raw[0]
-    segment[1:] = raw[0] + np.cumsum((raw[1:] - raw[:-1] + math.pi) % (2.0 * math.pi) - math.pi)
+    segment[1:] = raw[0] + ((raw[1:] - raw[:-1] + math.pi) % (2.0 * math.pi) - math.pi).cumsum()
     headings = np.empty(len(stations))
     headings[0], headings[-1] = segment[0], segment[-1]
     headings[1:-1] = 0.5 * (segment[:-1] + segment[1:])
@@ -445,7 +445,8 @@ def _relevant(
         & (hi_y >= py.min() - grow)
         & (lo_y <= py.max() + grow)
     )
-    return np.nonzero(near & ~follower)[0]
+    kept: npt.NDArray[np.intp] = (near & ~follower).nonzero()[0]
+    return kept
 
 
 def _along_lane_frame(
@@ -468,7 +469,7 @@ def _along_lane_frame(
     wanted = index[movers]
     row_of = np.full(len(objects), -1, dtype=np.intp)  # object -> its row in ``out`` (-1: not wanted)
     row_of[wanted] = movers
-    pick = np.nonzero(row_of[on.point] >= 0)[0]
+    pick = (row_of[on.point] >= 0).nonzero()[0]
     if len(pick) == 0:
         return True
     point, lane, station, lateral = on.point[pick], on.lane[pick], on.station[pick], on.offset[pick]
@@ -543,7 +544,7 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray, ext
     x, y = _straight_on(objects, index, times)
     types = tuple(objects.obstacle_types[i] for i in index.tolist())
     network = world.network
-    movers = np.nonzero(_may_follow_lanes(types, speed))[0]
+    movers = _may_follow_lanes(types, speed).nonzero()[0]
     out = (x, y, heading)
     if len(movers) and not _along_lane_frame(world, index, movers, times, out) and len(network):
         found = network.locate_many(
@@ -555,7 +556,7 @@ def _predicted(world: World, index: npt.NDArray[np.intp], times: FloatArray, ext
         buckets = _LANE_BUCKET * np.ceil(reach / _LANE_BUCKET)
         along_lane = found.inside & (np.abs(offset) < _LANE_ALIGNMENT)
         keys: dict[tuple[int, float], list[int]] = {}
-        for q in np.nonzero(along_lane)[0].tolist():
+        for q in along_lane.nonzero()[0].tolist():
             keys.setdefault((int(found.lanelet_id[q]), float(buckets[q])), []).append(q)
         groups = [
             (_object_lane(network, lanelet, bucket), members)
@@ -635,7 +636,7 @@ def _may_touch(
     half_diagonal = 0.5 * np.hypot(objects.length, objects.width)
     reach = 0.5 * math.hypot(*ego_size) + half_diagonal + (shift + _ROUNDING)
     dx, dy = x - ex, y - ey
-    i, j = np.nonzero(dx * dx + dy * dy <= (reach * reach)[:, None])
+    i, j = (dx * dx + dy * dy <= (reach * reach)[:, None]).nonzero()
     if len(i) == 0:
         return touch
     grow = 2.0 * (shift[i] + turn[i] * half_diagonal[i] + _ROUNDING)
@@ -843,7 +844,7 @@ def _near(ego: _Boxes, objects: _Boxes) -> npt.NDArray[np.intp]:
         lo_y, hi_y = y.min(axis=0) - grow, y.max(axis=0) + grow
         r = (0.5 * np.hypot(ol, ow))[:, None]
         near = (ox + r >= lo_x) & (ox - r <= hi_x) & (oy + r >= lo_y) & (oy - r <= hi_y)
-        some = np.nonzero(near.any(axis=1))[0]
+        some = near.any(axis=1).nonzero()[0]
     return some
 
 
@@ -864,7 +865,7 @@ def _hits_among(ego: _Boxes, objects: _Boxes, some: npt.NDArray[np.intp]) -> Boo
     dy = oy[some][None, :, :] - y[:, None, :]
     reach = ego_radius[:, None] + radius[some][None, :]
     close = dx * dx + dy * dy <= (reach * reach)[:, :, None]
-    p, q, j = np.nonzero(close)
+    p, q, j = close.nonzero()
     if len(p) == 0:
         return result
     i = some[q]
@@ -884,11 +885,11 @@ def _first_contact(
     the relative velocity of ego and partner.
     """
     m, _, k = hits.shape
-    any_hit: BoolArray = np.any(hits, axis=1)
-    collides: BoolArray = np.any(any_hit, axis=1)
+    any_hit = cast(BoolArray, hits.any(axis=1))
+    collides = cast(BoolArray, any_hit.any(axis=1))
     if not collides.any():
         return np.full(m, k, dtype=np.intp), np.full(m, -1, dtype=np.intp), np.zeros(m), np.zeros(m)
-    step = np.where(collides, np.argmax(any_hit, axis=1), k)
+    step = np.where(collides, any_hit.argmax(axis=1), k)
     at = np.minimum(step, k - 1)
     rows = np.arange(m)
     touched = hits[rows, :, at] & collides[:, None]
@@ -899,7 +900,7 @@ def _first_contact(
     rel = np.hypot(v[:, None] * np.cos(h)[:, None] - ovx, v[:, None] * np.sin(h)[:, None] - ovy)
     rel = np.where(rel < IMPACT_RESOLUTION, 0.0, rel)
     harm = np.where(touched, obj.severity[None, :] * rel * rel, -1.0)
-    best = np.argmax(harm, axis=1)
+    best = harm.argmax(axis=1)
     partner = np.where(collides, best, -1)
     impact = np.where(collides, rel[rows, best], 0.0)
     damage = np.where(collides, harm[rows, best], 0.0)
@@ -1096,7 +1097,7 @@ def _contact(
         return none
     lateral_reach = abs(path.d0) + max(EVADE_OFFSETS) + EVADE_CLEARANCE
     index = _relevant(world, path, extent, lateral_reach, _deviation(world, extent)[0])
-    near = np.nonzero(touch[index])[0]
+    near = touch[index].nonzero()[0]
     if len(near) == 0:
         return none
     obj = _predicted(world, index[near], within, extent)
