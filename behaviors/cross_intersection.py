@@ -40,6 +40,12 @@ STOP_MARGIN = 1.0
 """The virtual stop lies this far (m) before the intersection's first lanelet."""
 
 
+_OUTSIDE = ~INTERSECTION_INSIDE
+_YIELD_TO_CONFLICT = INTERSECTION_YIELD & INTERSECTION_CONFLICT
+_CONFLICT_FROM_THE_RIGHT = INTERSECTION_RIGHT_BEFORE_LEFT & INTERSECTION_CONFLICT_RIGHT
+"""The stop conditions `CrossIntersection.command` reads, built once (not per tick)."""
+
+
 class CrossIntersection(CorridorBehavior):
     """Invocable approaching an intersection (within ``D_INTERSECTION``) when the route's lane continues
     through it, and inside one; committed until the intersection is cleared. The corridor follows the
@@ -70,7 +76,7 @@ class CrossIntersection(CorridorBehavior):
         built = self.build(context)
         stops: tuple[VirtualStop, ...] = ()
         situation = situation_of(context)
-        if situation and holds(~INTERSECTION_INSIDE, context):
+        if situation and holds(_OUTSIDE, context):
             # The stop's station counts along the reference line, which starts where the corridor was
             # built (up to `REBUILD_DISTANCE` behind); the distance counts from the ego.
             ego = context.ego
@@ -80,9 +86,9 @@ class CrossIntersection(CorridorBehavior):
                 stops = (VirtualStop(distance, "red light"),)
             elif holds(INTERSECTION_PEDESTRIAN, context):
                 stops = (VirtualStop(distance, "pedestrian crossing"),)
-            elif holds(INTERSECTION_YIELD & INTERSECTION_CONFLICT, context):
+            elif holds(_YIELD_TO_CONFLICT, context):
                 stops = (VirtualStop(distance, "yield at intersection"),)
-            elif holds(INTERSECTION_RIGHT_BEFORE_LEFT & INTERSECTION_CONFLICT_RIGHT, context):
+            elif holds(_CONFLICT_FROM_THE_RIGHT, context):
                 stops = (VirtualStop(distance, "right before left"),)
         objects = objects_in(context, built.area, reference=built.command.reference)
         return built.command.derive(objects=objects, stops=stops, occupied_limit=occupied_limit(context))
