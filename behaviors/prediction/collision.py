@@ -1207,6 +1207,11 @@ def _assess(world: World, horizon: float, step: float, vehicle: VehicleParameter
     return _assessment(contact, candidates, partners, impact, damage)
 
 
+_ROOMY_COORDINATES = 1e9
+"""Below this (m, ``|x| + |y|`` of the ego) the poses' rounding is far below the half metre by which
+the all-profile pre-filter outreaches a braking box (`_assess_braking`)."""
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class _Braked:
     """An assessment with a contact predicted whose profiles are checked only as far as imminence
@@ -1248,13 +1253,20 @@ def _assess_braking(
     all profiles at that step with room to spare (that box is grown by the largest profile's
     radius, an evasive box's, at least half a metre more than a braking box's), so the reference
     checks it exactly as here; any other object touches no braking box in either. Without evasive
-    profiles (not driving forwards) there is no such room, and nothing is checked ahead.
+    profiles (not driving forwards) there is no such room, nor where the coordinates are so large
+    (`_ROOMY_COORDINATES`) that their rounding could eat it: then nothing is checked ahead.
     """
     contact = _contact(world, horizon, step, vehicle)
     if isinstance(contact, CollisionAssessment):
         return contact
     gentle = [row for row, a in enumerate(contact.grid.tolist()) if a <= IMMINENT_DECELERATION]
-    if not world.ego.velocity >= 1e-3 or contact.ttc < IMMINENT_TTC or not gentle:
+    ego = world.ego
+    if (
+        not ego.velocity >= 1e-3
+        or not abs(ego.x) + abs(ego.y) < _ROOMY_COORDINATES
+        or contact.ttc < IMMINENT_TTC
+        or not gentle
+    ):
         return _Braked(contact, (), np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0), calm=False)
     checked = [gentle[-1]]
     partners, impact, damage = _check_rows(contact, checked)
