@@ -156,9 +156,16 @@ def _not_followers(world: World, rows: IntArray) -> IntArray:
     return kept
 
 
-def _meeting(world: World, band: _Band, rows: IntArray, horizon: float) -> list[PathObject]:
+def _meeting(
+    world: World, band: _Band, rows: IntArray, horizon: float, *, boxed: bool = False
+) -> list[PathObject]:
     """Of ``rows``, the objects whose predicted box touches the band, where and when they first do,
-    closest station first: the exact check both the reference and the fast path end with."""
+    closest station first: the exact check both the reference and the fast path end with.
+
+    ``boxed`` (the fast path, finite values only) tests only the boxes whose bounding box meets the
+    band's against the band itself: one whose bounding box lies beyond the band's on a side cannot
+    touch it, which is how the intersection test itself starts, so the answers are the same.
+    """
     objects = world.objects
     times = _times(horizon)
     heading = objects.heading[rows][:, None]
@@ -173,8 +180,17 @@ def _meeting(world: World, band: _Band, rows: IntArray, horizon: float) -> list[
         np.broadcast_to(objects.length[rows][:, None], shape),
         np.broadcast_to(objects.width[rows][:, None], shape),
     )
-    boxes = shapely.polygons(corners)
-    touching = np.asarray(shapely.intersects(band.band, boxes), dtype=bool)
+    if boxed:
+        cx, cy = corners[..., 0], corners[..., 1]
+        b_lo_x, b_lo_y, b_hi_x, b_hi_y = band.band_bounds
+        near = (cx.max(axis=-1) >= b_lo_x) & (cx.min(axis=-1) <= b_hi_x)
+        near &= (cy.max(axis=-1) >= b_lo_y) & (cy.min(axis=-1) <= b_hi_y)
+        touching = np.zeros(shape, dtype=bool)
+        if near.any():
+            boxes = shapely.polygons(corners[near])
+            touching[near] = np.asarray(shapely.intersects(band.band, boxes), dtype=bool)
+    else:
+        touching = np.asarray(shapely.intersects(band.band, shapely.polygons(corners)), dtype=bool)
     front = 0.5 * world.ego.length
     found: list[PathObject] = []
     tangent, ends, line, length = band.tangent, band.ends, band.line, band.length
@@ -228,7 +244,7 @@ def objects_on_path(
     rows = rows[np.asarray(shapely.intersects(band.band, sweeps), dtype=bool)]
     if len(rows) == 0:
         return []
-    return _meeting(world, band, rows, horizon)
+    return _meeting(world, band, rows, horizon, boxed=True)
 
 
 SWEEP_MARGIN = 1e-6

@@ -391,9 +391,22 @@ def run_campaign(
 
 
 def _progress(total: int, shown: bool) -> Any:
+    """The progress bar; a hidden one is no bar at all (importing tqdm takes about 50 ms)."""
+    if not shown:
+        return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, disable=not shown, unit="run", desc="campaign", leave=False)
+    return tqdm(total=total, unit="run", desc="campaign", leave=False)
+
+
+class _NoBar:
+    """What a hidden progress bar does: nothing."""
+
+    def update(self, count: int) -> None:
+        """Count ``count`` more runs (not shown)."""
+
+    def close(self) -> None:
+        """Close the bar (there is none)."""
 
 
 @dataclass(frozen=True, slots=True)
