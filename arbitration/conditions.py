@@ -43,7 +43,7 @@ from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
-from types import CodeType
+from types import CodeType, MappingProxyType
 from typing import Any, Literal, NoReturn, TypeAlias
 
 from arbitration import _filter
@@ -834,7 +834,7 @@ def compile_check(variables: Iterable[Variable]) -> CompiledCheck:
             f"    if type(x) not in _t{index}: v[{variable.name!r}] = _slow(_v{index}, x)",
         ]
     lines.append("    return None")
-    exec("\n".join(lines), namespace)
+    exec(_generated_code("\n".join(lines)), namespace)
     function: CompiledCheck = namespace["check"]  # type: ignore[assignment]
     return function
 
@@ -1006,6 +1006,15 @@ def _filtered_atom(node: Comparison) -> CompiledCondition:
     return function
 
 
+@lru_cache(maxsize=1024)
+def _generated_code(source: str) -> CodeType:
+    """The compiled source of a generated function, shared by every function of the same text: the
+    text names only slots of the namespace it is run in, which holds what each one binds. A
+    campaign builds a fresh graph per run with the same variables and structure, and compiling
+    their generated checks anew took about 1% of a run."""
+    return compile(source, "<string>", "exec")
+
+
 @lru_cache(maxsize=4096)
 def _atom_code(source: str) -> CodeType:
     """The compiled source of an atom's function, shared by every atom of the same shape (the source
@@ -1065,11 +1074,15 @@ class _Codegen:
 CompiledScan: TypeAlias = Callable[[Mapping[str, Value]], list[int]]
 
 
-def _inline_conditions(conditions: tuple[Condition, ...]) -> tuple[list[str], dict[str, object]]:
-    """Each condition as one Python expression over ``v``, and the constants they read: for generated
-    code that evaluates conditions inline, as :func:`compile_scan` does."""
+@lru_cache(maxsize=256)
+def _inline_conditions(conditions: tuple[Condition, ...]) -> tuple[tuple[str, ...], Mapping[str, object]]:
+    """Each condition as one Python expression over ``v``, and the constants they read (read-only: copy
+    them into the namespace): for generated code that evaluates conditions inline, as
+    :func:`compile_scan` does. Cached by the conditions (values), as `compile_scan` is: a campaign
+    builds a fresh graph per run with the same ones."""
     generator = _Codegen()
-    return [generator.condition(condition) for condition in conditions], generator.constants
+    expressions = tuple(generator.condition(condition) for condition in conditions)
+    return expressions, MappingProxyType(generator.constants)
 
 
 @lru_cache(maxsize=1024)

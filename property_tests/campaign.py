@@ -11,12 +11,14 @@ an infrastructure failure of the batch it held (retried on resume), never as a v
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import sqlite3
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, cast
@@ -133,9 +135,38 @@ def run_batch(
     """Run ``(index, seed)`` jobs in this process.
 
     A graph carries state between ticks, so each run gets a fresh one from the loader; the worker
-    processes live for the whole campaign, so imports are paid once per worker, not per run.
+    processes live for the whole campaign, so imports are paid once per worker, not per run. The
+    batch runs with fewer garbage collections (`_few_collections`).
     """
-    return [run_seed(loader(spec), index, seed, odd, duration) for index, seed in jobs]
+    with _few_collections():
+        return [run_seed(loader(spec), index, seed, odd, duration) for index, seed in jobs]
+
+
+_BATCH_THRESHOLDS = (10_000, 50, 100)
+"""Garbage-collector thresholds while a batch runs (Python's default: 700, 10, 10)."""
+
+
+@contextmanager
+def _few_collections() -> Iterator[None]:
+    """Run with what is alive now frozen (the modules, the map caches: never garbage) and the young
+    generation collected every `_BATCH_THRESHOLDS` allocations instead of every 700.
+
+    A run allocates many small objects that live until it ends (its ticks) and makes few cycles, so
+    the collector found little and took about 4% of a run; it takes under 1% so. Nothing a run
+    computes depends on when collections happen. The thresholds are restored and the objects
+    unfrozen afterwards, unless something else had frozen objects already (left as it was).
+    """
+    thresholds = gc.get_threshold()
+    freezing = gc.get_freeze_count() == 0
+    if freezing:
+        gc.freeze()
+    gc.set_threshold(*_BATCH_THRESHOLDS)
+    try:
+        yield
+    finally:
+        gc.set_threshold(*thresholds)
+        if freezing:
+            gc.unfreeze()
 
 
 class CampaignStore:
@@ -360,9 +391,22 @@ def run_campaign(
 
 
 def _progress(total: int, shown: bool) -> Any:
+    """The progress bar; a hidden one is no bar at all (importing tqdm takes about 50 ms)."""
+    if not shown:
+        return _NoBar()
     from tqdm import tqdm
 
-    return tqdm(total=total, disable=not shown, unit="run", desc="campaign", leave=False)
+    return tqdm(total=total, unit="run", desc="campaign", leave=False)
+
+
+class _NoBar:
+    """What a hidden progress bar does: nothing."""
+
+    def update(self, count: int) -> None:
+        """Count ``count`` more runs (not shown)."""
+
+    def close(self) -> None:
+        """Close the bar (there is none)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -393,6 +437,7 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
     while pending:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             futures = [(pool.submit(run_batch, *work.submit_args(part)), part) for part in pending]
+            _import_summary()  # the workers are forked by now: nothing is inside an import then
             pending = []
             broken = False
             for future, part in futures:
@@ -406,6 +451,12 @@ def _locally(workers: int, work: _Work, parts: list[list[tuple[int, int]]]) -> N
                         _infrastructure(work, part, f"worker died: {error}")
                     continue
                 _store(work, records)
+
+
+def _import_summary() -> None:
+    """Import what the summary needs (scipy's special functions, `clopper_pearson`) while the
+    workers run their first batches: about 0.2 s this process would otherwise spend at the end."""
+    import scipy.special  # noqa: F401
 
 
 def _store(work: _Work, records: list[RunRecord]) -> None:
@@ -423,6 +474,7 @@ def _on_dask(scheduler: str, work: _Work, parts: list[list[tuple[int, int]]]) ->
 
     with Client(scheduler, timeout=30) as client:  # type: ignore[no-untyped-call]
         futures = {client.submit(run_batch, *work.submit_args(part), pure=False): part for part in parts}
+        _import_summary()
         for future in as_completed(list(futures)):  # type: ignore[no-untyped-call]
             part = futures[future]
             try:
