@@ -62,9 +62,10 @@ _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
 
 
-def decimals(texts: list[str]) -> np.ndarray | None:
-    """The texts as floats if every one is a finite ``xs:decimal`` within ``MAX_COORDINATE``."""
-    if not only_characters(texts, DECIMAL_CHARACTERS):
+def decimals(texts: list[str] | list[bytes]) -> np.ndarray | None:
+    """The texts (``str``, or ASCII ``bytes``) as floats if every one is a finite ``xs:decimal``
+    within ``MAX_COORDINATE``."""
+    if not _only_characters(texts, DECIMAL_CHARACTERS):
         return None
     try:
         numbers = np.array(texts, dtype=np.float64)
@@ -285,7 +286,7 @@ def polygons(root: _Element) -> dict[_Element, Vertices]:
 class _Table:
     """The texts of all states as an ``(n, k)`` table: row = state, column = leaf element."""
 
-    def __init__(self, texts: list[str], numbers: np.ndarray, n: int, k: int) -> None:
+    def __init__(self, texts: list[str] | list[bytes], numbers: np.ndarray, n: int, k: int) -> None:
         self.texts = texts
         self.numbers = numbers
         self.n = n
@@ -297,7 +298,7 @@ class _Table:
 
     def integers(self, column: int) -> list[int] | None:
         texts = self.texts[column :: self.k]
-        if not only_characters(texts, INTEGER_CHARACTERS):
+        if not _only_characters(texts, INTEGER_CHARACTERS):
             return None
         try:
             values = list(map(int, texts))
@@ -487,17 +488,54 @@ _PLANS: dict[bytes, _Plan | None] = {}
 _MAX_PLANS = 256
 
 
-def _skeleton(element: _Element) -> tuple[str, bytes] | None:
-    """The element serialized (no tail) and its skeleton: the serialization less every character
-    a number may hold, which leaves the tags and their order and, of every leaf, ``<x></x>`` for
-    a number (an empty leaf serializes as ``<x/>``); ``None`` if the serialization is not ASCII.
+def _skeleton(element: _Element) -> tuple[str, bytes, bytes] | None:
+    """The element serialized (no tail), as ``str`` and as ASCII bytes, and its skeleton: the
+    serialization less every character a number may hold, which leaves the tags and their order
+    and, of every leaf, ``<x></x>`` for a number (an empty leaf serializes as ``<x/>``); ``None``
+    if the serialization is not ASCII.
 
-    Serialized to a ``str`` (quicker than to ASCII bytes and decoding those), which for an ASCII
-    document is the same text; anything else is left to the reference."""
+    Serialized to a ``str`` (quicker than to ASCII bytes), which for an ASCII document is the same
+    text; anything else is left to the reference."""
     xml = etree.tostring(element, with_tail=False, encoding="unicode")
     if not xml.isascii():
         return None
-    return xml, xml.encode("ascii").translate(None, DECIMAL_CHARACTERS)
+    encoded = xml.encode("ascii")
+    return xml, encoded, encoded.translate(None, DECIMAL_CHARACTERS)
+
+
+def _only_characters(texts: list[str] | list[bytes], allowed: bytes) -> bool:
+    """``lexical.only_characters`` for texts as ``str`` or as ASCII ``bytes``."""
+    if texts and isinstance(texts[0], bytes):
+        return not b"".join(texts).translate(None, allowed)
+    return only_characters(cast(list[str], texts), allowed)
+
+
+_WHITESPACE = (b" ", b"\t", b"\n", b"\r")
+_NUMBERS_APART = bytes(byte if byte in DECIMAL_CHARACTERS else ord(" ") for byte in range(256))
+"""Maps every byte a number may not hold to a space: splitting the result gives the runs of
+number characters."""
+
+
+def _texts(
+    xml: str, encoded: bytes, skeleton: bytes, state: bytes, count: int
+) -> list[str] | list[bytes] | None:
+    """The ``count`` texts of a trajectory's serialization whose skeleton is its first state's
+    (``state``) repeated, or ``None`` if there are not exactly ``count`` (a text outside a leaf,
+    a number character in a tag name).
+
+    Without whitespace and without an empty element (``/>``) in the skeleton, every leaf holds one
+    run of number characters (anything else in it would be in the skeleton), so the runs are the
+    leaves' texts and any run elsewhere (a tail, a number character in a tag name) is one more: a
+    split of the serialization at every other character (C speed) gives them. Otherwise the runs
+    of text between tags, their number showing that none lies outside a leaf and their length that
+    the characters taken out of the serialization were all theirs (none was in a tag name)."""
+    if b"/>" not in state and not any(space in encoded for space in _WHITESPACE):
+        runs = encoded.translate(_NUMBERS_APART).split()
+        return runs if len(runs) == count else None
+    texts = cast(list[str], _TEXT_RUNS.findall(xml))
+    if len(texts) != count or sum(map(len, texts)) != len(xml) - len(skeleton):
+        return None
+    return texts
 
 
 def _plan(state: _Element) -> _Plan | None:
@@ -526,7 +564,7 @@ def _plan(state: _Element) -> _Plan | None:
     return _Plan(builders, compiler.leaves)
 
 
-def _build(plan: _Plan, texts: list[str], numbers: np.ndarray, n: int) -> list[State] | None:
+def _build(plan: _Plan, texts: list[str] | list[bytes], numbers: np.ndarray, n: int) -> list[State] | None:
     """The ``n`` states of a regular trajectory from its texts and their values, in document
     order; ``None`` if a value is one the reference would refuse or warn about."""
     table = _Table(texts, numbers.reshape(n, plan.leaves), n, plan.leaves)
@@ -565,10 +603,9 @@ def trajectory(element: _Element) -> list[State] | None:
     state's repeated: the serialization of the trajectory's children parses uniquely into
     elements, so every state then has the first one's tags in the same nesting and order, each
     leaf holding only number characters, modulo such characters in tag names. The texts are then
-    the runs of text between tags of the serialization (linear in its length; an XPath over the
-    states' texts takes time quadratic in their number): their number shows that none lies
-    outside a leaf, and their length that the characters taken out of the serialization were all
-    theirs (so none was in a tag name).
+    taken from the serialization (``_texts``; linear in its length, where an XPath over the
+    states' texts takes time quadratic in their number), their number showing that none lies
+    outside a leaf.
     """
     n = len(element)
     if n < _MIN_STATES:
@@ -579,8 +616,8 @@ def trajectory(element: _Element) -> list[State] | None:
     serialized, first_serialized = _skeleton(element), _skeleton(first)
     if serialized is None or first_serialized is None:
         return None
-    xml, skeleton = serialized
-    state = first_serialized[1]
+    xml, encoded, skeleton = serialized
+    state = first_serialized[2]
     if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
         return None
     if state not in _PLANS:
@@ -590,8 +627,8 @@ def trajectory(element: _Element) -> list[State] | None:
     plan = _PLANS[state]
     if plan is None:
         return None
-    texts = _TEXT_RUNS.findall(xml)
-    if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
+    texts = _texts(xml, encoded, skeleton, state, n * plan.leaves)
+    if texts is None:
         return None
     numbers = decimals(texts)
     return None if numbers is None else _build(plan, texts, numbers, n)

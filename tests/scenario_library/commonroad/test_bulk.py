@@ -352,3 +352,64 @@ def test_two_x_in_one_bound_point_and_two_y_in_the_next_are_refused_as_by_the_re
     with pytest.raises(ScenarioFormatError) as plain:
         _reference(cancelled, "cancelled.xml")
     assert str(fast.value) == str(plain.value)
+
+
+def _states(*last: str, first: int = 1) -> str:
+    return "".join(state(step, float(step)) for step in range(first, 10)) + "".join(last)
+
+
+def _agree(trajectory: str) -> object:
+    data = doc(
+        lanelet(1), planning_problem(), dynamic_obstacle(trajectory=f"<trajectory>{trajectory}</trajectory>")
+    )
+    fast = _outcome(lambda: read_bytes(data, source="test.xml"))
+    assert fast == _outcome(lambda: _reference(data))
+    return fast
+
+
+def test_trajectory_texts_are_split_apart_without_whitespace_and_run_by_run_with_it() -> None:
+    """Both ways of taking the texts (``_bulk._texts``) read the same states."""
+    compact = _bulk.trajectory(_trajectory(state(10, 3.0)))
+    spaced = _bulk.trajectory(_trajectory(state(10, " 3.0\n")))
+    assert compact is not None and spaced is not None and compact == spaced
+    element = _trajectory(state(10, 3.0))
+    serialized = _bulk._skeleton(element)
+    first = _bulk._skeleton(element[0])
+    assert serialized is not None and first is not None
+    texts = _bulk._texts(*serialized, first[2], 10 * 5)
+    assert texts is not None and isinstance(texts[0], bytes)
+    assert texts == [text.encode() for text in _bulk._TEXT_RUNS.findall(serialized[0])]
+
+
+@pytest.mark.parametrize(
+    "last",
+    [
+        state(10, "3.0").replace("<x>3.0</x>", "<x>3<!-- c -->.0</x>"),  # a comment in a number
+        state(10, "3.0").replace("<x>3.0</x>", "<x>3<![CDATA[.0]]></x>"),
+        state(10, "3.0").replace("<x>3.0</x>", "<x>&#51;.0</x>"),  # a character reference
+        state(10, "3.0").replace("<x>3.0</x>", "<x>3 .0</x>"),
+        state(10, "3.0").replace("<x>3.0</x>", "<x>\t3.0 </x>"),
+        state(10, "3.0").replace("<x>3.0</x>", "<x>3.0</x><x>4.0</x>"),  # duplicated
+        state(10, "3.0").replace("<x>3.0</x><y>1.5</y>", "<y>1.5</y><x>3.0</x>"),  # swapped
+        state(10, "3.0").replace("<velocity>", "<veloc1ty>").replace("</velocity>", "</veloc1ty>"),
+        state(10, "3.0").replace("<x>3.0</x>", "<x>3.0</x>5"),  # a number outside a leaf
+        state(10, "3.0").replace("<state>", "<state>5"),
+        state(10, "3.0") + "5",
+        state(10, "3.0").replace("<time>", '<time unit="s">'),
+        state(10, "3.0").replace("<exact>10</exact>", "<exact>1-0</exact>"),
+        state(10, "3.0").replace("<exact>10</exact>", "<exact>10.0</exact>"),
+    ],
+)
+def test_irregular_trajectory_texts_agree_with_the_reference(last: str) -> None:
+    _agree(_states(last))
+
+
+def test_an_empty_leaf_in_every_state_is_not_filled_by_numbers_beside_the_states() -> None:
+    """Each state's empty orientation and a number after each state keep the count of texts."""
+    states = [
+        state(step, float(step)).replace("<orientation><exact>0.0</exact>", "<orientation><exact/>") + "7"
+        for step in range(1, 11)
+    ]
+    element = etree.fromstring(f"<trajectory>{''.join(states)}</trajectory>")
+    assert _bulk.trajectory(element) is None
+    assert _agree("".join(states))[0] == "error"
