@@ -60,13 +60,17 @@ _CROWDED = etree.XPath("boolean(point/*[3] | point/x[2] | point/y[2])")
 the other in another would leave the counts of ``x`` and ``y`` texts right)."""
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
+_EXACT_INTEGERS = 2.0**53
 
 
 def decimals(texts: list[str] | list[bytes]) -> np.ndarray | None:
     """The texts (``str``, or ASCII ``bytes``) as floats if every one is a finite ``xs:decimal``
     within ``MAX_COORDINATE``."""
-    if not _only_characters(texts, DECIMAL_CHARACTERS):
-        return None
+    return _floats(texts) if _only_characters(texts, DECIMAL_CHARACTERS) else None
+
+
+def _floats(texts: list[str] | list[bytes]) -> np.ndarray | None:
+    """``decimals`` of texts known to hold number characters only."""
     try:
         numbers = np.array(texts, dtype=np.float64)
     except ValueError:
@@ -221,7 +225,7 @@ def lanelets(read: list[dict[str, Any]]) -> list[Lanelet]:
             center = each["left_vertices"] * 0.5 + each["right_vertices"] * 0.5
             center.flags.writeable = False
             each["center_vertices"] = center
-    columns = [[each.get(name, default) for each in read] for name, default in _LANELET_FIELDS]
+    columns = [list(map(dict.get, read, repeat(name), repeat(default))) for name, default in _LANELET_FIELDS]
     return unchecked(Lanelet, len(read), *columns)
 
 
@@ -297,14 +301,15 @@ class _Table:
         return values
 
     def integers(self, column: int) -> list[int] | None:
-        texts = self.texts[column :: self.k]
-        if not _only_characters(texts, INTEGER_CHARACTERS):
+        if not _only_characters(self.texts[column :: self.k], INTEGER_CHARACTERS):
             return None
-        try:
-            values = list(map(int, texts))
-        except ValueError:
+        # Each text converted as a float (``decimals``), so it is an xs:integer, whose float is
+        # exactly its value below 2**53.
+        values = self.numbers[:, column]
+        if not ((values >= 0).all() and values.max() < _EXACT_INTEGERS):
             return None
-        return values if min(values) >= 0 else None
+        integers: list[int] = values.astype(np.int64).tolist()
+        return integers
 
     def points(self, x: int, y: int) -> np.ndarray:
         points = np.ascontiguousarray(self.numbers[:, [x, y]])
@@ -630,5 +635,6 @@ def trajectory(element: _Element) -> list[State] | None:
     texts = _texts(xml, encoded, skeleton, state, n * plan.leaves)
     if texts is None:
         return None
-    numbers = decimals(texts)
+    # runs split apart (bytes) hold number characters only; runs between tags may hold any
+    numbers = _floats(texts) if isinstance(texts[0], bytes) else decimals(texts)
     return None if numbers is None else _build(plan, texts, numbers, n)

@@ -413,3 +413,16 @@ def test_an_empty_leaf_in_every_state_is_not_filled_by_numbers_beside_the_states
     element = etree.fromstring(f"<trajectory>{''.join(states)}</trajectory>")
     assert _bulk.trajectory(element) is None
     assert _agree("".join(states))[0] == "error"
+
+
+@pytest.mark.parametrize("step", ["+5", "007", "-0", "9007199254740993", "5.0", "5.", "-1", "1e1"])
+def test_trajectory_time_steps_taken_from_their_floats_agree_with_the_reference(step: str) -> None:
+    """The time steps are the texts' floats when every text is an integer below 2**53 (exactly
+    its value); beyond, or not an integer, the states are left to the reference."""
+    first = int(step) if step.lstrip("+-").isdigit() else None
+    states = _states(state(step, 3.0), first=1)
+    if first is not None and 0 <= first < 2**53:
+        assert _bulk.trajectory(etree.fromstring(f"<trajectory>{states}</trajectory>")) is not None
+    else:
+        assert _bulk.trajectory(etree.fromstring(f"<trajectory>{states}</trajectory>")) is None
+    _agree(states)
