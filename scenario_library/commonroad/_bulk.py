@@ -612,6 +612,12 @@ def trajectory(element: _Element) -> list[State] | None:
     states' texts takes time quadratic in their number), their number showing that none lies
     outside a leaf.
     """
+    prepared = _prepared(element)
+    return None if prepared is None else _states(*prepared, len(element))
+
+
+def _prepared(element: _Element) -> tuple[_Plan, list[str] | list[bytes]] | None:
+    """A trajectory's plan and texts, if its structure is regular (``trajectory``)."""
     n = len(element)
     if n < _MIN_STATES:
         return None
@@ -633,8 +639,50 @@ def trajectory(element: _Element) -> list[State] | None:
     if plan is None:
         return None
     texts = _texts(xml, encoded, skeleton, state, n * plan.leaves)
-    if texts is None:
-        return None
+    return None if texts is None else (plan, texts)
+
+
+def _states(plan: _Plan, texts: list[str] | list[bytes], n: int) -> list[State] | None:
+    """The ``n`` states of the plan's structure whose texts these are, in turn."""
     # runs split apart (bytes) hold number characters only; runs between tags may hold any
     numbers = _floats(texts) if isinstance(texts[0], bytes) else decimals(texts)
     return None if numbers is None else _build(plan, texts, numbers, n)
+
+
+_TRAJECTORIES = etree.XPath("*/trajectory")
+
+
+def trajectories(root: _Element) -> dict[_Element, list[State] | None]:
+    """Every trajectory of an obstacle of the document ``root``, read as ``trajectory`` reads
+    one (``None`` where it would return ``None``), by trajectory element.
+
+    The states of all trajectories of one state structure are built together, in one table
+    (their columns converted and their states made in one pass each instead of one per
+    trajectory, whose fixed cost a trajectory of some tens of states feels); if a value of one is
+    one the reader must judge, each of them is built on its own.
+    """
+    groups: dict[tuple[int, bool], tuple[_Plan, list[tuple[_Element, list[str] | list[bytes]]]]] = {}
+    found: dict[_Element, list[State] | None] = {}
+    for element in cast(list[_Element], _TRAJECTORIES(root)):
+        prepared = _prepared(element)
+        if prepared is None:
+            found[element] = None
+            continue
+        plan, texts = prepared
+        key = (id(plan), isinstance(texts[0], bytes))
+        groups.setdefault(key, (plan, []))[1].append((element, texts))
+    for plan, members in groups.values():
+        states = None
+        if len(members) > 1:
+            every: list[Any] = [text for _, texts in members for text in texts]
+            states = _states(plan, every, len(every) // plan.leaves)
+        if states is None:
+            for element, texts in members:
+                found[element] = _states(plan, texts, len(element))
+            continue
+        start = 0
+        for element, _ in members:
+            n = len(element)
+            found[element] = states[start : start + n]
+            start += n
+    return found

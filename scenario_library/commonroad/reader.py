@@ -381,6 +381,7 @@ class _Reader:
         self.make: Callable[..., Any] = unchecked_one if fast else _checked
         self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
         self.polygons: dict[_Element, Vertices] = {}  # obstacles' and occupancies', likewise
+        self.trajectories: dict[_Element, list[State] | None] = {}  # obstacles', likewise
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
@@ -1046,7 +1047,9 @@ class _Reader:
         return obstacle
 
     def trajectory(self, element: _Element, identifier: int, initial: State | None) -> tuple[State, ...]:
-        states = _bulk.trajectory(element) if self.fast else None
+        states = None
+        if self.fast:
+            states = self.trajectories[element] if element in self.trajectories else _bulk.trajectory(element)
         if states is None:
             states = self.states(element)
         steps = [state.time_step for state in states]
@@ -1172,6 +1175,7 @@ class _Reader:
         if self.fast:
             self.bounds = _bulk.bounds(root) or self.bounds
             self.polygons = _bulk.polygons(root)
+            self.trajectories = _bulk.trajectories(root)
         time_step_text = root.get("timeStepSize")
         if time_step_text is None:
             self.error(root, "missing attribute 'timeStepSize'")

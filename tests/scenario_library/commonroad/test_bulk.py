@@ -108,6 +108,8 @@ def test_regular_files_take_the_fast_paths(name: str) -> None:
     assert document is not None and set(document.vertices) == set(bounds)
     assert set(document.centers) == set(root.iterchildren("lanelet"))
     assert all(_bulk.trajectory(trajectory) is not None for trajectory in trajectories)
+    together = _bulk.trajectories(root)
+    assert all(together[trajectory] is not None for trajectory in trajectories)
 
 
 @pytest.mark.parametrize(
@@ -426,3 +428,47 @@ def test_trajectory_time_steps_taken_from_their_floats_agree_with_the_reference(
     else:
         assert _bulk.trajectory(etree.fromstring(f"<trajectory>{states}</trajectory>")) is None
     _agree(states)
+
+
+@pytest.mark.parametrize("path", shared_file_params())
+def test_trajectories_built_together_are_those_built_one_by_one(path: Path) -> None:
+    root = parse_safely(path.read_bytes(), path.name)
+    together = _bulk.trajectories(root)
+    assert set(together) == set(root.xpath("*/trajectory"))
+    for element, states in together.items():
+        assert states == _bulk.trajectory(element)
+
+
+def _obstacles(*trajectories: str) -> bytes:
+    return doc(
+        lanelet(1),
+        planning_problem(),
+        *(
+            dynamic_obstacle(obstacle_id, f"<trajectory>{states}</trajectory>")
+            for obstacle_id, states in enumerate(trajectories, start=10)
+        ),
+    )
+
+
+@pytest.mark.parametrize(
+    "odd",
+    [
+        state(10, "1_0"),  # refused by the reader: the others are still read together
+        state(10, 3e7),  # far: warned about
+        state(10, " 3.0 "),  # whitespace: texts taken run by run, another group
+        state(10, 3.0).replace("<velocity>", "<acceleration><exact>1</exact></acceleration><velocity>"),
+        state(-10, 3.0),
+        "",
+    ],
+)
+def test_trajectories_of_one_structure_with_one_irregular_agree_with_the_reference(odd: str) -> None:
+    regular = _states(state(10, 3.0))
+    data = _obstacles(
+        regular, _states(odd) if odd else _states(), regular.replace("<x>2.0</x>", "<x>2.5</x>")
+    )
+    root = parse_safely(data, "test.xml")
+    together = _bulk.trajectories(root)
+    elements = root.xpath("*/trajectory")
+    assert together[elements[0]] is not None and together[elements[2]] is not None
+    assert [together[element] for element in elements] == [_bulk.trajectory(e) for e in elements]
+    assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
