@@ -1,4 +1,5 @@
-"""The reader's fast paths: the bulk of a CommonRoad file (bounds, polygons, trajectories) at once.
+"""The reader's fast paths: the bulk of a CommonRoad file (lanelets, bounds, polygons, trajectories)
+at once.
 
 Each function reads one element the way the reference reader (``reader``) would, or returns
 ``None``: for anything irregular, any text outside the schema's lexical forms, any value the
@@ -12,7 +13,10 @@ How: XPath collects the texts of bounds and polygons at once, one check covers t
 on its serialization instead (``trajectory``: no Python object per element, and linear where an
 XPath over its texts is quadratic); when its states all have the first state's element structure
 it is a table (row = state, column = leaf element), from which the value objects are built column
-by column (``model.unchecked``), with the columns' reading compiled once per state structure.
+by column (``model.unchecked``), with the columns' reading compiled once per state structure;
+the trajectories of one document and structure make one table (``trajectories``). A regular
+lanelet is read whole from its serialization (``lanelet_reads``): its bounds' structure checked
+in C on their skeleton, the rest by one regular expression, all coordinates converted at once.
 """
 
 from __future__ import annotations
@@ -36,12 +40,25 @@ from scenario_library.commonroad.model import (
     Rectangle,
     ShapeGroup,
     State,
+    StopLine,
     Vertices,
     unchecked,
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["Bounds", "bound", "bounds", "decimals", "lanelets", "polygon", "polygons", "trajectory"]
+__all__ = [
+    "Bounds",
+    "LaneletRead",
+    "bound",
+    "bounds",
+    "decimals",
+    "lanelet_reads",
+    "lanelets",
+    "polygon",
+    "polygons",
+    "referring",
+    "trajectory",
+]
 
 _Element = etree._Element
 Column = list[Any]
@@ -53,6 +70,10 @@ _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
 _TEXT_RUNS = re.compile(">([^<]+)<")
 """The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
+_WHITESPACE = (b" ", b"\t", b"\n", b"\r")
+_NUMBERS_APART = bytes(byte if byte in DECIMAL_CHARACTERS else ord(" ") for byte in range(256))
+"""Maps every byte a number may not hold to a space: splitting the result gives the runs of
+number characters."""
 _X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _CROWDED = etree.XPath("boolean(point/*[3] | point/x[2] | point/y[2])")
@@ -227,6 +248,326 @@ def lanelets(read: list[dict[str, Any]]) -> list[Lanelet]:
             each["center_vertices"] = center
     columns = [list(map(dict.get, read, repeat(name), repeat(default))) for name, default in _LANELET_FIELDS]
     return unchecked(Lanelet, len(read), *columns)
+
+
+class LaneletRead(NamedTuple):
+    """A lanelet read from its serialization (``lanelet_reads``), as ``reader`` would read it."""
+
+    identifier: int
+    fields: dict[str, Any]
+    """``Lanelet``'s keyword arguments as the reader gathers them (its centre line included)."""
+    speed_limit_text: str | None
+    """A 2018b ``speedLimit``'s text (the reader turns it into a sign)."""
+    refs: tuple[tuple[_Element, str, int, int], ...]
+    """The references in document order, as the reader notes them: the lanelet element, what
+    they refer to, the id, and the place of the referring element in ``referring``."""
+
+
+_LANELET_HEAD = re.compile(
+    r'<lanelet(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")* id="([0-9]+)"><leftBound>'
+)
+"""A lanelet's start tag and its first child's: its id, and nothing but namespace declarations
+that serializing a part of a document copies from its ancestors (a default namespace would
+rename the children)."""
+_NAME = "[A-Za-z0-9_]+"
+"""A lanelet type: then its text, stripped, is its serialization."""
+_DECIMAL = "[+-]?(?:[0-9]+(?:[.][0-9]*)?|[.][0-9]+)"
+
+
+def _refs(name: str, tag: str) -> str:
+    return f'(?P<{name}>(?:<{tag} ref="[0-9]+"/>)*)'
+
+
+def _texts_of(name: str, tag: str, least: str = "*") -> str:
+    return f"(?P<{name}>(?:<{tag}>{_NAME}</{tag}>){least})"
+
+
+def _adjacent(side: str) -> str:
+    """Either order of the attributes (both are seen in real files)."""
+    ref, direction = "[0-9]+", "same|opposite"
+    return (
+        f'(?:<adjacent{side} ref="(?P<{side}_ref>{ref})" drivingDir="(?P<{side}_dir>{direction})"/>'
+        f'|<adjacent{side} drivingDir="(?P<{side}_dir2>{direction})" ref="(?P<{side}_ref2>{ref})"/>)?'
+    )
+
+
+def _stop_point(name: str) -> str:
+    return f"<point><x>(?P<{name}_x>{_DECIMAL})</x><y>(?P<{name}_y>{_DECIMAL})</y></point>"
+
+
+_STOP_LINE = (
+    f"(?P<stop><stopLine>(?:{_stop_point('start')}{_stop_point('end')})?"
+    f"(?:<lineMarking>(?P<stop_marking>{_NAME})</lineMarking>)?"
+    + _refs("stop_signs", "trafficSignRef")
+    + _refs("stop_lights", "trafficLightRef")
+    + "</stopLine>)?"
+)
+_AFTER_2018B = "".join(
+    f"(?P<{name}>)"
+    for name in (
+        *("stop", "start_x", "start_y", "end_x", "end_y", "stop_marking", "stop_signs", "stop_lights"),
+        *("types", "one_way", "bidirectional", "signs", "lights"),
+    )
+)
+_REST = {
+    version: re.compile(
+        _refs("predecessors", "predecessor")
+        + _refs("successors", "successor")
+        + _adjacent("Left")
+        + _adjacent("Right")
+        + (
+            f"(?:<speedLimit>(?P<speed>{_DECIMAL})</speedLimit>)?{_AFTER_2018B}"
+            if version == "2018b"
+            else "(?P<speed>)"  # a 2018b element, warned about in a 2020a file
+            + _STOP_LINE
+            + _texts_of("types", "laneletType", "+")
+            + _texts_of("one_way", "userOneWay")
+            + _texts_of("bidirectional", "userBidirectional")
+            + _refs("signs", "trafficSignRef")
+            + _refs("lights", "trafficLightRef")
+        )
+        + "</lanelet>"
+    )
+    for version in ("2018b", "2020a")
+}
+"""What follows a lanelet's bounds, in the schema's order, nothing repeated that may not be, no
+element a file of the version is warned about (2020a ones in 2018b, ``speedLimit`` in 2020a, a
+2020a lanelet without a type); a stop line of two points or none, its children in order. Both
+versions' expressions have the same groups in the same order (``_read`` unpacks them; a group
+that one version does not have matches nothing)."""
+_BOUNDS_END = "</rightBound>"
+_BOUND_SPLIT = "</leftBound><rightBound>"
+_POINT_SKELETON = b"<point><x></x><y></y></point>"
+_MARKING_END = b"</lineMarking>"
+_MARKING = re.compile(b"<lineMarking>([A-Za-z_]+)</lineMarking>")
+"""A line marking without number characters (which would split into coordinates)."""
+_COORDINATES_APART = bytes(
+    byte if byte in b"0123456789.+-" else ord("!") if byte in b" \t\n\r" else ord(" ") for byte in range(256)
+)
+"""Maps every byte a coordinate may not hold to a space, and whitespace to ``!``: splitting the
+result gives the runs of number characters, and a coordinate with whitespace fails to convert."""
+_QUOTED = '"'
+_REF_IDS = re.compile('ref="([0-9]+)"')
+_APART = "\x00"
+"""Between the serialized bounds of two lanelets (no XML text holds it)."""
+_APART_BYTE = _APART.encode("ascii")
+
+
+def _point_count(side: bytes) -> tuple[int, str | None]:
+    """The number of points of a bound's skeleton (its serialized children less every number
+    character) and its line marking, if it is two or more points of exactly an ``x`` and a ``y``
+    each, then at most a line marking; else ``(0, None)``."""
+    marking = None
+    if side.endswith(_MARKING_END):
+        at = side.rfind(b"<lineMarking>")
+        found = _MARKING.fullmatch(side, at) if at >= 0 else None
+        if found is None:
+            return 0, None
+        marking = found[1].decode("ascii")
+        side = side[:at]
+    n = len(side) // len(_POINT_SKELETON)
+    if n < 2 or side.count(_POINT_SKELETON) * len(_POINT_SKELETON) != len(side):
+        return 0, None
+    return n, marking
+
+
+def _point(x: str, y: str) -> Vertices | None:
+    """A stop line's point as ``reader.point`` reads it; ``None`` beyond ``MAX_COORDINATE``."""
+    vertex = np.array((float(x), float(y)))
+    if not np.abs(vertex).max() <= MAX_COORDINATE:
+        return None
+    vertex.setflags(write=False)
+    return vertex
+
+
+def _count(refs: str) -> int:
+    """The number of serialized reference elements (one ``ref`` attribute each)."""
+    return refs.count(_QUOTED) // 2 if refs else 0
+
+
+def _read(
+    element: _Element,
+    identifier: int,
+    rest: re.Match[str],
+    markings: tuple[str | None, str | None],
+    left: Vertices,
+    right: Vertices,
+    center: Vertices,
+) -> LaneletRead | None:
+    """The lanelet's fields and references, ``None`` for what the reader warns about or refuses
+    (a reference to itself, a speed limit that is not positive or beyond the plausible, a stop
+    line point beyond the plausible). The ids of all references are taken at once, in document
+    order, and shared out by the count of each kind of reference element."""
+    (
+        predecessor_refs,
+        successor_refs,
+        left_ref,
+        left_direction,
+        left_direction_2,
+        left_ref_2,
+        right_ref,
+        right_direction,
+        right_direction_2,
+        right_ref_2,
+        speed_limit_text,
+        stop,
+        start_x,
+        start_y,
+        end_x,
+        end_y,
+        stop_marking,
+        stop_signs,
+        stop_lights,
+        type_texts,
+        one_way_texts,
+        bidirectional_texts,
+        sign_refs,
+        _light_refs,  # the rest of the ids
+    ) = rest.groups()
+    ids = list(map(int, _REF_IDS.findall(rest.string, rest.start())))
+    before = _count(predecessor_refs)
+    links = before + _count(successor_refs)
+    predecessors, successors = tuple(ids[:before]), tuple(ids[before:links])
+    adjacent_left = adjacent_right = left_same = right_same = None
+    if left_ref or left_ref_2:
+        adjacent_left, left_same = ids[links], (left_direction or left_direction_2) == "same"
+        links += 1
+    if right_ref or right_ref_2:
+        adjacent_right, right_same = ids[links], (right_direction or right_direction_2) == "same"
+        links += 1
+    if identifier in ids[:links]:
+        return None
+    speed_limit = None
+    speed_limit_text = speed_limit_text or None
+    if speed_limit_text is not None:
+        speed_limit = float(speed_limit_text)
+        if not 0 < speed_limit <= MAX_COORDINATE:
+            return None
+    kinds = ["lanelet"] * links
+    stop_line = None
+    at = links
+    if stop:
+        start = end = None
+        if start_x is not None:
+            start, end = _point(start_x, start_y), _point(end_x, end_y)
+            if start is None or end is None:
+                return None
+        signs_at, at = at + _count(stop_signs), at + _count(stop_signs) + _count(stop_lights)
+        stop_line = StopLine(
+            start, end, stop_marking or "unknown", tuple(ids[links:signs_at]), tuple(ids[signs_at:at])
+        )
+        kinds += ["trafficSign"] * (signs_at - links) + ["trafficLight"] * (at - signs_at)
+    signs_end = at + _count(sign_refs)
+    kinds += ["trafficSign"] * (signs_end - at) + ["trafficLight"] * (len(ids) - signs_end)
+    fields: dict[str, Any] = {
+        "lanelet_id": identifier,
+        "left_vertices": left,
+        "right_vertices": right,
+        "center_vertices": center,
+        "predecessors": predecessors,
+        "successors": successors,
+        "adjacent_left": adjacent_left,
+        "adjacent_left_same_direction": left_same,
+        "adjacent_right": adjacent_right,
+        "adjacent_right_same_direction": right_same,
+        "line_marking_left_vertices": markings[0],
+        "line_marking_right_vertices": markings[1],
+        "stop_line": stop_line,
+        "lanelet_types": tuple(_TEXT_RUNS.findall(type_texts)) if type_texts else ("unknown",),
+        "user_one_way": tuple(_TEXT_RUNS.findall(one_way_texts)) if one_way_texts else (),
+        "user_bidirectional": tuple(_TEXT_RUNS.findall(bidirectional_texts)) if bidirectional_texts else (),
+        "traffic_signs": tuple(ids[at:signs_end]),
+        "traffic_lights": tuple(ids[signs_end:]),
+        "speed_limit": speed_limit,
+    }
+    located = tuple(zip(repeat(element), kinds, ids, range(len(ids))))
+    return LaneletRead(identifier, fields, speed_limit_text, located)
+
+
+def referring(lanelet: _Element) -> list[_Element]:
+    """The elements of a lanelet read by ``lanelet_reads`` that hold a reference, in document
+    order (``LaneletRead.refs`` says what each refers to)."""
+    return [element for element in lanelet.iter() if element.get("ref") is not None]
+
+
+def lanelet_reads(root: _Element, version: str) -> dict[_Element, LaneletRead]:
+    """The regular lanelets of the document ``root`` (of CommonRoad ``version``), each read from
+    its serialization as the reader would read it element by element; the others are left to the
+    reader (all of them if a coordinate is not a plain number within ``MAX_COORDINATE`` or a
+    bound holds more than coordinates and its marking).
+
+    Regular: the start tag (``_LANELET_HEAD``), a ``leftBound`` and a ``rightBound`` of equally
+    many points of exactly an ``x`` and a ``y`` each, each bound then at most a line marking
+    (``_point_count``), then what ``_REST`` matches. A serialization costs less than an XPath's
+    text per coordinate and a Python object per element; the bounds of all lanelets are checked
+    and split at once in C, only the short rest after them goes through a regular expression.
+
+    The skeleton of the bounds (their serialization less every number character) must be their
+    points' repeated, so each coordinate holds one run of number characters (an empty one
+    serializes as ``<x/>``) and any other run (a number character in a tag name or a marking, a
+    text between tags) is one more: the count of the runs proves there is none. Whitespace
+    becomes ``!``, which no coordinate converts with.
+    """
+    rest = _REST["2018b" if version == "2018b" else "2020a"]
+    candidates: list[tuple[_Element, int, re.Match[str]]] = []
+    lefts: list[str] = []
+    rights: list[str] = []
+    for element in root.iterchildren("lanelet"):
+        xml = etree.tostring(element, encoding="unicode", with_tail=False)
+        head = _LANELET_HEAD.match(xml)
+        end = xml.rfind(_BOUNDS_END)
+        if head is None or end < 0 or not xml.isascii():
+            continue
+        middle = xml.find(_BOUND_SPLIT, head.end(), end)
+        after = rest.fullmatch(xml, end + len(_BOUNDS_END))
+        if middle >= 0 and after is not None:
+            candidates.append((element, int(head[1]), after))
+            lefts.append(xml[head.end() : middle])
+            rights.append(xml[middle + len(_BOUND_SPLIT) : end])
+    if not candidates:
+        return {}
+    sides = [_APART.join(texts).encode("ascii") for texts in (lefts, rights)]
+    left_skeletons, right_skeletons = (
+        side.translate(None, DECIMAL_CHARACTERS).split(_APART_BYTE) for side in sides
+    )
+    found: list[tuple[_Element, int, re.Match[str], tuple[str | None, str | None]]] = []
+    sizes: list[int] = []
+    kept: list[int] = []
+    for index, (candidate, left, right) in enumerate(
+        zip(candidates, left_skeletons, right_skeletons, strict=True)
+    ):
+        (n, left_marking), (right_n, right_marking) = _point_count(left), _point_count(right)
+        if n and right_n == n:
+            found.append((*candidate, (left_marking, right_marking)))
+            sizes.append(n)
+            kept.append(index)
+    if not found:
+        return {}
+    if len(found) < len(candidates):  # the bounds of only those kept
+        sides = [_APART.join(texts[index] for index in kept).encode("ascii") for texts in (lefts, rights)]
+    total = sum(sizes)
+    coordinates = [side.translate(_COORDINATES_APART).split() for side in sides]
+    if len(coordinates[0]) != 2 * total or len(coordinates[1]) != 2 * total:
+        return {}
+    numbers = _floats(coordinates[0] + coordinates[1])
+    if numbers is None:
+        return {}
+    rows = numbers.reshape(-1, 2)
+    rows.setflags(write=False)
+    left_table, right_table = rows[:total], rows[total:]
+    center_table = left_table * 0.5 + right_table * 0.5  # as Lanelet derives it, halved first
+    center_table.setflags(write=False)
+    reads: dict[_Element, LaneletRead] = {}
+    start = 0
+    for (element, identifier, after, markings), n in zip(found, sizes, strict=True):
+        span = slice(start, start + n)
+        start += n
+        read = _read(
+            element, identifier, after, markings, left_table[span], right_table[span], center_table[span]
+        )
+        if read is not None:
+            reads[element] = read
+    return reads
 
 
 def polygon(element: _Element) -> Vertices | None:
@@ -513,12 +854,6 @@ def _only_characters(texts: list[str] | list[bytes], allowed: bytes) -> bool:
     if texts and isinstance(texts[0], bytes):
         return not b"".join(texts).translate(None, allowed)
     return only_characters(cast(list[str], texts), allowed)
-
-
-_WHITESPACE = (b" ", b"\t", b"\n", b"\r")
-_NUMBERS_APART = bytes(byte if byte in DECIMAL_CHARACTERS else ord(" ") for byte in range(256))
-"""Maps every byte a number may not hold to a space: splitting the result gives the runs of
-number characters."""
 
 
 def _texts(

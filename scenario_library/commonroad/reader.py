@@ -8,9 +8,9 @@ limit are refused unread.
 
 This module is the reference: it reads element by element and checks every value where it is
 read, numbers against the schema's lexical forms (``lexical``) and the world against physical
-plausibility (``plausibility``). Bounds, polygons and trajectories are first offered to the fast
-paths of ``_bulk``, which read a whole regular element at once or return ``None``, and the element
-is then read here; the agreement of the two is tested.
+plausibility (``plausibility``). Lanelets, bounds, polygons and trajectories are first offered to
+the fast paths of ``_bulk``, which read whole regular elements at once or leave them out, and
+what they leave is then read here; the agreement of the two is tested.
 
 A file path may name a regular file or a pipe (a FIFO, ``/dev/stdin``): it is opened without
 blocking, so a FIFO nobody writes to is refused at once instead of hanging, and a pipe is read in
@@ -382,12 +382,15 @@ class _Reader:
         self.bounds = _bulk.Bounds({}, {})  # all of the document's, if ``_bulk`` could
         self.polygons: dict[_Element, Vertices] = {}  # obstacles' and occupancies', likewise
         self.trajectories: dict[_Element, list[State] | None] = {}  # obstacles', likewise
+        self.lanelet_reads: dict[_Element, _bulk.LaneletRead] = {}  # regular lanelets, likewise
         self.version = "2020a"
         self.warnings: list[ScenarioWarning] = []
         self.warned: dict[tuple[str, str], int] = {}
         self.repeats: dict[int, int] = {}
         self.ids: dict[int, tuple[str, _Element]] = {}
-        self.refs: list[tuple[_Element, str, int]] = []
+        self.refs: list[tuple[_Element, str, int, int]] = []
+        """Each reference: its element, kind, id and ``-1``; or, read by ``_bulk.lanelet_reads``,
+        its lanelet and its place in ``_bulk.referring`` (found only if it is to be reported)."""
 
     # --- reporting --------------------------------------------------------------------------
 
@@ -548,7 +551,7 @@ class _Reader:
             ref = int(text)
         else:
             ref = self.attribute_int(element, "ref")
-        self.refs.append((element, kind, ref))
+        self.refs.append((element, kind, ref, -1))
         return ref
 
     def register(self, element: _Element, kind: str, identifier: int) -> None:
@@ -769,7 +772,12 @@ class _Reader:
         """The lanelet's fields (``finish_lanelets`` builds it once the signs are known).
 
         The children are dispatched by their rank in the schema's order (the same number also finds
-        elements out of order)."""
+        elements out of order). A lanelet ``_bulk.lanelet_reads`` has read is only registered."""
+        read = self.lanelet_reads.get(element)
+        if read is not None:
+            self.register(element, "lanelet", read.identifier)
+            self.refs += read.refs
+            return _PendingLanelet(element, read.fields, read.speed_limit_text)
         identifier = self.identifier(element, "lanelet")
         fields: dict[str, Any] = {"lanelet_id": identifier}
         speed_limit_text: str | None = None
@@ -1173,7 +1181,9 @@ class _Reader:
             version = "2020a"
         self.version = version
         if self.fast:
-            self.bounds = _bulk.bounds(root) or self.bounds
+            self.lanelet_reads = _bulk.lanelet_reads(root, version)
+            if not self.lanelet_reads:  # else the few lanelets left are read bound by bound
+                self.bounds = _bulk.bounds(root) or self.bounds
             self.polygons = _bulk.polygons(root)
             self.trajectories = _bulk.trajectories(root)
         time_step_text = root.get("timeStepSize")
@@ -1357,9 +1367,11 @@ class _Reader:
             "incoming": {i for i, (kind, _) in self.ids.items() if kind == "incoming"},
         }
         dangling: set[tuple[str, int]] = set()
-        for element, kind, ref in self.refs:
+        for element, kind, ref, index in self.refs:
             if ref in tables[kind]:
                 continue
+            if index >= 0:
+                element = _bulk.referring(element)[index]
             if kind in ("trafficSign", "trafficLight") and element.getparent() is not None:
                 self.warn(element, f"reference to undefined {kind} {ref} dropped")
                 dangling.add((kind, ref))

@@ -472,3 +472,182 @@ def test_trajectories_of_one_structure_with_one_irregular_agree_with_the_referen
     assert together[elements[0]] is not None and together[elements[2]] is not None
     assert [together[element] for element in elements] == [_bulk.trajectory(e) for e in elements]
     assert _outcome(lambda: read_bytes(data, source="test.xml")) == _outcome(lambda: _reference(data))
+
+
+_SIGN = (
+    '<trafficSign id="50"><trafficSignElement><trafficSignID>274</trafficSignID>'
+    "<additionalValue>13.9</additionalValue></trafficSignElement></trafficSign>"
+)
+_LIGHT = (
+    '<trafficLight id="60"><cycle><cycleElement><duration>5</duration><color>red</color>'
+    "</cycleElement></cycle></trafficLight>"
+)
+_FULL = (
+    '<predecessor ref="2"/><successor ref="3"/><successor ref="2"/>'
+    '<adjacentLeft ref="2" drivingDir="same"/><adjacentRight drivingDir="opposite" ref="3"/>'
+    f"<stopLine>{point(10, 3)}{point(10, 0)}<lineMarking>solid</lineMarking>"
+    '<trafficSignRef ref="50"/><trafficLightRef ref="60"/></stopLine>'
+)
+_FULL_TYPES = (
+    "<laneletType>urban</laneletType><laneletType>mainCarriageWay</laneletType>"
+    "<userOneWay>vehicle</userOneWay><userBidirectional>bicycle</userBidirectional>"
+    '<trafficSignRef ref="50"/><trafficLightRef ref="60"/>'
+)
+
+
+def _lanelets(
+    first_extra: str = _FULL, first_types: str = _FULL_TYPES, *, header: str | None = None
+) -> bytes:
+    marked = ((0, 3), (10, 3))
+    first = lanelet(1, left=marked, extra=first_extra, types=first_types).replace(
+        "</leftBound>", "<lineMarking>dashed</lineMarking></leftBound>", 1
+    )
+    others = (
+        lanelet(2, left=((0, 6), (10, 6)), right=((0, 3), (10, 3))),
+        lanelet(3, left=((10, 3), (20, 3)), right=((10, 0), (20, 0.5))),
+    )
+    parts = (first, *others, _SIGN, _LIGHT, planning_problem())
+    return doc(*parts) if header is None else doc(*parts, header=header)
+
+
+def _lanelets_agree(data: bytes) -> tuple[object, int]:
+    """The outcomes of both readings (asserted equal) and how many lanelets the fast path read."""
+    fast = _outcome(lambda: read_bytes(data, source="test.xml"))
+    assert fast == _outcome(lambda: _reference(data))
+    try:
+        root = parse_safely(data, "test.xml")
+    except ScenarioFormatError:
+        return fast, 0
+    return fast, len(_bulk.lanelet_reads(root, (root.get("commonRoadVersion") or "").strip()))
+
+
+def test_lanelet_expressions_of_both_versions_have_the_same_groups() -> None:
+    groups = [
+        sorted(pattern.groupindex, key=pattern.groupindex.__getitem__) for pattern in _bulk._REST.values()
+    ]
+    assert groups[0] == groups[1]
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "DEU_Cologne-9_6_I-1.cr.xml",
+        "USA_Peach-4_8_T-1.xml",
+        "DEU_A9-3_1_T-1.xml",
+        "test_reading_complex_tl.xml",
+    ],
+)
+def test_regular_lanelets_of_real_files_are_read_from_their_serialization(name: str) -> None:
+    root = parse_safely((SCENARIO_DIR / name).read_bytes(), name)
+    reads = _bulk.lanelet_reads(root, root.get("commonRoadVersion") or "")
+    assert set(reads) == set(root.iterchildren("lanelet"))
+
+
+def test_a_lanelet_with_every_child_is_read_from_its_serialization() -> None:
+    outcome, read = _lanelets_agree(_lanelets())
+    assert outcome[0] == "scenario" and read == 3  # type: ignore[index]
+    scenario = outcome[1]  # type: ignore[index]
+    first = scenario.lanelets[1]
+    assert (
+        first.successors == (3, 2) and first.adjacent_right == 3 and not first.adjacent_right_same_direction
+    )
+    assert first.stop_line is not None and first.stop_line.traffic_light_refs == (60,)
+    assert first.line_marking_left_vertices == "dashed" and first.speed_limit == 13.9
+
+
+_MUTATIONS = [
+    ("<successor ref", "<succesor ref"),  # renamed
+    ('<successor ref="3"/><successor ref="2"/>', '<successor ref="3"/>'),
+    ('<predecessor ref="2"/><successor ref="3"/>', '<successor ref="3"/><predecessor ref="2"/>'),  # moved
+    ("<adjacentLeft", '<adjacentLeft ref="2" drivingDir="same"/><adjacentLeft'),  # duplicated
+    ("<stopLine>", "<stopLine><point><x>1</x><y>2</y></point>"),  # three points
+    (f"{point(10, 0)}<lineMarking>solid</lineMarking>", ""),  # one point, no marking
+    (f"<stopLine>{point(10, 3)}{point(10, 0)}", "<stopLine>"),  # no points
+    ('<trafficSignRef ref="50"/><trafficLightRef ref="60"/></stopLine>', "</stopLine>"),
+    ('drivingDir="same"', 'drivingDir="Same"'),
+    ('<predecessor ref="2"/>', '<predecessor ref="1"/>'),  # itself
+    ('<adjacentLeft ref="2"', '<adjacentLeft ref="1"'),
+    ('<predecessor ref="2"/>', '<predecessor ref="9"/>'),  # undefined
+    ('<predecessor ref="2"/>', '<predecessor ref=" 2"/>'),
+    ('<predecessor ref="2"/>', '<predecessor ref="+2"/>'),
+    ('<predecessor ref="2"/>', '<predecessor ref="2" note="x"/>'),
+    ('<trafficLightRef ref="60"/></stopLine>', '<trafficLightRef ref="61"/></stopLine>'),  # dangling
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>1<!-- c -->0</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x><![CDATA[10]]></x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>&#49;0</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x> 10 </x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>\n10</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x> </x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x/><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x1>10</x1><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<y>3</y><x>10</x></point><lineMarking>"),  # swapped
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>10</x><y>3</y><z>1</z></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>10</x><y>3</y></point>5<lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>1e1</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>1_0</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>3e7</x><y>3</y></point><lineMarking>"),
+    ("<x>10</x><y>3</y></point><lineMarking>", "<x>30000000</x><y>3</y></point><lineMarking>"),
+    (
+        "<x>10</x><y>3</y></point><lineMarking>",
+        '<x>10</x><y>3</y></point><point a="1"><x>1</x><y>1</y></point><lineMarking>',
+    ),
+    ("<lineMarking>dashed", "<lineMarking> dashed"),
+    ("<lineMarking>dashed", "<lineMarking>dash3d"),
+    ("<lineMarking>dashed", "<lineMarking>broad-dashed"),
+    (
+        "<lineMarking>dashed</lineMarking>",
+        "<lineMarking>dashed</lineMarking><lineMarking>solid</lineMarking>",
+    ),
+    ("<lineMarking>dashed</lineMarking></leftBound>", "</leftBound><lineMarking>dashed</lineMarking>"),
+    ("<laneletType>urban</laneletType>", "<laneletType>urb&amp;an</laneletType>"),
+    ("<laneletType>urban</laneletType>", "<laneletType>urb\u00e4n</laneletType>"),
+    ("<laneletType>urban</laneletType>", "<laneletType> urban</laneletType>"),
+    ("<laneletType>urban</laneletType><laneletType>mainCarriageWay</laneletType>", ""),  # no type
+    ("<userOneWay>vehicle</userOneWay>", "<userOneWay>vehicle</userOneWay><speedLimit>10</speedLimit>"),
+    ("<userOneWay>vehicle</userOneWay>", "<userOneWay>vehicle</userOneWay><junk/>"),
+    ('<lanelet id="1">', '<lanelet id="1" note="x">'),
+    ('<lanelet id="1">', '<lanelet id="01">'),
+    ('<lanelet id="1">', '<lanelet id="2">'),  # a duplicate id
+    ('<lanelet id="1">', '<lanelet id="50">'),  # the sign's id
+    ("<rightBound><point><x>0</x><y>0</y></point>", "<rightBound>"),  # one point
+    ("<rightBound><point><x>0</x><y>0</y></point>", "<rightBound><point><x>0</x><y>0</y></point>" * 2),
+]
+
+
+@pytest.mark.parametrize(("old", "new"), _MUTATIONS)
+def test_mutated_lanelets_agree_with_the_reference(old: str, new: str) -> None:
+    data = _lanelets()
+    assert old.encode() in data
+    _lanelets_agree(data.replace(old.encode(), new.encode(), 1))
+
+
+def test_lanelets_under_a_namespace_declaration_are_read_from_their_serialization() -> None:
+    data = _lanelets().replace(
+        b"<commonRoad ", b'<commonRoad xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" ', 1
+    )
+    assert _lanelets_agree(data)[1] == 3
+    default = _lanelets().replace(b"<commonRoad ", b'<commonRoad xmlns="urn:x" ', 1)
+    assert _lanelets_agree(default)[1] == 0
+
+
+@pytest.mark.parametrize(
+    ("extra", "types"),
+    [
+        ("<speedLimit>13.9</speedLimit>", ""),
+        ('<adjacentLeft ref="2" drivingDir="same"/><speedLimit>+13.9</speedLimit>', ""),
+        ("<speedLimit>0</speedLimit>", ""),
+        ("<speedLimit>3e7</speedLimit>", ""),
+        ("<speedLimit>30000000</speedLimit>", ""),
+        ("<speedLimit> 13.9</speedLimit>", ""),
+        ("", "<laneletType>urban</laneletType>"),  # a 2020a element in 2018b
+        ("<stopLine/>", ""),
+    ],
+)
+def test_2018b_lanelets_agree_with_the_reference(extra: str, types: str) -> None:
+    from .documents import HEADER_2018B
+
+    data = _lanelets(extra, types, header=HEADER_2018B)
+    outcome, read = _lanelets_agree(data)
+    if extra == "<speedLimit>13.9</speedLimit>":
+        # the other two have a type, a 2020a element: left to the reference
+        assert read == 1 and outcome[1].lanelets[1].speed_limit == 13.9  # type: ignore[index]
