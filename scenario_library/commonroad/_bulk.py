@@ -380,9 +380,14 @@ def _point(x: str, y: str) -> Vertices | None:
     return vertex
 
 
-def _count(refs: str) -> int:
-    """The number of serialized reference elements (one ``ref`` attribute each)."""
-    return refs.count(_QUOTED) // 2 if refs else 0
+def _kinds(ids: list[int], links: int, stop_line: StopLine | None, at: int, signs_end: int) -> list[str]:
+    """What each of a lanelet's references refers to, in document order: lanelets, then a stop
+    line's signs and lights, then the lanelet's signs, then its lights."""
+    kinds = ["lanelet"] * links
+    if stop_line is not None:
+        kinds += ["trafficSign"] * len(stop_line.traffic_sign_refs)
+        kinds += ["trafficLight"] * len(stop_line.traffic_light_refs)
+    return kinds + ["trafficSign"] * (signs_end - at) + ["trafficLight"] * (len(ids) - signs_end)
 
 
 def _read(
@@ -397,7 +402,7 @@ def _read(
     """The lanelet's fields and references, ``None`` for what the reader warns about or refuses
     (a reference to itself, a speed limit that is not positive or beyond the plausible, a stop
     line point beyond the plausible). The ids of all references are taken at once, in document
-    order, and shared out by the count of each kind of reference element."""
+    order, and shared out by the count of each kind of reference element (two quotes each)."""
     (
         predecessor_refs,
         successor_refs,
@@ -425,9 +430,8 @@ def _read(
         _light_refs,  # the rest of the ids
     ) = rest.groups()
     ids = list(map(int, _REF_IDS.findall(rest.string, rest.start())))
-    before = _count(predecessor_refs)
-    links = before + _count(successor_refs)
-    predecessors, successors = tuple(ids[:before]), tuple(ids[before:links])
+    before = predecessor_refs.count(_QUOTED) // 2
+    links = before + successor_refs.count(_QUOTED) // 2
     adjacent_left = adjacent_right = left_same = right_same = None
     if left_ref or left_ref_2:
         adjacent_left, left_same = ids[links], (left_direction or left_direction_2) == "same"
@@ -443,7 +447,6 @@ def _read(
         speed_limit = float(speed_limit_text)
         if not 0 < speed_limit <= MAX_COORDINATE:
             return None
-    kinds = ["lanelet"] * links
     stop_line = None
     at = links
     if stop:
@@ -452,20 +455,23 @@ def _read(
             start, end = _point(start_x, start_y), _point(end_x, end_y)
             if start is None or end is None:
                 return None
-        signs_at, at = at + _count(stop_signs), at + _count(stop_signs) + _count(stop_lights)
+        signs_at = at + stop_signs.count(_QUOTED) // 2
+        at = signs_at + stop_lights.count(_QUOTED) // 2
         stop_line = StopLine(
             start, end, stop_marking or "unknown", tuple(ids[links:signs_at]), tuple(ids[signs_at:at])
         )
-        kinds += ["trafficSign"] * (signs_at - links) + ["trafficLight"] * (at - signs_at)
-    signs_end = at + _count(sign_refs)
-    kinds += ["trafficSign"] * (signs_end - at) + ["trafficLight"] * (len(ids) - signs_end)
+    signs_end = at + sign_refs.count(_QUOTED) // 2
+    if stop_line is None and signs_end == len(ids):  # to lanelets and signs only: kinds at once
+        kinds: list[str] = [*repeat("lanelet", links), *repeat("trafficSign", signs_end - links)]
+    else:
+        kinds = _kinds(ids, links, stop_line, at, signs_end)
     fields: dict[str, Any] = {
         "lanelet_id": identifier,
         "left_vertices": left,
         "right_vertices": right,
         "center_vertices": center,
-        "predecessors": predecessors,
-        "successors": successors,
+        "predecessors": tuple(ids[:before]),
+        "successors": tuple(ids[before : before + successor_refs.count(_QUOTED) // 2]),
         "adjacent_left": adjacent_left,
         "adjacent_left_same_direction": left_same,
         "adjacent_right": adjacent_right,

@@ -572,6 +572,19 @@ _MUTATIONS = [
     ('<predecessor ref="2"/>', '<predecessor ref="+2"/>'),
     ('<predecessor ref="2"/>', '<predecessor ref="2" note="x"/>'),
     ('<trafficLightRef ref="60"/></stopLine>', '<trafficLightRef ref="61"/></stopLine>'),  # dangling
+    ('<trafficSignRef ref="50"/><trafficLightRef ref="60"/></lanelet>', "</lanelet>"),
+    (
+        '<trafficSignRef ref="50"/><trafficLightRef ref="60"/></lanelet>',
+        '<trafficSignRef ref="50"/></lanelet>',
+    ),
+    (
+        '<trafficSignRef ref="50"/><trafficLightRef ref="60"/></stopLine>',
+        '<trafficLightRef ref="50"/></stopLine>',
+    ),
+    (
+        '<trafficSignRef ref="50"/><trafficLightRef ref="60"/></stopLine>',
+        '<trafficSignRef ref="60"/></stopLine>',
+    ),
     ("<x>10</x><y>3</y></point><lineMarking>", "<x>1<!-- c -->0</x><y>3</y></point><lineMarking>"),
     ("<x>10</x><y>3</y></point><lineMarking>", "<x><![CDATA[10]]></x><y>3</y></point><lineMarking>"),
     ("<x>10</x><y>3</y></point><lineMarking>", "<x>&#49;0</x><y>3</y></point><lineMarking>"),
@@ -651,3 +664,23 @@ def test_2018b_lanelets_agree_with_the_reference(extra: str, types: str) -> None
     if extra == "<speedLimit>13.9</speedLimit>":
         # the other two have a type, a 2020a element: left to the reference
         assert read == 1 and outcome[1].lanelets[1].speed_limit == 13.9  # type: ignore[index]
+
+
+@pytest.mark.parametrize(
+    "stop_refs",
+    ['<trafficLightRef ref="60"/>', '<trafficLightRef ref="61"/>', '<trafficSignRef ref="51"/>', ""],
+)
+def test_stop_line_references_keep_their_kinds_without_the_lanelets_own(stop_refs: str) -> None:
+    """A stop line's light is a light even when the lanelet refers to no sign or light itself."""
+    data = _lanelets().replace(
+        b'<trafficSignRef ref="50"/><trafficLightRef ref="60"/></lanelet>', b"</lanelet>", 1
+    )
+    data = data.replace(
+        b'<trafficSignRef ref="50"/><trafficLightRef ref="60"/></stopLine>',
+        f"{stop_refs}</stopLine>".encode(),
+        1,
+    )
+    outcome, read = _lanelets_agree(data)
+    assert read == 3
+    if stop_refs == '<trafficLightRef ref="60"/>':
+        assert outcome[0] == "scenario" and not outcome[2]  # type: ignore[index]
