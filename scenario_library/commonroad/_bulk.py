@@ -68,6 +68,7 @@ Builder = Callable[["_Table"], Column | None]
 _LANELET_FIELDS = tuple((each.name, each.default) for each in fields(Lanelet))
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
+_DECLARATIONS = re.compile(r'(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")+')
 _TEXT_RUNS = re.compile(">([^<]+)<")
 """The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
 _WHITESPACE = (b" ", b"\t", b"\n", b"\r")
@@ -847,10 +848,19 @@ def _skeleton(element: _Element) -> tuple[str, bytes, bytes] | None:
     if the serialization is not ASCII.
 
     Serialized to a ``str`` (quicker than to ASCII bytes), which for an ASCII document is the same
-    text; anything else is left to the reference."""
+    text; anything else is left to the reference. The prefixed namespace declarations that lxml
+    copies onto the start tag of a serialized part of a document (from ``xmlns:xsi`` on the root,
+    say) are taken out: they name no element of the part, whose elements' serialization does not
+    repeat them (a prefixed name in the part would still be in the skeleton)."""
     xml = etree.tostring(element, with_tail=False, encoding="unicode")
     if not xml.isascii():
         return None
+    start = len(str(element.tag)) + 1  # after "<tag"
+    if xml.startswith(" xmlns:", start):  # declarations copied from the ancestors: not the element's
+        declarations = _DECLARATIONS.match(xml, start)
+        if declarations is None:
+            return None
+        xml = xml[:start] + xml[declarations.end() :]
     encoded = xml.encode("ascii")
     return xml, encoded, encoded.translate(None, DECIMAL_CHARACTERS)
 

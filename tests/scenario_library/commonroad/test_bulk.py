@@ -684,3 +684,30 @@ def test_stop_line_references_keep_their_kinds_without_the_lanelets_own(stop_ref
     assert read == 3
     if stop_refs == '<trafficLightRef ref="60"/>':
         assert outcome[0] == "scenario" and not outcome[2]  # type: ignore[index]
+
+
+@pytest.mark.parametrize(
+    "declaration",
+    [
+        'xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"',
+        'xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" xmlns:a="urn:a"',
+    ],
+)
+def test_trajectories_under_namespace_declarations_take_the_fast_path(declaration: str) -> None:
+    states = _states(state(10, 3.0))
+    data = doc(
+        lanelet(1), planning_problem(), dynamic_obstacle(trajectory=f"<trajectory>{states}</trajectory>")
+    )
+    declared = data.replace(b"<commonRoad ", f"<commonRoad {declaration} ".encode(), 1)
+    root = parse_safely(declared, "test.xml")
+    (trajectory,) = root.xpath("*/trajectory")
+    assert _bulk.trajectory(trajectory) is not None
+    assert _bulk.trajectory(trajectory) == _bulk.trajectory(parse_safely(data, "t").xpath("*/trajectory")[0])
+    assert _outcome(lambda: read_bytes(declared, source="test.xml")) == _outcome(lambda: _reference(declared))
+    prefixed = declared.replace(b"<velocity>", b"<a:velocity>").replace(b"</velocity>", b"</a:velocity>")
+    if b"xmlns:a" in prefixed:  # a prefixed element in a state: left to the reference
+        root = parse_safely(prefixed, "test.xml")
+        assert _bulk.trajectory(root.xpath("*/trajectory")[0]) is None
+        assert _outcome(lambda: read_bytes(prefixed, source="test.xml")) == _outcome(
+            lambda: _reference(prefixed)
+        )
