@@ -265,18 +265,21 @@ class LaneletRead(NamedTuple):
 
 
 _LANELET_HEAD = re.compile(
-    r'<lanelet(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")* id="([0-9]+)"><leftBound>'
+    r'<lanelet(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")* id="([0-9]{1,100})"><leftBound>'
 )
 """A lanelet's start tag and its first child's: its id, and nothing but namespace declarations
 that serializing a part of a document copies from its ancestors (a default namespace would
 rename the children)."""
+_ID = "[0-9]{1,100}"
+"""An id or reference: longer ones are left to the reader (``int`` refuses more than a few
+thousand digits, which the reader reports where it meets them)."""
 _NAME = "[A-Za-z0-9_]+"
 """A lanelet type: then its text, stripped, is its serialization."""
 _DECIMAL = "[+-]?(?:[0-9]+(?:[.][0-9]*)?|[.][0-9]+)"
 
 
 def _refs(name: str, tag: str) -> str:
-    return f'(?P<{name}>(?:<{tag} ref="[0-9]+"/>)*)'
+    return f'(?P<{name}>(?:<{tag} ref="{_ID}"/>)*)'
 
 
 def _texts_of(name: str, tag: str, least: str = "*") -> str:
@@ -285,7 +288,7 @@ def _texts_of(name: str, tag: str, least: str = "*") -> str:
 
 def _adjacent(side: str) -> str:
     """Either order of the attributes (both are seen in real files)."""
-    ref, direction = "[0-9]+", "same|opposite"
+    ref, direction = _ID, "same|opposite"
     return (
         f'(?:<adjacent{side} ref="(?P<{side}_ref>{ref})" drivingDir="(?P<{side}_dir>{direction})"/>'
         f'|<adjacent{side} drivingDir="(?P<{side}_dir2>{direction})" ref="(?P<{side}_ref2>{ref})"/>)?'

@@ -711,3 +711,25 @@ def test_trajectories_under_namespace_declarations_take_the_fast_path(declaratio
         assert _outcome(lambda: read_bytes(prefixed, source="test.xml")) == _outcome(
             lambda: _reference(prefixed)
         )
+
+
+@pytest.mark.parametrize("where", ['<lanelet id="1">', '<predecessor ref="2"/>', '<adjacentLeft ref="2"'])
+def test_an_id_too_long_for_int_is_reported_where_the_reader_meets_it(
+    where: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``int`` refuses thousands of digits; a fast path must not meet such an id before the
+    reader has met what it reports first (here an invalid time step size)."""
+    long_id = where.replace('="1"', f'="{"7" * 5000}"').replace('="2"', f'="{"7" * 5000}"')
+    data = _lanelets().replace(where.encode(), long_id.encode(), 1)
+    for document in (data, data.replace(b'timeStepSize="0.1"', b'timeStepSize="abc"', 1)):
+        fast = _outcome(lambda document=document: read_bytes(document, source="test.xml"))
+        with monkeypatch.context() as patched:  # the reference, behind read_bytes's promise
+            patched.setattr(
+                reader_module, "_scenario", lambda root, source, strict: _reference_of(root, source, strict)
+            )
+            reference = _outcome(lambda document=document: read_bytes(document, source="test.xml"))
+        assert fast == reference and fast[0] == "error"
+
+
+def _reference_of(root: etree._Element, source: str, strict: bool) -> Scenario:
+    return reader_module._Reader(source, strict, fast=False).scenario(root)
