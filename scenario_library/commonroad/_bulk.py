@@ -1,4 +1,5 @@
-"""The reader's fast paths: the bulk of a CommonRoad file (bounds, polygons, trajectories) at once.
+"""The reader's fast paths: the bulk of a CommonRoad file (lanelets, bounds, polygons, trajectories)
+at once.
 
 Each function reads one element the way the reference reader (``reader``) would, or returns
 ``None``: for anything irregular, any text outside the schema's lexical forms, any value the
@@ -12,7 +13,10 @@ How: XPath collects the texts of bounds and polygons at once, one check covers t
 on its serialization instead (``trajectory``: no Python object per element, and linear where an
 XPath over its texts is quadratic); when its states all have the first state's element structure
 it is a table (row = state, column = leaf element), from which the value objects are built column
-by column (``model.unchecked``), with the columns' reading compiled once per state structure.
+by column (``model.unchecked``), with the columns' reading compiled once per state structure;
+the trajectories of one document and structure make one table (``trajectories``). A regular
+lanelet is read whole from its serialization (``lanelet_reads``): its bounds' structure checked
+in C on their skeleton, the rest by one regular expression, all coordinates converted at once.
 """
 
 from __future__ import annotations
@@ -36,12 +40,25 @@ from scenario_library.commonroad.model import (
     Rectangle,
     ShapeGroup,
     State,
+    StopLine,
     Vertices,
     unchecked,
 )
 from scenario_library.commonroad.plausibility import MAX_COORDINATE
 
-__all__ = ["Bounds", "bound", "bounds", "decimals", "lanelets", "polygon", "polygons", "trajectory"]
+__all__ = [
+    "Bounds",
+    "LaneletRead",
+    "bound",
+    "bounds",
+    "decimals",
+    "lanelet_reads",
+    "lanelets",
+    "polygon",
+    "polygons",
+    "referring",
+    "trajectory",
+]
 
 _Element = etree._Element
 Column = list[Any]
@@ -51,8 +68,13 @@ Builder = Callable[["_Table"], Column | None]
 _LANELET_FIELDS = tuple((each.name, each.default) for each in fields(Lanelet))
 _STATE_FIELDS = {xml_name: name for name, xml_name in STATE_QUANTITIES}
 _FIELD_ORDER = tuple(_STATE_FIELDS.values())
+_DECLARATIONS = re.compile(r'(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")+')
 _TEXT_RUNS = re.compile(">([^<]+)<")
 """The texts of a serialization (which escapes ``<`` and ``>`` in texts and attributes)."""
+_WHITESPACE = (b" ", b"\t", b"\n", b"\r")
+_NUMBERS_APART = bytes(byte if byte in DECIMAL_CHARACTERS else ord(" ") for byte in range(256))
+"""Maps every byte a number may not hold to a space: splitting the result gives the runs of
+number characters."""
 _X_TEXTS = etree.XPath("point/x/text()", smart_strings=False)
 _Y_TEXTS = etree.XPath("point/y/text()", smart_strings=False)
 _CROWDED = etree.XPath("boolean(point/*[3] | point/x[2] | point/y[2])")
@@ -60,12 +82,17 @@ _CROWDED = etree.XPath("boolean(point/*[3] | point/x[2] | point/y[2])")
 the other in another would leave the counts of ``x`` and ``y`` texts right)."""
 _ORIGIN = np.zeros(2)
 _ORIGIN.flags.writeable = False
+_EXACT_INTEGERS = 2.0**53
 
 
-def decimals(texts: list[str]) -> np.ndarray | None:
-    """The texts as floats if every one is a finite ``xs:decimal`` within ``MAX_COORDINATE``."""
-    if not only_characters(texts, DECIMAL_CHARACTERS):
-        return None
+def decimals(texts: list[str] | list[bytes]) -> np.ndarray | None:
+    """The texts (``str``, or ASCII ``bytes``) as floats if every one is a finite ``xs:decimal``
+    within ``MAX_COORDINATE``."""
+    return _floats(texts) if _only_characters(texts, DECIMAL_CHARACTERS) else None
+
+
+def _floats(texts: list[str] | list[bytes]) -> np.ndarray | None:
+    """``decimals`` of texts known to hold number characters only."""
     try:
         numbers = np.array(texts, dtype=np.float64)
     except ValueError:
@@ -220,8 +247,337 @@ def lanelets(read: list[dict[str, Any]]) -> list[Lanelet]:
             center = each["left_vertices"] * 0.5 + each["right_vertices"] * 0.5
             center.flags.writeable = False
             each["center_vertices"] = center
-    columns = [[each.get(name, default) for each in read] for name, default in _LANELET_FIELDS]
+    columns = [list(map(dict.get, read, repeat(name), repeat(default))) for name, default in _LANELET_FIELDS]
     return unchecked(Lanelet, len(read), *columns)
+
+
+class LaneletRead(NamedTuple):
+    """A lanelet read from its serialization (``lanelet_reads``), as ``reader`` would read it."""
+
+    identifier: int
+    fields: dict[str, Any]
+    """``Lanelet``'s keyword arguments as the reader gathers them (its centre line included)."""
+    speed_limit_text: str | None
+    """A 2018b ``speedLimit``'s text (the reader turns it into a sign)."""
+    refs: tuple[tuple[_Element, str, int, int], ...]
+    """The references in document order, as the reader notes them: the lanelet element, what
+    they refer to, the id, and the place of the referring element in ``referring``."""
+
+
+_LANELET_HEAD = re.compile(
+    r'<lanelet(?: xmlns:[A-Za-z_][A-Za-z0-9_.-]*="[^"<&]*")* id="([0-9]{1,100})"><leftBound>'
+)
+"""A lanelet's start tag and its first child's: its id, and nothing but namespace declarations
+that serializing a part of a document copies from its ancestors (a default namespace would
+rename the children)."""
+_ID = "[0-9]{1,100}"
+"""An id or reference: longer ones are left to the reader (``int`` refuses more than a few
+thousand digits, which the reader reports where it meets them)."""
+_NAME = "[A-Za-z0-9_]+"
+"""A lanelet type: then its text, stripped, is its serialization."""
+_DECIMAL = "[+-]?(?:[0-9]+(?:[.][0-9]*)?|[.][0-9]+)"
+
+
+def _refs(name: str, tag: str) -> str:
+    return f'(?P<{name}>(?:<{tag} ref="{_ID}"/>)*)'
+
+
+def _texts_of(name: str, tag: str, least: str = "*") -> str:
+    return f"(?P<{name}>(?:<{tag}>{_NAME}</{tag}>){least})"
+
+
+def _adjacent(side: str) -> str:
+    """Either order of the attributes (both are seen in real files)."""
+    ref, direction = _ID, "same|opposite"
+    return (
+        f'(?:<adjacent{side} ref="(?P<{side}_ref>{ref})" drivingDir="(?P<{side}_dir>{direction})"/>'
+        f'|<adjacent{side} drivingDir="(?P<{side}_dir2>{direction})" ref="(?P<{side}_ref2>{ref})"/>)?'
+    )
+
+
+def _stop_point(name: str) -> str:
+    return f"<point><x>(?P<{name}_x>{_DECIMAL})</x><y>(?P<{name}_y>{_DECIMAL})</y></point>"
+
+
+_STOP_LINE = (
+    f"(?P<stop><stopLine>(?:{_stop_point('start')}{_stop_point('end')})?"
+    f"(?:<lineMarking>(?P<stop_marking>{_NAME})</lineMarking>)?"
+    + _refs("stop_signs", "trafficSignRef")
+    + _refs("stop_lights", "trafficLightRef")
+    + "</stopLine>)?"
+)
+_AFTER_2018B = "".join(
+    f"(?P<{name}>)"
+    for name in (
+        *("stop", "start_x", "start_y", "end_x", "end_y", "stop_marking", "stop_signs", "stop_lights"),
+        *("types", "one_way", "bidirectional", "signs", "lights"),
+    )
+)
+_REST = {
+    version: re.compile(
+        _refs("predecessors", "predecessor")
+        + _refs("successors", "successor")
+        + _adjacent("Left")
+        + _adjacent("Right")
+        + (
+            f"(?:<speedLimit>(?P<speed>{_DECIMAL})</speedLimit>)?{_AFTER_2018B}"
+            if version == "2018b"
+            else "(?P<speed>)"  # a 2018b element, warned about in a 2020a file
+            + _STOP_LINE
+            + _texts_of("types", "laneletType", "+")
+            + _texts_of("one_way", "userOneWay")
+            + _texts_of("bidirectional", "userBidirectional")
+            + _refs("signs", "trafficSignRef")
+            + _refs("lights", "trafficLightRef")
+        )
+        + "</lanelet>"
+    )
+    for version in ("2018b", "2020a")
+}
+"""What follows a lanelet's bounds, in the schema's order, nothing repeated that may not be, no
+element a file of the version is warned about (2020a ones in 2018b, ``speedLimit`` in 2020a, a
+2020a lanelet without a type); a stop line of two points or none, its children in order. Both
+versions' expressions have the same groups in the same order (``_read`` unpacks them; a group
+that one version does not have matches nothing)."""
+_BOUNDS_END = "</rightBound>"
+_BOUND_SPLIT = "</leftBound><rightBound>"
+_POINT_SKELETON = b"<point><x></x><y></y></point>"
+_MARKING_END = b"</lineMarking>"
+_MARKING = re.compile(b"<lineMarking>([A-Za-z_]+)</lineMarking>")
+"""A line marking without number characters (which would split into coordinates)."""
+_COORDINATES_APART = bytes(
+    byte if byte in b"0123456789.+-" else ord("!") if byte in b" \t\n\r" else ord(" ") for byte in range(256)
+)
+"""Maps every byte a coordinate may not hold to a space, and whitespace to ``!``: splitting the
+result gives the runs of number characters, and a coordinate with whitespace fails to convert."""
+_QUOTED = '"'
+_REF_IDS = re.compile('ref="([0-9]+)"')
+_APART = "\x00"
+"""Between the serialized bounds of two lanelets (no XML text holds it)."""
+_APART_BYTE = _APART.encode("ascii")
+
+
+def _point_count(side: bytes) -> tuple[int, str | None]:
+    """The number of points of a bound's skeleton (its serialized children less every number
+    character) and its line marking, if it is two or more points of exactly an ``x`` and a ``y``
+    each, then at most a line marking; else ``(0, None)``."""
+    marking = None
+    if side.endswith(_MARKING_END):
+        at = side.rfind(b"<lineMarking>")
+        found = _MARKING.fullmatch(side, at) if at >= 0 else None
+        if found is None:
+            return 0, None
+        marking = found[1].decode("ascii")
+        side = side[:at]
+    n = len(side) // len(_POINT_SKELETON)
+    if n < 2 or side.count(_POINT_SKELETON) * len(_POINT_SKELETON) != len(side):
+        return 0, None
+    return n, marking
+
+
+def _point(x: str, y: str) -> Vertices | None:
+    """A stop line's point as ``reader.point`` reads it; ``None`` beyond ``MAX_COORDINATE``."""
+    vertex = np.array((float(x), float(y)))
+    if not np.abs(vertex).max() <= MAX_COORDINATE:
+        return None
+    vertex.setflags(write=False)
+    return vertex
+
+
+def _kinds(ids: list[int], links: int, stop_line: StopLine | None, at: int, signs_end: int) -> list[str]:
+    """What each of a lanelet's references refers to, in document order: lanelets, then a stop
+    line's signs and lights, then the lanelet's signs, then its lights."""
+    kinds = ["lanelet"] * links
+    if stop_line is not None:
+        kinds += ["trafficSign"] * len(stop_line.traffic_sign_refs)
+        kinds += ["trafficLight"] * len(stop_line.traffic_light_refs)
+    return kinds + ["trafficSign"] * (signs_end - at) + ["trafficLight"] * (len(ids) - signs_end)
+
+
+def _read(
+    element: _Element,
+    identifier: int,
+    rest: re.Match[str],
+    markings: tuple[str | None, str | None],
+    left: Vertices,
+    right: Vertices,
+    center: Vertices,
+) -> LaneletRead | None:
+    """The lanelet's fields and references, ``None`` for what the reader warns about or refuses
+    (a reference to itself, a speed limit that is not positive or beyond the plausible, a stop
+    line point beyond the plausible). The ids of all references are taken at once, in document
+    order, and shared out by the count of each kind of reference element (two quotes each)."""
+    (
+        predecessor_refs,
+        successor_refs,
+        left_ref,
+        left_direction,
+        left_direction_2,
+        left_ref_2,
+        right_ref,
+        right_direction,
+        right_direction_2,
+        right_ref_2,
+        speed_limit_text,
+        stop,
+        start_x,
+        start_y,
+        end_x,
+        end_y,
+        stop_marking,
+        stop_signs,
+        stop_lights,
+        type_texts,
+        one_way_texts,
+        bidirectional_texts,
+        sign_refs,
+        _light_refs,  # the rest of the ids
+    ) = rest.groups()
+    ids = list(map(int, _REF_IDS.findall(rest.string, rest.start())))
+    before = predecessor_refs.count(_QUOTED) // 2
+    links = before + successor_refs.count(_QUOTED) // 2
+    adjacent_left = adjacent_right = left_same = right_same = None
+    if left_ref or left_ref_2:
+        adjacent_left, left_same = ids[links], (left_direction or left_direction_2) == "same"
+        links += 1
+    if right_ref or right_ref_2:
+        adjacent_right, right_same = ids[links], (right_direction or right_direction_2) == "same"
+        links += 1
+    if identifier in ids[:links]:
+        return None
+    speed_limit = None
+    speed_limit_text = speed_limit_text or None
+    if speed_limit_text is not None:
+        speed_limit = float(speed_limit_text)
+        if not 0 < speed_limit <= MAX_COORDINATE:
+            return None
+    stop_line = None
+    at = links
+    if stop:
+        start = end = None
+        if start_x is not None:
+            start, end = _point(start_x, start_y), _point(end_x, end_y)
+            if start is None or end is None:
+                return None
+        signs_at = at + stop_signs.count(_QUOTED) // 2
+        at = signs_at + stop_lights.count(_QUOTED) // 2
+        stop_line = StopLine(
+            start, end, stop_marking or "unknown", tuple(ids[links:signs_at]), tuple(ids[signs_at:at])
+        )
+    signs_end = at + sign_refs.count(_QUOTED) // 2
+    if stop_line is None and signs_end == len(ids):  # to lanelets and signs only: kinds at once
+        kinds: list[str] = [*repeat("lanelet", links), *repeat("trafficSign", signs_end - links)]
+    else:
+        kinds = _kinds(ids, links, stop_line, at, signs_end)
+    fields: dict[str, Any] = {
+        "lanelet_id": identifier,
+        "left_vertices": left,
+        "right_vertices": right,
+        "center_vertices": center,
+        "predecessors": tuple(ids[:before]),
+        "successors": tuple(ids[before : before + successor_refs.count(_QUOTED) // 2]),
+        "adjacent_left": adjacent_left,
+        "adjacent_left_same_direction": left_same,
+        "adjacent_right": adjacent_right,
+        "adjacent_right_same_direction": right_same,
+        "line_marking_left_vertices": markings[0],
+        "line_marking_right_vertices": markings[1],
+        "stop_line": stop_line,
+        "lanelet_types": tuple(_TEXT_RUNS.findall(type_texts)) if type_texts else ("unknown",),
+        "user_one_way": tuple(_TEXT_RUNS.findall(one_way_texts)) if one_way_texts else (),
+        "user_bidirectional": tuple(_TEXT_RUNS.findall(bidirectional_texts)) if bidirectional_texts else (),
+        "traffic_signs": tuple(ids[at:signs_end]),
+        "traffic_lights": tuple(ids[signs_end:]),
+        "speed_limit": speed_limit,
+    }
+    located = tuple(zip(repeat(element), kinds, ids, range(len(ids))))
+    return LaneletRead(identifier, fields, speed_limit_text, located)
+
+
+def referring(lanelet: _Element) -> list[_Element]:
+    """The elements of a lanelet read by ``lanelet_reads`` that hold a reference, in document
+    order (``LaneletRead.refs`` says what each refers to)."""
+    return [element for element in lanelet.iter() if element.get("ref") is not None]
+
+
+def lanelet_reads(root: _Element, version: str) -> dict[_Element, LaneletRead]:
+    """The regular lanelets of the document ``root`` (of CommonRoad ``version``), each read from
+    its serialization as the reader would read it element by element; the others are left to the
+    reader (all of them if a coordinate is not a plain number within ``MAX_COORDINATE`` or a
+    bound holds more than coordinates and its marking).
+
+    Regular: the start tag (``_LANELET_HEAD``), a ``leftBound`` and a ``rightBound`` of equally
+    many points of exactly an ``x`` and a ``y`` each, each bound then at most a line marking
+    (``_point_count``), then what ``_REST`` matches. A serialization costs less than an XPath's
+    text per coordinate and a Python object per element; the bounds of all lanelets are checked
+    and split at once in C, only the short rest after them goes through a regular expression.
+
+    The skeleton of the bounds (their serialization less every number character) must be their
+    points' repeated, so each coordinate holds one run of number characters (an empty one
+    serializes as ``<x/>``) and any other run (a number character in a tag name or a marking, a
+    text between tags) is one more: the count of the runs proves there is none. Whitespace
+    becomes ``!``, which no coordinate converts with.
+    """
+    rest = _REST["2018b" if version == "2018b" else "2020a"]
+    candidates: list[tuple[_Element, int, re.Match[str]]] = []
+    lefts: list[str] = []
+    rights: list[str] = []
+    for element in root.iterchildren("lanelet"):
+        xml = etree.tostring(element, encoding="unicode", with_tail=False)
+        head = _LANELET_HEAD.match(xml)
+        end = xml.rfind(_BOUNDS_END)
+        if head is None or end < 0 or not xml.isascii():
+            continue
+        middle = xml.find(_BOUND_SPLIT, head.end(), end)
+        after = rest.fullmatch(xml, end + len(_BOUNDS_END))
+        if middle >= 0 and after is not None:
+            candidates.append((element, int(head[1]), after))
+            lefts.append(xml[head.end() : middle])
+            rights.append(xml[middle + len(_BOUND_SPLIT) : end])
+    if not candidates:
+        return {}
+    sides = [_APART.join(texts).encode("ascii") for texts in (lefts, rights)]
+    left_skeletons, right_skeletons = (
+        side.translate(None, DECIMAL_CHARACTERS).split(_APART_BYTE) for side in sides
+    )
+    found: list[tuple[_Element, int, re.Match[str], tuple[str | None, str | None]]] = []
+    sizes: list[int] = []
+    kept: list[int] = []
+    for index, (candidate, left, right) in enumerate(
+        zip(candidates, left_skeletons, right_skeletons, strict=True)
+    ):
+        (n, left_marking), (right_n, right_marking) = _point_count(left), _point_count(right)
+        if n and right_n == n:
+            found.append((*candidate, (left_marking, right_marking)))
+            sizes.append(n)
+            kept.append(index)
+    if not found:
+        return {}
+    if len(found) < len(candidates):  # the bounds of only those kept
+        sides = [_APART.join(texts[index] for index in kept).encode("ascii") for texts in (lefts, rights)]
+    total = sum(sizes)
+    coordinates = [side.translate(_COORDINATES_APART).split() for side in sides]
+    if len(coordinates[0]) != 2 * total or len(coordinates[1]) != 2 * total:
+        return {}
+    numbers = _floats(coordinates[0] + coordinates[1])
+    if numbers is None:
+        return {}
+    rows = numbers.reshape(-1, 2)
+    rows.setflags(write=False)
+    left_table, right_table = rows[:total], rows[total:]
+    center_table = left_table * 0.5 + right_table * 0.5  # as Lanelet derives it, halved first
+    center_table.setflags(write=False)
+    reads: dict[_Element, LaneletRead] = {}
+    start = 0
+    for (element, identifier, after, markings), n in zip(found, sizes, strict=True):
+        span = slice(start, start + n)
+        start += n
+        read = _read(
+            element, identifier, after, markings, left_table[span], right_table[span], center_table[span]
+        )
+        if read is not None:
+            reads[element] = read
+    return reads
 
 
 def polygon(element: _Element) -> Vertices | None:
@@ -285,7 +641,7 @@ def polygons(root: _Element) -> dict[_Element, Vertices]:
 class _Table:
     """The texts of all states as an ``(n, k)`` table: row = state, column = leaf element."""
 
-    def __init__(self, texts: list[str], numbers: np.ndarray, n: int, k: int) -> None:
+    def __init__(self, texts: list[str] | list[bytes], numbers: np.ndarray, n: int, k: int) -> None:
         self.texts = texts
         self.numbers = numbers
         self.n = n
@@ -296,14 +652,15 @@ class _Table:
         return values
 
     def integers(self, column: int) -> list[int] | None:
-        texts = self.texts[column :: self.k]
-        if not only_characters(texts, INTEGER_CHARACTERS):
+        if not _only_characters(self.texts[column :: self.k], INTEGER_CHARACTERS):
             return None
-        try:
-            values = list(map(int, texts))
-        except ValueError:
+        # Each text converted as a float (``decimals``), so it is an xs:integer, whose float is
+        # exactly its value below 2**53.
+        values = self.numbers[:, column]
+        if not ((values >= 0).all() and values.max() < _EXACT_INTEGERS):
             return None
-        return values if min(values) >= 0 else None
+        integers: list[int] = values.astype(np.int64).tolist()
+        return integers
 
     def points(self, x: int, y: int) -> np.ndarray:
         points = np.ascontiguousarray(self.numbers[:, [x, y]])
@@ -487,17 +844,57 @@ _PLANS: dict[bytes, _Plan | None] = {}
 _MAX_PLANS = 256
 
 
-def _skeleton(element: _Element) -> tuple[str, bytes] | None:
-    """The element serialized (no tail) and its skeleton: the serialization less every character
-    a number may hold, which leaves the tags and their order and, of every leaf, ``<x></x>`` for
-    a number (an empty leaf serializes as ``<x/>``); ``None`` if the serialization is not ASCII.
+def _skeleton(element: _Element) -> tuple[str, bytes, bytes] | None:
+    """The element serialized (no tail), as ``str`` and as ASCII bytes, and its skeleton: the
+    serialization less every character a number may hold, which leaves the tags and their order
+    and, of every leaf, ``<x></x>`` for a number (an empty leaf serializes as ``<x/>``); ``None``
+    if the serialization is not ASCII.
 
-    Serialized to a ``str`` (quicker than to ASCII bytes and decoding those), which for an ASCII
-    document is the same text; anything else is left to the reference."""
+    Serialized to a ``str`` (quicker than to ASCII bytes), which for an ASCII document is the same
+    text; anything else is left to the reference. The prefixed namespace declarations that lxml
+    copies onto the start tag of a serialized part of a document (from ``xmlns:xsi`` on the root,
+    say) are taken out: they name no element of the part, whose elements' serialization does not
+    repeat them (a prefixed name in the part would still be in the skeleton)."""
     xml = etree.tostring(element, with_tail=False, encoding="unicode")
     if not xml.isascii():
         return None
-    return xml, xml.encode("ascii").translate(None, DECIMAL_CHARACTERS)
+    start = len(str(element.tag)) + 1  # after "<tag"
+    if xml.startswith(" xmlns:", start):  # declarations copied from the ancestors: not the element's
+        declarations = _DECLARATIONS.match(xml, start)
+        if declarations is None:
+            return None
+        xml = xml[:start] + xml[declarations.end() :]
+    encoded = xml.encode("ascii")
+    return xml, encoded, encoded.translate(None, DECIMAL_CHARACTERS)
+
+
+def _only_characters(texts: list[str] | list[bytes], allowed: bytes) -> bool:
+    """``lexical.only_characters`` for texts as ``str`` or as ASCII ``bytes``."""
+    if texts and isinstance(texts[0], bytes):
+        return not b"".join(texts).translate(None, allowed)
+    return only_characters(cast(list[str], texts), allowed)
+
+
+def _texts(
+    xml: str, encoded: bytes, skeleton: bytes, state: bytes, count: int
+) -> list[str] | list[bytes] | None:
+    """The ``count`` texts of a trajectory's serialization whose skeleton is its first state's
+    (``state``) repeated, or ``None`` if there are not exactly ``count`` (a text outside a leaf,
+    a number character in a tag name).
+
+    Without whitespace and without an empty element (``/>``) in the skeleton, every leaf holds one
+    run of number characters (anything else in it would be in the skeleton), so the runs are the
+    leaves' texts and any run elsewhere (a tail, a number character in a tag name) is one more: a
+    split of the serialization at every other character (C speed) gives them. Otherwise the runs
+    of text between tags, their number showing that none lies outside a leaf and their length that
+    the characters taken out of the serialization were all theirs (none was in a tag name)."""
+    if b"/>" not in state and not any(space in encoded for space in _WHITESPACE):
+        runs = encoded.translate(_NUMBERS_APART).split()
+        return runs if len(runs) == count else None
+    texts = cast(list[str], _TEXT_RUNS.findall(xml))
+    if len(texts) != count or sum(map(len, texts)) != len(xml) - len(skeleton):
+        return None
+    return texts
 
 
 def _plan(state: _Element) -> _Plan | None:
@@ -526,7 +923,7 @@ def _plan(state: _Element) -> _Plan | None:
     return _Plan(builders, compiler.leaves)
 
 
-def _build(plan: _Plan, texts: list[str], numbers: np.ndarray, n: int) -> list[State] | None:
+def _build(plan: _Plan, texts: list[str] | list[bytes], numbers: np.ndarray, n: int) -> list[State] | None:
     """The ``n`` states of a regular trajectory from its texts and their values, in document
     order; ``None`` if a value is one the reference would refuse or warn about."""
     table = _Table(texts, numbers.reshape(n, plan.leaves), n, plan.leaves)
@@ -565,11 +962,16 @@ def trajectory(element: _Element) -> list[State] | None:
     state's repeated: the serialization of the trajectory's children parses uniquely into
     elements, so every state then has the first one's tags in the same nesting and order, each
     leaf holding only number characters, modulo such characters in tag names. The texts are then
-    the runs of text between tags of the serialization (linear in its length; an XPath over the
-    states' texts takes time quadratic in their number): their number shows that none lies
-    outside a leaf, and their length that the characters taken out of the serialization were all
-    theirs (so none was in a tag name).
+    taken from the serialization (``_texts``; linear in its length, where an XPath over the
+    states' texts takes time quadratic in their number), their number showing that none lies
+    outside a leaf.
     """
+    prepared = _prepared(element)
+    return None if prepared is None else _states(*prepared, len(element))
+
+
+def _prepared(element: _Element) -> tuple[_Plan, list[str] | list[bytes]] | None:
+    """A trajectory's plan and texts, if its structure is regular (``trajectory``)."""
     n = len(element)
     if n < _MIN_STATES:
         return None
@@ -579,8 +981,8 @@ def trajectory(element: _Element) -> list[State] | None:
     serialized, first_serialized = _skeleton(element), _skeleton(first)
     if serialized is None or first_serialized is None:
         return None
-    xml, skeleton = serialized
-    state = first_serialized[1]
+    xml, encoded, skeleton = serialized
+    state = first_serialized[2]
     if skeleton != b"<trajectory>" + state * n + b"</trajectory>":
         return None
     if state not in _PLANS:
@@ -590,8 +992,51 @@ def trajectory(element: _Element) -> list[State] | None:
     plan = _PLANS[state]
     if plan is None:
         return None
-    texts = _TEXT_RUNS.findall(xml)
-    if len(texts) != n * plan.leaves or sum(map(len, texts)) != len(xml) - len(skeleton):
-        return None
-    numbers = decimals(texts)
+    texts = _texts(xml, encoded, skeleton, state, n * plan.leaves)
+    return None if texts is None else (plan, texts)
+
+
+def _states(plan: _Plan, texts: list[str] | list[bytes], n: int) -> list[State] | None:
+    """The ``n`` states of the plan's structure whose texts these are, in turn."""
+    # runs split apart (bytes) hold number characters only; runs between tags may hold any
+    numbers = _floats(texts) if isinstance(texts[0], bytes) else decimals(texts)
     return None if numbers is None else _build(plan, texts, numbers, n)
+
+
+_TRAJECTORIES = etree.XPath("*/trajectory")
+
+
+def trajectories(root: _Element) -> dict[_Element, list[State] | None]:
+    """Every trajectory of an obstacle of the document ``root``, read as ``trajectory`` reads
+    one (``None`` where it would return ``None``), by trajectory element.
+
+    The states of all trajectories of one state structure are built together, in one table
+    (their columns converted and their states made in one pass each instead of one per
+    trajectory, whose fixed cost a trajectory of some tens of states feels); if a value of one is
+    one the reader must judge, each of them is built on its own.
+    """
+    groups: dict[tuple[int, bool], tuple[_Plan, list[tuple[_Element, list[str] | list[bytes]]]]] = {}
+    found: dict[_Element, list[State] | None] = {}
+    for element in cast(list[_Element], _TRAJECTORIES(root)):
+        prepared = _prepared(element)
+        if prepared is None:
+            found[element] = None
+            continue
+        plan, texts = prepared
+        key = (id(plan), isinstance(texts[0], bytes))
+        groups.setdefault(key, (plan, []))[1].append((element, texts))
+    for plan, members in groups.values():
+        states = None
+        if len(members) > 1:
+            every: list[Any] = [text for _, texts in members for text in texts]
+            states = _states(plan, every, len(every) // plan.leaves)
+        if states is None:
+            for element, texts in members:
+                found[element] = _states(plan, texts, len(element))
+            continue
+        start = 0
+        for element, _ in members:
+            n = len(element)
+            found[element] = states[start : start + n]
+            start += n
+    return found
