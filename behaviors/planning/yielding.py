@@ -32,20 +32,25 @@ def yield_to_road_users(world: World, command: TrajectoryCommand) -> TrajectoryC
     """``command``, ending `YIELD_MARGIN` before its first point a road user that is not static
     sweeps over the prediction horizon, if that lies ahead of the ego's front; else unchanged."""
     objects = world.objects
-    moving = [k for k in range(len(objects.ids)) if objects.kinds[k] != STATIC_KIND]
+    ego = world.ego
+    predicted = objects.predict()
+    reach = 0.5 * np.hypot(objects.length, objects.width) + 0.5 * ego.width + YIELD_MARGIN
+    low, high = command.positions.min(axis=0), command.positions.max(axis=0)
+    # Only a road user whose swept box meets the path's box can sweep the path (most are on the road).
+    near = (predicted.min(axis=1) - reach[:, None] <= high).all(axis=1) & (
+        predicted.max(axis=1) + reach[:, None] >= low
+    ).all(axis=1)
+    moving = [k for k in np.flatnonzero(near).tolist() if objects.kinds[k] != STATIC_KIND]
     if not moving:
         return command
-    ego = world.ego
     path = shapely.LineString(command.positions)
     stations = command.stations
     here = path.project(shapely.Point(ego.x, ego.y))
     front = here + 0.5 * ego.length
-    predicted = objects.predict()
     first = math.inf
     for k in moving:
-        reach = 0.5 * math.hypot(float(objects.length[k]), float(objects.width[k]))
         path_of = shapely.MultiPoint(predicted[k]).convex_hull  # a segment, or a point if standing
-        swept = path_of.buffer(reach + 0.5 * ego.width + YIELD_MARGIN)
+        swept = path_of.buffer(float(reach[k]))
         crossing = path.intersection(swept)
         if crossing.is_empty:
             continue
