@@ -26,6 +26,7 @@ from scenario_library.commonroad.model import (
 from simulation.errors import SimulationError
 
 __all__ = [
+    "MOTION_TOLERANCE",
     "Footprint",
     "Replay",
     "ReplayError",
