@@ -241,17 +241,13 @@ def collision_at_fault(run: RunResult) -> tuple[TickRecord, int] | None:
         ego = record.ego
         if abs(ego.velocity) < STANDSTILL:
             continue
-        c, s = math.cos(ego.heading), math.sin(ego.heading)
         for object_id in record.metrics.collision:
-            if objects is None:
+            k = None if objects is None else _row(objects, object_id)
+            if objects is None or k is None:
                 return record, object_id
-            where = [k for k, i in enumerate(objects.ids.tolist()) if i == object_id]
-            if not where:
-                return record, object_id
-            k = where[0]
             if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
                 return record, object_id
-            ahead = (float(objects.x[k]) - ego.x) * c + (float(objects.y[k]) - ego.y) * s
+            ahead, _ = _in_ego_frame(ego, objects, k)
             cut_in = object_id == lead and record.t - lead_since < RSS.response_time
             if ahead > 0.0 and ego.velocity >= 0.0 and not cut_in:
                 return record, object_id
@@ -348,13 +344,11 @@ def rss_gap_to_follower(run: RunResult, rss: RSSParameters = RSS_FOLLOWER) -> Ve
 
 def _follower(ego: EgoState, objects: Objects) -> tuple[int, float, float] | None:
     """The nearest road user behind ``ego`` in its lane: id, bumper gap (m) and speed (m/s)."""
-    c, s = math.cos(ego.heading), math.sin(ego.heading)
     best: tuple[int, float, float] | None = None
     for k in range(len(objects.ids)):
         if objects.obstacle_types[k] in ("pedestrian", "bicycle"):
             continue
-        dx, dy = float(objects.x[k]) - ego.x, float(objects.y[k]) - ego.y
-        ahead, left = dx * c + dy * s, -dx * s + dy * c
+        ahead, left = _in_ego_frame(ego, objects, k)
         if ahead >= 0.0 or abs(left) > FOLLOWER_LATERAL:
             continue
         if math.cos(float(objects.heading[k]) - ego.heading) < 0.5:
@@ -376,28 +370,34 @@ def _spell_start(run: RunResult, index: int) -> int:
 def _behind_in_lane(run: RunResult, index: int, object_id: int) -> bool:
     """Whether ``object_id`` was behind the ego in the ego's own lane at tick ``index``."""
     objects = run.objects[index] if index < len(run.objects) else None
-    if objects is None:
+    k = None if objects is None else _row(objects, object_id)
+    if objects is None or k is None:
         return False
-    ego = run.ticks[index].ego
-    for k in range(len(objects.ids)):
-        if int(objects.ids[k]) == object_id:
-            dx, dy = float(objects.x[k]) - ego.x, float(objects.y[k]) - ego.y
-            c, s = math.cos(ego.heading), math.sin(ego.heading)
-            return dx * c + dy * s < 0.0 and abs(-dx * s + dy * c) <= FOLLOWER_LATERAL
-    return False
+    ahead, left = _in_ego_frame(run.ticks[index].ego, objects, k)
+    return ahead < 0.0 and abs(left) <= FOLLOWER_LATERAL
 
 
 def _lead_speed(run: RunResult, index: int, lead_id: int) -> float | None:
     """The lead's recorded speed at tick ``index`` along the ego's heading, if the run has it."""
     objects = run.objects[index] if index < len(run.objects) else None
-    if objects is None:
+    k = None if objects is None else _row(objects, lead_id)
+    if objects is None or k is None:
         return None
-    found = [k for k, i in enumerate(objects.ids.tolist()) if i == lead_id]
-    if not found:
-        return None
-    k, heading = found[0], run.ticks[index].ego.heading
+    heading = run.ticks[index].ego.heading
     speed = float(objects.velocity[k]) * math.cos(float(objects.heading[k]) - heading)
     return speed if math.isfinite(speed) else None
+
+
+def _row(objects: Objects, object_id: int) -> int | None:
+    """Where ``object_id`` stands among ``objects``, if it is there."""
+    return next((k for k, i in enumerate(objects.ids.tolist()) if i == object_id), None)
+
+
+def _in_ego_frame(ego: EgoState, objects: Objects, k: int) -> tuple[float, float]:
+    """How far (m) object ``k``'s centre lies ahead of the ego's centre and to its left."""
+    c, s = math.cos(ego.heading), math.sin(ego.heading)
+    dx, dy = float(objects.x[k]) - ego.x, float(objects.y[k]) - ego.y
+    return dx * c + dy * s, -dx * s + dy * c
 
 
 def _closing_speed(distance: float, ttc: float) -> float:
