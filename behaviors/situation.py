@@ -432,9 +432,7 @@ def _between_lanes(world: World) -> bool:
     lanelet_id = world.ego_lanelet
     if lanelet_id is None:
         return False
-    network = world.network
-    lane = {lanelet_id, *network.successors(lanelet_id), *network.predecessors(lanelet_id)}
-    return not network.is_covered(world.ego.polygon(), lane)
+    return not world.network.lane_covers(lanelet_id, world.ego.polygon())
 
 
 def _exit_ahead(world: World, ahead: list[tuple[int, float]]) -> bool:

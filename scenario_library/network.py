@@ -400,6 +400,12 @@ class RoadNetwork:
         """Ids of the lanelets that each alone fully contain a shape (e.g. a vehicle's outline)."""
         return tuple(lid for lid in self.lanelets_intersecting(shape) if self.is_covered(shape, (lid,)))
 
+    def lane_covers(self, lanelet_id: int, shape: BaseGeometry) -> bool:
+        """Whether the lane of ``lanelet_id`` there (it with its predecessors and successors) covers
+        a shape: a car passing from a lanelet to its successor is still within one lane."""
+        lane = (lanelet_id, *self.successors(lanelet_id), *self.predecessors(lanelet_id))
+        return self.is_covered(shape, lane)
+
     def is_covered(self, shape: BaseGeometry, lanelet_ids: Iterable[int]) -> bool:
         """Whether the union of the given lanelets covers a shape (a lane of several lanelets, say).
 

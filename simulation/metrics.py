@@ -90,14 +90,7 @@ def measure(
     on_road = within is not None or (bool(lanelets) and network.is_covered(shape, lanelets))
     lane = within
     if lane is None and on_road:
-        lane = next(
-            (
-                k
-                for k in lanelets
-                if network.is_covered(shape, (k, *network.successors(k), *network.predecessors(k)))
-            ),
-            None,
-        )
+        lane = next((k for k in lanelets if network.lane_covers(k, shape)), None)
     limit = network.binding_speed_limit(lanelets, ego.x, ego.y, ego.heading)
     speed = abs(ego.velocity)
     return StepMetrics(
