@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -13,16 +15,24 @@ from scenario_library.world import Objects
 from .runs import Row, run_of
 
 
-def objects_at(x: float, obstacle_type: str = "car", object_id: int = 7) -> Objects:
-    one = np.array([x])
+def objects_at(
+    x: float,
+    obstacle_type: str = "car",
+    object_id: int = 7,
+    *,
+    y: float = 0.0,
+    heading: float = 0.0,
+    speed: float = 0.0,
+) -> Objects:
+    """One 4.5 m x 1.8 m road user with its centre at ``(x, y)``."""
     return Objects(
         np.array([object_id]),
         ("agent",),
         (obstacle_type,),
-        one,
-        np.zeros(1),
-        np.zeros(1),
-        np.zeros(1),
+        np.array([x]),
+        np.array([y]),
+        np.array([heading]),
+        np.array([speed]),
         np.full(1, 4.5),
         np.full(1, 1.8),
     )
@@ -101,34 +111,14 @@ def test_changing_into_occupied_space_is_the_egos_fault() -> None:
 
 def _follower(gap: float, speed: float, lateral: float = 0.0, heading: float = 0.0) -> Objects:
     """A car behind the ego (at x = 0, 4.5 m long) with ``gap`` metres between the bumpers."""
-    return Objects(
-        np.array([9]),
-        ("agent",),
-        ("car",),
-        np.array([-(gap + 4.5)]),
-        np.array([lateral]),
-        np.array([heading]),
-        np.array([speed]),
-        np.full(1, 4.5),
-        np.full(1, 1.8),
-    )
+    return objects_at(-(gap + 4.5), object_id=9, y=lateral, heading=heading, speed=speed)
 
 
 def _lane_change_onto(follower: Objects, beside: float = 3.0) -> tuple[list[Row], list[Objects]]:
     """A lane change of the ego ending in ``follower``'s lane: while it begins the follower is
     ``beside`` metres to its side (in the target lane), when it ends as ``follower`` says."""
     rows = [Row(velocity=20.0), Row(velocity=20.0, within_lanelet=None), Row(velocity=20.0, within_lanelet=2)]
-    before = Objects(
-        follower.ids,
-        follower.kinds,
-        follower.obstacle_types,
-        follower.x,
-        follower.y + beside,
-        follower.heading,
-        follower.velocity,
-        follower.length,
-        follower.width,
-    )
+    before = replace(follower, y=follower.y + beside)
     return rows, [before, before, follower]
 
 
@@ -182,17 +172,7 @@ def test_after_a_cut_in_the_ego_has_its_response_time_and_then_must_brake() -> N
 
 def _lead(speed: float, distance: float, heading: float = 0.0) -> Objects:
     """Lead 9 ``distance`` metres ahead (bumper to bumper, a 4.5 m ego at x = 0) at ``speed``."""
-    return Objects(
-        np.array([9]),
-        ("agent",),
-        ("car",),
-        np.array([distance + 4.5]),
-        np.zeros(1),
-        np.array([heading]),
-        np.array([speed]),
-        np.full(1, 4.5),
-        np.full(1, 1.8),
-    )
+    return objects_at(distance + 4.5, object_id=9, heading=heading, speed=speed)
 
 
 def test_a_lead_pulling_away_is_judged_at_its_recorded_speed() -> None:
