@@ -21,7 +21,7 @@ import random
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from itertools import repeat
-from typing import Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 from hypothesis import strategies as st
@@ -817,15 +817,26 @@ def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Ob
         x, y, h = lines[actor.lane].at(station)
     else:
         times = np.arange(steps + 1) * TIME_STEP
-        share = np.clip((times - actor.start) / _MERGE_TIME, 0.0, 1.0)
-        share = 0.5 - 0.5 * np.cos(math.pi * share)
-        xa, ya, ha = lines[actor.lane].at(station)
-        xb, yb, _ = lines[actor.target_lane].at(station)
-        x, y = xa + share * (xb - xa), ya + share * (yb - ya)
-        h = np.arctan2(np.gradient(y), np.gradient(x))
-        h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
+        x, y, h = _changing(
+            times, actor.start, lines[actor.lane].at(station), lines[actor.target_lane].at(station)
+        )
     rows = [(float(x[k]), float(y[k]), float(h[k]), float(speed[k])) for k in range(steps + 1)]
     return _recorded(obstacle_id, "car", size, rows)
+
+
+Poses = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def _changing(times: np.ndarray[Any, Any], start: float, before: Poses, after: Poses) -> Poses:
+    """Poses blended from ``before``'s line into ``after``'s over `_MERGE_TIME` from ``start``
+    (a smooth step), heading along the motion (``before``'s where it stands still)."""
+    (xa, ya, ha), (xb, yb, _) = before, after
+    share = np.clip((times - start) / _MERGE_TIME, 0.0, 1.0)
+    share = 0.5 - 0.5 * np.cos(math.pi * share)
+    x, y = xa + share * (xb - xa), ya + share * (yb - ya)
+    h = np.arctan2(np.gradient(y), np.gradient(x))
+    h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
+    return x, y, h
 
 
 def _merging(
@@ -837,13 +848,8 @@ def _merging(
     assert ramp is not None
     times = np.arange(steps + 1) * TIME_STEP
     along = np.asarray(actor.station + actor.speed * (times - actor.start), dtype=np.float64)
-    xa, ya, ha = ramp.at(np.asarray(along - _RAMP_BEFORE + layout.ramp_join, dtype=np.float64))
-    xb, yb, _ = layout.lines[0].at(along)
-    share = np.clip((times - actor.start) / _MERGE_TIME, 0.0, 1.0)
-    share = 0.5 - 0.5 * np.cos(math.pi * share)
-    x, y = xa + share * (xb - xa), ya + share * (yb - ya)
-    h = np.arctan2(np.gradient(y), np.gradient(x))
-    h = np.where(np.hypot(np.gradient(x), np.gradient(y)) > 1e-9, h, ha)
+    on_ramp = ramp.at(np.asarray(along - _RAMP_BEFORE + layout.ramp_join, dtype=np.float64))
+    x, y, h = _changing(times, actor.start, on_ramp, layout.lines[0].at(along))
     rows = [(float(x[k]), float(y[k]), float(h[k]), actor.speed) for k in range(steps + 1)]
     return _recorded(obstacle_id, "car", size, rows)
 
