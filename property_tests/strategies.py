@@ -824,11 +824,11 @@ def _obstacle(obstacle_id: int, actor: Actor, layout: _Layout, steps: int) -> Ob
     return _recorded(obstacle_id, "car", size, rows)
 
 
-Poses = tuple[FloatArray, FloatArray, FloatArray]
+_Poses = tuple[FloatArray, FloatArray, FloatArray]
 
 
-def _changing(times: np.ndarray[Any, Any], start: float, before: Poses, after: Poses) -> Poses:
-    """Poses blended from ``before``'s line into ``after``'s over `_MERGE_TIME` from ``start``
+def _changing(times: np.ndarray[Any, Any], start: float, before: _Poses, after: _Poses) -> _Poses:
+    """_Poses blended from ``before``'s line into ``after``'s over `_MERGE_TIME` from ``start``
     (a smooth step), heading along the motion (``before``'s where it stands still)."""
     (xa, ya, ha), (xb, yb, _) = before, after
     share = np.clip((times - start) / _MERGE_TIME, 0.0, 1.0)
